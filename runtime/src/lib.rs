@@ -1,0 +1,14 @@
+//! `formation-runtime`: the library behind the `formation` command.
+//!
+//! Layers, each depending only on those before it:
+//! - [`lie`]: SE(2) poses and twists (exp, log, Ad).
+//! - [`control`]: the paper's formation laws, and where each is evaluated per step.
+//! - [`scenario`]: the TOML scenario file, its validation and the formation tree.
+//! - [`sim`]: the single-process simulator (the reference result).
+//! - [`record`]: trajectories, reports and plots.
+//! - [`transport`]: the iceoryx2 shared-memory messages and services (no maths).
+
+pub mod lie;
+pub mod scenario;
+pub mod record;
+pub mod transport;

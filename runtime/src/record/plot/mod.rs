@@ -1,0 +1,1 @@
+//! SVG plots of a run (written without a plotting dependency).

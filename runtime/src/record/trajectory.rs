@@ -1,0 +1,59 @@
+//! The recorded run: every agent's pose and applied twist at every step.
+
+use crate::lie::{Se2, Twist};
+use crate::scenario::{Parent, Scenario};
+
+/// One agent at one step: its pose at t_i and the twist it holds over [t_i, t_i + dt).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct State {
+    pub pose: Se2,
+    pub twist: Twist,
+}
+
+/// The whole run. Agent 0 is the reference; agent `k + 1` is `scenario.vehicles[k]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// Ids in agent order: "reference", then the vehicles in file order.
+    pub ids: Vec<String>,
+    /// `states[agent][step]`, steps 0 ..= steps_total.
+    pub states: Vec<Vec<State>>,
+    pub t0: f64,
+    pub dt: f64,
+}
+
+impl Trajectory {
+    /// An empty record sized for the scenario (every state the identity with zero twist).
+    pub fn new(scenario: &Scenario) -> Self {
+        let steps = scenario.steps_total as usize + 1;
+        let mut ids = vec!["reference".to_string()];
+        ids.extend(scenario.vehicles.iter().map(|v| v.id.clone()));
+        Trajectory {
+            states: vec![vec![State::default(); steps]; ids.len()],
+            ids,
+            t0: scenario.t0,
+            dt: scenario.dt,
+        }
+    }
+
+    /// Number of recorded steps (steps_total + 1).
+    pub fn len(&self) -> usize {
+        self.states.first().map_or(0, Vec::len)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Time of step `i`, computed as the simulator does.
+    pub fn time(&self, step: usize) -> f64 {
+        self.t0 + step as f64 * self.dt
+    }
+
+    /// The agent index of a vehicle's parent.
+    pub fn parent_agent(parent: Parent) -> usize {
+        match parent {
+            Parent::Reference => 0,
+            Parent::Vehicle(j) => j + 1,
+        }
+    }
+}
