@@ -9,6 +9,7 @@
 //! - [`transport`]: the iceoryx2 shared-memory messages and services (no maths).
 
 pub mod lie;
+pub mod control;
 pub mod scenario;
 pub mod record;
 pub mod transport;

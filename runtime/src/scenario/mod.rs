@@ -2,4 +2,5 @@
 
 mod model;
 
-pub use model::{Discretization, Law, LawKind, Model, Parent, Reference, Scenario, Vehicle};
+pub use crate::control::{Discretization, Law, LawKind};
+pub use model::{Model, Parent, Reference, Scenario, Vehicle};

@@ -1,60 +1,8 @@
 //! The validated scenario: what every layer above `scenario` works from.
 
+use crate::control::Law;
 use crate::lie::{Se2, Twist};
 use std::path::PathBuf;
-
-/// Which of the paper's laws drives the vehicles before tf (after tf all use eq. 22,
-/// except `smooth`, whose gain after tf is 1/tau).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum LawKind {
-    /// Eq. 21 then eq. 22 (together eq. 23): real-time feedback with gain 1/(tf - t).
-    Switching,
-    /// Eq. 20 (Theorem 1): the constant twist planned at t0, then eq. 22.
-    OpenLoop,
-    /// Eq. 24: gain 1/(tf + tau - t) before tf and 1/tau after.
-    Smooth,
-    /// This project's minimiser of cost (9): straight-line relative position, then eq. 22.
-    Geodesic,
-}
-
-impl LawKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            LawKind::Switching => "switching",
-            LawKind::OpenLoop => "open-loop",
-            LawKind::Smooth => "smooth",
-            LawKind::Geodesic => "geodesic",
-        }
-    }
-}
-
-/// How the continuous law becomes a per-step twist held over dt.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Discretization {
-    /// Sample the continuous law at t_i (zero-order hold).
-    Zoh,
-    /// Choose the twist whose exact flow lands on the continuous law's next point.
-    Exact,
-}
-
-impl Discretization {
-    pub fn name(self) -> &'static str {
-        match self {
-            Discretization::Zoh => "zoh",
-            Discretization::Exact => "exact",
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Law {
-    pub kind: LawKind,
-    /// Gain of eq. 22 after tf.
-    pub alpha: f64,
-    /// Eq. 24's tau (only for `smooth`).
-    pub tau: f64,
-    pub discretization: Discretization,
-}
 
 /// Holonomic (eq. 5) or unicycle (eq. 6, no lateral velocity once in formation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
