@@ -1,1 +1,5 @@
+//! The `formation` command: checks and simulates scenarios, launches and supervises
+//! the multi-process runtime, and runs the benchmarks.
 
+pub mod bench;
+pub mod cli;

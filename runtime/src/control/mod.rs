@@ -7,5 +7,6 @@
 //! vehicle applying its law to its own parent.
 
 mod law;
+pub mod nonholonomic;
 
 pub use law::{Discretization, Law, LawKind};

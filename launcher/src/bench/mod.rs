@@ -1,0 +1,3 @@
+//! `formation bench ...`: measurements, each beside its baseline in the same run.
+
+pub mod latency;
