@@ -11,5 +11,6 @@
 pub mod lie;
 pub mod control;
 pub mod scenario;
+pub mod sim;
 pub mod record;
 pub mod transport;

@@ -4,9 +4,24 @@
 //! another vehicle), with `e = g_j^-1 g_k` and the desired relative configuration
 //! `e*`. A law gives the vehicle's body twist from its pose, its parent's pose and
 //! its parent's twist; the directed tree (eq. 25) is nothing more than every
-//! vehicle applying its law to its own parent.
+//! vehicle applying its law to its own parent, with the parent's current twist.
+//!
+//! - [`continuous`]: eq. 20, 21, 22, 24 and the geodesic law at one instant.
+//! - [`exact`]: the one-step targets of the `exact` discretization.
+//! - [`Controller`]: one vehicle's law, evaluated per step (used by the simulator and
+//!   by the vehicle processes alike).
+//! - [`kinematics`]: propagation (eq. 1 under a zero-order hold), relative twist
+//!   (eq. 8) and the formation error.
+//! - [`nonholonomic`]: Theorem 3 (eq. 30/31).
 
+pub mod continuous;
+mod controller;
+pub mod exact;
+pub mod kinematics;
 mod law;
 pub mod nonholonomic;
+mod timing;
 
+pub use controller::Controller;
 pub use law::{Discretization, Law, LawKind};
+pub use timing::Timing;

@@ -1,6 +1,12 @@
 //! What a run leaves: the trajectory, the report and the plots.
 
-mod trajectory;
+mod csv;
+mod outputs;
 pub mod plot;
+mod report;
+mod trajectory;
 
+pub use csv::{write_csv, HEADER};
+pub use outputs::{write_outputs, OutputWriteError};
+pub use report::{Desired, Report, VehicleReport};
 pub use trajectory::{State, Trajectory};

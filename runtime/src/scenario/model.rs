@@ -1,6 +1,6 @@
 //! The validated scenario: what every layer above `scenario` works from.
 
-use crate::control::Law;
+use crate::control::{Controller, Law, Timing};
 use crate::lie::{Se2, Twist};
 use std::path::PathBuf;
 
@@ -93,5 +93,27 @@ impl Scenario {
     /// The deepest vehicle's depth (0 with no vehicles).
     pub fn depth(&self) -> usize {
         self.vehicles.iter().map(|v| v.depth).max().unwrap_or(0)
+    }
+}
+
+impl Scenario {
+    /// The run's discrete clock.
+    pub fn timing(&self) -> Timing {
+        Timing { t0: self.t0, tf: self.tf, dt: self.dt, steps_to_tf: self.steps_to_tf }
+    }
+
+    /// The initial pose of a vehicle's parent.
+    pub fn initial_pose(&self, parent: Parent) -> Se2 {
+        match parent {
+            Parent::Reference => self.reference.pose,
+            Parent::Vehicle(j) => self.vehicles[j].pose,
+        }
+    }
+
+    /// Vehicle `k`'s law, with e(t0) from the initial poses.
+    pub fn controller(&self, k: usize) -> Controller {
+        let v = &self.vehicles[k];
+        let initial = self.initial_pose(v.parent).between(&v.pose);
+        Controller::new(self.law, self.timing(), v.desired, initial)
     }
 }

@@ -1,0 +1,92 @@
+//! `report.json`: per-vehicle terminal error at tf, final error, cost (9) and
+//! lateral velocity, judged against the scenario's tolerance.
+
+use super::Trajectory;
+use crate::control::kinematics::{formation_error, relative_twist};
+use crate::scenario::Scenario;
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Desired {
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VehicleReport {
+    pub id: String,
+    pub parent: String,
+    /// e* with its heading resolved (eq. 30/31 where asked for).
+    pub desired: Desired,
+    /// |log(e*^-1 g_j^-1 g_k)| at tf.
+    pub terminal_error: f64,
+    /// The same at t_end.
+    pub final_error: f64,
+    /// J_k = 1/2 sum_{t_i < tf} |xi_e(t_i)|^2 dt, the discrete cost (9).
+    pub cost: f64,
+    /// max |vy| of the vehicle's own twist for t >= tf.
+    pub max_lateral_after_tf: f64,
+    /// Times the vehicle's process was restarted.
+    pub restarts: u32,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    pub scenario: String,
+    /// "simulate", "deterministic" or "realtime".
+    pub mode: String,
+    pub law: String,
+    pub discretization: String,
+    pub passed: bool,
+    pub tolerance: f64,
+    pub vehicles: Vec<VehicleReport>,
+}
+
+impl Report {
+    /// Evaluates a recorded run of `scenario`.
+    pub fn evaluate(scenario: &Scenario, trajectory: &Trajectory, mode: &str) -> Report {
+        let tf_step = scenario.steps_to_tf as usize;
+        let last = scenario.steps_total as usize;
+        let vehicles: Vec<_> = scenario
+            .vehicles
+            .iter()
+            .enumerate()
+            .map(|(k, v)| {
+                let own = &trajectory.states[k + 1];
+                let parent = &trajectory.states[Trajectory::parent_agent(v.parent)];
+                let error_at = |i: usize| formation_error(&v.desired, &parent[i].pose, &own[i].pose);
+                let cost = 0.5
+                    * scenario.dt
+                    * (0..tf_step)
+                        .map(|i| {
+                            let e = parent[i].pose.between(&own[i].pose);
+                            relative_twist(&e, own[i].twist, parent[i].twist).norm_squared()
+                        })
+                        .sum::<f64>();
+                let max_lateral_after_tf =
+                    own[tf_step..=last].iter().map(|s| s.twist.vy.abs()).fold(0.0, f64::max);
+                VehicleReport {
+                    id: v.id.clone(),
+                    parent: scenario.parent_id(v.parent).to_string(),
+                    desired: Desired { x: v.desired.x, y: v.desired.y, theta: v.desired.theta() },
+                    terminal_error: error_at(tf_step),
+                    final_error: error_at(last),
+                    cost,
+                    max_lateral_after_tf,
+                    restarts: 0,
+                }
+            })
+            .collect();
+        let passed = vehicles.iter().all(|v| v.terminal_error <= scenario.tolerance);
+        Report {
+            scenario: scenario.name.clone(),
+            mode: mode.to_string(),
+            law: scenario.law.kind.name().to_string(),
+            discretization: scenario.law.discretization.name().to_string(),
+            passed,
+            tolerance: scenario.tolerance,
+            vehicles,
+        }
+    }
+}

@@ -1,0 +1,38 @@
+//! The single-process simulator: every vehicle of the tree stepped in one loop.
+//!
+//! This is the reference result of a scenario. The multi-process runtime evaluates
+//! the same [`Controller`](crate::control::Controller) and the same
+//! [`propagate`](crate::control::kinematics::propagate) in each vehicle's process,
+//! and in deterministic mode must reproduce this trajectory bit for bit.
+
+use crate::control::kinematics::propagate;
+use crate::record::{State, Trajectory};
+use crate::scenario::Scenario;
+
+/// Runs the scenario from t0 to t_end.
+///
+/// At step i the reference holds its constant twist; each vehicle, parents first,
+/// evaluates its law on its own pose and its parent's pose and twist of step i;
+/// then every pose is propagated over dt with the held twist.
+pub fn simulate(scenario: &Scenario) -> Trajectory {
+    let mut trajectory = Trajectory::new(scenario);
+    let controllers: Vec<_> = (0..scenario.vehicles.len()).map(|k| scenario.controller(k)).collect();
+    let parents: Vec<_> =
+        scenario.vehicles.iter().map(|v| Trajectory::parent_agent(v.parent)).collect();
+    let dt = scenario.dt;
+    let mut poses: Vec<_> = std::iter::once(scenario.reference.pose)
+        .chain(scenario.vehicles.iter().map(|v| v.pose))
+        .collect();
+    let mut twists = vec![scenario.reference.twist; poses.len()];
+    for step in 0..=scenario.steps_total {
+        for &k in &scenario.order {
+            let p = parents[k];
+            twists[k + 1] = controllers[k].twist(step, &poses[k + 1], &poses[p], twists[p]);
+        }
+        for (agent, (pose, twist)) in poses.iter_mut().zip(&twists).enumerate() {
+            trajectory.states[agent][step as usize] = State { pose: *pose, twist: *twist };
+            *pose = propagate(pose, *twist, dt);
+        }
+    }
+    trajectory
+}
