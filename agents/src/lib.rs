@@ -1,1 +1,36 @@
-pub fn placeholder() {}
+//! The processes of a formation run, one OS process each: the reference, every
+//! vehicle and the monitor. The launcher starts them (as `formation agent ...`),
+//! they meet in the run's iceoryx2 namespace and exchange states along the tree.
+//!
+//! - [`reference`]: publishes the root trajectory.
+//! - [`vehicle`]: subscribes to its parent, evaluates its law, publishes.
+//! - [`monitor`]: subscribes to everyone, records, judges, writes the outputs.
+//! - [`ports`]: where a process opens its ports and waits for its subscribers.
+//! - [`launcher_link`]: the one-line protocol on stdin/stdout with the launcher.
+
+pub mod config;
+mod error;
+pub mod launcher_link;
+pub mod lifecycle;
+pub mod monitor;
+pub mod pacing;
+pub mod ports;
+pub mod reference;
+pub mod topology;
+pub mod vehicle;
+
+pub use config::{AgentConfig, Mode, Role};
+pub use error::AgentError;
+
+use formation_runtime::scenario;
+
+/// Runs one agent process to completion.
+pub fn run(config: &AgentConfig) -> Result<(), AgentError> {
+    lifecycle::die_with_launcher(config.launcher_pid)?;
+    let scenario = scenario::load(&config.scenario)?;
+    match config.role {
+        Role::Reference => reference::run(config, &scenario),
+        Role::Vehicle => vehicle::run(config, &scenario),
+        Role::Monitor => monitor::run(config, &scenario),
+    }
+}

@@ -15,6 +15,15 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Validate a scenario file and print what it describes.
+    Check(crate::commands::check::CheckArgs),
+    /// Run a scenario in this one process and write report, trajectory and plots.
+    Simulate(crate::commands::simulate::SimulateArgs),
+    /// Run a scenario with one OS process per vehicle over iceoryx2 shared memory.
+    Launch(crate::commands::launch::LaunchArgs),
+    /// Internal: one process of a launched run.
+    #[command(hide = true)]
+    Agent(crate::commands::agent::AgentArgs),
     /// Measure the runtime against its baselines.
     #[command(subcommand)]
     Bench(BenchCommand),

@@ -3,3 +3,8 @@
 
 pub mod bench;
 pub mod cli;
+pub mod commands;
+pub mod exit;
+pub mod launch;
+pub mod out_dir;
+pub mod summary;

@@ -2,8 +2,9 @@
 //! 2 bad input or usage, 3 runtime failure.
 
 use clap::Parser;
-use formation_launcher::bench;
 use formation_launcher::cli::{BenchCommand, Cli, Command};
+use formation_launcher::exit::Exit;
+use formation_launcher::{bench, commands};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -11,18 +12,23 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            return ExitCode::from(if e.use_stderr() { Exit::BadInput as u8 } else { 0 });
         }
     };
     let result = match &cli.command {
+        Command::Check(args) => commands::check::run(args),
+        Command::Simulate(args) => commands::simulate::run(args),
+        Command::Launch(args) => commands::launch::run(args),
+        Command::Agent(args) => commands::agent::run(args),
         Command::Bench(BenchCommand::Latency(args)) => bench::latency::run(args),
         Command::BenchPeer(args) => bench::latency::run_peer(args),
     };
-    match result {
-        Ok(code) => ExitCode::from(code as u8),
+    let exit = match result {
+        Ok(exit) => exit,
         Err(e) => {
             eprintln!("formation: {e:#}");
-            ExitCode::from(3)
+            Exit::for_error(&e)
         }
-    }
+    };
+    ExitCode::from(exit as u8)
 }

@@ -1,6 +1,6 @@
 //! Writes a run's output folder: report.json, trajectory.csv and the three plots.
 
-use super::{write_csv, Report, Trajectory};
+use super::{plot, write_csv, Report, Trajectory};
 use crate::scenario::Scenario;
 use std::fs;
 use std::io::{self, BufWriter, Write};
@@ -28,9 +28,11 @@ pub fn write_outputs(
     let json = serde_json::to_string_pretty(report).map_err(io::Error::other);
     write_file(&at("report.json"), |w| w.write_all(json?.as_bytes()))?;
     write_file(&at("trajectory.csv"), |w| write_csv(trajectory, w))?;
-    let plots: [(&str, String); 0] = []; // PLOTS-PENDING
-    let _ = scenario;
-    for (name, svg) in plots {
+    for (name, svg) in [
+        ("plane.svg", plot::plane(scenario, trajectory)),
+        ("states.svg", plot::states(scenario, trajectory)),
+        ("error.svg", plot::error(scenario, trajectory)),
+    ] {
         write_file(&at(name), |w| w.write_all(svg.as_bytes()))?;
     }
     Ok(())

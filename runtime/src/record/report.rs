@@ -1,7 +1,7 @@
 //! `report.json`: per-vehicle terminal error at tf, final error, cost (9) and
 //! lateral velocity, judged against the scenario's tolerance.
 
-use super::Trajectory;
+use super::{RuntimeStats, Trajectory};
 use crate::control::kinematics::{formation_error, relative_twist};
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
@@ -41,6 +41,9 @@ pub struct Report {
     pub passed: bool,
     pub tolerance: f64,
     pub vehicles: Vec<VehicleReport>,
+    /// Filled by the multi-process runtime's monitor.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub runtime: Option<RuntimeStats>,
 }
 
 impl Report {
@@ -87,6 +90,7 @@ impl Report {
             passed,
             tolerance: scenario.tolerance,
             vehicles,
+            runtime: None,
         }
     }
 }

@@ -1,6 +1,19 @@
 //! Scenario files: the TOML model, its validation and the formation tree.
 
+mod error;
+pub mod generate;
+mod location;
 mod model;
+mod parse;
+mod raw;
+mod validate;
 
 pub use crate::control::{Discretization, Law, LawKind};
+pub use error::{Diagnostic, ScenarioError};
+pub use generate::{Shape, UnknownShape, generate};
+pub use location::Position;
 pub use model::{Model, Parent, Reference, Scenario, Vehicle};
+pub use parse::{load, parse};
+pub use validate::{
+    DEFAULT_ALPHA, DEFAULT_TOLERANCE, MAX_ID_LEN, MAX_STEPS, NONHOLONOMIC, REFERENCE,
+};

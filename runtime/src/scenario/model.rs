@@ -87,7 +87,11 @@ impl Scenario {
 
     /// Indices of the vehicles whose parent is `parent`.
     pub fn children(&self, parent: Parent) -> impl Iterator<Item = usize> + '_ {
-        self.vehicles.iter().enumerate().filter(move |(_, v)| v.parent == parent).map(|(k, _)| k)
+        self.vehicles
+            .iter()
+            .enumerate()
+            .filter(move |(_, v)| v.parent == parent)
+            .map(|(k, _)| k)
     }
 
     /// The deepest vehicle's depth (0 with no vehicles).
@@ -99,7 +103,12 @@ impl Scenario {
 impl Scenario {
     /// The run's discrete clock.
     pub fn timing(&self) -> Timing {
-        Timing { t0: self.t0, tf: self.tf, dt: self.dt, steps_to_tf: self.steps_to_tf }
+        Timing {
+            t0: self.t0,
+            tf: self.tf,
+            dt: self.dt,
+            steps_to_tf: self.steps_to_tf,
+        }
     }
 
     /// The initial pose of a vehicle's parent.

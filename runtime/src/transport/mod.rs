@@ -1,1 +1,31 @@
 //! The iceoryx2 shared-memory transport: messages, services and per-run namespaces.
+//!
+//! No maths and no scenario knowledge: an agent's state is a [`StateMsg`]; agent `a` publishes
+//! batches of them on `state/<a>` (plus a notification on `state/<a>/ev`) with a
+//! [`StatePublisher`]; its children and the monitor read them with [`StateSubscriber`]s and
+//! block in a [`Waiter`]. All resources of one run live in its [`RunNamespace`], which can be
+//! wiped after the run (also after a crash). Every process of a run opens the state services
+//! with the same [`ServiceLimits`].
+
+mod cleanup;
+mod clock;
+mod error;
+mod fdlimit;
+mod limits;
+mod message;
+mod namespace;
+mod publisher;
+mod services;
+mod subscriber;
+mod waiter;
+
+pub use clock::monotonic_ns;
+pub use error::{SampleFault, TransportError};
+pub use fdlimit::{open_fds, raise_fd_limit};
+pub use limits::{Delivery, ServiceLimits};
+pub use message::{LAYOUT, RIGID_TOL, StateMsg};
+pub use namespace::{BASE_DIR, MAX_RUN_ID_LEN, RunNamespace, SHM_DIR};
+pub use publisher::StatePublisher;
+pub use services::{event_ids, event_service_name, state_service_name};
+pub use subscriber::StateSubscriber;
+pub use waiter::Waiter;

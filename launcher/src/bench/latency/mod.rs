@@ -9,10 +9,10 @@ pub struct LatencyArgs {}
 #[derive(Debug, Args)]
 pub struct PeerArgs {}
 
-pub fn run(_args: &LatencyArgs) -> anyhow::Result<i32> {
+pub fn run(_args: &LatencyArgs) -> anyhow::Result<crate::exit::Exit> {
     anyhow::bail!("not built yet")
 }
 
-pub fn run_peer(_args: &PeerArgs) -> anyhow::Result<i32> {
+pub fn run_peer(_args: &PeerArgs) -> anyhow::Result<crate::exit::Exit> {
     anyhow::bail!("not built yet")
 }

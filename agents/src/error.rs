@@ -1,0 +1,27 @@
+//! Why an agent process failed.
+
+use formation_runtime::record::OutputWriteError;
+use formation_runtime::scenario::ScenarioError;
+use formation_runtime::transport::TransportError;
+
+#[derive(Debug, thiserror::Error)]
+pub enum AgentError {
+    #[error("scenario: {0}")]
+    Scenario(#[from] ScenarioError),
+    #[error("transport: {0}")]
+    Transport(#[from] TransportError),
+    #[error("outputs: {0}")]
+    Output(#[from] OutputWriteError),
+    #[error("setup: {0}")]
+    Setup(String),
+    #[error("launcher pipe: {0}")]
+    LauncherLink(std::io::Error),
+    #[error("launcher protocol: {0}")]
+    Protocol(String),
+    #[error("agent {id} is not in the scenario")]
+    UnknownAgent { id: String },
+    #[error("{0}")]
+    Stalled(String),
+    #[error("deterministic stream of {agent} skipped from step {expected} to {got}: a sample was lost")]
+    LostSample { agent: String, expected: u64, got: u64 },
+}

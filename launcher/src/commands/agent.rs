@@ -1,0 +1,67 @@
+//! `formation agent ...` (hidden): the entry point of every child process of a run.
+
+use crate::exit::Exit;
+use clap::{Args, ValueEnum};
+use formation_agents::{AgentConfig, Mode, Role};
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum RoleArg {
+    Reference,
+    Vehicle,
+    Monitor,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModeArg {
+    Deterministic,
+    Realtime,
+}
+
+impl ModeArg {
+    pub fn mode(self) -> Mode {
+        match self {
+            ModeArg::Deterministic => Mode::Deterministic,
+            ModeArg::Realtime => Mode::Realtime,
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct AgentArgs {
+    #[arg(long, value_enum)]
+    pub role: RoleArg,
+    #[arg(long)]
+    pub id: String,
+    #[arg(long)]
+    pub run: String,
+    #[arg(long)]
+    pub scenario: PathBuf,
+    #[arg(long, value_enum)]
+    pub mode: ModeArg,
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long)]
+    pub launcher_pid: u32,
+}
+
+pub fn run(args: &AgentArgs) -> anyhow::Result<Exit> {
+    let config = AgentConfig {
+        role: match args.role {
+            RoleArg::Reference => Role::Reference,
+            RoleArg::Vehicle => Role::Vehicle,
+            RoleArg::Monitor => Role::Monitor,
+        },
+        id: args.id.clone(),
+        run: args.run.clone(),
+        scenario: args.scenario.clone(),
+        mode: args.mode.mode(),
+        speed: args.speed,
+        out: args.out.clone(),
+        launcher_pid: args.launcher_pid,
+    };
+    formation_agents::run(&config).map_err(|e| anyhow::anyhow!("{} {}: {e}", config.role.name(), config.id))?;
+    Ok(Exit::Passed)
+}

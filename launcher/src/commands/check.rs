@@ -1,0 +1,32 @@
+//! `formation check SCENARIO`: validate only.
+
+use crate::exit::Exit;
+use clap::Args;
+use formation_runtime::scenario;
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// The scenario file (TOML).
+    pub scenario: PathBuf,
+}
+
+pub fn run(args: &CheckArgs) -> anyhow::Result<Exit> {
+    let s = scenario::load(&args.scenario)?;
+    println!(
+        "{}: ok: {} vehicles, depth {}, {} law ({}), tf = {} ({} steps), t_end = {} ({} steps)",
+        args.scenario.display(),
+        s.vehicles.len(),
+        s.depth(),
+        s.law.kind.name(),
+        s.law.discretization.name(),
+        s.tf,
+        s.steps_to_tf,
+        s.t_end,
+        s.steps_total
+    );
+    for v in s.vehicles.iter().filter(|v| v.nonholonomic_heading) {
+        println!("  {}: non-holonomic heading (eq. 30) resolved to {:.4} rad", v.id, v.desired.theta());
+    }
+    Ok(Exit::Passed)
+}

@@ -1,0 +1,27 @@
+//! `formation simulate SCENARIO [--out DIR]`: run every vehicle in this one process.
+
+use crate::exit::Exit;
+use crate::{out_dir, summary};
+use clap::Args;
+use formation_runtime::record::{write_outputs, Report};
+use formation_runtime::{scenario, sim};
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Output folder (default: a fresh folder under runs/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+pub fn run(args: &SimulateArgs) -> anyhow::Result<Exit> {
+    let s = scenario::load(&args.scenario)?;
+    let trajectory = sim::simulate(&s);
+    let report = Report::evaluate(&s, &trajectory, "simulate");
+    let dir = out_dir::resolve(args.out.as_deref(), &s.name);
+    write_outputs(&dir, &s, &trajectory, &report)?;
+    println!("{}", summary::render(&report, &dir));
+    Ok(Exit::from_passed(report.passed))
+}

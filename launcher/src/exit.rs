@@ -1,0 +1,33 @@
+//! The documented exit codes of `formation`, and which error maps to which.
+
+use formation_runtime::scenario::ScenarioError;
+
+/// 0 passed, 1 ran but a terminal error exceeds the tolerance, 2 bad input or usage,
+/// 3 runtime failure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Exit {
+    Passed = 0,
+    ToleranceNotMet = 1,
+    BadInput = 2,
+    RuntimeFailure = 3,
+}
+
+impl Exit {
+    pub fn from_passed(passed: bool) -> Exit {
+        if passed { Exit::Passed } else { Exit::ToleranceNotMet }
+    }
+
+    /// The exit code for a command that failed with `error`: bad input (a scenario
+    /// or argument error) is 2, anything else 3.
+    pub fn for_error(error: &anyhow::Error) -> Exit {
+        let bad_input = error
+            .chain()
+            .any(|cause| cause.is::<ScenarioError>() || cause.is::<BadInput>());
+        if bad_input { Exit::BadInput } else { Exit::RuntimeFailure }
+    }
+}
+
+/// An argument that clap accepted but that makes no sense (exit code 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct BadInput(pub String);

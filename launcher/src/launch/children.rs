@@ -1,0 +1,92 @@
+//! The launcher's table of its child processes: it learns of each death from
+//! waitpid at once, and signals only children it has not reaped yet, by pid, so a
+//! recycled pid is never hit.
+
+use std::collections::HashMap;
+use std::sync::mpsc::Sender;
+use std::sync::{Arc, Mutex};
+
+/// How a child ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ended {
+    Exited(i32),
+    Signaled(i32),
+}
+
+impl std::fmt::Display for Ended {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Ended::Exited(code) => write!(f, "exited with code {code}"),
+            Ended::Signaled(sig) => write!(f, "was killed by signal {sig}"),
+        }
+    }
+}
+
+/// Live children by pid, shared between the supervisor and the reaper thread.
+#[derive(Clone, Default)]
+pub struct Children {
+    alive: Arc<Mutex<HashMap<u32, usize>>>,
+}
+
+impl Children {
+    /// Registers child `pid` as agent number `index`.
+    pub fn add(&self, pid: u32, index: usize) {
+        self.lock().insert(pid, index);
+    }
+
+    pub fn alive(&self) -> usize {
+        self.lock().len()
+    }
+
+    /// Sends `signal` to every child still alive.
+    pub fn signal_all(&self, signal: i32) {
+        for &pid in self.lock().keys() {
+            // SAFETY: kill(2) on a pid we spawned and have not reaped (a zombie at worst).
+            unsafe { libc::kill(pid as libc::pid_t, signal) };
+        }
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<u32, usize>> {
+        self.alive.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    /// Reaps children as they die and reports `(agent index, how it ended)`, until
+    /// no child is left. Waits without reaping first (WNOWAIT), so the pid stays
+    /// reserved while it is removed from the table.
+    pub fn spawn_reaper(&self, events: Sender<super::events::Event>) -> std::thread::JoinHandle<()> {
+        let table = self.clone();
+        std::thread::Builder::new()
+            .name("reaper".into())
+            .spawn(move || loop {
+                // SAFETY: waitid with a zeroed siginfo_t out-parameter.
+                let mut info: libc::siginfo_t = unsafe { std::mem::zeroed() };
+                let rc = unsafe { libc::waitid(libc::P_ALL, 0, &mut info, libc::WEXITED | libc::WNOWAIT) };
+                if rc != 0 {
+                    let err = std::io::Error::last_os_error();
+                    if err.raw_os_error() == Some(libc::EINTR) {
+                        continue;
+                    }
+                    return; // ECHILD: nobody left
+                }
+                // SAFETY: filled by a successful waitid.
+                let pid = unsafe { info.si_pid() } as u32;
+                let mut alive = table.lock();
+                let index = alive.remove(&pid);
+                let mut status = 0;
+                // SAFETY: reaps exactly the child reported above.
+                unsafe { libc::waitpid(pid as libc::pid_t, &mut status, 0) };
+                drop(alive);
+                let ended = if libc::WIFSIGNALED(status) {
+                    Ended::Signaled(libc::WTERMSIG(status))
+                } else {
+                    Ended::Exited(libc::WEXITSTATUS(status))
+                };
+                if let Some(index) = index {
+                    if events.send(super::events::Event::Ended { index, ended }).is_err() {
+                        return;
+                    }
+                }
+            })
+            .expect("spawning the reaper thread")
+    }
+}

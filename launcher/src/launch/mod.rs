@@ -1,0 +1,13 @@
+//! Launching and supervising a multi-process run: spawn the tree's processes, hand
+//! them the common start instant, follow the monitor's progress, and clean the
+//! run's shared memory whatever happens.
+
+pub mod agents_file;
+pub mod children;
+pub mod events;
+pub mod interrupt;
+pub mod progress;
+pub mod spawn;
+mod supervisor;
+
+pub use supervisor::{supervise, Outcome};

@@ -1,0 +1,68 @@
+//! Where the agent processes are spawned: `formation agent ...` re-executed from this
+//! binary, each in its own process group (so a Ctrl-C reaches the launcher, which
+//! then stops them), stdin/stdout piped for the control protocol, stderr to a log.
+
+use crate::commands::agent::ModeArg;
+use anyhow::Context;
+use std::fs::File;
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{ChildStdin, ChildStdout, Command, Stdio};
+
+/// One agent as the launcher knows it.
+#[derive(Debug, Clone)]
+pub struct AgentSpec {
+    pub id: String,
+    /// "reference", "vehicle" or "monitor".
+    pub role: &'static str,
+    /// The parent's id for vehicles.
+    pub parent: Option<String>,
+}
+
+/// What every agent of the run is given.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    pub run_id: String,
+    pub scenario: PathBuf,
+    pub mode: ModeArg,
+    pub speed: f64,
+    pub out: PathBuf,
+    pub logs: PathBuf,
+}
+
+/// A started agent: its pid and its ends of the control pipes.
+pub struct Spawned {
+    pub pid: u32,
+    pub stdin: ChildStdin,
+    pub stdout: ChildStdout,
+    pub log: PathBuf,
+}
+
+pub fn spawn(exe: &Path, run: &RunSpec, agent: &AgentSpec) -> anyhow::Result<Spawned> {
+    let log = run.logs.join(format!("{}.log", agent.id));
+    let stderr = File::create(&log).with_context(|| format!("cannot create {}", log.display()))?;
+    let mode = match run.mode {
+        ModeArg::Deterministic => "deterministic",
+        ModeArg::Realtime => "realtime",
+    };
+    let mut child = Command::new(exe)
+        .arg("agent")
+        .args(["--role", agent.role, "--id", &agent.id, "--run", &run.run_id, "--mode", mode])
+        .arg("--scenario")
+        .arg(&run.scenario)
+        .arg("--out")
+        .arg(&run.out)
+        .args(["--speed", &run.speed.to_string()])
+        .args(["--launcher-pid", &std::process::id().to_string()])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(stderr)
+        .process_group(0)
+        .spawn()
+        .with_context(|| format!("cannot start the {} process {}", agent.role, agent.id))?;
+    let (Some(stdin), Some(stdout)) = (child.stdin.take(), child.stdout.take()) else {
+        anyhow::bail!("no control pipe to {}", agent.id);
+    };
+    // The child is reaped by the launcher's reaper (waitpid), not through `Child`.
+    Ok(Spawned { pid: child.id(), stdin, stdout, log })
+}

@@ -1,0 +1,43 @@
+//! What the multi-process runtime adds to a report: wall time, per-edge message age
+//! and deadline misses (realtime), samples lost or rejected.
+
+use serde::{Deserialize, Serialize};
+
+/// Message age along one edge of the tree (parent -> child), as the child saw it:
+/// receive time minus send time of the parent sample it used, per step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EdgeLatency {
+    pub parent: String,
+    pub child: String,
+    pub samples: u64,
+    pub p50_ns: u64,
+    pub p99_ns: u64,
+    pub max_ns: u64,
+    /// Steps at which the parent's latest sample was more than 2 dt older than the
+    /// step's time (or no sample had arrived yet).
+    pub deadline_misses: u64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RuntimeStats {
+    /// From the common start instant to the last sample recorded.
+    pub wall_s: f64,
+    /// Scenario seconds per wall-clock second (realtime mode).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub speed: Option<f64>,
+    /// States the monitor never received (realtime: overwritten or late).
+    pub missing_states: u64,
+    /// States that failed validation (non-finite, non-rigid, wrong layout) at the monitor.
+    pub rejected_states: u64,
+    pub edges: Vec<EdgeLatency>,
+}
+
+/// Percentile by nearest rank of an unsorted list (sorted in place); 0 when empty.
+pub fn percentile(values: &mut [u64], q: f64) -> u64 {
+    if values.is_empty() {
+        return 0;
+    }
+    values.sort_unstable();
+    let rank = ((q * values.len() as f64).ceil() as usize).clamp(1, values.len());
+    values[rank - 1]
+}

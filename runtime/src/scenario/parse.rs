@@ -1,0 +1,116 @@
+//! Reading a scenario file: text to raw TOML (syntax and type errors) to a validated scenario.
+
+use super::error::{Diagnostic, Diagnostics, ScenarioError};
+use super::location::Position;
+use super::model::Scenario;
+use super::raw::RawScenario;
+use super::validate::validate;
+use std::ops::Range;
+use std::path::Path;
+
+/// Reads and validates the scenario file at `path`.
+///
+/// An unreadable file, or one that is not UTF-8, is an error naming `path`.
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    let bytes = std::fs::read(path).map_err(|source| ScenarioError::Unreadable {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    match std::str::from_utf8(&bytes) {
+        Ok(text) => parse(text, path),
+        Err(e) => {
+            let valid = bytes.get(..e.valid_up_to()).unwrap_or_default();
+            // The valid prefix is UTF-8 by construction; without it, no position.
+            let position = std::str::from_utf8(valid)
+                .ok()
+                .map(|prefix| Position::of_offset(prefix, prefix.len()));
+            Err(ScenarioError::Invalid {
+                path: path.to_path_buf(),
+                diagnostics: vec![Diagnostic::new(
+                    position,
+                    format!("the file is not valid UTF-8 (at byte {})", e.valid_up_to()),
+                )],
+            })
+        }
+    }
+}
+
+/// Parses and validates scenario text; `source` names the file in messages and in
+/// [`Scenario::source`].
+pub fn parse(text: &str, source: &Path) -> Result<Scenario, ScenarioError> {
+    match toml::from_str::<RawScenario>(text) {
+        Ok(raw) => validate(raw, text, source),
+        Err(e) => {
+            let mut d = Diagnostics::new(text);
+            let span = e.span();
+            let message = explain(text, span.clone(), e.message());
+            match span {
+                // An empty span at the start is the document itself (a missing top-level key).
+                Some(span) if span != (0..0) => d.at(span, message),
+                _ => d.general(message),
+            }
+            Err(d.into_error(source))
+        }
+    }
+}
+
+/// toml's message, in this file format's words and with the key it concerns.
+fn explain(text: &str, span: Option<Range<usize>>, message: &str) -> String {
+    let message = message
+        .replace("missing field", "missing key")
+        .replace("unknown field", "unknown key")
+        .replace("expected f64", "expected a number");
+    let Some(span) = span else { return message };
+    let slice = text.get(span.clone()).unwrap_or_default();
+    if message == "duplicate key" && !slice.is_empty() {
+        return format!("duplicate key `{slice}`");
+    }
+    if message.starts_with("missing key") {
+        if span == (0..0) {
+            return format!("{message} (at the top level)");
+        }
+        if slice.starts_with('[') {
+            return format!("{message} in {slice}");
+        }
+        if let Some(key) = key_before(text, span.start) {
+            return format!("{message} in `{key}`");
+        }
+        return message;
+    }
+    if message.starts_with("invalid type") || message.starts_with("unknown variant") {
+        if let Some(key) = key_before(text, span.start) {
+            return format!("{key}: {message}");
+        }
+    }
+    message
+}
+
+/// The key of `key = <value at offset>` when it is written on the same line.
+fn key_before(text: &str, offset: usize) -> Option<&str> {
+    let before = text.get(..offset)?;
+    let line = before.rsplit('\n').next().unwrap_or(before);
+    let lhs = line.trim_end().strip_suffix('=')?.trim_end();
+    let start = lhs
+        .rfind(|c: char| c.is_whitespace() || c == '{' || c == ',')
+        .map_or(0, |i| i + 1);
+    let key = lhs.get(start..)?;
+    (!key.is_empty()).then_some(key)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::key_before;
+
+    #[test]
+    fn finds_the_key_of_a_value() {
+        assert_eq!(key_before("t0 = \"zero\"", 5), Some("t0"));
+        let inline = "a = 1\npose = { x = 1, y = \"s\" }";
+        assert_eq!(key_before(inline, inline.find('"').unwrap_or(0)), Some("y"));
+        assert_eq!(
+            key_before(inline, inline.find('{').unwrap_or(0)),
+            Some("pose")
+        );
+        assert_eq!(key_before("[law]", 0), None);
+        assert_eq!(key_before("x", 99), None);
+    }
+}

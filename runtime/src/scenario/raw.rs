@@ -1,0 +1,152 @@
+//! The scenario file exactly as written: serde types with spans, before any validation.
+//!
+//! Every table denies unknown keys. Numbers are read as `f64` (TOML integers are
+//! accepted and converted); whether they are finite, positive and consistent is
+//! checked later, in `validate`, so that every such problem is reported at once.
+
+use serde::Deserialize;
+use serde::de::{self, Deserializer, Visitor};
+use std::fmt;
+use toml::Spanned;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawScenario {
+    pub name: Spanned<String>,
+    pub t0: Spanned<f64>,
+    pub tf: Spanned<f64>,
+    /// Defaults to `tf`.
+    pub t_end: Option<Spanned<f64>>,
+    pub dt: Spanned<f64>,
+    pub law: Spanned<RawLaw>,
+    pub reference: Spanned<RawReference>,
+    /// A missing `[[vehicles]]` is reported by validation ("no vehicles"), not by serde.
+    #[serde(default)]
+    pub vehicles: Vec<Spanned<RawVehicle>>,
+    pub monitor: Option<Spanned<RawMonitor>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawLaw {
+    pub kind: Spanned<RawLawKind>,
+    /// Defaults to 0.6, the paper's value.
+    pub alpha: Option<Spanned<f64>>,
+    /// Required for, and only allowed with, `kind = "smooth"`.
+    pub tau: Option<Spanned<f64>>,
+    /// Defaults to `zoh`.
+    pub discretization: Option<Spanned<RawDiscretization>>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RawLawKind {
+    Switching,
+    OpenLoop,
+    Smooth,
+    Geodesic,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RawDiscretization {
+    Zoh,
+    Exact,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawReference {
+    pub pose: Spanned<RawPose>,
+    pub twist: Spanned<RawTwist>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawPose {
+    pub x: Spanned<f64>,
+    pub y: Spanned<f64>,
+    pub theta: Spanned<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawTwist {
+    pub vx: Spanned<f64>,
+    pub vy: Spanned<f64>,
+    pub omega: Spanned<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawVehicle {
+    pub id: Spanned<String>,
+    pub parent: Spanned<String>,
+    pub pose: Spanned<RawPose>,
+    pub desired: Spanned<RawDesired>,
+    /// Defaults to `holonomic`.
+    pub model: Option<Spanned<RawModel>>,
+}
+
+/// e*: like a pose, but the heading may be left to the non-holonomic condition.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawDesired {
+    pub x: Spanned<f64>,
+    pub y: Spanned<f64>,
+    pub theta: Spanned<RawHeading>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RawModel {
+    Holonomic,
+    Unicycle,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawMonitor {
+    /// Defaults to 1e-3.
+    pub tolerance: Option<Spanned<f64>>,
+}
+
+/// A desired heading: radians, or a word (only `"nonholonomic"` is valid, which
+/// validation checks so that it can say so with the key's position).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum RawHeading {
+    Radians(f64),
+    Word(String),
+}
+
+impl<'de> Deserialize<'de> for RawHeading {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserializer.deserialize_any(HeadingVisitor)
+    }
+}
+
+struct HeadingVisitor;
+
+impl Visitor<'_> for HeadingVisitor {
+    type Value = RawHeading;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a number (radians) or the string \"nonholonomic\"")
+    }
+
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<RawHeading, E> {
+        Ok(RawHeading::Radians(v))
+    }
+
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<RawHeading, E> {
+        Ok(RawHeading::Radians(v as f64))
+    }
+
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<RawHeading, E> {
+        Ok(RawHeading::Radians(v as f64))
+    }
+
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<RawHeading, E> {
+        Ok(RawHeading::Word(v.to_owned()))
+    }
+}

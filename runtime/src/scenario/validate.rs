@@ -1,0 +1,689 @@
+//! Turns the raw file into a validated [`Scenario`]: numbers, clock, law, tree and headings.
+//!
+//! Every check runs even after an earlier one failed (as far as its inputs are
+//! known), so that one pass over a file reports all its semantic problems.
+
+use super::error::{Diagnostics, ScenarioError};
+use super::location::Position;
+use super::model::{Model, Parent, Reference, Scenario, Vehicle};
+use super::raw::{
+    RawDiscretization, RawHeading, RawLawKind, RawModel, RawPose, RawScenario, RawTwist, RawVehicle,
+};
+use crate::control::nonholonomic;
+use crate::control::{Discretization, Law, LawKind};
+use crate::lie::{Se2, Twist};
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
+use std::path::Path;
+use toml::Spanned;
+
+/// `law.alpha` when the file leaves it out: the paper's value (Example 1).
+pub const DEFAULT_ALPHA: f64 = 0.6;
+/// `monitor.tolerance` when the file leaves it out.
+pub const DEFAULT_TOLERANCE: f64 = 1e-3;
+/// The most steps a run may have (`(t_end - t0) / dt`), to bound memory.
+pub const MAX_STEPS: u64 = 10_000_000;
+/// The longest vehicle id (ids become service and file names).
+pub const MAX_ID_LEN: usize = 64;
+/// The longest scenario name.
+pub const MAX_NAME_LEN: usize = 128;
+/// The word that asks for the heading of eq. 30 (Theorem 3).
+pub const NONHOLONOMIC: &str = "nonholonomic";
+/// The parent id of the vehicles that follow the reference trajectory.
+pub const REFERENCE: &str = "reference";
+
+/// Relative tolerance on `(tf - t0) / dt` being a whole number.
+const STEP_TOLERANCE: f64 = 1e-9;
+/// Largest |Phi| (eq. 30) accepted for a unicycle.
+const LATERAL_TOLERANCE: f64 = 1e-9;
+
+/// Validates `raw` (parsed from `text`, read from `source`) into a [`Scenario`].
+pub(crate) fn validate(
+    raw: RawScenario,
+    text: &str,
+    source: &Path,
+) -> Result<Scenario, ScenarioError> {
+    let mut d = Diagnostics::new(text);
+
+    let name = check_name(&mut d, &raw.name);
+    let clock = check_clock(&mut d, &raw);
+    let horizon = clock.map(|c| c.tf - c.t0);
+    let law = check_law(&mut d, &raw, horizon);
+    let reference = check_reference(&mut d, &raw);
+    let tolerance = check_tolerance(&mut d, &raw);
+    let vehicles = check_vehicles(&mut d, text, &raw.vehicles, reference.map(|r| r.twist));
+
+    if !d.is_empty() {
+        return Err(d.into_error(source));
+    }
+    match (name, clock, law, reference, tolerance, vehicles) {
+        (
+            Some(name),
+            Some(c),
+            Some(law),
+            Some(reference),
+            Some(tolerance),
+            Some((vehicles, order)),
+        ) => Ok(Scenario {
+            name,
+            source: source.to_path_buf(),
+            t0: c.t0,
+            tf: c.tf,
+            t_end: c.t_end,
+            dt: c.dt,
+            steps_to_tf: c.steps_to_tf,
+            steps_total: c.steps_total,
+            law,
+            reference,
+            vehicles,
+            order,
+            tolerance,
+        }),
+        _ => {
+            // Every `None` above comes with a diagnostic; this is only a safety net.
+            d.general("internal error: the scenario was rejected without a reason");
+            Err(d.into_error(source))
+        }
+    }
+}
+
+/// The value of a number key if it is finite; otherwise a diagnostic.
+fn finite(d: &mut Diagnostics, key: &str, value: &Spanned<f64>) -> Option<f64> {
+    let v = *value.get_ref();
+    if v.is_finite() {
+        Some(v)
+    } else {
+        d.at(
+            value.span(),
+            format!("{key} = {v:?} is not a finite number"),
+        );
+        None
+    }
+}
+
+/// The value of a number key if it is finite and > 0; otherwise a diagnostic.
+fn positive(d: &mut Diagnostics, key: &str, value: &Spanned<f64>) -> Option<f64> {
+    let v = finite(d, key, value)?;
+    if v > 0.0 {
+        Some(v)
+    } else {
+        d.at(
+            value.span(),
+            format!("{key} = {v:?} must be greater than 0"),
+        );
+        None
+    }
+}
+
+fn check_name(d: &mut Diagnostics, name: &Spanned<String>) -> Option<String> {
+    let n = name.get_ref();
+    let ok_char = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.');
+    if n.is_empty() {
+        d.at(name.span(), "name is empty");
+        None
+    } else if n.chars().count() > MAX_NAME_LEN {
+        d.at(
+            name.span(),
+            format!("name is longer than {MAX_NAME_LEN} characters"),
+        );
+        None
+    } else if let Some(c) = n.chars().find(|&c| !ok_char(c)) {
+        d.at(
+            name.span(),
+            format!(
+                "name {n:?} contains {c:?}; names may only use A-Z, a-z, 0-9, '_', '-' and '.'"
+            ),
+        );
+        None
+    } else if n.starts_with('.') {
+        d.at(name.span(), format!("name {n:?} must not start with '.'"));
+        None
+    } else {
+        Some(n.clone())
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Clock {
+    t0: f64,
+    tf: f64,
+    t_end: f64,
+    dt: f64,
+    steps_to_tf: u64,
+    steps_total: u64,
+}
+
+fn check_clock(d: &mut Diagnostics, raw: &RawScenario) -> Option<Clock> {
+    let t0 = finite(d, "t0", &raw.t0);
+    let tf = finite(d, "tf", &raw.tf);
+    let t_end = match &raw.t_end {
+        Some(t) => finite(d, "t_end", t),
+        None => tf,
+    };
+    let dt = positive(d, "dt", &raw.dt);
+
+    let (t0, tf) = (t0?, tf?);
+    if tf <= t0 {
+        d.at(
+            raw.tf.span(),
+            format!("tf = {tf:?} must be greater than t0 = {t0:?}"),
+        );
+        return None;
+    }
+    let t_end = t_end?;
+    if let Some(t) = &raw.t_end {
+        if t_end < tf {
+            d.at(
+                t.span(),
+                format!("t_end = {t_end:?} must not be less than tf = {tf:?}"),
+            );
+            return None;
+        }
+    }
+    let dt = dt?;
+
+    let to_tf = whole_steps(d, "tf", raw.tf.span(), tf - t0, dt, raw.dt.span());
+    let total = match &raw.t_end {
+        // Too many steps to tf is too many to t_end: say it once.
+        Some(_) if to_tf == Err(StepProblem::TooMany) => Err(StepProblem::TooMany),
+        Some(t) => whole_steps(d, "t_end", t.span(), t_end - t0, dt, raw.dt.span()),
+        None => to_tf,
+    };
+    let (steps_to_tf, steps_total) = (to_tf.ok()?, total.ok()?);
+    Some(Clock {
+        t0,
+        tf,
+        t_end,
+        dt,
+        steps_to_tf,
+        steps_total,
+    })
+}
+
+/// Why a horizon is not a usable number of steps (already reported).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum StepProblem {
+    TooMany,
+    NotWhole,
+}
+
+/// `n = (key - t0) / dt` if it is a whole number of at least 1 and at most [`MAX_STEPS`].
+fn whole_steps(
+    d: &mut Diagnostics,
+    key: &str,
+    key_span: std::ops::Range<usize>,
+    length: f64,
+    dt: f64,
+    dt_span: std::ops::Range<usize>,
+) -> Result<u64, StepProblem> {
+    let ratio = length / dt;
+    // `!(a <= b)` also catches NaN and infinity.
+    if !(ratio <= MAX_STEPS as f64 + 0.5) {
+        d.at(
+            dt_span,
+            format!(
+                "dt = {dt:?} gives ({key} - t0) / dt = {ratio:.6e} steps, more than the limit of {MAX_STEPS}"
+            ),
+        );
+        return Err(StepProblem::TooMany);
+    }
+    let n = ratio.round();
+    if (n * dt - length).abs() > STEP_TOLERANCE * length.abs().max(1.0) {
+        d.at(
+            key_span,
+            format!("({key} - t0) / dt = {ratio:?} is not a whole number of steps of dt = {dt:?}"),
+        );
+        return Err(StepProblem::NotWhole);
+    }
+    if n < 1.0 {
+        d.at(
+            dt_span,
+            format!("dt = {dt:?} is longer than {key} - t0 = {length:?}"),
+        );
+        return Err(StepProblem::NotWhole);
+    }
+    // In [1, MAX_STEPS] and integral: the conversion is exact.
+    Ok(n as u64)
+}
+
+fn check_law(d: &mut Diagnostics, raw: &RawScenario, horizon: Option<f64>) -> Option<Law> {
+    let law = raw.law.get_ref();
+    let kind = match law.kind.get_ref() {
+        RawLawKind::Switching => LawKind::Switching,
+        RawLawKind::OpenLoop => LawKind::OpenLoop,
+        RawLawKind::Smooth => LawKind::Smooth,
+        RawLawKind::Geodesic => LawKind::Geodesic,
+    };
+    let alpha = match &law.alpha {
+        Some(a) => positive(d, "law.alpha", a),
+        None => Some(DEFAULT_ALPHA),
+    };
+    let tau = match (kind, &law.tau) {
+        (LawKind::Smooth, Some(t)) => {
+            let tau = positive(d, "law.tau", t);
+            match (tau, horizon) {
+                (Some(tau), Some(h)) if tau >= h => {
+                    d.at(
+                        t.span(),
+                        format!("law.tau = {tau:?} must be less than tf - t0 = {h:?}"),
+                    );
+                    None
+                }
+                _ => tau,
+            }
+        }
+        (LawKind::Smooth, None) => {
+            d.at(
+                raw.law.span(),
+                "law.tau is required by law.kind = \"smooth\" (eq. 24, 0 < tau < tf - t0)",
+            );
+            None
+        }
+        (_, Some(t)) => {
+            d.at(t.span(), "law.tau is only used by law.kind = \"smooth\"");
+            None
+        }
+        // Not used by the other laws.
+        (_, None) => Some(0.0),
+    };
+    let discretization = match law.discretization.as_ref().map(|s| *s.get_ref()) {
+        None | Some(RawDiscretization::Zoh) => Discretization::Zoh,
+        Some(RawDiscretization::Exact) => Discretization::Exact,
+    };
+    Some(Law {
+        kind,
+        alpha: alpha?,
+        tau: tau?,
+        discretization,
+    })
+}
+
+fn check_pose(d: &mut Diagnostics, prefix: &str, key: &str, pose: &RawPose) -> Option<Se2> {
+    let x = finite(d, &format!("{prefix}{key}.x"), &pose.x);
+    let y = finite(d, &format!("{prefix}{key}.y"), &pose.y);
+    let theta = finite(d, &format!("{prefix}{key}.theta"), &pose.theta);
+    Some(Se2::new(x?, y?, theta?))
+}
+
+fn check_twist(d: &mut Diagnostics, key: &str, twist: &RawTwist) -> Option<Twist> {
+    let vx = finite(d, &format!("{key}.vx"), &twist.vx);
+    let vy = finite(d, &format!("{key}.vy"), &twist.vy);
+    let omega = finite(d, &format!("{key}.omega"), &twist.omega);
+    Some(Twist::new(vx?, vy?, omega?))
+}
+
+fn check_reference(d: &mut Diagnostics, raw: &RawScenario) -> Option<Reference> {
+    let r = raw.reference.get_ref();
+    let pose = check_pose(d, "", "reference.pose", r.pose.get_ref());
+    let twist = check_twist(d, "reference.twist", r.twist.get_ref());
+    Some(Reference {
+        pose: pose?,
+        twist: twist?,
+    })
+}
+
+fn check_tolerance(d: &mut Diagnostics, raw: &RawScenario) -> Option<f64> {
+    match raw
+        .monitor
+        .as_ref()
+        .and_then(|m| m.get_ref().tolerance.as_ref())
+    {
+        Some(t) => positive(d, "monitor.tolerance", t),
+        None => Some(DEFAULT_TOLERANCE),
+    }
+}
+
+/// A desired heading as asked for, before resolution.
+#[derive(Debug, Clone, Copy)]
+enum Heading {
+    Radians(f64),
+    Nonholonomic,
+}
+
+/// What the per-vehicle checks learn, before the tree is known.
+struct Checked {
+    label: String,
+    parent: Option<Parent>,
+    pose: Option<Se2>,
+    desired_xy: Option<(f64, f64)>,
+    heading: Option<Heading>,
+    model: Model,
+}
+
+fn check_vehicles(
+    d: &mut Diagnostics,
+    text: &str,
+    raw: &[Spanned<RawVehicle>],
+    reference_twist: Option<Twist>,
+) -> Option<(Vec<Vehicle>, Vec<usize>)> {
+    if raw.is_empty() {
+        d.general("no vehicles: a scenario needs at least one [[vehicles]] table");
+        return None;
+    }
+
+    // Ids first (parents may name vehicles further down the file).
+    let mut first: HashMap<&str, usize> = HashMap::new();
+    let mut ids_ok = true;
+    for (k, v) in raw.iter().enumerate() {
+        let v = v.get_ref();
+        let id = v.id.get_ref().as_str();
+        ids_ok &= check_id(d, k, &v.id);
+        match first.get(id) {
+            Some(&j) => {
+                let at = Position::of_offset(text, raw[j].get_ref().id.span().start);
+                d.at(
+                    v.id.span(),
+                    format!(
+                        "duplicate vehicle id {id:?} (first defined at line {})",
+                        at.line
+                    ),
+                );
+                ids_ok = false;
+            }
+            None => {
+                first.insert(id, k);
+            }
+        }
+    }
+
+    let checked: Vec<Checked> = raw
+        .iter()
+        .enumerate()
+        .map(|(k, v)| check_vehicle(d, k, v.get_ref(), &first))
+        .collect();
+
+    let (order, depth) = tree_order(d, raw, &checked);
+
+    // Resolve headings parents first, carrying each vehicle's steady-state twist
+    // (Theorem 3: a child's parent moves with Ad_{e*^-1} of its own parent's twist).
+    let n = raw.len();
+    let mut desired: Vec<Option<Se2>> = vec![None; n];
+    let mut steady: Vec<Option<Twist>> = vec![None; n];
+    let mut nonholonomic_heading = vec![false; n];
+    for &k in &order {
+        let c = &checked[k];
+        let parent_steady = match c.parent {
+            Some(Parent::Reference) => reference_twist,
+            Some(Parent::Vehicle(j)) => steady[j],
+            None => None,
+        };
+        let Some((x, y)) = c.desired_xy else { continue };
+        let e = match c.heading {
+            Some(Heading::Radians(theta)) => Some(Se2::new(x, y, theta)),
+            Some(Heading::Nonholonomic) => {
+                nonholonomic_heading[k] = true;
+                parent_steady.map(|s| Se2::new(x, y, nonholonomic::heading(s, x, y)))
+            }
+            None => None,
+        };
+        let (Some(e), Some(s)) = (e, parent_steady) else {
+            desired[k] = e;
+            continue;
+        };
+        let raw_desired = raw[k].get_ref().desired.get_ref();
+        let own = nonholonomic::steady_twist(s, &e);
+        if !e.is_finite() || !own.is_finite() {
+            d.at(
+                raw[k].get_ref().desired.span(),
+                format!(
+                    "{}: the desired configuration overflows in formation (its steady twist is not finite); use smaller numbers",
+                    c.label
+                ),
+            );
+            continue;
+        }
+        if c.model == Model::Unicycle {
+            let phi = nonholonomic::lateral_velocity(s, &e);
+            if phi.abs() > LATERAL_TOLERANCE {
+                let fix = nonholonomic::heading(s, x, y);
+                let written = match c.heading {
+                    Some(Heading::Radians(t)) => format!("{t:?}"),
+                    _ => format!("{NONHOLONOMIC:?}"),
+                };
+                d.at(
+                    raw_desired.theta.span(),
+                    format!(
+                        "{}: model = \"unicycle\" but desired.theta = {written} gives lateral velocity Phi = {phi:.6e} in formation (eq. 30 needs 0); \
+                         use desired.theta = \"nonholonomic\" (resolves to {fix:?})",
+                        c.label,
+                    ),
+                );
+            }
+        }
+        desired[k] = Some(e);
+        steady[k] = Some(own);
+    }
+
+    if !ids_ok || !d.is_empty() {
+        return None;
+    }
+    let vehicles: Option<Vec<Vehicle>> = raw
+        .iter()
+        .zip(checked)
+        .enumerate()
+        .map(|(k, (v, c))| {
+            Some(Vehicle {
+                id: v.get_ref().id.get_ref().clone(),
+                parent: c.parent?,
+                pose: c.pose?,
+                desired: desired[k]?,
+                nonholonomic_heading: nonholonomic_heading[k],
+                model: c.model,
+                depth: depth[k]?,
+            })
+        })
+        .collect();
+    Some((vehicles?, order))
+}
+
+/// Whether `id` can name a vehicle (and a service and a file); a diagnostic if not.
+fn check_id(d: &mut Diagnostics, k: usize, id: &Spanned<String>) -> bool {
+    let s = id.get_ref();
+    let ok_char = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '-');
+    let problem = if s.is_empty() {
+        Some(format!("vehicle #{}: id is empty", k + 1))
+    } else if s == REFERENCE {
+        Some(format!(
+            "vehicle #{}: id \"{REFERENCE}\" is reserved for the reference trajectory",
+            k + 1
+        ))
+    } else if s.chars().count() > MAX_ID_LEN {
+        Some(format!(
+            "vehicle #{}: id {s:?} is longer than {MAX_ID_LEN} characters",
+            k + 1
+        ))
+    } else {
+        s.chars().find(|&c| !ok_char(c)).map(|c| {
+            format!(
+                "vehicle #{}: id {s:?} contains {c:?}; ids may only use A-Z, a-z, 0-9, '_' and '-'",
+                k + 1
+            )
+        })
+    };
+    match problem {
+        Some(p) => {
+            d.at(id.span(), p);
+            false
+        }
+        None => true,
+    }
+}
+
+fn check_vehicle(
+    d: &mut Diagnostics,
+    k: usize,
+    v: &RawVehicle,
+    first: &HashMap<&str, usize>,
+) -> Checked {
+    let id = v.id.get_ref();
+    let label = if id.is_empty() {
+        format!("vehicle #{}", k + 1)
+    } else {
+        format!("vehicle {id:?}")
+    };
+    let prefix = format!("{label}: ");
+
+    let p = v.parent.get_ref().as_str();
+    let parent = if p == REFERENCE {
+        Some(Parent::Reference)
+    } else {
+        match first.get(p) {
+            Some(&j) if j == k => {
+                d.at(
+                    v.parent.span(),
+                    format!("{label} is its own parent (parent = {p:?})"),
+                );
+                None
+            }
+            Some(&j) => Some(Parent::Vehicle(j)),
+            None => {
+                d.at(
+                    v.parent.span(),
+                    format!(
+                        "{label}: parent {p:?} is neither \"{REFERENCE}\" nor the id of a vehicle"
+                    ),
+                );
+                None
+            }
+        }
+    };
+
+    let pose = check_pose(d, &prefix, "pose", v.pose.get_ref());
+    let raw_desired = v.desired.get_ref();
+    let x = finite(d, &format!("{prefix}desired.x"), &raw_desired.x);
+    let y = finite(d, &format!("{prefix}desired.y"), &raw_desired.y);
+    let heading = match raw_desired.theta.get_ref() {
+        RawHeading::Radians(t) if t.is_finite() => Some(Heading::Radians(*t)),
+        RawHeading::Radians(t) => {
+            d.at(
+                raw_desired.theta.span(),
+                format!("{prefix}desired.theta = {t:?} is not a finite number"),
+            );
+            None
+        }
+        RawHeading::Word(w) if w == NONHOLONOMIC => Some(Heading::Nonholonomic),
+        RawHeading::Word(w) => {
+            d.at(
+                raw_desired.theta.span(),
+                format!(
+                    "{prefix}desired.theta = {w:?} is not a heading: use a number (radians) or \"{NONHOLONOMIC}\""
+                ),
+            );
+            None
+        }
+    };
+    let model = match v.model.as_ref().map(|m| *m.get_ref()) {
+        None | Some(RawModel::Holonomic) => Model::Holonomic,
+        Some(RawModel::Unicycle) => Model::Unicycle,
+    };
+    let desired_xy = match (x, y) {
+        (Some(x), Some(y)) => Some((x, y)),
+        _ => None,
+    };
+    Checked {
+        label,
+        parent,
+        pose,
+        desired_xy,
+        heading,
+        model,
+    }
+}
+
+/// Parents before children, as close to file order as the tree allows (at each
+/// step the earliest vehicle whose parent is placed), and each vehicle's depth.
+/// Vehicles that cannot be reached from the reference are left out; parent cycles
+/// among them get a diagnostic naming their vehicles.
+fn tree_order(
+    d: &mut Diagnostics,
+    raw: &[Spanned<RawVehicle>],
+    checked: &[Checked],
+) -> (Vec<usize>, Vec<Option<usize>>) {
+    let n = checked.len();
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut ready = BinaryHeap::new();
+    for (k, c) in checked.iter().enumerate() {
+        match c.parent {
+            Some(Parent::Reference) => ready.push(Reverse(k)),
+            Some(Parent::Vehicle(j)) => children[j].push(k),
+            None => {}
+        }
+    }
+    let mut order = Vec::with_capacity(n);
+    let mut depth: Vec<Option<usize>> = vec![None; n];
+    while let Some(Reverse(k)) = ready.pop() {
+        depth[k] = Some(match checked[k].parent {
+            Some(Parent::Vehicle(j)) => depth[j].map_or(1, |dj| dj + 1),
+            _ => 1,
+        });
+        order.push(k);
+        for &c in &children[k] {
+            ready.push(Reverse(c));
+        }
+    }
+
+    // What is left hangs off a vehicle with a bad parent, or sits on a cycle.
+    #[derive(Clone, Copy, PartialEq)]
+    enum Mark {
+        New,
+        OnPath,
+        Done,
+    }
+    let mut mark: Vec<Mark> = depth
+        .iter()
+        .map(|dk| if dk.is_some() { Mark::Done } else { Mark::New })
+        .collect();
+    for start in 0..n {
+        let mut path = Vec::new();
+        let mut cur = start;
+        loop {
+            match mark[cur] {
+                Mark::Done => break,
+                Mark::OnPath => {
+                    let from = path.iter().position(|&p| p == cur).unwrap_or(0);
+                    report_cycle(d, raw, &path[from..]);
+                    break;
+                }
+                Mark::New => {
+                    mark[cur] = Mark::OnPath;
+                    path.push(cur);
+                    match checked[cur].parent {
+                        Some(Parent::Vehicle(j)) => cur = j,
+                        _ => break,
+                    }
+                }
+            }
+        }
+        for p in path {
+            mark[p] = Mark::Done;
+        }
+    }
+    (order, depth)
+}
+
+/// `cycle` lists vehicles each followed by its parent (the last one's parent is the first).
+fn report_cycle(d: &mut Diagnostics, raw: &[Spanned<RawVehicle>], cycle: &[usize]) {
+    let Some(start) = cycle
+        .iter()
+        .enumerate()
+        .min_by_key(|(_, k)| **k)
+        .map(|(i, _)| i)
+    else {
+        return;
+    };
+    let rotated: Vec<usize> = cycle[start..]
+        .iter()
+        .chain(&cycle[..start])
+        .copied()
+        .collect();
+    let id = |k: usize| format!("{:?}", raw[k].get_ref().id.get_ref());
+    let mut chain: Vec<String> = rotated.iter().map(|&k| id(k)).collect();
+    chain.push(id(rotated[0]));
+    d.at(
+        raw[rotated[0]].get_ref().parent.span(),
+        format!(
+            "parent cycle {} (each arrow points to the parent): the vehicles must form a tree rooted at \"{REFERENCE}\"",
+            chain.join(" -> ")
+        ),
+    );
+}

@@ -1,0 +1,134 @@
+//! The state sample: one agent's pose and held twist at one control step, as 104 plain bytes.
+
+use iceoryx2::prelude::ZeroCopySend;
+
+use super::SampleFault;
+use crate::lie::{Se2, Twist};
+
+/// Magic and version of the [`StateMsg`] layout: "FMST", layout version 2, size 104 bytes.
+/// A receiver that finds another value in [`StateMsg::layout`] talks to an incompatible sender.
+pub const LAYOUT: u64 = 0x464D_5354_0002_0068;
+
+/// Tolerance of the rigidity check `|cos^2 + sin^2 - 1|`.
+pub const RIGID_TOL: f64 = 1e-9;
+
+/// One agent's state at one step, exactly as it travels through shared memory.
+///
+/// The pose fields are [`Se2`]'s fields bit for bit, the twist is the one held over
+/// `[t, t + dt)`. `sent_ns` is stamped by [`StatePublisher::publish`](super::StatePublisher::publish).
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("FormationStateV2")]
+pub struct StateMsg {
+    /// Always [`LAYOUT`] when built by [`StateMsg::new`].
+    pub layout: u64,
+    pub step: u64,
+    pub t: f64,
+    pub cos: f64,
+    pub sin: f64,
+    pub x: f64,
+    pub y: f64,
+    pub vx: f64,
+    pub vy: f64,
+    pub omega: f64,
+    /// `CLOCK_MONOTONIC` ns when the sample was sent (0 until published).
+    pub sent_ns: u64,
+    /// The parent's step this state was computed from (realtime: may lag `step`;
+    /// `u64::MAX` when no parent sample had arrived; equal to `step` in deterministic mode).
+    pub input_step: u64,
+    /// Age of that parent sample on arrival: receive minus send time, ns.
+    pub input_age_ns: u64,
+}
+
+const _: () = assert!(core::mem::size_of::<StateMsg>() == 104);
+const _: () = assert!(core::mem::align_of::<StateMsg>() == 8);
+
+impl Default for StateMsg {
+    /// Step 0 at t = 0, identity pose, zero twist, with the right layout word.
+    fn default() -> Self {
+        StateMsg::new(0, 0.0, Se2::IDENTITY, Twist::ZERO)
+    }
+}
+
+impl StateMsg {
+    pub fn new(step: u64, t: f64, pose: Se2, twist: Twist) -> Self {
+        StateMsg {
+            layout: LAYOUT,
+            step,
+            t,
+            cos: pose.cos,
+            sin: pose.sin,
+            x: pose.x,
+            y: pose.y,
+            vx: twist.vx,
+            vy: twist.vy,
+            omega: twist.omega,
+            sent_ns: 0,
+            input_step: step,
+            input_age_ns: 0,
+        }
+    }
+
+    pub fn pose(&self) -> Se2 {
+        Se2 {
+            cos: self.cos,
+            sin: self.sin,
+            x: self.x,
+            y: self.y,
+        }
+    }
+
+    pub fn twist(&self) -> Twist {
+        Twist {
+            vx: self.vx,
+            vy: self.vy,
+            omega: self.omega,
+        }
+    }
+
+    /// Layout, finiteness and rigidity. Step ordering is the receiver's business.
+    pub fn check(&self) -> Result<(), SampleFault> {
+        if self.layout != LAYOUT {
+            return Err(SampleFault::WrongLayout {
+                found: self.layout,
+                expected: LAYOUT,
+            });
+        }
+        let fields = [
+            self.t, self.cos, self.sin, self.x, self.y, self.vx, self.vy, self.omega,
+        ];
+        if !fields.iter().all(|v| v.is_finite()) {
+            return Err(SampleFault::NonFinite);
+        }
+        let residual = self.cos * self.cos + self.sin * self.sin - 1.0;
+        if residual.abs() > RIGID_TOL {
+            return Err(SampleFault::NotRigid { residual });
+        }
+        Ok(())
+    }
+
+    /// The same state with every f64 compared by its bits (NaN-safe, -0.0 != 0.0).
+    pub fn bit_eq(&self, other: &StateMsg) -> bool {
+        let a = self.words();
+        let b = other.words();
+        a == b
+    }
+
+    fn words(&self) -> [u64; 13] {
+        [
+            self.layout,
+            self.step,
+            self.t.to_bits(),
+            self.cos.to_bits(),
+            self.sin.to_bits(),
+            self.x.to_bits(),
+            self.y.to_bits(),
+            self.vx.to_bits(),
+            self.vy.to_bits(),
+            self.omega.to_bits(),
+            self.sent_ns,
+            self.input_step,
+            self.input_age_ns,
+        ]
+    }
+}

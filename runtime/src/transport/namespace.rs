@@ -1,0 +1,192 @@
+//! Per-run namespace: the iceoryx2 config (prefix + root path) every process of one run shares.
+
+use std::path::{Path as StdPath, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Duration;
+
+use iceoryx2::config::Config;
+use iceoryx2::node::NodeView;
+use iceoryx2::prelude::*;
+
+use super::{TransportError, cleanup, monotonic_ns};
+
+/// Parent of every run's root path; a run's iceoryx2 files live in `BASE_DIR/<run id>/`.
+pub const BASE_DIR: &str = "/tmp/formation-iox2";
+
+/// Where POSIX shared memory appears on Linux.
+pub const SHM_DIR: &str = "/dev/shm";
+
+/// Longest run id. Listener sockets are `BASE_DIR/<id>/fm<id>_<u128 listener id>.event`,
+/// and a Unix socket path must fit 107 bytes: 20 + 12 + 1 + 15 + 39 + 6 = 93.
+pub const MAX_RUN_ID_LEN: usize = 12;
+
+/// Everything one run creates carries its prefix `fm<id>_` (in `/dev/shm`) or lives under its
+/// own root path `BASE_DIR/<id>/`, so parallel runs never interfere and a finished or dead run
+/// can be wiped completely. All processes of a run build the namespace from the same id.
+#[derive(Debug, Clone)]
+pub struct RunNamespace {
+    id: String,
+    prefix: String,
+    root: PathBuf,
+    config: Config,
+}
+
+impl RunNamespace {
+    /// The namespace of run `run_id`: 1 ..= 12 characters of `[a-z0-9]`.
+    pub fn new(run_id: &str) -> Result<Self, TransportError> {
+        let invalid = |reason| TransportError::InvalidRunId {
+            id: run_id.to_string(),
+            reason,
+        };
+        if run_id.is_empty() {
+            return Err(invalid("empty"));
+        }
+        if run_id.len() > MAX_RUN_ID_LEN {
+            return Err(invalid("longer than 12 characters"));
+        }
+        if !run_id
+            .bytes()
+            .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit())
+        {
+            return Err(invalid("only [a-z0-9] allowed"));
+        }
+        let prefix = format!("fm{run_id}_");
+        let root = StdPath::new(BASE_DIR).join(run_id);
+        let root_str = format!("{}/", root.display());
+
+        // Config::default(), never Config::global_config(): nothing is read from
+        // ./config/iceoryx2.toml, ~/.config or /etc.
+        let mut config = Config::default();
+        config.global.prefix = FileName::new(prefix.as_bytes()).map_err(|e| {
+            TransportError::InvalidRunId {
+                id: run_id.to_string(),
+                reason: match e {
+                    SemanticStringError::ExceedsMaximumLength => "prefix too long",
+                    _ => "prefix is not a valid file name",
+                },
+            }
+        })?;
+        let root_path = Path::new(root_str.as_bytes()).map_err(|_| invalid("root path invalid"))?;
+        config.global.set_root_path(&root_path);
+
+        Ok(RunNamespace {
+            id: run_id.to_string(),
+            prefix,
+            root,
+            config,
+        })
+    }
+
+    /// A namespace with a new unique id: pid, monotonic time and a process-local counter,
+    /// each fixed-width base 36 (5 + 5 + 2 characters).
+    pub fn fresh() -> Self {
+        static COUNTER: AtomicU64 = AtomicU64::new(0);
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let pid = u64::from(std::process::id());
+        let micros = monotonic_ns() / 1_000;
+        let id = format!(
+            "{}{}{}",
+            base36(pid, 5),
+            base36(micros, 5),
+            base36(n, 2)
+        );
+        // Always valid: 12 characters of [a-z0-9].
+        match RunNamespace::new(&id) {
+            Ok(ns) => ns,
+            Err(e) => unreachable!("fresh run id {id} rejected: {e}"),
+        }
+    }
+
+    pub fn id(&self) -> &str {
+        &self.id
+    }
+
+    /// The file-name prefix of this run's iceoryx2 resources, `fm<id>_`.
+    pub fn prefix(&self) -> &str {
+        &self.prefix
+    }
+
+    /// This run's iceoryx2 root path, `BASE_DIR/<id>`.
+    pub fn root(&self) -> &StdPath {
+        &self.root
+    }
+
+    /// The iceoryx2 configuration of this run (defaults + prefix + root path).
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// A node of this run. Signal handling is disabled: SIGINT/SIGTERM keep their default
+    /// action (iceoryx2 would otherwise install handlers that swallow them).
+    pub fn create_node(&self, name: &str) -> Result<Node<ipc::Service>, TransportError> {
+        let node_name = NodeName::new(name).map_err(|e| TransportError::InvalidName {
+            name: name.to_string(),
+            reason: format!("not a node name: {e:?}"),
+        })?;
+        NodeBuilder::new()
+            .name(&node_name)
+            .config(&self.config)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<ipc::Service>()
+            .map_err(|e| TransportError::CreateNode {
+                node: name.to_string(),
+                detail: format!("{e:?}"),
+            })
+    }
+
+    /// Runs iceoryx2's stale-resource cleanup on every dead node of this run (a process that
+    /// died without dropping its node). Returns how many nodes were cleaned up. Afterwards
+    /// publishers and subscribers of living processes see the dead ports disconnected.
+    pub fn remove_dead_nodes(&self) -> Result<usize, TransportError> {
+        if !self.root.exists() {
+            return Ok(0);
+        }
+        let mut cleaned = 0;
+        let mut failure = None;
+        Node::<ipc::Service>::list(&self.config, |state| {
+            if let NodeState::Dead(view) = state {
+                let node = format!("{:?}", view.id());
+                match view.blocking_remove_stale_resources(Duration::from_secs(2)) {
+                    Ok(()) => cleaned += 1,
+                    Err(e) => failure = Some(format!("node {node}: {e:?}")),
+                }
+            }
+            CallbackProgression::Continue
+        })
+        .map_err(|e| TransportError::ListNodes {
+            run: self.id.clone(),
+            detail: format!("{e:?}"),
+        })?;
+        match failure {
+            Some(detail) => Err(TransportError::RemoveDeadNodes {
+                run: self.id.clone(),
+                detail,
+            }),
+            None => Ok(cleaned),
+        }
+    }
+
+    /// Removes every file of this run from `/dev/shm` (names starting with the prefix) and the
+    /// whole root path. Call it only when no process of the run is alive any more (after a
+    /// clean end, or after [`RunNamespace::remove_dead_nodes`] for killed ones). Returns the
+    /// number of files and directories removed.
+    pub fn wipe(&self) -> Result<usize, TransportError> {
+        cleanup::wipe(&self.prefix, &self.root)
+    }
+
+    /// What of this run is still on disk: `/dev/shm/<prefix>*` and everything under (and
+    /// including) the root path.
+    pub fn leftovers(&self) -> Vec<PathBuf> {
+        cleanup::leftovers(&self.prefix, &self.root)
+    }
+}
+
+fn base36(mut v: u64, width: usize) -> String {
+    const DIGITS: &[u8; 36] = b"0123456789abcdefghijklmnopqrstuvwxyz";
+    let mut out = vec![b'0'; width];
+    for slot in out.iter_mut().rev() {
+        *slot = DIGITS[(v % 36) as usize];
+        v /= 36;
+    }
+    String::from_utf8(out).unwrap_or_default()
+}

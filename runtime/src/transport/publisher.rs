@@ -1,0 +1,131 @@
+//! The publishing side of one agent's state: one sample per batch, then one notification.
+
+use iceoryx2::port::BackpressureAction;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::prelude::*;
+
+use super::services::{self, EventService, StateService, event_ids};
+use super::{Delivery, RunNamespace, ServiceLimits, StateMsg, TransportError, monotonic_ns};
+
+/// Publishes one agent's states on `state/<agent>` and notifies `state/<agent>/ev` after each send.
+#[derive(Debug)]
+pub struct StatePublisher {
+    name: String,
+    ev_name: String,
+    max_batch: usize,
+    // Ports before their services: fields drop in declaration order.
+    publisher: Publisher<ipc::Service, [StateMsg], ()>,
+    notifier: Notifier<ipc::Service>,
+    service: StateService,
+    _events: EventService,
+}
+
+impl StatePublisher {
+    /// Opens the agent's services (creating them if this is the first process) and its ports.
+    /// `ns` must be the namespace `node` was created in.
+    pub fn create(
+        ns: &RunNamespace,
+        node: &Node<ipc::Service>,
+        agent: &str,
+        limits: &ServiceLimits,
+    ) -> Result<Self, TransportError> {
+        let _ = ns;
+        let (name, service) = services::open_state(node, agent, limits)?;
+        let (ev_name, events) = services::open_event(node, agent, limits)?;
+        let builder = service
+            .publisher_builder()
+            .initial_max_slice_len(limits.max_batch)
+            .allocation_strategy(AllocationStrategy::Static)
+            .max_loaned_samples(1);
+        let builder = match limits.delivery {
+            Delivery::Lossless => {
+                let stall = limits.stall_timeout;
+                builder
+                    .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+                    .set_backpressure_handler(move |info: &iceoryx2::port::BackpressureInfo| {
+                        if info.elapsed_time > stall {
+                            BackpressureAction::DiscardDataAndFail
+                        } else {
+                            BackpressureAction::Retry
+                        }
+                    })
+            }
+            Delivery::Latest => builder.backpressure_strategy(BackpressureStrategy::DiscardData),
+        };
+        let publisher = builder
+            .create()
+            .map_err(|e| TransportError::CreatePublisher {
+                service: name.clone(),
+                detail: format!("{e:?}"),
+            })?;
+        let notifier = events
+            .notifier_builder()
+            .default_event_id(event_ids::NEW_STATE)
+            .create()
+            .map_err(|e| TransportError::CreateNotifier {
+                service: ev_name.clone(),
+                detail: format!("{e:?}"),
+            })?;
+        Ok(StatePublisher {
+            name,
+            ev_name,
+            max_batch: limits.max_batch,
+            publisher,
+            notifier,
+            service,
+            _events: events,
+        })
+    }
+
+    /// Sends `batch` (1 ..= `max_batch` states) as ONE sample, every state stamped with the same
+    /// `sent_ns`, then notifies the listeners once. With [`Delivery::Lossless`] this blocks while
+    /// a subscriber's queue is full (failing after `stall_timeout`). Returns the number of
+    /// subscribers the sample was delivered to.
+    pub fn publish(&self, batch: &[StateMsg]) -> Result<usize, TransportError> {
+        if batch.is_empty() || batch.len() > self.max_batch {
+            return Err(TransportError::BatchSize {
+                len: batch.len(),
+                max: self.max_batch,
+            });
+        }
+        let mut sample = self
+            .publisher
+            .loan_slice_uninit(batch.len())
+            .map_err(|e| TransportError::Loan {
+                service: self.name.clone(),
+                detail: format!("{e:?}"),
+            })?;
+        let sent_ns = monotonic_ns();
+        for (slot, msg) in sample.payload_mut().iter_mut().zip(batch) {
+            slot.write(StateMsg { sent_ns, ..*msg });
+        }
+        // SAFETY: every one of the `batch.len()` elements was written just above.
+        let sample = unsafe { sample.assume_init() };
+        let delivered = sample.send().map_err(|e| TransportError::Send {
+            service: self.name.clone(),
+            detail: format!("{e:?}"),
+        })?;
+        self.notifier.notify().map_err(|e| TransportError::Notify {
+            service: self.ev_name.clone(),
+            detail: format!("{e:?}"),
+        })?;
+        Ok(delivered)
+    }
+
+    /// Subscriber ports currently connected to the service (any process). Samples published
+    /// before a subscriber connected never reach it: wait for the expected count first.
+    pub fn subscribers(&self) -> usize {
+        self.service.dynamic_config().number_of_subscribers()
+    }
+
+    /// The service name, `state/<agent>`.
+    pub fn service_name(&self) -> &str {
+        &self.name
+    }
+
+    /// States per sample this publisher accepts.
+    pub fn max_batch(&self) -> usize {
+        self.max_batch
+    }
+}
