@@ -38,21 +38,34 @@ impl Endpoint {
     }
 }
 
-/// Blocks until every expected subscriber (children and monitor) is connected:
-/// samples sent before a subscriber connects would never reach it.
-pub fn await_subscribers(publisher: &StatePublisher, scenario: &Scenario, agent: Parent) -> Result<(), AgentError> {
-    let expected = subscribers_of(scenario, agent);
+/// The start-up handshake, before an agent says `ready`: blocks until each of its
+/// subscriptions is connected to a live publisher (iceoryx2 connects a subscriber
+/// port only to publishers that exist when the port is created, so ports are made
+/// lazily) and, if it publishes, until every expected subscriber (children and
+/// monitor) is connected, since samples sent before a subscriber connects never
+/// reach it.
+pub fn handshake(
+    scenario: &Scenario,
+    own: Option<(&StatePublisher, Parent)>,
+    subscriptions: &[&StateSubscriber],
+) -> Result<(), AgentError> {
     let began = Instant::now();
-    while publisher.subscribers() < expected {
+    loop {
+        let mut connected = 0;
+        for sub in subscriptions {
+            connected += usize::from(sub.connect()?);
+        }
+        let (have, want) = own.map_or((0, 0), |(p, agent)| (p.subscribers(), subscribers_of(scenario, agent)));
+        if connected == subscriptions.len() && have >= want {
+            return Ok(());
+        }
         if began.elapsed() > HANDSHAKE_TIMEOUT {
             return Err(AgentError::Stalled(format!(
-                "{}: only {} of {expected} subscribers connected after {:?}",
-                scenario.parent_id(agent),
-                publisher.subscribers(),
-                HANDSHAKE_TIMEOUT
+                "start-up handshake not done after {HANDSHAKE_TIMEOUT:?}: {connected} of {} subscriptions \
+                 connected, {have} of {want} subscribers",
+                subscriptions.len()
             )));
         }
-        std::thread::sleep(Duration::from_millis(2));
+        std::thread::sleep(Duration::from_millis(1));
     }
-    Ok(())
 }

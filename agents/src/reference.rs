@@ -3,7 +3,7 @@
 
 use crate::config::{AgentConfig, Mode};
 use crate::pacing::Pacer;
-use crate::ports::{await_subscribers, Endpoint};
+use crate::ports::{handshake, Endpoint};
 use crate::{launcher_link, AgentError};
 use formation_runtime::control::kinematics::propagate;
 use formation_runtime::scenario::{Parent, Scenario};
@@ -12,7 +12,7 @@ use formation_runtime::transport::StateMsg;
 pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
     let endpoint = Endpoint::join(config)?;
     let publisher = endpoint.publisher(scenario, Parent::Reference, config.mode)?;
-    await_subscribers(&publisher, scenario, Parent::Reference)?;
+    handshake(scenario, Some((&publisher, Parent::Reference)), &[])?;
     let start_ns = launcher_link::ready_then_wait_for_start()?;
     let twist = scenario.reference.twist;
     let mut pose = scenario.reference.pose;

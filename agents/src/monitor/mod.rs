@@ -7,7 +7,7 @@ mod recorder;
 
 use crate::config::{AgentConfig, Mode};
 use crate::pacing::Pacer;
-use crate::ports::Endpoint;
+use crate::ports::{handshake, Endpoint};
 use crate::topology::agents;
 use crate::{launcher_link, AgentError};
 use formation_runtime::record::{write_outputs, Report, RuntimeStats};
@@ -29,6 +29,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
         .collect::<Result<Vec<StateSubscriber>, _>>()?;
     let refs: Vec<&StateSubscriber> = subs.iter().collect();
     let waiter = Waiter::new(&endpoint.ns)?;
+    handshake(scenario, None, &refs)?;
     let start_ns = launcher_link::ready_then_wait_for_start()?;
     let mut recorder = Recorder::new(scenario, config.mode);
     let end_ns = Pacer::new(config, scenario, start_ns, scenario.depth()).tick_ns(scenario.steps_total)

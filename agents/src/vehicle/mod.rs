@@ -7,7 +7,7 @@ mod realtime;
 mod stepper;
 
 use crate::config::{AgentConfig, Mode};
-use crate::ports::{await_subscribers, Endpoint};
+use crate::ports::{handshake, Endpoint};
 use crate::topology::agent_of;
 use crate::{launcher_link, AgentError};
 use formation_runtime::scenario::{Parent, Scenario};
@@ -23,7 +23,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     let parent = endpoint.subscriber(scenario, vehicle.parent, config.mode)?;
     let publisher = endpoint.publisher(scenario, Parent::Vehicle(k), config.mode)?;
     let waiter = Waiter::new(&endpoint.ns)?;
-    await_subscribers(&publisher, scenario, Parent::Vehicle(k))?;
+    handshake(scenario, Some((&publisher, Parent::Vehicle(k))), &[&parent])?;
     let start_ns = launcher_link::ready_then_wait_for_start()?;
     let stepper = Stepper::new(scenario, k);
     match config.mode {

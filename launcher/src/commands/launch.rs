@@ -41,6 +41,7 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     let copy = dir.join("scenario.toml");
     std::fs::copy(&args.scenario, &copy).with_context(|| format!("cannot write {}", copy.display()))?;
     let ns = RunNamespace::fresh();
+    write_run_file(&dir, &ns)?;
     let run = RunSpec {
         run_id: ns.id().to_string(),
         scenario: copy,
@@ -82,6 +83,19 @@ fn agent_specs(s: &Scenario) -> Vec<AgentSpec> {
     }));
     agents.push(AgentSpec { id: "monitor".into(), role: "monitor", parent: None });
     agents
+}
+
+/// `run.json`: the run's iceoryx2 namespace, so that tools and tests can check that
+/// nothing of it remains.
+fn write_run_file(dir: &std::path::Path, ns: &RunNamespace) -> anyhow::Result<()> {
+    let info = serde_json::json!({
+        "run_id": ns.id(),
+        "shm_prefix": std::path::Path::new(formation_runtime::transport::SHM_DIR).join(ns.prefix()),
+        "iceoryx2_root": ns.root(),
+        "launcher_pid": std::process::id(),
+    });
+    let path = dir.join("run.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&info)?).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Removes what dead agents left in the run's namespace, then every file of the run.

@@ -1,6 +1,6 @@
 //! What can be wrong with a scenario file: one diagnostic per problem, each with its place.
 
-use super::location::Position;
+use super::location::{LineIndex, Position};
 use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -83,21 +83,26 @@ impl fmt::Display for Lines<'_> {
 
 /// Collects diagnostics against the text they refer to.
 pub(crate) struct Diagnostics<'t> {
-    text: &'t str,
+    index: LineIndex<'t>,
     list: Vec<Diagnostic>,
 }
 
 impl<'t> Diagnostics<'t> {
     pub(crate) fn new(text: &'t str) -> Self {
         Diagnostics {
-            text,
+            index: LineIndex::new(text),
             list: Vec::new(),
         }
     }
 
+    /// The line and column of byte `offset` of the text.
+    pub(crate) fn position(&self, offset: usize) -> Position {
+        self.index.position(offset)
+    }
+
     /// A problem at the start of byte range `span`.
     pub(crate) fn at(&mut self, span: Range<usize>, message: impl Into<String>) {
-        let position = Position::of_offset(self.text, span.start);
+        let position = self.index.position(span.start);
         self.list.push(Diagnostic::new(Some(position), message));
     }
 

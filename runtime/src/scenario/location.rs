@@ -31,6 +31,43 @@ impl Position {
     }
 }
 
+/// Positions of many offsets in one text, without rescanning it for each.
+pub(crate) struct LineIndex<'t> {
+    text: &'t str,
+    /// Byte offset of the start of every line.
+    starts: Vec<usize>,
+}
+
+impl<'t> LineIndex<'t> {
+    pub(crate) fn new(text: &'t str) -> Self {
+        let starts = std::iter::once(0)
+            .chain(
+                text.bytes()
+                    .enumerate()
+                    .filter(|&(_, b)| b == b'\n')
+                    .map(|(i, _)| i + 1),
+            )
+            .collect();
+        LineIndex { text, starts }
+    }
+
+    /// The same as [`Position::of_offset`].
+    pub(crate) fn position(&self, offset: usize) -> Position {
+        let bytes = self.text.as_bytes();
+        let offset = offset.min(bytes.len());
+        // The last line starting at or before `offset` (line 0 starts at 0, so >= 1 match).
+        let line = self.starts.partition_point(|&s| s <= offset).max(1);
+        let start = self.starts.get(line - 1).copied().unwrap_or(0);
+        let column = 1 + bytes
+            .get(start..offset)
+            .unwrap_or_default()
+            .iter()
+            .filter(|&&b| b & 0xC0 != 0x80)
+            .count();
+        Position { line, column }
+    }
+}
+
 impl fmt::Display for Position {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}:{}", self.line, self.column)
@@ -70,5 +107,24 @@ mod tests {
             Position { line: 3, column: 7 }
         );
         assert_eq!(Position::of_offset("", 3), Position { line: 1, column: 1 });
+    }
+
+    #[test]
+    fn the_index_agrees_with_the_scan() {
+        for text in [
+            "",
+            "\n",
+            "a\n\nb\u{e9}c\n",
+            "x = 1\ny = \"\u{e9}\u{e9}\"\n\nz",
+        ] {
+            let index = LineIndex::new(text);
+            for offset in 0..text.len() + 3 {
+                assert_eq!(
+                    index.position(offset),
+                    Position::of_offset(text, offset),
+                    "{text:?} {offset}"
+                );
+            }
+        }
     }
 }

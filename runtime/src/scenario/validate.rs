@@ -4,7 +4,6 @@
 //! known), so that one pass over a file reports all its semantic problems.
 
 use super::error::{Diagnostics, ScenarioError};
-use super::location::Position;
 use super::model::{Model, Parent, Reference, Scenario, Vehicle};
 use super::raw::{
     RawDiscretization, RawHeading, RawLawKind, RawModel, RawPose, RawScenario, RawTwist, RawVehicle,
@@ -51,7 +50,7 @@ pub(crate) fn validate(
     let law = check_law(&mut d, &raw, horizon);
     let reference = check_reference(&mut d, &raw);
     let tolerance = check_tolerance(&mut d, &raw);
-    let vehicles = check_vehicles(&mut d, text, &raw.vehicles, reference.map(|r| r.twist));
+    let vehicles = check_vehicles(&mut d, &raw.vehicles, reference.map(|r| r.twist));
 
     if !d.is_empty() {
         return Err(d.into_error(source));
@@ -217,8 +216,8 @@ fn whole_steps(
     dt_span: std::ops::Range<usize>,
 ) -> Result<u64, StepProblem> {
     let ratio = length / dt;
-    // `!(a <= b)` also catches NaN and infinity.
-    if !(ratio <= MAX_STEPS as f64 + 0.5) {
+    // Infinity is more than the limit too.
+    if ratio.is_nan() || ratio > MAX_STEPS as f64 + 0.5 {
         d.at(
             dt_span,
             format!(
@@ -352,7 +351,6 @@ struct Checked {
 
 fn check_vehicles(
     d: &mut Diagnostics,
-    text: &str,
     raw: &[Spanned<RawVehicle>],
     reference_twist: Option<Twist>,
 ) -> Option<(Vec<Vehicle>, Vec<usize>)> {
@@ -370,7 +368,7 @@ fn check_vehicles(
         ids_ok &= check_id(d, k, &v.id);
         match first.get(id) {
             Some(&j) => {
-                let at = Position::of_offset(text, raw[j].get_ref().id.span().start);
+                let at = d.position(raw[j].get_ref().id.span().start);
                 d.at(
                     v.id.span(),
                     format!(

@@ -38,6 +38,13 @@ pub enum TransportError {
     CreateNotifier { service: String, detail: String },
     #[error("creating listener on {service:?}: {detail}")]
     CreateListener { service: String, detail: String },
+    #[error("handshake on {service:?}: {connected} of {expected} subscribers after {waited:?}")]
+    Handshake {
+        service: String,
+        connected: usize,
+        expected: usize,
+        waited: std::time::Duration,
+    },
     #[error("batch of {len} states does not fit a sample (1 ..= {max})")]
     BatchSize { len: usize, max: usize },
     #[error("loaning a sample on {service:?}: {detail}")]

@@ -23,7 +23,7 @@ pub fn raise_fd_limit() -> Result<u64, TransportError> {
             return Err(TransportError::FdLimit(std::io::Error::last_os_error()));
         }
     }
-    Ok(lim.rlim_cur as u64)
+    Ok(lim.rlim_cur)
 }
 
 /// Number of file descriptors this process has open (entries of `/proc/self/fd`).

@@ -79,7 +79,9 @@ impl ServiceLimits {
         ];
         for (name, value) in fields {
             if value == 0 {
-                return Err(TransportError::InvalidLimits(format!("{name} must be at least 1")));
+                return Err(TransportError::InvalidLimits(format!(
+                    "{name} must be at least 1"
+                )));
             }
         }
         if self.max_nodes < 2 {

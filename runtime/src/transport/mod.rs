@@ -29,3 +29,7 @@ pub use publisher::StatePublisher;
 pub use services::{event_ids, event_service_name, state_service_name};
 pub use subscriber::StateSubscriber;
 pub use waiter::Waiter;
+
+/// The iceoryx2 crate this transport is built on, for code that needs the raw API (the
+/// latency benchmark's baseline) without its own dependency on it.
+pub use iceoryx2;

@@ -57,15 +57,14 @@ impl RunNamespace {
         // Config::default(), never Config::global_config(): nothing is read from
         // ./config/iceoryx2.toml, ~/.config or /etc.
         let mut config = Config::default();
-        config.global.prefix = FileName::new(prefix.as_bytes()).map_err(|e| {
-            TransportError::InvalidRunId {
+        config.global.prefix =
+            FileName::new(prefix.as_bytes()).map_err(|e| TransportError::InvalidRunId {
                 id: run_id.to_string(),
                 reason: match e {
                     SemanticStringError::ExceedsMaximumLength => "prefix too long",
                     _ => "prefix is not a valid file name",
                 },
-            }
-        })?;
+            })?;
         let root_path = Path::new(root_str.as_bytes()).map_err(|_| invalid("root path invalid"))?;
         config.global.set_root_path(&root_path);
 
@@ -84,12 +83,7 @@ impl RunNamespace {
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
         let pid = u64::from(std::process::id());
         let micros = monotonic_ns() / 1_000;
-        let id = format!(
-            "{}{}{}",
-            base36(pid, 5),
-            base36(micros, 5),
-            base36(n, 2)
-        );
+        let id = format!("{}{}{}", base36(pid, 5), base36(micros, 5), base36(n, 2));
         // Always valid: 12 characters of [a-z0-9].
         match RunNamespace::new(&id) {
             Ok(ns) => ns,

@@ -1,12 +1,16 @@
 //! The publishing side of one agent's state: one sample per batch, then one notification.
 
+use std::time::{Duration, Instant};
+
 use iceoryx2::port::BackpressureAction;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
 
 use super::services::{self, EventService, StateService, event_ids};
-use super::{Delivery, RunNamespace, ServiceLimits, StateMsg, TransportError, monotonic_ns};
+use super::{
+    Delivery, RunNamespace, ServiceLimits, StateMsg, StateSubscriber, TransportError, monotonic_ns,
+};
 
 /// Publishes one agent's states on `state/<agent>` and notifies `state/<agent>/ev` after each send.
 #[derive(Debug)]
@@ -89,13 +93,13 @@ impl StatePublisher {
                 max: self.max_batch,
             });
         }
-        let mut sample = self
-            .publisher
-            .loan_slice_uninit(batch.len())
-            .map_err(|e| TransportError::Loan {
-                service: self.name.clone(),
-                detail: format!("{e:?}"),
-            })?;
+        let mut sample =
+            self.publisher
+                .loan_slice_uninit(batch.len())
+                .map_err(|e| TransportError::Loan {
+                    service: self.name.clone(),
+                    detail: format!("{e:?}"),
+                })?;
         let sent_ns = monotonic_ns();
         for (slot, msg) in sample.payload_mut().iter_mut().zip(batch) {
             slot.write(StateMsg { sent_ns, ..*msg });
@@ -117,6 +121,37 @@ impl StatePublisher {
     /// before a subscriber connected never reach it: wait for the expected count first.
     pub fn subscribers(&self) -> usize {
         self.service.dynamic_config().number_of_subscribers()
+    }
+
+    /// Start-up handshake: blocks (1 ms sleeps) until at least `expected` subscribers are
+    /// connected, meanwhile calling [`StateSubscriber::connect`] on this process's own
+    /// subscribers `own` so that a pipeline stage waiting for its children also lets its
+    /// parent count it. Fails with [`TransportError::Handshake`] after `timeout`.
+    pub fn await_subscribers(
+        &self,
+        expected: usize,
+        own: &[&StateSubscriber],
+        timeout: Duration,
+    ) -> Result<(), TransportError> {
+        let start = Instant::now();
+        loop {
+            for sub in own {
+                sub.connect()?;
+            }
+            let connected = self.subscribers();
+            if connected >= expected {
+                return Ok(());
+            }
+            if start.elapsed() > timeout {
+                return Err(TransportError::Handshake {
+                    service: self.name.clone(),
+                    connected,
+                    expected,
+                    waited: timeout,
+                });
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
     }
 
     /// The service name, `state/<agent>`.

@@ -1,5 +1,7 @@
 //! The receiving side of one agent's state: its queue of samples and its listener.
 
+use std::cell::OnceCell;
+
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
@@ -8,12 +10,21 @@ use super::services::{self, EventService, StateService};
 use super::{RunNamespace, ServiceLimits, StateMsg, TransportError};
 
 /// Subscribes to `state/<agent>` and listens on `state/<agent>/ev`.
+///
+/// The iceoryx2 subscriber port is created lazily, the first time a publisher of the agent is
+/// seen (in `open`, [`StateSubscriber::connect`] or [`StateSubscriber::drain`]). iceoryx2 connects
+/// a new subscriber port to every existing publisher *before* registering it, so when the
+/// publisher's [`subscribers()`](super::StatePublisher::subscribers) counts it, the connection
+/// is complete and a lossless publisher blocks on it instead of dropping. (A subscriber port
+/// created before its publisher is only connected at its next receive; samples beyond the
+/// queue sent in between would be silently discarded.)
 #[derive(Debug)]
 pub struct StateSubscriber {
     name: String,
     ev_name: String,
+    buffer: usize,
     // Ports before their services: fields drop in declaration order.
-    subscriber: Subscriber<ipc::Service, [StateMsg], ()>,
+    subscriber: OnceCell<Subscriber<ipc::Service, [StateMsg], ()>>,
     pub(crate) listener: Listener<ipc::Service>,
     service: StateService,
     _events: EventService,
@@ -31,14 +42,8 @@ impl StateSubscriber {
         let _ = ns;
         let (name, service) = services::open_state(node, agent, limits)?;
         let (ev_name, events) = services::open_event(node, agent, limits)?;
-        let subscriber = service
-            .subscriber_builder()
-            .buffer_size(limits.buffer)
-            .create()
-            .map_err(|e| TransportError::CreateSubscriber {
-                service: name.clone(),
-                detail: format!("{e:?}"),
-            })?;
+        // The listener first: a publisher appearing after this point wakes our waiter
+        // (notifier-created event); one that appeared before is seen by `connect` below.
         let listener =
             events
                 .listener_builder()
@@ -47,14 +52,45 @@ impl StateSubscriber {
                     service: ev_name.clone(),
                     detail: format!("{e:?}"),
                 })?;
-        Ok(StateSubscriber {
+        let sub = StateSubscriber {
             name,
             ev_name,
-            subscriber,
+            buffer: limits.buffer,
+            subscriber: OnceCell::new(),
             listener,
             service,
             _events: events,
-        })
+        };
+        sub.connect()?;
+        Ok(sub)
+    }
+
+    /// Creates the subscriber port if a publisher exists and the port does not yet. Returns
+    /// whether the port exists (the publisher side then counts this subscriber).
+    pub fn connect(&self) -> Result<bool, TransportError> {
+        if self.subscriber.get().is_some() {
+            return Ok(true);
+        }
+        if self.publishers() == 0 {
+            return Ok(false);
+        }
+        let port = self
+            .service
+            .subscriber_builder()
+            .buffer_size(self.buffer)
+            .create()
+            .map_err(|e| TransportError::CreateSubscriber {
+                service: self.name.clone(),
+                detail: format!("{e:?}"),
+            })?;
+        // Only this thread's `&self` can reach here: the cell is empty.
+        let _ = self.subscriber.set(port);
+        Ok(true)
+    }
+
+    /// Whether the subscriber port exists (see [`StateSubscriber::connect`]).
+    pub fn is_connected(&self) -> bool {
+        self.subscriber.get().is_some()
     }
 
     /// Consumes every pending event, then every queued sample, calling `f` on each state of
@@ -68,14 +104,17 @@ impl StateSubscriber {
                 detail: format!("{e:?}"),
             })?;
         let mut states = 0;
+        if !self.connect()? {
+            return Ok(0);
+        }
+        let Some(subscriber) = self.subscriber.get() else {
+            return Ok(0);
+        };
         loop {
-            let sample = self
-                .subscriber
-                .receive()
-                .map_err(|e| TransportError::Receive {
-                    service: self.name.clone(),
-                    detail: format!("{e:?}"),
-                })?;
+            let sample = subscriber.receive().map_err(|e| TransportError::Receive {
+                service: self.name.clone(),
+                detail: format!("{e:?}"),
+            })?;
             let Some(sample) = sample else { break };
             for msg in sample.payload() {
                 f(msg);
@@ -87,7 +126,10 @@ impl StateSubscriber {
 
     /// Whether a sample is queued (does not consume anything).
     pub fn has_samples(&self) -> Result<bool, TransportError> {
-        self.subscriber
+        let Some(subscriber) = self.subscriber.get() else {
+            return Ok(false);
+        };
+        subscriber
             .has_samples()
             .map_err(|e| TransportError::Receive {
                 service: self.name.clone(),

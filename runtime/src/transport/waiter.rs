@@ -70,6 +70,7 @@ impl Waiter {
 
     /// Blocks until one of `subs` has a pending event (`Ok(true)`) or `timeout` passed
     /// (`Ok(false)`). `Duration::ZERO` polls. Returns at once if a subscriber was not drained.
+    /// Also calls [`StateSubscriber::connect`] on each (see there).
     pub fn wait(
         &self,
         subs: &[&StateSubscriber],
@@ -97,6 +98,10 @@ impl Waiter {
         subs: &[&StateSubscriber],
         deadline_ns: Option<u64>,
     ) -> Result<bool, TransportError> {
+        // A subscriber created before its publisher gets its port now (cheap when connected).
+        for sub in subs {
+            sub.connect()?;
+        }
         let mut inner = self.inner.borrow_mut();
         let inner = &mut *inner;
         inner.register(self.timer.as_raw_fd(), subs)?;

@@ -2,6 +2,7 @@
 //! labels and reference lines are drawn.
 
 use super::scale::{Axis, Scale, Span};
+use super::simplify::{self, simplify};
 use super::svg::{Anchor, Style, Svg, TextStyle, text_width};
 use super::ticks::{self, Tick};
 
@@ -86,6 +87,13 @@ impl Axes {
     /// Data to pixels.
     pub fn px(&self, x: f64, y: f64) -> (f64, f64) {
         (self.x.map(x), self.y.map(y))
+    }
+
+    /// A data line in pixels, without the points that would not show, always keeping
+    /// its ends and the points at the indices in `keep`.
+    pub fn trace(&self, points: &[(f64, f64)], keep: &[usize]) -> Vec<(f64, f64)> {
+        let px: Vec<(f64, f64)> = points.iter().map(|&(x, y)| self.px(x, y)).collect();
+        simplify(&px, keep, simplify::TOLERANCE)
     }
 
     /// Grid lines at the ticks (drawn first, under the data).
@@ -251,17 +259,22 @@ impl Axes {
 }
 
 /// Linear ticks over `span` along `pixels` px: start from one per ~`spacing` px and
-/// thin them until their labels no longer collide.
+/// thin them until their labels no longer collide, keeping at least two ticks.
 fn fitting_ticks(span: Span, pixels: f64, horizontal: bool) -> Vec<Tick> {
-    let spacing = if horizontal { 80.0 } else { 45.0 };
-    let mut target = ((pixels / spacing).floor() as usize).clamp(2, 12);
-    loop {
+    let spacing = if horizontal { 55.0 } else { 36.0 };
+    let start = ((pixels / spacing).floor() as usize).clamp(3, 12);
+    let mut sparsest = None;
+    for target in (2..=start).rev() {
         let ticks = ticks::linear(span.lo, span.hi, target);
-        if target <= 2 || fits(&ticks, span, pixels, horizontal) {
+        if ticks.len() < 2 {
+            continue;
+        }
+        if fits(&ticks, span, pixels, horizontal) {
             return ticks;
         }
-        target -= 1;
+        sparsest = Some(ticks);
     }
+    sparsest.unwrap_or_else(|| ticks::linear(span.lo, span.hi, start))
 }
 
 /// Whether neighbouring tick labels keep a gap between them.
@@ -297,7 +310,7 @@ mod tests {
             let span = Span::new(lo, hi);
             let ticks = fitting_ticks(span, w, true);
             assert!(ticks.len() >= 2, "{ticks:?}");
-            assert!(ticks.len() == 2 || fits(&ticks, span, w, true), "{ticks:?}");
+            assert!(fits(&ticks, span, w, true), "{ticks:?}");
         }
     }
 

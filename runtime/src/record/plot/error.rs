@@ -72,8 +72,14 @@ pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
     svg.clipped(rect.x, rect.y, rect.w, rect.h);
     let width_line = palette::line_width(n);
     let opacity = palette::line_opacity(n);
+    let tf_time = tf.map(|s| trajectory.time(s));
     for (k, pts) in lines.iter().enumerate() {
-        let px: Vec<(f64, f64)> = pts.iter().map(|&(t, v)| axes.px(t, v)).collect();
+        let keep: Vec<usize> = pts
+            .iter()
+            .position(|p| Some(p.0) == tf_time)
+            .into_iter()
+            .collect();
+        let px = axes.trace(pts, &keep);
         let color = palette::vehicle(k);
         let style = Style::stroke(&color, width_line).class("series");
         svg.polyline(
@@ -85,7 +91,7 @@ pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
             },
         );
     }
-    if let Some(t) = tf.map(|s| trajectory.time(s)) {
+    if let Some(t) = tf_time {
         axes.vline(
             &mut svg,
             t,

@@ -22,6 +22,7 @@ mod palette;
 mod plane;
 mod scale;
 mod signals;
+mod simplify;
 mod states;
 mod svg;
 #[cfg(test)]

@@ -28,11 +28,11 @@ pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
     let tf = tf_step(scenario, trajectory);
     let keep: Vec<usize> = tf.into_iter().collect();
     let steps = decimate::steps(len, decimate::budget(agents, PANEL_POINTS), &keep);
-    let paths: Vec<Vec<Se2>> = (0..agents)
+    let paths: Vec<Vec<(usize, Se2)>> = (0..agents)
         .map(|a| {
             steps
                 .iter()
-                .filter_map(|&s| pose(trajectory, a, s))
+                .filter_map(|&s| pose(trajectory, a, s).map(|g| (s, g)))
                 .collect()
         })
         .collect();
@@ -69,12 +69,12 @@ pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
     let opacity = palette::line_opacity(agents);
     for (k, path) in paths.iter().enumerate().skip(1) {
         let color = palette::vehicle(k - 1);
-        let pts = pixels(&axes, path);
+        let pts = trace(&axes, path, tf);
         let s = Style::stroke(&color, width_line).class("traj");
         svg.polyline(&pts, if opacity < 1.0 { s.opacity(opacity) } else { s });
     }
     if let Some(path) = paths.first() {
-        let pts = pixels(&axes, path);
+        let pts = trace(&axes, path, tf);
         let s = Style::stroke(palette::REFERENCE, 1.6)
             .dash(palette::REFERENCE_DASH)
             .class("traj");
@@ -142,9 +142,9 @@ impl MarkerStyle {
 }
 
 /// The finite extent of every path.
-fn data_spans(paths: &[Vec<Se2>]) -> (Span, Span) {
+fn data_spans(paths: &[Vec<(usize, Se2)>]) -> (Span, Span) {
     let (mut xs, mut ys) = (None, None);
-    for g in paths.iter().flatten() {
+    for (_, g) in paths.iter().flatten() {
         scale::include(&mut xs, g.x);
         scale::include(&mut ys, g.y);
     }
@@ -180,23 +180,43 @@ fn layout(x: Span, y: Span) -> (Rect, Span, Span) {
     )
 }
 
-/// Axes with one tick step for x and y (the same length on screen), as many as fit.
+/// Axes with one tick step for x and y (the same length on screen), as many as fit,
+/// at least two on each axis when possible.
 fn equal_axes(rect: Rect, x: Span, y: Span) -> Axes {
     let longest = x.width().max(y.width());
-    let mut target = ((rect.w.max(rect.h) / 80.0).floor() as usize).clamp(2, 12);
-    loop {
+    let start = ((rect.w.max(rect.h) / 80.0).floor() as usize).clamp(3, 12);
+    let mut sparsest = None;
+    for target in (2..=start).rev() {
         let step = ticks::step_for(0.0, longest, target);
         let xt = ticks::linear_with_step(x.lo, x.hi, step);
         let yt = ticks::linear_with_step(y.lo, y.hi, step);
-        if target <= 2 || axes::fits(&xt, x, rect.w, true) {
+        if xt.len() < 2 || yt.len() < 2 {
+            continue;
+        }
+        if axes::fits(&xt, x, rect.w, true) {
             return Axes::with_ticks(rect, Scale::Linear(x), Scale::Linear(y), xt, yt);
         }
-        target -= 1;
+        sparsest = Some((xt, yt));
     }
+    let (xt, yt) = sparsest.unwrap_or_else(|| {
+        let step = ticks::step_for(0.0, longest, start);
+        (
+            ticks::linear_with_step(x.lo, x.hi, step),
+            ticks::linear_with_step(y.lo, y.hi, step),
+        )
+    });
+    Axes::with_ticks(rect, Scale::Linear(x), Scale::Linear(y), xt, yt)
 }
 
-fn pixels(axes: &Axes, path: &[Se2]) -> Vec<(f64, f64)> {
-    path.iter().map(|g| axes.px(g.x, g.y)).collect()
+/// A path in pixels, simplified but through its tf point.
+fn trace(axes: &Axes, path: &[(usize, Se2)], tf: Option<usize>) -> Vec<(f64, f64)> {
+    let points: Vec<(f64, f64)> = path.iter().map(|(_, g)| (g.x, g.y)).collect();
+    let keep: Vec<usize> = path
+        .iter()
+        .position(|(s, _)| Some(*s) == tf)
+        .into_iter()
+        .collect();
+    axes.trace(&points, &keep)
 }
 
 /// A triangle pointing along the heading of `g`: (length, half width) in px. Equal

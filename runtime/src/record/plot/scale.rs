@@ -115,7 +115,9 @@ impl Axis {
     }
 }
 
-/// A log axis over the exponents that cover the positive finite values (at least one decade).
+/// A log axis over whole decades that cover the finite values (floored at
+/// [`LOG_FLOOR`]) with some room: the smallest value sits at least half a decade
+/// above the bottom, the largest a little below the top.
 pub fn log_span(values: impl IntoIterator<Item = f64>) -> Span {
     let span = Span::of(
         values
@@ -124,7 +126,7 @@ pub fn log_span(values: impl IntoIterator<Item = f64>) -> Span {
             .map(|v| v.max(LOG_FLOOR)),
     );
     let (lo, hi) = match span {
-        Some(s) => (s.lo.log10().floor(), s.hi.log10().ceil()),
+        Some(s) => ((s.lo.log10() - 0.5).floor(), (s.hi.log10() + 0.05).ceil()),
         None => (-1.0, 0.0),
     };
     if hi > lo {
@@ -189,9 +191,10 @@ mod tests {
 
     #[test]
     fn log_spans_cover_whole_decades() {
-        assert_eq!(log_span([3e-10, 0.2]), Span::new(-10.0, 0.0));
-        assert_eq!(log_span([0.0, f64::NAN]), Span::new(-16.0, -15.0));
-        assert_eq!(log_span([1.0]), Span::new(0.0, 1.0));
+        assert_eq!(log_span([3e-10, 0.2]), Span::new(-11.0, 0.0));
+        assert_eq!(log_span([1e-9, 4.5]), Span::new(-10.0, 1.0));
+        assert_eq!(log_span([0.0, f64::NAN]), Span::new(-17.0, -15.0));
+        assert_eq!(log_span([1.0]), Span::new(-1.0, 1.0));
         assert_eq!(log_span([]), Span::new(-1.0, 0.0));
     }
 }

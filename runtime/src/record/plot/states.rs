@@ -114,7 +114,12 @@ pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
                 );
             }
             for (agent, pts) in &p.lines {
-                let px: Vec<(f64, f64)> = pts.iter().map(|&(t, v)| axes.px(t, v)).collect();
+                let keep: Vec<usize> = pts
+                    .iter()
+                    .position(|p| Some(p.0) == tf_time)
+                    .into_iter()
+                    .collect();
+                let px = axes.trace(pts, &keep);
                 let color = palette::agent(*agent);
                 let style = if *agent == 0 {
                     Style::stroke(&color, 1.4).dash(palette::REFERENCE_DASH)

@@ -38,7 +38,8 @@ pub fn push_num(out: &mut String, v: f64, decimals: usize) {
 }
 
 /// [`push_num`] with two decimals, as a new string.
-pub fn num(v: f64) -> String {
+#[cfg(test)]
+fn num(v: f64) -> String {
     let mut s = String::new();
     push_num(&mut s, v, 2);
     s
@@ -61,8 +62,9 @@ pub fn escape(text: &str) -> String {
     out
 }
 
-/// The text with the markup removed (what is shown, for width estimates and tests).
-pub fn plain(text: &str) -> String {
+/// The text with the markup removed (what is shown).
+#[cfg(test)]
+fn plain(text: &str) -> String {
     segments(text).into_iter().map(|(s, _)| s).collect()
 }
 
@@ -411,13 +413,17 @@ impl Svg {
             push_num(out, y, 2);
             out.push_str(")\"");
         }
-        out.push('>');
-        let mut raised = 0.0;
         let runs = if style.markup {
             segments(text)
         } else {
             vec![(text.to_string(), Shift::None)]
         };
+        if runs.len() > 1 {
+            // Some renderers (librsvg) drop spaces at tspan boundaries otherwise.
+            out.push_str(" xml:space=\"preserve\"");
+        }
+        out.push('>');
+        let mut raised = 0.0;
         for (s, shift) in runs {
             let target = match shift {
                 Shift::None => 0.0,
@@ -502,6 +508,7 @@ mod tests {
         assert!(s.contains("<title>a &amp; b</title>"));
         assert!(s.contains("&lt;v<tspan dy=\"2.5\" font-size=\"7.2\">x</tspan>"));
         assert!(s.contains("<tspan dy=\"-2.5\">&gt; &amp; &quot;q&quot;</tspan>"));
+        assert!(s.contains("xml:space=\"preserve\">&lt;v<tspan"));
         assert!(s.contains("<tspan dy=\"-4\" font-size=\"7.2\">2</tspan>"));
         assert_eq!(plain("v_{x} 10^{-3}"), "vx 10-3");
         assert!(!s.contains("NaN"));

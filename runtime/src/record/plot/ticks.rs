@@ -8,7 +8,8 @@ pub struct Tick {
     pub label: Option<String>,
 }
 
-/// The smallest of 1, 2, 5 x 10^k that is at least `raw` (`raw` > 0 and finite).
+/// The 1, 2, 5 x 10^k nearest to `raw` (`raw` > 0 and finite), rounding up from
+/// 1.5, 3 and 7 (Heckbert's "nice numbers"): within a factor 0.66 .. 1.67 of `raw`.
 pub fn nice_step(raw: f64) -> f64 {
     if !(raw.is_finite() && raw > 0.0) {
         return 1.0;
@@ -16,11 +17,11 @@ pub fn nice_step(raw: f64) -> f64 {
     let exp = raw.log10().floor();
     let base = 10f64.powf(exp);
     let f = raw / base;
-    let nice = if f <= 1.0 + 1e-9 {
+    let nice = if f < 1.5 {
         1.0
-    } else if f <= 2.0 + 1e-9 {
+    } else if f < 3.0 {
         2.0
-    } else if f <= 5.0 + 1e-9 {
+    } else if f < 7.0 {
         5.0
     } else {
         10.0
@@ -170,10 +171,7 @@ mod tests {
         ] {
             let s = nice_step(raw);
             assert!(is_nice(s), "{raw} -> {s}");
-            assert!(
-                s >= raw * (1.0 - 1e-9) && s < raw * 5.0 + 1e-300,
-                "{raw} -> {s}"
-            );
+            assert!(s >= raw * 0.66 && s <= raw * 1.67, "{raw} -> {s}");
         }
         assert_eq!(nice_step(f64::NAN), 1.0);
     }
