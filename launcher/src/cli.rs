@@ -36,4 +36,10 @@ pub enum Command {
 pub enum BenchCommand {
     /// One-way latency of the state message between two processes, with baselines.
     Latency(crate::bench::latency::LatencyArgs),
+    /// Deterministic vehicle-steps per second of a launch, against `simulate`; start-up time.
+    Throughput(crate::bench::throughput::ThroughputArgs),
+    /// Realtime message age by depth and per edge on a generated tree.
+    Tree(crate::bench::tree::TreeArgs),
+    /// All benchmarks over fleet sizes 1..1024, written as CSV and SVG plots.
+    Sweep(crate::bench::sweep::SweepArgs),
 }

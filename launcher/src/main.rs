@@ -21,6 +21,9 @@ fn main() -> ExitCode {
         Command::Launch(args) => commands::launch::run(args),
         Command::Agent(args) => commands::agent::run(args),
         Command::Bench(BenchCommand::Latency(args)) => bench::latency::run(args),
+        Command::Bench(BenchCommand::Throughput(args)) => bench::throughput::run(args),
+        Command::Bench(BenchCommand::Tree(args)) => bench::tree::run(args),
+        Command::Bench(BenchCommand::Sweep(args)) => bench::sweep::run(args),
         Command::BenchPeer(args) => bench::latency::run_peer(args),
     };
     let exit = match result {

@@ -61,6 +61,7 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     let text = std::fs::read_to_string(&report_path)
         .with_context(|| format!("the monitor left no {}", report_path.display()))?;
     let report: Report = serde_json::from_str(&text).with_context(|| format!("{} is not a report", report_path.display()))?;
+    write_timing_file(&dir, &outcome, agents.len())?;
     println!(
         "{} processes ({} vehicles, reference, monitor) ready in {:.2} s, ran in {:.2} s ({})",
         agents.len(),
@@ -95,6 +96,18 @@ fn write_run_file(dir: &std::path::Path, ns: &RunNamespace) -> anyhow::Result<()
         "launcher_pid": std::process::id(),
     });
     let path = dir.join("run.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&info)?).with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// `launch.json`: the launcher's own timings (start-up: first spawn to every agent
+/// connected; run: start broadcast to the last exit).
+fn write_timing_file(dir: &std::path::Path, outcome: &crate::launch::Outcome, processes: usize) -> anyhow::Result<()> {
+    let info = serde_json::json!({
+        "processes": processes,
+        "startup_s": outcome.startup.as_secs_f64(),
+        "run_s": outcome.run.as_secs_f64(),
+    });
+    let path = dir.join("launch.json");
     std::fs::write(&path, serde_json::to_string_pretty(&info)?).with_context(|| format!("cannot write {}", path.display()))
 }
 

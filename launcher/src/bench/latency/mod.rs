@@ -1,18 +1,249 @@
 //! `formation bench latency`: one-way latency of the state message between two processes.
+//!
+//! Ping-pong between this process and a peer spawned as `formation bench-peer ...`;
+//! one-way = RTT / 2. Each row is one transport with one wait strategy, each in its own
+//! [`RunNamespace`](formation_runtime::transport::RunNamespace), wiped afterwards.
 
-use clap::Args;
+mod floor;
+mod formation;
+mod peer;
+mod raw_iceoryx2;
+mod stats;
+mod table;
+mod uds;
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use formation_runtime::transport::RunNamespace;
+
+use crate::exit::{BadInput, Exit};
+pub use stats::Percentiles;
+
+/// Round trips per row by default, and with `--quick`.
+pub const DEFAULT_SAMPLES: usize = 20_000;
+pub const QUICK_SAMPLES: usize = 2_000;
 
 #[derive(Debug, Args)]
-pub struct LatencyArgs {}
-
-/// Hidden peer process of the latency benchmark.
-#[derive(Debug, Args)]
-pub struct PeerArgs {}
-
-pub fn run(_args: &LatencyArgs) -> anyhow::Result<crate::exit::Exit> {
-    anyhow::bail!("not built yet")
+pub struct LatencyArgs {
+    /// Measured round trips per row (after warm-up) [default: 20000, 2000 with --quick].
+    #[arg(long)]
+    pub samples: Option<usize>,
+    /// Also write the rows as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Short run: 2000 round trips per row, 200 warm-up.
+    #[arg(long)]
+    pub quick: bool,
+    /// Spin budget of the spin-then-block strategy, in microseconds.
+    #[arg(long, default_value_t = 20)]
+    pub spin_us: u64,
 }
 
-pub fn run_peer(_args: &PeerArgs) -> anyhow::Result<crate::exit::Exit> {
-    anyhow::bail!("not built yet")
+/// Hidden peer process of the latency benchmark: echoes `count` messages.
+#[derive(Debug, Args)]
+pub struct PeerArgs {
+    #[arg(long, value_enum)]
+    pub transport: Transport,
+    #[arg(long, value_enum)]
+    pub wait: Wait,
+    /// Run id of the namespace the parent created.
+    #[arg(long)]
+    pub run: String,
+    /// Round trips to serve (warm-up included).
+    #[arg(long)]
+    pub count: usize,
+    #[arg(long, default_value_t = 20)]
+    pub spin_us: u64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Transport {
+    /// This project's StatePublisher / StateSubscriber / Waiter.
+    Formation,
+    /// iceoryx2 publisher/subscriber (+ notifier/listener/WaitSet) without the wrapper.
+    #[value(name = "iceoryx2-raw")]
+    Iceoryx2Raw,
+    /// A Unix domain stream socket.
+    Uds,
+    /// One atomic in a shared mmap: the cost of moving a cache line between cores.
+    #[value(name = "shm-floor")]
+    ShmFloor,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Wait {
+    /// Poll without sleeping (one core per process).
+    Busy,
+    /// Block on the event (WaitSet / epoll) after every message.
+    Event,
+    /// Poll for `spin_us`, then block on the event.
+    SpinThenBlock,
+    /// Blocking read on a socket.
+    Blocking,
+}
+
+impl Transport {
+    pub fn label(self) -> &'static str {
+        match self {
+            Transport::Formation => "formation",
+            Transport::Iceoryx2Raw => "iceoryx2-raw",
+            Transport::Uds => "uds",
+            Transport::ShmFloor => "shm-floor",
+        }
+    }
+}
+
+impl Wait {
+    pub fn label(self) -> &'static str {
+        match self {
+            Wait::Busy => "busy",
+            Wait::Event => "event",
+            Wait::SpinThenBlock => "spin-then-block",
+            Wait::Blocking => "blocking",
+        }
+    }
+}
+
+/// One measured row.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Row {
+    pub transport: &'static str,
+    pub wait: &'static str,
+    pub samples: usize,
+    pub p50_ns: u64,
+    pub p90_ns: u64,
+    pub p99_ns: u64,
+    pub p999_ns: u64,
+    pub max_ns: u64,
+}
+
+/// Every row of the benchmark, in table order.
+pub const ROWS: &[(Transport, Wait)] = &[
+    (Transport::ShmFloor, Wait::Busy),
+    (Transport::Iceoryx2Raw, Wait::Busy),
+    (Transport::Formation, Wait::Busy),
+    (Transport::Iceoryx2Raw, Wait::Event),
+    (Transport::Formation, Wait::Event),
+    (Transport::Iceoryx2Raw, Wait::SpinThenBlock),
+    (Transport::Formation, Wait::SpinThenBlock),
+    (Transport::Uds, Wait::Busy),
+    (Transport::Uds, Wait::Blocking),
+];
+
+/// Parameters of one ping-pong, shared by both ends.
+#[derive(Debug, Clone, Copy)]
+pub struct Plan {
+    pub warmup: usize,
+    pub samples: usize,
+    pub spin: Duration,
+}
+
+impl Plan {
+    pub fn count(&self) -> usize {
+        self.warmup + self.samples
+    }
+}
+
+/// Longest a round trip may take before the row fails (a dead or stuck peer).
+pub const ROUND_TRIP_TIMEOUT: Duration = Duration::from_secs(10);
+
+pub fn run(args: &LatencyArgs) -> anyhow::Result<Exit> {
+    let samples = args.samples.unwrap_or(if args.quick {
+        QUICK_SAMPLES
+    } else {
+        DEFAULT_SAMPLES
+    });
+    if samples == 0 {
+        return Err(BadInput("--samples must be at least 1".into()).into());
+    }
+    let warmup = if args.quick {
+        200
+    } else {
+        (samples / 10).clamp(200, 10_000)
+    };
+    let plan = Plan {
+        warmup,
+        samples,
+        spin: Duration::from_micros(args.spin_us),
+    };
+    let mut rows = Vec::with_capacity(ROWS.len());
+    for (i, &(transport, wait)) in ROWS.iter().enumerate() {
+        eprintln!(
+            "bench latency [{}/{}] {}/{}: {} warm-up + {} round trips ...",
+            i + 1,
+            ROWS.len(),
+            transport.label(),
+            wait.label(),
+            plan.warmup,
+            plan.samples
+        );
+        let one_way = measure(transport, wait, &plan)
+            .with_context(|| format!("{}/{}", transport.label(), wait.label()))?;
+        let p = Percentiles::of(one_way);
+        eprintln!(
+            "bench latency [{}/{}] {}/{}: p50 {} ns, p99 {} ns, max {} ns",
+            i + 1,
+            ROWS.len(),
+            transport.label(),
+            wait.label(),
+            p.p50,
+            p.p99,
+            p.max
+        );
+        rows.push(Row {
+            transport: transport.label(),
+            wait: wait.label(),
+            samples: p.samples,
+            p50_ns: p.p50,
+            p90_ns: p.p90,
+            p99_ns: p.p99,
+            p999_ns: p.p999,
+            max_ns: p.max,
+        });
+    }
+    print!("{}", table::render(&rows));
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(&rows)?;
+        std::fs::write(path, text + "\n")
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(Exit::Passed)
+}
+
+/// One row: a fresh namespace, the peer process, the ping-pong; wiped in every case.
+fn measure(transport: Transport, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<u64>> {
+    let ns = RunNamespace::fresh();
+    let result = match transport {
+        Transport::Formation => formation::ping(&ns, wait, plan),
+        Transport::Iceoryx2Raw => raw_iceoryx2::ping(&ns, wait, plan),
+        Transport::Uds => uds::ping(&ns, wait, plan),
+        Transport::ShmFloor => floor::ping(&ns, wait, plan),
+    };
+    // The peer is gone here (exited or killed by its guard): clean up after it.
+    let cleanup = ns
+        .remove_dead_nodes()
+        .and_then(|_| ns.wipe())
+        .with_context(|| format!("cleaning up run {}", ns.id()));
+    let one_way = result?;
+    cleanup?;
+    Ok(one_way)
+}
+
+pub fn run_peer(args: &PeerArgs) -> anyhow::Result<Exit> {
+    let ns = RunNamespace::new(&args.run)?;
+    let plan = Plan {
+        warmup: 0,
+        samples: args.count,
+        spin: Duration::from_micros(args.spin_us),
+    };
+    match args.transport {
+        Transport::Formation => formation::pong(&ns, args.wait, &plan)?,
+        Transport::Iceoryx2Raw => raw_iceoryx2::pong(&ns, args.wait, &plan)?,
+        Transport::Uds => uds::pong(&ns, args.wait, &plan)?,
+        Transport::ShmFloor => floor::pong(&ns, args.wait, &plan)?,
+    }
+    Ok(Exit::Passed)
 }
