@@ -96,42 +96,24 @@ impl Axes {
         simplify(&px, keep, simplify::TOLERANCE)
     }
 
-    /// Grid lines at the ticks (drawn first, under the data).
+    /// Grid lines at the ticks (drawn first, under the data): minor ones lighter.
     pub fn grid(&self, svg: &mut Svg) {
+        self.grid_lines(svg, false, GRID_MINOR);
+        self.grid_lines(svg, true, GRID);
+    }
+
+    fn grid_lines(&self, svg: &mut Svg, major: bool, color: &str) {
         let r = self.rect;
-        svg.group(Style::stroke(GRID_MINOR, 1.0));
-        for t in self
-            .x_ticks
-            .iter()
-            .filter(|t| !t.major && self.x.scale.contains(t.value))
-        {
-            let x = self.x.map(t.value);
+        let xs: Vec<f64> = visible(&self.x_ticks, &self.x, major);
+        let ys: Vec<f64> = visible(&self.y_ticks, &self.y, major);
+        if xs.is_empty() && ys.is_empty() {
+            return;
+        }
+        svg.group(Style::stroke(color, 1.0));
+        for x in xs {
             svg.line(x, r.y, x, r.bottom(), Style::default());
         }
-        for t in self
-            .y_ticks
-            .iter()
-            .filter(|t| !t.major && self.y.scale.contains(t.value))
-        {
-            let y = self.y.map(t.value);
-            svg.line(r.x, y, r.right(), y, Style::default());
-        }
-        svg.end();
-        svg.group(Style::stroke(GRID, 1.0));
-        for t in self
-            .x_ticks
-            .iter()
-            .filter(|t| t.major && self.x.scale.contains(t.value))
-        {
-            let x = self.x.map(t.value);
-            svg.line(x, r.y, x, r.bottom(), Style::default());
-        }
-        for t in self
-            .y_ticks
-            .iter()
-            .filter(|t| t.major && self.y.scale.contains(t.value))
-        {
-            let y = self.y.map(t.value);
+        for y in ys {
             svg.line(r.x, y, r.right(), y, Style::default());
         }
         svg.end();
@@ -256,6 +238,15 @@ impl Axes {
             svg.text(self.rect.right() - 5.0, ty, label, s);
         }
     }
+}
+
+/// Pixel positions of the major (or minor) ticks that lie on the axis.
+fn visible(ticks: &[Tick], axis: &Axis, major: bool) -> Vec<f64> {
+    ticks
+        .iter()
+        .filter(|t| t.major == major && axis.scale.contains(t.value))
+        .map(|t| axis.map(t.value))
+        .collect()
 }
 
 /// Linear ticks over `span` along `pixels` px: start from one per ~`spacing` px and

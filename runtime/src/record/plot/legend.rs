@@ -120,8 +120,13 @@ impl Legend {
                     svg.line(x0, cy, x1, cy, s);
                 }
                 Swatch::Formation { filled } => {
-                    let edge = if *filled { "#555" } else { "#999" };
-                    svg.line(x0, cy, x1, cy, Style::stroke(edge, 0.8));
+                    // As the tree edges of plane.svg: dashed grey at t0, solid dark at tf.
+                    let edge = if *filled {
+                        Style::stroke("#444", 0.9)
+                    } else {
+                        Style::stroke("#9a9a9a", 0.9).dash("4 3")
+                    };
+                    svg.line(x0, cy, x1, cy, edge);
                     let c = 0.5 * (x0 + x1);
                     let tri = [(c + 7.0, cy), (c - 5.0, cy - 4.5), (c - 5.0, cy + 4.5)];
                     let fill = if *filled { "#555" } else { "#fff" };

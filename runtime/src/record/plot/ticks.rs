@@ -165,7 +165,7 @@ mod tests {
     }
 
     #[test]
-    fn steps_are_one_two_five_and_cover_the_request() {
+    fn steps_are_one_two_five_near_the_request() {
         for raw in [
             1e-13, 0.003, 0.07, 0.15, 0.9999, 1.0, 1.2, 3.0, 7.5, 42.0, 1e9,
         ] {
