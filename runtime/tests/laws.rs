@@ -71,6 +71,8 @@ fn scenario(
         vehicles,
         order,
         tolerance: 1e-3,
+        faults: Vec::new(),
+        supervision: Default::default(),
     }
 }
 

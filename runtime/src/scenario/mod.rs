@@ -6,6 +6,7 @@ mod location;
 mod model;
 mod parse;
 mod raw;
+mod supervision;
 mod validate;
 
 pub use crate::control::{Discretization, Law, LawKind};
@@ -14,6 +15,7 @@ pub use generate::{Shape, UnknownShape, generate};
 pub use location::Position;
 pub use model::{Model, Parent, Reference, Scenario, Vehicle};
 pub use parse::{load, parse};
+pub use supervision::{Fault, FaultAction, OnCrash, Supervision, MONITOR};
 pub use validate::{
     DEFAULT_ALPHA, DEFAULT_TOLERANCE, MAX_ID_LEN, MAX_STEPS, NONHOLONOMIC, REFERENCE,
 };

@@ -1,5 +1,6 @@
 //! The validated scenario: what every layer above `scenario` works from.
 
+use super::supervision::{Fault, Supervision};
 use crate::control::{Controller, Law, Timing};
 use crate::lie::{Se2, Twist};
 use std::path::PathBuf;
@@ -69,6 +70,9 @@ pub struct Scenario {
     /// Vehicle indices with every parent before its children.
     pub order: Vec<usize>,
     pub tolerance: f64,
+    /// Faults to inject, sorted by time.
+    pub faults: Vec<Fault>,
+    pub supervision: Supervision,
 }
 
 impl Scenario {

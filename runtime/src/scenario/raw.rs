@@ -24,6 +24,37 @@ pub(crate) struct RawScenario {
     #[serde(default)]
     pub vehicles: Vec<Spanned<RawVehicle>>,
     pub monitor: Option<Spanned<RawMonitor>>,
+    /// Faults to inject (`[[faults]]`), in any order.
+    #[serde(default)]
+    pub faults: Vec<Spanned<RawFault>>,
+    pub supervision: Option<Spanned<RawSupervision>>,
+}
+
+/// `{ at = 2.0, kill = "v3" }` or `{ at = 1.0, stop = "v2", duration = 0.5 }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawFault {
+    pub at: Spanned<f64>,
+    pub kill: Option<Spanned<String>>,
+    pub stop: Option<Spanned<String>>,
+    pub duration: Option<Spanned<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSupervision {
+    pub on_crash: Option<Spanned<RawOnCrash>>,
+    pub max_restarts: Option<Spanned<u32>>,
+    pub restart_backoff_ms: Option<Spanned<u64>>,
+    pub stall_timeout_ms: Option<Spanned<u64>>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RawOnCrash {
+    Restart,
+    Reparent,
+    Abort,
 }
 
 #[derive(Debug, Deserialize)]

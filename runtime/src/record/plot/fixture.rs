@@ -73,6 +73,8 @@ pub fn scenario(n: usize, steps_to_tf: u64, steps_total: u64) -> Scenario {
         order: (0..n).collect(),
         vehicles,
         tolerance: 1e-9,
+        faults: Vec::new(),
+        supervision: Default::default(),
     }
 }
 
