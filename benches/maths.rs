@@ -1,1 +1,100 @@
-fn main() {}
+//! Criterion benchmarks of the maths on every vehicle's step: SE(2) exp, log, Ad and
+//! compose, one evaluation of each law in both discretizations, and nalgebra's
+//! general 3x3 matrix exponential on the same twist as the closed-form exp.
+//!
+//! `cargo bench --bench maths`. Targets of the issue: exp, log, Ad each under 30 ns,
+//! one law evaluation under 150 ns, the closed-form exp at least 10x faster than the
+//! general matrix exponential.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use formation_runtime::control::{Controller, Discretization, Law, LawKind, Timing};
+use formation_runtime::lie::{Se2, Twist};
+use nalgebra::Matrix3;
+
+/// A twist with a turn large enough to leave the small-angle series.
+const XI: Twist = Twist::new(0.8, -0.3, 0.9);
+
+fn pose() -> Se2 {
+    Se2::new(1.2, -0.7, 0.9)
+}
+
+fn lie(c: &mut Criterion) {
+    let mut g = c.benchmark_group("se2");
+    let (a, b) = (pose(), Se2::new(-0.4, 2.1, -2.3));
+    g.bench_function("exp", |bench| bench.iter(|| Se2::exp(black_box(XI))));
+    g.bench_function("log", |bench| bench.iter(|| black_box(&a).log()));
+    g.bench_function("adjoint", |bench| {
+        bench.iter(|| black_box(&a).adjoint(black_box(XI)))
+    });
+    g.bench_function("compose", |bench| {
+        bench.iter(|| black_box(&a).compose(black_box(&b)))
+    });
+    g.finish();
+}
+
+fn exp_against_general(c: &mut Criterion) {
+    let mut g = c.benchmark_group("exp_vs_general");
+    let hat = Matrix3::from_row_slice(&XI.hat().concat());
+    g.bench_function("se2_closed_form", |bench| {
+        bench.iter(|| Se2::exp(black_box(XI)))
+    });
+    g.bench_function("nalgebra_matrix3_exp", |bench| {
+        bench.iter(|| black_box(&hat).exp())
+    });
+    g.finish();
+}
+
+fn laws(c: &mut Criterion) {
+    let timing = Timing {
+        t0: 0.0,
+        tf: 5.0,
+        dt: 0.01,
+        steps_to_tf: 500,
+    };
+    let desired = Se2::new(-1.5, 1.2, 0.2);
+    let parent = Se2::new(0.5, 0.3, 1.0);
+    let own = Se2::new(-2.0, 3.0, -0.4);
+    let initial = parent.between(&own);
+    let parent_twist = Twist::new(1.0, 0.0, -0.15);
+    let mut g = c.benchmark_group("law");
+    for kind in [
+        LawKind::Switching,
+        LawKind::OpenLoop,
+        LawKind::Smooth,
+        LawKind::Geodesic,
+    ] {
+        for discretization in [Discretization::Zoh, Discretization::Exact] {
+            let law = Law {
+                kind,
+                alpha: 0.6,
+                tau: 1.0,
+                discretization,
+            };
+            let controller = Controller::new(law, timing, desired, initial);
+            let name = format!("{}-{}", kind.name(), discretization.name());
+            g.bench_function(name, |bench| {
+                bench.iter(|| {
+                    black_box(&controller).twist(
+                        black_box(100),
+                        black_box(&own),
+                        black_box(&parent),
+                        black_box(parent_twist),
+                    )
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group! {
+    name = maths;
+    config = Criterion::default()
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
+    targets = lie, exp_against_general, laws
+}
+criterion_main!(maths);

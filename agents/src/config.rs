@@ -55,4 +55,38 @@ pub struct AgentConfig {
     pub out: PathBuf,
     /// The launcher's pid: the agent exits when its parent process is gone.
     pub launcher_pid: u32,
+    /// A restart: continue after the last state in this agent's journal.
+    pub resume: bool,
+    /// Test only: publish one malformed sample (see [`Misbehave`]).
+    pub misbehave: Option<Misbehave>,
+    /// Reference, deterministic mode: publish only up to the step the launcher
+    /// allows (`allow <step>`), so that injected faults land at a chosen step.
+    pub gated: bool,
+}
+
+impl AgentConfig {
+    /// Where every agent of the run journals its states.
+    pub fn journal_dir(&self) -> PathBuf {
+        self.out.join("journal")
+    }
+}
+
+/// A deliberately malformed sample that a test vehicle publishes at `step`, to prove
+/// that receivers reject it (tests/bad_samples.rs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Misbehave {
+    pub kind: BadSample,
+    pub step: u64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BadSample {
+    /// x = NaN.
+    NonFinite,
+    /// cos = 2: not a rotation.
+    NotRigid,
+    /// A wrong layout word.
+    WrongLayout,
+    /// After step s, the state of step s - 5 again.
+    Backwards,
 }

@@ -10,16 +10,18 @@
 
 pub mod config;
 mod error;
+pub mod inbox;
 pub mod launcher_link;
 pub mod lifecycle;
 pub mod monitor;
+pub mod outlet;
 pub mod pacing;
 pub mod ports;
 pub mod reference;
 pub mod topology;
 pub mod vehicle;
 
-pub use config::{AgentConfig, Mode, Role};
+pub use config::{AgentConfig, BadSample, Misbehave, Mode, Role};
 pub use error::AgentError;
 
 use formation_runtime::scenario;

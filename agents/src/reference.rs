@@ -1,7 +1,10 @@
 //! The reference process: publishes the root trajectory g_d (eq. 7), a known
-//! function of time, step by step.
+//! function of time, step by step. A restarted reference continues after the last
+//! state in its journal (the reference moves with its constant twist regardless).
 
 use crate::config::{AgentConfig, Mode};
+use crate::launcher_link::{LauncherLink, Order};
+use crate::outlet::Outlet;
 use crate::pacing::Pacer;
 use crate::ports::{handshake, Endpoint};
 use crate::{launcher_link, AgentError};
@@ -10,24 +13,48 @@ use formation_runtime::scenario::{Parent, Scenario};
 use formation_runtime::transport::StateMsg;
 
 pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
+    let link = LauncherLink::connect()?;
     let endpoint = Endpoint::join(config)?;
     let publisher = endpoint.publisher(scenario, Parent::Reference, config.mode)?;
-    handshake(scenario, Some((&publisher, Parent::Reference)), &[])?;
-    let start_ns = launcher_link::ready_then_wait_for_start()?;
+    if !config.resume {
+        handshake(scenario, Some((&publisher, Parent::Reference)), &[])?;
+    }
+    let mut outlet = Outlet::new(&config.journal_dir(), &config.id, publisher)?;
+    let start_ns = link.ready_then_wait_for_start(&mut Vec::new())?;
     let twist = scenario.reference.twist;
-    let mut pose = scenario.reference.pose;
-    let batch_len = publisher.max_batch();
+    let (mut pose, first) = match outlet.last()? {
+        Some(last) if config.resume => (propagate(&last.pose(), twist, scenario.dt), last.step + 1),
+        _ => (scenario.reference.pose, 0),
+    };
+    let batch_len = outlet.max_batch();
     let mut batch = Vec::with_capacity(batch_len);
     let pacer = Pacer::new(config, scenario, start_ns, 0);
-    for step in 0..=scenario.steps_total {
+    let mut announced = !config.resume;
+    let mut allowed = if config.gated { None } else { Some(u64::MAX) };
+    for step in first..=scenario.steps_total {
+        // Fault injection in deterministic mode: hold at the launcher's gate.
+        while allowed.is_none_or(|a| step > a) {
+            if !batch.is_empty() {
+                outlet.send(&batch)?;
+                batch.clear();
+            }
+            if let Some(Order::Allow(a)) = link.next(std::time::Duration::from_millis(100)) {
+                allowed = Some(a);
+            }
+        }
+        // Realtime: a restarted reference catches up at once with the steps it missed.
         if config.mode == Mode::Realtime {
             pacer.sleep_until_tick(step);
         }
         batch.push(StateMsg::new(step, scenario.time(step), pose, twist));
         pose = propagate(&pose, twist, scenario.dt);
-        if batch.len() == batch_len || step == scenario.steps_total {
-            publisher.publish(&batch)?;
+        if batch.len() == batch_len || step == scenario.steps_total || config.mode == Mode::Realtime {
+            outlet.send(&batch)?;
             batch.clear();
+            if !announced {
+                announced = true;
+                launcher_link::say(&format!("resumed {step}"))?;
+            }
         }
     }
     Ok(())

@@ -62,3 +62,12 @@ pub fn agent_of(scenario: &Scenario, id: &str) -> Option<Parent> {
 pub fn agents(scenario: &Scenario) -> impl Iterator<Item = Parent> + '_ {
     std::iter::once(Parent::Reference).chain((0..scenario.vehicles.len()).map(Parent::Vehicle))
 }
+
+/// The state of `agent` at t0 (for receivers that have heard nothing yet).
+pub fn initial_state(scenario: &Scenario, agent: Parent) -> formation_runtime::transport::StateMsg {
+    let twist = match agent {
+        Parent::Reference => scenario.reference.twist,
+        Parent::Vehicle(_) => formation_runtime::lie::Twist::ZERO,
+    };
+    formation_runtime::transport::StateMsg::new(0, scenario.t0, scenario.initial_pose(agent), twist)
+}

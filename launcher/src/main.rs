@@ -24,6 +24,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Launch(args) => commands::launch::run(args),
         Command::Agent(args) => commands::agent::run(args),
+        Command::Clean(args) => commands::clean::run(args),
         Command::Bench(BenchCommand::Latency(args)) => bench::latency::run(args),
         Command::Bench(BenchCommand::Throughput(args)) => bench::throughput::run(args),
         Command::Bench(BenchCommand::Tree(args)) => bench::tree::run(args),

@@ -1,81 +1,199 @@
 //! The monitor process: subscribes to every agent's state, records the run, checks
 //! the terminal formation error at tf and writes the outputs. It is the only
 //! process that evaluates the formation as a whole.
+//!
+//! It records from shared memory and, for anything shared memory did not deliver
+//! (a restarted sender, or a restarted monitor), from the senders' journals, so that
+//! no state is missing from the record.
 
 mod latency;
 mod recorder;
+mod stalls;
 
 use crate::config::{AgentConfig, Mode};
+use crate::inbox::Inbox;
+use crate::launcher_link::{LauncherLink, Order};
 use crate::pacing::Pacer;
 use crate::ports::{handshake, Endpoint};
-use crate::topology::agents;
+use crate::topology::{agent_of, agents, initial_state};
 use crate::{launcher_link, AgentError};
-use formation_runtime::record::{write_outputs, Report, RuntimeStats};
-use formation_runtime::scenario::Scenario;
-use formation_runtime::transport::{monotonic_ns, raise_fd_limit, StateSubscriber, Waiter};
+use formation_runtime::record::{write_outputs, Report, RuntimeStats, Trajectory};
+use formation_runtime::scenario::{Parent, Scenario};
+use formation_runtime::transport::{journal_path, monotonic_ns, raise_fd_limit, JournalReader, StateMsg, StateSubscriber, Waiter};
 use recorder::Recorder;
+use stalls::StallClock;
 use std::time::{Duration, Instant};
 
 /// Deterministic: how long the monitor waits without any new state before failing.
-const STALL_TIMEOUT: Duration = Duration::from_secs(60);
+const NO_PROGRESS_TIMEOUT: Duration = Duration::from_secs(120);
 /// Realtime: how long after the last tick the monitor keeps listening for stragglers.
 const REALTIME_GRACE_NS: u64 = 1_000_000_000;
+/// Realtime: a stream is stalled after this many periods without a sample.
+const REALTIME_STALL_PERIODS: f64 = 5.0;
+/// Wake up at least this often (journals, orders, stalls).
+const POLL: Duration = Duration::from_millis(20);
 
 pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
     let _ = raise_fd_limit();
+    let link = LauncherLink::connect()?;
     let endpoint = Endpoint::join(config)?;
     let subs = agents(scenario)
         .map(|a| endpoint.subscriber(scenario, a, config.mode))
         .collect::<Result<Vec<StateSubscriber>, _>>()?;
     let refs: Vec<&StateSubscriber> = subs.iter().collect();
     let waiter = Waiter::new(&endpoint.ns)?;
-    handshake(scenario, None, &refs)?;
-    let start_ns = launcher_link::ready_then_wait_for_start()?;
-    let mut recorder = Recorder::new(scenario, config.mode);
-    let end_ns = Pacer::new(config, scenario, start_ns, scenario.depth()).tick_ns(scenario.steps_total)
-        + REALTIME_GRACE_NS;
+    if !config.resume {
+        handshake(scenario, None, &refs)?;
+    }
+    let mut orders = Vec::new();
+    let start_ns = link.ready_then_wait_for_start(&mut orders)?;
+    let mut judged = scenario.clone();
+    let mut lost = vec![false; subs.len()];
+    let journals = config.journal_dir();
+    let mut inboxes: Vec<Inbox> = agents(scenario)
+        .map(|a| Inbox::new(scenario.parent_id(a), &journals, 0, scenario.dt, initial_state(scenario, a)))
+        .collect();
+    let mut recorder = Recorder::new(scenario);
+    let mut clocks = vec![StallClock::default(); subs.len()];
+    let pacer = Pacer::new(config, scenario, start_ns, scenario.depth());
+    let end_ns = pacer.tick_ns(scenario.steps_total) + REALTIME_GRACE_NS;
+    let stall_limit = match config.mode {
+        Mode::Deterministic => Duration::from_millis(scenario.supervision.stall_timeout_ms),
+        Mode::Realtime => Duration::from_nanos((pacer.period_ns() * REALTIME_STALL_PERIODS) as u64),
+    };
     let mut reported = 0;
     let mut last_progress = Instant::now();
-    while !recorder.complete() {
-        waiter.wait(&refs, Duration::from_millis(100))?;
-        let mut failure = None;
+    let mut buffer: Vec<StateMsg> = Vec::new();
+    loop {
+        for order in orders.drain(..).chain(link.poll()) {
+            apply(&order, &mut judged, &mut lost);
+        }
+        let woken = waiter.wait(&refs, POLL)?;
+        let now = Instant::now();
         for (a, sub) in subs.iter().enumerate() {
-            sub.drain(|msg| {
-                if failure.is_none() {
-                    failure = recorder.record(a, msg).err();
+            let before = recorder.counts[a];
+            let mut failure = None;
+            sub.drain(|msg| match config.mode {
+                Mode::Deterministic => {
+                    if failure.is_none() {
+                        failure = inboxes[a].accept(msg, &mut buffer).err();
+                    }
                 }
+                Mode::Realtime => recorder.record(a, msg),
             })?;
+            if let Some(e) = failure {
+                return Err(e);
+            }
+            if config.mode == Mode::Deterministic && (!woken || config.resume) {
+                inboxes[a].catch_up(&mut buffer)?;
+            }
+            for msg in buffer.drain(..) {
+                recorder.record(a, &msg);
+            }
+            if recorder.counts[a] > before {
+                clocks[a].progressed(now);
+            } else if !recorder.complete(a) && !lost[a] && could_publish(&judged, &recorder, a, config.mode) {
+                clocks[a].idle(now, stall_limit);
+            }
         }
-        if let Some(e) = failure {
-            return Err(e);
+        let done = recorder.slowest((0..subs.len()).filter(|&a| !lost[a]));
+        if config.resume && reported == 0 && done > 0 {
+            launcher_link::say(&format!("resumed {done}"))?;
         }
-        let done = recorder.slowest();
         if done > reported {
             reported = done;
-            last_progress = Instant::now();
+            last_progress = now;
             launcher_link::say(&format!("progress {done} {}", scenario.steps_total + 1))?;
         }
+        let all_in = (0..subs.len()).all(|a| lost[a] || recorder.complete(a));
         match config.mode {
-            Mode::Realtime if monotonic_ns() > end_ns => break,
-            Mode::Deterministic if last_progress.elapsed() > STALL_TIMEOUT => {
-                return Err(AgentError::Stalled(format!("no agent progressed for {STALL_TIMEOUT:?}")));
+            Mode::Deterministic if all_in => break,
+            Mode::Realtime if all_in || monotonic_ns() > end_ns => break,
+            Mode::Deterministic if last_progress.elapsed() > NO_PROGRESS_TIMEOUT => {
+                return Err(AgentError::Stalled(format!("no agent progressed for {NO_PROGRESS_TIMEOUT:?}")));
             }
             _ => {}
         }
     }
+    let finished = Instant::now();
     let wall_s = (monotonic_ns().saturating_sub(start_ns)) as f64 * 1e-9;
-    let missing_states = recorder.fill_gaps();
-    let mut report = Report::evaluate(scenario, &recorder.trajectory, config.mode.name());
+    let mut missing_states = 0;
+    for a in 0..subs.len() {
+        let id = recorder.trajectory.ids[a].clone();
+        fill_from_journal(&mut recorder, a, &journals, &id)?;
+        missing_states += recorder.coast_gaps(a);
+        clocks[a].finish(finished);
+    }
+    let mut report = Report::evaluate(&judged, &recorder.trajectory, config.mode.name());
+    for (k, v) in report.vehicles.iter_mut().enumerate() {
+        let a = k + 1;
+        v.lost = lost[a];
+        v.stalls = clocks[a].stalls;
+        v.stall_s = clocks[a].stalled.as_secs_f64();
+        v.rejected = rejected_from(&inboxes, &recorder, a);
+    }
+    report.rejudge();
     report.runtime = Some(RuntimeStats {
         wall_s,
         speed: (config.mode == Mode::Realtime).then_some(config.speed),
         missing_states,
-        rejected_states: recorder.rejected,
+        rejected_states: recorder.rejected.iter().sum::<u64>() + inboxes.iter().map(|i| i.rejected).sum::<u64>(),
         edges: match config.mode {
-            Mode::Realtime => latency::edges(scenario, &recorder.inputs),
+            Mode::Realtime => latency::edges(&judged, &recorder.inputs),
             Mode::Deterministic => Vec::new(),
         },
     });
-    write_outputs(&config.out, scenario, &recorder.trajectory, &report)?;
+    write_outputs(&config.out, &judged, &recorder.trajectory, &report)?;
     launcher_link::say("done")
+}
+
+/// Samples of agent `a` rejected by the monitor.
+fn rejected_from(inboxes: &[Inbox], recorder: &Recorder, a: usize) -> u64 {
+    inboxes[a].rejected + recorder.rejected[a]
+}
+
+/// Whether agent `a` had everything it needed to publish more than it has: its
+/// parent is ahead of it, and none of its subscribers lags behind it (which would
+/// mean it is blocked by back-pressure, not stalled itself).
+fn could_publish(s: &Scenario, r: &Recorder, a: usize, mode: Mode) -> bool {
+    if mode == Mode::Realtime {
+        return true;
+    }
+    let agent = if a == 0 { Parent::Reference } else { Parent::Vehicle(a - 1) };
+    let input_ahead = match agent {
+        Parent::Reference => true,
+        Parent::Vehicle(k) => r.counts[Trajectory::parent_agent(s.vehicles[k].parent)] > r.counts[a],
+    };
+    let children_caught_up = s.children(agent).all(|c| r.counts[c + 1] >= r.counts[a]);
+    input_ahead && children_caught_up
+}
+
+/// Applies a supervisor's order to the tree the monitor judges.
+fn apply(order: &Order, judged: &mut Scenario, lost: &mut [bool]) {
+    match order {
+        Order::Lost(id) => {
+            if let Some(Parent::Vehicle(k)) = agent_of(judged, id) {
+                lost[k + 1] = true;
+            }
+        }
+        Order::Reparent { vehicle, parent, desired } => {
+            if let (Some(Parent::Vehicle(k)), Some(p)) = (agent_of(judged, vehicle), agent_of(judged, parent)) {
+                judged.vehicles[k].parent = p;
+                judged.vehicles[k].desired = *desired;
+            }
+        }
+        Order::Start(_) | Order::Allow(_) => {}
+    }
+}
+
+/// Records from agent `a`'s journal every step the monitor has not received.
+fn fill_from_journal(r: &mut Recorder, a: usize, dir: &std::path::Path, id: &str) -> Result<(), AgentError> {
+    let mut journal = JournalReader::new(&journal_path(dir, id));
+    let missing: Vec<u64> = r.missing(a).collect();
+    for step in missing {
+        if let Some(msg) = journal.read(step, 1)?.first() {
+            r.record(a, msg);
+        }
+    }
+    Ok(())
 }

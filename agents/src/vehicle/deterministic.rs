@@ -1,65 +1,78 @@
 //! Deterministic mode: a dataflow stage. Each of the parent's states, in step order,
 //! yields this vehicle's state of the same step; whatever one wake-up brings is
-//! published as one batch. No clock is involved, so the result is the simulator's.
+//! published as one batch. No clock is involved, so the result is the simulator's,
+//! also across restarts (states come from the journal when shared memory missed them).
 
 use super::stepper::Stepper;
-use crate::AgentError;
-use formation_runtime::scenario::Scenario;
-use formation_runtime::transport::{StateMsg, StatePublisher, StateSubscriber, TransportError, Waiter};
+use super::{misbehave, Vehicle};
+use crate::inbox::Inbox;
+use crate::topology::initial_state;
+use crate::{launcher_link, AgentError};
+use formation_runtime::transport::StateMsg;
 use std::time::{Duration, Instant};
 
-/// How long a stage waits for its parent's next sample before declaring it stalled.
-pub const STALL_TIMEOUT: Duration = Duration::from_secs(60);
+/// How long a stage waits for its parent's next state before declaring it stalled.
+pub const STALL_TIMEOUT: Duration = Duration::from_secs(120);
+/// Between wake-ups by the parent, look at its journal this often.
+const IDLE_POLL: Duration = Duration::from_millis(20);
 
-pub fn run(
-    scenario: &Scenario,
-    mut stepper: Stepper,
-    parent: &StateSubscriber,
-    publisher: &StatePublisher,
-    waiter: &Waiter,
-) -> Result<(), AgentError> {
-    let max_batch = publisher.max_batch();
-    let mut batch: Vec<StateMsg> = Vec::with_capacity(max_batch);
+pub fn run(v: &mut Vehicle, mut stepper: Stepper) -> Result<(), AgentError> {
+    let total = v.scenario.steps_total;
+    let mut inbox = parent_inbox(v, stepper.next);
+    let mut batch: Vec<StateMsg> = Vec::with_capacity(v.outlet.max_batch());
+    let mut inputs: Vec<StateMsg> = Vec::new();
     let mut last_progress = Instant::now();
-    while stepper.next <= scenario.steps_total {
-        waiter.wait(&[parent], Duration::from_millis(250))?;
-        let mut failure: Option<AgentError> = None;
-        let before = stepper.next;
-        parent.drain(|msg| {
-            if failure.is_some() || msg.check().is_err() || msg.step < stepper.next {
-                return;
+    let resumed = v.config.resume;
+    let mut announced = false;
+    while stepper.next <= total {
+        for order in v.link.poll() {
+            if v.reparent(&order, &mut stepper)? {
+                inbox = parent_inbox(v, stepper.next);
             }
-            if msg.step > stepper.next {
-                failure = Some(AgentError::LostSample { agent: "parent".into(), expected: stepper.next, got: msg.step });
-                return;
-            }
-            batch.push(stepper.step(&msg.pose(), msg.twist()));
-            if batch.len() == max_batch {
-                if let Err(e) = publish(publisher, &mut batch) {
-                    failure = Some(e.into());
-                }
+        }
+        let woken = v.waiter.wait(&[&v.subscription], IDLE_POLL)?;
+        let mut failure = None;
+        v.subscription.drain(|msg| {
+            if failure.is_none() {
+                failure = inbox.accept(msg, &mut inputs).err();
             }
         })?;
         if let Some(e) = failure {
             return Err(e);
         }
-        if !batch.is_empty() {
-            publish(publisher, &mut batch)?;
+        if inputs.is_empty() && !woken {
+            inbox.catch_up(&mut inputs)?;
         }
-        if stepper.next > before {
+        for input in inputs.drain(..) {
+            if stepper.next > total {
+                break;
+            }
+            batch.push(stepper.step(&input.pose(), input.twist()));
+        }
+        if !batch.is_empty() {
+            let stale = misbehave::apply(v.config.misbehave, &mut batch);
+            v.outlet.send(&batch)?;
+            if let Some(stale) = stale {
+                v.outlet.publish_only(&stale)?;
+            }
+            batch.clear();
             last_progress = Instant::now();
+            if resumed && !announced {
+                announced = true;
+                launcher_link::say(&format!("resumed {}", stepper.next - 1))?;
+            }
         } else if last_progress.elapsed() > STALL_TIMEOUT {
             return Err(AgentError::Stalled(format!(
-                "no state from the parent for {STALL_TIMEOUT:?} (waiting for step {})",
-                stepper.next
+                "no state from {} for {STALL_TIMEOUT:?} (waiting for step {})",
+                inbox.source, stepper.next
             )));
         }
     }
     Ok(())
 }
 
-fn publish(publisher: &StatePublisher, batch: &mut Vec<StateMsg>) -> Result<(), TransportError> {
-    publisher.publish(batch)?;
-    batch.clear();
-    Ok(())
+fn parent_inbox(v: &Vehicle, next: u64) -> Inbox {
+    let name = v.scenario.parent_id(v.parent);
+    let fallback = initial_state(v.scenario, v.parent);
+    Inbox::new(name, &v.config.journal_dir(), next, v.scenario.dt, fallback)
 }

@@ -3,34 +3,94 @@
 //! simulator) and publishes its own state to its children and the monitor.
 
 mod deterministic;
+mod misbehave;
 mod realtime;
 mod stepper;
 
 use crate::config::{AgentConfig, Mode};
+use crate::launcher_link::{LauncherLink, Order};
+use crate::outlet::Outlet;
 use crate::ports::{handshake, Endpoint};
 use crate::topology::agent_of;
-use crate::{launcher_link, AgentError};
+use crate::AgentError;
+use formation_runtime::control::Controller;
+use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{Parent, Scenario};
-use formation_runtime::transport::Waiter;
+use formation_runtime::transport::{StateSubscriber, Waiter};
 use stepper::Stepper;
+
+/// What a vehicle process works with.
+pub struct Vehicle<'a> {
+    pub config: &'a AgentConfig,
+    pub scenario: &'a Scenario,
+    pub k: usize,
+    pub endpoint: Endpoint,
+    /// Its current parent (changes when the supervisor reparents it).
+    pub parent: Parent,
+    pub subscription: StateSubscriber,
+    pub outlet: Outlet,
+    pub waiter: Waiter,
+    pub link: LauncherLink,
+}
+
+impl Vehicle<'_> {
+    /// Applies a `reparent` order for this vehicle: subscribe to the new parent and
+    /// aim at the composed desired configuration. Returns whether it applied.
+    pub fn reparent(&mut self, order: &Order, stepper: &mut Stepper) -> Result<bool, AgentError> {
+        let Order::Reparent { vehicle, parent, desired } = order else { return Ok(false) };
+        if *vehicle != self.config.id {
+            return Ok(false);
+        }
+        let Some(new_parent) = agent_of(self.scenario, parent) else {
+            return Err(AgentError::UnknownAgent { id: parent.clone() });
+        };
+        self.subscription = self.endpoint.subscriber(self.scenario, new_parent, self.config.mode)?;
+        self.parent = new_parent;
+        let v = &self.scenario.vehicles[self.k];
+        let initial = self.scenario.initial_pose(new_parent).between(&v.pose);
+        stepper.set_controller(Controller::new(self.scenario.law, self.scenario.timing(), *desired, initial));
+        Ok(true)
+    }
+}
 
 pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
     let Some(Parent::Vehicle(k)) = agent_of(scenario, &config.id) else {
         return Err(AgentError::UnknownAgent { id: config.id.clone() });
     };
-    let vehicle = &scenario.vehicles[k];
+    let link = LauncherLink::connect()?;
+    let parent = scenario.vehicles[k].parent;
     let endpoint = Endpoint::join(config)?;
-    let parent = endpoint.subscriber(scenario, vehicle.parent, config.mode)?;
+    let subscription = endpoint.subscriber(scenario, parent, config.mode)?;
     let publisher = endpoint.publisher(scenario, Parent::Vehicle(k), config.mode)?;
     let waiter = Waiter::new(&endpoint.ns)?;
-    handshake(scenario, Some((&publisher, Parent::Vehicle(k))), &[&parent])?;
-    let start_ns = launcher_link::ready_then_wait_for_start()?;
-    let stepper = Stepper::new(scenario, k);
-    match config.mode {
-        Mode::Deterministic => deterministic::run(scenario, stepper, &parent, &publisher, &waiter),
-        Mode::Realtime => {
-            let pacer = crate::pacing::Pacer::new(config, scenario, start_ns, vehicle.depth);
-            realtime::run(scenario, k, stepper, &parent, &publisher, &waiter, pacer)
+    if !config.resume {
+        handshake(scenario, Some((&publisher, Parent::Vehicle(k))), &[&subscription])?;
+    }
+    let outlet = Outlet::new(&config.journal_dir(), &config.id, publisher)?;
+    let mut orders = Vec::new();
+    let start_ns = link.ready_then_wait_for_start(&mut orders)?;
+    let mut stepper = Stepper::new(scenario, k);
+    if config.resume {
+        if let Some(last) = outlet.last()? {
+            stepper.resume_after(&last);
         }
     }
+    let mut vehicle =
+        Vehicle { config, scenario, k, endpoint, parent, subscription, outlet, waiter, link };
+    for order in &orders {
+        vehicle.reparent(order, &mut stepper)?;
+    }
+    match config.mode {
+        Mode::Deterministic => deterministic::run(&mut vehicle, stepper),
+        Mode::Realtime => {
+            let depth = scenario.vehicles[k].depth;
+            let pacer = crate::pacing::Pacer::new(config, scenario, start_ns, depth);
+            realtime::run(&mut vehicle, stepper, pacer)
+        }
+    }
+}
+
+/// The composed desired configuration of reparenting (`e*_{k,p} = e*_{j,p} e*_{k,j}`).
+pub fn composed(parent_desired: &Se2, own_desired: &Se2) -> Se2 {
+    parent_desired.compose(own_desired)
 }

@@ -5,15 +5,16 @@
 //! that each sample's age (receive time minus send time) is the transport's, not
 //! the tick's. The state it publishes carries the parent step it used and that
 //! sample's age, from which the monitor reports per-edge latency and deadline misses.
+//! A restarted vehicle first publishes the steps it was down for, coasting with its
+//! last twist (which is what the vehicle physically did meanwhile).
 
 use super::stepper::Stepper;
+use super::{misbehave, Vehicle};
 use crate::pacing::Pacer;
-use crate::AgentError;
+use crate::topology::initial_state;
+use crate::{launcher_link, AgentError};
 use formation_runtime::control::kinematics::propagate;
-use formation_runtime::lie::Twist;
-use formation_runtime::scenario::{Parent, Scenario};
-use formation_runtime::transport::{monotonic_ns, StateMsg, StatePublisher, StateSubscriber, Waiter};
-use std::time::Duration;
+use formation_runtime::transport::{monotonic_ns, StateMsg, StateSubscriber};
 
 /// The parent's newest valid sample and how old it was on arrival.
 struct Latest {
@@ -21,51 +22,67 @@ struct Latest {
     age_ns: u64,
 }
 
-pub fn run(
-    scenario: &Scenario,
-    k: usize,
-    mut stepper: Stepper,
-    parent: &StateSubscriber,
-    publisher: &StatePublisher,
-    waiter: &Waiter,
-    pacer: Pacer,
-) -> Result<(), AgentError> {
-    let vehicle = &scenario.vehicles[k];
+pub fn run(v: &mut Vehicle, mut stepper: Stepper, pacer: Pacer) -> Result<(), AgentError> {
+    let total = v.scenario.steps_total;
+    if v.config.resume && stepper.next > 0 {
+        coast_through_downtime(v, &mut stepper, &pacer)?;
+        launcher_link::say(&format!("resumed {}", stepper.next.saturating_sub(1)))?;
+    }
     let mut latest: Option<Latest> = None;
-    for step in 0..=scenario.steps_total {
+    while stepper.next <= total {
+        let step = stepper.next;
+        for order in v.link.poll() {
+            if v.reparent(&order, &mut stepper)? {
+                latest = None;
+            }
+        }
         let tick = pacer.tick_ns(step);
         loop {
-            receive(parent, &mut latest)?;
-            let now = monotonic_ns();
-            if now >= tick {
+            receive(&v.subscription, &mut latest)?;
+            if monotonic_ns() >= tick {
                 break;
             }
-            waiter.wait(&[parent], Duration::from_nanos(tick - now))?;
+            v.waiter.wait_until(&[&v.subscription], tick)?;
         }
         let (pose, twist, input_step, input_age_ns) = match &latest {
             Some(l) => {
-                let age = (step as f64 - l.msg.step as f64) * scenario.dt;
+                let age = (step as f64 - l.msg.step as f64) * v.scenario.dt;
                 let pose = if age == 0.0 { l.msg.pose() } else { propagate(&l.msg.pose(), l.msg.twist(), age) };
                 (pose, l.msg.twist(), l.msg.step, l.age_ns)
             }
-            // Nothing heard yet: the parent's initial pose, moving as the reference
-            // does if it is the reference. Reported as a miss (input_step = u64::MAX).
+            // Nothing heard yet: the parent's initial state moved on with its twist
+            // (known for the reference, zero otherwise); a miss (input_step = MAX).
             None => {
-                let initial = scenario.initial_pose(vehicle.parent);
-                let twist = match vehicle.parent {
-                    Parent::Reference => scenario.reference.twist,
-                    Parent::Vehicle(_) => Twist::ZERO,
-                };
-                let pose = propagate(&initial, twist, scenario.time(step) - scenario.t0);
-                (pose, twist, u64::MAX, 0)
+                let s = initial_state(v.scenario, v.parent);
+                let pose = propagate(&s.pose(), s.twist(), v.scenario.time(step) - v.scenario.t0);
+                (pose, s.twist(), u64::MAX, 0)
             }
         };
         let mut msg = stepper.step(&pose, twist);
         msg.input_step = input_step;
         msg.input_age_ns = input_age_ns;
-        publisher.publish(&[msg])?;
+        let mut batch = [msg];
+        let stale = misbehave::apply(v.config.misbehave, &mut batch);
+        v.outlet.send(&batch)?;
+        if let Some(stale) = stale {
+            v.outlet.publish_only(&stale)?;
+        }
     }
     Ok(())
+}
+
+/// Publishes the steps between the last state before the crash and now, holding
+/// the last twist, so that the record and the children see where the vehicle went.
+fn coast_through_downtime(v: &mut Vehicle, stepper: &mut Stepper, pacer: &Pacer) -> Result<(), AgentError> {
+    let Some(last) = v.outlet.last()? else { return Ok(()) };
+    let now = monotonic_ns();
+    let mut batch = Vec::new();
+    while stepper.next <= v.scenario.steps_total && pacer.tick_ns(stepper.next) < now {
+        let mut msg = stepper.hold(last.twist());
+        msg.input_step = u64::MAX;
+        batch.push(msg);
+    }
+    v.outlet.send(&batch)
 }
 
 /// Takes every queued sample, keeping the newest valid one.

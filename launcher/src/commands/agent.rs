@@ -2,7 +2,7 @@
 
 use crate::exit::Exit;
 use clap::{Args, ValueEnum};
-use formation_agents::{AgentConfig, Mode, Role};
+use formation_agents::{AgentConfig, BadSample, Misbehave, Mode, Role};
 use std::path::PathBuf;
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -45,6 +45,29 @@ pub struct AgentArgs {
     pub out: PathBuf,
     #[arg(long)]
     pub launcher_pid: u32,
+    /// A restart: continue after the last state in the agent's journal.
+    #[arg(long)]
+    pub resume: bool,
+    /// Reference, deterministic mode: publish only up to the launcher's `allow <step>`.
+    #[arg(long)]
+    pub gated: bool,
+    /// Test only: publish one malformed sample, KIND@STEP with KIND one of
+    /// nan, non-rigid, layout, backwards.
+    #[arg(long, value_parser = parse_misbehave)]
+    pub misbehave: Option<Misbehave>,
+}
+
+fn parse_misbehave(s: &str) -> Result<Misbehave, String> {
+    let (kind, step) = s.split_once('@').ok_or("expected KIND@STEP")?;
+    let kind = match kind {
+        "nan" => BadSample::NonFinite,
+        "non-rigid" => BadSample::NotRigid,
+        "layout" => BadSample::WrongLayout,
+        "backwards" => BadSample::Backwards,
+        other => return Err(format!("unknown bad sample {other:?}")),
+    };
+    let step = step.parse().map_err(|e| format!("step {step:?}: {e}"))?;
+    Ok(Misbehave { kind, step })
 }
 
 pub fn run(args: &AgentArgs) -> anyhow::Result<Exit> {
@@ -61,6 +84,9 @@ pub fn run(args: &AgentArgs) -> anyhow::Result<Exit> {
         speed: args.speed,
         out: args.out.clone(),
         launcher_pid: args.launcher_pid,
+        resume: args.resume,
+        misbehave: args.misbehave,
+        gated: args.gated,
     };
     formation_agents::run(&config).map_err(|e| anyhow::anyhow!("{} {}: {e}", config.role.name(), config.id))?;
     Ok(Exit::Passed)

@@ -1,18 +1,21 @@
 //! `formation launch SCENARIO`: one process per vehicle, plus the reference and the
-//! monitor, over iceoryx2 shared memory.
+//! monitor, over iceoryx2 shared memory, supervised, with optional fault injection.
 
 use super::agent::ModeArg;
+use super::clean::clean_dead_runs;
 use crate::exit::{BadInput, Exit};
+use crate::launch::faults;
 use crate::launch::progress::Progress;
+use crate::launch::records::SupervisionRecord;
 use crate::launch::spawn::{AgentSpec, RunSpec};
-use crate::launch::{interrupt, supervise};
+use crate::launch::{interrupt, supervise, Outcome};
 use crate::{out_dir, summary};
 use anyhow::Context;
 use clap::Args;
 use formation_runtime::record::Report;
-use formation_runtime::scenario::{self, Scenario};
+use formation_runtime::scenario::{self, Fault, Scenario};
 use formation_runtime::transport::RunNamespace;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
 pub struct LaunchArgs {
@@ -25,9 +28,24 @@ pub struct LaunchArgs {
     /// realtime: every process paced by CLOCK_MONOTONIC.
     #[arg(long, value_enum, default_value = "deterministic")]
     pub mode: ModeArg,
-    /// Realtime: scenario seconds per wall-clock second.
+    /// Realtime: scenario seconds per wall-clock second (also scales stop durations).
     #[arg(long, default_value_t = 1.0)]
     pub speed: f64,
+    /// SIGKILL an agent at a scenario time: AGENT@TIME, e.g. v3@2.0 (repeatable).
+    #[arg(long, value_name = "AGENT@TIME")]
+    pub kill: Vec<String>,
+    /// SIGSTOP an agent, SIGCONT after a while: AGENT@TIME+SECONDS, e.g. v2@1.0+0.5.
+    #[arg(long, value_name = "AGENT@TIME+SECONDS")]
+    pub stop: Vec<String>,
+    /// Kill N agents drawn at random at random times (reproducible with --seed).
+    #[arg(long, value_name = "N")]
+    pub chaos: Option<usize>,
+    /// Seed of --chaos.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Test only: make an agent publish one malformed sample, ID=KIND@STEP.
+    #[arg(long, hide = true)]
+    pub misbehave: Vec<String>,
 }
 
 pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
@@ -35,32 +53,45 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         return Err(BadInput(format!("--speed must be a positive number, got {}", args.speed)).into());
     }
     let s = scenario::load(&args.scenario)?;
+    let mut cli_faults: Vec<Fault> = Vec::new();
+    for spec in &args.kill {
+        cli_faults.push(faults::parse_kill(spec, &s)?);
+    }
+    for spec in &args.stop {
+        cli_faults.push(faults::parse_stop(spec, &s)?);
+    }
+    if let Some(n) = args.chaos {
+        cli_faults.extend(faults::chaos(n, args.seed, &s));
+    }
+    let plan = faults::plan(&s, cli_faults);
+    let agents = agent_specs(&s, &args.misbehave)?;
+    // What dead runs left behind goes first (never a live run's).
+    clean_dead_runs(false).context("cleaning up after dead runs")?;
+
     let dir = out_dir::resolve(args.out.as_deref(), &s.name);
     let logs = dir.join("logs");
-    std::fs::create_dir_all(&logs).with_context(|| format!("cannot create {}", logs.display()))?;
+    for d in [&logs, &dir.join("journal")] {
+        std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
+    }
     let copy = dir.join("scenario.toml");
     std::fs::copy(&args.scenario, &copy).with_context(|| format!("cannot write {}", copy.display()))?;
     let ns = RunNamespace::fresh();
+    ns.claim()?;
     write_run_file(&dir, &ns)?;
-    let run = RunSpec {
-        run_id: ns.id().to_string(),
-        scenario: copy,
-        mode: args.mode,
-        speed: args.speed,
-        out: dir.clone(),
-        logs,
-    };
+    let run = RunSpec { run_id: ns.id().to_string(), scenario: copy, mode: args.mode, speed: args.speed, out: dir.clone(), logs };
     interrupt::install();
     let mut progress = Progress::new();
-    let agents = agent_specs(&s);
-    let outcome = supervise(&run, &agents, &mut progress);
+    if !plan.is_empty() {
+        let list: Vec<String> = plan.iter().map(Fault::describe).collect();
+        progress.phase(&format!("faults planned: {}", list.join(", ")));
+    }
+    let (outcome, record) = supervise(&run, &s, &ns, &agents, plan, &mut progress);
     let cleaned = cleanup(&ns);
+    let _ = std::fs::remove_dir_all(dir.join("journal"));
+    write_json(&dir.join("supervision.json"), &record)?;
     let outcome = outcome?;
     cleaned?;
-    let report_path = dir.join("report.json");
-    let text = std::fs::read_to_string(&report_path)
-        .with_context(|| format!("the monitor left no {}", report_path.display()))?;
-    let report: Report = serde_json::from_str(&text).with_context(|| format!("{} is not a report", report_path.display()))?;
+    let report = patch_report(&dir, &record)?;
     write_timing_file(&dir, &outcome, agents.len())?;
     println!(
         "{} processes ({} vehicles, reference, monitor) ready in {:.2} s, ran in {:.2} s ({})",
@@ -70,51 +101,88 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         outcome.run.as_secs_f64(),
         report.mode
     );
+    print_faults(&record);
     println!("{}", summary::render(&report, &dir));
     Ok(Exit::from_passed(report.passed))
 }
 
 /// The reference, every vehicle in file order, and the monitor.
-fn agent_specs(s: &Scenario) -> Vec<AgentSpec> {
-    let mut agents = vec![AgentSpec { id: "reference".into(), role: "reference", parent: None }];
-    agents.extend(s.vehicles.iter().map(|v| AgentSpec {
-        id: v.id.clone(),
-        role: "vehicle",
-        parent: Some(s.parent_id(v.parent).to_string()),
-    }));
-    agents.push(AgentSpec { id: "monitor".into(), role: "monitor", parent: None });
-    agents
+fn agent_specs(s: &Scenario, misbehave: &[String]) -> anyhow::Result<Vec<AgentSpec>> {
+    let spec = |id: &str, role, parent| AgentSpec { id: id.to_string(), role, parent, misbehave: None };
+    let mut agents = vec![spec("reference", "reference", None)];
+    agents.extend(s.vehicles.iter().map(|v| spec(&v.id, "vehicle", Some(s.parent_id(v.parent).to_string()))));
+    agents.push(spec("monitor", "monitor", None));
+    for m in misbehave {
+        let (id, what) = m.split_once('=').ok_or_else(|| BadInput(format!("--misbehave {m}: expected ID=KIND@STEP")))?;
+        let agent = agents
+            .iter_mut()
+            .find(|a| a.id == id && a.role == "vehicle")
+            .ok_or_else(|| BadInput(format!("--misbehave {m}: {id:?} is not a vehicle")))?;
+        agent.misbehave = Some(what.to_string());
+    }
+    Ok(agents)
+}
+
+/// Adds the supervisor's record to the monitor's report and judges it again.
+fn patch_report(dir: &Path, record: &SupervisionRecord) -> anyhow::Result<Report> {
+    let path = dir.join("report.json");
+    let text = std::fs::read_to_string(&path).with_context(|| format!("the monitor left no {}", path.display()))?;
+    let mut report: Report = serde_json::from_str(&text).with_context(|| format!("{} is not a report", path.display()))?;
+    for v in &mut report.vehicles {
+        if let Some(a) = record.agents.iter().find(|a| a.id == v.id) {
+            v.restarts = a.restarts;
+            v.downtime_s = a.downtime_s;
+            v.lost |= a.lost;
+        }
+    }
+    report.supervision = Some(serde_json::to_value(record)?);
+    report.rejudge();
+    write_json(&path, &report)?;
+    Ok(report)
+}
+
+fn print_faults(record: &SupervisionRecord) {
+    for f in &record.faults {
+        let when = f.at.map_or(String::new(), |t| format!(" at t = {t}"));
+        let step = f.step.map_or(String::new(), |s| format!(" (step {s})"));
+        let detected = f.detected_after_ms.map_or(String::new(), |ms| format!(", detected in {ms:.1} ms"));
+        let recovered = f.recovered_after_ms.map_or(String::new(), |ms| format!(", publishing again after {ms:.1} ms"));
+        println!("fault: {} {}{when}{step} pid {}: {}{detected}{recovered}", f.kind, f.agent, f.pid, f.outcome);
+    }
+}
+
+fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
+    std::fs::write(path, serde_json::to_string_pretty(value)?).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// `run.json`: the run's iceoryx2 namespace, so that tools and tests can check that
 /// nothing of it remains.
-fn write_run_file(dir: &std::path::Path, ns: &RunNamespace) -> anyhow::Result<()> {
+fn write_run_file(dir: &Path, ns: &RunNamespace) -> anyhow::Result<()> {
     let info = serde_json::json!({
         "run_id": ns.id(),
-        "shm_prefix": std::path::Path::new(formation_runtime::transport::SHM_DIR).join(ns.prefix()),
+        "shm_prefix": Path::new(formation_runtime::transport::SHM_DIR).join(ns.prefix()),
         "iceoryx2_root": ns.root(),
         "launcher_pid": std::process::id(),
     });
-    let path = dir.join("run.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&info)?).with_context(|| format!("cannot write {}", path.display()))
+    write_json(&dir.join("run.json"), &info)
 }
 
 /// `launch.json`: the launcher's own timings (start-up: first spawn to every agent
 /// connected; run: start broadcast to the last exit).
-fn write_timing_file(dir: &std::path::Path, outcome: &crate::launch::Outcome, processes: usize) -> anyhow::Result<()> {
+fn write_timing_file(dir: &Path, outcome: &Outcome, processes: usize) -> anyhow::Result<()> {
     let info = serde_json::json!({
         "processes": processes,
         "startup_s": outcome.startup.as_secs_f64(),
         "run_s": outcome.run.as_secs_f64(),
     });
-    let path = dir.join("launch.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&info)?).with_context(|| format!("cannot write {}", path.display()))
+    write_json(&dir.join("launch.json"), &info)
 }
 
 /// Removes what dead agents left in the run's namespace, then every file of the run.
 fn cleanup(ns: &RunNamespace) -> anyhow::Result<()> {
     ns.remove_dead_nodes().context("cleaning dead agents' resources")?;
     ns.wipe().context("removing the run's shared memory")?;
+    ns.release();
     let left = ns.leftovers();
     anyhow::ensure!(left.is_empty(), "files of run {} remain: {left:?}", ns.id());
     Ok(())

@@ -2,5 +2,6 @@
 
 pub mod agent;
 pub mod check;
+pub mod clean;
 pub mod launch;
 pub mod simulate;

@@ -26,6 +26,8 @@ impl std::fmt::Display for Ended {
 #[derive(Clone, Default)]
 pub struct Children {
     alive: Arc<Mutex<HashMap<u32, usize>>>,
+    /// Set when the supervisor is done: the reaper may stop once nobody is left.
+    done: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl Children {
@@ -50,9 +52,14 @@ impl Children {
         self.alive.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
+    /// Lets the reaper end once no child is left.
+    pub fn finish(&self) {
+        self.done.store(true, std::sync::atomic::Ordering::SeqCst);
+    }
+
     /// Reaps children as they die and reports `(agent index, how it ended)`, until
-    /// no child is left. Waits without reaping first (WNOWAIT), so the pid stays
-    /// reserved while it is removed from the table.
+    /// [`Children::finish`] was called and no child is left. Waits without reaping
+    /// first (WNOWAIT), so the pid stays reserved while it is removed from the table.
     pub fn spawn_reaper(&self, events: Sender<super::events::Event>) -> std::thread::JoinHandle<()> {
         let table = self.clone();
         std::thread::Builder::new()
@@ -66,7 +73,12 @@ impl Children {
                     if err.raw_os_error() == Some(libc::EINTR) {
                         continue;
                     }
-                    return; // ECHILD: nobody left
+                    // ECHILD: nobody left for now; a restart may bring a new child.
+                    if table.done.load(std::sync::atomic::Ordering::SeqCst) {
+                        return;
+                    }
+                    std::thread::sleep(std::time::Duration::from_millis(2));
+                    continue;
                 }
                 // SAFETY: filled by a successful waitid.
                 let pid = unsafe { info.si_pid() } as u32;
@@ -88,5 +100,19 @@ impl Children {
                 }
             })
             .expect("spawning the reaper thread")
+    }
+}
+
+impl Children {
+    /// Sends `signal` to `pid` if it is a live child; whether it was.
+    pub fn signal(&self, pid: u32, signal: i32) -> bool {
+        let alive = self.lock();
+        if alive.contains_key(&pid) {
+            // SAFETY: kill(2) on a child we spawned and have not reaped.
+            unsafe { libc::kill(pid as libc::pid_t, signal) };
+            true
+        } else {
+            false
+        }
     }
 }

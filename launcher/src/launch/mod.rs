@@ -5,8 +5,11 @@
 pub mod agents_file;
 pub mod children;
 pub mod events;
+pub mod faults;
+mod injector;
 pub mod interrupt;
 pub mod progress;
+pub mod records;
 pub mod spawn;
 mod supervisor;
 

@@ -17,6 +17,8 @@ pub struct AgentSpec {
     pub role: &'static str,
     /// The parent's id for vehicles.
     pub parent: Option<String>,
+    /// Test only: `--misbehave KIND@STEP` for this agent.
+    pub misbehave: Option<String>,
 }
 
 /// What every agent of the run is given.
@@ -38,15 +40,32 @@ pub struct Spawned {
     pub log: PathBuf,
 }
 
-pub fn spawn(exe: &Path, run: &RunSpec, agent: &AgentSpec) -> anyhow::Result<Spawned> {
+/// Starts `agent`; `resume` for a restart, `gated` for a reference held at the
+/// launcher's gate (deterministic fault injection).
+pub fn spawn(exe: &Path, run: &RunSpec, agent: &AgentSpec, resume: bool, gated: bool) -> anyhow::Result<Spawned> {
     let log = run.logs.join(format!("{}.log", agent.id));
-    let stderr = File::create(&log).with_context(|| format!("cannot create {}", log.display()))?;
+    // Append: a restarted agent's log continues its predecessor's.
+    let stderr = File::options()
+        .create(true)
+        .append(true)
+        .open(&log)
+        .with_context(|| format!("cannot create {}", log.display()))?;
     let mode = match run.mode {
         ModeArg::Deterministic => "deterministic",
         ModeArg::Realtime => "realtime",
     };
-    let mut child = Command::new(exe)
-        .arg("agent")
+    let mut command = Command::new(exe);
+    command.arg("agent");
+    if resume {
+        command.arg("--resume");
+    }
+    if gated {
+        command.arg("--gated");
+    }
+    if let Some(m) = &agent.misbehave {
+        command.args(["--misbehave", m]);
+    }
+    let mut child = command
         .args(["--role", agent.role, "--id", &agent.id, "--run", &run.run_id, "--mode", mode])
         .arg("--scenario")
         .arg(&run.scenario)

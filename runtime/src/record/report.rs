@@ -29,6 +29,20 @@ pub struct VehicleReport {
     pub max_lateral_after_tf: f64,
     /// Times the vehicle's process was restarted.
     pub restarts: u32,
+    /// Times its stream stalled (a stopped or hung process), and for how long in all.
+    #[serde(default)]
+    pub stalls: u32,
+    #[serde(default)]
+    pub stall_s: f64,
+    /// Wall time its process was down (death to publishing again), over all restarts.
+    #[serde(default)]
+    pub downtime_s: f64,
+    /// Dead for good (reparent policy): not judged.
+    #[serde(default)]
+    pub lost: bool,
+    /// Samples from it that receivers rejected (malformed or out of order).
+    #[serde(default)]
+    pub rejected: u64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -41,12 +55,20 @@ pub struct Report {
     pub passed: bool,
     pub tolerance: f64,
     pub vehicles: Vec<VehicleReport>,
+    /// What the supervisor did (faults injected or seen, restarts); filled by the launcher.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub supervision: Option<serde_json::Value>,
     /// Filled by the multi-process runtime's monitor.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub runtime: Option<RuntimeStats>,
 }
 
 impl Report {
+    /// Judges the run again: every vehicle not lost within the tolerance.
+    pub fn rejudge(&mut self) {
+        self.passed = self.vehicles.iter().filter(|v| !v.lost).all(|v| v.terminal_error <= self.tolerance);
+    }
+
     /// Evaluates a recorded run of `scenario`.
     pub fn evaluate(scenario: &Scenario, trajectory: &Trajectory, mode: &str) -> Report {
         let tf_step = scenario.steps_to_tf as usize;
@@ -78,6 +100,11 @@ impl Report {
                     cost,
                     max_lateral_after_tf,
                     restarts: 0,
+                    stalls: 0,
+                    stall_s: 0.0,
+                    downtime_s: 0.0,
+                    lost: false,
+                    rejected: 0,
                 }
             })
             .collect();
@@ -91,6 +118,7 @@ impl Report {
             tolerance: scenario.tolerance,
             vehicles,
             runtime: None,
+            supervision: None,
         }
     }
 }

@@ -20,6 +20,8 @@ pub enum SampleFault {
 /// carries iceoryx2's own error (formatted, since its error types differ per call).
 #[derive(Debug, thiserror::Error)]
 pub enum TransportError {
+    #[error("journal {}: {detail}", path.display())]
+    Journal { path: std::path::PathBuf, detail: String },
     #[error("invalid run id {id:?}: {reason}")]
     InvalidRunId { id: String, reason: &'static str },
     #[error("invalid name {name:?}: {reason}")]

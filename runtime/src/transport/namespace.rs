@@ -160,6 +160,22 @@ impl RunNamespace {
         }
     }
 
+    /// Nodes of this run whose process is alive.
+    pub fn live_nodes(&self) -> Result<usize, TransportError> {
+        if !self.root.exists() {
+            return Ok(0);
+        }
+        let mut alive = 0;
+        Node::<ipc::Service>::list(&self.config, |state| {
+            if matches!(state, NodeState::Alive(_)) {
+                alive += 1;
+            }
+            CallbackProgression::Continue
+        })
+        .map_err(|e| TransportError::ListNodes { run: self.id.clone(), detail: format!("{e:?}") })?;
+        Ok(alive)
+    }
+
     /// Removes every file of this run from `/dev/shm` (names starting with the prefix) and the
     /// whole root path. Call it only when no process of the run is alive any more (after a
     /// clean end, or after [`RunNamespace::remove_dead_nodes`] for killed ones). Returns the

@@ -1,6 +1,6 @@
 //! The receiving side of one agent's state: its queue of samples and its listener.
 
-use std::cell::OnceCell;
+use std::cell::{Cell, OnceCell};
 
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::subscriber::Subscriber;
@@ -23,6 +23,8 @@ pub struct StateSubscriber {
     name: String,
     ev_name: String,
     buffer: usize,
+    /// Whether the listener may hold events to consume (see `drain`).
+    events_pending: Cell<bool>,
     // Ports before their services: fields drop in declaration order.
     subscriber: OnceCell<Subscriber<ipc::Service, [StateMsg], ()>>,
     pub(crate) listener: Listener<ipc::Service>,
@@ -56,6 +58,7 @@ impl StateSubscriber {
             name,
             ev_name,
             buffer: limits.buffer,
+            events_pending: Cell::new(true),
             subscriber: OnceCell::new(),
             listener,
             service,
@@ -93,23 +96,44 @@ impl StateSubscriber {
         self.subscriber.get().is_some()
     }
 
-    /// Consumes every pending event, then every queued sample, calling `f` on each state of
-    /// each sample in order. Returns the number of states. Events are drained first, so a
-    /// sample that arrives during the drain leaves a pending event (no lost wake-up).
+    /// Consumes every queued sample, calling `f` on each state of each sample in order.
+    /// Returns the number of states.
+    ///
+    /// The listener's events are consumed first, but only when a [`Waiter`](super::Waiter)
+    /// saw the listener ready since the last drain (and on the first drain). iceoryx2
+    /// coalesces notifications: while an event is unconsumed, further notifies cost the
+    /// publisher no syscall, so busy polling with `drain` alone stays cheap on both sides.
+    /// Consuming before receiving means a sample arriving during the drain leaves its event
+    /// pending: no lost wake-up.
     pub fn drain(&self, mut f: impl FnMut(&StateMsg)) -> Result<usize, TransportError> {
-        self.listener
-            .try_wait(|_| {})
-            .map_err(|e| TransportError::ListenerWait {
-                service: self.ev_name.clone(),
-                detail: format!("{e:?}"),
-            })?;
-        let mut states = 0;
+        if self.events_pending.replace(false) {
+            self.consume_events()?;
+        }
         if !self.connect()? {
             return Ok(0);
         }
         let Some(subscriber) = self.subscriber.get() else {
             return Ok(0);
         };
+        self.receive_all(subscriber, &mut f)
+    }
+
+    fn consume_events(&self) -> Result<(), TransportError> {
+        self.listener
+            .try_wait(|_| {})
+            .map_err(|e| TransportError::ListenerWait {
+                service: self.ev_name.clone(),
+                detail: format!("{e:?}"),
+            })?;
+        Ok(())
+    }
+
+    fn receive_all(
+        &self,
+        subscriber: &Subscriber<ipc::Service, [StateMsg], ()>,
+        f: &mut impl FnMut(&StateMsg),
+    ) -> Result<usize, TransportError> {
+        let mut states = 0;
         loop {
             let sample = subscriber.receive().map_err(|e| TransportError::Receive {
                 service: self.name.clone(),
@@ -122,6 +146,11 @@ impl StateSubscriber {
             }
         }
         Ok(states)
+    }
+
+    /// Marks the listener as ready (set by the waiter when epoll reported it).
+    pub(crate) fn flag_events(&self) {
+        self.events_pending.set(true);
     }
 
     /// Whether a sample is queued (does not consume anything).

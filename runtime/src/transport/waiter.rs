@@ -133,8 +133,17 @@ impl Waiter {
                 return Err(os_error("epoll_wait"));
             }
             let ready = &inner.events[..n as usize];
-            let woken = ready.iter().any(|e| e.u64 != TIMER_TOKEN);
-            let timed_out = ready.iter().any(|e| e.u64 == TIMER_TOKEN);
+            let mut woken = false;
+            let mut timed_out = false;
+            for e in ready {
+                let token = e.u64;
+                if token == TIMER_TOKEN {
+                    timed_out = true;
+                } else if let Some(sub) = subs.get(token as usize) {
+                    sub.flag_events();
+                    woken = true;
+                }
+            }
             if timed_out {
                 self.clear_timer();
             }

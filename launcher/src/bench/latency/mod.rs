@@ -207,8 +207,7 @@ pub fn run(args: &LatencyArgs) -> anyhow::Result<Exit> {
     print!("{}", table::render(&rows));
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&rows)?;
-        std::fs::write(path, text + "\n")
-            .with_context(|| format!("writing {}", path.display()))?;
+        std::fs::write(path, text + "\n").with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(Exit::Passed)
 }

@@ -15,7 +15,12 @@ pub struct Peer {
 }
 
 impl Peer {
-    pub fn spawn(ns: &RunNamespace, transport: Transport, wait: Wait, plan: &Plan) -> anyhow::Result<Peer> {
+    pub fn spawn(
+        ns: &RunNamespace,
+        transport: Transport,
+        wait: Wait,
+        plan: &Plan,
+    ) -> anyhow::Result<Peer> {
         let exe = std::env::current_exe().context("locating the formation executable")?;
         let child = Command::new(exe)
             .arg("bench-peer")

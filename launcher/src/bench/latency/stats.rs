@@ -43,7 +43,10 @@ mod tests {
     #[test]
     fn nearest_rank() {
         let p = Percentiles::of((1..=1000).rev().collect());
-        assert_eq!((p.p50, p.p90, p.p99, p.p999, p.max), (500, 900, 990, 999, 1000));
+        assert_eq!(
+            (p.p50, p.p90, p.p99, p.p999, p.max),
+            (500, 900, 990, 999, 1000)
+        );
         assert_eq!(p.samples, 1000);
         let one = Percentiles::of(vec![7]);
         assert_eq!((one.p50, one.p999, one.max), (7, 7, 7));

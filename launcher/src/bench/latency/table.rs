@@ -7,7 +7,11 @@ use super::Row;
 /// The raw iceoryx2 row a row's p50 is compared with: the same wait strategy; a blocking
 /// socket read is compared with iceoryx2's event wait (both sleep in the kernel).
 fn raw_counterpart<'a>(rows: &'a [Row], row: &Row) -> Option<&'a Row> {
-    let wait = if row.wait == "blocking" { "event" } else { row.wait };
+    let wait = if row.wait == "blocking" {
+        "event"
+    } else {
+        row.wait
+    };
     rows.iter()
         .find(|r| r.transport == "iceoryx2-raw" && r.wait == wait)
 }

@@ -1,11 +1,174 @@
-//! `formation bench throughput`: deterministic vehicle-steps per second against `simulate`.
+//! `formation bench throughput`: deterministic vehicle-steps per second of a launch,
+//! against `simulate` on the same generated scenario; start-up time apart.
+//!
+//! The launch's rate is counted from the start to the last state the monitor
+//! recorded (report.json `runtime.wall_s`, see [`START_OFFSET_S`]), so start-up is
+//! excluded; it is reported on its own (launch.json `startup_s`). A vehicle-step is
+//! one vehicle's state of one step: `agents * (steps + 1)` of them per run (steps
+//! 0..=steps).
+
+mod baseline;
+pub(crate) mod launch;
+pub(crate) mod sizing;
+mod table;
+pub(crate) mod tempdir;
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use formation_runtime::scenario::Shape;
+use serde::Serialize;
 
 use crate::exit::Exit;
-use clap::Args;
+use baseline::Budget;
+
+/// What report.json `runtime.wall_s` misses of a deterministic run, in seconds.
+///
+/// The launcher broadcasts the start instant as "now + 50 ms" (`START_MARGIN` in
+/// launcher/src/launch/supervisor.rs, the realtime agents' common tick 0) and the
+/// monitor counts `wall_s` from that instant; deterministic agents do not wait for it
+/// but begin as soon as they read the broadcast. So the run from its first step to
+/// the last state recorded took `wall_s + 0.05` s, and a run shorter than 50 ms
+/// reports `wall_s = 0` (then only the bound `<= 0.05 s` is known). To be removed
+/// once the monitor counts deterministic runs from the broadcast.
+pub const START_OFFSET_S: f64 = 0.050;
+
+/// Steps of a run by default, and with `--quick`.
+pub const DEFAULT_STEPS: u64 = 600;
+pub const QUICK_STEPS: u64 = 200;
 
 #[derive(Debug, Args)]
-pub struct ThroughputArgs {}
+pub struct ThroughputArgs {
+    /// Vehicles of the generated tree (one process each, plus reference and monitor).
+    #[arg(long)]
+    pub agents: usize,
+    /// Steps of the run: t_end = t0 + steps * dt [default: 600, 200 with --quick].
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Shape of the generated formation tree.
+    #[arg(long, value_enum, default_value = "binary")]
+    pub shape: ShapeArg,
+    /// Also write the result as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Seed of the generated scenario.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Short run: 200 steps unless --steps is given, fewer simulate repetitions.
+    #[arg(long)]
+    pub quick: bool,
+}
 
-pub fn run(_args: &ThroughputArgs) -> anyhow::Result<Exit> {
-    anyhow::bail!("not built yet")
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ShapeArg {
+    Chain,
+    Star,
+    Binary,
+    Random,
+}
+
+impl ShapeArg {
+    pub fn shape(self) -> Shape {
+        match self {
+            ShapeArg::Chain => Shape::Chain,
+            ShapeArg::Star => Shape::Star,
+            ShapeArg::Binary => Shape::Binary,
+            ShapeArg::Random => Shape::Random,
+        }
+    }
+}
+
+/// What one throughput measurement gives (also its JSON form).
+#[derive(Debug, Clone, Serialize)]
+pub struct Throughput {
+    pub agents: usize,
+    pub steps: u64,
+    pub shape: &'static str,
+    pub seed: u64,
+    /// Vehicle-steps per second of the launch, start-up excluded.
+    pub vehicle_steps_per_s: f64,
+    /// The same for `simulate`, best repetition.
+    pub simulate_vehicle_steps_per_s: f64,
+    /// The same for `simulate`, median repetition.
+    pub simulate_median_vehicle_steps_per_s: f64,
+    pub simulate_repetitions: usize,
+    /// vehicle_steps_per_s / simulate_vehicle_steps_per_s (against the best).
+    pub ratio_to_simulate: f64,
+    /// launch.json: first spawn to every agent connected.
+    pub startup_s: f64,
+    /// First step to the last state recorded: report.json runtime.wall_s + 0.05 s
+    /// (see [`START_OFFSET_S`]).
+    pub wall_s: f64,
+    /// report.json runtime.wall_s as the monitor wrote it.
+    pub report_wall_s: f64,
+    /// The run was shorter than the start margin (report wall_s = 0): `wall_s` is an
+    /// upper bound and the rates of the launch are lower bounds.
+    pub wall_s_is_bound: bool,
+    /// launch.json: start broadcast to the last agent's exit.
+    pub run_s: f64,
+    /// Whether every vehicle met the tolerance (as `launch` judged it).
+    pub passed: bool,
+}
+
+/// One measurement: the launch, then the simulate baseline on the same scenario.
+pub fn measure(
+    shape: Shape,
+    agents: usize,
+    steps: u64,
+    seed: u64,
+    quick: bool,
+) -> anyhow::Result<Throughput> {
+    let sized = sizing::sized(shape, agents, seed, steps)?;
+    let label = format!("throughput-{shape}-{agents}");
+    let run = launch::launch(&label, &sized.text, launch::Mode::Deterministic)?;
+    let budget = if quick { Budget::QUICK } else { Budget::FULL };
+    let sim = baseline::time_simulate(&sized.scenario, budget);
+    let vehicle_steps = (agents as u64 * (steps + 1)) as f64;
+    let rate = |seconds: f64| vehicle_steps / seconds.max(1e-9);
+    let report_wall_s = run.runtime.wall_s;
+    let wall_s = report_wall_s.max(0.0) + START_OFFSET_S;
+    let launch_rate = rate(wall_s);
+    Ok(Throughput {
+        agents,
+        steps,
+        shape: shape.name(),
+        seed,
+        vehicle_steps_per_s: launch_rate,
+        simulate_vehicle_steps_per_s: rate(sim.best_s),
+        simulate_median_vehicle_steps_per_s: rate(sim.median_s),
+        simulate_repetitions: sim.repetitions,
+        ratio_to_simulate: launch_rate / rate(sim.best_s),
+        startup_s: run.startup_s,
+        wall_s,
+        report_wall_s,
+        wall_s_is_bound: report_wall_s <= 0.0,
+        run_s: run.run_s,
+        passed: run.report.passed,
+    })
+}
+
+pub fn run(args: &ThroughputArgs) -> anyhow::Result<Exit> {
+    let steps = args.steps.unwrap_or(if args.quick {
+        QUICK_STEPS
+    } else {
+        DEFAULT_STEPS
+    });
+    let shape = args.shape.shape();
+    eprintln!(
+        "bench throughput: launching a {shape} tree of {} vehicles for {steps} steps (deterministic) ...",
+        args.agents
+    );
+    let result = measure(shape, args.agents, steps, args.seed, args.quick)?;
+    print!("{}", table::render(&result));
+    if let Some(path) = &args.json {
+        write_json(path, &result)?;
+    }
+    Ok(Exit::Passed)
+}
+
+/// Writes `value` as pretty JSON, with a final newline.
+pub(crate) fn write_json(path: &std::path::Path, value: &impl Serialize) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(value)?;
+    std::fs::write(path, text + "\n").with_context(|| format!("cannot write {}", path.display()))
 }

@@ -1,11 +1,155 @@
-//! `formation bench tree`: realtime message age by depth and per edge.
+//! `formation bench tree`: realtime message age by depth and per edge on a generated
+//! tree, against the control period.
+//!
+//! The launch runs in realtime mode (every process paced by CLOCK_MONOTONIC at dt /
+//! speed). The ages are those the monitor puts in report.json `runtime.edges`: per
+//! step, the receive time minus the send time of the parent sample the child used.
+//! A deadline miss is a step at which that sample was more than 2 steps old (or none
+//! had arrived).
 
-use crate::exit::Exit;
-use clap::Args;
+mod depth;
+mod table;
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use formation_runtime::scenario::Shape;
+use serde::Serialize;
+
+use super::throughput::launch::{self, Mode};
+use super::throughput::{sizing, write_json};
+use crate::exit::{BadInput, Exit};
+pub use depth::{Edge, Level};
 
 #[derive(Debug, Args)]
-pub struct TreeArgs {}
+pub struct TreeArgs {
+    /// Shape of the generated tree: depth grows with N in a chain, fan-out in a star.
+    #[arg(long, value_enum)]
+    pub shape: TreeShape,
+    /// Vehicles of the tree (one process each, plus reference and monitor).
+    #[arg(long)]
+    pub agents: usize,
+    /// Also write the result as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Scenario seconds per wall-clock second (1: 100 Hz with the generated dt of 0.01 s).
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    /// Scenario time to run, in seconds (a whole number of steps of dt).
+    #[arg(long, default_value_t = 3.0)]
+    pub seconds: f64,
+    /// Seed of the generated scenario.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
 
-pub fn run(_args: &TreeArgs) -> anyhow::Result<Exit> {
-    anyhow::bail!("not built yet")
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TreeShape {
+    Chain,
+    Star,
+    Binary,
+}
+
+impl TreeShape {
+    pub fn shape(self) -> Shape {
+        match self {
+            TreeShape::Chain => Shape::Chain,
+            TreeShape::Star => Shape::Star,
+            TreeShape::Binary => Shape::Binary,
+        }
+    }
+}
+
+/// One realtime tree measurement (also its JSON form).
+#[derive(Debug, Clone, Serialize)]
+pub struct Tree {
+    pub shape: &'static str,
+    pub agents: usize,
+    pub seed: u64,
+    pub seconds: f64,
+    pub speed: f64,
+    /// Steps 0..=steps are evaluated.
+    pub steps: u64,
+    pub depth: usize,
+    /// The control period on the wall clock, dt / speed.
+    pub period_ns: f64,
+    pub startup_s: f64,
+    pub wall_s: f64,
+    /// States the monitor never received.
+    pub missing_states: u64,
+    pub rejected_states: u64,
+    pub deadline_misses: u64,
+    /// Steps evaluated over all edges: agents * (steps + 1).
+    pub edge_steps: u64,
+    pub deadline_miss_rate: f64,
+    /// Median over all edges of their p50.
+    pub median_edge_p50_ns: u64,
+    pub worst_edge_p99_ns: u64,
+    pub worst_edge_max_ns: u64,
+    /// The deepest level's path p99 (sum of edge p99s from the reference).
+    pub deepest_path_p99_ns: u64,
+    pub passed: bool,
+    pub levels: Vec<Level>,
+    pub edges: Vec<Edge>,
+}
+
+pub fn measure(
+    shape: Shape,
+    agents: usize,
+    seconds: f64,
+    speed: f64,
+    seed: u64,
+) -> anyhow::Result<Tree> {
+    if !(speed.is_finite() && speed > 0.0) {
+        return Err(BadInput(format!("--speed must be a positive number, got {speed}")).into());
+    }
+    let steps = sizing::steps_for_seconds(seconds)?;
+    let sized = sizing::sized(shape, agents, seed, steps)?;
+    let s = &sized.scenario;
+    let label = format!("tree-{shape}-{agents}");
+    let run = launch::launch(&label, &sized.text, Mode::Realtime { speed })?;
+    let edges = depth::edges(s, &run.runtime.edges)?;
+    let levels = depth::levels(s, &edges);
+    let edge_steps = agents as u64 * (steps + 1);
+    let deadline_misses = edges.iter().map(|e| e.deadline_misses).sum();
+    let mut p50s: Vec<u64> = edges.iter().map(|e| e.p50_ns).collect();
+    p50s.sort_unstable();
+    Ok(Tree {
+        shape: shape.name(),
+        agents,
+        seed,
+        seconds,
+        speed,
+        steps,
+        depth: s.depth(),
+        period_ns: s.dt / speed * 1e9,
+        startup_s: run.startup_s,
+        wall_s: run.runtime.wall_s,
+        missing_states: run.runtime.missing_states,
+        rejected_states: run.runtime.rejected_states,
+        deadline_misses,
+        edge_steps,
+        deadline_miss_rate: deadline_misses as f64 / edge_steps as f64,
+        median_edge_p50_ns: p50s[p50s.len() / 2],
+        worst_edge_p99_ns: edges.iter().map(|e| e.p99_ns).max().unwrap_or(0),
+        worst_edge_max_ns: edges.iter().map(|e| e.max_ns).max().unwrap_or(0),
+        deepest_path_p99_ns: levels.last().map_or(0, |l| l.path_p99_ns),
+        passed: run.report.passed,
+        levels,
+        edges,
+    })
+}
+
+pub fn run(args: &TreeArgs) -> anyhow::Result<Exit> {
+    let shape = args.shape.shape();
+    eprintln!(
+        "bench tree: launching a {shape} tree of {} vehicles for {} s of scenario time at speed {} (realtime) ...",
+        args.agents, args.seconds, args.speed
+    );
+    let result = measure(shape, args.agents, args.seconds, args.speed, args.seed)?;
+    print!("{}", table::render(&result));
+    if let Some(path) = &args.json {
+        write_json(path, &result)?;
+    }
+    Ok(Exit::Passed)
 }

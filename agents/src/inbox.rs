@@ -1,0 +1,103 @@
+//! In-order, gap-free, validated states of one sender, from shared memory and, for
+//! whatever shared memory did not deliver (the sender was restarted, or this agent
+//! was), from the sender's journal.
+//!
+//! A sample that fails validation (non-finite, non-rigid, wrong layout) or whose
+//! step goes backwards in the live stream is rejected and counted; in its place the
+//! receiver holds the sender's last good state, extrapolated with its twist.
+
+use crate::AgentError;
+use formation_runtime::control::kinematics::propagate;
+use formation_runtime::transport::{journal_path, JournalReader, StateMsg};
+use std::path::Path;
+
+/// Most states read from a journal at once.
+const CATCH_UP: usize = 4096;
+
+pub struct Inbox {
+    pub source: String,
+    /// The next step expected.
+    pub next: u64,
+    journal: JournalReader,
+    dt: f64,
+    last_good: StateMsg,
+    last_live: Option<u64>,
+    /// Samples rejected by validation or ordering.
+    pub rejected: u64,
+}
+
+impl Inbox {
+    /// Receives `source`'s states from step `next` on; `fallback` stands in for the
+    /// last good state until one arrives (the sender's initial state).
+    pub fn new(source: &str, journal_dir: &Path, next: u64, dt: f64, fallback: StateMsg) -> Inbox {
+        Inbox {
+            source: source.to_string(),
+            next,
+            journal: JournalReader::new(&journal_path(journal_dir, source)),
+            dt,
+            last_good: fallback,
+            last_live: None,
+            rejected: 0,
+        }
+    }
+
+    /// Takes one live sample; appends to `out` the states it completes, in order
+    /// (filling any gap before it from the journal).
+    pub fn accept(&mut self, msg: &StateMsg, out: &mut Vec<StateMsg>) -> Result<(), AgentError> {
+        // A malformed sample is dropped here; its step is then filled from the
+        // journal, and validated again there.
+        if msg.check().is_err() || self.last_live.is_some_and(|last| msg.step <= last) {
+            self.rejected += 1;
+            return Ok(());
+        }
+        self.last_live = Some(msg.step);
+        if msg.step < self.next {
+            return Ok(()); // already had it from the journal
+        }
+        if msg.step > self.next {
+            self.catch_up_to(msg.step, out)?;
+            if msg.step > self.next {
+                return Err(AgentError::LostSample { agent: self.source.clone(), expected: self.next, got: msg.step });
+            }
+        }
+        self.take(*msg, out);
+        Ok(())
+    }
+
+    /// Appends whatever the journal holds beyond what was received.
+    pub fn catch_up(&mut self, out: &mut Vec<StateMsg>) -> Result<(), AgentError> {
+        self.catch_up_to(u64::MAX, out)
+    }
+
+    fn catch_up_to(&mut self, until: u64, out: &mut Vec<StateMsg>) -> Result<(), AgentError> {
+        while self.next < until {
+            let want = (until - self.next).min(CATCH_UP as u64) as usize;
+            let states = self.journal.read(self.next, want)?;
+            if states.is_empty() {
+                break;
+            }
+            for s in states {
+                self.take(s, out);
+            }
+        }
+        Ok(())
+    }
+
+    /// Validates the state of step `self.next` and hands it (or its stand-in) on.
+    fn take(&mut self, msg: StateMsg, out: &mut Vec<StateMsg>) {
+        let good = msg.check().is_ok() && msg.step == self.next;
+        let state = if good {
+            msg
+        } else {
+            self.rejected += 1;
+            let l = self.last_good;
+            let age = (self.next as f64 - l.step as f64) * self.dt;
+            StateMsg::new(self.next, l.t + age, propagate(&l.pose(), l.twist(), age), l.twist())
+        };
+        if good {
+            self.last_good = msg;
+        }
+        out.push(state);
+        self.next += 1;
+    }
+}

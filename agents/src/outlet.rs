@@ -1,0 +1,50 @@
+//! Where an agent's states leave it: first its journal, then shared memory.
+
+use crate::AgentError;
+use formation_runtime::transport::{journal_path, JournalWriter, StateMsg, StatePublisher};
+use std::path::Path;
+
+pub struct Outlet {
+    journal: JournalWriter,
+    publisher: StatePublisher,
+}
+
+impl Outlet {
+    pub fn new(journal_dir: &Path, agent: &str, publisher: StatePublisher) -> Result<Outlet, AgentError> {
+        Ok(Outlet { journal: JournalWriter::open(&journal_path(journal_dir, agent))?, publisher })
+    }
+
+    /// States already recorded (a restarted agent resumes after them).
+    pub fn recorded(&self) -> u64 {
+        self.journal.len()
+    }
+
+    /// The last state this agent published before it was restarted.
+    pub fn last(&self) -> Result<Option<StateMsg>, AgentError> {
+        Ok(self.journal.last()?)
+    }
+
+    pub fn publisher(&self) -> &StatePublisher {
+        &self.publisher
+    }
+
+    pub fn max_batch(&self) -> usize {
+        self.publisher.max_batch()
+    }
+
+    /// Publishes without journaling (only for deliberately bad test samples).
+    pub fn publish_only(&mut self, msg: &StateMsg) -> Result<(), AgentError> {
+        self.publisher.publish(std::slice::from_ref(msg))?;
+        Ok(())
+    }
+
+    /// Journals then publishes `batch` (write-ahead: whatever a receiver could have
+    /// seen is in the journal).
+    pub fn send(&mut self, batch: &[StateMsg]) -> Result<(), AgentError> {
+        for chunk in batch.chunks(self.publisher.max_batch()) {
+            self.journal.append(chunk)?;
+            self.publisher.publish(chunk)?;
+        }
+        Ok(())
+    }
+}

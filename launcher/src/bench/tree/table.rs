@@ -1,0 +1,111 @@
+//! The printed tables of `bench tree`: one row per depth, then the worst edges.
+
+use std::fmt::Write;
+
+use super::Tree;
+
+/// Edges listed individually: all of them up to this many, else the worst by p99.
+const EDGES_SHOWN: usize = 10;
+
+fn us(ns: u64) -> String {
+    format!("{:.1}", ns as f64 / 1e3)
+}
+
+fn of_period(ns: u64, period_ns: f64) -> String {
+    format!("{:.2}%", 100.0 * ns as f64 / period_ns)
+}
+
+pub fn render(t: &Tree) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "tree: {} of {} vehicles (depth {}), realtime at speed {}: period {} us, {} s = {} steps, seed {}",
+        t.shape,
+        t.agents,
+        t.depth,
+        t.speed,
+        us(t.period_ns as u64),
+        t.seconds,
+        t.steps,
+        t.seed
+    );
+    let _ = writeln!(
+        out,
+        "start-up {:.3} s, wall {:.3} s, missing states {}, rejected {}",
+        t.startup_s, t.wall_s, t.missing_states, t.rejected_states
+    );
+    let _ = writeln!(
+        out,
+        "message age in us (receive - send of the parent sample used), by the child's depth:"
+    );
+    let _ = writeln!(
+        out,
+        "{:>5} {:>5} {:>9} {:>9} {:>10} {:>10} {:>10} {:>11} {:>7}",
+        "depth",
+        "edges",
+        "edge p50",
+        "edge p99",
+        "edge max",
+        "path p50",
+        "path p99",
+        "p99/period",
+        "misses"
+    );
+    for l in &t.levels {
+        let _ = writeln!(
+            out,
+            "{:>5} {:>5} {:>9} {:>9} {:>10} {:>10} {:>10} {:>11} {:>7}",
+            l.depth,
+            l.edges,
+            us(l.edge_p50_ns),
+            us(l.edge_p99_ns),
+            us(l.edge_max_ns),
+            us(l.path_p50_ns),
+            us(l.path_p99_ns),
+            of_period(l.edge_p99_ns, t.period_ns),
+            l.deadline_misses
+        );
+    }
+    let _ = writeln!(
+        out,
+        "edge p50: median of the level's edges; p99, max: worst edge; path: worst sum along a path from the reference"
+    );
+    let mut worst: Vec<_> = t.edges.iter().collect();
+    worst.sort_by_key(|e| std::cmp::Reverse(e.p99_ns));
+    let shown = worst.len().min(EDGES_SHOWN);
+    let title = if shown == worst.len() {
+        "edges".to_string()
+    } else {
+        format!("worst {shown} edges by p99")
+    };
+    let _ = writeln!(out, "{title} (us):");
+    let _ = writeln!(
+        out,
+        "{:<10} {:<10} {:>5} {:>8} {:>9} {:>9} {:>10} {:>7}",
+        "parent", "child", "depth", "samples", "p50", "p99", "max", "misses"
+    );
+    for e in &worst[..shown] {
+        let _ = writeln!(
+            out,
+            "{:<10} {:<10} {:>5} {:>8} {:>9} {:>9} {:>10} {:>7}",
+            e.parent,
+            e.child,
+            e.depth,
+            e.samples,
+            us(e.p50_ns),
+            us(e.p99_ns),
+            us(e.max_ns),
+            e.deadline_misses
+        );
+    }
+    let _ = writeln!(
+        out,
+        "deadline misses {} of {} edge-steps ({:.3}%); worst edge p99 {} us = {} of the period",
+        t.deadline_misses,
+        t.edge_steps,
+        100.0 * t.deadline_miss_rate,
+        us(t.worst_edge_p99_ns),
+        of_period(t.worst_edge_p99_ns, t.period_ns)
+    );
+    out
+}

@@ -1,0 +1,84 @@
+//! The faults of a launch: from the scenario's `[[faults]]`, from `--kill` and
+//! `--stop`, and from `--chaos N --seed S` (reproducible random kills).
+
+use crate::exit::BadInput;
+use formation_runtime::scenario::{Fault, FaultAction, Scenario, MONITOR};
+
+/// `v3@2.0` (kill at t = 2.0).
+pub fn parse_kill(spec: &str, s: &Scenario) -> Result<Fault, BadInput> {
+    let (target, at) = split_at_sign(spec, "--kill", "AGENT@TIME")?;
+    let at = number(at, spec, "--kill")?;
+    checked(Fault { at, target: target.to_string(), action: FaultAction::Kill }, s, spec)
+}
+
+/// `v2@1.0+0.5` (stop at t = 1.0 for 0.5 s).
+pub fn parse_stop(spec: &str, s: &Scenario) -> Result<Fault, BadInput> {
+    let (target, rest) = split_at_sign(spec, "--stop", "AGENT@TIME+DURATION")?;
+    let (at, duration) = rest
+        .split_once('+')
+        .ok_or_else(|| BadInput(format!("--stop {spec}: expected AGENT@TIME+DURATION")))?;
+    let (at, duration) = (number(at, spec, "--stop")?, number(duration, spec, "--stop")?);
+    if duration <= 0.0 {
+        return Err(BadInput(format!("--stop {spec}: the duration must be positive")));
+    }
+    checked(Fault { at, target: target.to_string(), action: FaultAction::Stop { duration } }, s, spec)
+}
+
+fn split_at_sign<'a>(spec: &'a str, flag: &str, form: &str) -> Result<(&'a str, &'a str), BadInput> {
+    spec.split_once('@').ok_or_else(|| BadInput(format!("{flag} {spec}: expected {form}")))
+}
+
+fn number(text: &str, spec: &str, flag: &str) -> Result<f64, BadInput> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(BadInput(format!("{flag} {spec}: {text:?} is not a number"))),
+    }
+}
+
+fn checked(f: Fault, s: &Scenario, spec: &str) -> Result<Fault, BadInput> {
+    let known = f.target == "reference" || f.target == MONITOR || s.vehicles.iter().any(|v| v.id == f.target);
+    if !known {
+        return Err(BadInput(format!("{spec}: {:?} is not \"reference\", \"monitor\" or a vehicle of {}", f.target, s.name)));
+    }
+    if f.at < s.t0 || f.at > s.t_end {
+        return Err(BadInput(format!("{spec}: time {} is outside [t0, t_end] = [{}, {}]", f.at, s.t0, s.t_end)));
+    }
+    Ok(f)
+}
+
+/// `n` kills of agents drawn at random (reference, vehicles and monitor alike) at
+/// random steps strictly inside the run, reproducible from `seed`.
+pub fn chaos(n: usize, seed: u64, s: &Scenario) -> Vec<Fault> {
+    let mut rng = SplitMix64(seed);
+    let mut agents = vec!["reference".to_string()];
+    agents.extend(s.vehicles.iter().map(|v| v.id.clone()));
+    agents.push(MONITOR.to_string());
+    let steps = s.steps_total.max(2);
+    (0..n)
+        .map(|_| {
+            let target = agents[(rng.next() % agents.len() as u64) as usize].clone();
+            let step = 1 + rng.next() % (steps - 1);
+            Fault { at: s.time(step), target, action: FaultAction::Kill }
+        })
+        .collect()
+}
+
+/// Every fault of the launch, sorted by time.
+pub fn plan(s: &Scenario, cli: Vec<Fault>) -> Vec<Fault> {
+    let mut all: Vec<Fault> = s.faults.iter().cloned().chain(cli).collect();
+    all.sort_by(|a, b| a.at.total_cmp(&b.at));
+    all
+}
+
+/// splitmix64 (Steele, Lea, Flood 2014): small, seedable, good enough to draw faults.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+}

@@ -1,0 +1,62 @@
+//! `formation bench latency --quick --json` measures every row with sane percentiles.
+//! No timing assertions: only that each row exists and its percentiles are ordered.
+
+use std::process::Command;
+
+#[test]
+fn quick_bench_writes_every_row() {
+    let json = std::env::temp_dir().join(format!(
+        "formation-bench-latency-{}.json",
+        std::process::id()
+    ));
+    let out = Command::new(env!("CARGO_BIN_EXE_formation"))
+        .args(["bench", "latency", "--quick", "--json"])
+        .arg(&json)
+        .output()
+        .expect("run formation");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "bench failed: {stderr}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("p50/floor"), "no table printed: {stdout}");
+    let text = std::fs::read_to_string(&json).expect("json written");
+    let _ = std::fs::remove_file(&json);
+    let rows: serde_json::Value = serde_json::from_str(&text).expect("valid json");
+    let rows = rows.as_array().expect("an array of rows");
+    let expected = [
+        ("shm-floor", "busy"),
+        ("iceoryx2-raw", "busy"),
+        ("formation", "busy"),
+        ("iceoryx2-raw", "event"),
+        ("formation", "event"),
+        ("iceoryx2-raw", "spin-then-block"),
+        ("formation", "spin-then-block"),
+        ("uds", "busy"),
+        ("uds", "blocking"),
+    ];
+    assert_eq!(rows.len(), expected.len());
+    for (transport, wait) in expected {
+        let row = rows
+            .iter()
+            .find(|r| r["transport"] == transport && r["wait"] == wait)
+            .unwrap_or_else(|| panic!("row {transport}/{wait} missing"));
+        assert_eq!(row["samples"], 2000, "{transport}/{wait}");
+        let p: Vec<u64> = ["p50_ns", "p90_ns", "p99_ns", "p999_ns", "max_ns"]
+            .iter()
+            .map(|k| {
+                row[k]
+                    .as_u64()
+                    .unwrap_or_else(|| panic!("{transport}/{wait}: {k}"))
+            })
+            .collect();
+        assert!(p[0] > 0, "{transport}/{wait}: p50 is 0");
+        assert!(
+            p.windows(2).all(|w| w[0] <= w[1]),
+            "{transport}/{wait}: unordered {p:?}"
+        );
+    }
+    // One progress line per row (start and result) on stderr.
+    assert!(
+        stderr.matches("bench latency [").count() >= 2 * expected.len(),
+        "{stderr}"
+    );
+}

@@ -1,0 +1,177 @@
+//! The quick modes of `formation bench throughput` and `formation bench tree` run and
+//! write well-formed JSON. No timing is asserted: the machine may be anything.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+const FORMATION: &str = env!("CARGO_BIN_EXE_formation");
+
+/// A private folder, removed when dropped.
+struct Dir(PathBuf);
+
+impl Dir {
+    fn new(name: &str) -> Dir {
+        let dir = std::env::temp_dir().join(format!(
+            "formation-bench-quick-{}-{name}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("creating the test folder");
+        Dir(dir)
+    }
+}
+
+impl Drop for Dir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn formation(args: &[&str]) -> Output {
+    Command::new(FORMATION)
+        .args(args)
+        .output()
+        .expect("running formation")
+}
+
+fn ran(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}\n--- stdout ---\n{}\n--- stderr ---\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn json(path: &Path) -> Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// `v[key]` is a finite number greater than zero.
+fn positive(v: &Value, key: &str) -> f64 {
+    let x = v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("`{key}` is not a number in {v}"));
+    assert!(
+        x.is_finite() && x > 0.0,
+        "`{key}` = {x} is not finite and positive"
+    );
+    x
+}
+
+#[test]
+fn throughput_quick_writes_its_json() {
+    let dir = Dir::new("throughput");
+    let file = dir.0.join("throughput.json");
+    let out = formation(&[
+        "bench",
+        "throughput",
+        "--agents",
+        "4",
+        "--steps",
+        "200",
+        "--shape",
+        "binary",
+        "--json",
+        file.to_str().unwrap(),
+    ]);
+    ran(&out);
+    let v = json(&file);
+    for key in [
+        "vehicle_steps_per_s",
+        "simulate_vehicle_steps_per_s",
+        "ratio_to_simulate",
+        "startup_s",
+    ] {
+        positive(&v, key);
+    }
+    assert_eq!(v["agents"], 4);
+    assert_eq!(v["steps"], 200);
+    assert_eq!(v["shape"], "binary");
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("vehicle-steps/s"),
+        "no table printed"
+    );
+}
+
+#[test]
+fn tree_quick_writes_its_json() {
+    let dir = Dir::new("tree");
+    let file = dir.0.join("tree.json");
+    let out = formation(&[
+        "bench",
+        "tree",
+        "--shape",
+        "chain",
+        "--agents",
+        "3",
+        "--seconds",
+        "1",
+        "--json",
+        file.to_str().unwrap(),
+    ]);
+    ran(&out);
+    let v = json(&file);
+    assert_eq!(v["agents"], 3);
+    assert_eq!(v["shape"], "chain");
+    assert_eq!(v["steps"], 100);
+    assert_eq!(v["depth"], 3);
+    for key in ["period_ns", "startup_s", "wall_s", "edge_steps"] {
+        positive(&v, key);
+    }
+    let rate = v["deadline_miss_rate"]
+        .as_f64()
+        .expect("deadline_miss_rate");
+    assert!(
+        rate.is_finite() && (0.0..=1.0).contains(&rate),
+        "deadline_miss_rate = {rate}"
+    );
+    let levels = v["levels"].as_array().expect("levels");
+    assert_eq!(levels.len(), 3, "one level per depth of the chain");
+    let edges = v["edges"].as_array().expect("edges");
+    assert_eq!(edges.len(), 3, "one edge per vehicle");
+    for e in edges {
+        for key in ["samples", "p50_ns", "p99_ns", "max_ns"] {
+            positive(e, key);
+        }
+        assert!(
+            e["deadline_misses"].as_u64().is_some(),
+            "deadline_misses in {e}"
+        );
+    }
+}
+
+#[test]
+fn bad_arguments_exit_with_2() {
+    for args in [
+        &["bench", "throughput", "--agents", "0"][..],
+        &["bench", "throughput", "--agents", "2", "--steps", "0"],
+        &[
+            "bench",
+            "tree",
+            "--shape",
+            "chain",
+            "--agents",
+            "2",
+            "--seconds",
+            "0",
+        ],
+        &[
+            "bench", "tree", "--shape", "chain", "--agents", "2", "--speed", "0",
+        ],
+        &["bench", "tree", "--shape", "random", "--agents", "2"],
+        &["bench", "sweep", "--max", "0"],
+    ] {
+        let out = formation(args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
