@@ -37,6 +37,12 @@ impl Pacer {
         self.start_ns + (step as f64 * self.period_ns) as u64 + self.offset_ns
     }
 
+    /// The newest step whose tick has passed at `now_ns`, if any.
+    pub fn due_step(&self, now_ns: u64) -> Option<u64> {
+        let since = now_ns.checked_sub(self.start_ns + self.offset_ns)?;
+        Some((since as f64 / self.period_ns).floor() as u64)
+    }
+
     /// Sleeps (absolute, on CLOCK_MONOTONIC) until step `step`'s tick.
     pub fn sleep_until_tick(&self, step: u64) {
         sleep_until(self.tick_ns(step));

@@ -92,7 +92,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             }
             if recorder.counts[a] > before {
                 clocks[a].progressed(now);
-            } else if !recorder.complete(a) && !lost[a] && could_publish(&judged, &recorder, a, config.mode) {
+            } else if !recorder.complete(a) && !lost[a] && could_publish(&judged, &recorder, a, config.mode, &pacer) {
                 clocks[a].idle(now, stall_limit);
             }
         }
@@ -152,12 +152,15 @@ fn rejected_from(inboxes: &[Inbox], recorder: &Recorder, a: usize) -> u64 {
     inboxes[a].rejected + recorder.rejected[a]
 }
 
-/// Whether agent `a` had everything it needed to publish more than it has: its
-/// parent is ahead of it, and none of its subscribers lags behind it (which would
-/// mean it is blocked by back-pressure, not stalled itself).
-fn could_publish(s: &Scenario, r: &Recorder, a: usize, mode: Mode) -> bool {
+/// Whether agent `a` should have published more than it has. Realtime: its tick for
+/// a newer step has passed. Deterministic: its parent is ahead of it, and none of its
+/// subscribers lags behind it (which would mean it is blocked by back-pressure, not
+/// stalled itself).
+fn could_publish(s: &Scenario, r: &Recorder, a: usize, mode: Mode, pacer: &Pacer) -> bool {
     if mode == Mode::Realtime {
-        return true;
+        // Its clock says it should have published a newer step than it has.
+        let due = pacer.due_step(monotonic_ns()).map(|d| d.min(s.steps_total));
+        return due.is_some_and(|due| r.newest[a].is_none_or(|n| n < due));
     }
     let agent = if a == 0 { Parent::Reference } else { Parent::Vehicle(a - 1) };
     let input_ahead = match agent {

@@ -14,6 +14,8 @@ pub struct Recorder {
     /// Per agent and step: the vehicle-side input (parent step used, its age).
     pub inputs: Vec<Vec<(u64, u64)>>,
     pub rejected: Vec<u64>,
+    /// Per agent: the newest step received (realtime stall detection).
+    pub newest: Vec<Option<u64>>,
     dt: f64,
     total: u64,
 }
@@ -29,6 +31,7 @@ impl Recorder {
             counts: vec![0; agents],
             inputs: vec![vec![(u64::MAX, 0); steps]; agents],
             rejected: vec![0; agents],
+            newest: vec![None; agents],
             dt: scenario.dt,
             total: steps as u64,
         }
@@ -48,6 +51,7 @@ impl Recorder {
         self.received[a][step] = true;
         self.counts[a] += 1;
         self.inputs[a][step] = (msg.input_step, msg.input_age_ns);
+        self.newest[a] = self.newest[a].max(Some(msg.step));
     }
 
     pub fn complete(&self, a: usize) -> bool {

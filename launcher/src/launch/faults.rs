@@ -58,7 +58,8 @@ pub fn chaos(n: usize, seed: u64, s: &Scenario) -> Vec<Fault> {
         .map(|_| {
             let target = agents[(rng.next() % agents.len() as u64) as usize].clone();
             let step = 1 + rng.next() % (steps - 1);
-            Fault { at: s.time(step), target, action: FaultAction::Kill }
+            let at = (s.time(step) * 1e9).round() / 1e9;
+            Fault { at, target, action: FaultAction::Kill }
         })
         .collect()
 }

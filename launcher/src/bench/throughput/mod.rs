@@ -155,6 +155,8 @@ pub fn run(args: &ThroughputArgs) -> anyhow::Result<Exit> {
         DEFAULT_STEPS
     });
     let shape = args.shape.shape();
+    // Bad arguments fail before anything is launched.
+    sizing::sized(shape, args.agents, args.seed, steps)?;
     eprintln!(
         "bench throughput: launching a {shape} tree of {} vehicles for {steps} steps (deterministic) ...",
         args.agents

@@ -93,6 +93,21 @@ pub struct Tree {
     pub edges: Vec<Edge>,
 }
 
+/// The scenario of a tree measurement; fails on bad arguments.
+fn scenario(
+    shape: Shape,
+    agents: usize,
+    seconds: f64,
+    speed: f64,
+    seed: u64,
+) -> anyhow::Result<sizing::Sized> {
+    if !(speed.is_finite() && speed > 0.0) {
+        return Err(BadInput(format!("--speed must be a positive number, got {speed}")).into());
+    }
+    let steps = sizing::steps_for_seconds(seconds)?;
+    sizing::sized(shape, agents, seed, steps)
+}
+
 pub fn measure(
     shape: Shape,
     agents: usize,
@@ -100,11 +115,8 @@ pub fn measure(
     speed: f64,
     seed: u64,
 ) -> anyhow::Result<Tree> {
-    if !(speed.is_finite() && speed > 0.0) {
-        return Err(BadInput(format!("--speed must be a positive number, got {speed}")).into());
-    }
-    let steps = sizing::steps_for_seconds(seconds)?;
-    let sized = sizing::sized(shape, agents, seed, steps)?;
+    let sized = scenario(shape, agents, seconds, speed, seed)?;
+    let steps = sized.scenario.steps_total;
     let s = &sized.scenario;
     let label = format!("tree-{shape}-{agents}");
     let run = launch::launch(&label, &sized.text, Mode::Realtime { speed })?;
@@ -142,6 +154,7 @@ pub fn measure(
 
 pub fn run(args: &TreeArgs) -> anyhow::Result<Exit> {
     let shape = args.shape.shape();
+    scenario(shape, args.agents, args.seconds, args.speed, args.seed)?;
     eprintln!(
         "bench tree: launching a {shape} tree of {} vehicles for {} s of scenario time at speed {} (realtime) ...",
         args.agents, args.seconds, args.speed
