@@ -312,6 +312,7 @@ impl Supervisor<'_> {
             agent.lost = true;
             agent.record.lost = true;
             self.reparent_children_of(&id);
+            self.write_agents_file()?;
             return Ok(());
         }
         if agent.record.restarts >= policy.max_restarts {
@@ -336,7 +337,9 @@ impl Supervisor<'_> {
         for k in orphans {
             let desired = formation_agents::vehicle::composed(&parent_desired, &self.tree[k].1);
             self.tree[k] = (grandparent, desired);
-            let line = reparent_line(&self.scenario.vehicles[k].id, self.scenario.parent_id(grandparent), &desired);
+            let parent_id = self.scenario.parent_id(grandparent).to_string();
+            self.agents[k + 1].spec.parent = Some(parent_id.clone());
+            let line = reparent_line(&self.scenario.vehicles[k].id, &parent_id, &desired);
             self.send(k + 1, &line);
             self.send(monitor, &line);
         }
