@@ -12,6 +12,10 @@ fn main() -> ExitCode {
     // (`formation simulate ... | head`) instead of failing on a broken pipe.
     // SAFETY: restoring the default disposition of SIGPIPE before any thread exists.
     unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
+    // Everything a run creates (shared memory, iceoryx2's files, journals, outputs)
+    // is for this user only; the agents inherit the mask.
+    // SAFETY: umask has no preconditions.
+    unsafe { libc::umask(0o077) };
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

@@ -77,6 +77,7 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     std::fs::copy(&args.scenario, &copy).with_context(|| format!("cannot write {}", copy.display()))?;
     let ns = RunNamespace::fresh();
     ns.claim()?;
+    ns.restrict_permissions()?;
     write_run_file(&dir, &ns)?;
     let run = RunSpec { run_id: ns.id().to_string(), scenario: copy, mode: args.mode, speed: args.speed, out: dir.clone(), logs };
     interrupt::install();

@@ -41,7 +41,7 @@ pub(crate) fn wipe(prefix: &str, root: &Path) -> Result<usize, TransportError> {
     Ok(removed)
 }
 
-fn shm_files(prefix: &str) -> Vec<PathBuf> {
+pub(crate) fn shm_files(prefix: &str) -> Vec<PathBuf> {
     let Ok(entries) = std::fs::read_dir(SHM_DIR) else {
         return Vec::new();
     };

@@ -29,6 +29,20 @@ impl RunNamespace {
             .map_err(|source| TransportError::Wipe { path, source })
     }
 
+    /// Makes every shared-memory file of the run owner-only. iceoryx2 creates one of
+    /// them, the 16-byte global management segment (a node counter), readable and
+    /// writable by everyone; the launcher creates it first, through a node of its own,
+    /// and restricts it before any agent starts.
+    pub fn restrict_permissions(&self) -> Result<(), TransportError> {
+        drop(self.create_node("launcher")?);
+        use std::os::unix::fs::PermissionsExt;
+        for path in super::cleanup::shm_files(self.prefix()) {
+            std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600))
+                .map_err(|source| TransportError::Wipe { path: path.clone(), source })?;
+        }
+        Ok(())
+    }
+
     /// Removes the owner record (after the run's files are wiped).
     pub fn release(&self) {
         let _ = std::fs::remove_file(owner_file(self.id()));
