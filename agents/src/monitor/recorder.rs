@@ -45,6 +45,10 @@ impl Recorder {
         }
         let step = msg.step as usize;
         if self.received[a][step] {
+            // A stream going back to a step it already sent is out of order.
+            if self.newest[a].is_some_and(|n| msg.step < n) {
+                self.rejected[a] += 1;
+            }
             return;
         }
         self.trajectory.states[a][step] = State { pose: msg.pose(), twist: msg.twist() };
