@@ -7,13 +7,21 @@ use common::*;
 
 #[test]
 fn check_accepts_the_paper_examples() {
-    for example in ["paper-example-1.toml", "paper-example-2.toml", "paper-example-3.toml"] {
+    for example in [
+        "paper-example-1.toml",
+        "paper-example-2.toml",
+        "paper-example-3.toml",
+    ] {
         let out = formation(&["check", scenario(example).to_str().unwrap()]);
         assert_eq!(code(&out), 0, "{example}: {}", stderr(&out));
         assert!(stdout(&out).contains("ok"), "{}", stdout(&out));
     }
     let out = formation(&["check", scenario("paper-example-2.toml").to_str().unwrap()]);
-    assert!(stdout(&out).contains("0.1149") && stdout(&out).contains("0.2111"), "{}", stdout(&out));
+    assert!(
+        stdout(&out).contains("0.1149") && stdout(&out).contains("0.2111"),
+        "{}",
+        stdout(&out)
+    );
 }
 
 #[test]
@@ -38,12 +46,29 @@ fn bad_scenarios_exit_2_naming_file_line_and_key_and_write_nothing() {
             let out = formation(&args);
             let err = stderr(&out);
             assert_eq!(code(&out), 2, "{command} {to}: {err}");
-            assert!(err.contains(file.to_str().unwrap()), "{command}: message must name the file: {err}");
-            assert!(err.contains(named), "{command}: message must name {named}: {err}");
-            let line = good.replacen(from, to, 1).lines().position(|l| l.contains(named)).unwrap() + 1;
-            assert!(err.contains(&format!(":{line}:")), "{command}: message must give line {line}: {err}");
+            assert!(
+                err.contains(file.to_str().unwrap()),
+                "{command}: message must name the file: {err}"
+            );
+            assert!(
+                err.contains(named),
+                "{command}: message must name {named}: {err}"
+            );
+            let line = good
+                .replacen(from, to, 1)
+                .lines()
+                .position(|l| l.contains(named))
+                .unwrap()
+                + 1;
+            assert!(
+                err.contains(&format!(":{line}:")),
+                "{command}: message must give line {line}: {err}"
+            );
             assert!(!err.contains("panicked"), "{err}");
-            assert!(!out_dir.exists(), "{command} wrote outputs for a bad scenario");
+            assert!(
+                !out_dir.exists(),
+                "{command} wrote outputs for a bad scenario"
+            );
         }
     }
 }
@@ -52,7 +77,11 @@ fn bad_scenarios_exit_2_naming_file_line_and_key_and_write_nothing() {
 fn unreadable_file_and_bad_usage_exit_2() {
     let out = formation(&["simulate", "/nonexistent/scenario.toml"]);
     assert_eq!(code(&out), 2);
-    assert!(stderr(&out).contains("/nonexistent/scenario.toml"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("/nonexistent/scenario.toml"),
+        "{}",
+        stderr(&out)
+    );
     assert_eq!(code(&formation(&["simulate"])), 2);
     assert_eq!(code(&formation(&["no-such-command"])), 2);
     let example = scenario("paper-example-1.toml");
@@ -63,9 +92,18 @@ fn unreadable_file_and_bad_usage_exit_2() {
 #[test]
 fn simulate_writes_every_output_and_passes_the_paper_examples() {
     let dir = TestDir::new("simulate");
-    for example in ["paper-example-1.toml", "paper-example-2.toml", "paper-example-3.toml"] {
+    for example in [
+        "paper-example-1.toml",
+        "paper-example-2.toml",
+        "paper-example-3.toml",
+    ] {
         let out_dir = dir.path(example);
-        let out = formation(&["simulate", scenario(example).to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+        let out = formation(&[
+            "simulate",
+            scenario(example).to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]);
         assert_eq!(code(&out), 0, "{example}: {}", stderr(&out));
         let report = json(&out_dir.join("report.json"));
         assert_eq!(report["passed"], true);
@@ -79,10 +117,17 @@ fn simulate_writes_every_output_and_passes_the_paper_examples() {
         let mut lines = csv.lines();
         assert_eq!(lines.next(), Some("step,t,id,x,y,theta,vx,vy,omega"));
         let agents = report["vehicles"].as_array().unwrap().len() + 1;
-        assert_eq!(lines.count(), 1001 * agents, "{example}: one row per agent per step");
+        assert_eq!(
+            lines.count(),
+            1001 * agents,
+            "{example}: one row per agent per step"
+        );
         for plot in ["plane.svg", "states.svg", "error.svg"] {
             let svg = std::fs::read_to_string(out_dir.join(plot)).unwrap();
-            assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"), "{plot}");
+            assert!(
+                svg.starts_with("<svg") || svg.starts_with("<?xml"),
+                "{plot}"
+            );
             assert!(svg.trim_end().ends_with("</svg>"), "{plot}");
         }
     }
@@ -95,12 +140,25 @@ fn example_2_holds_the_formation_without_lateral_velocity() {
     let dir = TestDir::new("lateral");
     let lateral = |example: &str| -> Vec<f64> {
         let out_dir = dir.path(example);
-        let out = formation(&["simulate", scenario(example).to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+        let out = formation(&[
+            "simulate",
+            scenario(example).to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]);
         assert_eq!(code(&out), 0);
         let report = json(&out_dir.join("report.json"));
-        report["vehicles"].as_array().unwrap().iter().map(|v| v["max_lateral_after_tf"].as_f64().unwrap()).collect()
+        report["vehicles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v["max_lateral_after_tf"].as_f64().unwrap())
+            .collect()
     };
-    let (holonomic, nonholonomic) = (lateral("paper-example-1.toml"), lateral("paper-example-2.toml"));
+    let (holonomic, nonholonomic) = (
+        lateral("paper-example-1.toml"),
+        lateral("paper-example-2.toml"),
+    );
     for (h, n) in holonomic.iter().zip(&nonholonomic) {
         assert!(*h > 0.1, "example 1 needs lateral velocity, got {h}");
         assert!(*n < 0.01 * h, "example 2 lateral {n} vs example 1 {h}");
@@ -114,7 +172,12 @@ fn tolerance_not_met_exits_1() {
     assert!(text.contains("tolerance = 1e-3"));
     let file = dir.path("tight.toml");
     std::fs::write(&file, text.replace("tolerance = 1e-3", "tolerance = 1e-9")).unwrap();
-    let out = formation(&["simulate", file.to_str().unwrap(), "--out", dir.path("out").to_str().unwrap()]);
+    let out = formation(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        dir.path("out").to_str().unwrap(),
+    ]);
     assert_eq!(code(&out), 1, "{}", stderr(&out));
     assert!(stdout(&out).contains("FAILED"));
 }

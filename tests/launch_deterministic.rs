@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use formation_runtime::scenario::{generate, Shape};
+use formation_runtime::scenario::{Shape, generate};
 
 /// Launches and simulates `scenario`, and asserts byte-identical trajectories,
 /// equal report numbers and equal exit codes (returned).
@@ -13,21 +13,50 @@ fn assert_launch_equals_simulate(scenario: &std::path::Path, dir: &TestDir) -> i
     let s = scenario.to_str().expect("utf-8 path");
     let out = formation(&["simulate", s, "--out", sim.to_str().unwrap()]);
     let simulate_code = code(&out);
-    assert!(simulate_code == 0 || simulate_code == 1, "simulate failed: {}", stderr(&out));
+    assert!(
+        simulate_code == 0 || simulate_code == 1,
+        "simulate failed: {}",
+        stderr(&out)
+    );
     let out = formation(&["launch", s, "--out", launch.to_str().unwrap()]);
-    assert_eq!(code(&out), simulate_code, "launch vs simulate: {}{}", stdout(&out), stderr(&out));
+    assert_eq!(
+        code(&out),
+        simulate_code,
+        "launch vs simulate: {}{}",
+        stdout(&out),
+        stderr(&out)
+    );
     let a = std::fs::read(sim.join("trajectory.csv")).expect("simulate's trajectory");
     let b = std::fs::read(launch.join("trajectory.csv")).expect("launch's trajectory");
     assert!(a.len() > 1000, "trajectory too short: {} bytes", a.len());
-    assert!(a == b, "{}: trajectory.csv differs between simulate and launch", s);
-    let (ra, rb) = (json(&sim.join("report.json")), json(&launch.join("report.json")));
+    assert!(
+        a == b,
+        "{}: trajectory.csv differs between simulate and launch",
+        s
+    );
+    let (ra, rb) = (
+        json(&sim.join("report.json")),
+        json(&launch.join("report.json")),
+    );
     assert_eq!(report_numbers(&ra), report_numbers(&rb));
     assert_eq!(rb["mode"], "deterministic");
     for name in ["plane.svg", "states.svg", "error.svg"] {
-        assert!(launch.join(name).metadata().map(|m| m.len() > 1000).unwrap_or(false), "{name} missing");
+        assert!(
+            launch
+                .join(name)
+                .metadata()
+                .map(|m| m.len() > 1000)
+                .unwrap_or(false),
+            "{name} missing"
+        );
     }
     let agents = json(&launch.join("agents.json"));
-    let roles: Vec<_> = agents.as_array().unwrap().iter().map(|a| a["role"].as_str().unwrap().to_string()).collect();
+    let roles: Vec<_> = agents
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["role"].as_str().unwrap().to_string())
+        .collect();
     assert_eq!(roles.iter().filter(|r| *r == "reference").count(), 1);
     assert_eq!(roles.iter().filter(|r| *r == "monitor").count(), 1);
     assert_eq!(roles.len(), ra["vehicles"].as_array().unwrap().len() + 2);
@@ -37,9 +66,17 @@ fn assert_launch_equals_simulate(scenario: &std::path::Path, dir: &TestDir) -> i
 
 #[test]
 fn paper_examples_launch_bit_identical_to_simulate() {
-    for example in ["paper-example-1.toml", "paper-example-2.toml", "paper-example-3.toml"] {
+    for example in [
+        "paper-example-1.toml",
+        "paper-example-2.toml",
+        "paper-example-3.toml",
+    ] {
         let dir = TestDir::new(example);
-        assert_eq!(assert_launch_equals_simulate(&scenario(example), &dir), 0, "{example} must pass");
+        assert_eq!(
+            assert_launch_equals_simulate(&scenario(example), &dir),
+            0,
+            "{example} must pass"
+        );
     }
 }
 
@@ -49,9 +86,15 @@ fn a_64_vehicle_tree_of_depth_5_launches_bit_identical_to_simulate() {
     let text = generate(Shape::Random, 64, 7);
     let file = dir.path("tree64.toml");
     std::fs::write(&file, &text).unwrap();
-    let parsed = formation_runtime::scenario::parse(&text, &file).expect("generated scenario is valid");
+    let parsed =
+        formation_runtime::scenario::parse(&text, &file).expect("generated scenario is valid");
     assert!(parsed.depth() >= 5, "depth {}", parsed.depth());
-    assert!(parsed.vehicles.iter().all(|v| v.desired != formation_runtime::lie::Se2::IDENTITY));
+    assert!(
+        parsed
+            .vehicles
+            .iter()
+            .all(|v| v.desired != formation_runtime::lie::Se2::IDENTITY)
+    );
     // Deep zero-order-hold chains may miss the 1e-3 tolerance (each level adds its
     // parent's O(dt^2) miss); the verdict must simply be the simulator's.
     assert_launch_equals_simulate(&file, &dir);
@@ -65,7 +108,12 @@ fn two_simultaneous_launches_both_pass() {
         .iter()
         .map(|d| {
             std::process::Command::new(FORMATION)
-                .args(["launch", example.to_str().unwrap(), "--out", d.path("out").to_str().unwrap()])
+                .args([
+                    "launch",
+                    example.to_str().unwrap(),
+                    "--out",
+                    d.path("out").to_str().unwrap(),
+                ])
                 .output()
         })
         .collect();
@@ -74,7 +122,12 @@ fn two_simultaneous_launches_both_pass() {
         .iter()
         .map(|d| {
             std::process::Command::new(FORMATION)
-                .args(["launch", example.to_str().unwrap(), "--out", d.path("parallel").to_str().unwrap()])
+                .args([
+                    "launch",
+                    example.to_str().unwrap(),
+                    "--out",
+                    d.path("parallel").to_str().unwrap(),
+                ])
                 .stdout(std::process::Stdio::null())
                 .stderr(std::process::Stdio::piped())
                 .spawn()

@@ -22,14 +22,24 @@ fn launch_realtime(example: &str, speed: f64, dir: &TestDir) -> (i32, f64, std::
         out.to_str().unwrap(),
     ]);
     let wall = began.elapsed().as_secs_f64();
-    assert_eq!(code(&result), 0, "{example} at x{speed}: {}{}", stdout(&result), stderr(&result));
+    assert_eq!(
+        code(&result),
+        0,
+        "{example} at x{speed}: {}{}",
+        stdout(&result),
+        stderr(&result)
+    );
     (code(&result), wall, out)
 }
 
 #[test]
 fn paper_examples_pass_in_realtime_at_speeds_1_and_4() {
     let dir = TestDir::new("realtime");
-    let examples = ["paper-example-1.toml", "paper-example-2.toml", "paper-example-3.toml"];
+    let examples = [
+        "paper-example-1.toml",
+        "paper-example-2.toml",
+        "paper-example-3.toml",
+    ];
     // All six runs at once: they are paced, not CPU-bound, and must not disturb each other.
     let runs: Vec<_> = std::thread::scope(|scope| {
         let handles: Vec<_> = examples
@@ -40,7 +50,10 @@ fn paper_examples_pass_in_realtime_at_speeds_1_and_4() {
                 scope.spawn(move || (e, speed, launch_realtime(e, speed, dir)))
             })
             .collect();
-        handles.into_iter().map(|h| h.join().expect("launch thread")).collect()
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("launch thread"))
+            .collect()
     });
     for (example, speed, (_, wall, out)) in runs {
         let report = json(&out.join("report.json"));
@@ -54,14 +67,24 @@ fn paper_examples_pass_in_realtime_at_speeds_1_and_4() {
             (paced - expected).abs() < 0.1 * expected + 0.3,
             "{example} x{speed}: monitor saw {paced} s for {expected} s of paced time"
         );
-        assert!(wall >= expected && wall < expected + 10.0, "{example} x{speed}: launch took {wall} s");
+        assert!(
+            wall >= expected && wall < expected + 10.0,
+            "{example} x{speed}: launch took {wall} s"
+        );
         let edges = runtime["edges"].as_array().unwrap();
         assert_eq!(edges.len(), report["vehicles"].as_array().unwrap().len());
         for e in edges {
             // A step with no parent sample yet counts as a deadline miss; they must stay rare.
-            let (samples, misses) = (e["samples"].as_u64().unwrap(), e["deadline_misses"].as_u64().unwrap());
+            let (samples, misses) = (
+                e["samples"].as_u64().unwrap(),
+                e["deadline_misses"].as_u64().unwrap(),
+            );
             assert!(samples + misses >= 1001 && misses <= 10, "{example}: {e}");
-            let (p50, p99, max) = (e["p50_ns"].as_u64().unwrap(), e["p99_ns"].as_u64().unwrap(), e["max_ns"].as_u64().unwrap());
+            let (p50, p99, max) = (
+                e["p50_ns"].as_u64().unwrap(),
+                e["p99_ns"].as_u64().unwrap(),
+                e["max_ns"].as_u64().unwrap(),
+            );
             assert!(0 < p50 && p50 <= p99 && p99 <= max, "{example}: {e}");
         }
         assert_eq!(runtime["missing_states"], 0);

@@ -15,7 +15,11 @@ struct Running(Option<Child>);
 impl Running {
     /// Waits for the launch to end by itself.
     fn finish(mut self) -> std::process::Output {
-        self.0.take().expect("running").wait_with_output().expect("waiting for the launch")
+        self.0
+            .take()
+            .expect("running")
+            .wait_with_output()
+            .expect("waiting for the launch")
     }
 
     fn kill(&mut self) {
@@ -35,7 +39,14 @@ impl Drop for Running {
 fn start_realtime(out: &std::path::Path, speed: &str) -> Running {
     let example = scenario("paper-example-3.toml");
     let child = Command::new(FORMATION)
-        .args(["launch", example.to_str().unwrap(), "--mode", "realtime", "--speed", speed])
+        .args([
+            "launch",
+            example.to_str().unwrap(),
+            "--mode",
+            "realtime",
+            "--speed",
+            speed,
+        ])
         .arg("--out")
         .arg(out)
         .stdout(Stdio::piped())
@@ -54,19 +65,28 @@ fn agents_of(out: &std::path::Path) -> Vec<serde_json::Value> {
                 return v.as_array().cloned().unwrap();
             }
         }
-        assert!(began.elapsed() < Duration::from_secs(20), "no agents.json in {}", out.display());
+        assert!(
+            began.elapsed() < Duration::from_secs(20),
+            "no agents.json in {}",
+            out.display()
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
 }
 
 fn pid_of(agents: &[serde_json::Value], id: &str) -> i32 {
-    agents.iter().find(|a| a["id"] == id).unwrap()["pid"].as_i64().unwrap() as i32
+    agents.iter().find(|a| a["id"] == id).unwrap()["pid"]
+        .as_i64()
+        .unwrap() as i32
 }
 
 fn alive(pid: i32) -> bool {
     // A zombie is as good as gone; /proc/<pid>/stat state 'Z'.
     std::fs::read_to_string(format!("/proc/{pid}/stat"))
-        .map(|s| s.rsplit_once(") ").map_or(false, |(_, rest)| !rest.starts_with('Z')))
+        .map(|s| {
+            s.rsplit_once(") ")
+                .is_some_and(|(_, rest)| !rest.starts_with('Z'))
+        })
         .unwrap_or(false)
 }
 
@@ -82,7 +102,12 @@ fn kill_9_of_an_agent_from_outside_is_survived() {
     assert!(alive(victim));
     unsafe { libc::kill(victim, libc::SIGKILL) };
     let output = run.finish();
-    assert_eq!(output.status.code(), Some(0), "{}", String::from_utf8_lossy(&output.stderr));
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     let report = json(&out.join("report.json"));
     assert_eq!(report["passed"], true);
     let faults = report["supervision"]["faults"].as_array().unwrap();
@@ -90,7 +115,10 @@ fn kill_9_of_an_agent_from_outside_is_survived() {
     assert_eq!(faults[0]["kind"], "crash");
     assert_eq!(faults[0]["agent"], "v3");
     assert_eq!(faults[0]["outcome"], "restarted");
-    let new_pid = pid_of(&json(&out.join("agents.json")).as_array().unwrap().clone(), "v3");
+    let new_pid = pid_of(
+        &json(&out.join("agents.json")).as_array().unwrap().clone(),
+        "v3",
+    );
     assert_ne!(new_pid, victim, "agents.json must list the new v3");
     assert_nothing_left(&out);
 }
@@ -104,28 +132,63 @@ fn agents_follow_a_killed_launcher_and_clean_removes_only_the_dead_run() {
     let agents = agents_of(&dead_out);
     agents_of(&live_out);
     std::thread::sleep(Duration::from_millis(800));
-    let pids: Vec<i32> = agents.iter().map(|a| a["pid"].as_i64().unwrap() as i32).collect();
-    assert!(pids.iter().all(|&p| alive(p)), "every agent runs before the kill");
+    let pids: Vec<i32> = agents
+        .iter()
+        .map(|a| a["pid"].as_i64().unwrap() as i32)
+        .collect();
+    assert!(
+        pids.iter().all(|&p| alive(p)),
+        "every agent runs before the kill"
+    );
     doomed.kill(); // SIGKILL of the launcher
     let killed = Instant::now();
     while pids.iter().any(|&p| alive(p)) && killed.elapsed() < Duration::from_secs(3) {
         std::thread::sleep(Duration::from_millis(10));
     }
     let after = killed.elapsed();
-    assert!(pids.iter().all(|&p| !alive(p)), "agents outlived their launcher");
-    assert!(after < Duration::from_secs(1), "agents took {after:?} to follow their launcher");
+    assert!(
+        pids.iter().all(|&p| !alive(p)),
+        "agents outlived their launcher"
+    );
+    assert!(
+        after < Duration::from_secs(1),
+        "agents took {after:?} to follow their launcher"
+    );
     // The dead run left shared memory; `formation clean` removes it.
     let run = json(&dead_out.join("run.json"));
-    let prefix = std::path::Path::new(run["shm_prefix"].as_str().unwrap()).file_name().unwrap().to_string_lossy().to_string();
-    let count = |p: &str| std::fs::read_dir("/dev/shm").unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with(p)).count();
-    assert!(count(&prefix) > 0, "a SIGKILLed run leaves shared memory behind (or this test proves nothing)");
+    let prefix = std::path::Path::new(run["shm_prefix"].as_str().unwrap())
+        .file_name()
+        .unwrap()
+        .to_string_lossy()
+        .to_string();
+    let count = |p: &str| {
+        std::fs::read_dir("/dev/shm")
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().starts_with(p))
+            .count()
+    };
+    assert!(
+        count(&prefix) > 0,
+        "a SIGKILLed run leaves shared memory behind (or this test proves nothing)"
+    );
     let r = formation(&["clean"]);
     assert_eq!(code(&r), 0, "{}", stderr(&r));
-    assert_eq!(count(&prefix), 0, "clean left the dead run's files: {}", stdout(&r));
+    assert_eq!(
+        count(&prefix),
+        0,
+        "clean left the dead run's files: {}",
+        stdout(&r)
+    );
     assert!(!std::path::Path::new(run["iceoryx2_root"].as_str().unwrap()).exists());
     // The live run was not touched and still passes.
     let output = survivor.finish();
-    assert_eq!(output.status.code(), Some(0), "{}", String::from_utf8_lossy(&output.stderr));
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     assert_eq!(json(&live_out.join("report.json"))["passed"], true);
     assert_nothing_left(&live_out);
 }
@@ -138,17 +201,30 @@ fn shared_memory_is_owner_only() {
     agents_of(&out);
     std::thread::sleep(Duration::from_millis(500));
     let info = json(&out.join("run.json"));
-    let prefix = std::path::Path::new(info["shm_prefix"].as_str().unwrap()).file_name().unwrap().to_string_lossy().to_string();
+    let prefix = std::path::Path::new(info["shm_prefix"].as_str().unwrap())
+        .file_name()
+        .unwrap()
+        .to_string_lossy()
+        .to_string();
     use std::os::unix::fs::PermissionsExt;
     let modes: Vec<(String, u32)> = std::fs::read_dir("/dev/shm")
         .unwrap()
         .filter_map(|e| e.ok())
         .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
-        .map(|e| (e.file_name().to_string_lossy().to_string(), e.metadata().unwrap().permissions().mode() & 0o777))
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().to_string(),
+                e.metadata().unwrap().permissions().mode() & 0o777,
+            )
+        })
         .collect();
     assert!(modes.len() > 5, "the run's shared memory: {modes:?}");
     for (name, mode) in &modes {
-        assert_eq!(mode & 0o077, 0, "{name} is mode {mode:o}: other users could open it");
+        assert_eq!(
+            mode & 0o077,
+            0,
+            "{name} is mode {mode:o}: other users could open it"
+        );
     }
     let output = run.finish();
     assert_eq!(output.status.code(), Some(0));

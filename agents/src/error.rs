@@ -22,6 +22,12 @@ pub enum AgentError {
     UnknownAgent { id: String },
     #[error("{0}")]
     Stalled(String),
-    #[error("deterministic stream of {agent} skipped from step {expected} to {got}: a sample was lost")]
-    LostSample { agent: String, expected: u64, got: u64 },
+    #[error(
+        "deterministic stream of {agent} skipped from step {expected} to {got}: a sample was lost"
+    )]
+    LostSample {
+        agent: String,
+        expected: u64,
+        got: u64,
+    },
 }

@@ -8,7 +8,7 @@
 
 use crate::AgentError;
 use formation_runtime::control::kinematics::propagate;
-use formation_runtime::transport::{journal_path, JournalReader, StateMsg};
+use formation_runtime::transport::{JournalReader, StateMsg, journal_path};
 use std::path::Path;
 
 /// Most states read from a journal at once.
@@ -57,7 +57,11 @@ impl Inbox {
         if msg.step > self.next {
             self.catch_up_to(msg.step, out)?;
             if msg.step > self.next {
-                return Err(AgentError::LostSample { agent: self.source.clone(), expected: self.next, got: msg.step });
+                return Err(AgentError::LostSample {
+                    agent: self.source.clone(),
+                    expected: self.next,
+                    got: msg.step,
+                });
             }
         }
         self.take(*msg, out);
@@ -92,7 +96,12 @@ impl Inbox {
             self.rejected += 1;
             let l = self.last_good;
             let age = (self.next as f64 - l.step as f64) * self.dt;
-            StateMsg::new(self.next, l.t + age, propagate(&l.pose(), l.twist(), age), l.twist())
+            StateMsg::new(
+                self.next,
+                l.t + age,
+                propagate(&l.pose(), l.twist(), age),
+                l.twist(),
+            )
         };
         if good {
             self.last_good = msg;

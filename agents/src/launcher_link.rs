@@ -16,7 +16,11 @@ use std::sync::mpsc::{self, Receiver};
 pub enum Order {
     Start(u64),
     /// `vehicle` now follows `parent` with desired configuration `desired`.
-    Reparent { vehicle: String, parent: String, desired: Se2 },
+    Reparent {
+        vehicle: String,
+        parent: String,
+        desired: Se2,
+    },
     /// `id` died for good (reparent policy).
     Lost(String),
     /// Deterministic fault injection: the reference may publish up to this step.
@@ -59,7 +63,11 @@ impl LauncherLink {
             match self.orders.recv() {
                 Ok(Order::Start(ns)) => return Ok(ns),
                 Ok(other) => pending.push(other),
-                Err(_) => return Err(AgentError::Protocol("the launcher link closed before `start`".into())),
+                Err(_) => {
+                    return Err(AgentError::Protocol(
+                        "the launcher link closed before `start`".into(),
+                    ));
+                }
             }
         }
     }
@@ -86,7 +94,11 @@ fn parse(line: &str) -> Option<Order> {
             let parent = words.next()?.to_string();
             let mut n = || words.next().and_then(|w| w.parse::<f64>().ok());
             let (x, y, cos, sin) = (n()?, n()?, n()?, n()?);
-            Some(Order::Reparent { vehicle, parent, desired: Se2 { cos, sin, x, y } })
+            Some(Order::Reparent {
+                vehicle,
+                parent,
+                desired: Se2 { cos, sin, x, y },
+            })
         }
         _ => None,
     }
@@ -94,13 +106,18 @@ fn parse(line: &str) -> Option<Order> {
 
 /// The `reparent` line for the launcher to send (floats round-trip exactly).
 pub fn reparent_line(vehicle: &str, parent: &str, desired: &Se2) -> String {
-    format!("reparent {vehicle} {parent} {} {} {} {}", desired.x, desired.y, desired.cos, desired.sin)
+    format!(
+        "reparent {vehicle} {parent} {} {} {} {}",
+        desired.x, desired.y, desired.cos, desired.sin
+    )
 }
 
 /// Writes one line to the launcher.
 pub fn say(line: &str) -> Result<(), AgentError> {
     let mut out = std::io::stdout().lock();
-    writeln!(out, "{line}").and_then(|()| out.flush()).map_err(AgentError::LauncherLink)
+    writeln!(out, "{line}")
+        .and_then(|()| out.flush())
+        .map_err(AgentError::LauncherLink)
 }
 
 #[cfg(test)]
@@ -111,7 +128,14 @@ mod tests {
     fn reparent_orders_round_trip_bit_for_bit() {
         let e = Se2::new(-1.25, 2.0 / 3.0, 0.1149);
         let order = parse(&reparent_line("v4", "v1", &e)).expect("parses");
-        assert_eq!(order, Order::Reparent { vehicle: "v4".into(), parent: "v1".into(), desired: e });
+        assert_eq!(
+            order,
+            Order::Reparent {
+                vehicle: "v4".into(),
+                parent: "v1".into(),
+                desired: e
+            }
+        );
         assert_eq!(parse("start 123"), Some(Order::Start(123)));
         assert_eq!(parse("lost v3"), Some(Order::Lost("v3".into())));
         assert_eq!(parse("allow 42"), Some(Order::Allow(42)));

@@ -7,7 +7,15 @@ use crate::AgentError;
 /// still the launcher (it may have died before the request took effect).
 pub fn die_with_launcher(launcher_pid: u32) -> Result<(), AgentError> {
     // SAFETY: prctl with PR_SET_PDEATHSIG takes a signal number and no pointers.
-    let rc = unsafe { libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL as libc::c_ulong, 0, 0, 0) };
+    let rc = unsafe {
+        libc::prctl(
+            libc::PR_SET_PDEATHSIG,
+            libc::SIGKILL as libc::c_ulong,
+            0,
+            0,
+            0,
+        )
+    };
     if rc != 0 {
         return Err(AgentError::Setup(format!(
             "prctl(PR_SET_PDEATHSIG): {}",

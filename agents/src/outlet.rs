@@ -1,7 +1,7 @@
 //! Where an agent's states leave it: first its journal, then shared memory.
 
 use crate::AgentError;
-use formation_runtime::transport::{journal_path, JournalWriter, StateMsg, StatePublisher};
+use formation_runtime::transport::{JournalWriter, StateMsg, StatePublisher, journal_path};
 use std::path::Path;
 
 pub struct Outlet {
@@ -10,8 +10,15 @@ pub struct Outlet {
 }
 
 impl Outlet {
-    pub fn new(journal_dir: &Path, agent: &str, publisher: StatePublisher) -> Result<Outlet, AgentError> {
-        Ok(Outlet { journal: JournalWriter::open(&journal_path(journal_dir, agent))?, publisher })
+    pub fn new(
+        journal_dir: &Path,
+        agent: &str,
+        publisher: StatePublisher,
+    ) -> Result<Outlet, AgentError> {
+        Ok(Outlet {
+            journal: JournalWriter::open(&journal_path(journal_dir, agent))?,
+            publisher,
+        })
     }
 
     /// States already recorded (a restarted agent resumes after them).

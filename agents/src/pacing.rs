@@ -24,7 +24,11 @@ impl Pacer {
         // Keep the whole tree's phases within half a period.
         let levels = (scenario.depth() + 1) as f64;
         let phase = (period_ns * 0.5 / levels).min(MAX_PHASE_NS as f64);
-        Pacer { start_ns, period_ns, offset_ns: (phase * depth as f64) as u64 }
+        Pacer {
+            start_ns,
+            period_ns,
+            offset_ns: (phase * depth as f64) as u64,
+        }
     }
 
     /// Wall-clock period of one step in ns.
@@ -60,7 +64,12 @@ pub fn sleep_until(deadline_ns: u64) {
     };
     // SAFETY: `ts` is a valid timespec; a null remainder is allowed with TIMER_ABSTIME.
     while unsafe {
-        libc::clock_nanosleep(libc::CLOCK_MONOTONIC, libc::TIMER_ABSTIME, &ts, std::ptr::null_mut())
+        libc::clock_nanosleep(
+            libc::CLOCK_MONOTONIC,
+            libc::TIMER_ABSTIME,
+            &ts,
+            std::ptr::null_mut(),
+        )
     } == libc::EINTR
     {}
 }

@@ -1,9 +1,9 @@
 //! Opening an agent's iceoryx2 ports and the start-up handshake: where a process
 //! joins the run's shared memory.
 
+use crate::AgentError;
 use crate::config::{AgentConfig, Mode};
 use crate::topology::{limits_of, subscribers_of};
-use crate::AgentError;
 use formation_runtime::scenario::{Parent, Scenario};
 use formation_runtime::transport::{RunNamespace, StatePublisher, StateSubscriber};
 use iceoryx2::prelude::*;
@@ -26,15 +26,35 @@ impl Endpoint {
     }
 
     /// The publisher of `agent`'s state.
-    pub fn publisher(&self, scenario: &Scenario, agent: Parent, mode: Mode) -> Result<StatePublisher, AgentError> {
+    pub fn publisher(
+        &self,
+        scenario: &Scenario,
+        agent: Parent,
+        mode: Mode,
+    ) -> Result<StatePublisher, AgentError> {
         let name = scenario.parent_id(agent);
-        Ok(StatePublisher::create(&self.ns, &self.node, name, &limits_of(scenario, agent, mode))?)
+        Ok(StatePublisher::create(
+            &self.ns,
+            &self.node,
+            name,
+            &limits_of(scenario, agent, mode),
+        )?)
     }
 
     /// A subscriber to `agent`'s state.
-    pub fn subscriber(&self, scenario: &Scenario, agent: Parent, mode: Mode) -> Result<StateSubscriber, AgentError> {
+    pub fn subscriber(
+        &self,
+        scenario: &Scenario,
+        agent: Parent,
+        mode: Mode,
+    ) -> Result<StateSubscriber, AgentError> {
         let name = scenario.parent_id(agent);
-        Ok(StateSubscriber::open(&self.ns, &self.node, name, &limits_of(scenario, agent, mode))?)
+        Ok(StateSubscriber::open(
+            &self.ns,
+            &self.node,
+            name,
+            &limits_of(scenario, agent, mode),
+        )?)
     }
 }
 
@@ -55,7 +75,9 @@ pub fn handshake(
         for sub in subscriptions {
             connected += usize::from(sub.connect()?);
         }
-        let (have, want) = own.map_or((0, 0), |(p, agent)| (p.subscribers(), subscribers_of(scenario, agent)));
+        let (have, want) = own.map_or((0, 0), |(p, agent)| {
+            (p.subscribers(), subscribers_of(scenario, agent))
+        });
         if connected == subscriptions.len() && have >= want {
             return Ok(());
         }

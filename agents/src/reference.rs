@@ -6,8 +6,8 @@ use crate::config::{AgentConfig, Mode};
 use crate::launcher_link::{LauncherLink, Order};
 use crate::outlet::Outlet;
 use crate::pacing::Pacer;
-use crate::ports::{handshake, Endpoint};
-use crate::{launcher_link, AgentError};
+use crate::ports::{Endpoint, handshake};
+use crate::{AgentError, launcher_link};
 use formation_runtime::control::kinematics::propagate;
 use formation_runtime::scenario::{Parent, Scenario};
 use formation_runtime::transport::StateMsg;
@@ -48,7 +48,8 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
         }
         batch.push(StateMsg::new(step, scenario.time(step), pose, twist));
         pose = propagate(&pose, twist, scenario.dt);
-        if batch.len() == batch_len || step == scenario.steps_total || config.mode == Mode::Realtime {
+        if batch.len() == batch_len || step == scenario.steps_total || config.mode == Mode::Realtime
+        {
             outlet.send(&batch)?;
             batch.clear();
             if !announced {

@@ -55,7 +55,11 @@ pub fn agent_of(scenario: &Scenario, id: &str) -> Option<Parent> {
     if id == REFERENCE {
         return Some(Parent::Reference);
     }
-    scenario.vehicles.iter().position(|v| v.id == id).map(Parent::Vehicle)
+    scenario
+        .vehicles
+        .iter()
+        .position(|v| v.id == id)
+        .map(Parent::Vehicle)
 }
 
 /// Every agent of the run: the reference, then the vehicles in file order.

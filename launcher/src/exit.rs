@@ -14,7 +14,11 @@ pub enum Exit {
 
 impl Exit {
     pub fn from_passed(passed: bool) -> Exit {
-        if passed { Exit::Passed } else { Exit::ToleranceNotMet }
+        if passed {
+            Exit::Passed
+        } else {
+            Exit::ToleranceNotMet
+        }
     }
 
     /// The exit code for a command that failed with `error`: bad input (a scenario
@@ -23,7 +27,11 @@ impl Exit {
         let bad_input = error
             .chain()
             .any(|cause| cause.is::<ScenarioError>() || cause.is::<BadInput>());
-        if bad_input { Exit::BadInput } else { Exit::RuntimeFailure }
+        if bad_input {
+            Exit::BadInput
+        } else {
+            Exit::RuntimeFailure
+        }
     }
 }
 

@@ -8,10 +8,18 @@ pub fn resolve(dir: Option<&Path>, scenario_name: &str) -> PathBuf {
     match dir {
         Some(d) => d.to_path_buf(),
         None => {
-            let secs = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs());
+            let secs = SystemTime::now()
+                .duration_since(UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs());
             let safe: String = scenario_name
                 .chars()
-                .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
                 .collect();
             PathBuf::from("runs").join(format!("{safe}-{secs}-{}", std::process::id()))
         }

@@ -8,21 +8,35 @@ use std::path::Path;
 /// `v1  parent reference  terminal 2.1e-5  final 3.0e-9  cost 1.9421  ok`.
 pub fn render(report: &Report, out_dir: &Path) -> String {
     let mut s = String::new();
-    let width = report.vehicles.iter().map(|v| v.id.len()).max().unwrap_or(2).max(7);
+    let width = report
+        .vehicles
+        .iter()
+        .map(|v| v.id.len())
+        .max()
+        .unwrap_or(2)
+        .max(7);
     let _ = writeln!(
         s,
         "{:<width$}  {:<10}  {:>11}  {:>11}  {:>10}  {:>9}",
         "vehicle", "parent", "terminal", "final", "cost", "verdict"
     );
     for v in &report.vehicles {
-        let verdict = if v.terminal_error <= report.tolerance { "ok" } else { "MISSED" };
+        let verdict = if v.terminal_error <= report.tolerance {
+            "ok"
+        } else {
+            "MISSED"
+        };
         let _ = writeln!(
             s,
             "{:<width$}  {:<10}  {:>11.3e}  {:>11.3e}  {:>10.4}  {:>9}",
             v.id, v.parent, v.terminal_error, v.final_error, v.cost, verdict
         );
     }
-    let missed = report.vehicles.iter().filter(|v| v.terminal_error > report.tolerance).count();
+    let missed = report
+        .vehicles
+        .iter()
+        .filter(|v| v.terminal_error > report.tolerance)
+        .count();
     let _ = writeln!(
         s,
         "{} ({} law, {}): {} of {} vehicles within tolerance {:e} at tf -> {}",

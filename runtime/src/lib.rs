@@ -8,9 +8,9 @@
 //! - [`record`]: trajectories, reports and plots.
 //! - [`transport`]: the iceoryx2 shared-memory messages and services (no maths).
 
-pub mod lie;
 pub mod control;
+pub mod lie;
+pub mod record;
 pub mod scenario;
 pub mod sim;
-pub mod record;
 pub mod transport;

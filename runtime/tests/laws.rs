@@ -6,9 +6,11 @@
 //! Scenarios are built in code from the paper's Example 1 data so that these tests
 //! exercise the maths alone (the file format has its own tests).
 
+#![allow(clippy::needless_range_loop)] // k indexes several per-vehicle arrays at once
+
 use formation_runtime::control::kinematics::formation_error;
 use formation_runtime::control::{Discretization, Law, LawKind};
-use formation_runtime::lie::{wrap_angle, Se2, Twist};
+use formation_runtime::lie::{Se2, Twist, wrap_angle};
 use formation_runtime::record::{Report, Trajectory};
 use formation_runtime::scenario::{Model, Parent, Reference, Scenario, Vehicle};
 use formation_runtime::sim::simulate;
@@ -29,8 +31,20 @@ fn vehicle(id: &str, parent: Parent, pose: Se2, desired: Se2, depth: usize) -> V
 /// The paper's Example 1 (t0 = 0, tf = 5, alpha = 0.6) with the given law and step.
 fn example_1(kind: LawKind, discretization: Discretization, dt: f64, t_end: f64) -> Scenario {
     let vehicles = vec![
-        vehicle("v1", Parent::Reference, Se2::new(-4.0, 4.0, 0.0), Se2::new(-1.0, 2.0, 0.0), 1),
-        vehicle("v2", Parent::Reference, Se2::new(5.0, -5.0, FRAC_PI_2), Se2::new(-1.0, -2.0, 0.0), 1),
+        vehicle(
+            "v1",
+            Parent::Reference,
+            Se2::new(-4.0, 4.0, 0.0),
+            Se2::new(-1.0, 2.0, 0.0),
+            1,
+        ),
+        vehicle(
+            "v2",
+            Parent::Reference,
+            Se2::new(5.0, -5.0, FRAC_PI_2),
+            Se2::new(-1.0, -2.0, 0.0),
+            1,
+        ),
     ];
     scenario("paper-example-1", kind, discretization, dt, t_end, vehicles)
 }
@@ -39,12 +53,43 @@ fn example_1(kind: LawKind, discretization: Discretization, dt: f64, t_end: f64)
 /// Desired configurations are made non-identity here to exercise composition.
 fn example_3_tree(discretization: Discretization, dt: f64) -> Scenario {
     let vehicles = vec![
-        vehicle("v1", Parent::Reference, Se2::new(1.0, -6.0, 0.0), Se2::new(-1.0, 1.0, 0.2), 1),
-        vehicle("v2", Parent::Vehicle(0), Se2::new(-2.0, 15.0, -FRAC_PI_2), Se2::new(-1.0, 1.0, 0.0), 2),
-        vehicle("v3", Parent::Vehicle(0), Se2::new(-10.0, 8.0, FRAC_PI_3), Se2::new(-1.0, -1.0, -0.3), 2),
-        vehicle("v4", Parent::Vehicle(2), Se2::new(-15.0, 0.0, FRAC_PI_3 / 2.0), Se2::new(-2.0, 0.0, 0.0), 3),
+        vehicle(
+            "v1",
+            Parent::Reference,
+            Se2::new(1.0, -6.0, 0.0),
+            Se2::new(-1.0, 1.0, 0.2),
+            1,
+        ),
+        vehicle(
+            "v2",
+            Parent::Vehicle(0),
+            Se2::new(-2.0, 15.0, -FRAC_PI_2),
+            Se2::new(-1.0, 1.0, 0.0),
+            2,
+        ),
+        vehicle(
+            "v3",
+            Parent::Vehicle(0),
+            Se2::new(-10.0, 8.0, FRAC_PI_3),
+            Se2::new(-1.0, -1.0, -0.3),
+            2,
+        ),
+        vehicle(
+            "v4",
+            Parent::Vehicle(2),
+            Se2::new(-15.0, 0.0, FRAC_PI_3 / 2.0),
+            Se2::new(-2.0, 0.0, 0.0),
+            3,
+        ),
     ];
-    scenario("tree", LawKind::Switching, discretization, dt, 8.0, vehicles)
+    scenario(
+        "tree",
+        LawKind::Switching,
+        discretization,
+        dt,
+        8.0,
+        vehicles,
+    )
 }
 
 fn scenario(
@@ -66,8 +111,16 @@ fn scenario(
         dt,
         steps_to_tf: ((tf - t0) / dt).round() as u64,
         steps_total: ((t_end - t0) / dt).round() as u64,
-        law: Law { kind, alpha: 0.6, tau: 0.5, discretization },
-        reference: Reference { pose: Se2::new(0.0, 0.0, FRAC_PI_3), twist: Twist::new(1.0, 0.0, -0.15) },
+        law: Law {
+            kind,
+            alpha: 0.6,
+            tau: 0.5,
+            discretization,
+        },
+        reference: Reference {
+            pose: Se2::new(0.0, 0.0, FRAC_PI_3),
+            twist: Twist::new(1.0, 0.0, -0.15),
+        },
         vehicles,
         order,
         tolerance: 1e-3,
@@ -77,7 +130,11 @@ fn scenario(
 }
 
 fn terminal_errors(s: &Scenario) -> Vec<f64> {
-    Report::evaluate(s, &simulate(s), "simulate").vehicles.iter().map(|v| v.terminal_error).collect()
+    Report::evaluate(s, &simulate(s), "simulate")
+        .vehicles
+        .iter()
+        .map(|v| v.terminal_error)
+        .collect()
 }
 
 /// The laws that feed the current relative configuration back (eq. 21, geodesic).
@@ -113,10 +170,24 @@ fn exact_discretization_lands_at_rounding_level() {
 fn open_loop_under_zoh_misses_by_order_dt() {
     // Eq. 20 never looks at the state again, so the hold's per-step error
     // exp(-A dt) exp((A + C) dt) != exp(C dt) accumulates: halving dt halves the miss.
-    let coarse = terminal_errors(&example_1(LawKind::OpenLoop, Discretization::Zoh, 0.02, 5.0));
-    let fine = terminal_errors(&example_1(LawKind::OpenLoop, Discretization::Zoh, 0.01, 5.0));
+    let coarse = terminal_errors(&example_1(
+        LawKind::OpenLoop,
+        Discretization::Zoh,
+        0.02,
+        5.0,
+    ));
+    let fine = terminal_errors(&example_1(
+        LawKind::OpenLoop,
+        Discretization::Zoh,
+        0.01,
+        5.0,
+    ));
     for (c, f) in coarse.iter().zip(&fine) {
-        assert!((1.8..2.2).contains(&(c / f)), "open-loop error ratio {} ({c} / {f})", c / f);
+        assert!(
+            (1.8..2.2).contains(&(c / f)),
+            "open-loop error ratio {} ({c} / {f})",
+            c / f
+        );
     }
 }
 
@@ -128,7 +199,10 @@ fn zoh_misses_by_order_dt_squared() {
         let fine = terminal_errors(&example_1(kind, Discretization::Zoh, 0.01, 5.0));
         for (c, f) in coarse.iter().zip(&fine) {
             let ratio = c / f;
-            assert!((3.6..4.4).contains(&ratio), "{kind:?}: error ratio {ratio} ({c} / {f})");
+            assert!(
+                (3.6..4.4).contains(&ratio),
+                "{kind:?}: error ratio {ratio} ({c} / {f})"
+            );
         }
     }
 }
@@ -143,7 +217,11 @@ fn gap(s: &Scenario, k: usize) -> (f64, f64) {
 }
 
 fn costs(s: &Scenario) -> Vec<f64> {
-    Report::evaluate(s, &simulate(s), "simulate").vehicles.iter().map(|v| v.cost).collect()
+    Report::evaluate(s, &simulate(s), "simulate")
+        .vehicles
+        .iter()
+        .map(|v| v.cost)
+        .collect()
 }
 
 #[test]
@@ -153,18 +231,35 @@ fn geodesic_cost_is_the_flat_closed_form_and_beats_the_paper() {
     for dt in [0.01, 0.005, 0.0025] {
         let s = example_1(LawKind::Geodesic, Discretization::Exact, dt, 5.0);
         let geodesic = costs(&s);
-        let paper = costs(&example_1(LawKind::Switching, Discretization::Exact, dt, 5.0));
+        let paper = costs(&example_1(
+            LawKind::Switching,
+            Discretization::Exact,
+            dt,
+            5.0,
+        ));
         let mut worst = 0.0f64;
         for k in 0..2 {
             let (chord, turn) = gap(&s, k);
             let closed_form = (chord * chord + turn * turn) / (2.0 * horizon);
             worst = worst.max((geodesic[k] - closed_form).abs() / closed_form);
-            assert!(geodesic[k] < paper[k], "v{}: geodesic {} >= paper {}", k + 1, geodesic[k], paper[k]);
+            assert!(
+                geodesic[k] < paper[k],
+                "v{}: geodesic {} >= paper {}",
+                k + 1,
+                geodesic[k],
+                paper[k]
+            );
         }
-        assert!(worst < previous_gap, "the cost gap must shrink with dt: {worst} at dt = {dt}");
+        assert!(
+            worst < previous_gap,
+            "the cost gap must shrink with dt: {worst} at dt = {dt}"
+        );
         previous_gap = worst;
     }
-    assert!(previous_gap < 2e-3, "relative gap to the closed form at dt = 0.0025: {previous_gap}");
+    assert!(
+        previous_gap < 2e-3,
+        "relative gap to the closed form at dt = 0.0025: {previous_gap}"
+    );
 }
 
 #[test]
@@ -176,10 +271,19 @@ fn the_papers_law_costs_the_arc_not_the_chord() {
     for k in 0..2 {
         let (chord, turn) = gap(&s, k);
         let phi = turn.abs() / 2.0;
-        let arc = if phi > 0.0 { chord * phi / phi.sin() } else { chord };
+        let arc = if phi > 0.0 {
+            chord * phi / phi.sin()
+        } else {
+            chord
+        };
         let closed_form = (arc * arc + turn * turn) / (2.0 * 5.0);
         let rel = (paper[k] - closed_form).abs() / closed_form;
-        assert!(rel < 1e-3, "v{}: cost {} vs arc closed form {closed_form}", k + 1, paper[k]);
+        assert!(
+            rel < 1e-3,
+            "v{}: cost {} vs arc closed form {closed_form}",
+            k + 1,
+            paper[k]
+        );
     }
 }
 
@@ -193,17 +297,33 @@ fn geodesic_moves_the_relative_position_on_a_straight_line() {
         let (ux, uy) = (d.x - e0.x, d.y - e0.y);
         let len = ux.hypot(uy);
         for step in 0..=s.steps_to_tf as usize {
-            let e = traj.states[0][step].pose.between(&traj.states[k + 1][step].pose);
+            let e = traj.states[0][step]
+                .pose
+                .between(&traj.states[k + 1][step].pose);
             let off_line = ((e.x - e0.x) * uy - (e.y - e0.y) * ux).abs() / len;
-            assert!(off_line < 1e-9, "v{} step {step}: {off_line} off the segment", k + 1);
+            assert!(
+                off_line < 1e-9,
+                "v{} step {step}: {off_line} off the segment",
+                k + 1
+            );
         }
     }
 }
 
 #[test]
 fn open_loop_and_feedback_agree_without_disturbance() {
-    let a = simulate(&example_1(LawKind::OpenLoop, Discretization::Exact, 0.01, 5.0));
-    let b = simulate(&example_1(LawKind::Switching, Discretization::Exact, 0.01, 5.0));
+    let a = simulate(&example_1(
+        LawKind::OpenLoop,
+        Discretization::Exact,
+        0.01,
+        5.0,
+    ));
+    let b = simulate(&example_1(
+        LawKind::Switching,
+        Discretization::Exact,
+        0.01,
+        5.0,
+    ));
     for (sa, sb) in a.states.iter().flatten().zip(b.states.iter().flatten()) {
         assert!((sa.pose.x - sb.pose.x).abs() < 1e-9 && (sa.pose.y - sb.pose.y).abs() < 1e-9);
     }
@@ -214,11 +334,22 @@ fn asymptotic_law_holds_the_formation_after_tf() {
     let s = example_1(LawKind::Switching, Discretization::Zoh, 0.01, 10.0);
     let report = Report::evaluate(&s, &simulate(&s), "simulate");
     for v in &report.vehicles {
-        assert!(v.final_error < v.terminal_error, "{}: {} then {}", v.id, v.terminal_error, v.final_error);
+        assert!(
+            v.final_error < v.terminal_error,
+            "{}: {} then {}",
+            v.id,
+            v.terminal_error,
+            v.final_error
+        );
     }
     let exact = example_1(LawKind::Switching, Discretization::Exact, 0.01, 10.0);
     for v in Report::evaluate(&exact, &simulate(&exact), "simulate").vehicles {
-        assert!(v.final_error < 1e-9, "{}: final error {}", v.id, v.final_error);
+        assert!(
+            v.final_error < 1e-9,
+            "{}: final error {}",
+            v.id,
+            v.final_error
+        );
     }
 }
 
@@ -233,10 +364,19 @@ fn smooth_law_leaves_the_closed_form_residual_at_tf() {
         let e0 = s.reference.pose.between(&s.vehicles[k].pose);
         let d = s.vehicles[k].desired;
         let l0 = d.compose(&e0.inverse()).log();
-        let expected = d.inverse().compose(&Se2::exp(l0 * -frac)).compose(&d).log().norm();
+        let expected = d
+            .inverse()
+            .compose(&Se2::exp(l0 * -frac))
+            .compose(&d)
+            .log()
+            .norm();
         let tf = s.steps_to_tf as usize;
         let got = formation_error(&d, &traj.states[0][tf].pose, &traj.states[k + 1][tf].pose);
-        assert!((got - expected).abs() < 1e-9 * expected.max(1.0), "v{}: {got} vs {expected}", k + 1);
+        assert!(
+            (got - expected).abs() < 1e-9 * expected.max(1.0),
+            "v{}: {got} vs {expected}",
+            k + 1
+        );
     }
 }
 
@@ -246,11 +386,16 @@ fn smooth_law_is_continuous_at_tf_where_switching_jumps() {
         let s = example_1(kind, Discretization::Zoh, 0.001, 6.0);
         let traj = simulate(&s);
         let tf = s.steps_to_tf as usize;
-        (1..=2).map(|a| (traj.states[a][tf].twist - traj.states[a][tf - 1].twist).norm()).fold(0.0, f64::max)
+        (1..=2)
+            .map(|a| (traj.states[a][tf].twist - traj.states[a][tf - 1].twist).norm())
+            .fold(0.0, f64::max)
     };
     let (smooth, switching) = (jump(LawKind::Smooth), jump(LawKind::Switching));
     assert!(smooth < 0.01, "smooth jumps by {smooth}");
-    assert!(switching > 10.0 * smooth, "switching {switching} vs smooth {smooth}");
+    assert!(
+        switching > 10.0 * smooth,
+        "switching {switching} vs smooth {smooth}"
+    );
 }
 
 #[test]
@@ -275,7 +420,9 @@ fn trajectory_has_a_state_for_every_agent_and_step() {
     assert_eq!(traj.ids, ["reference", "v1", "v2", "v3", "v4"]);
     assert_eq!(traj.len(), 801);
     // The reference follows its constant twist exactly: a circle of radius 1/0.15.
-    let centre = traj.states[0][0].pose.compose(&Se2::new(0.0, 1.0 / -0.15, 0.0));
+    let centre = traj.states[0][0]
+        .pose
+        .compose(&Se2::new(0.0, 1.0 / -0.15, 0.0));
     for s in &traj.states[0] {
         let r = (s.pose.x - centre.x).hypot(s.pose.y - centre.y);
         assert!((r - 1.0 / 0.15).abs() < 1e-9);

@@ -2,7 +2,7 @@
 //! defining identities, on the identity, near-identity (Taylor branch), near-pi and
 //! random inputs.
 
-use formation_runtime::lie::{wrap_angle, Se2, Twist};
+use formation_runtime::lie::{Se2, Twist, wrap_angle};
 use nalgebra::Matrix3;
 use proptest::prelude::*;
 use std::f64::consts::PI;
@@ -21,8 +21,22 @@ fn close(a: Twist, b: Twist, tol: f64) -> bool {
 
 /// Twists of every regime: zero, ~1e-8 (Taylor branch), the series switch, near pi.
 fn special_twists() -> Vec<Twist> {
-    let mut v = vec![Twist::ZERO, Twist::new(1e-8, -2e-8, 1e-8), Twist::new(0.3, -0.2, 1e-9)];
-    for w in [1e-4, -1e-4, 0.99e-4, 1.01e-4, 0.5, -2.0, PI - 1e-9, -(PI - 1e-7), 3.1] {
+    let mut v = vec![
+        Twist::ZERO,
+        Twist::new(1e-8, -2e-8, 1e-8),
+        Twist::new(0.3, -0.2, 1e-9),
+    ];
+    for w in [
+        1e-4,
+        -1e-4,
+        0.99e-4,
+        1.01e-4,
+        0.5,
+        -2.0,
+        PI - 1e-9,
+        -(PI - 1e-7),
+        3.1,
+    ] {
         v.push(Twist::new(1.5, -0.7, w));
         v.push(Twist::new(-3.0, 4.0, w));
     }
@@ -34,7 +48,10 @@ fn exp_matches_the_general_matrix_exponential_on_special_inputs() {
     for xi in special_twists() {
         let ours = mat(Se2::exp(xi).matrix());
         let general = mat(xi.hat()).exp();
-        assert!(max_diff(ours, general) < 1e-12, "xi = {xi:?}: {ours} vs {general}");
+        assert!(
+            max_diff(ours, general) < 1e-12,
+            "xi = {xi:?}: {ours} vs {general}"
+        );
     }
 }
 
@@ -42,7 +59,10 @@ fn exp_matches_the_general_matrix_exponential_on_special_inputs() {
 fn log_inverts_exp_on_special_inputs() {
     for xi in special_twists() {
         let back = Se2::exp(xi).log();
-        assert!(close(back, xi, 1e-12), "xi = {xi:?}, log(exp(xi)) = {back:?}");
+        assert!(
+            close(back, xi, 1e-12),
+            "xi = {xi:?}, log(exp(xi)) = {back:?}"
+        );
     }
 }
 
@@ -64,7 +84,7 @@ fn log_at_a_half_turn_is_finite_and_inverts() {
         let g = Se2::new(1.0, -2.0, theta);
         let xi = g.log();
         assert!(xi.is_finite());
-        assert!(xi.omega.abs() <= PI && xi.omega.abs() > 3.14);
+        assert!(xi.omega.abs() <= PI && xi.omega.abs() > PI - 1e-9);
         let back = Se2::exp(xi);
         assert!(max_diff(mat(back.matrix()), mat(g.matrix())) < 1e-12);
     }

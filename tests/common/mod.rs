@@ -25,7 +25,8 @@ impl TestDir {
     pub fn new(name: &str) -> TestDir {
         static COUNTER: AtomicU32 = AtomicU32::new(0);
         let n = COUNTER.fetch_add(1, Ordering::SeqCst);
-        let dir = std::env::temp_dir().join(format!("formation-test-{}-{n}-{name}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("formation-test-{}-{n}-{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).expect("creating the test folder");
         TestDir(dir)
@@ -44,7 +45,10 @@ impl Drop for TestDir {
 
 /// Runs `formation ARGS...` to completion.
 pub fn formation(args: &[&str]) -> Output {
-    Command::new(FORMATION).args(args).output().expect("running formation")
+    Command::new(FORMATION)
+        .args(args)
+        .output()
+        .expect("running formation")
 }
 
 pub fn code(out: &Output) -> i32 {
@@ -69,14 +73,25 @@ pub fn json(path: &Path) -> serde_json::Value {
 pub fn assert_nothing_left(dir: &Path) {
     let run = json(&dir.join("run.json"));
     let run_id = run["run_id"].as_str().expect("run_id");
-    for agent in json(&dir.join("agents.json")).as_array().expect("agents list") {
+    for agent in json(&dir.join("agents.json"))
+        .as_array()
+        .expect("agents list")
+    {
         let pid = agent["pid"].as_u64().expect("pid");
         let cmdline = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
         let cmdline = String::from_utf8_lossy(&cmdline).replace('\0', " ");
-        assert!(!cmdline.contains(run_id), "agent {} (pid {pid}) of run {run_id} is still running", agent["id"]);
+        assert!(
+            !cmdline.contains(run_id),
+            "agent {} (pid {pid}) of run {run_id} is still running",
+            agent["id"]
+        );
     }
     let prefix = Path::new(run["shm_prefix"].as_str().expect("shm_prefix"));
-    let name = prefix.file_name().and_then(|n| n.to_str()).expect("prefix name").to_string();
+    let name = prefix
+        .file_name()
+        .and_then(|n| n.to_str())
+        .expect("prefix name")
+        .to_string();
     let left: Vec<_> = std::fs::read_dir("/dev/shm")
         .expect("/dev/shm")
         .filter_map(|e| e.ok())
@@ -92,7 +107,13 @@ pub fn assert_nothing_left(dir: &Path) {
 pub fn report_numbers(report: &serde_json::Value) -> Vec<(String, String)> {
     let mut out = vec![("passed".to_string(), report["passed"].to_string())];
     for v in report["vehicles"].as_array().expect("vehicles") {
-        for key in ["terminal_error", "final_error", "cost", "max_lateral_after_tf", "desired"] {
+        for key in [
+            "terminal_error",
+            "final_error",
+            "cost",
+            "max_lateral_after_tf",
+            "desired",
+        ] {
             out.push((format!("{}.{key}", v["id"]), v[key].to_string()));
         }
     }

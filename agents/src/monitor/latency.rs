@@ -1,7 +1,7 @@
 //! Per-edge message age and deadline misses, from what each vehicle reported about
 //! the parent sample it used at every step.
 
-use formation_runtime::record::{percentile, EdgeLatency};
+use formation_runtime::record::{EdgeLatency, percentile};
 use formation_runtime::scenario::Scenario;
 
 /// `inputs[k + 1]` holds vehicle k's (parent step used, age on arrival) per step, in
@@ -13,12 +13,17 @@ pub fn edges(scenario: &Scenario, inputs: &[Vec<(u64, u64)>]) -> Vec<EdgeLatency
         .enumerate()
         .map(|(k, v)| {
             let used = &inputs[k + 1];
-            let mut ages: Vec<u64> =
-                used.iter().filter(|(step, _)| *step != u64::MAX).map(|&(_, age)| age).collect();
+            let mut ages: Vec<u64> = used
+                .iter()
+                .filter(|(step, _)| *step != u64::MAX)
+                .map(|&(_, age)| age)
+                .collect();
             let deadline_misses = used
                 .iter()
                 .enumerate()
-                .filter(|&(i, &(input, _))| input == u64::MAX || (i as u64).saturating_sub(input) > 2)
+                .filter(|&(i, &(input, _))| {
+                    input == u64::MAX || (i as u64).saturating_sub(input) > 2
+                })
                 .count() as u64;
             EdgeLatency {
                 parent: scenario.parent_id(v.parent).to_string(),

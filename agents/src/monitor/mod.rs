@@ -14,12 +14,14 @@ use crate::config::{AgentConfig, Mode};
 use crate::inbox::Inbox;
 use crate::launcher_link::{LauncherLink, Order};
 use crate::pacing::Pacer;
-use crate::ports::{handshake, Endpoint};
+use crate::ports::{Endpoint, handshake};
 use crate::topology::{agent_of, agents, initial_state};
-use crate::{launcher_link, AgentError};
-use formation_runtime::record::{write_outputs, Report, RuntimeStats, Trajectory};
+use crate::{AgentError, launcher_link};
+use formation_runtime::record::{Report, RuntimeStats, Trajectory, write_outputs};
 use formation_runtime::scenario::{Parent, Scenario};
-use formation_runtime::transport::{journal_path, monotonic_ns, raise_fd_limit, JournalReader, StateMsg, StateSubscriber, Waiter};
+use formation_runtime::transport::{
+    JournalReader, StateMsg, StateSubscriber, Waiter, journal_path, monotonic_ns, raise_fd_limit,
+};
 use recorder::Recorder;
 use stalls::StallClock;
 use std::time::{Duration, Instant};
@@ -51,7 +53,15 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     let mut lost = vec![false; subs.len()];
     let journals = config.journal_dir();
     let mut inboxes: Vec<Inbox> = agents(scenario)
-        .map(|a| Inbox::new(scenario.parent_id(a), &journals, 0, scenario.dt, initial_state(scenario, a)))
+        .map(|a| {
+            Inbox::new(
+                scenario.parent_id(a),
+                &journals,
+                0,
+                scenario.dt,
+                initial_state(scenario, a),
+            )
+        })
         .collect();
     let mut recorder = Recorder::new(scenario);
     let mut clocks = vec![StallClock::default(); subs.len()];
@@ -92,7 +102,10 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             }
             if recorder.counts[a] > before {
                 clocks[a].progressed(now);
-            } else if !recorder.complete(a) && !lost[a] && could_publish(&judged, &recorder, a, config.mode, &pacer) {
+            } else if !recorder.complete(a)
+                && !lost[a]
+                && could_publish(&judged, &recorder, a, config.mode, &pacer)
+            {
                 clocks[a].idle(now, stall_limit);
             }
         }
@@ -110,7 +123,9 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             Mode::Deterministic if all_in => break,
             Mode::Realtime if all_in || monotonic_ns() > end_ns => break,
             Mode::Deterministic if last_progress.elapsed() > NO_PROGRESS_TIMEOUT => {
-                return Err(AgentError::Stalled(format!("no agent progressed for {NO_PROGRESS_TIMEOUT:?}")));
+                return Err(AgentError::Stalled(format!(
+                    "no agent progressed for {NO_PROGRESS_TIMEOUT:?}"
+                )));
             }
             _ => {}
         }
@@ -118,11 +133,11 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     let finished = Instant::now();
     let wall_s = (monotonic_ns().saturating_sub(start_ns)) as f64 * 1e-9;
     let mut missing_states = 0;
-    for a in 0..subs.len() {
+    for (a, clock) in clocks.iter_mut().enumerate() {
         let id = recorder.trajectory.ids[a].clone();
         fill_from_journal(&mut recorder, a, &journals, &id)?;
         missing_states += recorder.coast_gaps(a);
-        clocks[a].finish(finished);
+        clock.finish(finished);
     }
     let mut report = Report::evaluate(&judged, &recorder.trajectory, config.mode.name());
     for (k, v) in report.vehicles.iter_mut().enumerate() {
@@ -137,7 +152,8 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
         wall_s,
         speed: (config.mode == Mode::Realtime).then_some(config.speed),
         missing_states,
-        rejected_states: recorder.rejected.iter().sum::<u64>() + inboxes.iter().map(|i| i.rejected).sum::<u64>(),
+        rejected_states: recorder.rejected.iter().sum::<u64>()
+            + inboxes.iter().map(|i| i.rejected).sum::<u64>(),
         edges: match config.mode {
             Mode::Realtime => latency::edges(&judged, &recorder.inputs),
             Mode::Deterministic => Vec::new(),
@@ -162,10 +178,16 @@ fn could_publish(s: &Scenario, r: &Recorder, a: usize, mode: Mode, pacer: &Pacer
         let due = pacer.due_step(monotonic_ns()).map(|d| d.min(s.steps_total));
         return due.is_some_and(|due| r.newest[a].is_none_or(|n| n < due));
     }
-    let agent = if a == 0 { Parent::Reference } else { Parent::Vehicle(a - 1) };
+    let agent = if a == 0 {
+        Parent::Reference
+    } else {
+        Parent::Vehicle(a - 1)
+    };
     let input_ahead = match agent {
         Parent::Reference => true,
-        Parent::Vehicle(k) => r.counts[Trajectory::parent_agent(s.vehicles[k].parent)] > r.counts[a],
+        Parent::Vehicle(k) => {
+            r.counts[Trajectory::parent_agent(s.vehicles[k].parent)] > r.counts[a]
+        }
     };
     let children_caught_up = s.children(agent).all(|c| r.counts[c + 1] >= r.counts[a]);
     input_ahead && children_caught_up
@@ -179,8 +201,14 @@ fn apply(order: &Order, judged: &mut Scenario, lost: &mut [bool]) {
                 lost[k + 1] = true;
             }
         }
-        Order::Reparent { vehicle, parent, desired } => {
-            if let (Some(Parent::Vehicle(k)), Some(p)) = (agent_of(judged, vehicle), agent_of(judged, parent)) {
+        Order::Reparent {
+            vehicle,
+            parent,
+            desired,
+        } => {
+            if let (Some(Parent::Vehicle(k)), Some(p)) =
+                (agent_of(judged, vehicle), agent_of(judged, parent))
+            {
                 judged.vehicles[k].parent = p;
                 judged.vehicles[k].desired = *desired;
             }
@@ -190,7 +218,12 @@ fn apply(order: &Order, judged: &mut Scenario, lost: &mut [bool]) {
 }
 
 /// Records from agent `a`'s journal every step the monitor has not received.
-fn fill_from_journal(r: &mut Recorder, a: usize, dir: &std::path::Path, id: &str) -> Result<(), AgentError> {
+fn fill_from_journal(
+    r: &mut Recorder,
+    a: usize,
+    dir: &std::path::Path,
+    id: &str,
+) -> Result<(), AgentError> {
     let mut journal = JournalReader::new(&journal_path(dir, id));
     let missing: Vec<u64> = r.missing(a).collect();
     for step in missing {

@@ -51,7 +51,10 @@ impl Recorder {
             }
             return;
         }
-        self.trajectory.states[a][step] = State { pose: msg.pose(), twist: msg.twist() };
+        self.trajectory.states[a][step] = State {
+            pose: msg.pose(),
+            twist: msg.twist(),
+        };
         self.received[a][step] = true;
         self.counts[a] += 1;
         self.inputs[a][step] = (msg.input_step, msg.input_age_ns);
@@ -69,7 +72,11 @@ impl Recorder {
 
     /// The steps of agent `a` not received.
     pub fn missing(&self, a: usize) -> impl Iterator<Item = u64> + '_ {
-        self.received[a].iter().enumerate().filter(|(_, got)| !**got).map(|(i, _)| i as u64)
+        self.received[a]
+            .iter()
+            .enumerate()
+            .filter(|(_, got)| !**got)
+            .map(|(i, _)| i as u64)
     }
 
     /// Fills the steps never received by coasting from the previous state with its
@@ -82,7 +89,10 @@ impl Recorder {
                 if step > 0 {
                     let prev = self.trajectory.states[a][step - 1];
                     let pose = propagate(&prev.pose, prev.twist, self.dt);
-                    self.trajectory.states[a][step] = State { pose, twist: prev.twist };
+                    self.trajectory.states[a][step] = State {
+                        pose,
+                        twist: prev.twist,
+                    };
                 }
             }
         }

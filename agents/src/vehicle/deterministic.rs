@@ -4,10 +4,10 @@
 //! also across restarts (states come from the journal when shared memory missed them).
 
 use super::stepper::Stepper;
-use super::{misbehave, Vehicle};
+use super::{Vehicle, misbehave};
 use crate::inbox::Inbox;
 use crate::topology::initial_state;
-use crate::{launcher_link, AgentError};
+use crate::{AgentError, launcher_link};
 use formation_runtime::transport::StateMsg;
 use std::time::{Duration, Instant};
 

@@ -7,12 +7,12 @@ mod misbehave;
 mod realtime;
 mod stepper;
 
+use crate::AgentError;
 use crate::config::{AgentConfig, Mode};
 use crate::launcher_link::{LauncherLink, Order};
 use crate::outlet::Outlet;
-use crate::ports::{handshake, Endpoint};
+use crate::ports::{Endpoint, handshake};
 use crate::topology::agent_of;
-use crate::AgentError;
 use formation_runtime::control::Controller;
 use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{Parent, Scenario};
@@ -37,25 +37,41 @@ impl Vehicle<'_> {
     /// Applies a `reparent` order for this vehicle: subscribe to the new parent and
     /// aim at the composed desired configuration. Returns whether it applied.
     pub fn reparent(&mut self, order: &Order, stepper: &mut Stepper) -> Result<bool, AgentError> {
-        let Order::Reparent { vehicle, parent, desired } = order else { return Ok(false) };
+        let Order::Reparent {
+            vehicle,
+            parent,
+            desired,
+        } = order
+        else {
+            return Ok(false);
+        };
         if *vehicle != self.config.id {
             return Ok(false);
         }
         let Some(new_parent) = agent_of(self.scenario, parent) else {
             return Err(AgentError::UnknownAgent { id: parent.clone() });
         };
-        self.subscription = self.endpoint.subscriber(self.scenario, new_parent, self.config.mode)?;
+        self.subscription =
+            self.endpoint
+                .subscriber(self.scenario, new_parent, self.config.mode)?;
         self.parent = new_parent;
         let v = &self.scenario.vehicles[self.k];
         let initial = self.scenario.initial_pose(new_parent).between(&v.pose);
-        stepper.set_controller(Controller::new(self.scenario.law, self.scenario.timing(), *desired, initial));
+        stepper.set_controller(Controller::new(
+            self.scenario.law,
+            self.scenario.timing(),
+            *desired,
+            initial,
+        ));
         Ok(true)
     }
 }
 
 pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
     let Some(Parent::Vehicle(k)) = agent_of(scenario, &config.id) else {
-        return Err(AgentError::UnknownAgent { id: config.id.clone() });
+        return Err(AgentError::UnknownAgent {
+            id: config.id.clone(),
+        });
     };
     let link = LauncherLink::connect()?;
     let parent = scenario.vehicles[k].parent;
@@ -64,7 +80,11 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     let publisher = endpoint.publisher(scenario, Parent::Vehicle(k), config.mode)?;
     let waiter = Waiter::new(&endpoint.ns)?;
     if !config.resume {
-        handshake(scenario, Some((&publisher, Parent::Vehicle(k))), &[&subscription])?;
+        handshake(
+            scenario,
+            Some((&publisher, Parent::Vehicle(k))),
+            &[&subscription],
+        )?;
     }
     let outlet = Outlet::new(&config.journal_dir(), &config.id, publisher)?;
     let mut orders = Vec::new();
@@ -75,8 +95,17 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             stepper.resume_after(&last);
         }
     }
-    let mut vehicle =
-        Vehicle { config, scenario, k, endpoint, parent, subscription, outlet, waiter, link };
+    let mut vehicle = Vehicle {
+        config,
+        scenario,
+        k,
+        endpoint,
+        parent,
+        subscription,
+        outlet,
+        waiter,
+        link,
+    };
     for order in &orders {
         vehicle.reparent(order, &mut stepper)?;
     }

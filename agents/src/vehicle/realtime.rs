@@ -9,12 +9,12 @@
 //! last twist (which is what the vehicle physically did meanwhile).
 
 use super::stepper::Stepper;
-use super::{misbehave, Vehicle};
+use super::{Vehicle, misbehave};
 use crate::pacing::Pacer;
 use crate::topology::initial_state;
-use crate::{launcher_link, AgentError};
+use crate::{AgentError, launcher_link};
 use formation_runtime::control::kinematics::propagate;
-use formation_runtime::transport::{monotonic_ns, StateMsg, StateSubscriber};
+use formation_runtime::transport::{StateMsg, StateSubscriber, monotonic_ns};
 
 /// The parent's newest valid sample and how old it was on arrival.
 struct Latest {
@@ -47,7 +47,11 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper, pacer: Pacer) -> Result<(), Ag
         let (pose, twist, input_step, input_age_ns) = match &latest {
             Some(l) => {
                 let age = (step as f64 - l.msg.step as f64) * v.scenario.dt;
-                let pose = if age == 0.0 { l.msg.pose() } else { propagate(&l.msg.pose(), l.msg.twist(), age) };
+                let pose = if age == 0.0 {
+                    l.msg.pose()
+                } else {
+                    propagate(&l.msg.pose(), l.msg.twist(), age)
+                };
                 (pose, l.msg.twist(), l.msg.step, l.age_ns)
             }
             // Nothing heard yet: the parent's initial state moved on with its twist
@@ -73,8 +77,14 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper, pacer: Pacer) -> Result<(), Ag
 
 /// Publishes the steps between the last state before the crash and now, holding
 /// the last twist, so that the record and the children see where the vehicle went.
-fn coast_through_downtime(v: &mut Vehicle, stepper: &mut Stepper, pacer: &Pacer) -> Result<(), AgentError> {
-    let Some(last) = v.outlet.last()? else { return Ok(()) };
+fn coast_through_downtime(
+    v: &mut Vehicle,
+    stepper: &mut Stepper,
+    pacer: &Pacer,
+) -> Result<(), AgentError> {
+    let Some(last) = v.outlet.last()? else {
+        return Ok(());
+    };
     let now = monotonic_ns();
     let mut batch = Vec::new();
     while stepper.next <= v.scenario.steps_total && pacer.tick_ns(stepper.next) < now {
@@ -91,7 +101,10 @@ fn receive(parent: &StateSubscriber, latest: &mut Option<Latest>) -> Result<(), 
         let now = monotonic_ns();
         let newer = latest.as_ref().is_none_or(|l| msg.step > l.msg.step);
         if newer && msg.check().is_ok() {
-            *latest = Some(Latest { msg: *msg, age_ns: now.saturating_sub(msg.sent_ns) });
+            *latest = Some(Latest {
+                msg: *msg,
+                age_ns: now.saturating_sub(msg.sent_ns),
+            });
         }
     })?;
     Ok(())

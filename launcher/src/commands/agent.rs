@@ -88,6 +88,7 @@ pub fn run(args: &AgentArgs) -> anyhow::Result<Exit> {
         misbehave: args.misbehave,
         gated: args.gated,
     };
-    formation_agents::run(&config).map_err(|e| anyhow::anyhow!("{} {}: {e}", config.role.name(), config.id))?;
+    formation_agents::run(&config)
+        .map_err(|e| anyhow::anyhow!("{} {}: {e}", config.role.name(), config.id))?;
     Ok(Exit::Passed)
 }

@@ -26,7 +26,11 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<Exit> {
         s.steps_total
     );
     for v in s.vehicles.iter().filter(|v| v.nonholonomic_heading) {
-        println!("  {}: non-holonomic heading (eq. 30) resolved to {:.4} rad", v.id, v.desired.theta());
+        println!(
+            "  {}: non-holonomic heading (eq. 30) resolved to {:.4} rad",
+            v.id,
+            v.desired.theta()
+        );
     }
     Ok(Exit::Passed)
 }

@@ -3,7 +3,7 @@
 
 use crate::exit::Exit;
 use clap::Args;
-use formation_runtime::transport::{runs_on_machine, RunNamespace};
+use formation_runtime::transport::{RunNamespace, runs_on_machine};
 
 #[derive(Debug, Args)]
 pub struct CleanArgs {
@@ -57,7 +57,11 @@ fn alive(ns: &RunNamespace) -> anyhow::Result<bool> {
 
 pub fn run(args: &CleanArgs) -> anyhow::Result<Exit> {
     let done = clean_dead_runs(args.dry_run)?;
-    let verb = if args.dry_run { "would remove" } else { "removed" };
+    let verb = if args.dry_run {
+        "would remove"
+    } else {
+        "removed"
+    };
     println!(
         "{verb} {} files of {} dead runs; {} runs still alive were left alone",
         done.files, done.runs, done.kept_alive

@@ -8,7 +8,7 @@ use crate::launch::faults;
 use crate::launch::progress::Progress;
 use crate::launch::records::SupervisionRecord;
 use crate::launch::spawn::{AgentSpec, RunSpec};
-use crate::launch::{interrupt, supervise, Outcome};
+use crate::launch::{Outcome, interrupt, supervise};
 use crate::{out_dir, summary};
 use anyhow::Context;
 use clap::Args;
@@ -50,7 +50,11 @@ pub struct LaunchArgs {
 
 pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     if !(args.speed.is_finite() && args.speed > 0.0) {
-        return Err(BadInput(format!("--speed must be a positive number, got {}", args.speed)).into());
+        return Err(BadInput(format!(
+            "--speed must be a positive number, got {}",
+            args.speed
+        ))
+        .into());
     }
     let s = scenario::load(&args.scenario)?;
     let mut cli_faults: Vec<Fault> = Vec::new();
@@ -74,12 +78,20 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
     }
     let copy = dir.join("scenario.toml");
-    std::fs::copy(&args.scenario, &copy).with_context(|| format!("cannot write {}", copy.display()))?;
+    std::fs::copy(&args.scenario, &copy)
+        .with_context(|| format!("cannot write {}", copy.display()))?;
     let ns = RunNamespace::fresh();
     ns.claim()?;
     ns.restrict_permissions()?;
     write_run_file(&dir, &ns)?;
-    let run = RunSpec { run_id: ns.id().to_string(), scenario: copy, mode: args.mode, speed: args.speed, out: dir.clone(), logs };
+    let run = RunSpec {
+        run_id: ns.id().to_string(),
+        scenario: copy,
+        mode: args.mode,
+        speed: args.speed,
+        out: dir.clone(),
+        logs,
+    };
     interrupt::install();
     let mut progress = Progress::new();
     if !plan.is_empty() {
@@ -109,12 +121,23 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
 
 /// The reference, every vehicle in file order, and the monitor.
 fn agent_specs(s: &Scenario, misbehave: &[String]) -> anyhow::Result<Vec<AgentSpec>> {
-    let spec = |id: &str, role, parent| AgentSpec { id: id.to_string(), role, parent, misbehave: None };
+    let spec = |id: &str, role, parent| AgentSpec {
+        id: id.to_string(),
+        role,
+        parent,
+        misbehave: None,
+    };
     let mut agents = vec![spec("reference", "reference", None)];
-    agents.extend(s.vehicles.iter().map(|v| spec(&v.id, "vehicle", Some(s.parent_id(v.parent).to_string()))));
+    agents.extend(
+        s.vehicles
+            .iter()
+            .map(|v| spec(&v.id, "vehicle", Some(s.parent_id(v.parent).to_string()))),
+    );
     agents.push(spec("monitor", "monitor", None));
     for m in misbehave {
-        let (id, what) = m.split_once('=').ok_or_else(|| BadInput(format!("--misbehave {m}: expected ID=KIND@STEP")))?;
+        let (id, what) = m
+            .split_once('=')
+            .ok_or_else(|| BadInput(format!("--misbehave {m}: expected ID=KIND@STEP")))?;
         let agent = agents
             .iter_mut()
             .find(|a| a.id == id && a.role == "vehicle")
@@ -127,8 +150,10 @@ fn agent_specs(s: &Scenario, misbehave: &[String]) -> anyhow::Result<Vec<AgentSp
 /// Adds the supervisor's record to the monitor's report and judges it again.
 fn patch_report(dir: &Path, record: &SupervisionRecord) -> anyhow::Result<Report> {
     let path = dir.join("report.json");
-    let text = std::fs::read_to_string(&path).with_context(|| format!("the monitor left no {}", path.display()))?;
-    let mut report: Report = serde_json::from_str(&text).with_context(|| format!("{} is not a report", path.display()))?;
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("the monitor left no {}", path.display()))?;
+    let mut report: Report = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a report", path.display()))?;
     for v in &mut report.vehicles {
         if let Some(a) = record.agents.iter().find(|a| a.id == v.id) {
             v.restarts = a.restarts;
@@ -146,14 +171,22 @@ fn print_faults(record: &SupervisionRecord) {
     for f in &record.faults {
         let when = f.at.map_or(String::new(), |t| format!(" at t = {t}"));
         let step = f.step.map_or(String::new(), |s| format!(" (step {s})"));
-        let detected = f.detected_after_ms.map_or(String::new(), |ms| format!(", detected in {ms:.1} ms"));
-        let recovered = f.recovered_after_ms.map_or(String::new(), |ms| format!(", publishing again after {ms:.1} ms"));
-        println!("fault: {} {}{when}{step} pid {}: {}{detected}{recovered}", f.kind, f.agent, f.pid, f.outcome);
+        let detected = f
+            .detected_after_ms
+            .map_or(String::new(), |ms| format!(", detected in {ms:.1} ms"));
+        let recovered = f.recovered_after_ms.map_or(String::new(), |ms| {
+            format!(", publishing again after {ms:.1} ms")
+        });
+        println!(
+            "fault: {} {}{when}{step} pid {}: {}{detected}{recovered}",
+            f.kind, f.agent, f.pid, f.outcome
+        );
     }
 }
 
 fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
-    std::fs::write(path, serde_json::to_string_pretty(value)?).with_context(|| format!("cannot write {}", path.display()))
+    std::fs::write(path, serde_json::to_string_pretty(value)?)
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// `run.json`: the run's iceoryx2 namespace, so that tools and tests can check that
@@ -181,7 +214,8 @@ fn write_timing_file(dir: &Path, outcome: &Outcome, processes: usize) -> anyhow:
 
 /// Removes what dead agents left in the run's namespace, then every file of the run.
 fn cleanup(ns: &RunNamespace) -> anyhow::Result<()> {
-    ns.remove_dead_nodes().context("cleaning dead agents' resources")?;
+    ns.remove_dead_nodes()
+        .context("cleaning dead agents' resources")?;
     ns.wipe().context("removing the run's shared memory")?;
     ns.release();
     let left = ns.leftovers();

@@ -3,7 +3,7 @@
 use crate::exit::Exit;
 use crate::{out_dir, summary};
 use clap::Args;
-use formation_runtime::record::{write_outputs, Report};
+use formation_runtime::record::{Report, write_outputs};
 use formation_runtime::{scenario, sim};
 use std::path::PathBuf;
 

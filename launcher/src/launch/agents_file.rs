@@ -18,7 +18,12 @@ struct Entry<'a> {
 pub fn write(path: &Path, agents: &[(AgentSpec, u32)]) -> anyhow::Result<()> {
     let entries: Vec<Entry> = agents
         .iter()
-        .map(|(a, pid)| Entry { id: &a.id, role: a.role, pid: *pid, parent: a.parent.as_deref() })
+        .map(|(a, pid)| Entry {
+            id: &a.id,
+            role: a.role,
+            pid: *pid,
+            parent: a.parent.as_deref(),
+        })
         .collect();
     let tmp = path.with_extension("json.tmp");
     std::fs::write(&tmp, serde_json::to_string_pretty(&entries)?)

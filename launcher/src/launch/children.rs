@@ -49,7 +49,9 @@ impl Children {
     }
 
     fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<u32, usize>> {
-        self.alive.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+        self.alive
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
     /// Lets the reaper end once no child is left.
@@ -60,42 +62,52 @@ impl Children {
     /// Reaps children as they die and reports `(agent index, how it ended)`, until
     /// [`Children::finish`] was called and no child is left. Waits without reaping
     /// first (WNOWAIT), so the pid stays reserved while it is removed from the table.
-    pub fn spawn_reaper(&self, events: Sender<super::events::Event>) -> std::thread::JoinHandle<()> {
+    pub fn spawn_reaper(
+        &self,
+        events: Sender<super::events::Event>,
+    ) -> std::thread::JoinHandle<()> {
         let table = self.clone();
         std::thread::Builder::new()
             .name("reaper".into())
-            .spawn(move || loop {
-                // SAFETY: waitid with a zeroed siginfo_t out-parameter.
-                let mut info: libc::siginfo_t = unsafe { std::mem::zeroed() };
-                let rc = unsafe { libc::waitid(libc::P_ALL, 0, &mut info, libc::WEXITED | libc::WNOWAIT) };
-                if rc != 0 {
-                    let err = std::io::Error::last_os_error();
-                    if err.raw_os_error() == Some(libc::EINTR) {
+            .spawn(move || {
+                loop {
+                    // SAFETY: waitid with a zeroed siginfo_t out-parameter.
+                    let mut info: libc::siginfo_t = unsafe { std::mem::zeroed() };
+                    let rc = unsafe {
+                        libc::waitid(libc::P_ALL, 0, &mut info, libc::WEXITED | libc::WNOWAIT)
+                    };
+                    if rc != 0 {
+                        let err = std::io::Error::last_os_error();
+                        if err.raw_os_error() == Some(libc::EINTR) {
+                            continue;
+                        }
+                        // ECHILD: nobody left for now; a restart may bring a new child.
+                        if table.done.load(std::sync::atomic::Ordering::SeqCst) {
+                            return;
+                        }
+                        std::thread::sleep(std::time::Duration::from_millis(2));
                         continue;
                     }
-                    // ECHILD: nobody left for now; a restart may bring a new child.
-                    if table.done.load(std::sync::atomic::Ordering::SeqCst) {
-                        return;
-                    }
-                    std::thread::sleep(std::time::Duration::from_millis(2));
-                    continue;
-                }
-                // SAFETY: filled by a successful waitid.
-                let pid = unsafe { info.si_pid() } as u32;
-                let mut alive = table.lock();
-                let index = alive.remove(&pid);
-                let mut status = 0;
-                // SAFETY: reaps exactly the child reported above.
-                unsafe { libc::waitpid(pid as libc::pid_t, &mut status, 0) };
-                drop(alive);
-                let ended = if libc::WIFSIGNALED(status) {
-                    Ended::Signaled(libc::WTERMSIG(status))
-                } else {
-                    Ended::Exited(libc::WEXITSTATUS(status))
-                };
-                if let Some(index) = index {
-                    if events.send(super::events::Event::Ended { index, ended }).is_err() {
-                        return;
+                    // SAFETY: filled by a successful waitid.
+                    let pid = unsafe { info.si_pid() } as u32;
+                    let mut alive = table.lock();
+                    let index = alive.remove(&pid);
+                    let mut status = 0;
+                    // SAFETY: reaps exactly the child reported above.
+                    unsafe { libc::waitpid(pid as libc::pid_t, &mut status, 0) };
+                    drop(alive);
+                    let ended = if libc::WIFSIGNALED(status) {
+                        Ended::Signaled(libc::WTERMSIG(status))
+                    } else {
+                        Ended::Exited(libc::WEXITSTATUS(status))
+                    };
+                    if let Some(index) = index {
+                        if events
+                            .send(super::events::Event::Ended { index, ended })
+                            .is_err()
+                        {
+                            return;
+                        }
                     }
                 }
             })

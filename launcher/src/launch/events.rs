@@ -9,19 +9,32 @@ use std::sync::mpsc::Sender;
 #[derive(Debug)]
 pub enum Event {
     /// A line an agent wrote on its stdout (`ready`, `progress a b`, `done`).
-    Line { index: usize, line: String },
-    Ended { index: usize, ended: Ended },
+    Line {
+        index: usize,
+        line: String,
+    },
+    Ended {
+        index: usize,
+        ended: Ended,
+    },
 }
 
 /// Forwards every line of agent `index`'s stdout until it closes.
-pub fn forward_lines(index: usize, stdout: ChildStdout, events: Sender<Event>) -> std::io::Result<()> {
-    std::thread::Builder::new().name(format!("agent-{index}")).stack_size(64 * 1024).spawn(move || {
-        for line in BufReader::new(stdout).lines() {
-            let Ok(line) = line else { return };
-            if events.send(Event::Line { index, line }).is_err() {
-                return;
+pub fn forward_lines(
+    index: usize,
+    stdout: ChildStdout,
+    events: Sender<Event>,
+) -> std::io::Result<()> {
+    std::thread::Builder::new()
+        .name(format!("agent-{index}"))
+        .stack_size(64 * 1024)
+        .spawn(move || {
+            for line in BufReader::new(stdout).lines() {
+                let Ok(line) = line else { return };
+                if events.send(Event::Line { index, line }).is_err() {
+                    return;
+                }
             }
-        }
-    })?;
+        })?;
     Ok(())
 }

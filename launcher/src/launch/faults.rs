@@ -2,13 +2,21 @@
 //! `--stop`, and from `--chaos N --seed S` (reproducible random kills).
 
 use crate::exit::BadInput;
-use formation_runtime::scenario::{Fault, FaultAction, Scenario, MONITOR};
+use formation_runtime::scenario::{Fault, FaultAction, MONITOR, Scenario};
 
 /// `v3@2.0` (kill at t = 2.0).
 pub fn parse_kill(spec: &str, s: &Scenario) -> Result<Fault, BadInput> {
     let (target, at) = split_at_sign(spec, "--kill", "AGENT@TIME")?;
     let at = number(at, spec, "--kill")?;
-    checked(Fault { at, target: target.to_string(), action: FaultAction::Kill }, s, spec)
+    checked(
+        Fault {
+            at,
+            target: target.to_string(),
+            action: FaultAction::Kill,
+        },
+        s,
+        spec,
+    )
 }
 
 /// `v2@1.0+0.5` (stop at t = 1.0 for 0.5 s).
@@ -17,15 +25,33 @@ pub fn parse_stop(spec: &str, s: &Scenario) -> Result<Fault, BadInput> {
     let (at, duration) = rest
         .split_once('+')
         .ok_or_else(|| BadInput(format!("--stop {spec}: expected AGENT@TIME+DURATION")))?;
-    let (at, duration) = (number(at, spec, "--stop")?, number(duration, spec, "--stop")?);
+    let (at, duration) = (
+        number(at, spec, "--stop")?,
+        number(duration, spec, "--stop")?,
+    );
     if duration <= 0.0 {
-        return Err(BadInput(format!("--stop {spec}: the duration must be positive")));
+        return Err(BadInput(format!(
+            "--stop {spec}: the duration must be positive"
+        )));
     }
-    checked(Fault { at, target: target.to_string(), action: FaultAction::Stop { duration } }, s, spec)
+    checked(
+        Fault {
+            at,
+            target: target.to_string(),
+            action: FaultAction::Stop { duration },
+        },
+        s,
+        spec,
+    )
 }
 
-fn split_at_sign<'a>(spec: &'a str, flag: &str, form: &str) -> Result<(&'a str, &'a str), BadInput> {
-    spec.split_once('@').ok_or_else(|| BadInput(format!("{flag} {spec}: expected {form}")))
+fn split_at_sign<'a>(
+    spec: &'a str,
+    flag: &str,
+    form: &str,
+) -> Result<(&'a str, &'a str), BadInput> {
+    spec.split_once('@')
+        .ok_or_else(|| BadInput(format!("{flag} {spec}: expected {form}")))
 }
 
 fn number(text: &str, spec: &str, flag: &str) -> Result<f64, BadInput> {
@@ -36,12 +62,20 @@ fn number(text: &str, spec: &str, flag: &str) -> Result<f64, BadInput> {
 }
 
 fn checked(f: Fault, s: &Scenario, spec: &str) -> Result<Fault, BadInput> {
-    let known = f.target == "reference" || f.target == MONITOR || s.vehicles.iter().any(|v| v.id == f.target);
+    let known = f.target == "reference"
+        || f.target == MONITOR
+        || s.vehicles.iter().any(|v| v.id == f.target);
     if !known {
-        return Err(BadInput(format!("{spec}: {:?} is not \"reference\", \"monitor\" or a vehicle of {}", f.target, s.name)));
+        return Err(BadInput(format!(
+            "{spec}: {:?} is not \"reference\", \"monitor\" or a vehicle of {}",
+            f.target, s.name
+        )));
     }
     if f.at < s.t0 || f.at > s.t_end {
-        return Err(BadInput(format!("{spec}: time {} is outside [t0, t_end] = [{}, {}]", f.at, s.t0, s.t_end)));
+        return Err(BadInput(format!(
+            "{spec}: time {} is outside [t0, t_end] = [{}, {}]",
+            f.at, s.t0, s.t_end
+        )));
     }
     Ok(f)
 }
@@ -59,7 +93,11 @@ pub fn chaos(n: usize, seed: u64, s: &Scenario) -> Vec<Fault> {
             let target = agents[(rng.next() % agents.len() as u64) as usize].clone();
             let step = 1 + rng.next() % (steps - 1);
             let at = (s.time(step) * 1e9).round() / 1e9;
-            Fault { at, target, action: FaultAction::Kill }
+            Fault {
+                at,
+                target,
+                action: FaultAction::Kill,
+            }
         })
         .collect()
 }

@@ -10,8 +10,8 @@ use super::records::FaultRecord;
 use super::spawn::RunSpec;
 use super::supervisor::Supervisor;
 use crate::commands::agent::ModeArg;
-use formation_runtime::scenario::{Fault, FaultAction, Scenario, MONITOR};
-use formation_runtime::transport::{journal_path, monotonic_ns, JournalReader};
+use formation_runtime::scenario::{Fault, FaultAction, MONITOR, Scenario};
+use formation_runtime::transport::{JournalReader, journal_path, monotonic_ns};
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
@@ -61,7 +61,11 @@ impl Injector {
     /// When the injector next needs to act.
     pub fn next_deadline(&self) -> Option<Instant> {
         let cont = self.conts.iter().map(|c| c.0).min();
-        let fault = if self.realtime { self.pending.front().map(|f| self.wall(f.at)) } else { None };
+        let fault = if self.realtime {
+            self.pending.front().map(|f| self.wall(f.at))
+        } else {
+            None
+        };
         [cont, fault].into_iter().flatten().min()
     }
 
@@ -97,9 +101,13 @@ impl Injector {
                     }
                 }
             }
-            let Some((fault, step, since)) = self.current.clone() else { return Ok(()) };
+            let Some((fault, step, since)) = self.current.clone() else {
+                return Ok(());
+            };
             let reached = self.progress(sup, &fault.target) > step;
-            let gone = sup.index_of(&fault.target).is_none_or(|i| sup.agents[i].finished || sup.agents[i].lost);
+            let gone = sup
+                .index_of(&fault.target)
+                .is_none_or(|i| sup.agents[i].finished || sup.agents[i].lost);
             if !(reached || gone || since.elapsed() > REACH_TIMEOUT) {
                 return Ok(());
             }
@@ -113,7 +121,7 @@ impl Injector {
         if id == MONITOR {
             return sup.monitor_steps;
         }
-        JournalReader::new(&journal_path(&self.journals, id)).len()
+        JournalReader::new(&journal_path(&self.journals, id)).records()
     }
 
     fn inject(&mut self, sup: &mut Supervisor, fault: &Fault) {
@@ -135,7 +143,8 @@ impl Injector {
             (Some(_), FaultAction::Kill) => String::new(),
         };
         if let (Some(i), Some(p), FaultAction::Stop { duration }) = (index, pid, fault.action) {
-            self.conts.push((now + Duration::from_secs_f64(duration / self.speed), i, p));
+            self.conts
+                .push((now + Duration::from_secs_f64(duration / self.speed), i, p));
         }
         sup.faults.push(FaultRecord {
             kind,

@@ -13,4 +13,4 @@ pub mod records;
 pub mod spawn;
 mod supervisor;
 
-pub use supervisor::{supervise, Outcome};
+pub use supervisor::{Outcome, supervise};

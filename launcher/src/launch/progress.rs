@@ -10,7 +10,10 @@ pub struct Progress {
 
 impl Progress {
     pub fn new() -> Progress {
-        Progress { bar: None, last_percent: u64::MAX }
+        Progress {
+            bar: None,
+            last_percent: u64::MAX,
+        }
     }
 
     /// Reports a phase ("starting 5 agents", ...).
@@ -26,7 +29,9 @@ impl Progress {
         if std::io::stderr().is_terminal() {
             let bar = self.bar.get_or_insert_with(|| {
                 let bar = ProgressBar::new(total);
-                if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} steps {msg} [{elapsed}]") {
+                if let Ok(style) =
+                    ProgressStyle::with_template("{bar:40} {pos}/{len} steps {msg} [{elapsed}]")
+                {
                     bar.set_style(style);
                 }
                 bar

@@ -42,7 +42,13 @@ pub struct Spawned {
 
 /// Starts `agent`; `resume` for a restart, `gated` for a reference held at the
 /// launcher's gate (deterministic fault injection).
-pub fn spawn(exe: &Path, run: &RunSpec, agent: &AgentSpec, resume: bool, gated: bool) -> anyhow::Result<Spawned> {
+pub fn spawn(
+    exe: &Path,
+    run: &RunSpec,
+    agent: &AgentSpec,
+    resume: bool,
+    gated: bool,
+) -> anyhow::Result<Spawned> {
     let log = run.logs.join(format!("{}.log", agent.id));
     // Append: a restarted agent's log continues its predecessor's.
     let stderr = File::options()
@@ -66,7 +72,16 @@ pub fn spawn(exe: &Path, run: &RunSpec, agent: &AgentSpec, resume: bool, gated: 
         command.args(["--misbehave", m]);
     }
     let mut child = command
-        .args(["--role", agent.role, "--id", &agent.id, "--run", &run.run_id, "--mode", mode])
+        .args([
+            "--role",
+            agent.role,
+            "--id",
+            &agent.id,
+            "--run",
+            &run.run_id,
+            "--mode",
+            mode,
+        ])
         .arg("--scenario")
         .arg(&run.scenario)
         .arg("--out")
@@ -83,5 +98,10 @@ pub fn spawn(exe: &Path, run: &RunSpec, agent: &AgentSpec, resume: bool, gated: 
         anyhow::bail!("no control pipe to {}", agent.id);
     };
     // The child is reaped by the launcher's reaper (waitpid), not through `Child`.
-    Ok(Spawned { pid: child.id(), stdin, stdout, log })
+    Ok(Spawned {
+        pid: child.id(),
+        stdin,
+        stdout,
+        log,
+    })
 }

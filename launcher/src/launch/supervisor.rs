@@ -4,17 +4,17 @@
 //! scenario's `[supervision]` says; it also injects the planned faults.
 
 use super::children::{Children, Ended};
-use super::events::{forward_lines, Event};
+use super::events::{Event, forward_lines};
 use super::injector::Injector;
 use super::progress::Progress;
 use super::records::{AgentRecord, FaultRecord, SupervisionRecord};
-use super::spawn::{spawn, AgentSpec, RunSpec};
+use super::spawn::{AgentSpec, RunSpec, spawn};
 use super::{agents_file, interrupt};
-use anyhow::{anyhow, Context};
+use anyhow::{Context, anyhow};
 use formation_agents::launcher_link::reparent_line;
 use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{Fault, OnCrash, Parent, Scenario};
-use formation_runtime::transport::{monotonic_ns, RunNamespace};
+use formation_runtime::transport::{RunNamespace, monotonic_ns};
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ChildStdin;
@@ -97,7 +97,11 @@ pub fn supervise(
         rx,
         agents: Vec::with_capacity(specs.len()),
         faults: Vec::new(),
-        tree: scenario.vehicles.iter().map(|v| (v.parent, v.desired)).collect(),
+        tree: scenario
+            .vehicles
+            .iter()
+            .map(|v| (v.parent, v.desired))
+            .collect(),
         start_ns: None,
         gate: gated.then_some(0),
         gated,
@@ -115,7 +119,12 @@ pub fn supervise(
 }
 
 impl Supervisor<'_> {
-    fn run_all(&mut self, specs: &[AgentSpec], faults: Vec<Fault>, progress: &mut Progress) -> anyhow::Result<Outcome> {
+    fn run_all(
+        &mut self,
+        specs: &[AgentSpec],
+        faults: Vec<Fault>,
+        progress: &mut Progress,
+    ) -> anyhow::Result<Outcome> {
         let launched = Instant::now();
         progress.phase(&format!("starting {} processes", specs.len()));
         for spec in specs {
@@ -149,14 +158,21 @@ impl Supervisor<'_> {
             if self.agents.iter().all(|a| a.finished || a.lost) {
                 break;
             }
-            let wake = injector.next_deadline().map_or(Instant::now() + TICK, |d| d.min(Instant::now() + TICK));
+            let wake = injector
+                .next_deadline()
+                .map_or(Instant::now() + TICK, |d| d.min(Instant::now() + TICK));
             match self.next_event(Some(wake))? {
                 None => {}
-                Some(Event::Line { index, line }) => self.on_line(index, &line, progress, &mut injector)?,
+                Some(Event::Line { index, line }) => {
+                    self.on_line(index, &line, progress, &mut injector)?
+                }
                 Some(Event::Ended { index, ended }) => self.on_ended(index, ended)?,
             }
         }
-        Ok(Outcome { startup, run: started.elapsed() })
+        Ok(Outcome {
+            startup,
+            run: started.elapsed(),
+        })
     }
 
     pub(super) fn record(&self, aborted: Option<String>) -> SupervisionRecord {
@@ -164,7 +180,14 @@ impl Supervisor<'_> {
             on_crash: self.scenario.supervision.on_crash.name(),
             max_restarts: self.scenario.supervision.max_restarts,
             faults: self.faults.clone(),
-            agents: self.agents.iter().map(|a| AgentRecord { lost: a.lost, ..a.record.clone() }).collect(),
+            agents: self
+                .agents
+                .iter()
+                .map(|a| AgentRecord {
+                    lost: a.lost,
+                    ..a.record.clone()
+                })
+                .collect(),
             aborted,
         }
     }
@@ -176,7 +199,10 @@ impl Supervisor<'_> {
             Some(i) => i,
             None => {
                 self.agents.push(Agent {
-                    record: AgentRecord { id: spec.id.clone(), ..AgentRecord::default() },
+                    record: AgentRecord {
+                        id: spec.id.clone(),
+                        ..AgentRecord::default()
+                    },
                     spec,
                     pid: 0,
                     stdin: None,
@@ -199,8 +225,12 @@ impl Supervisor<'_> {
     }
 
     fn write_agents_file(&self) -> anyhow::Result<()> {
-        let table: Vec<(AgentSpec, u32)> =
-            self.agents.iter().filter(|a| !a.lost).map(|a| (a.spec.clone(), a.pid)).collect();
+        let table: Vec<(AgentSpec, u32)> = self
+            .agents
+            .iter()
+            .filter(|a| !a.lost)
+            .map(|a| (a.spec.clone(), a.pid))
+            .collect();
         agents_file::write(&self.run.out.join("agents.json"), &table)
     }
 
@@ -211,7 +241,13 @@ impl Supervisor<'_> {
         }
     }
 
-    fn on_line(&mut self, index: usize, line: &str, progress: &mut Progress, injector: &mut Injector) -> anyhow::Result<()> {
+    fn on_line(
+        &mut self,
+        index: usize,
+        line: &str,
+        progress: &mut Progress,
+        injector: &mut Injector,
+    ) -> anyhow::Result<()> {
         if line == "ready" {
             // A restarted agent: give it the run's start instant and what changed since.
             if let Some(start) = self.start_ns {
@@ -234,7 +270,9 @@ impl Supervisor<'_> {
                 agent.record.downtime_s += (now - since).as_secs_f64();
             }
             let id = agent.spec.id.clone();
-            if let Some(f) = self.faults.iter_mut().rev().find(|f| f.agent == id && f.recovered_after_ms.is_none() && f.outcome == "restarted") {
+            if let Some(f) = self.faults.iter_mut().rev().find(|f| {
+                f.agent == id && f.recovered_after_ms.is_none() && f.outcome == "restarted"
+            }) {
                 if let Some(t) = f.signalled {
                     f.recovered_after_ms = Some((now - t).as_secs_f64() * 1e3);
                 }
@@ -254,13 +292,24 @@ impl Supervisor<'_> {
             .enumerate()
             .filter(|(k, v)| self.tree[*k] != (v.parent, v.desired))
             .filter(|(_, v)| index == self.monitor || v.id == id)
-            .map(|(k, v)| reparent_line(&v.id, self.scenario.parent_id(self.tree[k].0), &self.tree[k].1))
+            .map(|(k, v)| {
+                reparent_line(
+                    &v.id,
+                    self.scenario.parent_id(self.tree[k].0),
+                    &self.tree[k].1,
+                )
+            })
             .collect();
         for line in lines {
             self.send(index, &line);
         }
         if index == self.monitor {
-            let lost: Vec<String> = self.agents.iter().filter(|a| a.lost).map(|a| format!("lost {}", a.spec.id)).collect();
+            let lost: Vec<String> = self
+                .agents
+                .iter()
+                .filter(|a| a.lost)
+                .map(|a| format!("lost {}", a.spec.id))
+                .collect();
             for line in lost {
                 self.send(index, &line);
             }
@@ -278,8 +327,15 @@ impl Supervisor<'_> {
         let id = agent.spec.id.clone();
         let pid = agent.pid;
         // Free what the dead node holds, so that publishers blocked on its queue go on.
-        self.ns.remove_dead_nodes().context("cleaning the dead agent's resources")?;
-        let record = match self.faults.iter_mut().rev().find(|f| f.agent == id && f.pid == pid && f.kind == "kill") {
+        self.ns
+            .remove_dead_nodes()
+            .context("cleaning the dead agent's resources")?;
+        let record = match self
+            .faults
+            .iter_mut()
+            .rev()
+            .find(|f| f.agent == id && f.pid == pid && f.kind == "kill")
+        {
             Some(f) => {
                 f.detected_after_ms = f.signalled.map(|t| (now - t).as_secs_f64() * 1e3);
                 f
@@ -317,7 +373,10 @@ impl Supervisor<'_> {
         }
         if agent.record.restarts >= policy.max_restarts {
             record.outcome = "aborted".into();
-            let why = format!("{ended} after {} restarts (supervision.max_restarts = {})", agent.record.restarts, policy.max_restarts);
+            let why = format!(
+                "{ended} after {} restarts (supervision.max_restarts = {})",
+                agent.record.restarts, policy.max_restarts
+            );
             return Err(self.failure(index, why));
         }
         record.outcome = "restarted".into();
@@ -330,9 +389,13 @@ impl Supervisor<'_> {
     /// Reparent policy: the dead vehicle's children follow its parent with the
     /// composed desired configuration, and the monitor judges the survivors.
     fn reparent_children_of(&mut self, dead: &str) {
-        let Some(j) = self.scenario.vehicles.iter().position(|v| v.id == dead) else { return };
+        let Some(j) = self.scenario.vehicles.iter().position(|v| v.id == dead) else {
+            return;
+        };
         let (grandparent, parent_desired) = self.tree[j];
-        let orphans: Vec<usize> = (0..self.tree.len()).filter(|&k| self.tree[k].0 == Parent::Vehicle(j)).collect();
+        let orphans: Vec<usize> = (0..self.tree.len())
+            .filter(|&k| self.tree[k].0 == Parent::Vehicle(j))
+            .collect();
         let monitor = self.monitor;
         for k in orphans {
             let desired = formation_agents::vehicle::composed(&parent_desired, &self.tree[k].1);
@@ -348,7 +411,9 @@ impl Supervisor<'_> {
 
     fn respawn_due(&mut self) -> anyhow::Result<()> {
         let now = Instant::now();
-        let due: Vec<usize> = (0..self.agents.len()).filter(|&i| self.agents[i].respawn_at.is_some_and(|t| t <= now)).collect();
+        let due: Vec<usize> = (0..self.agents.len())
+            .filter(|&i| self.agents[i].respawn_at.is_some_and(|t| t <= now))
+            .collect();
         for index in due {
             self.agents[index].respawn_at = None;
             let spec = self.agents[index].spec.clone();
@@ -361,7 +426,8 @@ impl Supervisor<'_> {
     /// Sends `signal` to agent `index`'s live process; its pid if it was alive.
     pub(super) fn signal(&self, index: usize, signal: i32) -> Option<u32> {
         let a = &self.agents[index];
-        (!a.finished && !a.lost && a.respawn_at.is_none() && self.children.signal(a.pid, signal)).then_some(a.pid)
+        (!a.finished && !a.lost && a.respawn_at.is_none() && self.children.signal(a.pid, signal))
+            .then_some(a.pid)
     }
 
     pub(super) fn index_of(&self, id: &str) -> Option<usize> {
@@ -382,7 +448,10 @@ impl Supervisor<'_> {
                 anyhow::bail!("interrupted by signal {signal}; stopping every agent");
             }
             let now = Instant::now();
-            let wait = until.map_or(TICK, |u| u.saturating_duration_since(now).min(Duration::from_millis(100)));
+            let wait = until.map_or(TICK, |u| {
+                u.saturating_duration_since(now)
+                    .min(Duration::from_millis(100))
+            });
             match self.rx.recv_timeout(wait) {
                 Ok(event) => return Ok(Some(event)),
                 Err(RecvTimeoutError::Timeout) => {

@@ -5,7 +5,7 @@
 //! parent, `xi_j` the parent's twist and `e*` the desired relative configuration.
 //! `log(e* g_k^-1 g_j) = log(e* e^-1)`.
 
-use crate::lie::{wrap_angle, Se2, Twist};
+use crate::lie::{Se2, Twist, wrap_angle};
 
 /// The paper's feedback shape shared by eq. 21, 22 and 24:
 /// `xi_k = Ad_{e^-1}( xi_j + gain * log(e* e^-1) )`.
@@ -26,13 +26,25 @@ pub fn asymptotic(relative: &Se2, desired: &Se2, parent_twist: Twist, alpha: f64
 
 /// Eq. 24, before tf: `Ad_{e^-1}( xi_j + log(e* e^-1) / (tf + tau - t) )`; after tf
 /// it is [`asymptotic`] with gain `1 / tau`.
-pub fn smooth(relative: &Se2, desired: &Se2, parent_twist: Twist, time_left: f64, tau: f64) -> Twist {
+pub fn smooth(
+    relative: &Se2,
+    desired: &Se2,
+    parent_twist: Twist,
+    time_left: f64,
+    tau: f64,
+) -> Twist {
     feedback(relative, desired, parent_twist, 1.0 / (time_left + tau))
 }
 
 /// Eq. 20 (Theorem 1, open loop): `Ad_{e^-1}( xi_j + log(e* e(t0)^-1) / (tf - t0) )`,
 /// the constant twist planned at t0.
-pub fn open_loop(relative: &Se2, initial: &Se2, desired: &Se2, parent_twist: Twist, horizon: f64) -> Twist {
+pub fn open_loop(
+    relative: &Se2,
+    initial: &Se2,
+    desired: &Se2,
+    parent_twist: Twist,
+    horizon: f64,
+) -> Twist {
     let plan = desired.compose(&initial.inverse()).log();
     relative.adjoint_inv(parent_twist + plan * (1.0 / horizon))
 }

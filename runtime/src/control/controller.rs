@@ -20,7 +20,12 @@ pub struct Controller {
 
 impl Controller {
     pub fn new(law: Law, timing: Timing, desired: Se2, initial: Se2) -> Self {
-        Controller { law, timing, desired, initial }
+        Controller {
+            law,
+            timing,
+            desired,
+            initial,
+        }
     }
 
     /// The twist vehicle `k` holds over step `i`, from its pose, its parent's pose

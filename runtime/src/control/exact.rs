@@ -15,7 +15,7 @@
 //! `g_j(t_{i+1})` is the parent's own propagation of its held twist.
 
 use super::kinematics::propagate;
-use crate::lie::{wrap_angle, Se2, Twist};
+use crate::lie::{Se2, Twist, wrap_angle};
 
 /// `exp(-s log(e* e^-1)) e*`: the point a fraction `s` of the way back from e* along
 /// the feedback laws' one-parameter subgroup through `relative`.

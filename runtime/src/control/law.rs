@@ -52,4 +52,3 @@ pub struct Law {
     pub tau: f64,
     pub discretization: Discretization,
 }
-

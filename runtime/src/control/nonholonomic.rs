@@ -46,7 +46,13 @@ mod tests {
 
     #[test]
     fn the_resolved_heading_cancels_the_lateral_velocity() {
-        for (x, y) in [(-1.0, 2.0), (-1.0, -2.0), (3.0, 0.5), (0.0, 0.0), (-7.0, -9.0)] {
+        for (x, y) in [
+            (-1.0, 2.0),
+            (-1.0, -2.0),
+            (3.0, 0.5),
+            (0.0, 0.0),
+            (-7.0, -9.0),
+        ] {
             let e = Se2::new(x, y, heading(XI_D, x, y));
             assert!(lateral_velocity(XI_D, &e).abs() < 1e-15);
             let steady = steady_twist(XI_D, &e);

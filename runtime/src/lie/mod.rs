@@ -9,8 +9,8 @@
 //! switch to Taylor series near `omega = 0` so that tiny rotations keep full
 //! relative precision.
 
-mod series;
 mod se2;
+mod series;
 mod twist;
 
 pub use se2::Se2;

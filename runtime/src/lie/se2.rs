@@ -1,7 +1,7 @@
 //! Poses: elements of SE(2), stored as a unit complex rotation and a translation.
 
-use super::series::{half_cot, sinc, versinc};
 use super::Twist;
+use super::series::{half_cot, sinc, versinc};
 use serde::{Deserialize, Serialize};
 use std::ops::Mul;
 
@@ -25,7 +25,12 @@ impl Default for Se2 {
 }
 
 impl Se2 {
-    pub const IDENTITY: Se2 = Se2 { cos: 1.0, sin: 0.0, x: 0.0, y: 0.0 };
+    pub const IDENTITY: Se2 = Se2 {
+        cos: 1.0,
+        sin: 0.0,
+        x: 0.0,
+        y: 0.0,
+    };
 
     /// The pose at position (x, y) with heading `theta` (radians).
     pub fn new(x: f64, y: f64, theta: f64) -> Self {
@@ -70,7 +75,12 @@ impl Se2 {
         let (sin, cos) = w.sin_cos();
         let a = sinc(w);
         let b = versinc(w);
-        Se2 { cos, sin, x: a * xi.vx - b * xi.vy, y: b * xi.vx + a * xi.vy }
+        Se2 {
+            cos,
+            sin,
+            x: a * xi.vx - b * xi.vy,
+            y: b * xi.vx + a * xi.vy,
+        }
     }
 
     /// The logarithm, the inverse of [`Se2::exp`] with omega in `(-pi, pi]`.
@@ -78,7 +88,11 @@ impl Se2 {
         let w = self.theta();
         let a = half_cot(w);
         let h = 0.5 * w;
-        Twist { vx: a * self.x + h * self.y, vy: -h * self.x + a * self.y, omega: w }
+        Twist {
+            vx: a * self.x + h * self.y,
+            vy: -h * self.x + a * self.y,
+            omega: w,
+        }
     }
 
     /// The adjoint action `Ad_g xi = vee(g hat(xi) g^-1) = (R v + omega (y, -x), omega)`.
@@ -107,22 +121,37 @@ impl Se2 {
     /// accumulate into a non-rigid rotation.
     pub fn renormalized(&self) -> Se2 {
         let n = self.cos.hypot(self.sin);
-        Se2 { cos: self.cos / n, sin: self.sin / n, x: self.x, y: self.y }
+        Se2 {
+            cos: self.cos / n,
+            sin: self.sin / n,
+            x: self.x,
+            y: self.y,
+        }
     }
 
     /// Rotates a body-frame vector into the world frame: `R v`.
     pub fn rotate(&self, v: [f64; 2]) -> [f64; 2] {
-        [self.cos * v[0] - self.sin * v[1], self.sin * v[0] + self.cos * v[1]]
+        [
+            self.cos * v[0] - self.sin * v[1],
+            self.sin * v[0] + self.cos * v[1],
+        ]
     }
 
     /// Rotates a world-frame vector into the body frame: `R^T v`.
     pub fn rotate_inv(&self, v: [f64; 2]) -> [f64; 2] {
-        [self.cos * v[0] + self.sin * v[1], -self.sin * v[0] + self.cos * v[1]]
+        [
+            self.cos * v[0] + self.sin * v[1],
+            -self.sin * v[0] + self.cos * v[1],
+        ]
     }
 
     /// The homogeneous 3x3 matrix, row major.
     pub fn matrix(&self) -> [[f64; 3]; 3] {
-        [[self.cos, -self.sin, self.x], [self.sin, self.cos, self.y], [0.0, 0.0, 1.0]]
+        [
+            [self.cos, -self.sin, self.x],
+            [self.sin, self.cos, self.y],
+            [0.0, 0.0, 1.0],
+        ]
     }
 
     /// Every component finite.

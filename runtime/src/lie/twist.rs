@@ -12,7 +12,11 @@ pub struct Twist {
 }
 
 impl Twist {
-    pub const ZERO: Twist = Twist { vx: 0.0, vy: 0.0, omega: 0.0 };
+    pub const ZERO: Twist = Twist {
+        vx: 0.0,
+        vy: 0.0,
+        omega: 0.0,
+    };
 
     pub const fn new(vx: f64, vy: f64, omega: f64) -> Self {
         Twist { vx, vy, omega }
@@ -20,7 +24,11 @@ impl Twist {
 
     /// The hat map of Sect. 3.1: `[[0, -omega, vx], [omega, 0, vy], [0, 0, 0]]`, row major.
     pub fn hat(self) -> [[f64; 3]; 3] {
-        [[0.0, -self.omega, self.vx], [self.omega, 0.0, self.vy], [0.0, 0.0, 0.0]]
+        [
+            [0.0, -self.omega, self.vx],
+            [self.omega, 0.0, self.vy],
+            [0.0, 0.0, 0.0],
+        ]
     }
 
     /// The vee map, inverse of [`Twist::hat`]; reads entries (0,2), (1,2) and (1,0).

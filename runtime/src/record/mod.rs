@@ -7,8 +7,8 @@ mod report;
 mod runtime_stats;
 mod trajectory;
 
-pub use csv::{write_csv, HEADER};
-pub use outputs::{write_outputs, OutputWriteError};
+pub use csv::{HEADER, write_csv};
+pub use outputs::{OutputWriteError, write_outputs};
 pub use report::{Desired, Report, VehicleReport};
-pub use runtime_stats::{percentile, EdgeLatency, RuntimeStats};
+pub use runtime_stats::{EdgeLatency, RuntimeStats, percentile};
 pub use trajectory::{State, Trajectory};

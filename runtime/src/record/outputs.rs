@@ -1,6 +1,6 @@
 //! Writes a run's output folder: report.json, trajectory.csv and the three plots.
 
-use super::{plot, write_csv, Report, Trajectory};
+use super::{Report, Trajectory, plot, write_csv};
 use crate::scenario::Scenario;
 use std::fs;
 use std::io::{self, BufWriter, Write};
@@ -47,5 +47,8 @@ fn write_file(
         body(&mut w)?;
         w.flush()
     };
-    run().map_err(|source| OutputWriteError { path: path.to_path_buf(), source })
+    run().map_err(|source| OutputWriteError {
+        path: path.to_path_buf(),
+        source,
+    })
 }

@@ -66,7 +66,11 @@ pub struct Report {
 impl Report {
     /// Judges the run again: every vehicle not lost within the tolerance.
     pub fn rejudge(&mut self) {
-        self.passed = self.vehicles.iter().filter(|v| !v.lost).all(|v| v.terminal_error <= self.tolerance);
+        self.passed = self
+            .vehicles
+            .iter()
+            .filter(|v| !v.lost)
+            .all(|v| v.terminal_error <= self.tolerance);
     }
 
     /// Evaluates a recorded run of `scenario`.
@@ -80,7 +84,8 @@ impl Report {
             .map(|(k, v)| {
                 let own = &trajectory.states[k + 1];
                 let parent = &trajectory.states[Trajectory::parent_agent(v.parent)];
-                let error_at = |i: usize| formation_error(&v.desired, &parent[i].pose, &own[i].pose);
+                let error_at =
+                    |i: usize| formation_error(&v.desired, &parent[i].pose, &own[i].pose);
                 let cost = 0.5
                     * scenario.dt
                     * (0..tf_step)
@@ -89,12 +94,18 @@ impl Report {
                             relative_twist(&e, own[i].twist, parent[i].twist).norm_squared()
                         })
                         .sum::<f64>();
-                let max_lateral_after_tf =
-                    own[tf_step..=last].iter().map(|s| s.twist.vy.abs()).fold(0.0, f64::max);
+                let max_lateral_after_tf = own[tf_step..=last]
+                    .iter()
+                    .map(|s| s.twist.vy.abs())
+                    .fold(0.0, f64::max);
                 VehicleReport {
                     id: v.id.clone(),
                     parent: scenario.parent_id(v.parent).to_string(),
-                    desired: Desired { x: v.desired.x, y: v.desired.y, theta: v.desired.theta() },
+                    desired: Desired {
+                        x: v.desired.x,
+                        y: v.desired.y,
+                        theta: v.desired.theta(),
+                    },
                     terminal_error: error_at(tf_step),
                     final_error: error_at(last),
                     cost,
@@ -108,7 +119,9 @@ impl Report {
                 }
             })
             .collect();
-        let passed = vehicles.iter().all(|v| v.terminal_error <= scenario.tolerance);
+        let passed = vehicles
+            .iter()
+            .all(|v| v.terminal_error <= scenario.tolerance);
         Report {
             scenario: scenario.name.clone(),
             mode: mode.to_string(),

@@ -15,7 +15,7 @@ pub use generate::{Shape, UnknownShape, generate};
 pub use location::Position;
 pub use model::{Model, Parent, Reference, Scenario, Vehicle};
 pub use parse::{load, parse};
-pub use supervision::{Fault, FaultAction, OnCrash, Supervision, MONITOR};
+pub use supervision::{Fault, FaultAction, MONITOR, OnCrash, Supervision};
 pub use validate::{
     DEFAULT_ALPHA, DEFAULT_TOLERANCE, MAX_ID_LEN, MAX_STEPS, NONHOLONOMIC, REFERENCE,
 };

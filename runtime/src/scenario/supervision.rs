@@ -43,7 +43,12 @@ pub struct Supervision {
 
 impl Default for Supervision {
     fn default() -> Self {
-        Supervision { on_crash: OnCrash::Restart, max_restarts: 5, restart_backoff_ms: 0, stall_timeout_ms: 200 }
+        Supervision {
+            on_crash: OnCrash::Restart,
+            max_restarts: 5,
+            restart_backoff_ms: 0,
+            stall_timeout_ms: 200,
+        }
     }
 }
 
@@ -68,7 +73,9 @@ impl Fault {
     pub fn describe(&self) -> String {
         match self.action {
             FaultAction::Kill => format!("kill {}@{}", self.target, self.at),
-            FaultAction::Stop { duration } => format!("stop {}@{}+{duration}", self.target, self.at),
+            FaultAction::Stop { duration } => {
+                format!("stop {}@{}+{duration}", self.target, self.at)
+            }
         }
     }
 }
@@ -89,11 +96,17 @@ pub(crate) fn check_faults(
         let target = match (&fault.kill, &fault.stop) {
             (Some(t), None) | (None, Some(t)) => Some(t),
             (Some(_), Some(t)) => {
-                d.at(t.span(), format!("fault #{n}: give either kill or stop, not both"));
+                d.at(
+                    t.span(),
+                    format!("fault #{n}: give either kill or stop, not both"),
+                );
                 None
             }
             (None, None) => {
-                d.at(f.span(), format!("fault #{n}: needs kill = \"<agent>\" or stop = \"<agent>\""));
+                d.at(
+                    f.span(),
+                    format!("fault #{n}: needs kill = \"<agent>\" or stop = \"<agent>\""),
+                );
                 None
             }
         };
@@ -101,16 +114,27 @@ pub(crate) fn check_faults(
         if let Some(t) = target {
             let name = t.get_ref().as_str();
             if name != "reference" && name != MONITOR && !vehicle_ids.contains(name) {
-                d.at(t.span(), format!("fault #{n}: {name:?} is not \"reference\", \"monitor\" or a vehicle id"));
+                d.at(
+                    t.span(),
+                    format!(
+                        "fault #{n}: {name:?} is not \"reference\", \"monitor\" or a vehicle id"
+                    ),
+                );
                 good = false;
             }
         }
         if !at.is_finite() {
-            d.at(fault.at.span(), format!("fault #{n}: at = {at:?} is not a finite number"));
+            d.at(
+                fault.at.span(),
+                format!("fault #{n}: at = {at:?} is not a finite number"),
+            );
             good = false;
         } else if let Some((t0, t_end)) = span {
             if at < t0 || at > t_end {
-                d.at(fault.at.span(), format!("fault #{n}: at = {at:?} is outside [t0, t_end] = [{t0}, {t_end}]"));
+                d.at(
+                    fault.at.span(),
+                    format!("fault #{n}: at = {at:?} is outside [t0, t_end] = [{t0}, {t_end}]"),
+                );
                 good = false;
             }
         }
@@ -118,18 +142,27 @@ pub(crate) fn check_faults(
             (Some(_), Some(dur)) => {
                 let v = *dur.get_ref();
                 if !(v.is_finite() && v > 0.0) {
-                    d.at(dur.span(), format!("fault #{n}: duration = {v:?} must be a positive number"));
+                    d.at(
+                        dur.span(),
+                        format!("fault #{n}: duration = {v:?} must be a positive number"),
+                    );
                     good = false;
                 }
                 FaultAction::Stop { duration: v }
             }
             (Some(s), None) => {
-                d.at(s.span(), format!("fault #{n}: stop needs duration = <seconds>"));
+                d.at(
+                    s.span(),
+                    format!("fault #{n}: stop needs duration = <seconds>"),
+                );
                 good = false;
                 FaultAction::Kill
             }
             (None, Some(dur)) => {
-                d.at(dur.span(), format!("fault #{n}: duration is only used with stop"));
+                d.at(
+                    dur.span(),
+                    format!("fault #{n}: duration is only used with stop"),
+                );
                 good = false;
                 FaultAction::Kill
             }
@@ -137,7 +170,11 @@ pub(crate) fn check_faults(
         };
         if good {
             if let Some(t) = target {
-                faults.push(Fault { at, target: t.get_ref().clone(), action });
+                faults.push(Fault {
+                    at,
+                    target: t.get_ref().clone(),
+                    action,
+                });
             }
         }
         ok &= good;
@@ -147,7 +184,10 @@ pub(crate) fn check_faults(
 }
 
 /// Validates `[supervision]`, filling defaults.
-pub(crate) fn check_supervision(d: &mut Diagnostics, raw: Option<&Spanned<RawSupervision>>) -> Option<Supervision> {
+pub(crate) fn check_supervision(
+    d: &mut Diagnostics,
+    raw: Option<&Spanned<RawSupervision>>,
+) -> Option<Supervision> {
     let mut s = Supervision::default();
     let Some(raw) = raw else { return Some(s) };
     let raw = raw.get_ref();
@@ -164,14 +204,20 @@ pub(crate) fn check_supervision(d: &mut Diagnostics, raw: Option<&Spanned<RawSup
     if let Some(b) = &raw.restart_backoff_ms {
         s.restart_backoff_ms = *b.get_ref();
         if s.restart_backoff_ms > 60_000 {
-            d.at(b.span(), "supervision.restart_backoff_ms must be at most 60000");
+            d.at(
+                b.span(),
+                "supervision.restart_backoff_ms must be at most 60000",
+            );
             return None;
         }
     }
     if let Some(t) = &raw.stall_timeout_ms {
         s.stall_timeout_ms = *t.get_ref();
         if s.stall_timeout_ms == 0 {
-            d.at(t.span(), "supervision.stall_timeout_ms must be greater than 0");
+            d.at(
+                t.span(),
+                "supervision.stall_timeout_ms must be greater than 0",
+            );
             return None;
         }
     }

@@ -8,7 +8,7 @@ use super::model::{Model, Parent, Reference, Scenario, Vehicle};
 use super::raw::{
     RawDiscretization, RawHeading, RawLawKind, RawModel, RawPose, RawScenario, RawTwist, RawVehicle,
 };
-use super::supervision::{check_faults, check_supervision, MONITOR};
+use super::supervision::{MONITOR, check_faults, check_supervision};
 use crate::control::nonholonomic;
 use crate::control::{Discretization, Law, LawKind};
 use crate::lie::{Se2, Twist};
@@ -52,15 +52,27 @@ pub(crate) fn validate(
     let reference = check_reference(&mut d, &raw);
     let tolerance = check_tolerance(&mut d, &raw);
     let vehicles = check_vehicles(&mut d, &raw.vehicles, reference.map(|r| r.twist));
-    let ids: std::collections::HashSet<&str> =
-        raw.vehicles.iter().map(|v| v.get_ref().id.get_ref().as_str()).collect();
+    let ids: std::collections::HashSet<&str> = raw
+        .vehicles
+        .iter()
+        .map(|v| v.get_ref().id.get_ref().as_str())
+        .collect();
     let faults = check_faults(&mut d, &raw.faults, &ids, clock.map(|c| (c.t0, c.t_end)));
     let supervision = check_supervision(&mut d, raw.supervision.as_ref());
 
     if !d.is_empty() {
         return Err(d.into_error(source));
     }
-    match (name, clock, law, reference, tolerance, vehicles, faults, supervision) {
+    match (
+        name,
+        clock,
+        law,
+        reference,
+        tolerance,
+        vehicles,
+        faults,
+        supervision,
+    ) {
         (
             Some(name),
             Some(c),
@@ -495,7 +507,10 @@ fn check_id(d: &mut Diagnostics, k: usize, id: &Spanned<String>) -> bool {
             k + 1
         ))
     } else if s == MONITOR {
-        Some(format!("vehicle #{}: id \"{MONITOR}\" is reserved for the monitor process", k + 1))
+        Some(format!(
+            "vehicle #{}: id \"{MONITOR}\" is reserved for the monitor process",
+            k + 1
+        ))
     } else if s.chars().count() > MAX_ID_LEN {
         Some(format!(
             "vehicle #{}: id {s:?} is longer than {MAX_ID_LEN} characters",

@@ -16,9 +16,14 @@ use crate::scenario::Scenario;
 /// then every pose is propagated over dt with the held twist.
 pub fn simulate(scenario: &Scenario) -> Trajectory {
     let mut trajectory = Trajectory::new(scenario);
-    let controllers: Vec<_> = (0..scenario.vehicles.len()).map(|k| scenario.controller(k)).collect();
-    let parents: Vec<_> =
-        scenario.vehicles.iter().map(|v| Trajectory::parent_agent(v.parent)).collect();
+    let controllers: Vec<_> = (0..scenario.vehicles.len())
+        .map(|k| scenario.controller(k))
+        .collect();
+    let parents: Vec<_> = scenario
+        .vehicles
+        .iter()
+        .map(|v| Trajectory::parent_agent(v.parent))
+        .collect();
     let dt = scenario.dt;
     let mut poses: Vec<_> = std::iter::once(scenario.reference.pose)
         .chain(scenario.vehicles.iter().map(|v| v.pose))
@@ -30,7 +35,10 @@ pub fn simulate(scenario: &Scenario) -> Trajectory {
             twists[k + 1] = controllers[k].twist(step, &poses[k + 1], &poses[p], twists[p]);
         }
         for (agent, (pose, twist)) in poses.iter_mut().zip(&twists).enumerate() {
-            trajectory.states[agent][step as usize] = State { pose: *pose, twist: *twist };
+            trajectory.states[agent][step as usize] = State {
+                pose: *pose,
+                twist: *twist,
+            };
             *pose = propagate(pose, *twist, dt);
         }
     }

@@ -21,7 +21,10 @@ pub enum SampleFault {
 #[derive(Debug, thiserror::Error)]
 pub enum TransportError {
     #[error("journal {}: {detail}", path.display())]
-    Journal { path: std::path::PathBuf, detail: String },
+    Journal {
+        path: std::path::PathBuf,
+        detail: String,
+    },
     #[error("invalid run id {id:?}: {reason}")]
     InvalidRunId { id: String, reason: &'static str },
     #[error("invalid name {name:?}: {reason}")]

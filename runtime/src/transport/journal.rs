@@ -14,7 +14,10 @@ use std::path::{Path, PathBuf};
 const RECORD: u64 = std::mem::size_of::<StateMsg>() as u64;
 
 fn io_error(path: &Path, what: &str, e: std::io::Error) -> TransportError {
-    TransportError::Journal { path: path.to_path_buf(), detail: format!("{what}: {e}") }
+    TransportError::Journal {
+        path: path.to_path_buf(),
+        detail: format!("{what}: {e}"),
+    }
 }
 
 /// The journal file of `agent` in `dir`.
@@ -46,12 +49,20 @@ impl JournalWriter {
             .mode(0o600)
             .open(path)
             .map_err(|e| io_error(path, "open", e))?;
-        let bytes = file.metadata().map_err(|e| io_error(path, "stat", e))?.len();
+        let bytes = file
+            .metadata()
+            .map_err(|e| io_error(path, "stat", e))?
+            .len();
         let len = bytes / RECORD;
         if bytes % RECORD != 0 {
-            file.set_len(len * RECORD).map_err(|e| io_error(path, "truncate", e))?;
+            file.set_len(len * RECORD)
+                .map_err(|e| io_error(path, "truncate", e))?;
         }
-        Ok(JournalWriter { path: path.to_path_buf(), file, len })
+        Ok(JournalWriter {
+            path: path.to_path_buf(),
+            file,
+            len,
+        })
     }
 
     /// Number of states recorded (the next step to append).
@@ -81,7 +92,9 @@ impl JournalWriter {
                 });
             }
         }
-        self.file.write_all(as_bytes(batch)).map_err(|e| io_error(&self.path, "append", e))?;
+        self.file
+            .write_all(as_bytes(batch))
+            .map_err(|e| io_error(&self.path, "append", e))?;
         self.len += batch.len() as u64;
         Ok(())
     }
@@ -96,7 +109,10 @@ pub struct JournalReader {
 
 impl JournalReader {
     pub fn new(path: &Path) -> Self {
-        JournalReader { path: path.to_path_buf(), file: None }
+        JournalReader {
+            path: path.to_path_buf(),
+            file: None,
+        }
     }
 
     fn file(&mut self) -> Option<&File> {
@@ -107,13 +123,15 @@ impl JournalReader {
     }
 
     /// Whole records in the file now.
-    pub fn len(&mut self) -> u64 {
-        self.file().and_then(|f| f.metadata().ok()).map_or(0, |m| m.len() / RECORD)
+    pub fn records(&mut self) -> u64 {
+        self.file()
+            .and_then(|f| f.metadata().ok())
+            .map_or(0, |m| m.len() / RECORD)
     }
 
     /// Up to `max` states from step `from` (fewer if the journal is shorter).
     pub fn read(&mut self, from: u64, max: usize) -> Result<Vec<StateMsg>, TransportError> {
-        let available = self.len().saturating_sub(from).min(max as u64);
+        let available = self.records().saturating_sub(from).min(max as u64);
         let path = self.path.clone();
         match self.file() {
             Some(f) if available > 0 => read_records(f, &path, from, available as usize),
@@ -122,10 +140,18 @@ impl JournalReader {
     }
 }
 
-fn read_records(file: &File, path: &Path, from: u64, count: usize) -> Result<Vec<StateMsg>, TransportError> {
+fn read_records(
+    file: &File,
+    path: &Path,
+    from: u64,
+    count: usize,
+) -> Result<Vec<StateMsg>, TransportError> {
     let mut out = vec![StateMsg::default(); count];
     // SAFETY: as in `as_bytes`; every bit pattern is a valid StateMsg (u64/f64 fields).
-    let bytes = unsafe { std::slice::from_raw_parts_mut(out.as_mut_ptr().cast::<u8>(), count * RECORD as usize) };
-    file.read_exact_at(bytes, from * RECORD).map_err(|e| io_error(path, "read", e))?;
+    let bytes = unsafe {
+        std::slice::from_raw_parts_mut(out.as_mut_ptr().cast::<u8>(), count * RECORD as usize)
+    };
+    file.read_exact_at(bytes, from * RECORD)
+        .map_err(|e| io_error(path, "read", e))?;
     Ok(out)
 }

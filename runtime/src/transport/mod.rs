@@ -24,7 +24,7 @@ mod waiter;
 pub use clock::monotonic_ns;
 pub use error::{SampleFault, TransportError};
 pub use fdlimit::{open_fds, raise_fd_limit};
-pub use journal::{journal_path, JournalReader, JournalWriter};
+pub use journal::{JournalReader, JournalWriter, journal_path};
 pub use limits::{Delivery, ServiceLimits};
 pub use message::{LAYOUT, RIGID_TOL, StateMsg};
 pub use namespace::{BASE_DIR, MAX_RUN_ID_LEN, RunNamespace, SHM_DIR};

@@ -172,7 +172,10 @@ impl RunNamespace {
             }
             CallbackProgression::Continue
         })
-        .map_err(|e| TransportError::ListNodes { run: self.id.clone(), detail: format!("{e:?}") })?;
+        .map_err(|e| TransportError::ListNodes {
+            run: self.id.clone(),
+            detail: format!("{e:?}"),
+        })?;
         Ok(alive)
     }
 

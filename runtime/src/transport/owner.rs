@@ -37,8 +37,12 @@ impl RunNamespace {
         drop(self.create_node("launcher")?);
         use std::os::unix::fs::PermissionsExt;
         for path in super::cleanup::shm_files(self.prefix()) {
-            std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600))
-                .map_err(|source| TransportError::Wipe { path: path.clone(), source })?;
+            std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600)).map_err(
+                |source| TransportError::Wipe {
+                    path: path.clone(),
+                    source,
+                },
+            )?;
         }
         Ok(())
     }
@@ -51,7 +55,9 @@ impl RunNamespace {
     /// Whether the run's owner is alive; `None` when the run has no owner record.
     pub fn owner_alive(&self) -> Option<bool> {
         let text = std::fs::read_to_string(owner_file(self.id())).ok()?;
-        let mut words = text.split_whitespace().filter_map(|w| w.parse::<u64>().ok());
+        let mut words = text
+            .split_whitespace()
+            .filter_map(|w| w.parse::<u64>().ok());
         let (pid, started) = (words.next()?, words.next()?);
         Some(start_time(pid as u32).is_some_and(|s| s == started))
     }
@@ -70,12 +76,18 @@ pub fn runs_on_machine() -> Vec<RunNamespace> {
     if let Ok(entries) = std::fs::read_dir(SHM_DIR) {
         for e in entries.filter_map(Result::ok) {
             let name = e.file_name().to_string_lossy().to_string();
-            if let Some(id) = name.strip_prefix("fm").and_then(|rest| rest.split_once('_')).map(|(id, _)| id) {
+            if let Some(id) = name
+                .strip_prefix("fm")
+                .and_then(|rest| rest.split_once('_'))
+                .map(|(id, _)| id)
+            {
                 ids.push(id.to_string());
             }
         }
     }
     ids.sort();
     ids.dedup();
-    ids.iter().filter_map(|id| RunNamespace::new(id).ok()).collect()
+    ids.iter()
+        .filter_map(|id| RunNamespace::new(id).ok())
+        .collect()
 }
