@@ -2,6 +2,7 @@
 //! a temp dir removed afterwards; its report.json and launch.json read back.
 
 use std::io::Read;
+use std::path::Path;
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::thread::JoinHandle;
 use std::time::Duration;
@@ -37,12 +38,11 @@ pub struct Launched {
 ///
 /// Exit codes 0 and 1 (ran; tolerance met or not) count as a run; anything else is
 /// an error carrying the child's stdout and stderr.
-pub fn launch(label: &str, text: &str, mode: Mode) -> anyhow::Result<Launched> {
+pub fn launch(exe: &Path, label: &str, text: &str, mode: Mode) -> anyhow::Result<Launched> {
     let tmp = TempDir::new(label)?;
     let file = tmp.path().join(format!("{label}.toml"));
     std::fs::write(&file, text).with_context(|| format!("cannot write {}", file.display()))?;
     let out = tmp.path().join("out");
-    let exe = std::env::current_exe().context("cannot find the formation executable")?;
     let mut cmd = Command::new(exe);
     cmd.arg("launch").arg(&file).arg("--out").arg(&out);
     match mode {
@@ -75,7 +75,7 @@ pub(crate) fn tail(text: &str) -> String {
     }
 }
 
-fn read_outputs(out: &std::path::Path) -> anyhow::Result<Launched> {
+fn read_outputs(out: &Path) -> anyhow::Result<Launched> {
     let report_path = out.join("report.json");
     let text = std::fs::read_to_string(&report_path)
         .with_context(|| format!("cannot read {}", report_path.display()))?;

@@ -8,6 +8,7 @@
 //! 0..=steps).
 
 mod baseline;
+pub(crate) mod exe;
 pub(crate) mod launch;
 pub(crate) mod sizing;
 mod table;
