@@ -49,13 +49,7 @@ fn malformed_samples_are_rejected_and_never_propagated() {
             ]);
             assert!(code(&r) <= 1, "{kind} {mode}: {}{}", stdout(&r), stderr(&r));
             let report = json(&out.join("report.json"));
-            let v1 = report["vehicles"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .find(|v| v["id"] == "v1")
-                .unwrap()
-                .clone();
+            let v1 = vehicle(&report, "v1");
             assert!(
                 v1["rejected"].as_u64().unwrap() >= 1,
                 "{kind} {mode}: the monitor must count it: {v1}"

@@ -81,13 +81,7 @@ fn killing_each_role_keeps_the_trajectory_bit_identical() {
             .sum();
         assert_eq!(restarts, 1, "{target}");
         if agent.starts_with('v') {
-            let v = report["vehicles"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .find(|v| v["id"] == agent)
-                .unwrap()
-                .clone();
+            let v = vehicle(&report, agent);
             assert_eq!(v["restarts"], 1);
             assert!(v["downtime_s"].as_f64().unwrap() > 0.0);
         }
@@ -162,13 +156,7 @@ fn a_stopped_agent_is_counted_as_a_stall_and_changes_nothing() {
     assert_eq!(code(&r), 0, "{}{}", stdout(&r), stderr(&r));
     assert!(std::fs::read(out.join("trajectory.csv")).unwrap() == expected);
     let report = json(&out.join("report.json"));
-    let v1 = report["vehicles"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|v| v["id"] == "v1")
-        .unwrap()
-        .clone();
+    let v1 = vehicle(&report, "v1");
     assert_eq!(v1["stalls"], 1, "{v1}");
     let stalled = v1["stall_s"].as_f64().unwrap();
     // Stopped 0.6 s; detected after the 0.2 s stall timeout.
@@ -231,8 +219,7 @@ fn reparent_policy_attaches_the_children_to_the_grandparent() {
     let r = launch(&file, &out, &["--kill", "v1@1.0"]);
     assert_eq!(code(&r), 0, "{}{}", stdout(&r), stderr(&r));
     let report = json(&out.join("report.json"));
-    let vehicles = report["vehicles"].as_array().unwrap();
-    let by_id = |id: &str| vehicles.iter().find(|v| v["id"] == id).unwrap().clone();
+    let by_id = |id: &str| vehicle(&report, id);
     assert_eq!(by_id("v1")["lost"], true);
     for id in ["v2", "v3"] {
         let v = by_id(id);

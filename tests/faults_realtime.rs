@@ -63,13 +63,7 @@ fn a_restarted_vehicle_coasts_with_its_last_twist_while_down() {
     let dir = TestDir::new("rt-coast");
     let out = dir.path("run");
     let (_, report) = realtime(&out, &["--kill", "v2@2.0"]);
-    let v2 = report["vehicles"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|v| v["id"] == "v2")
-        .unwrap()
-        .clone();
+    let v2 = vehicle(&report, "v2");
     assert_eq!(v2["restarts"], 1);
     let down = v2["downtime_s"].as_f64().unwrap();
     assert!(down > 0.0 && down < 1.0, "downtime {down}");
@@ -110,13 +104,7 @@ fn a_stopped_vehicle_is_a_stall_its_children_ride_through() {
     let dir = TestDir::new("rt-stop");
     let out = dir.path("run");
     let (_, report) = realtime(&out, &["--stop", "v1@1.0+0.4"]);
-    let v1 = report["vehicles"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|v| v["id"] == "v1")
-        .unwrap()
-        .clone();
+    let v1 = vehicle(&report, "v1");
     assert_eq!(v1["stalls"], 1, "{v1}");
     // Stopped 0.4 s of scenario time = 0.1 s at speed 4, seen after 5 periods (12.5 ms).
     let stalled = v1["stall_s"].as_f64().unwrap();

@@ -119,3 +119,13 @@ pub fn report_numbers(report: &serde_json::Value) -> Vec<(String, String)> {
     }
     out
 }
+
+/// The report entry of vehicle `id`.
+pub fn vehicle(report: &serde_json::Value, id: &str) -> serde_json::Value {
+    let vehicles = report["vehicles"].as_array().expect("vehicles");
+    vehicles
+        .iter()
+        .find(|v| v["id"] == id)
+        .unwrap_or_else(|| panic!("no vehicle {id} in the report"))
+        .clone()
+}

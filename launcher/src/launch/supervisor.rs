@@ -132,6 +132,7 @@ impl Supervisor<'_> {
         }
         self.children.spawn_reaper(self.tx.clone());
         self.write_agents_file()?;
+        progress.phase(&self.describe_processes());
         let mut ready = 0;
         while ready < self.agents.len() {
             match self.next_event(Some(launched + STARTUP_TIMEOUT))? {
@@ -222,6 +223,25 @@ impl Supervisor<'_> {
         agent.stdin = Some(spawned.stdin);
         agent.log = spawned.log;
         Ok(index)
+    }
+
+    /// `processes: reference (pid 10), v1 (pid 11), ..., monitor (pid 15) -> agents.json`.
+    fn describe_processes(&self) -> String {
+        const SHOWN: usize = 8;
+        let mut parts: Vec<String> = self
+            .agents
+            .iter()
+            .take(SHOWN)
+            .map(|a| format!("{} (pid {})", a.spec.id, a.pid))
+            .collect();
+        if self.agents.len() > SHOWN {
+            parts.push(format!("... {} more", self.agents.len() - SHOWN));
+        }
+        format!(
+            "processes: {} -> {}",
+            parts.join(", "),
+            self.run.out.join("agents.json").display()
+        )
     }
 
     fn write_agents_file(&self) -> anyhow::Result<()> {
