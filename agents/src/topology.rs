@@ -6,22 +6,12 @@ use formation_runtime::scenario::{Parent, Scenario};
 use formation_runtime::transport::{Delivery, ServiceLimits};
 use std::time::Duration;
 
-/// The agent name of the reference (agent 0 of a trajectory).
-pub const REFERENCE: &str = "reference";
-/// The monitor's node name.
-pub const MONITOR: &str = "monitor";
-
 /// Deterministic mode: states per sample (batches travel down the tree whole).
 pub const DETERMINISTIC_BATCH: usize = 128;
 /// Deterministic mode: samples queued per subscriber before the publisher blocks.
 pub const DETERMINISTIC_BUFFER: usize = 4;
 /// Realtime mode: samples queued per subscriber (the oldest is overwritten beyond).
 pub const REALTIME_BUFFER: usize = 64;
-
-/// The agent name of a parent.
-pub fn parent_name(scenario: &Scenario, parent: Parent) -> &str {
-    scenario.parent_id(parent)
-}
 
 /// Number of subscribers of an agent's state service: its children and the monitor.
 pub fn subscribers_of(scenario: &Scenario, agent: Parent) -> usize {
@@ -52,7 +42,7 @@ pub fn limits_of(scenario: &Scenario, agent: Parent, mode: Mode) -> ServiceLimit
 
 /// The vehicle index of an agent id, or `Parent::Reference` for "reference".
 pub fn agent_of(scenario: &Scenario, id: &str) -> Option<Parent> {
-    if id == REFERENCE {
+    if id == formation_runtime::scenario::REFERENCE {
         return Some(Parent::Reference);
     }
     scenario
