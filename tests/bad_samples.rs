@@ -47,7 +47,12 @@ fn malformed_samples_are_rejected_and_never_propagated() {
                 "--misbehave",
                 &format!("v1=kind@{bad_step}").replace("kind", kind),
             ]);
-            assert!(code(&r) <= 1, "{kind} {mode}: {}{}", stdout(&r), stderr(&r));
+            assert!(
+                (0..=1).contains(&code(&r)),
+                "{kind} {mode}: {}{}",
+                stdout(&r),
+                stderr(&r)
+            );
             let report = json(&out.join("report.json"));
             let v1 = vehicle(&report, "v1");
             assert!(

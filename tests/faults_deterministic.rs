@@ -16,7 +16,7 @@ fn simulate_csv(scenario: &Path, dir: &TestDir) -> Vec<u8> {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(code(&r) <= 1, "{}", stderr(&r));
+    assert!((0..=1).contains(&code(&r)), "{}", stderr(&r));
     std::fs::read(out.join("trajectory.csv")).unwrap()
 }
 
@@ -112,7 +112,7 @@ fn twenty_random_kills_over_fifteen_vehicles_change_nothing() {
     let expected = simulate_csv(&file, &dir);
     let out = dir.path("chaos");
     let r = launch(&file, &out, &["--chaos", "20", "--seed", "11"]);
-    assert!(code(&r) <= 1, "{}{}", stdout(&r), stderr(&r));
+    assert!((0..=1).contains(&code(&r)), "{}{}", stdout(&r), stderr(&r));
     let got = std::fs::read(out.join("trajectory.csv")).unwrap();
     assert!(
         got == expected,
@@ -134,7 +134,7 @@ fn twenty_random_kills_over_fifteen_vehicles_change_nothing() {
     // Reproducible: the same seed plans the same kills.
     let out2 = dir.path("chaos2");
     let r2 = launch(&file, &out2, &["--chaos", "20", "--seed", "11"]);
-    assert!(code(&r2) <= 1);
+    assert!((0..=1).contains(&code(&r2)));
     let plan = |r: &serde_json::Value| -> Vec<(String, String)> {
         faults(r)
             .iter()

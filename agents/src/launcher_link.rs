@@ -25,6 +25,8 @@ pub enum Order {
     Lost(String),
     /// Deterministic fault injection: the reference may publish up to this step.
     Allow(u64),
+    /// The monitor has every state: the agent may tear down and exit.
+    Finish,
 }
 
 /// Exit code of an agent whose launcher vanished.
@@ -77,6 +79,18 @@ impl LauncherLink {
         self.orders.try_iter().collect()
     }
 
+    /// After its last state, an agent keeps its ports (and the CPU free of its
+    /// teardown) until the monitor has recorded everything, or `timeout`.
+    pub fn linger(&self, timeout: std::time::Duration) {
+        let until = std::time::Instant::now() + timeout;
+        while let Some(left) = until.checked_duration_since(std::time::Instant::now()) {
+            match self.orders.recv_timeout(left) {
+                Ok(Order::Finish) | Err(_) => return,
+                Ok(_) => {}
+            }
+        }
+    }
+
     /// Waits up to `timeout` for the next order.
     pub fn next(&self, timeout: std::time::Duration) -> Option<Order> {
         self.orders.recv_timeout(timeout).ok()
@@ -89,6 +103,7 @@ fn parse(line: &str) -> Option<Order> {
         "start" => words.next()?.parse().ok().map(Order::Start),
         "lost" => words.next().map(|id| Order::Lost(id.to_string())),
         "allow" => words.next()?.parse().ok().map(Order::Allow),
+        "finish" => Some(Order::Finish),
         "reparent" => {
             let vehicle = words.next()?.to_string();
             let parent = words.next()?.to_string();

@@ -26,6 +26,10 @@ pub use error::AgentError;
 
 use formation_runtime::scenario;
 
+/// How long an agent that has published its last state waits for the launcher's
+/// `finish` (sent once the monitor has everything) before it exits anyway.
+pub const LINGER: std::time::Duration = std::time::Duration::from_secs(30);
+
 /// Runs one agent process to completion.
 pub fn run(config: &AgentConfig) -> Result<(), AgentError> {
     lifecycle::die_with_launcher(config.launcher_pid)?;

@@ -70,6 +70,8 @@ pub fn handshake(
     subscriptions: &[&StateSubscriber],
 ) -> Result<(), AgentError> {
     let began = Instant::now();
+    // Poll gently: hundreds of agents start at once on few cores.
+    let mut nap = Duration::from_millis(1);
     loop {
         let mut connected = 0;
         for sub in subscriptions {
@@ -88,6 +90,7 @@ pub fn handshake(
                 subscriptions.len()
             )));
         }
-        std::thread::sleep(Duration::from_millis(1));
+        std::thread::sleep(nap);
+        nap = (nap * 3 / 2).min(Duration::from_millis(50));
     }
 }

@@ -58,5 +58,6 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             }
         }
     }
+    link.linger(crate::LINGER);
     Ok(())
 }

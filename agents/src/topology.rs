@@ -7,7 +7,7 @@ use formation_runtime::transport::{Delivery, ServiceLimits};
 use std::time::Duration;
 
 /// Deterministic mode: states per sample (batches travel down the tree whole).
-pub const DETERMINISTIC_BATCH: usize = 128;
+pub const DETERMINISTIC_BATCH: usize = 512;
 /// Deterministic mode: samples queued per subscriber before the publisher blocks.
 pub const DETERMINISTIC_BUFFER: usize = 4;
 /// Realtime mode: samples queued per subscriber (the oldest is overwritten beyond).

@@ -21,6 +21,8 @@ pub enum Command {
     Simulate(crate::commands::simulate::SimulateArgs),
     /// Run a scenario with one OS process per vehicle over iceoryx2 shared memory.
     Launch(crate::commands::launch::LaunchArgs),
+    /// Write a scenario with a generated tree (chain, star, binary or random).
+    Generate(crate::commands::generate::GenerateArgs),
     /// Remove what dead runs left in /dev/shm and iceoryx2's folders (live runs are kept).
     Clean(crate::commands::clean::CleanArgs),
     /// Internal: one process of a launched run.

@@ -8,10 +8,17 @@ use formation_launcher::{bench, commands};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    // Like other Unix tools, end quietly when the reader of our output goes away
-    // (`formation simulate ... | head`) instead of failing on a broken pipe.
-    // SAFETY: restoring the default disposition of SIGPIPE before any thread exists.
-    unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
+    // Commands that only print end quietly, like other Unix tools, when the reader of
+    // their output goes away (`formation simulate ... | head`). Commands that talk to
+    // child processes keep SIGPIPE ignored: a write to a dead agent's pipe must be an
+    // error to handle, not the supervisor's death.
+    let supervises = std::env::args()
+        .nth(1)
+        .is_some_and(|c| c == "launch" || c == "bench" || c == "bench-peer");
+    if !supervises {
+        // SAFETY: restoring the default disposition of SIGPIPE before any thread exists.
+        unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
+    }
     // Everything a run creates (shared memory, iceoryx2's files, journals, outputs)
     // is for this user only; the agents inherit the mask.
     // SAFETY: umask has no preconditions.
@@ -33,6 +40,7 @@ fn main() -> ExitCode {
         Command::Launch(args) => commands::launch::run(args),
         Command::Agent(args) => commands::agent::run(args),
         Command::Clean(args) => commands::clean::run(args),
+        Command::Generate(args) => commands::generate::run(args),
         Command::Bench(BenchCommand::Latency(args)) => bench::latency::run(args),
         Command::Bench(BenchCommand::Throughput(args)) => bench::throughput::run(args),
         Command::Bench(BenchCommand::Tree(args)) => bench::tree::run(args),

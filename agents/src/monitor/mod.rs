@@ -33,7 +33,7 @@ const REALTIME_GRACE_NS: u64 = 1_000_000_000;
 /// Realtime: a stream is stalled after this many periods without a sample.
 const REALTIME_STALL_PERIODS: f64 = 5.0;
 /// Wake up at least this often (journals, orders, stalls).
-const POLL: Duration = Duration::from_millis(20);
+const POLL: Duration = Duration::from_millis(50);
 
 pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
     let _ = raise_fd_limit();
@@ -213,7 +213,7 @@ fn apply(order: &Order, judged: &mut Scenario, lost: &mut [bool]) {
                 judged.vehicles[k].desired = *desired;
             }
         }
-        Order::Start(_) | Order::Allow(_) => {}
+        Order::Start(_) | Order::Allow(_) | Order::Finish => {}
     }
 }
 

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 /// How long a stage waits for its parent's next state before declaring it stalled.
 pub const STALL_TIMEOUT: Duration = Duration::from_secs(120);
 /// Between wake-ups by the parent, look at its journal this often.
-const IDLE_POLL: Duration = Duration::from_millis(20);
+const IDLE_POLL: Duration = Duration::from_millis(100);
 
 pub fn run(v: &mut Vehicle, mut stepper: Stepper) -> Result<(), AgentError> {
     let total = v.scenario.steps_total;

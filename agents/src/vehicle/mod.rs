@@ -110,13 +110,15 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
         vehicle.reparent(order, &mut stepper)?;
     }
     match config.mode {
-        Mode::Deterministic => deterministic::run(&mut vehicle, stepper),
+        Mode::Deterministic => deterministic::run(&mut vehicle, stepper)?,
         Mode::Realtime => {
             let depth = scenario.vehicles[k].depth;
             let pacer = crate::pacing::Pacer::new(config, scenario, start_ns, depth);
-            realtime::run(&mut vehicle, stepper, pacer)
+            realtime::run(&mut vehicle, stepper, pacer)?
         }
     }
+    vehicle.link.linger(crate::LINGER);
+    Ok(())
 }
 
 /// The composed desired configuration of reparenting (`e*_{k,p} = e*_{j,p} e*_{k,j}`).

@@ -17,6 +17,14 @@ use formation_runtime::scenario::{self, Fault, Scenario};
 use formation_runtime::transport::RunNamespace;
 use std::path::{Path, PathBuf};
 
+/// println! that ignores a closed stdout (SIGPIPE is ignored while supervising).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 #[derive(Debug, Args)]
 pub struct LaunchArgs {
     /// The scenario file (TOML).
@@ -102,11 +110,18 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     let cleaned = cleanup(&ns);
     let _ = std::fs::remove_dir_all(dir.join("journal"));
     write_json(&dir.join("supervision.json"), &record)?;
-    let outcome = outcome?;
-    cleaned?;
+    let outcome = match (outcome, cleaned) {
+        (Err(run), Err(clean)) => {
+            return Err(run.context(format!("and cleaning up failed too: {clean:#}")));
+        }
+        (outcome, cleaned) => {
+            cleaned?;
+            outcome?
+        }
+    };
     let report = patch_report(&dir, &record)?;
     write_timing_file(&dir, &outcome, agents.len())?;
-    println!(
+    say!(
         "{} processes ({} vehicles, reference, monitor) ready in {:.2} s, ran in {:.2} s ({})",
         agents.len(),
         s.vehicles.len(),
@@ -115,7 +130,7 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         report.mode
     );
     print_faults(&record);
-    println!("{}", summary::render(&report, &dir));
+    say!("{}", summary::render(&report, &dir));
     Ok(Exit::from_passed(report.passed))
 }
 
@@ -177,9 +192,12 @@ fn print_faults(record: &SupervisionRecord) {
         let recovered = f.recovered_after_ms.map_or(String::new(), |ms| {
             format!(", publishing again after {ms:.1} ms")
         });
-        println!(
+        say!(
             "fault: {} {}{when}{step} pid {}: {}{detected}{recovered}",
-            f.kind, f.agent, f.pid, f.outcome
+            f.kind,
+            f.agent,
+            f.pid,
+            f.outcome
         );
     }
 }

@@ -3,5 +3,6 @@
 pub mod agent;
 pub mod check;
 pub mod clean;
+pub mod generate;
 pub mod launch;
 pub mod simulate;

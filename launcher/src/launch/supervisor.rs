@@ -69,6 +69,8 @@ pub(super) struct Supervisor<'a> {
     /// Index of the monitor among `agents` (the last one).
     monitor: usize,
     pub monitor_steps: u64,
+    /// The monitor has recorded every step.
+    record_complete: bool,
 }
 
 /// Runs the agents of `specs` (reference first, monitor last) to completion; also
@@ -107,6 +109,7 @@ pub fn supervise(
         gated,
         monitor: specs.len() - 1,
         monitor_steps: 0,
+        record_complete: false,
     };
     let result = sup.run_all(specs, faults, progress);
     progress.finish();
@@ -133,6 +136,7 @@ impl Supervisor<'_> {
         self.children.spawn_reaper(self.tx.clone());
         self.write_agents_file()?;
         progress.phase(&self.describe_processes());
+        let spawned = launched.elapsed();
         let mut ready = 0;
         while ready < self.agents.len() {
             match self.next_event(Some(launched + STARTUP_TIMEOUT))? {
@@ -145,7 +149,20 @@ impl Supervisor<'_> {
             }
         }
         let startup = launched.elapsed();
-        let start_ns = monotonic_ns() + START_MARGIN.as_nanos() as u64;
+        progress.phase(&format!(
+            "all {} processes spawned in {:.2} s, connected in {:.2} s",
+            self.agents.len(),
+            spawned.as_secs_f64(),
+            startup.as_secs_f64()
+        ));
+        // Realtime processes need a moment to receive the start before it comes;
+        // the deterministic dataflow starts at once.
+        let margin = if self.run.mode == crate::commands::agent::ModeArg::Realtime {
+            START_MARGIN
+        } else {
+            Duration::ZERO
+        };
+        let start_ns = monotonic_ns() + margin.as_nanos() as u64;
         self.start_ns = Some(start_ns);
         for index in 0..self.agents.len() {
             self.send(index, &format!("start {start_ns}"));
@@ -276,13 +293,22 @@ impl Supervisor<'_> {
                 if let (true, Some(gate)) = (index == 0, self.gate) {
                     self.send(0, &format!("allow {gate}"));
                 }
+                if self.record_complete && index != self.monitor {
+                    self.send(index, "finish");
+                }
             }
         } else if let Some(rest) = line.strip_prefix("progress ") {
             let mut it = rest.split(' ').filter_map(|n| n.parse::<u64>().ok());
             if let (Some(done), Some(total)) = (it.next(), it.next()) {
                 self.monitor_steps = done;
                 progress.steps(done, total);
+                if done == total {
+                    self.release_agents();
+                }
             }
+        } else if line == "done" && index == self.monitor {
+            // The outputs are written (also when some states never came).
+            self.release_agents();
         } else if line.starts_with("resumed") {
             let now = Instant::now();
             let agent = &mut self.agents[index];
@@ -300,6 +326,18 @@ impl Supervisor<'_> {
         }
         let _ = injector;
         Ok(())
+    }
+
+    /// The record is complete: the agents that linger after their last state may
+    /// tear down now (not before, so that their teardown does not compete for the CPU
+    /// with the agents still computing).
+    fn release_agents(&mut self) {
+        if !self.record_complete {
+            self.record_complete = true;
+            for i in 0..self.monitor {
+                self.send(i, "finish");
+            }
+        }
     }
 
     /// After a restart of a vehicle or the monitor, repeats the reparenting orders.
@@ -495,7 +533,9 @@ impl Supervisor<'_> {
         self.children.signal_all(libc::SIGCONT);
         self.children.signal_all(libc::SIGKILL);
         let began = Instant::now();
-        while self.children.alive() > 0 && began.elapsed() < Duration::from_secs(5) {
+        // Bounded, but long enough for a thousand processes to be reaped.
+        let limit = Duration::from_secs(5) + Duration::from_millis(20) * self.agents.len() as u32;
+        while self.children.alive() > 0 && began.elapsed() < limit {
             std::thread::sleep(Duration::from_millis(5));
         }
     }

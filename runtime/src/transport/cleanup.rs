@@ -28,7 +28,13 @@ pub(crate) fn wipe(prefix: &str, root: &Path) -> Result<usize, TransportError> {
         let mut below = Vec::new();
         walk(root, &mut below);
         match std::fs::remove_dir_all(root) {
-            Ok(()) => removed += below.len() + 1,
+            Ok(()) => {
+                removed += below.len() + 1;
+                // The shared parent folder goes too once no run uses it.
+                if let Some(parent) = root.parent() {
+                    let _ = std::fs::remove_dir(parent);
+                }
+            }
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
             Err(source) => {
                 return Err(TransportError::Wipe {

@@ -11,13 +11,15 @@ use iceoryx2::prelude::*;
 use super::{TransportError, cleanup, monotonic_ns};
 
 /// Parent of every run's root path; a run's iceoryx2 files live in `BASE_DIR/<run id>/`.
-pub const BASE_DIR: &str = "/tmp/formation-iox2";
+/// On tmpfs: iceoryx2 fsyncs its node and service files, which on a disk-backed /tmp
+/// made start-up of 256 agents take 5.8 s instead of 1.6 s.
+pub const BASE_DIR: &str = "/dev/shm/formation-iox2";
 
 /// Where POSIX shared memory appears on Linux.
 pub const SHM_DIR: &str = "/dev/shm";
 
 /// Longest run id. Listener sockets are `BASE_DIR/<id>/fm<id>_<u128 listener id>.event`,
-/// and a Unix socket path must fit 107 bytes: 20 + 12 + 1 + 15 + 39 + 6 = 93.
+/// and a Unix socket path must fit 107 bytes: 24 + 12 + 1 + 15 + 39 + 6 = 97.
 pub const MAX_RUN_ID_LEN: usize = 12;
 
 /// Everything one run creates carries its prefix `fm<id>_` (in `/dev/shm`) or lives under its
@@ -67,6 +69,13 @@ impl RunNamespace {
             })?;
         let root_path = Path::new(root_str.as_bytes()).map_err(|_| invalid("root path invalid"))?;
         config.global.set_root_path(&root_path);
+        // iceoryx2 by default scans every node of the namespace for dead ones whenever a
+        // node is created or destroyed and a service is opened: quadratic in the number
+        // of processes (1024 agents: a million checks at start-up). A run's supervisor
+        // cleans dead nodes explicitly instead (`remove_dead_nodes`).
+        config.global.node.cleanup_dead_nodes_on_creation = false;
+        config.global.node.cleanup_dead_nodes_on_destruction = false;
+        config.global.service.cleanup_dead_nodes_on_open = false;
 
         Ok(RunNamespace {
             id: run_id.to_string(),

@@ -24,9 +24,17 @@ impl RunNamespace {
         let pid = std::process::id();
         let started = start_time(pid).unwrap_or(0);
         let path = owner_file(self.id());
-        std::fs::create_dir_all(BASE_DIR)
-            .and_then(|()| std::fs::write(&path, format!("{pid} {started}\n")))
-            .map_err(|source| TransportError::Wipe { path, source })
+        let write = || {
+            std::fs::create_dir_all(BASE_DIR)
+                .and_then(|()| std::fs::write(&path, format!("{pid} {started}\n")))
+        };
+        // Another run's release may remove the (then empty) base folder in between: once more.
+        write()
+            .or_else(|_| write())
+            .map_err(|source| TransportError::Wipe {
+                path: path.clone(),
+                source,
+            })
     }
 
     /// Makes every shared-memory file of the run owner-only. iceoryx2 creates one of
@@ -47,9 +55,11 @@ impl RunNamespace {
         Ok(())
     }
 
-    /// Removes the owner record (after the run's files are wiped).
+    /// Removes the owner record (after the run's files are wiped), and the base folder
+    /// if no other run uses it.
     pub fn release(&self) {
         let _ = std::fs::remove_file(owner_file(self.id()));
+        let _ = std::fs::remove_dir(BASE_DIR);
     }
 
     /// Whether the run's owner is alive; `None` when the run has no owner record.

@@ -25,6 +25,11 @@ pub struct StatePublisher {
     _events: EventService,
 }
 
+/// Quick retries of a blocked lossless send before it sleeps between retries.
+const BACKPRESSURE_SPINS: u64 = 64;
+/// Sleep between retries of a blocked lossless send.
+const BACKPRESSURE_NAP: std::time::Duration = std::time::Duration::from_micros(50);
+
 impl StatePublisher {
     /// Opens the agent's services (creating them if this is the first process) and its ports.
     /// `ns` must be the namespace `node` was created in.
@@ -49,10 +54,15 @@ impl StatePublisher {
                     .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
                     .set_backpressure_handler(move |info: &iceoryx2::port::BackpressureInfo| {
                         if info.elapsed_time > stall {
-                            BackpressureAction::DiscardDataAndFail
-                        } else {
-                            BackpressureAction::Retry
+                            return BackpressureAction::DiscardDataAndFail;
                         }
+                        // iceoryx2 retries with 10,000 yields before it sleeps, which
+                        // starves the slow subscriber on a 2-core machine; after a
+                        // few quick retries, wait in short sleeps instead.
+                        if info.retries > BACKPRESSURE_SPINS {
+                            std::thread::sleep(BACKPRESSURE_NAP);
+                        }
+                        BackpressureAction::Retry
                     })
             }
             Delivery::Latest => builder.backpressure_strategy(BackpressureStrategy::DiscardData),

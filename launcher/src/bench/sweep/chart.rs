@@ -51,6 +51,14 @@ pub struct Chart {
     pub log_x: bool,
     pub log_y: bool,
     pub series: Vec<Series>,
+    /// Where the legend goes (inside the plot area, away from the data).
+    pub legend: Corner,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Corner {
+    TopLeft,
+    BottomRight,
 }
 
 fn escape(s: &str) -> String {
@@ -165,7 +173,7 @@ impl Chart {
         o
     }
 
-    /// Top left inside the plot, on a translucent white box.
+    /// In a corner of the plot, on a translucent white box.
     fn legend(&self, o: &mut String) {
         let longest = self
             .series
@@ -173,9 +181,12 @@ impl Chart {
             .map(|s| s.label.chars().count())
             .max()
             .unwrap_or(0);
-        let (x, y) = (LEFT + 6.0, TOP + 6.0);
         let box_w = 44.0 + 7.0 * longest as f64;
         let box_h = 6.0 + 16.0 * self.series.len() as f64;
+        let (x, y) = match self.legend {
+            Corner::TopLeft => (LEFT + 6.0, TOP + 6.0),
+            Corner::BottomRight => (WIDTH - RIGHT - 6.0 - box_w, HEIGHT - BOTTOM - 6.0 - box_h),
+        };
         let _ = writeln!(
             o,
             r##"<rect x="{x:.1}" y="{y:.1}" width="{box_w:.1}" height="{box_h:.1}" fill="white" fill-opacity="0.85" stroke="#bbbbbb"/>"##

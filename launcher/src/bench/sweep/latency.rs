@@ -8,7 +8,7 @@ use anyhow::{Context, bail};
 
 use crate::bench::throughput::launch::{run_captured, tail};
 
-pub fn run(dir: &Path) -> anyhow::Result<()> {
+pub fn run(exe: &Path, dir: &Path) -> anyhow::Result<()> {
     let json = dir.join("latency.json");
     let txt = dir.join("latency.txt");
     // No stale result of an earlier sweep may pass for this one's.
@@ -18,7 +18,6 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
                 .with_context(|| format!("cannot remove {}", old.display()))?;
         }
     }
-    let exe = std::env::current_exe().context("cannot find the formation executable")?;
     let mut cmd = Command::new(exe);
     cmd.args(["bench", "latency", "--quick", "--json"])
         .arg(&json);

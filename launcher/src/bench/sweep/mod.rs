@@ -20,6 +20,7 @@ use clap::Args;
 use formation_runtime::scenario::Shape;
 use serde::Serialize;
 
+use super::throughput::exe::Exe;
 use super::throughput::launch::check_interrupt;
 use super::throughput::{self, Throughput, write_json};
 use super::tree::{self, Tree};
@@ -99,9 +100,10 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<Exit> {
     let began = Instant::now();
     let machine = Machine::here();
     let mut failures = Vec::new();
-    let (throughputs, trees) = measure_all(&plan, &mut failures);
+    let exe = Exe::pinned()?;
+    let (throughputs, trees) = measure_all(exe.path(), &plan, &mut failures);
     let latency = if check_interrupt().is_ok() {
-        run_latency(&args.out)
+        run_latency(exe.path(), &args.out)
     } else {
         "skipped (interrupted)".into()
     };
@@ -140,7 +142,11 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<Exit> {
 }
 
 /// Every throughput and tree run of the plan, in size order; stops at an interrupt.
-fn measure_all(plan: &Plan, failures: &mut Vec<Failure>) -> (Vec<Throughput>, Vec<Tree>) {
+fn measure_all(
+    exe: &Path,
+    plan: &Plan,
+    failures: &mut Vec<Failure>,
+) -> (Vec<Throughput>, Vec<Tree>) {
     let total = plan.sizes.len() * (1 + TREE_SHAPES.len());
     let mut done = 0;
     let mut throughputs = Vec::new();
@@ -175,7 +181,7 @@ fn measure_all(plan: &Plan, failures: &mut Vec<Failure>) -> (Vec<Throughput>, Ve
             plan.steps
         );
         let go = step(what, failures, &mut || {
-            let t = throughput::measure(THROUGHPUT_SHAPE, n, plan.steps, SEED, plan.quick)?;
+            let t = throughput::measure(exe, THROUGHPUT_SHAPE, n, plan.steps, SEED, plan.quick)?;
             let line = format!(
                 "{:.3e} vehicle-steps/s = {:.2}% of simulate, start-up {:.2} s",
                 t.vehicle_steps_per_s,
@@ -191,7 +197,7 @@ fn measure_all(plan: &Plan, failures: &mut Vec<Failure>) -> (Vec<Throughput>, Ve
         for shape in TREE_SHAPES {
             let what = format!("tree {shape} {n} vehicles, {} s realtime", plan.seconds);
             let go = step(what, failures, &mut || {
-                let t = tree::measure(shape, n, plan.seconds, 1.0, SEED)?;
+                let t = tree::measure(exe, shape, n, plan.seconds, 1.0, SEED)?;
                 let line = format!(
                     "edge p99 {:.1} us, path p99 {:.1} us, misses {:.3}%, start-up {:.2} s",
                     t.worst_edge_p99_ns as f64 / 1e3,
@@ -211,9 +217,9 @@ fn measure_all(plan: &Plan, failures: &mut Vec<Failure>) -> (Vec<Throughput>, Ve
 }
 
 /// Runs `bench latency`; says how it went (a failure is recorded, not fatal).
-fn run_latency(dir: &Path) -> String {
+fn run_latency(exe: &Path, dir: &Path) -> String {
     eprintln!("sweep: bench latency --quick --json ...");
-    match latency::run(dir) {
+    match latency::run(exe, dir) {
         Ok(()) => {
             eprintln!("sweep: bench latency: wrote latency.json and latency.txt");
             "ok".into()

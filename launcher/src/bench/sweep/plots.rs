@@ -1,6 +1,6 @@
 //! The sweep's three charts: throughput vs N, start-up vs N, message age vs depth.
 
-use super::chart::{Chart, Series};
+use super::chart::{Chart, Corner, Series};
 use crate::bench::throughput::Throughput;
 use crate::bench::tree::Tree;
 
@@ -35,6 +35,7 @@ pub fn throughput(rows: &[Throughput]) -> String {
             Series::measured("launch (first step to last state recorded)", launch, false),
             Series::measured("simulate, one process (best repetition)", sim, false),
         ],
+        legend: Corner::TopLeft,
     }
     .svg()
 }
@@ -83,6 +84,7 @@ pub fn startup(throughput: &[Throughput], trees: &[Tree]) -> String {
         log_x: true,
         log_y: true,
         series,
+        legend: Corner::TopLeft,
     }
     .svg()
 }
@@ -146,6 +148,7 @@ pub fn latency(trees: &[Tree]) -> String {
         log_x: true,
         log_y: true,
         series,
+        legend: Corner::BottomRight,
     }
     .svg()
 }

@@ -14,7 +14,7 @@ pub(crate) mod sizing;
 mod table;
 pub(crate) mod tempdir;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
@@ -24,16 +24,12 @@ use serde::Serialize;
 use crate::exit::Exit;
 use baseline::Budget;
 
-/// What report.json `runtime.wall_s` misses of a deterministic run, in seconds.
+/// What report.json `runtime.wall_s` misses of a deterministic run, in seconds: nothing.
 ///
-/// The launcher broadcasts the start instant as "now + 50 ms" (`START_MARGIN` in
-/// launcher/src/launch/supervisor.rs, the realtime agents' common tick 0) and the
-/// monitor counts `wall_s` from that instant; deterministic agents do not wait for it
-/// but begin as soon as they read the broadcast. So the run from its first step to
-/// the last state recorded took `wall_s + 0.05` s, and a run shorter than 50 ms
-/// reports `wall_s = 0` (then only the bound `<= 0.05 s` is known). To be removed
-/// once the monitor counts deterministic runs from the broadcast.
-pub const START_OFFSET_S: f64 = 0.050;
+/// In deterministic mode the launcher's start instant is the broadcast itself (the
+/// realtime margin applies to realtime runs only), and the monitor counts `wall_s`
+/// from it, so `wall_s` is the run from its first step to the last state recorded.
+pub const START_OFFSET_S: f64 = 0.0;
 
 /// Steps of a run by default, and with `--quick`.
 pub const DEFAULT_STEPS: u64 = 600;
@@ -98,13 +94,13 @@ pub struct Throughput {
     pub ratio_to_simulate: f64,
     /// launch.json: first spawn to every agent connected.
     pub startup_s: f64,
-    /// First step to the last state recorded: report.json runtime.wall_s + 0.05 s
-    /// (see [`START_OFFSET_S`]).
+    /// First step to the last state recorded: report.json runtime.wall_s (see
+    /// [`START_OFFSET_S`]).
     pub wall_s: f64,
     /// report.json runtime.wall_s as the monitor wrote it.
     pub report_wall_s: f64,
-    /// The run was shorter than the start margin (report wall_s = 0): `wall_s` is an
-    /// upper bound and the rates of the launch are lower bounds.
+    /// The monitor reported wall_s = 0 (a run shorter than the clock's resolution):
+    /// the rates of the launch are then lower bounds.
     pub wall_s_is_bound: bool,
     /// launch.json: start broadcast to the last agent's exit.
     pub run_s: f64,
@@ -114,6 +110,7 @@ pub struct Throughput {
 
 /// One measurement: the launch, then the simulate baseline on the same scenario.
 pub fn measure(
+    exe: &Path,
     shape: Shape,
     agents: usize,
     steps: u64,
@@ -122,7 +119,7 @@ pub fn measure(
 ) -> anyhow::Result<Throughput> {
     let sized = sizing::sized(shape, agents, seed, steps)?;
     let label = format!("throughput-{shape}-{agents}");
-    let run = launch::launch(&label, &sized.text, launch::Mode::Deterministic)?;
+    let run = launch::launch(exe, &label, &sized.text, launch::Mode::Deterministic)?;
     let budget = if quick { Budget::QUICK } else { Budget::FULL };
     let sim = baseline::time_simulate(&sized.scenario, budget);
     let vehicle_steps = (agents as u64 * (steps + 1)) as f64;
@@ -162,7 +159,8 @@ pub fn run(args: &ThroughputArgs) -> anyhow::Result<Exit> {
         "bench throughput: launching a {shape} tree of {} vehicles for {steps} steps (deterministic) ...",
         args.agents
     );
-    let result = measure(shape, args.agents, steps, args.seed, args.quick)?;
+    let exe = exe::Exe::pinned()?;
+    let result = measure(exe.path(), shape, args.agents, steps, args.seed, args.quick)?;
     print!("{}", table::render(&result));
     if let Some(path) = &args.json {
         write_json(path, &result)?;
@@ -171,7 +169,7 @@ pub fn run(args: &ThroughputArgs) -> anyhow::Result<Exit> {
 }
 
 /// Writes `value` as pretty JSON, with a final newline.
-pub(crate) fn write_json(path: &std::path::Path, value: &impl Serialize) -> anyhow::Result<()> {
+pub(crate) fn write_json(path: &Path, value: &impl Serialize) -> anyhow::Result<()> {
     let text = serde_json::to_string_pretty(value)?;
     std::fs::write(path, text + "\n").with_context(|| format!("cannot write {}", path.display()))
 }

@@ -10,12 +10,13 @@
 mod depth;
 mod table;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use formation_runtime::scenario::Shape;
 use serde::Serialize;
 
+use super::throughput::exe::Exe;
 use super::throughput::launch::{self, Mode};
 use super::throughput::{sizing, write_json};
 use crate::exit::{BadInput, Exit};
@@ -109,6 +110,7 @@ fn scenario(
 }
 
 pub fn measure(
+    exe: &Path,
     shape: Shape,
     agents: usize,
     seconds: f64,
@@ -119,7 +121,7 @@ pub fn measure(
     let steps = sized.scenario.steps_total;
     let s = &sized.scenario;
     let label = format!("tree-{shape}-{agents}");
-    let run = launch::launch(&label, &sized.text, Mode::Realtime { speed })?;
+    let run = launch::launch(exe, &label, &sized.text, Mode::Realtime { speed })?;
     let edges = depth::edges(s, &run.runtime.edges)?;
     let levels = depth::levels(s, &edges);
     let edge_steps = agents as u64 * (steps + 1);
@@ -159,7 +161,15 @@ pub fn run(args: &TreeArgs) -> anyhow::Result<Exit> {
         "bench tree: launching a {shape} tree of {} vehicles for {} s of scenario time at speed {} (realtime) ...",
         args.agents, args.seconds, args.speed
     );
-    let result = measure(shape, args.agents, args.seconds, args.speed, args.seed)?;
+    let exe = Exe::pinned()?;
+    let result = measure(
+        exe.path(),
+        shape,
+        args.agents,
+        args.seconds,
+        args.speed,
+        args.seed,
+    )?;
     print!("{}", table::render(&result));
     if let Some(path) = &args.json {
         write_json(path, &result)?;
