@@ -48,6 +48,21 @@ pub fn render(report: &Report, out_dir: &Path) -> String {
         report.tolerance,
         if report.passed { "PASSED" } else { "FAILED" }
     );
+    let runtime = report.runtime.as_ref();
+    let worst = runtime.and_then(|rt| rt.edges.iter().max_by_key(|e| e.p99_ns));
+    if let (Some(rt), Some(worst)) = (runtime, worst) {
+        let mut p50: Vec<u64> = rt.edges.iter().map(|e| e.p50_ns).collect();
+        p50.sort_unstable();
+        let misses: u64 = rt.edges.iter().map(|e| e.deadline_misses).sum();
+        let _ = writeln!(
+            s,
+            "message age: median edge p50 {:.1} us; worst edge p99 {:.1} us ({} -> {}); deadline misses {misses} (edge-steps with no parent sample newer than 2 dt)",
+            p50[p50.len() / 2] as f64 / 1e3,
+            worst.p99_ns as f64 / 1e3,
+            worst.parent,
+            worst.child,
+        );
+    }
     let _ = write!(s, "outputs: {}", out_dir.display());
     s
 }
