@@ -181,9 +181,7 @@ impl Supervisor<'_> {
                 .map_or(Instant::now() + TICK, |d| d.min(Instant::now() + TICK));
             match self.next_event(Some(wake))? {
                 None => {}
-                Some(Event::Line { index, line }) => {
-                    self.on_line(index, &line, progress, &mut injector)?
-                }
+                Some(Event::Line { index, line }) => self.on_line(index, &line, progress),
                 Some(Event::Ended { index, ended }) => self.on_ended(index, ended)?,
             }
         }
@@ -278,13 +276,7 @@ impl Supervisor<'_> {
         }
     }
 
-    fn on_line(
-        &mut self,
-        index: usize,
-        line: &str,
-        progress: &mut Progress,
-        injector: &mut Injector,
-    ) -> anyhow::Result<()> {
+    fn on_line(&mut self, index: usize, line: &str, progress: &mut Progress) {
         if line == "ready" {
             // A restarted agent: give it the run's start instant and what changed since.
             if let Some(start) = self.start_ns {
@@ -324,8 +316,6 @@ impl Supervisor<'_> {
                 }
             }
         }
-        let _ = injector;
-        Ok(())
     }
 
     /// The record is complete: the agents that linger after their last state may
