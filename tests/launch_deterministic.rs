@@ -102,47 +102,49 @@ fn a_64_vehicle_tree_of_depth_5_launches_bit_identical_to_simulate() {
 
 #[test]
 fn two_simultaneous_launches_both_pass() {
+    // Realtime at speed 4 (2.5 s each), so the two runs certainly overlap; then the
+    // same deterministically, where both must also give the simulator's bits.
     let dirs = [TestDir::new("twin-a"), TestDir::new("twin-b")];
     let example = scenario("paper-example-3.toml");
-    let children: Vec<_> = dirs
-        .iter()
-        .map(|d| {
-            std::process::Command::new(FORMATION)
-                .args([
-                    "launch",
-                    example.to_str().unwrap(),
-                    "--out",
-                    d.path("out").to_str().unwrap(),
-                ])
-                .output()
-        })
-        .collect();
-    // The two launches above ran one after the other; now truly at once:
-    let handles: Vec<_> = dirs
-        .iter()
-        .map(|d| {
-            std::process::Command::new(FORMATION)
-                .args([
-                    "launch",
-                    example.to_str().unwrap(),
-                    "--out",
-                    d.path("parallel").to_str().unwrap(),
-                ])
-                .stdout(std::process::Stdio::null())
-                .stderr(std::process::Stdio::piped())
-                .spawn()
-                .expect("starting a launch")
-        })
-        .collect();
-    for out in children {
-        assert_eq!(code(&out.unwrap()), 0);
+    for (mode, name) in [("realtime", "rt"), ("deterministic", "det")] {
+        let handles: Vec<_> = dirs
+            .iter()
+            .map(|d| {
+                std::process::Command::new(FORMATION)
+                    .args([
+                        "launch",
+                        example.to_str().unwrap(),
+                        "--mode",
+                        mode,
+                        "--speed",
+                        "4",
+                    ])
+                    .arg("--out")
+                    .arg(d.path(name))
+                    .stdout(std::process::Stdio::null())
+                    .stderr(std::process::Stdio::piped())
+                    .spawn()
+                    .expect("starting a launch")
+            })
+            .collect();
+        for (h, d) in handles.into_iter().zip(&dirs) {
+            let out = h.wait_with_output().unwrap();
+            assert_eq!(
+                code(&out),
+                0,
+                "{mode}: simultaneous launch failed: {}",
+                stderr(&out)
+            );
+            assert_eq!(json(&d.path(name).join("report.json"))["passed"], true);
+            assert_nothing_left(&d.path(name));
+        }
+        let ids: Vec<_> = dirs
+            .iter()
+            .map(|d| json(&d.path(name).join("run.json"))["run_id"].clone())
+            .collect();
+        assert_ne!(ids[0], ids[1], "each run has its own namespace");
     }
-    for (h, d) in handles.into_iter().zip(&dirs) {
-        let out = h.wait_with_output().unwrap();
-        assert_eq!(code(&out), 0, "parallel launch failed: {}", stderr(&out));
-        assert_nothing_left(&d.path("parallel"));
-    }
-    let a = std::fs::read(dirs[0].path("parallel").join("trajectory.csv")).unwrap();
-    let b = std::fs::read(dirs[1].path("parallel").join("trajectory.csv")).unwrap();
-    assert!(a == b, "the two simultaneous runs differ");
+    let a = std::fs::read(dirs[0].path("det").join("trajectory.csv")).unwrap();
+    let b = std::fs::read(dirs[1].path("det").join("trajectory.csv")).unwrap();
+    assert!(a == b, "the two simultaneous deterministic runs differ");
 }
