@@ -16,6 +16,10 @@ use crate::{AgentError, launcher_link};
 use formation_runtime::control::kinematics::propagate;
 use formation_runtime::transport::{StateMsg, StateSubscriber, monotonic_ns};
 
+/// How long past its tick a vehicle waits for its parent's state of the same step,
+/// as a fraction of the period.
+const PATIENCE: f64 = 0.25;
+
 /// The parent's newest valid sample and how old it was on arrival.
 struct Latest {
     msg: StateMsg,
@@ -37,12 +41,19 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper, pacer: Pacer) -> Result<(), Ag
             }
         }
         let tick = pacer.tick_ns(step);
+        // At its tick a vehicle takes its parent's newest state; if the parent's state
+        // of this very step is not in yet, it waits for it a quarter period at most,
+        // then goes on with what it has, extrapolated.
+        let patience = tick + (pacer.period_ns() * PATIENCE) as u64;
         loop {
             receive(&v.subscription, &mut latest)?;
-            if monotonic_ns() >= tick {
+            let now = monotonic_ns();
+            let current = latest.as_ref().is_some_and(|l| l.msg.step >= step);
+            if (now >= tick && current) || now >= patience {
                 break;
             }
-            v.waiter.wait_until(&[&v.subscription], tick)?;
+            let until = if now < tick { tick } else { patience };
+            v.waiter.wait_until(&[&v.subscription], until)?;
         }
         let (pose, twist, input_step, input_age_ns) = match &latest {
             Some(l) => {
