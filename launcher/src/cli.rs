@@ -7,7 +7,13 @@ use clap::{Parser, Subcommand};
 /// Exit codes: 0 passed, 1 a terminal error exceeds the tolerance, 2 bad input or
 /// usage, 3 runtime failure.
 #[derive(Debug, Parser)]
-#[command(name = "formation", version, about, long_about = None)]
+#[command(
+    name = "formation",
+    version,
+    about,
+    long_about = None,
+    after_help = "Exit codes: 0 passed, 1 a terminal error exceeds the tolerance, 2 bad input or usage, 3 runtime failure."
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
