@@ -34,7 +34,6 @@ impl Endpoint {
     ) -> Result<StatePublisher, AgentError> {
         let name = scenario.parent_id(agent);
         Ok(StatePublisher::create(
-            &self.ns,
             &self.node,
             name,
             &limits_of(scenario, agent, mode),
@@ -50,7 +49,6 @@ impl Endpoint {
     ) -> Result<StateSubscriber, AgentError> {
         let name = scenario.parent_id(agent);
         Ok(StateSubscriber::open(
-            &self.ns,
             &self.node,
             name,
             &limits_of(scenario, agent, mode),

@@ -22,11 +22,11 @@ fn lossless_blocks_publisher_thread() {
     };
     {
         let node = ns.create_node("sub").expect("node");
-        let sub = StateSubscriber::open(ns, &node, "a", &lim).expect("sub");
+        let sub = StateSubscriber::open(&node, "a", &lim).expect("sub");
         let ns2 = ns.clone();
         let t = std::thread::spawn(move || {
             let node = ns2.create_node("pub").expect("node");
-            let p = StatePublisher::create(&ns2, &node, "a", &lim).expect("pub");
+            let p = StatePublisher::create(&node, "a", &lim).expect("pub");
             while p.subscribers() == 0 {
                 std::thread::sleep(Duration::from_millis(1));
             }

@@ -45,7 +45,7 @@ fn child_entry() {
     let marker: f64 = env("FT_MARKER").parse().expect("marker");
     let lim = limits(&env("FT_DELIVERY"), env_usize("FT_BUFFER"), batch);
     let node = ns.create_node(&format!("pub-{agent}")).expect("node");
-    let publisher = StatePublisher::create(&ns, &node, &agent, &lim).expect("publisher");
+    let publisher = StatePublisher::create(&node, &agent, &lim).expect("publisher");
     println!("@@READY");
     // Start-up handshake: samples sent before a subscriber connects are lost.
     let subs = env_usize("FT_SUBS");
@@ -76,7 +76,7 @@ fn stuck_subscriber() {
     let ns = RunNamespace::new(&env("FT_RUN")).expect("namespace");
     let lim = limits("lossless", env_usize("FT_BUFFER"), env_usize("FT_BATCH"));
     let node = ns.create_node("stuck").expect("node");
-    let sub = StateSubscriber::open(&ns, &node, &env("FT_AGENT"), &lim).expect("subscriber");
+    let sub = StateSubscriber::open(&node, &env("FT_AGENT"), &lim).expect("subscriber");
     assert!(wait_for(Duration::from_secs(20), || sub
         .connect()
         .expect("connect")));
@@ -111,8 +111,7 @@ fn spawn_publisher(
 
 /// Receives until `n` states arrived (or panics after `timeout`), sleeping `slow` per drain.
 fn collect(sub: &StateSubscriber, n: usize, slow: Duration, timeout: Duration) -> Vec<StateMsg> {
-    let ns = RunNamespace::fresh();
-    let waiter = Waiter::new(&ns).expect("waiter");
+    let waiter = Waiter::new().expect("waiter");
     let mut got = Vec::with_capacity(n);
     let end = Instant::now() + timeout;
     while got.len() < n {
@@ -166,7 +165,7 @@ fn lossless_slow_subscriber_gets_every_state() {
     let lim = limits("lossless", 4, 7);
     {
         let node = ns.create_node("sub").expect("node");
-        let sub = StateSubscriber::open(ns, &node, "a0", &lim).expect("subscriber");
+        let sub = StateSubscriber::open(&node, "a0", &lim).expect("subscriber");
         let mut child = spawn_publisher(ns, "a0", 10_000, 7, "lossless", 4, 0.0);
         let got = collect(
             &sub,
@@ -193,7 +192,7 @@ fn latest_overwrites_oldest_and_never_blocks() {
     let lim = limits("latest", 4, 10);
     {
         let node = ns.create_node("sub").expect("node");
-        let sub = StateSubscriber::open(ns, &node, "a0", &lim).expect("subscriber");
+        let sub = StateSubscriber::open(&node, "a0", &lim).expect("subscriber");
         let mut child = spawn_publisher(ns, "a0", 10_000, 10, "latest", 4, 0.0);
         // The handshake needs the subscriber side active until its port exists.
         assert!(wait_for(Duration::from_secs(20), || sub
@@ -221,9 +220,9 @@ fn namespaces_are_isolated() {
     {
         let node_a = ns_a.create_node("a").expect("node a");
         let node_b = ns_b.create_node("b").expect("node b");
-        let sub_a = StateSubscriber::open(ns_a, &node_a, "x", &lim).expect("sub a");
-        let sub_b = StateSubscriber::open(ns_b, &node_b, "x", &lim).expect("sub b");
-        let pub_a = StatePublisher::create(ns_a, &node_a, "x", &lim).expect("pub a");
+        let sub_a = StateSubscriber::open(&node_a, "x", &lim).expect("sub a");
+        let sub_b = StateSubscriber::open(&node_b, "x", &lim).expect("sub b");
+        let pub_a = StatePublisher::create(&node_a, "x", &lim).expect("pub a");
         let mut child = spawn_publisher(ns_b, "x", 50, 5, "lossless", 16, 2000.0);
         child.expect_line("@@READY", Duration::from_secs(20));
         assert!(sub_a.connect().expect("connect a"), "sub a sees pub a");
@@ -258,7 +257,7 @@ fn killed_publisher_is_cleaned_up_and_wiped() {
     let lim = limits("lossless", 4, 3);
     {
         let node = ns.create_node("sub").expect("node");
-        let sub = StateSubscriber::open(ns, &node, "a0", &lim).expect("subscriber");
+        let sub = StateSubscriber::open(&node, "a0", &lim).expect("subscriber");
         let mut child = spawn_publisher(ns, "a0", u64::MAX / 2, 3, "lossless", 4, 0.0);
         let got = collect(&sub, 300, Duration::ZERO, Duration::from_secs(30));
         assert_stream(&got[..300], 0, 0.0);
@@ -293,7 +292,7 @@ fn clean_run_leaves_nothing_after_wipe() {
     let lim = limits("lossless", 16, 4);
     {
         let node = ns.create_node("sub").expect("node");
-        let sub = StateSubscriber::open(ns, &node, "a0", &lim).expect("subscriber");
+        let sub = StateSubscriber::open(&node, "a0", &lim).expect("subscriber");
         let mut child = spawn_publisher(ns, "a0", 100, 4, "lossless", 16, 0.0);
         let got = collect(&sub, 100, Duration::ZERO, Duration::from_secs(20));
         assert_stream(&got, 0, 0.0);
@@ -322,7 +321,7 @@ fn stuck_subscriber_stalls_lossless_publisher_for_bounded_time() {
     };
     {
         let node = ns.create_node("pub").expect("node");
-        let publisher = StatePublisher::create(ns, &node, "a0", &lim).expect("publisher");
+        let publisher = StatePublisher::create(&node, "a0", &lim).expect("publisher");
         let mut child = ChildGuard::spawn(
             ENTRY,
             "stuck-subscriber",

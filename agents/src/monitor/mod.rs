@@ -43,7 +43,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
         .map(|a| endpoint.subscriber(scenario, a, config.mode))
         .collect::<Result<Vec<StateSubscriber>, _>>()?;
     let refs: Vec<&StateSubscriber> = subs.iter().collect();
-    let waiter = Waiter::new(&endpoint.ns)?;
+    let waiter = Waiter::new()?;
     if !config.resume {
         handshake(scenario, None, &refs)?;
     }

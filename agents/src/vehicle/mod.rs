@@ -78,7 +78,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     let endpoint = Endpoint::join(config)?;
     let subscription = endpoint.subscriber(scenario, parent, config.mode)?;
     let publisher = endpoint.publisher(scenario, Parent::Vehicle(k), config.mode)?;
-    let waiter = Waiter::new(&endpoint.ns)?;
+    let waiter = Waiter::new()?;
     if !config.resume {
         handshake(
             scenario,

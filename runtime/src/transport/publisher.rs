@@ -8,9 +8,7 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
 
 use super::services::{self, EventService, StateService, event_ids};
-use super::{
-    Delivery, RunNamespace, ServiceLimits, StateMsg, StateSubscriber, TransportError, monotonic_ns,
-};
+use super::{Delivery, ServiceLimits, StateMsg, StateSubscriber, TransportError, monotonic_ns};
 
 /// Publishes one agent's states on `state/<agent>` and notifies `state/<agent>/ev` after each send.
 #[derive(Debug)]
@@ -31,15 +29,13 @@ const BACKPRESSURE_SPINS: u64 = 64;
 const BACKPRESSURE_NAP: std::time::Duration = std::time::Duration::from_micros(50);
 
 impl StatePublisher {
-    /// Opens the agent's services (creating them if this is the first process) and its ports.
-    /// `ns` must be the namespace `node` was created in.
+    /// Opens the agent's services (creating them if this is the first process) and its ports,
+    /// in the namespace `node` was created in.
     pub fn create(
-        ns: &RunNamespace,
         node: &Node<ipc::Service>,
         agent: &str,
         limits: &ServiceLimits,
     ) -> Result<Self, TransportError> {
-        let _ = ns;
         let (name, service) = services::open_state(node, agent, limits)?;
         let (ev_name, events) = services::open_event(node, agent, limits)?;
         let builder = service

@@ -7,7 +7,7 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
 use super::services::{self, EventService, StateService};
-use super::{RunNamespace, ServiceLimits, StateMsg, TransportError};
+use super::{ServiceLimits, StateMsg, TransportError};
 
 /// Subscribes to `state/<agent>` and listens on `state/<agent>/ev`.
 ///
@@ -33,15 +33,13 @@ pub struct StateSubscriber {
 }
 
 impl StateSubscriber {
-    /// Opens the agent's services (creating them if this process is first) and its ports.
-    /// `ns` must be the namespace `node` was created in.
+    /// Opens the agent's services (creating them if this process is first) and its ports,
+    /// in the namespace `node` was created in.
     pub fn open(
-        ns: &RunNamespace,
         node: &Node<ipc::Service>,
         agent: &str,
         limits: &ServiceLimits,
     ) -> Result<Self, TransportError> {
-        let _ = ns;
         let (name, service) = services::open_state(node, agent, limits)?;
         let (ev_name, events) = services::open_event(node, agent, limits)?;
         // The listener first: a publisher appearing after this point wakes our waiter

@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use iceoryx2::prelude::FileDescriptorBased;
 
-use super::{RunNamespace, StateSubscriber, TransportError, monotonic_ns};
+use super::{StateSubscriber, TransportError, monotonic_ns};
 
 /// Waits on the listeners of a set of [`StateSubscriber`]s.
 ///
@@ -38,9 +38,8 @@ fn os_error(what: &str) -> TransportError {
 }
 
 impl Waiter {
-    /// A waiter for processes of `ns` (the namespace is not needed by the waiter itself).
-    pub fn new(ns: &RunNamespace) -> Result<Self, TransportError> {
-        let _ = ns;
+    /// A waiter over an epoll set and a timer of its own.
+    pub fn new() -> Result<Self, TransportError> {
         // SAFETY: plain syscalls; the returned descriptors are owned below.
         let epoll = unsafe { libc::epoll_create1(libc::EPOLL_CLOEXEC) };
         if epoll < 0 {

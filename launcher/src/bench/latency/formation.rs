@@ -66,13 +66,13 @@ pub fn ping(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<u6
     }
     let lim = limits();
     let node = ns.create_node("ping")?;
-    let tx = StatePublisher::create(ns, &node, "ping", &lim)?;
-    let rx = StateSubscriber::open(ns, &node, "pong", &lim)?;
+    let tx = StatePublisher::create(&node, "ping", &lim)?;
+    let rx = StateSubscriber::open(&node, "pong", &lim)?;
     let mut peer = Peer::spawn(ns, Transport::Formation, wait, plan)?;
     wait_ready(&mut peer, SETUP_TIMEOUT, "the peer's ports", || {
         Ok(rx.connect()? && tx.subscribers() >= 1)
     })?;
-    let waiter = Waiter::new(ns)?;
+    let waiter = Waiter::new()?;
     let mut one_way = Vec::with_capacity(plan.samples);
     for i in 0..plan.count() as u64 {
         let msg = StateMsg::new(i, i as f64, Se2::IDENTITY, Twist::ZERO);
@@ -97,10 +97,10 @@ pub fn ping(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<u6
 pub fn pong(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<()> {
     let lim = limits();
     let node = ns.create_node("pong")?;
-    let rx = StateSubscriber::open(ns, &node, "ping", &lim)?;
-    let tx = StatePublisher::create(ns, &node, "pong", &lim)?;
+    let rx = StateSubscriber::open(&node, "ping", &lim)?;
+    let tx = StatePublisher::create(&node, "pong", &lim)?;
     tx.await_subscribers(1, &[&rx], SETUP_TIMEOUT)?;
-    let waiter = Waiter::new(ns)?;
+    let waiter = Waiter::new()?;
     for _ in 0..plan.count() {
         let msg = recv(&rx, &waiter, wait, plan.spin)?;
         tx.publish(&[msg])?;
