@@ -23,6 +23,29 @@ impl Role {
     }
 }
 
+impl std::fmt::Display for Role {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Role {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Role, String> {
+        [Role::Reference, Role::Vehicle, Role::Monitor]
+            .into_iter()
+            .find(|r| r.name() == s)
+            .ok_or_else(|| format!("{s:?} is not a role (reference, vehicle, monitor)"))
+    }
+}
+
+impl serde::Serialize for Role {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
 /// Deterministic dataflow, or paced by CLOCK_MONOTONIC.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
@@ -62,6 +85,8 @@ pub struct AgentConfig {
     /// Reference, deterministic mode: publish only up to the step the launcher
     /// allows (`allow <step>`), so that injected faults land at a chosen step.
     pub gated: bool,
+    /// Test only: how long to sleep before connecting (a slow start-up).
+    pub startup_delay: std::time::Duration,
 }
 
 impl AgentConfig {

@@ -1,33 +1,11 @@
-//! The agent's side of the launcher's control pipe (stdin/stdout, one line each).
-//!
-//! Agent to launcher: `ready` once its ports are connected, `resumed <step>` after a
-//! restarted agent published again, `progress <done> <total>` (monitor), `done`.
-//! Launcher to agent: `start <ns>` (the common CLOCK_MONOTONIC start instant),
-//! `reparent <vehicle> <parent> <x> <y> <cos> <sin>` (new parent and e*), `lost <id>`.
-//! A closed stdin means the launcher is gone: the agent exits at once.
+//! The agent's side of the launcher's control pipe (stdin/stdout, one line each; the
+//! lines are [`AgentLine`] and [`Order`], see [`crate::protocol`]). A closed stdin
+//! means the launcher is gone: the agent exits at once.
 
 use crate::AgentError;
-use formation_runtime::lie::Se2;
+pub use crate::protocol::{AgentLine, Order};
 use std::io::{BufRead, Write};
 use std::sync::mpsc::{self, Receiver};
-
-/// What the launcher tells a running agent.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Order {
-    Start(u64),
-    /// `vehicle` now follows `parent` with desired configuration `desired`.
-    Reparent {
-        vehicle: String,
-        parent: String,
-        desired: Se2,
-    },
-    /// `id` died for good (reparent policy).
-    Lost(String),
-    /// Deterministic fault injection: the reference may publish up to this step.
-    Allow(u64),
-    /// The monitor has every state: the agent may tear down and exit.
-    Finish,
-}
 
 /// Exit code of an agent whose launcher vanished.
 pub const ORPHANED: i32 = 4;
@@ -45,7 +23,7 @@ impl LauncherLink {
             .spawn(move || {
                 for line in std::io::stdin().lock().lines() {
                     let Ok(line) = line else { break };
-                    if let Some(order) = parse(&line) {
+                    if let Ok(order) = line.parse::<Order>() {
                         if tx.send(order).is_err() {
                             return;
                         }
@@ -60,7 +38,7 @@ impl LauncherLink {
 
     /// Tells the launcher this agent is connected and waits for the common start instant.
     pub fn ready_then_wait_for_start(&self, pending: &mut Vec<Order>) -> Result<u64, AgentError> {
-        say("ready")?;
+        say(AgentLine::Ready)?;
         loop {
             match self.orders.recv() {
                 Ok(Order::Start(ns)) => return Ok(ns),
@@ -97,64 +75,10 @@ impl LauncherLink {
     }
 }
 
-fn parse(line: &str) -> Option<Order> {
-    let mut words = line.split_whitespace();
-    match words.next()? {
-        "start" => words.next()?.parse().ok().map(Order::Start),
-        "lost" => words.next().map(|id| Order::Lost(id.to_string())),
-        "allow" => words.next()?.parse().ok().map(Order::Allow),
-        "finish" => Some(Order::Finish),
-        "reparent" => {
-            let vehicle = words.next()?.to_string();
-            let parent = words.next()?.to_string();
-            let mut n = || words.next().and_then(|w| w.parse::<f64>().ok());
-            let (x, y, cos, sin) = (n()?, n()?, n()?, n()?);
-            Some(Order::Reparent {
-                vehicle,
-                parent,
-                desired: Se2 { cos, sin, x, y },
-            })
-        }
-        _ => None,
-    }
-}
-
-/// The `reparent` line for the launcher to send (floats round-trip exactly).
-pub fn reparent_line(vehicle: &str, parent: &str, desired: &Se2) -> String {
-    format!(
-        "reparent {vehicle} {parent} {} {} {} {}",
-        desired.x, desired.y, desired.cos, desired.sin
-    )
-}
-
 /// Writes one line to the launcher.
-pub fn say(line: &str) -> Result<(), AgentError> {
+pub fn say(line: AgentLine) -> Result<(), AgentError> {
     let mut out = std::io::stdout().lock();
     writeln!(out, "{line}")
         .and_then(|()| out.flush())
         .map_err(AgentError::LauncherLink)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn reparent_orders_round_trip_bit_for_bit() {
-        let e = Se2::new(-1.25, 2.0 / 3.0, 0.1149);
-        let order = parse(&reparent_line("v4", "v1", &e)).expect("parses");
-        assert_eq!(
-            order,
-            Order::Reparent {
-                vehicle: "v4".into(),
-                parent: "v1".into(),
-                desired: e
-            }
-        );
-        assert_eq!(parse("start 123"), Some(Order::Start(123)));
-        assert_eq!(parse("lost v3"), Some(Order::Lost("v3".into())));
-        assert_eq!(parse("allow 42"), Some(Order::Allow(42)));
-        assert_eq!(parse("reparent v4 v1 1 2"), None);
-        assert_eq!(parse("bogus"), None);
-    }
 }

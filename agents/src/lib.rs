@@ -6,7 +6,7 @@
 //! - [`vehicle`]: subscribes to its parent, evaluates its law, publishes.
 //! - [`monitor`]: subscribes to everyone, records, judges, writes the outputs.
 //! - [`ports`]: where a process opens its ports and waits for its subscribers.
-//! - [`launcher_link`]: the one-line protocol on stdin/stdout with the launcher.
+//! - [`launcher_link`] and [`protocol`]: the one-line protocol on stdin/stdout with the launcher.
 
 pub mod config;
 mod error;
@@ -17,6 +17,7 @@ pub mod monitor;
 pub mod outlet;
 pub mod pacing;
 pub mod ports;
+pub mod protocol;
 pub mod reference;
 pub mod topology;
 pub mod vehicle;
@@ -33,6 +34,7 @@ pub const LINGER: std::time::Duration = std::time::Duration::from_secs(30);
 /// Runs one agent process to completion.
 pub fn run(config: &AgentConfig) -> Result<(), AgentError> {
     lifecycle::die_with_launcher(config.launcher_pid)?;
+    std::thread::sleep(config.startup_delay);
     let scenario = scenario::load(&config.scenario)?;
     match config.role {
         Role::Reference => reference::run(config, &scenario),

@@ -10,7 +10,7 @@ use crate::ports::{Endpoint, handshake};
 use crate::{AgentError, launcher_link};
 use formation_runtime::control::kinematics::propagate;
 use formation_runtime::scenario::{Parent, Scenario};
-use formation_runtime::transport::StateMsg;
+use formation_runtime::transport::{StateMsg, monotonic_ns};
 
 pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
     let link = LauncherLink::connect()?;
@@ -54,7 +54,10 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             batch.clear();
             if !announced {
                 announced = true;
-                launcher_link::say(&format!("resumed {step}"))?;
+                launcher_link::say(launcher_link::AgentLine::Resumed {
+                    step,
+                    at_ns: monotonic_ns(),
+                })?;
             }
         }
     }

@@ -12,7 +12,7 @@ mod stalls;
 
 use crate::config::{AgentConfig, Mode};
 use crate::inbox::Inbox;
-use crate::launcher_link::{LauncherLink, Order};
+use crate::launcher_link::{AgentLine, LauncherLink, Order};
 use crate::pacing::Pacer;
 use crate::ports::{Endpoint, handshake};
 use crate::topology::{agent_of, agents, initial_state};
@@ -111,12 +111,18 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
         }
         let done = recorder.slowest((0..subs.len()).filter(|&a| !lost[a]));
         if config.resume && reported == 0 && done > 0 {
-            launcher_link::say(&format!("resumed {done}"))?;
+            launcher_link::say(AgentLine::Resumed {
+                step: done,
+                at_ns: monotonic_ns(),
+            })?;
         }
         if done > reported {
             reported = done;
             last_progress = now;
-            launcher_link::say(&format!("progress {done} {}", scenario.steps_total + 1))?;
+            launcher_link::say(AgentLine::Progress {
+                done,
+                total: scenario.steps_total + 1,
+            })?;
         }
         let all_in = (0..subs.len()).all(|a| lost[a] || recorder.complete(a));
         match config.mode {
@@ -160,7 +166,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
         },
     });
     write_outputs(&config.out, &judged, &recorder.trajectory, &report)?;
-    launcher_link::say("done")
+    launcher_link::say(AgentLine::Done)
 }
 
 /// Samples of agent `a` rejected by the monitor.

@@ -6,9 +6,10 @@
 use super::stepper::Stepper;
 use super::{Vehicle, misbehave};
 use crate::inbox::Inbox;
+use crate::launcher_link::AgentLine;
 use crate::topology::initial_state;
 use crate::{AgentError, launcher_link};
-use formation_runtime::transport::StateMsg;
+use formation_runtime::transport::{StateMsg, monotonic_ns};
 use std::time::{Duration, Instant};
 
 /// How long a stage waits for its parent's next state before declaring it stalled.
@@ -59,7 +60,10 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper) -> Result<(), AgentError> {
             last_progress = Instant::now();
             if resumed && !announced {
                 announced = true;
-                launcher_link::say(&format!("resumed {}", stepper.next - 1))?;
+                launcher_link::say(AgentLine::Resumed {
+                    step: stepper.next - 1,
+                    at_ns: monotonic_ns(),
+                })?;
             }
         } else if last_progress.elapsed() > STALL_TIMEOUT {
             return Err(AgentError::Stalled(format!(

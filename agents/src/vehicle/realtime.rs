@@ -10,6 +10,7 @@
 
 use super::stepper::Stepper;
 use super::{Vehicle, misbehave};
+use crate::launcher_link::AgentLine;
 use crate::pacing::Pacer;
 use crate::topology::initial_state;
 use crate::{AgentError, launcher_link};
@@ -30,7 +31,10 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper, pacer: Pacer) -> Result<(), Ag
     let total = v.scenario.steps_total;
     if v.config.resume && stepper.next > 0 {
         coast_through_downtime(v, &mut stepper, &pacer)?;
-        launcher_link::say(&format!("resumed {}", stepper.next.saturating_sub(1)))?;
+        launcher_link::say(AgentLine::Resumed {
+            step: stepper.next.saturating_sub(1),
+            at_ns: monotonic_ns(),
+        })?;
     }
     let mut latest: Option<Latest> = None;
     while stepper.next <= total {

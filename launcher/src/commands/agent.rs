@@ -55,6 +55,9 @@ pub struct AgentArgs {
     /// nan, non-rigid, layout, backwards.
     #[arg(long, value_parser = parse_misbehave)]
     pub misbehave: Option<Misbehave>,
+    /// Test only: sleep this long before connecting (a slow start-up).
+    #[arg(long, default_value_t = 0)]
+    pub startup_delay_ms: u64,
 }
 
 fn parse_misbehave(s: &str) -> Result<Misbehave, String> {
@@ -87,6 +90,7 @@ pub fn run(args: &AgentArgs) -> anyhow::Result<Exit> {
         resume: args.resume,
         misbehave: args.misbehave,
         gated: args.gated,
+        startup_delay: std::time::Duration::from_millis(args.startup_delay_ms),
     };
     formation_agents::run(&config)
         .map_err(|e| anyhow::anyhow!("{} {}: {e}", config.role.name(), config.id))?;

@@ -1,9 +1,12 @@
-//! `formation clean`: removes what dead runs left in /dev/shm and iceoryx2's folders,
-//! never touching a run whose launcher (or, for runs without one, any node) lives.
+//! `formation clean`: removes what this user's dead runs left in /dev/shm and in
+//! iceoryx2's folders. A run is alive while its launcher holds the lock on its
+//! owner record (whatever PID namespace it lives in); other users' files are never
+//! looked at; odd entries (symbolic links, folders named like shared memory,
+//! unparsable records) and files that cannot be removed are reported, never fatal.
 
 use crate::exit::Exit;
 use clap::Args;
-use formation_runtime::transport::{RunNamespace, runs_on_machine};
+use formation_runtime::transport::{Liveness, Oddity, RunNamespace, runs_of_this_user};
 
 #[derive(Debug, Args)]
 pub struct CleanArgs {
@@ -18,53 +21,96 @@ pub struct Cleaned {
     pub runs: usize,
     pub files: usize,
     pub kept_alive: usize,
+    /// Entries left alone, and files that could not be removed, with the reason.
+    pub skipped: Vec<Oddity>,
 }
 
-/// Wipes every run on this machine whose owner is dead.
-pub fn clean_dead_runs(dry_run: bool) -> anyhow::Result<Cleaned> {
+impl Cleaned {
+    /// One line per entry left alone.
+    pub fn report_skipped(&self) -> Vec<String> {
+        self.skipped
+            .iter()
+            .map(|o| format!("left alone: {}: {}", o.path.display(), o.why))
+            .collect()
+    }
+}
+
+/// Wipes every run of this user whose launcher is dead.
+pub fn clean_dead_runs(dry_run: bool) -> Cleaned {
     let mut done = Cleaned::default();
-    for ns in runs_on_machine() {
-        if alive(&ns)? {
-            done.kept_alive += 1;
-            continue;
+    for candidate in runs_of_this_user() {
+        let ns = match candidate {
+            Ok(ns) => ns,
+            Err(odd) => {
+                done.skipped.push(odd);
+                continue;
+            }
+        };
+        match alive(&ns) {
+            Err(odd) => {
+                done.skipped.push(odd);
+                continue;
+            }
+            Ok(true) => {
+                done.kept_alive += 1;
+                continue;
+            }
+            Ok(false) => {}
         }
         done.runs += 1;
         if dry_run {
             done.files += ns.leftovers().len();
             continue;
         }
-        ns.remove_dead_nodes()?;
-        done.files += ns.wipe()?;
-        ns.release();
+        if let Err(e) = ns.remove_dead_nodes() {
+            done.skipped.push(Oddity {
+                path: ns.root().to_path_buf(),
+                why: format!("iceoryx2's cleanup of its dead nodes failed: {e}"),
+            });
+        }
+        let wiped = ns.wipe_all();
+        done.files += wiped.removed;
+        done.skipped.extend(wiped.failed);
+        done.skipped.extend(ns.remove_records());
     }
-    Ok(done)
+    done
 }
 
 /// A run without an owner record younger than this may still be setting up.
 const GRACE: std::time::Duration = std::time::Duration::from_secs(60);
 
-fn alive(ns: &RunNamespace) -> anyhow::Result<bool> {
-    Ok(match ns.owner_alive() {
-        Some(alive) => alive,
-        None => {
-            let young = std::fs::metadata(ns.root())
-                .and_then(|m| m.modified())
-                .is_ok_and(|t| t.elapsed().is_ok_and(|age| age < GRACE));
-            young || ns.live_nodes()? > 0
+fn alive(ns: &RunNamespace) -> Result<bool, Oddity> {
+    Ok(match ns.liveness()? {
+        Liveness::Alive => true,
+        Liveness::Dead => false,
+        Liveness::NoOwner => {
+            let young = ns
+                .leftovers()
+                .iter()
+                .filter_map(|p| p.symlink_metadata().ok())
+                .filter_map(|m| m.modified().ok())
+                .any(|t| t.elapsed().is_ok_and(|age| age < GRACE));
+            young || ns.live_nodes().unwrap_or(0) > 0
         }
     })
 }
 
 pub fn run(args: &CleanArgs) -> anyhow::Result<Exit> {
-    let done = clean_dead_runs(args.dry_run)?;
+    let done = clean_dead_runs(args.dry_run);
     let verb = if args.dry_run {
         "would remove"
     } else {
         "removed"
     };
+    for line in done.report_skipped() {
+        println!("{line}");
+    }
     println!(
-        "{verb} {} files of {} dead runs; {} runs still alive were left alone",
-        done.files, done.runs, done.kept_alive
+        "{verb} {} files of {} dead runs; {} runs still alive were left alone; {} entries left alone",
+        done.files,
+        done.runs,
+        done.kept_alive,
+        done.skipped.len()
     );
     Ok(Exit::Passed)
 }

@@ -12,9 +12,10 @@ use crate::launch::{Outcome, interrupt, supervise};
 use crate::{out_dir, summary};
 use anyhow::Context;
 use clap::Args;
+use formation_agents::Role;
 use formation_runtime::record::Report;
 use formation_runtime::scenario::{self, Fault, Scenario};
-use formation_runtime::transport::RunNamespace;
+use formation_runtime::transport::{OwnerLock, RunNamespace};
 use std::path::{Path, PathBuf};
 
 /// println! that ignores a closed stdout (SIGPIPE is ignored while supervising).
@@ -57,6 +58,8 @@ pub struct LaunchArgs {
 }
 
 pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
+    // From here on every signal that would end the launcher ends the run cleanly.
+    interrupt::install();
     if !(args.speed.is_finite() && args.speed > 0.0) {
         return Err(BadInput(format!(
             "--speed must be a positive number, got {}",
@@ -77,8 +80,11 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     }
     let plan = faults::plan(&s, cli_faults);
     let agents = agent_specs(&s, &args.misbehave)?;
-    // What dead runs left behind goes first (never a live run's).
-    clean_dead_runs(false).context("cleaning up after dead runs")?;
+    // What dead runs left behind goes first (never a live run's); an entry it must
+    // leave alone is reported and does not stop the launch.
+    for line in clean_dead_runs(false).report_skipped() {
+        eprintln!("formation: clean: {line}");
+    }
 
     let dir = out_dir::resolve(args.out.as_deref(), &s.name);
     let logs = dir.join("logs");
@@ -89,8 +95,11 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     std::fs::copy(&args.scenario, &copy)
         .with_context(|| format!("cannot write {}", copy.display()))?;
     let ns = RunNamespace::fresh();
-    ns.claim()?;
-    ns.restrict_permissions()?;
+    let claim = ns.claim()?;
+    if let Err(e) = ns.secure_shared_memory() {
+        let _ = cleanup(&ns, claim);
+        return Err(e.into());
+    }
     write_run_file(&dir, &ns)?;
     let run = RunSpec {
         run_id: ns.id().to_string(),
@@ -100,14 +109,13 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         out: dir.clone(),
         logs,
     };
-    interrupt::install();
     let mut progress = Progress::new();
     if !plan.is_empty() {
         let list: Vec<String> = plan.iter().map(Fault::describe).collect();
         progress.phase(&format!("faults planned: {}", list.join(", ")));
     }
     let (outcome, record) = supervise(&run, &s, &ns, &agents, plan, &mut progress);
-    let cleaned = cleanup(&ns);
+    let cleaned = cleanup(&ns, claim);
     let _ = std::fs::remove_dir_all(dir.join("journal"));
     write_json(&dir.join("supervision.json"), &record)?;
     let outcome = match (outcome, cleaned) {
@@ -119,6 +127,7 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
             outcome?
         }
     };
+    interrupted()?;
     let report = patch_report(&dir, &record)?;
     write_timing_file(&dir, &outcome, agents.len())?;
     say!(
@@ -131,6 +140,7 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     );
     print_faults(&record);
     say!("{}", summary::render(&report, &dir));
+    interrupted()?;
     Ok(Exit::from_passed(report.passed))
 }
 
@@ -141,21 +151,36 @@ fn agent_specs(s: &Scenario, misbehave: &[String]) -> anyhow::Result<Vec<AgentSp
         role,
         parent,
         misbehave: None,
+        startup_delay_ms: 0,
     };
-    let mut agents = vec![spec("reference", "reference", None)];
-    agents.extend(
-        s.vehicles
-            .iter()
-            .map(|v| spec(&v.id, "vehicle", Some(s.parent_id(v.parent).to_string()))),
-    );
-    agents.push(spec("monitor", "monitor", None));
+    let mut agents = vec![spec("reference", Role::Reference, None)];
+    agents.extend(s.vehicles.iter().map(|v| {
+        spec(
+            &v.id,
+            Role::Vehicle,
+            Some(s.parent_id(v.parent).to_string()),
+        )
+    }));
+    agents.push(spec("monitor", Role::Monitor, None));
     for m in misbehave {
         let (id, what) = m
             .split_once('=')
             .ok_or_else(|| BadInput(format!("--misbehave {m}: expected ID=KIND@STEP")))?;
+        // slow-start@MS: any agent sleeps MS before it connects.
+        if let Some(ms) = what.strip_prefix("slow-start@") {
+            let ms = ms
+                .parse()
+                .map_err(|_| BadInput(format!("--misbehave {m}: {ms:?} is not milliseconds")))?;
+            let agent = agents
+                .iter_mut()
+                .find(|a| a.id == id)
+                .ok_or_else(|| BadInput(format!("--misbehave {m}: {id:?} is not an agent")))?;
+            agent.startup_delay_ms = ms;
+            continue;
+        }
         let agent = agents
             .iter_mut()
-            .find(|a| a.id == id && a.role == "vehicle")
+            .find(|a| a.id == id && a.role == Role::Vehicle)
             .ok_or_else(|| BadInput(format!("--misbehave {m}: {id:?} is not a vehicle")))?;
         agent.misbehave = Some(what.to_string());
     }
@@ -230,12 +255,25 @@ fn write_timing_file(dir: &Path, outcome: &Outcome, processes: usize) -> anyhow:
     write_json(&dir.join("launch.json"), &info)
 }
 
-/// Removes what dead agents left in the run's namespace, then every file of the run.
-fn cleanup(ns: &RunNamespace) -> anyhow::Result<()> {
-    ns.remove_dead_nodes()
-        .context("cleaning dead agents' resources")?;
-    ns.wipe().context("removing the run's shared memory")?;
-    ns.release();
+/// A signal that came after the agents were done still ends the launch with exit 3
+/// (the run's files are gone by then).
+fn interrupted() -> anyhow::Result<()> {
+    match interrupt::received() {
+        Some(signal) => anyhow::bail!("interrupted by {}", interrupt::name(signal)),
+        None => Ok(()),
+    }
+}
+
+/// Removes what dead agents left in the run's namespace, then every file of the
+/// run, then the claim on it.
+fn cleanup(ns: &RunNamespace, claim: OwnerLock) -> anyhow::Result<()> {
+    let nodes = ns
+        .remove_dead_nodes()
+        .context("cleaning dead agents' resources");
+    let wiped = ns.wipe().context("removing the run's shared memory");
+    ns.release(claim);
+    nodes?;
+    wiped?;
     let left = ns.leftovers();
     anyhow::ensure!(left.is_empty(), "files of run {} remain: {left:?}", ns.id());
     Ok(())

@@ -9,7 +9,7 @@ use std::path::Path;
 #[derive(Serialize)]
 struct Entry<'a> {
     id: &'a str,
-    role: &'a str,
+    role: formation_agents::Role,
     pid: u32,
     parent: Option<&'a str>,
 }

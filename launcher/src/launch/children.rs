@@ -2,6 +2,7 @@
 //! waitpid at once, and signals only children it has not reaped yet, by pid, so a
 //! recycled pid is never hit.
 
+use rustix::process::{Pid, Signal};
 use std::collections::HashMap;
 use std::sync::mpsc::Sender;
 use std::sync::{Arc, Mutex};
@@ -31,9 +32,18 @@ pub struct Children {
 }
 
 impl Children {
-    /// Registers child `pid` as agent number `index`.
-    pub fn add(&self, pid: u32, index: usize) {
-        self.lock().insert(pid, index);
+    /// Starts a child with `spawn` and registers its pid as agent number `index`
+    /// while holding the table, so that the reaper, which takes the table before it
+    /// reaps, cannot see the child die before it is known.
+    pub fn spawn_registered<T>(
+        &self,
+        index: usize,
+        spawn: impl FnOnce() -> anyhow::Result<(u32, T)>,
+    ) -> anyhow::Result<(u32, T)> {
+        let mut table = self.lock();
+        let (pid, rest) = spawn()?;
+        table.insert(pid, index);
+        Ok((pid, rest))
     }
 
     pub fn alive(&self) -> usize {
@@ -41,10 +51,10 @@ impl Children {
     }
 
     /// Sends `signal` to every child still alive.
-    pub fn signal_all(&self, signal: i32) {
+    pub fn signal_all(&self, signal: Signal) {
         for &pid in self.lock().keys() {
-            // SAFETY: kill(2) on a pid we spawned and have not reaped (a zombie at worst).
-            unsafe { libc::kill(pid as libc::pid_t, signal) };
+            // A pid we spawned and have not reaped (a zombie at worst): never recycled.
+            send(pid, signal);
         }
     }
 
@@ -71,8 +81,10 @@ impl Children {
             .name("reaper".into())
             .spawn(move || {
                 loop {
-                    // SAFETY: waitid with a zeroed siginfo_t out-parameter.
+                    // SAFETY: siginfo_t is plain data; all zeroes is a valid value.
                     let mut info: libc::siginfo_t = unsafe { std::mem::zeroed() };
+                    // SAFETY: waitid writes only into `info`, which outlives the call.
+                    // (rustix's waitid does not tell the pid of an P_ALL wait.)
                     let rc = unsafe {
                         libc::waitid(libc::P_ALL, 0, &mut info, libc::WEXITED | libc::WNOWAIT)
                     };
@@ -117,14 +129,20 @@ impl Children {
 
 impl Children {
     /// Sends `signal` to `pid` if it is a live child; whether it was.
-    pub fn signal(&self, pid: u32, signal: i32) -> bool {
+    pub fn signal(&self, pid: u32, signal: Signal) -> bool {
         let alive = self.lock();
         if alive.contains_key(&pid) {
-            // SAFETY: kill(2) on a child we spawned and have not reaped.
-            unsafe { libc::kill(pid as libc::pid_t, signal) };
+            send(pid, signal);
             true
         } else {
             false
         }
+    }
+}
+
+/// kill(2) of a child that is in the table (so not yet reaped).
+fn send(pid: u32, signal: Signal) {
+    if let Some(pid) = i32::try_from(pid).ok().and_then(Pid::from_raw) {
+        let _ = rustix::process::kill_process(pid, signal);
     }
 }

@@ -11,6 +11,8 @@ pub enum Event {
     /// A line an agent wrote on its stdout (`ready`, `progress a b`, `done`).
     Line {
         index: usize,
+        /// The process that wrote it (an agent's restarts share its index).
+        pid: u32,
         line: String,
     },
     Ended {
@@ -22,6 +24,7 @@ pub enum Event {
 /// Forwards every line of agent `index`'s stdout until it closes.
 pub fn forward_lines(
     index: usize,
+    pid: u32,
     stdout: ChildStdout,
     events: Sender<Event>,
 ) -> std::io::Result<()> {
@@ -31,7 +34,7 @@ pub fn forward_lines(
         .spawn(move || {
             for line in BufReader::new(stdout).lines() {
                 let Ok(line) = line else { return };
-                if events.send(Event::Line { index, line }).is_err() {
+                if events.send(Event::Line { index, pid, line }).is_err() {
                     return;
                 }
             }

@@ -6,17 +6,36 @@
 //! to the fault's step, waits until the target has published that step, and then
 //! signals it, so a fault lands at the same step in every run.
 
-use super::records::FaultRecord;
+use super::records::{FaultKind, FaultRecord, Outcome, Phase, Skip};
 use super::spawn::RunSpec;
-use super::supervisor::Supervisor;
 use crate::commands::agent::ModeArg;
-use formation_runtime::scenario::{Fault, FaultAction, MONITOR, Scenario};
-use formation_runtime::transport::{JournalReader, journal_path, monotonic_ns};
+use formation_runtime::scenario::{Fault, FaultAction, Scenario};
+use formation_runtime::transport::monotonic_ns;
+use rustix::process::Signal;
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
 /// Deterministic: how long to wait for the target to reach the fault's step.
 const REACH_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// What the injector may do to a run (the supervisor implements it).
+pub trait Plant {
+    /// Sends `signal` to agent `id`'s live process: its pid, or why it was not sent.
+    fn signal(&mut self, id: &str, signal: Signal) -> Result<u32, Skip>;
+    /// SIGCONT to `pid` if it is still agent `id`'s live process; whether it was.
+    fn resume(&mut self, id: &str, pid: u32) -> bool;
+    /// Steps agent `id` has published (the monitor: recorded from everyone).
+    fn published(&self, id: &str) -> u64;
+    /// The agent has finished or left the tree.
+    fn gone(&self, id: &str) -> bool;
+    /// Deterministic gating: the step the reference may publish up to.
+    fn gate(&self) -> Option<u64>;
+    fn allow(&mut self, step: u64);
+    /// Adds a fault record; its index.
+    fn record(&mut self, fault: FaultRecord) -> usize;
+    /// Gives a pending record its outcome.
+    fn settle(&mut self, fault: usize, outcome: Outcome);
+}
 
 pub struct Injector {
     pending: VecDeque<Fault>,
@@ -28,9 +47,8 @@ pub struct Injector {
     speed: f64,
     total: u64,
     start: Instant,
-    journals: std::path::PathBuf,
-    /// SIGCONTs due: (when, agent index, pid).
-    conts: Vec<(Instant, usize, u32)>,
+    /// SIGCONTs due: (when, fault record, agent, pid).
+    conts: Vec<(Instant, usize, String, u32)>,
 }
 
 impl Injector {
@@ -45,7 +63,6 @@ impl Injector {
             speed: run.speed,
             total: s.steps_total,
             start: Instant::now() + ahead,
-            journals: run.out.join("journal"),
             conts: Vec::new(),
         }
     }
@@ -69,13 +86,14 @@ impl Injector {
         [cont, fault].into_iter().flatten().min()
     }
 
-    pub fn advance(&mut self, sup: &mut Supervisor) -> anyhow::Result<()> {
+    pub fn advance(&mut self, sup: &mut impl Plant) -> anyhow::Result<()> {
         let now = Instant::now();
         let (due, later): (Vec<_>, Vec<_>) = self.conts.drain(..).partition(|c| c.0 <= now);
         self.conts = later;
-        for (_, index, pid) in due {
-            if sup.agents[index].pid == pid {
-                sup.signal(index, libc::SIGCONT);
+        for (_, fault, id, pid) in due {
+            // A process that died while stopped has its outcome already.
+            if sup.resume(&id, pid) {
+                sup.settle(fault, Outcome::Continued);
             }
         }
         if self.realtime {
@@ -94,7 +112,7 @@ impl Injector {
                         self.current = Some((f, step, now));
                     }
                     None => {
-                        if sup.gate.is_some_and(|g| g < self.total) {
+                        if sup.gate().is_some_and(|g| g < self.total) {
                             sup.allow(self.total);
                         }
                         return Ok(());
@@ -104,10 +122,8 @@ impl Injector {
             let Some((fault, step, since)) = self.current.clone() else {
                 return Ok(());
             };
-            let reached = self.progress(sup, &fault.target) > step;
-            let gone = sup
-                .index_of(&fault.target)
-                .is_none_or(|i| sup.agents[i].finished || sup.agents[i].lost);
+            let reached = sup.published(&fault.target) > step;
+            let gone = sup.gone(&fault.target);
             if !(reached || gone || since.elapsed() > REACH_TIMEOUT) {
                 return Ok(());
             }
@@ -116,47 +132,34 @@ impl Injector {
         }
     }
 
-    /// Steps the agent has published (the monitor: recorded by all).
-    fn progress(&self, sup: &Supervisor, id: &str) -> u64 {
-        if id == MONITOR {
-            return sup.monitor_steps;
-        }
-        JournalReader::new(&journal_path(&self.journals, id)).records()
-    }
-
-    fn inject(&mut self, sup: &mut Supervisor, fault: &Fault) {
+    fn inject(&mut self, sup: &mut impl Plant, fault: &Fault) {
         let now = Instant::now();
-        let signal = match fault.action {
-            FaultAction::Kill => libc::SIGKILL,
-            FaultAction::Stop { .. } => libc::SIGSTOP,
+        let now_ns = monotonic_ns();
+        let (signal, kind) = match fault.action {
+            FaultAction::Kill => (Signal::KILL, FaultKind::Kill),
+            FaultAction::Stop { .. } => (Signal::STOP, FaultKind::Stop),
         };
-        let step = (!self.realtime).then(|| self.progress(sup, &fault.target).saturating_sub(1));
-        let index = sup.index_of(&fault.target);
-        let pid = index.and_then(|i| sup.signal(i, signal));
-        let kind = match fault.action {
-            FaultAction::Kill => "kill",
-            FaultAction::Stop { .. } => "stop",
-        };
-        let outcome = match (pid, fault.action) {
-            (None, _) => "none: the agent was not running".to_string(),
-            (Some(_), FaultAction::Stop { .. }) => "continued".to_string(),
-            (Some(_), FaultAction::Kill) => String::new(),
-        };
-        if let (Some(i), Some(p), FaultAction::Stop { duration }) = (index, pid, fault.action) {
-            self.conts
-                .push((now + Duration::from_secs_f64(duration / self.speed), i, p));
-        }
-        sup.faults.push(FaultRecord {
+        let step = (!self.realtime).then(|| sup.published(&fault.target).saturating_sub(1));
+        let sent = sup.signal(&fault.target, signal);
+        let index = sup.record(FaultRecord {
             kind,
             agent: fault.target.clone(),
+            phase: Phase::Running,
             at: Some(fault.at),
             step,
-            pid: pid.unwrap_or(0),
-            injected: pid.is_some(),
+            pid: *sent.as_ref().unwrap_or(&0),
+            injected: sent.is_ok(),
             detected_after_ms: None,
             recovered_after_ms: None,
-            outcome,
-            signalled: Some(now),
+            outcome: match sent {
+                Ok(_) => Outcome::Pending,
+                Err(why) => Outcome::Skipped(why),
+            },
+            signalled_ns: Some(now_ns),
         });
+        if let (Ok(pid), FaultAction::Stop { duration }) = (sent, fault.action) {
+            let until = now + Duration::from_secs_f64(duration / self.speed);
+            self.conts.push((until, index, fault.target.clone(), pid));
+        }
     }
 }

@@ -8,6 +8,7 @@ pub mod events;
 pub mod faults;
 mod injector;
 pub mod interrupt;
+mod policy;
 pub mod progress;
 pub mod records;
 pub mod spawn;

@@ -1,32 +1,130 @@
-//! What the supervisor did, as it goes into report.json (`supervision`).
+//! What the supervisor did, as it goes into report.json (`supervision`): every fault
+//! with a real outcome, and per-agent totals.
 
-use serde::Serialize;
+use serde::{Serialize, Serializer};
+use std::fmt;
+
+/// What kind of fault a record is about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FaultKind {
+    /// SIGKILL sent by the launcher.
+    Kill,
+    /// SIGSTOP sent by the launcher (SIGCONT after the fault's duration).
+    Stop,
+    /// A death the launcher did not cause (an agent that failed, or `kill` from outside).
+    Crash,
+}
+
+impl fmt::Display for FaultKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            FaultKind::Kill => "kill",
+            FaultKind::Stop => "stop",
+            FaultKind::Crash => "crash",
+        })
+    }
+}
+
+/// When in the run a fault happened.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Phase {
+    /// Before every agent was ready and the start was broadcast.
+    StartUp,
+    Running,
+}
+
+/// Why a planned fault was not applied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Skip {
+    /// The agent was down, waiting for its new process.
+    Restarting,
+    /// The launcher had already killed this process and not yet seen it die.
+    AlreadyKilled,
+    /// The agent had finished its run.
+    Finished,
+    /// The agent was dropped from the tree (reparent policy).
+    Lost,
+}
+
+/// How a fault ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Signalled; the death (kill) or the SIGCONT (stop) has not come yet. Never left
+    /// in a finished record: [`SupervisionRecord::settle`] resolves it.
+    Pending,
+    Restarted,
+    Reparented,
+    Aborted,
+    /// A stopped agent was continued.
+    Continued,
+    /// A stopped agent died (killed) before its SIGCONT was due.
+    DiedWhileStopped,
+    Skipped(Skip),
+    /// The run ended before the fault took effect.
+    RunEnded,
+}
+
+impl fmt::Display for Skip {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Skip::Restarting => "agent was restarting",
+            Skip::AlreadyKilled => "agent was already killed",
+            Skip::Finished => "agent had finished",
+            Skip::Lost => "agent was lost",
+        })
+    }
+}
+
+impl fmt::Display for Outcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Outcome::Pending => f.write_str("pending"),
+            Outcome::Restarted => f.write_str("restarted"),
+            Outcome::Reparented => f.write_str("reparented"),
+            Outcome::Aborted => f.write_str("aborted"),
+            Outcome::Continued => f.write_str("continued"),
+            Outcome::DiedWhileStopped => f.write_str("died while stopped"),
+            Outcome::Skipped(why) => write!(f, "skipped: {why}"),
+            Outcome::RunEnded => f.write_str("none: the run ended first"),
+        }
+    }
+}
+
+impl Serialize for Outcome {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
 
 /// One fault: injected by the launcher, or seen (an agent that died on its own or
 /// was killed from outside).
 #[derive(Debug, Clone, Serialize)]
 pub struct FaultRecord {
-    /// "kill", "stop" or "crash" (a death the launcher did not cause).
-    pub kind: &'static str,
+    pub kind: FaultKind,
     pub agent: String,
+    pub phase: Phase,
     /// Scenario time the fault was planned for (none for a crash).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub at: Option<f64>,
     /// The step the agent had published when the signal was sent (deterministic mode).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub step: Option<u64>,
+    /// The process signalled (or that died); 0 when the fault was skipped.
     pub pid: u32,
     pub injected: bool,
     /// Signal to the supervisor learning of the death (kills only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub detected_after_ms: Option<f64>,
-    /// Signal (or death) to the new process publishing again.
+    /// Signal (or death) to the new process publishing again, on the agents' clock.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recovered_after_ms: Option<f64>,
-    /// "restarted", "reparented", "aborted", "continued" (after SIGSTOP), "none".
-    pub outcome: String,
+    pub outcome: Outcome,
+    /// CLOCK_MONOTONIC ns of the signal (launcher faults) or of the death (crashes:
+    /// the dead process's last sign of life, see the supervisor).
     #[serde(skip)]
-    pub signalled: Option<std::time::Instant>,
+    pub signalled_ns: Option<u64>,
 }
 
 /// Per-agent supervision totals.
@@ -34,6 +132,8 @@ pub struct FaultRecord {
 pub struct AgentRecord {
     pub id: String,
     pub restarts: u32,
+    /// Death to the new process publishing again, summed over restarts, as the
+    /// agents measured it (the launcher's own delays do not count).
     pub downtime_s: f64,
     pub lost: bool,
 }
@@ -59,5 +159,39 @@ impl SupervisionRecord {
             agents: Vec::new(),
             aborted: None,
         }
+    }
+
+    /// At the end of a run: a fault still pending never took effect.
+    pub fn settle(&mut self) {
+        for f in &mut self.faults {
+            if f.outcome == Outcome::Pending {
+                f.outcome = Outcome::RunEnded;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn outcomes_read_as_words() {
+        assert_eq!(
+            Outcome::Skipped(Skip::Restarting).to_string(),
+            "skipped: agent was restarting"
+        );
+        assert_eq!(
+            serde_json::to_string(&Outcome::Restarted).unwrap(),
+            "\"restarted\""
+        );
+        assert_eq!(
+            serde_json::to_string(&FaultKind::Crash).unwrap(),
+            "\"crash\""
+        );
+        assert_eq!(
+            serde_json::to_string(&Phase::StartUp).unwrap(),
+            "\"start-up\""
+        );
     }
 }

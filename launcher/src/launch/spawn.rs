@@ -4,6 +4,7 @@
 
 use crate::commands::agent::ModeArg;
 use anyhow::Context;
+use formation_agents::Role;
 use std::fs::File;
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
@@ -13,12 +14,14 @@ use std::process::{ChildStdin, ChildStdout, Command, Stdio};
 #[derive(Debug, Clone)]
 pub struct AgentSpec {
     pub id: String,
-    /// "reference", "vehicle" or "monitor".
-    pub role: &'static str,
+    pub role: Role,
     /// The parent's id for vehicles.
     pub parent: Option<String>,
     /// Test only: `--misbehave KIND@STEP` for this agent.
     pub misbehave: Option<String>,
+    /// Test only: the agent sleeps this long before it connects (a long start-up,
+    /// so that a test surely kills it before the run is ready).
+    pub startup_delay_ms: u64,
 }
 
 /// What every agent of the run is given.
@@ -71,10 +74,13 @@ pub fn spawn(
     if let Some(m) = &agent.misbehave {
         command.args(["--misbehave", m]);
     }
+    if agent.startup_delay_ms > 0 {
+        command.args(["--startup-delay-ms", &agent.startup_delay_ms.to_string()]);
+    }
     let mut child = command
         .args([
             "--role",
-            agent.role,
+            agent.role.name(),
             "--id",
             &agent.id,
             "--run",

@@ -1,20 +1,26 @@
 //! The supervisor: start every agent, wait for all to be ready, broadcast the start,
 //! then follow the run. It learns of every death from waitpid at once, removes the
 //! dead node's iceoryx2 resources, and restarts, reparents or aborts as the
-//! scenario's `[supervision]` says; it also injects the planned faults.
+//! scenario's `[supervision]` says ([`decide`]), in start-up as while running; it
+//! also injects the planned faults through the narrow [`Plant`] interface.
 
 use super::children::{Children, Ended};
 use super::events::{Event, forward_lines};
-use super::injector::Injector;
+use super::injector::{Injector, Plant};
+use super::policy::{Decision, History, decide};
 use super::progress::Progress;
-use super::records::{AgentRecord, FaultRecord, SupervisionRecord};
+use super::records::{
+    AgentRecord, FaultKind, FaultRecord, Outcome as FaultOutcome, Phase, Skip, SupervisionRecord,
+};
 use super::spawn::{AgentSpec, RunSpec, spawn};
 use super::{agents_file, interrupt};
 use anyhow::{Context, anyhow};
-use formation_agents::launcher_link::reparent_line;
+use formation_agents::Role;
+use formation_agents::launcher_link::{AgentLine, Order};
 use formation_runtime::lie::Se2;
-use formation_runtime::scenario::{Fault, OnCrash, Parent, Scenario};
-use formation_runtime::transport::{RunNamespace, monotonic_ns};
+use formation_runtime::scenario::{MONITOR, Parent, Scenario};
+use formation_runtime::transport::{JournalReader, RunNamespace, journal_path, monotonic_ns};
+use rustix::process::Signal;
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ChildStdin;
@@ -37,17 +43,52 @@ pub struct Outcome {
     pub run: Duration,
 }
 
+/// Where an agent is in its life.
+enum Life {
+    /// A process runs (or has died and is not reaped yet).
+    Up {
+        pid: u32,
+        stdin: ChildStdin,
+        /// The launcher sent it SIGKILL: its death is coming.
+        killed: bool,
+    },
+    /// Dead; a new process is due at this instant.
+    Down { respawn_at: Instant },
+    /// Exited 0 after its last state.
+    Finished,
+    /// Dropped from the tree (reparent policy).
+    Lost,
+    /// Died, and the run is being aborted.
+    Dead,
+}
+
 /// One agent as the supervisor follows it.
-pub(super) struct Agent {
-    pub spec: AgentSpec,
-    pub pid: u32,
-    stdin: Option<ChildStdin>,
+struct Agent {
+    spec: AgentSpec,
+    life: Life,
     log: PathBuf,
-    pub finished: bool,
-    pub lost: bool,
-    pub record: AgentRecord,
-    down_since: Option<Instant>,
-    respawn_at: Option<Instant>,
+    /// Said `ready` (this process; a death clears it).
+    ready: bool,
+    /// CLOCK_MONOTONIC ns of the death that took it down, until it publishes again.
+    down_since_ns: Option<u64>,
+    /// Faults whose recovery time is the next `resumed`.
+    recovering: Vec<usize>,
+    /// When the current process was spawned (CLOCK_MONOTONIC ns).
+    spawned_ns: u64,
+    record: AgentRecord,
+}
+
+impl Agent {
+    fn pid(&self) -> Option<u32> {
+        match self.life {
+            Life::Up { pid, .. } => Some(pid),
+            _ => None,
+        }
+    }
+
+    fn gone(&self) -> bool {
+        matches!(self.life, Life::Finished | Life::Lost | Life::Dead)
+    }
 }
 
 pub(super) struct Supervisor<'a> {
@@ -58,19 +99,20 @@ pub(super) struct Supervisor<'a> {
     children: Children,
     tx: Sender<Event>,
     rx: Receiver<Event>,
-    pub agents: Vec<Agent>,
-    pub faults: Vec<FaultRecord>,
+    agents: Vec<Agent>,
+    faults: Vec<FaultRecord>,
     /// The tree as it now is: each vehicle's parent and desired configuration.
     tree: Vec<(Parent, Se2)>,
     start_ns: Option<u64>,
     /// Deterministic fault injection holds the reference at this step.
-    pub gate: Option<u64>,
+    gate: Option<u64>,
     gated: bool,
     /// Index of the monitor among `agents` (the last one).
     monitor: usize,
-    pub monitor_steps: u64,
+    monitor_steps: u64,
     /// The monitor has recorded every step.
     record_complete: bool,
+    journals: PathBuf,
 }
 
 /// Runs the agents of `specs` (reference first, monitor last) to completion; also
@@ -80,7 +122,7 @@ pub fn supervise(
     scenario: &Scenario,
     ns: &RunNamespace,
     specs: &[AgentSpec],
-    faults: Vec<Fault>,
+    faults: Vec<formation_runtime::scenario::Fault>,
     progress: &mut Progress,
 ) -> (anyhow::Result<Outcome>, SupervisionRecord) {
     let (tx, rx) = mpsc::channel();
@@ -110,6 +152,7 @@ pub fn supervise(
         monitor: specs.len() - 1,
         monitor_steps: 0,
         record_complete: false,
+        journals: run.out.join("journal"),
     };
     let result = sup.run_all(specs, faults, progress);
     progress.finish();
@@ -117,7 +160,8 @@ pub fn supervise(
         sup.stop_all();
     }
     sup.children.finish();
-    let record = sup.record(result.as_ref().err().map(|e| format!("{e:#}")));
+    let mut record = sup.record(result.as_ref().err().map(|e| format!("{e:#}")));
+    record.settle();
     (result, record)
 }
 
@@ -125,27 +169,29 @@ impl Supervisor<'_> {
     fn run_all(
         &mut self,
         specs: &[AgentSpec],
-        faults: Vec<Fault>,
+        faults: Vec<formation_runtime::scenario::Fault>,
         progress: &mut Progress,
     ) -> anyhow::Result<Outcome> {
         let launched = Instant::now();
         progress.phase(&format!("starting {} processes", specs.len()));
+        self.children.spawn_reaper(self.tx.clone());
         for spec in specs {
             self.spawn_agent(spec.clone(), false)?;
         }
-        self.children.spawn_reaper(self.tx.clone());
         self.write_agents_file()?;
         progress.phase(&self.describe_processes());
         let spawned = launched.elapsed();
-        let mut ready = 0;
-        while ready < self.agents.len() {
-            match self.next_event(Some(launched + STARTUP_TIMEOUT))? {
-                Some(Event::Line { line, .. }) if line == "ready" => ready += 1,
-                Some(Event::Ended { index, ended }) => {
-                    return Err(self.failure(index, format!("{ended} during start-up")));
+        // Start-up: every agent still in the tree must be ready; one that dies on the
+        // way is handled by the policy like any other death.
+        while !self.all_ready() {
+            self.respawn_due()?;
+            let wake = (Instant::now() + TICK).min(launched + STARTUP_TIMEOUT);
+            match self.next_event(Some(wake))? {
+                Some(event) => self.on_event(event, progress)?,
+                None if launched.elapsed() >= STARTUP_TIMEOUT => {
+                    anyhow::bail!("the agents did not all start within {STARTUP_TIMEOUT:?}")
                 }
-                Some(Event::Line { .. }) => {}
-                None => anyhow::bail!("the agents did not all start within {STARTUP_TIMEOUT:?}"),
+                None => {}
             }
         }
         let startup = launched.elapsed();
@@ -165,7 +211,7 @@ impl Supervisor<'_> {
         let start_ns = monotonic_ns() + margin.as_nanos() as u64;
         self.start_ns = Some(start_ns);
         for index in 0..self.agents.len() {
-            self.send(index, &format!("start {start_ns}"));
+            self.send(index, &Order::Start(start_ns));
         }
         let mut injector = Injector::new(self.scenario, self.run, faults, start_ns);
         progress.phase("running");
@@ -173,16 +219,14 @@ impl Supervisor<'_> {
         loop {
             injector.advance(self)?;
             self.respawn_due()?;
-            if self.agents.iter().all(|a| a.finished || a.lost) {
+            if self.agents.iter().all(Agent::gone) {
                 break;
             }
             let wake = injector
                 .next_deadline()
                 .map_or(Instant::now() + TICK, |d| d.min(Instant::now() + TICK));
-            match self.next_event(Some(wake))? {
-                None => {}
-                Some(Event::Line { index, line }) => self.on_line(index, &line, progress),
-                Some(Event::Ended { index, ended }) => self.on_ended(index, ended)?,
+            if let Some(event) = self.next_event(Some(wake))? {
+                self.on_event(event, progress)?;
             }
         }
         Ok(Outcome {
@@ -191,52 +235,83 @@ impl Supervisor<'_> {
         })
     }
 
-    pub(super) fn record(&self, aborted: Option<String>) -> SupervisionRecord {
+    fn all_ready(&self) -> bool {
+        self.agents.iter().all(|a| a.ready || a.gone())
+    }
+
+    fn phase(&self) -> Phase {
+        if self.start_ns.is_some() {
+            Phase::Running
+        } else {
+            Phase::StartUp
+        }
+    }
+
+    fn on_event(&mut self, event: Event, progress: &mut Progress) -> anyhow::Result<()> {
+        match event {
+            Event::Line { index, pid, line } => {
+                // A line of a process that has since died or been replaced is stale.
+                if self.agents[index].pid() == Some(pid) {
+                    if let Ok(line) = line.parse::<AgentLine>() {
+                        self.on_line(index, line, progress);
+                    }
+                }
+                Ok(())
+            }
+            Event::Ended { index, ended } => self.on_ended(index, ended),
+        }
+    }
+
+    fn record(&self, aborted: Option<String>) -> SupervisionRecord {
         SupervisionRecord {
             on_crash: self.scenario.supervision.on_crash.name(),
             max_restarts: self.scenario.supervision.max_restarts,
             faults: self.faults.clone(),
-            agents: self
-                .agents
-                .iter()
-                .map(|a| AgentRecord {
-                    lost: a.lost,
-                    ..a.record.clone()
-                })
-                .collect(),
+            agents: self.agents.iter().map(|a| a.record.clone()).collect(),
             aborted,
         }
     }
 
+    /// Spawns `spec` (a new agent, or a new process of a known one).
     fn spawn_agent(&mut self, spec: AgentSpec, resume: bool) -> anyhow::Result<usize> {
-        let gated = self.gated && spec.role == "reference";
-        let spawned = spawn(&self.exe, self.run, &spec, resume, gated)?;
-        let index = match self.agents.iter().position(|a| a.spec.id == spec.id) {
-            Some(i) => i,
-            None => {
-                self.agents.push(Agent {
-                    record: AgentRecord {
-                        id: spec.id.clone(),
-                        ..AgentRecord::default()
-                    },
-                    spec,
-                    pid: 0,
-                    stdin: None,
-                    log: spawned.log.clone(),
-                    finished: false,
-                    lost: false,
-                    down_since: None,
-                    respawn_at: None,
-                });
-                self.agents.len() - 1
-            }
+        let gated = self.gated && spec.role == Role::Reference;
+        let index = self
+            .agents
+            .iter()
+            .position(|a| a.spec.id == spec.id)
+            .unwrap_or(self.agents.len());
+        let (exe, run) = (&self.exe, self.run);
+        let (pid, spawned) = self.children.spawn_registered(index, || {
+            let s = spawn(exe, run, &spec, resume, gated)?;
+            Ok((s.pid, s))
+        })?;
+        forward_lines(index, pid, spawned.stdout, self.tx.clone())?;
+        let life = Life::Up {
+            pid,
+            stdin: spawned.stdin,
+            killed: false,
         };
-        self.children.add(spawned.pid, index);
-        forward_lines(index, spawned.stdout, self.tx.clone())?;
-        let agent = &mut self.agents[index];
-        agent.pid = spawned.pid;
-        agent.stdin = Some(spawned.stdin);
-        agent.log = spawned.log;
+        if index == self.agents.len() {
+            self.agents.push(Agent {
+                record: AgentRecord {
+                    id: spec.id.clone(),
+                    ..AgentRecord::default()
+                },
+                spec,
+                life,
+                log: spawned.log,
+                ready: false,
+                down_since_ns: None,
+                recovering: Vec::new(),
+                spawned_ns: monotonic_ns(),
+            });
+        } else {
+            let agent = &mut self.agents[index];
+            agent.life = life;
+            agent.log = spawned.log;
+            agent.ready = false;
+            agent.spawned_ns = monotonic_ns();
+        }
         Ok(index)
     }
 
@@ -247,7 +322,7 @@ impl Supervisor<'_> {
             .agents
             .iter()
             .take(SHOWN)
-            .map(|a| format!("{} (pid {})", a.spec.id, a.pid))
+            .map(|a| format!("{} (pid {})", a.spec.id, a.pid().unwrap_or(0)))
             .collect();
         if self.agents.len() > SHOWN {
             parts.push(format!("... {} more", self.agents.len() - SHOWN));
@@ -263,57 +338,65 @@ impl Supervisor<'_> {
         let table: Vec<(AgentSpec, u32)> = self
             .agents
             .iter()
-            .filter(|a| !a.lost)
-            .map(|a| (a.spec.clone(), a.pid))
+            .filter(|a| !matches!(a.life, Life::Lost))
+            .filter_map(|a| a.pid().map(|pid| (a.spec.clone(), pid)))
             .collect();
         agents_file::write(&self.run.out.join("agents.json"), &table)
     }
 
-    /// Writes one line to an agent (a dead one simply misses it).
-    fn send(&mut self, index: usize, line: &str) {
-        if let Some(stdin) = self.agents[index].stdin.as_mut() {
-            let _ = writeln!(stdin, "{line}");
+    /// Writes one order to an agent (a dead one simply misses it).
+    fn send(&mut self, index: usize, order: &Order) {
+        if let Life::Up { stdin, .. } = &mut self.agents[index].life {
+            let _ = writeln!(stdin, "{order}");
         }
     }
 
-    fn on_line(&mut self, index: usize, line: &str, progress: &mut Progress) {
-        if line == "ready" {
-            // A restarted agent: give it the run's start instant and what changed since.
-            if let Some(start) = self.start_ns {
-                self.send(index, &format!("start {start}"));
-                self.resend_tree(index);
-                if let (true, Some(gate)) = (index == 0, self.gate) {
-                    self.send(0, &format!("allow {gate}"));
-                }
-                if self.record_complete && index != self.monitor {
-                    self.send(index, "finish");
+    fn on_line(&mut self, index: usize, line: AgentLine, progress: &mut Progress) {
+        match line {
+            AgentLine::Ready => {
+                self.agents[index].ready = true;
+                match self.start_ns {
+                    // A restart in start-up: up again once it is connected.
+                    None => self.recovered(index, monotonic_ns()),
+                    // A restarted agent: give it the run's start instant and what
+                    // changed since.
+                    Some(start) => {
+                        self.send(index, &Order::Start(start));
+                        self.resend_tree(index);
+                        if let (true, Some(gate)) = (index == 0, self.gate) {
+                            self.send(0, &Order::Allow(gate));
+                        }
+                        if self.record_complete && index != self.monitor {
+                            self.send(index, &Order::Finish);
+                        }
+                    }
                 }
             }
-        } else if let Some(rest) = line.strip_prefix("progress ") {
-            let mut it = rest.split(' ').filter_map(|n| n.parse::<u64>().ok());
-            if let (Some(done), Some(total)) = (it.next(), it.next()) {
+            AgentLine::Progress { done, total } => {
                 self.monitor_steps = done;
                 progress.steps(done, total);
                 if done == total {
                     self.release_agents();
                 }
             }
-        } else if line == "done" && index == self.monitor {
             // The outputs are written (also when some states never came).
-            self.release_agents();
-        } else if line.starts_with("resumed") {
-            let now = Instant::now();
-            let agent = &mut self.agents[index];
-            if let Some(since) = agent.down_since.take() {
-                agent.record.downtime_s += (now - since).as_secs_f64();
-            }
-            let id = agent.spec.id.clone();
-            if let Some(f) = self.faults.iter_mut().rev().find(|f| {
-                f.agent == id && f.recovered_after_ms.is_none() && f.outcome == "restarted"
-            }) {
-                if let Some(t) = f.signalled {
-                    f.recovered_after_ms = Some((now - t).as_secs_f64() * 1e3);
-                }
+            AgentLine::Done if index == self.monitor => self.release_agents(),
+            AgentLine::Done => {}
+            AgentLine::Resumed { at_ns, .. } => self.recovered(index, at_ns),
+        }
+    }
+
+    /// Agent `index` is up again at `at_ns`: its downtime and the recovery time of
+    /// the faults that took it down.
+    fn recovered(&mut self, index: usize, at_ns: u64) {
+        let agent = &mut self.agents[index];
+        if let Some(since) = agent.down_since_ns.take() {
+            agent.record.downtime_s += at_ns.saturating_sub(since) as f64 * 1e-9;
+        }
+        for f in std::mem::take(&mut agent.recovering) {
+            let fault = &mut self.faults[f];
+            if let Some(t) = fault.signalled_ns {
+                fault.recovered_after_ms = Some(at_ns.saturating_sub(t) as f64 * 1e-6);
             }
         }
     }
@@ -325,7 +408,7 @@ impl Supervisor<'_> {
         if !self.record_complete {
             self.record_complete = true;
             for i in 0..self.monitor {
-                self.send(i, "finish");
+                self.send(i, &Order::Finish);
             }
         }
     }
@@ -333,105 +416,146 @@ impl Supervisor<'_> {
     /// After a restart of a vehicle or the monitor, repeats the reparenting orders.
     fn resend_tree(&mut self, index: usize) {
         let id = self.agents[index].spec.id.clone();
-        let lines: Vec<String> = self
+        let mut orders: Vec<Order> = self
             .scenario
             .vehicles
             .iter()
             .enumerate()
             .filter(|(k, v)| self.tree[*k] != (v.parent, v.desired))
             .filter(|(_, v)| index == self.monitor || v.id == id)
-            .map(|(k, v)| {
-                reparent_line(
-                    &v.id,
-                    self.scenario.parent_id(self.tree[k].0),
-                    &self.tree[k].1,
-                )
+            .map(|(k, v)| Order::Reparent {
+                vehicle: v.id.clone(),
+                parent: self.scenario.parent_id(self.tree[k].0).to_string(),
+                desired: self.tree[k].1,
             })
             .collect();
-        for line in lines {
-            self.send(index, &line);
-        }
         if index == self.monitor {
-            let lost: Vec<String> = self
-                .agents
-                .iter()
-                .filter(|a| a.lost)
-                .map(|a| format!("lost {}", a.spec.id))
-                .collect();
-            for line in lost {
-                self.send(index, &line);
-            }
+            orders.extend(
+                self.agents
+                    .iter()
+                    .filter(|a| matches!(a.life, Life::Lost))
+                    .map(|a| Order::Lost(a.spec.id.clone())),
+            );
+        }
+        for order in orders {
+            self.send(index, &order);
         }
     }
 
+    /// When the process of agent `index` last showed a sign of life: the last
+    /// append to its journal (states are journaled as they are published), never
+    /// before it was spawned and never after `now_ns`. An agent killed from outside
+    /// while the launcher was held up died about then, not when the launcher saw it.
+    fn last_sign_of_life(&self, index: usize, now_ns: u64) -> u64 {
+        let agent = &self.agents[index];
+        let path = journal_path(&self.journals, &agent.spec.id);
+        let written = std::fs::metadata(&path)
+            .and_then(|m| m.modified())
+            .ok()
+            .and_then(|m| std::time::SystemTime::now().duration_since(m).ok())
+            .map(|ago| now_ns.saturating_sub(ago.as_nanos() as u64));
+        written
+            .unwrap_or(now_ns)
+            .clamp(agent.spawned_ns.min(now_ns), now_ns)
+    }
+
     fn on_ended(&mut self, index: usize, ended: Ended) -> anyhow::Result<()> {
-        let now = Instant::now();
-        let agent = &mut self.agents[index];
-        agent.stdin = None;
+        let now = monotonic_ns();
+        let Life::Up { pid, killed, .. } = self.agents[index].life else {
+            return Ok(());
+        };
         if ended == Ended::Exited(0) {
-            agent.finished = true;
+            self.agents[index].life = Life::Finished;
             return Ok(());
         }
-        let id = agent.spec.id.clone();
-        let pid = agent.pid;
+        let id = self.agents[index].spec.id.clone();
+        let role = self.agents[index].spec.role;
+        self.agents[index].ready = false;
         // Free what the dead node holds, so that publishers blocked on its queue go on.
         self.ns
             .remove_dead_nodes()
             .context("cleaning the dead agent's resources")?;
-        let record = match self
-            .faults
-            .iter_mut()
-            .rev()
-            .find(|f| f.agent == id && f.pid == pid && f.kind == "kill")
-        {
+        // A stop still waiting for its SIGCONT will never get it.
+        for f in self.faults.iter_mut().filter(|f| {
+            f.agent == id
+                && f.pid == pid
+                && f.kind == FaultKind::Stop
+                && f.outcome == FaultOutcome::Pending
+        }) {
+            f.outcome = FaultOutcome::DiedWhileStopped;
+        }
+        let planned = killed
+            .then(|| {
+                self.faults.iter().rposition(|f| {
+                    f.agent == id
+                        && f.pid == pid
+                        && f.kind == FaultKind::Kill
+                        && f.outcome == FaultOutcome::Pending
+                })
+            })
+            .flatten();
+        let fault = match planned {
             Some(f) => {
-                f.detected_after_ms = f.signalled.map(|t| (now - t).as_secs_f64() * 1e3);
+                let record = &mut self.faults[f];
+                record.detected_after_ms = record
+                    .signalled_ns
+                    .map(|t| now.saturating_sub(t) as f64 * 1e-6);
                 f
             }
             None => {
+                let died = self.last_sign_of_life(index, now);
                 self.faults.push(FaultRecord {
-                    kind: "crash",
+                    kind: FaultKind::Crash,
                     agent: id.clone(),
+                    phase: self.phase(),
                     at: None,
                     step: None,
                     pid,
                     injected: false,
                     detected_after_ms: None,
                     recovered_after_ms: None,
-                    outcome: String::new(),
-                    signalled: Some(now),
+                    outcome: FaultOutcome::Pending,
+                    signalled_ns: Some(died),
                 });
-                self.faults.last_mut().expect("just pushed")
+                self.faults.len() - 1
             }
         };
-        let policy = self.scenario.supervision;
-        let agent = &mut self.agents[index];
-        let is_vehicle = agent.spec.role == "vehicle";
-        if policy.on_crash == OnCrash::Abort {
-            record.outcome = "aborted".into();
-            return Err(self.failure(index, format!("{ended}; supervision.on_crash = \"abort\"")));
+        let died_ns = self.faults[fault].signalled_ns.unwrap_or(now);
+        let history = History {
+            restarts: self.agents[index].record.restarts,
+        };
+        match decide(&self.scenario.supervision, history, role) {
+            Decision::Abort(reason) => {
+                self.faults[fault].outcome = FaultOutcome::Aborted;
+                self.agents[index].life = Life::Dead;
+                let phase = if self.start_ns.is_none() {
+                    " during start-up"
+                } else {
+                    ""
+                };
+                Err(self.failure(index, format!("{ended}{phase}; {reason}")))
+            }
+            Decision::Reparent => {
+                self.faults[fault].outcome = FaultOutcome::Reparented;
+                let agent = &mut self.agents[index];
+                agent.life = Life::Lost;
+                agent.ready = false;
+                agent.record.lost = true;
+                self.reparent_children_of(&id);
+                self.write_agents_file()
+            }
+            Decision::Restart { backoff } => {
+                self.faults[fault].outcome = FaultOutcome::Restarted;
+                let agent = &mut self.agents[index];
+                agent.record.restarts += 1;
+                agent.down_since_ns.get_or_insert(died_ns);
+                agent.recovering.push(fault);
+                agent.life = Life::Down {
+                    respawn_at: Instant::now() + backoff,
+                };
+                Ok(())
+            }
         }
-        if policy.on_crash == OnCrash::Reparent && is_vehicle {
-            record.outcome = "reparented".into();
-            agent.lost = true;
-            agent.record.lost = true;
-            self.reparent_children_of(&id);
-            self.write_agents_file()?;
-            return Ok(());
-        }
-        if agent.record.restarts >= policy.max_restarts {
-            record.outcome = "aborted".into();
-            let why = format!(
-                "{ended} after {} restarts (supervision.max_restarts = {})",
-                agent.record.restarts, policy.max_restarts
-            );
-            return Err(self.failure(index, why));
-        }
-        record.outcome = "restarted".into();
-        agent.record.restarts += 1;
-        agent.down_since = Some(record.signalled.unwrap_or(now));
-        agent.respawn_at = Some(now + Duration::from_millis(policy.restart_backoff_ms));
-        Ok(())
     }
 
     /// Reparent policy: the dead vehicle's children follow its parent with the
@@ -450,50 +574,43 @@ impl Supervisor<'_> {
             self.tree[k] = (grandparent, desired);
             let parent_id = self.scenario.parent_id(grandparent).to_string();
             self.agents[k + 1].spec.parent = Some(parent_id.clone());
-            let line = reparent_line(&self.scenario.vehicles[k].id, &parent_id, &desired);
-            self.send(k + 1, &line);
-            self.send(monitor, &line);
+            let order = Order::Reparent {
+                vehicle: self.scenario.vehicles[k].id.clone(),
+                parent: parent_id,
+                desired,
+            };
+            self.send(k + 1, &order);
+            self.send(monitor, &order);
         }
-        self.send(monitor, &format!("lost {dead}"));
+        self.send(monitor, &Order::Lost(dead.to_string()));
     }
 
     fn respawn_due(&mut self) -> anyhow::Result<()> {
         let now = Instant::now();
         let due: Vec<usize> = (0..self.agents.len())
-            .filter(|&i| self.agents[i].respawn_at.is_some_and(|t| t <= now))
+            .filter(
+                |&i| matches!(self.agents[i].life, Life::Down { respawn_at } if respawn_at <= now),
+            )
             .collect();
         for index in due {
-            self.agents[index].respawn_at = None;
             let spec = self.agents[index].spec.clone();
-            self.spawn_agent(spec, true)?;
+            // Before the start nobody has published: a restart is a fresh start (with
+            // the start-up handshake); afterwards it resumes from its journal.
+            let resume = self.start_ns.is_some();
+            self.spawn_agent(spec, resume)?;
             self.write_agents_file()?;
         }
         Ok(())
     }
 
-    /// Sends `signal` to agent `index`'s live process; its pid if it was alive.
-    pub(super) fn signal(&self, index: usize, signal: i32) -> Option<u32> {
-        let a = &self.agents[index];
-        (!a.finished && !a.lost && a.respawn_at.is_none() && self.children.signal(a.pid, signal))
-            .then_some(a.pid)
-    }
-
-    pub(super) fn index_of(&self, id: &str) -> Option<usize> {
-        self.agents.iter().position(|a| a.spec.id == id)
-    }
-
-    pub(super) fn allow(&mut self, step: u64) {
-        if self.gate.is_some() {
-            self.gate = Some(step);
-            self.send(0, &format!("allow {step}"));
-        }
-    }
-
-    /// The next event, or `None` at `until`; fails on an interrupt of the launcher.
+    /// The next event, or `None` at `until`; fails on a signal to the launcher.
     fn next_event(&self, until: Option<Instant>) -> anyhow::Result<Option<Event>> {
         loop {
             if let Some(signal) = interrupt::received() {
-                anyhow::bail!("interrupted by signal {signal}; stopping every agent");
+                anyhow::bail!(
+                    "interrupted by {}; stopping every agent",
+                    interrupt::name(signal)
+                );
             }
             let now = Instant::now();
             let wait = until.map_or(TICK, |u| {
@@ -520,13 +637,82 @@ impl Supervisor<'_> {
     /// SIGKILLs every child still alive and waits (bounded) until the reaper saw them go.
     fn stop_all(&self) {
         // Stopped agents must run again to die promptly.
-        self.children.signal_all(libc::SIGCONT);
-        self.children.signal_all(libc::SIGKILL);
+        self.children.signal_all(Signal::CONT);
+        self.children.signal_all(Signal::KILL);
         let began = Instant::now();
         // Bounded, but long enough for a thousand processes to be reaped.
         let limit = Duration::from_secs(5) + Duration::from_millis(20) * self.agents.len() as u32;
         while self.children.alive() > 0 && began.elapsed() < limit {
             std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+}
+
+/// What the fault injector may do to the run, and nothing more.
+impl Plant for Supervisor<'_> {
+    fn signal(&mut self, id: &str, signal: Signal) -> Result<u32, Skip> {
+        let Some(agent) = self.agents.iter_mut().find(|a| a.spec.id == id) else {
+            return Err(Skip::Lost);
+        };
+        match &mut agent.life {
+            Life::Up { killed: true, .. } => Err(Skip::AlreadyKilled),
+            Life::Up { pid, killed, .. } => {
+                if !self.children.signal(*pid, signal) {
+                    // Dead and reaped; the supervisor has not heard of it yet.
+                    return Err(Skip::Restarting);
+                }
+                *killed |= signal == Signal::KILL;
+                Ok(*pid)
+            }
+            Life::Down { .. } => Err(Skip::Restarting),
+            Life::Finished => Err(Skip::Finished),
+            Life::Lost | Life::Dead => Err(Skip::Lost),
+        }
+    }
+
+    fn resume(&mut self, id: &str, pid: u32) -> bool {
+        let same = self.agents.iter().any(|a| {
+            a.spec.id == id && matches!(a.life, Life::Up { pid: p, killed: false, .. } if p == pid)
+        });
+        same && self.children.signal(pid, Signal::CONT)
+    }
+
+    fn published(&self, id: &str) -> u64 {
+        if id == MONITOR {
+            return self.monitor_steps;
+        }
+        JournalReader::new(&journal_path(&self.journals, id)).records()
+    }
+
+    fn gone(&self, id: &str) -> bool {
+        self.agents
+            .iter()
+            .find(|a| a.spec.id == id)
+            .is_none_or(Agent::gone)
+    }
+
+    fn gate(&self) -> Option<u64> {
+        self.gate
+    }
+
+    fn allow(&mut self, step: u64) {
+        if self.gate.is_some() {
+            self.gate = Some(step);
+            self.send(0, &Order::Allow(step));
+        }
+    }
+
+    fn record(&mut self, mut fault: FaultRecord) -> usize {
+        fault.phase = self.phase();
+        self.faults.push(fault);
+        self.faults.len() - 1
+    }
+
+    fn settle(&mut self, fault: usize, outcome: FaultOutcome) {
+        if let Some(f) = self.faults.get_mut(fault) {
+            if f.outcome == FaultOutcome::Pending {
+                f.outcome = outcome;
+            }
         }
     }
 }

@@ -74,6 +74,17 @@ pub enum TransportError {
         #[source]
         source: std::io::Error,
     },
+    #[error("refusing the run folder {}: {reason}", path.display())]
+    UnsafeBase { path: PathBuf, reason: String },
+    #[error("claiming run {run} ({}): {source}", path.display())]
+    Claim {
+        run: String,
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("securing iceoryx2's global segment {}: {detail}", path.display())]
+    GlobalSegment { path: PathBuf, detail: String },
     #[error("raising the file-descriptor limit: {0}")]
     FdLimit(#[source] std::io::Error),
 }

@@ -11,6 +11,7 @@ mod cleanup;
 mod clock;
 mod error;
 mod fdlimit;
+mod global_segment;
 mod journal;
 mod limits;
 mod message;
@@ -21,14 +22,17 @@ mod services;
 mod subscriber;
 mod waiter;
 
+pub use cleanup::Wiped;
 pub use clock::monotonic_ns;
 pub use error::{SampleFault, TransportError};
 pub use fdlimit::{open_fds, raise_fd_limit};
 pub use journal::{JournalReader, JournalWriter, journal_path};
 pub use limits::{Delivery, ServiceLimits};
 pub use message::{LAYOUT, RIGID_TOL, StateMsg};
-pub use namespace::{BASE_DIR, MAX_RUN_ID_LEN, RunNamespace, SHM_DIR};
-pub use owner::runs_on_machine;
+pub use namespace::{MAX_RUN_ID_LEN, RunNamespace, SHM_DIR, base_dir};
+pub use owner::{
+    Candidate, Liveness, Oddity, OwnerLock, base_dir_problem, ensure_base_dir, runs_of_this_user,
+};
 pub use publisher::StatePublisher;
 pub use services::{event_ids, event_service_name, state_service_name};
 pub use subscriber::StateSubscriber;

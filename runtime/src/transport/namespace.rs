@@ -10,20 +10,28 @@ use iceoryx2::prelude::*;
 
 use super::{TransportError, cleanup, monotonic_ns};
 
-/// Parent of every run's root path; a run's iceoryx2 files live in `BASE_DIR/<run id>/`.
-/// On tmpfs: iceoryx2 fsyncs its node and service files, which on a disk-backed /tmp
-/// made start-up of 256 agents take 5.8 s instead of 1.6 s.
-pub const BASE_DIR: &str = "/dev/shm/formation-iox2";
+/// Parent of this user's runs' root paths: `/dev/shm/formation-<euid>` (mode 0700,
+/// owned by the user; see [`super::ensure_base_dir`]), so that one user's runs are
+/// invisible to and untouchable by the others. A run's iceoryx2 files live in
+/// `base_dir()/<run id>/`. On tmpfs: iceoryx2 fsyncs its node and service files,
+/// which on a disk-backed /tmp made start-up of 256 agents take 5.8 s instead of 1.6 s.
+pub fn base_dir() -> PathBuf {
+    PathBuf::from(format!(
+        "{SHM_DIR}/formation-{}",
+        rustix::process::geteuid().as_raw()
+    ))
+}
 
 /// Where POSIX shared memory appears on Linux.
 pub const SHM_DIR: &str = "/dev/shm";
 
-/// Longest run id. Listener sockets are `BASE_DIR/<id>/fm<id>_<u128 listener id>.event`,
-/// and a Unix socket path must fit 107 bytes: 24 + 12 + 1 + 15 + 39 + 6 = 97.
+/// Longest run id. Listener sockets are `base_dir()/<id>/fm<id>_<u128 listener id>.event`,
+/// and a Unix socket path must fit 107 bytes: with a 10-digit uid,
+/// 29 + 1 + 12 + 1 + 15 + 39 + 6 = 103.
 pub const MAX_RUN_ID_LEN: usize = 12;
 
 /// Everything one run creates carries its prefix `fm<id>_` (in `/dev/shm`) or lives under its
-/// own root path `BASE_DIR/<id>/`, so parallel runs never interfere and a finished or dead run
+/// own root path `base_dir()/<id>/`, so parallel runs never interfere and a finished or dead run
 /// can be wiped completely. All processes of a run build the namespace from the same id.
 #[derive(Debug, Clone)]
 pub struct RunNamespace {
@@ -53,7 +61,7 @@ impl RunNamespace {
             return Err(invalid("only [a-z0-9] allowed"));
         }
         let prefix = format!("fm{run_id}_");
-        let root = StdPath::new(BASE_DIR).join(run_id);
+        let root = base_dir().join(run_id);
         let root_str = format!("{}/", root.display());
 
         // Config::default(), never Config::global_config(): nothing is read from
@@ -109,7 +117,7 @@ impl RunNamespace {
         &self.prefix
     }
 
-    /// This run's iceoryx2 root path, `BASE_DIR/<id>`.
+    /// This run's iceoryx2 root path, `base_dir()/<id>`.
     pub fn root(&self) -> &StdPath {
         &self.root
     }
@@ -193,6 +201,12 @@ impl RunNamespace {
     /// clean end, or after [`RunNamespace::remove_dead_nodes`] for killed ones). Returns the
     /// number of files and directories removed.
     pub fn wipe(&self) -> Result<usize, TransportError> {
+        cleanup::wiped_or_error(self.wipe_all())
+    }
+
+    /// As [`RunNamespace::wipe`], but goes on past files it cannot remove and says
+    /// which they were (for `formation clean`).
+    pub fn wipe_all(&self) -> cleanup::Wiped {
         cleanup::wipe(&self.prefix, &self.root)
     }
 

@@ -1,0 +1,185 @@
+//! The one-line protocol between the launcher and its agents, as types: what an
+//! agent tells the launcher on its stdout ([`AgentLine`]) and what the launcher
+//! orders on the agent's stdin ([`Order`]). Each is written with `Display` and read
+//! with `FromStr`; floats round-trip bit for bit.
+
+use formation_runtime::lie::Se2;
+use std::fmt;
+use std::str::FromStr;
+
+/// Agent to launcher.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AgentLine {
+    /// Ports connected: the agent waits for `start`.
+    Ready,
+    /// A restarted agent published again: its step, and when (CLOCK_MONOTONIC ns,
+    /// stamped by the agent, so the launcher's own delays do not count).
+    Resumed { step: u64, at_ns: u64 },
+    /// The monitor has recorded `done` of `total` steps.
+    Progress { done: u64, total: u64 },
+    /// The monitor wrote the outputs.
+    Done,
+}
+
+/// Launcher to agent.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Order {
+    /// The common CLOCK_MONOTONIC start instant.
+    Start(u64),
+    /// `vehicle` now follows `parent` with desired configuration `desired`.
+    Reparent {
+        vehicle: String,
+        parent: String,
+        desired: Se2,
+    },
+    /// `id` died for good (reparent policy).
+    Lost(String),
+    /// Deterministic fault injection: the reference may publish up to this step.
+    Allow(u64),
+    /// The monitor has every state: the agent may tear down and exit.
+    Finish,
+}
+
+/// A line that is not part of the protocol.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("not a protocol line: {0:?}")]
+pub struct BadLine(pub String);
+
+impl fmt::Display for AgentLine {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AgentLine::Ready => write!(f, "ready"),
+            AgentLine::Resumed { step, at_ns } => write!(f, "resumed {step} {at_ns}"),
+            AgentLine::Progress { done, total } => write!(f, "progress {done} {total}"),
+            AgentLine::Done => write!(f, "done"),
+        }
+    }
+}
+
+impl FromStr for AgentLine {
+    type Err = BadLine;
+
+    fn from_str(line: &str) -> Result<Self, BadLine> {
+        let bad = || BadLine(line.to_string());
+        let mut words = line.split_whitespace();
+        let mut number = || words.next().and_then(|w| w.parse::<u64>().ok());
+        let parsed = match line.split_whitespace().next() {
+            Some("ready") => Some(AgentLine::Ready),
+            Some("done") => Some(AgentLine::Done),
+            Some("resumed") => {
+                number();
+                number()
+                    .zip(number())
+                    .map(|(step, at_ns)| AgentLine::Resumed { step, at_ns })
+            }
+            Some("progress") => {
+                number();
+                number()
+                    .zip(number())
+                    .map(|(done, total)| AgentLine::Progress { done, total })
+            }
+            _ => None,
+        };
+        parsed.ok_or_else(bad)
+    }
+}
+
+impl fmt::Display for Order {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Order::Start(ns) => write!(f, "start {ns}"),
+            Order::Reparent {
+                vehicle,
+                parent,
+                desired,
+            } => write!(
+                f,
+                "reparent {vehicle} {parent} {} {} {} {}",
+                desired.x, desired.y, desired.cos, desired.sin
+            ),
+            Order::Lost(id) => write!(f, "lost {id}"),
+            Order::Allow(step) => write!(f, "allow {step}"),
+            Order::Finish => write!(f, "finish"),
+        }
+    }
+}
+
+impl FromStr for Order {
+    type Err = BadLine;
+
+    fn from_str(line: &str) -> Result<Self, BadLine> {
+        let bad = || BadLine(line.to_string());
+        let mut words = line.split_whitespace();
+        let order = match words.next() {
+            Some("start") => words.next().and_then(|w| w.parse().ok()).map(Order::Start),
+            Some("lost") => words.next().map(|id| Order::Lost(id.to_string())),
+            Some("allow") => words.next().and_then(|w| w.parse().ok()).map(Order::Allow),
+            Some("finish") => Some(Order::Finish),
+            Some("reparent") => (|| {
+                let vehicle = words.next()?.to_string();
+                let parent = words.next()?.to_string();
+                let mut n = || words.next().and_then(|w| w.parse::<f64>().ok());
+                let (x, y, cos, sin) = (n()?, n()?, n()?, n()?);
+                Some(Order::Reparent {
+                    vehicle,
+                    parent,
+                    desired: Se2 { cos, sin, x, y },
+                })
+            })(),
+            _ => None,
+        };
+        order.ok_or_else(bad)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn orders_round_trip_bit_for_bit() {
+        let e = Se2::new(-1.25, 2.0 / 3.0, 0.1149);
+        let orders = [
+            Order::Reparent {
+                vehicle: "v4".into(),
+                parent: "v1".into(),
+                desired: e,
+            },
+            Order::Start(123),
+            Order::Lost("v3".into()),
+            Order::Allow(42),
+            Order::Finish,
+        ];
+        for order in orders {
+            assert_eq!(order.to_string().parse::<Order>(), Ok(order));
+        }
+        assert!("reparent v4 v1 1 2".parse::<Order>().is_err());
+        assert!("start soon".parse::<Order>().is_err());
+        assert!("bogus".parse::<Order>().is_err());
+    }
+
+    #[test]
+    fn agent_lines_round_trip() {
+        let lines = [
+            AgentLine::Ready,
+            AgentLine::Done,
+            AgentLine::Resumed {
+                step: 7,
+                at_ns: u64::MAX,
+            },
+            AgentLine::Progress {
+                done: 10,
+                total: 1001,
+            },
+        ];
+        for line in lines {
+            assert_eq!(line.to_string().parse::<AgentLine>(), Ok(line));
+        }
+        assert_eq!(
+            "resumed 7".parse::<AgentLine>(),
+            Err(BadLine("resumed 7".into()))
+        );
+        assert!("progress 1".parse::<AgentLine>().is_err());
+        assert!("hello".parse::<AgentLine>().is_err());
+    }
+}
