@@ -6,7 +6,9 @@
 
 use crate::exit::Exit;
 use clap::Args;
-use formation_runtime::transport::{Liveness, Oddity, RunNamespace, runs_of_this_user};
+use formation_runtime::transport::{
+    Liveness, Oddity, RunNamespace, base_dir_problem, runs_of_this_user,
+};
 
 #[derive(Debug, Args)]
 pub struct CleanArgs {
@@ -72,6 +74,11 @@ pub fn clean_dead_runs(dry_run: bool) -> Cleaned {
         done.files += wiped.removed;
         done.skipped.extend(wiped.failed);
         done.skipped.extend(ns.remove_records());
+    }
+    let base = formation_runtime::transport::base_dir();
+    if !dry_run && base_dir_problem(&base).is_none() {
+        // This user's base folder goes too once no run is left in it.
+        let _ = std::fs::remove_dir(base);
     }
     done
 }

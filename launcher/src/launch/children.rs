@@ -146,3 +146,40 @@ fn send(pid: u32, signal: Signal) {
         let _ = rustix::process::kill_process(pid, signal);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::launch::events::Event;
+    use std::time::Duration;
+
+    /// A child that dies before `spawn()` has returned (here: while the spawning
+    /// closure still sleeps) is still reported as its agent's death.
+    #[test]
+    fn a_child_dying_before_spawn_returns_is_not_lost() {
+        let children = Children::default();
+        let (tx, rx) = std::sync::mpsc::channel();
+        let reaper = children.spawn_reaper(tx);
+        let (pid, ()) = children
+            .spawn_registered(7, || {
+                let child = std::process::Command::new("sh")
+                    .args(["-c", "exit 3"])
+                    .spawn()?;
+                // The child exits meanwhile; the reaper must wait for the table.
+                std::thread::sleep(Duration::from_millis(200));
+                Ok((child.id(), ()))
+            })
+            .expect("spawning");
+        assert!(pid > 0);
+        match rx.recv_timeout(Duration::from_secs(5)) {
+            Ok(Event::Ended { index, ended }) => {
+                assert_eq!(index, 7);
+                assert_eq!(ended, Ended::Exited(3));
+            }
+            other => panic!("the death of agent 7 was lost: {other:?}"),
+        }
+        assert_eq!(children.alive(), 0);
+        children.finish();
+        reaper.join().expect("the reaper ends");
+    }
+}

@@ -92,7 +92,7 @@ pub fn base_dir_problem(path: &Path) -> Option<String> {
     let mode = meta.mode() & 0o777;
     if mode & 0o077 != 0 {
         return Some(format!(
-            "its mode is {mode:04o}: other users could enter it (it must be 0700)"
+            "it has mode {mode:04o}: other users could enter it (it must be 0700)"
         ));
     }
     None
@@ -218,7 +218,8 @@ impl RunNamespace {
             let words: Vec<Option<u64>> = text.split_whitespace().map(|w| w.parse().ok()).collect();
             let parsed = words.len() == 2 && words.iter().all(Option::is_some);
             // An empty claim is a launcher that died while claiming.
-            if !parsed && !(text.is_empty() && path.extension().is_some_and(|e| e == "claim")) {
+            let dead_claim = text.is_empty() && path.extension().is_some_and(|e| e == "claim");
+            if !(parsed || dead_claim) {
                 return Err(odd(format!("not an owner record: {:?}", text.trim())));
             }
         }

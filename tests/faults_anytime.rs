@@ -1,0 +1,211 @@
+//! Kills at any moment (issue 8): a `kill -9` from outside during start-up is
+//! survived for every role and the result stays bit-identical to `simulate`; every
+//! fault record has a real outcome; downtime is what the agent was really down,
+//! even when the launcher itself was held up meanwhile.
+
+mod common;
+
+use common::*;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn spawn_launch(example: &str, out: &Path, extra: &[&str]) -> Child {
+    Command::new(FORMATION)
+        .args(["launch", scenario(example).to_str().unwrap()])
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("starting a launch")
+}
+
+fn agents_json(out: &Path) -> Vec<serde_json::Value> {
+    let began = Instant::now();
+    loop {
+        if let Ok(text) = std::fs::read_to_string(out.join("agents.json")) {
+            if let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) {
+                return v.as_array().cloned().unwrap();
+            }
+        }
+        assert!(began.elapsed() < Duration::from_secs(20), "no agents.json");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+fn pid_of(agents: &[serde_json::Value], id: &str) -> i32 {
+    agents.iter().find(|a| a["id"] == id).unwrap()["pid"]
+        .as_i64()
+        .unwrap() as i32
+}
+
+fn kill(pid: i32, signal: i32) {
+    // SAFETY: kill(2) of a pid read from the run's agents.json (an agent of a run this
+    // test started, alive: its start-up is held for seconds) or of that launcher.
+    unsafe { libc::kill(pid, signal) };
+}
+
+fn faults(report: &serde_json::Value) -> Vec<serde_json::Value> {
+    report["supervision"]["faults"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default()
+}
+
+#[test]
+fn a_kill_during_start_up_is_survived_for_every_role_bit_identically() {
+    let dir = TestDir::new("startup-kills");
+    let sim = dir.path("simulate");
+    let r = formation(&[
+        "simulate",
+        scenario("paper-example-3.toml").to_str().unwrap(),
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&r), 0, "{}", stderr(&r));
+    let expected = std::fs::read(sim.join("trajectory.csv")).unwrap();
+    // (agent to kill, agent whose start-up is held): the slow one itself, or
+    // another, so that the victim is killed while waiting in its handshake.
+    let cases = [
+        ("reference", "reference"),
+        ("v1", "v1"),
+        ("v4", "monitor"),
+        ("monitor", "monitor"),
+        ("v3", "v4"),
+    ];
+    std::thread::scope(|scope| {
+        for (i, (victim, slow)) in cases.iter().enumerate() {
+            let (dir, expected) = (&dir, &expected);
+            scope.spawn(move || {
+                let out = dir.path(&format!("run{i}-{victim}"));
+                let hold = format!("{slow}=slow-start@1500");
+                let child = spawn_launch("paper-example-3.toml", &out, &["--misbehave", &hold]);
+                let agents = agents_json(&out);
+                assert!(!out.join("launch.json").exists());
+                kill(pid_of(&agents, victim), libc::SIGKILL);
+                let done = child.wait_with_output().unwrap();
+                assert_eq!(
+                    done.status.code(),
+                    Some(0),
+                    "{victim}: {}",
+                    String::from_utf8_lossy(&done.stderr)
+                );
+                let got = std::fs::read(out.join("trajectory.csv")).unwrap();
+                assert!(
+                    &got == expected,
+                    "{victim}: trajectory differs from simulate"
+                );
+                let report = json(&out.join("report.json"));
+                let f = faults(&report);
+                assert_eq!(f.len(), 1, "{victim}: {f:?}");
+                assert_eq!(f[0]["kind"], "crash");
+                assert_eq!(f[0]["agent"], *victim);
+                assert_eq!(f[0]["phase"], "start-up", "{victim}: killed before ready");
+                assert_eq!(f[0]["outcome"], "restarted");
+                let now = json(&out.join("agents.json"));
+                assert_ne!(
+                    pid_of(now.as_array().unwrap(), victim),
+                    pid_of(&agents, victim),
+                    "agents.json lists the new {victim}"
+                );
+                assert_nothing_left(&out);
+            });
+        }
+    });
+}
+
+#[test]
+fn every_fault_record_has_a_real_outcome() {
+    let dir = TestDir::new("outcomes");
+    let cases: [(&[&str], &[&str]); 2] = [
+        (
+            &["--kill", "v1@2", "--kill", "v1@2"],
+            &["restarted", "skipped: agent was already killed"],
+        ),
+        (
+            &["--kill", "v1@2", "--stop", "v1@2+0.5"],
+            &["restarted", "skipped: agent was already killed"],
+        ),
+    ];
+    for (i, (args, outcomes)) in cases.iter().enumerate() {
+        let out = dir.path(&format!("run{i}"));
+        let done = spawn_launch("paper-example-3.toml", &out, args)
+            .wait_with_output()
+            .unwrap();
+        assert_eq!(
+            done.status.code(),
+            Some(0),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&done.stderr)
+        );
+        let report = json(&out.join("report.json"));
+        let got: Vec<String> = faults(&report)
+            .iter()
+            .map(|f| f["outcome"].as_str().unwrap().to_string())
+            .collect();
+        assert_eq!(got, *outcomes, "{args:?}");
+        assert_nothing_left(&out);
+    }
+    // A stop that lands on a live process is continued, and its kill then restarts.
+    let out = dir.path("stop-then-kill");
+    let done = spawn_launch(
+        "paper-example-3.toml",
+        &out,
+        &["--stop", "v2@1+0.2", "--kill", "v2@3"],
+    )
+    .wait_with_output()
+    .unwrap();
+    assert_eq!(done.status.code(), Some(0));
+    let report = json(&out.join("report.json"));
+    let got: Vec<String> = faults(&report)
+        .iter()
+        .map(|f| f["outcome"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(got, ["continued", "restarted"]);
+}
+
+/// The launcher is SIGSTOPped for 2 s while a vehicle is killed from outside: the
+/// vehicle's downtime is its real downtime (about 2 s), not the moment the launcher
+/// needed once it ran again.
+#[test]
+fn downtime_counts_from_the_death_not_from_when_the_launcher_saw_it() {
+    let dir = TestDir::new("downtime");
+    let out = dir.path("run");
+    let child = spawn_launch(
+        "paper-example-3.toml",
+        &out,
+        &["--mode", "realtime", "--speed", "1"],
+    );
+    let agents = agents_json(&out);
+    std::thread::sleep(Duration::from_millis(1000));
+    let launcher = child.id() as i32;
+    kill(launcher, libc::SIGSTOP);
+    std::thread::sleep(Duration::from_millis(200));
+    kill(pid_of(&agents, "v2"), libc::SIGKILL);
+    std::thread::sleep(Duration::from_millis(1800));
+    kill(launcher, libc::SIGCONT);
+    let done = child.wait_with_output().unwrap();
+    assert_eq!(
+        done.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let report = json(&out.join("report.json"));
+    let v2 = vehicle(&report, "v2");
+    let down = v2["downtime_s"].as_f64().unwrap();
+    assert!(
+        (1.5..6.0).contains(&down),
+        "v2 was down about 1.8 s (killed while the launcher was stopped), report says {down}"
+    );
+    let f = faults(&report);
+    assert_eq!(f.len(), 1, "{f:?}");
+    let recovered = f[0]["recovered_after_ms"].as_f64().unwrap();
+    assert!(
+        recovered >= 1500.0,
+        "recovery counts from the death: {recovered} ms"
+    );
+    assert_nothing_left(&out);
+}
