@@ -1,14 +1,16 @@
 //! `formation bench latency --quick --json` measures every row with sane percentiles.
 //! No timing assertions: only that each row exists and its percentiles are ordered.
 
+mod common;
+
 use std::process::Command;
+
+use common::TestDir;
 
 #[test]
 fn quick_bench_writes_every_row() {
-    let json = std::env::temp_dir().join(format!(
-        "formation-bench-latency-{}.json",
-        std::process::id()
-    ));
+    let dir = TestDir::new("bench-latency");
+    let json = dir.path("latency.json");
     let out = Command::new(env!("CARGO_BIN_EXE_formation"))
         .args(["bench", "latency", "--quick", "--json"])
         .arg(&json)
@@ -19,7 +21,6 @@ fn quick_bench_writes_every_row() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("p50/floor"), "no table printed: {stdout}");
     let text = std::fs::read_to_string(&json).expect("json written");
-    let _ = std::fs::remove_file(&json);
     let rows: serde_json::Value = serde_json::from_str(&text).expect("valid json");
     let rows = rows.as_array().expect("an array of rows");
     let expected = [

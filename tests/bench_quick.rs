@@ -1,40 +1,12 @@
 //! The quick modes of `formation bench throughput` and `formation bench tree` run and
 //! write well-formed JSON. No timing is asserted: the machine may be anything.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
+use std::process::Output;
+
+use common::{TestDir, formation, json};
 use serde_json::Value;
-
-const FORMATION: &str = env!("CARGO_BIN_EXE_formation");
-
-/// A private folder, removed when dropped.
-struct Dir(PathBuf);
-
-impl Dir {
-    fn new(name: &str) -> Dir {
-        let dir = std::env::temp_dir().join(format!(
-            "formation-bench-quick-{}-{name}",
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("creating the test folder");
-        Dir(dir)
-    }
-}
-
-impl Drop for Dir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn formation(args: &[&str]) -> Output {
-    Command::new(FORMATION)
-        .args(args)
-        .output()
-        .expect("running formation")
-}
 
 fn ran(out: &Output) {
     assert!(
@@ -44,11 +16,6 @@ fn ran(out: &Output) {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-}
-
-fn json(path: &Path) -> Value {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 /// `v[key]` is a finite number greater than zero.
@@ -65,8 +32,8 @@ fn positive(v: &Value, key: &str) -> f64 {
 
 #[test]
 fn throughput_quick_writes_its_json() {
-    let dir = Dir::new("throughput");
-    let file = dir.0.join("throughput.json");
+    let dir = TestDir::new("bench-throughput");
+    let file = dir.path("throughput.json");
     let out = formation(&[
         "bench",
         "throughput",
@@ -100,8 +67,8 @@ fn throughput_quick_writes_its_json() {
 
 #[test]
 fn tree_quick_writes_its_json() {
-    let dir = Dir::new("tree");
-    let file = dir.0.join("tree.json");
+    let dir = TestDir::new("bench-tree");
+    let file = dir.path("tree.json");
     let out = formation(&[
         "bench",
         "tree",

@@ -818,14 +818,15 @@ desired = { x = -1.0, y = -2.0, theta = 0.0 }
 
     #[test]
     fn a_file_that_is_not_utf8_is_an_error_with_its_place() {
-        let path = std::env::temp_dir().join(format!(
-            "formation-scenario-{}-latin1.toml",
-            std::process::id()
-        ));
-        std::fs::write(&path, b"name = \"x\"\nt0 = 0.0 # caf\xe9\n")
+        let file = tempfile::Builder::new()
+            .prefix("formation-test-latin1-")
+            .suffix(".toml")
+            .tempfile()
             .unwrap_or_else(|e| panic!("{e}"));
-        let m = load(&path).map(|_| ()).unwrap_err().to_string();
-        let _ = std::fs::remove_file(&path);
+        let path = file.path();
+        std::fs::write(path, b"name = \"x\"\nt0 = 0.0 # caf\xe9\n")
+            .unwrap_or_else(|e| panic!("{e}"));
+        let m = load(path).map(|_| ()).unwrap_err().to_string();
         assert!(m.starts_with(&format!("{}:2:15: ", path.display())), "{m}");
         assert!(m.contains("not valid UTF-8"), "{m}");
     }

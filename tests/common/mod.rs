@@ -5,7 +5,6 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::atomic::{AtomicU32, Ordering};
 
 pub const FORMATION: &str = env!("CARGO_BIN_EXE_formation");
 
@@ -18,28 +17,27 @@ pub fn scenario(name: &str) -> PathBuf {
     repo().join("scenarios").join(name)
 }
 
-/// A fresh folder for one test, removed when dropped.
-pub struct TestDir(pub PathBuf);
+/// A fresh folder for one test (a `tempfile::TempDir` named
+/// `formation-test-<name>-<random>` under the system temp dir), removed when dropped.
+pub struct TestDir(tempfile::TempDir);
 
 impl TestDir {
     pub fn new(name: &str) -> TestDir {
-        static COUNTER: AtomicU32 = AtomicU32::new(0);
-        let n = COUNTER.fetch_add(1, Ordering::SeqCst);
-        let dir =
-            std::env::temp_dir().join(format!("formation-test-{}-{n}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("creating the test folder");
+        let dir = tempfile::Builder::new()
+            .prefix(&format!("formation-test-{name}-"))
+            .tempdir()
+            .expect("creating the test folder");
         TestDir(dir)
     }
 
+    /// `name` inside the folder.
     pub fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
+        self.0.path().join(name)
     }
-}
 
-impl Drop for TestDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
+    /// The folder itself.
+    pub fn root(&self) -> &Path {
+        self.0.path()
     }
 }
 

@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use super::tempdir::TempDir;
+use tempfile::TempDir;
+
+use super::tempdir;
 
 pub struct Exe {
     path: PathBuf,
@@ -19,7 +21,7 @@ pub struct Exe {
 
 impl Exe {
     pub fn pinned() -> anyhow::Result<Exe> {
-        let dir = TempDir::new("exe")?;
+        let dir = tempdir::new("exe")?;
         let path = dir.path().join("formation");
         std::fs::copy("/proc/self/exe", &path)
             .with_context(|| format!("cannot copy this executable to {}", path.display()))?;

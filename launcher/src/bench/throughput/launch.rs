@@ -10,7 +10,7 @@ use std::time::Duration;
 use anyhow::{Context, anyhow, bail};
 use formation_runtime::record::{Report, RuntimeStats};
 
-use super::tempdir::TempDir;
+use super::tempdir;
 use crate::launch::interrupt;
 
 /// How the child launch runs.
@@ -39,7 +39,7 @@ pub struct Launched {
 /// Exit codes 0 and 1 (ran; tolerance met or not) count as a run; anything else is
 /// an error carrying the child's stdout and stderr.
 pub fn launch(exe: &Path, label: &str, text: &str, mode: Mode) -> anyhow::Result<Launched> {
-    let tmp = TempDir::new(label)?;
+    let tmp = tempdir::new(label)?;
     let file = tmp.path().join(format!("{label}.toml"));
     std::fs::write(&file, text).with_context(|| format!("cannot write {}", file.display()))?;
     let out = tmp.path().join("out");
