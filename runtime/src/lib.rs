@@ -7,10 +7,12 @@
 //! - [`sim`]: the single-process simulator (the reference result).
 //! - [`record`]: trajectories, reports and plots.
 //! - [`transport`]: the iceoryx2 shared-memory messages and services (no maths).
+//! - [`rng`]: the seedable generator of generated scenarios and drawn faults.
 
 pub mod control;
 pub mod lie;
 pub mod record;
+pub mod rng;
 pub mod scenario;
 pub mod sim;
 pub mod transport;

@@ -2,6 +2,7 @@
 //! `--stop`, and from `--chaos N --seed S` (reproducible random kills).
 
 use crate::exit::BadInput;
+use formation_runtime::rng::SplitMix64;
 use formation_runtime::scenario::{Fault, FaultAction, MONITOR, Scenario};
 
 /// `v3@2.0` (kill at t = 2.0).
@@ -83,15 +84,15 @@ fn checked(f: Fault, s: &Scenario, spec: &str) -> Result<Fault, BadInput> {
 /// `n` kills of agents drawn at random (reference, vehicles and monitor alike) at
 /// random steps strictly inside the run, reproducible from `seed`.
 pub fn chaos(n: usize, seed: u64, s: &Scenario) -> Vec<Fault> {
-    let mut rng = SplitMix64(seed);
+    let mut rng = SplitMix64::new(seed);
     let mut agents = vec!["reference".to_string()];
     agents.extend(s.vehicles.iter().map(|v| v.id.clone()));
     agents.push(MONITOR.to_string());
     let steps = s.steps_total.max(2);
     (0..n)
         .map(|_| {
-            let target = agents[(rng.next() % agents.len() as u64) as usize].clone();
-            let step = 1 + rng.next() % (steps - 1);
+            let target = agents[(rng.next_u64() % agents.len() as u64) as usize].clone();
+            let step = 1 + rng.next_u64() % (steps - 1);
             let at = (s.time(step) * 1e9).round() / 1e9;
             Fault {
                 at,
@@ -107,17 +108,4 @@ pub fn plan(s: &Scenario, cli: Vec<Fault>) -> Vec<Fault> {
     let mut all: Vec<Fault> = s.faults.iter().cloned().chain(cli).collect();
     all.sort_by(|a, b| a.at.total_cmp(&b.at));
     all
-}
-
-/// splitmix64 (Steele, Lea, Flood 2014): small, seedable, good enough to draw faults.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
 }

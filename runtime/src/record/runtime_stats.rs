@@ -31,13 +31,3 @@ pub struct RuntimeStats {
     pub rejected_states: u64,
     pub edges: Vec<EdgeLatency>,
 }
-
-/// Percentile by nearest rank of an unsorted list (sorted in place); 0 when empty.
-pub fn percentile(values: &mut [u64], q: f64) -> u64 {
-    if values.is_empty() {
-        return 0;
-    }
-    values.sort_unstable();
-    let rank = ((q * values.len() as f64).ceil() as usize).clamp(1, values.len());
-    values[rank - 1]
-}

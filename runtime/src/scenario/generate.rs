@@ -9,6 +9,8 @@ use std::fmt;
 use std::fmt::Write as _;
 use std::str::FromStr;
 
+use crate::rng::SplitMix64;
+
 /// The shape of a generated formation tree.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Shape {
@@ -67,7 +69,7 @@ const RANDOM_WINDOW: usize = 4;
 /// `vehicles = 0` the text is rejected by validation (a scenario needs a vehicle).
 /// The same arguments always give the same text.
 pub fn generate(shape: Shape, vehicles: usize, seed: u64) -> String {
-    let mut rng = SplitMix64(seed);
+    let mut rng = SplitMix64::new(seed);
     let parents = parents(shape, vehicles, &mut rng);
     // Scatter initial poses over a square that grows with the fleet.
     let half_width = 5.0 + 2.0 * (vehicles as f64).sqrt();
@@ -159,58 +161,33 @@ fn round3(v: f64) -> f64 {
     (v * 1000.0).round() / 1000.0
 }
 
-/// The splitmix64 generator (Steele, Lea and Flood 2014): tiny, and enough here.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    /// Uniform in 0..n (n >= 1; 0 when n is 0).
-    fn below(&mut self, n: usize) -> usize {
-        if n == 0 {
-            0
-        } else {
-            (self.next_u64() % n as u64) as usize
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn splitmix64_matches_the_reference_sequence() {
-        // First outputs for seed 0 of the reference C implementation.
-        let mut rng = SplitMix64(0);
-        assert_eq!(rng.next_u64(), 0xE220_A839_7B1D_CDAF);
-        assert_eq!(rng.next_u64(), 0x6E78_9E6A_A1B9_65F4);
-    }
-
-    #[test]
     fn parents_come_before_children() {
         for shape in Shape::ALL {
-            let mut rng = SplitMix64(7);
+            let mut rng = SplitMix64::new(7);
             let p = parents(shape, 100, &mut rng);
             assert_eq!(p[0], 0);
             for (k, &j) in p.iter().enumerate() {
                 assert!(j <= k, "{shape}: v{} follows v{j}", k + 1);
             }
+        }
+    }
+    #[test]
+    fn the_same_seed_gives_the_same_vehicles_as_before() {
+        // Pinned from an independent implementation of the generator and of the
+        // draws above (parents, then per vehicle dx, dy, dtheta, x, y, theta).
+        let text = generate(Shape::Random, 6, 3);
+        for block in [
+            "id = \"v1\"\nparent = \"reference\"\npose = { x = -0.177, y = 7.692, theta = 1.247 }\ndesired = { x = -1.446, y = -0.146, theta = 0.233 }",
+            "id = \"v2\"\nparent = \"v1\"\npose = { x = 4.304, y = 5.917, theta = -1.219 }\ndesired = { x = -1.415, y = -0.008, theta = -0.098 }",
+            "id = \"v4\"\nparent = \"v3\"\npose = { x = -5.627, y = -7.505, theta = 0.887 }\ndesired = { x = -1.624, y = 0.049, theta = 0.234 }",
+            "id = \"v6\"\nparent = \"v3\"\npose = { x = -2.408, y = -2.58, theta = -2.154 }\ndesired = { x = -1.615, y = 1.189, theta = 0.102 }",
+        ] {
+            assert!(text.contains(block), "missing\n{block}\nin\n{text}");
         }
     }
 }

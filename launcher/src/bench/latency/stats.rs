@@ -1,4 +1,6 @@
-//! Percentiles of the one-way latencies (nearest rank).
+//! Percentiles of the one-way latencies (nearest rank, as the monitor's).
+
+use formation_runtime::record::nearest_rank;
 
 /// Summary of one row, in nanoseconds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -16,24 +18,13 @@ impl Percentiles {
         values.sort_unstable();
         Percentiles {
             samples: values.len(),
-            p50: rank(&values, 0.50),
-            p90: rank(&values, 0.90),
-            p99: rank(&values, 0.99),
-            p999: rank(&values, 0.999),
+            p50: nearest_rank(&values, 0.50),
+            p90: nearest_rank(&values, 0.90),
+            p99: nearest_rank(&values, 0.99),
+            p999: nearest_rank(&values, 0.999),
             max: values.last().copied().unwrap_or(0),
         }
     }
-}
-
-/// Nearest-rank percentile of sorted `values`: the smallest value with at least `q` of the
-/// samples at or below it.
-fn rank(values: &[u64], q: f64) -> u64 {
-    if values.is_empty() {
-        return 0;
-    }
-    let n = values.len();
-    let k = ((q * n as f64).ceil() as usize).clamp(1, n);
-    values[k - 1]
 }
 
 #[cfg(test)]
