@@ -5,12 +5,10 @@
 //! A run that fails is recorded (sweep.json `failures`, and the exit code 3) and the
 //! sweep goes on; a failure of `bench latency` is recorded without failing the sweep.
 
-mod chart;
 mod csv;
 mod latency;
 mod plots;
 mod summary;
-mod ticks;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -1,8 +1,8 @@
 //! The sweep's three charts: throughput vs N, start-up vs N, message age vs depth.
 
-use super::chart::{Chart, Corner, Series};
 use crate::bench::throughput::Throughput;
 use crate::bench::tree::Tree;
+use formation_runtime::record::plot::{Chart, Corner, Series};
 
 /// The target of the issue: 256 agents publishing within 3 s of the launch.
 const STARTUP_TARGET_S: f64 = 3.0;

@@ -47,17 +47,20 @@ pub struct Axes {
 impl Axes {
     /// Linear axes over the spans, with as many ticks as fit without labels colliding.
     pub fn linear(rect: Rect, x: Span, y: Span) -> Self {
-        let x_ticks = fitting_ticks(x, rect.w, true);
-        let y_ticks = fitting_ticks(y, rect.h, false);
-        Axes::with_ticks(rect, Scale::Linear(x), Scale::Linear(y), x_ticks, y_ticks)
+        Axes::new(rect, Scale::Linear(x), Scale::Linear(y))
     }
 
     /// Linear x, logarithmic y (`y` holds the decade exponents).
     pub fn log_y(rect: Rect, x: Span, y: Span) -> Self {
-        let x_ticks = fitting_ticks(x, rect.w, true);
-        let max_labels = ((rect.h / 28.0).floor() as usize).max(2);
-        let y_ticks = ticks::decades(y.lo.round() as i32, y.hi.round() as i32, max_labels);
-        Axes::with_ticks(rect, Scale::Linear(x), Scale::Log10(y), x_ticks, y_ticks)
+        Axes::new(rect, Scale::Linear(x), Scale::Log10(y))
+    }
+
+    /// Axes on any two scales: on a linear one as many ticks as fit without labels
+    /// colliding, on a log one a tick per decade, labels thinned to fit.
+    pub fn new(rect: Rect, x: Scale, y: Scale) -> Self {
+        let x_ticks = scale_ticks(x, rect.w, true);
+        let y_ticks = scale_ticks(y, rect.h, false);
+        Axes::with_ticks(rect, x, y, x_ticks, y_ticks)
     }
 
     pub fn with_ticks(
@@ -247,6 +250,19 @@ fn visible(ticks: &[Tick], axis: &Axis, major: bool) -> Vec<f64> {
         .filter(|t| t.major == major && axis.scale.contains(t.value))
         .map(|t| axis.map(t.value))
         .collect()
+}
+
+/// The ticks of `scale` along `pixels` px: fitting linear ticks, or decades with at
+/// most one label per 28 px (vertical) or 55 px (horizontal).
+fn scale_ticks(scale: Scale, pixels: f64, horizontal: bool) -> Vec<Tick> {
+    match scale {
+        Scale::Linear(span) => fitting_ticks(span, pixels, horizontal),
+        Scale::Log10(span) => {
+            let spacing = if horizontal { 55.0 } else { 28.0 };
+            let max_labels = ((pixels / spacing).floor() as usize).max(2);
+            ticks::decades(span.lo.round() as i32, span.hi.round() as i32, max_labels)
+        }
+    }
 }
 
 /// Linear ticks over `span` along `pixels` px: start from one per ~`spacing` px and

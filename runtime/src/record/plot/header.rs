@@ -31,6 +31,16 @@ pub fn width(title: &str, subtitle: &str) -> f64 {
 
 /// Draws the title and subtitle from the left edge `x`.
 pub fn draw(svg: &mut Svg, x: f64, title: &str, subtitle: &str) {
-    svg.text(x, 30.0, title, TextStyle::new(TITLE).bold().literal());
+    self::title(svg, x, title);
     svg.text(x, 50.0, subtitle, TextStyle::new(SUBTITLE).color("#555"));
+}
+
+/// Draws the title alone (a figure without a subtitle) from the left edge `x`.
+pub fn title(svg: &mut Svg, x: f64, title: &str) {
+    svg.text(x, 30.0, title, TextStyle::new(TITLE).bold().literal());
+}
+
+/// Width the title alone needs (px).
+pub fn title_width(title: &str) -> f64 {
+    text_width(title, TITLE) + 40.0
 }

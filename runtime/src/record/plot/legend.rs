@@ -87,6 +87,16 @@ impl Legend {
         });
     }
 
+    /// As [`Legend::push`], without cutting the label (captions written by the
+    /// program, not names from a scenario).
+    pub fn push_whole(&mut self, label: &str, swatch: Swatch) {
+        self.entries.push(Entry {
+            label: label.to_string(),
+            swatch,
+            markup: true,
+        });
+    }
+
     /// Width and height of the box in px.
     pub fn size(&self) -> (f64, f64) {
         let widest = self

@@ -7,11 +7,17 @@
 //!   reference against t, as a 3x3 grid (Figs. 2, 4, 7);
 //! - [`error`]: each vehicle's terminal error `|log(e*^-1 g_j^-1 g_k)|` on a log scale.
 //!
-//! Every line is decimated to at most [`decimate::MAX_POINTS`] points (fewer when
-//! many lines share a panel), always through the first, the tf and the last step;
-//! non-finite samples are skipped. The output depends only on the input, byte for byte.
+//! And one generic figure, [`Chart`]: labelled series against linear or log axes
+//! (the benchmark sweep's plots), drawn with the same axes, ticks and legend.
+//!
+//! Every line of the three run figures is decimated to at most
+//! [`decimate::MAX_POINTS`] points (fewer when many lines share a panel), always
+//! through the first, the tf and the last step; non-finite samples are skipped. The output depends only on the input, byte for byte.
 
 mod axes;
+mod chart;
+#[cfg(test)]
+mod chart_tests;
 mod decimate;
 mod error;
 #[cfg(test)]
@@ -30,6 +36,8 @@ mod tests;
 mod ticks;
 #[cfg(test)]
 mod xml_check;
+
+pub use chart::{Chart, Corner, Series};
 
 use crate::record::Trajectory;
 use crate::scenario::Scenario;

@@ -136,6 +136,26 @@ pub fn log_span(values: impl IntoIterator<Item = f64>) -> Span {
     }
 }
 
+/// The fewest whole decades that cover the positive finite values (at least one;
+/// 1 to 10 when there are none), as exponents: values may sit on the ends.
+pub fn decade_span(values: impl IntoIterator<Item = f64>) -> Span {
+    let span = Span::of(
+        values
+            .into_iter()
+            .filter(|v| v.is_finite() && *v > 0.0)
+            .map(|v| v.max(LOG_FLOOR)),
+    );
+    let (lo, hi) = match span {
+        Some(s) => (s.lo.log10().floor(), s.hi.log10().ceil()),
+        None => (0.0, 1.0),
+    };
+    if hi > lo {
+        Span::new(lo, hi)
+    } else {
+        Span::new(lo, lo + 1.0)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -196,5 +216,15 @@ mod tests {
         assert_eq!(log_span([0.0, f64::NAN]), Span::new(-17.0, -15.0));
         assert_eq!(log_span([1.0]), Span::new(-1.0, 1.0));
         assert_eq!(log_span([]), Span::new(-1.0, 0.0));
+    }
+
+    #[test]
+    fn decade_spans_are_the_fewest_whole_decades() {
+        assert_eq!(decade_span([3.0, 450.0]), Span::new(0.0, 3.0));
+        assert_eq!(decade_span([1.0, 1024.0]), Span::new(0.0, 4.0));
+        assert_eq!(decade_span([1.0, 1000.0]), Span::new(0.0, 3.0));
+        assert_eq!(decade_span([7e5, 1.2e7]), Span::new(5.0, 8.0));
+        assert_eq!(decade_span([100.0]), Span::new(2.0, 3.0));
+        assert_eq!(decade_span([0.0, -5.0, f64::NAN]), Span::new(0.0, 1.0));
     }
 }
