@@ -8,6 +8,8 @@
 //! - [`ports`]: where a process opens its ports and waits for its subscribers.
 //! - [`launcher_link`]: the one-line protocol on stdin/stdout with the launcher.
 
+#![warn(clippy::undocumented_unsafe_blocks)]
+
 pub mod config;
 mod error;
 pub mod inbox;

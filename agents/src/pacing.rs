@@ -4,9 +4,13 @@
 //! The small per-depth phase lets a parent's sample of step i arrive before its
 //! children evaluate step i, so that in the usual case no extrapolation is needed.
 
-use crate::config::AgentConfig;
 use formation_runtime::scenario::Scenario;
 use formation_runtime::transport::monotonic_ns;
+use rustix::io::Errno;
+use rustix::thread::{ClockId, clock_nanosleep_absolute};
+use rustix::time::Timespec;
+
+use crate::config::AgentConfig;
 
 /// Upper bound of the per-depth phase offset.
 const MAX_PHASE_NS: u64 = 200_000;
@@ -58,18 +62,9 @@ pub fn sleep_until(deadline_ns: u64) {
     if monotonic_ns() >= deadline_ns {
         return;
     }
-    let ts = libc::timespec {
-        tv_sec: (deadline_ns / 1_000_000_000) as libc::time_t,
-        tv_nsec: (deadline_ns % 1_000_000_000) as libc::c_long,
+    let ts = Timespec {
+        tv_sec: (deadline_ns / 1_000_000_000) as i64,
+        tv_nsec: (deadline_ns % 1_000_000_000) as i64,
     };
-    // SAFETY: `ts` is a valid timespec; a null remainder is allowed with TIMER_ABSTIME.
-    while unsafe {
-        libc::clock_nanosleep(
-            libc::CLOCK_MONOTONIC,
-            libc::TIMER_ABSTIME,
-            &ts,
-            std::ptr::null_mut(),
-        )
-    } == libc::EINTR
-    {}
+    while let Err(Errno::INTR) = clock_nanosleep_absolute(ClockId::Monotonic, &ts) {}
 }

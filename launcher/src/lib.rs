@@ -1,6 +1,8 @@
 //! The `formation` command: checks and simulates scenarios, launches and supervises
 //! the multi-process runtime, and runs the benchmarks.
 
+#![warn(clippy::undocumented_unsafe_blocks)]
+
 pub mod bench;
 pub mod cli;
 pub mod commands;

@@ -9,6 +9,8 @@
 //! - [`transport`]: the iceoryx2 shared-memory messages and services (no maths).
 //! - [`rng`]: the seedable generator of generated scenarios and drawn faults.
 
+#![warn(clippy::undocumented_unsafe_blocks)]
+
 pub mod control;
 pub mod lie;
 pub mod record;

@@ -1,5 +1,7 @@
 //! The file-descriptor budget: a monitor holding ~1025 subscribers needs several thousand fds.
 
+use rustix::process::{Resource, Rlimit, getrlimit, setrlimit};
+
 use super::TransportError;
 
 /// Raises the soft `RLIMIT_NOFILE` to the hard limit; returns the new soft limit.
@@ -8,22 +10,19 @@ use super::TransportError;
 /// (listener socket, service and connection segments, see the transport tests), so a process
 /// subscribing to 1024 agents exceeds the common default soft limit of 1024.
 pub fn raise_fd_limit() -> Result<u64, TransportError> {
-    let mut lim = libc::rlimit {
-        rlim_cur: 0,
-        rlim_max: 0,
-    };
-    // SAFETY: valid out-pointer.
-    if unsafe { libc::getrlimit(libc::RLIMIT_NOFILE, &mut lim) } != 0 {
-        return Err(TransportError::FdLimit(std::io::Error::last_os_error()));
+    let lim = getrlimit(Resource::Nofile);
+    // `None` is RLIM_INFINITY.
+    let soft = lim.current.unwrap_or(u64::MAX);
+    let hard = lim.maximum.unwrap_or(u64::MAX);
+    if soft < hard {
+        let raised = Rlimit {
+            current: lim.maximum,
+            maximum: lim.maximum,
+        };
+        setrlimit(Resource::Nofile, raised).map_err(|e| TransportError::FdLimit(e.into()))?;
+        return Ok(hard);
     }
-    if lim.rlim_cur < lim.rlim_max {
-        lim.rlim_cur = lim.rlim_max;
-        // SAFETY: valid in-pointer.
-        if unsafe { libc::setrlimit(libc::RLIMIT_NOFILE, &lim) } != 0 {
-            return Err(TransportError::FdLimit(std::io::Error::last_os_error()));
-        }
-    }
-    Ok(lim.rlim_cur)
+    Ok(soft)
 }
 
 /// Number of file descriptors this process has open (entries of `/proc/self/fd`).

@@ -26,8 +26,10 @@ pub fn journal_path(dir: &Path, agent: &str) -> PathBuf {
 }
 
 fn as_bytes(batch: &[StateMsg]) -> &[u8] {
-    // SAFETY: StateMsg is #[repr(C)] with only u64/f64 fields (no padding, checked by
-    // its size assertion), so its bytes are plain data.
+    // SAFETY: the pointer and length describe exactly the memory of `batch` (valid,
+    // initialised, borrowed for the returned lifetime); u8 has alignment 1. StateMsg
+    // is #[repr(C)] with 13 u64/f64 fields and size 104 = 13 * 8 (asserted in
+    // message.rs), so it has no padding and every byte is initialised.
     unsafe { std::slice::from_raw_parts(batch.as_ptr().cast::<u8>(), std::mem::size_of_val(batch)) }
 }
 
@@ -147,7 +149,10 @@ fn read_records(
     count: usize,
 ) -> Result<Vec<StateMsg>, TransportError> {
     let mut out = vec![StateMsg::default(); count];
-    // SAFETY: as in `as_bytes`; every bit pattern is a valid StateMsg (u64/f64 fields).
+    // SAFETY: `out` holds `count` initialised StateMsgs, that is `count * RECORD`
+    // bytes, borrowed mutably only through `bytes` until it is dropped below; u8 has
+    // alignment 1. StateMsg has no padding (see `as_bytes`) and only u64/f64 fields,
+    // for which every bit pattern is valid, so any bytes written keep it valid.
     let bytes = unsafe {
         std::slice::from_raw_parts_mut(out.as_mut_ptr().cast::<u8>(), count * RECORD as usize)
     };

@@ -99,7 +99,7 @@ impl StatePublisher {
                 max: self.max_batch,
             });
         }
-        let mut sample =
+        let sample =
             self.publisher
                 .loan_slice_uninit(batch.len())
                 .map_err(|e| TransportError::Loan {
@@ -107,11 +107,10 @@ impl StatePublisher {
                     detail: format!("{e:?}"),
                 })?;
         let sent_ns = monotonic_ns();
-        for (slot, msg) in sample.payload_mut().iter_mut().zip(batch) {
-            slot.write(StateMsg { sent_ns, ..*msg });
-        }
-        // SAFETY: every one of the `batch.len()` elements was written just above.
-        let sample = unsafe { sample.assume_init() };
+        let sample = sample.write_from_fn(|i| StateMsg {
+            sent_ns,
+            ..batch[i]
+        });
         let delivered = sample.send().map_err(|e| TransportError::Send {
             service: self.name.clone(),
             detail: format!("{e:?}"),

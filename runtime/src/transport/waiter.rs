@@ -2,10 +2,16 @@
 //! listeners' sockets plus a timerfd, no busy loop.
 
 use std::cell::RefCell;
-use std::os::fd::{AsRawFd, FromRawFd, OwnedFd, RawFd};
+use std::os::fd::{AsFd, AsRawFd, BorrowedFd, OwnedFd, RawFd};
 use std::time::Duration;
 
 use iceoryx2::prelude::FileDescriptorBased;
+use rustix::event::epoll::{self, CreateFlags, Event, EventData, EventFlags};
+use rustix::io::Errno;
+use rustix::time::{
+    Itimerspec, TimerfdClockId, TimerfdFlags, TimerfdTimerFlags, Timespec, timerfd_create,
+    timerfd_settime,
+};
 
 use super::{StateSubscriber, TransportError, monotonic_ns};
 
@@ -21,48 +27,56 @@ pub struct Waiter {
     inner: RefCell<Inner>,
 }
 
-#[derive(Debug)]
 struct Inner {
     epoll: OwnedFd,
     /// (listener fd, listener id) of the subscribers registered in `epoll`, in call order.
     registered: Vec<(RawFd, u128)>,
-    events: Vec<libc::epoll_event>,
+    events: Vec<Event>,
+}
+
+// By hand: rustix's epoll `Event` has no Debug.
+impl std::fmt::Debug for Inner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Inner")
+            .field("epoll", &self.epoll)
+            .field("registered", &self.registered)
+            .field("events", &self.events.len())
+            .finish()
+    }
 }
 
 const TIMER_TOKEN: u64 = u64::MAX;
+const NO_EVENT: Event = Event {
+    flags: EventFlags::empty(),
+    data: EventData::new_u64(0),
+};
+const ZERO: Timespec = Timespec {
+    tv_sec: 0,
+    tv_nsec: 0,
+};
 
-fn os_error(what: &str) -> TransportError {
+fn os_error(what: &str, errno: Errno) -> TransportError {
     TransportError::Wait {
-        detail: format!("{what}: {}", std::io::Error::last_os_error()),
+        detail: format!("{what}: {}", std::io::Error::from(errno)),
     }
 }
 
 impl Waiter {
     /// A waiter over an epoll set and a timer of its own.
     pub fn new() -> Result<Self, TransportError> {
-        // SAFETY: plain syscalls; the returned descriptors are owned below.
-        let epoll = unsafe { libc::epoll_create1(libc::EPOLL_CLOEXEC) };
-        if epoll < 0 {
-            return Err(os_error("epoll_create1"));
-        }
-        let epoll = unsafe { OwnedFd::from_raw_fd(epoll) };
-        let timer = unsafe {
-            libc::timerfd_create(
-                libc::CLOCK_MONOTONIC,
-                libc::TFD_NONBLOCK | libc::TFD_CLOEXEC,
-            )
-        };
-        if timer < 0 {
-            return Err(os_error("timerfd_create"));
-        }
-        let timer = unsafe { OwnedFd::from_raw_fd(timer) };
-        add(&epoll, timer.as_raw_fd(), TIMER_TOKEN)?;
+        let epoll = epoll_set()?;
+        let timer = timerfd_create(
+            TimerfdClockId::Monotonic,
+            TimerfdFlags::NONBLOCK | TimerfdFlags::CLOEXEC,
+        )
+        .map_err(|e| os_error("timerfd_create", e))?;
+        add(&epoll, timer.as_fd(), TIMER_TOKEN)?;
         Ok(Waiter {
             timer,
             inner: RefCell::new(Inner {
                 epoll,
                 registered: Vec::new(),
-                events: vec![libc::epoll_event { events: 0, u64: 0 }; 64],
+                events: vec![NO_EVENT; 64],
             }),
         })
     }
@@ -103,11 +117,9 @@ impl Waiter {
         }
         let mut inner = self.inner.borrow_mut();
         let inner = &mut *inner;
-        inner.register(self.timer.as_raw_fd(), subs)?;
+        inner.register(self.timer.as_fd(), subs)?;
         if inner.events.len() < subs.len() + 1 {
-            inner
-                .events
-                .resize(subs.len() + 1, libc::epoll_event { events: 0, u64: 0 });
+            inner.events.resize(subs.len() + 1, NO_EVENT);
         }
         // Arm the timer (absolute, so EINTR retries keep the deadline); None blocks forever.
         let poll_only = matches!(deadline_ns, Some(d) if d <= monotonic_ns());
@@ -115,27 +127,17 @@ impl Waiter {
             self.arm(deadline_ns)?;
         }
         loop {
-            let timeout_ms = if poll_only { 0 } else { -1 };
-            // SAFETY: `events` is a valid buffer of `events.len()` entries.
-            let n = unsafe {
-                libc::epoll_wait(
-                    inner.epoll.as_raw_fd(),
-                    inner.events.as_mut_ptr(),
-                    inner.events.len() as i32,
-                    timeout_ms,
-                )
+            let timeout = if poll_only { Some(&ZERO) } else { None };
+            let n = match epoll::wait(&inner.epoll, &mut inner.events[..], timeout) {
+                Ok(n) => n,
+                Err(Errno::INTR) => continue,
+                Err(e) => return Err(os_error("epoll_wait", e)),
             };
-            if n < 0 {
-                if std::io::Error::last_os_error().kind() == std::io::ErrorKind::Interrupted {
-                    continue;
-                }
-                return Err(os_error("epoll_wait"));
-            }
-            let ready = &inner.events[..n as usize];
+            let ready = &inner.events[..n];
             let mut woken = false;
             let mut timed_out = false;
             for e in ready {
-                let token = e.u64;
+                let token = e.data.u64();
                 if token == TIMER_TOKEN {
                     timed_out = true;
                 } else if let Some(sub) = subs.get(token as usize) {
@@ -158,79 +160,51 @@ impl Waiter {
     /// Arms the timer at the absolute deadline, or disarms it with `None`.
     fn arm(&self, deadline_ns: Option<u64>) -> Result<(), TransportError> {
         let value = match deadline_ns {
-            Some(d) => libc::timespec {
-                tv_sec: (d / 1_000_000_000) as libc::time_t,
+            Some(d) => Timespec {
+                tv_sec: (d / 1_000_000_000) as i64,
                 // A zero it_value would disarm: deadlines are never exactly 0 ns.
-                tv_nsec: (d % 1_000_000_000).max(u64::from(d == 0)) as libc::c_long,
+                tv_nsec: (d % 1_000_000_000).max(u64::from(d == 0)) as i64,
             },
-            None => libc::timespec {
-                tv_sec: 0,
-                tv_nsec: 0,
-            },
+            None => ZERO,
         };
-        let spec = libc::itimerspec {
-            it_interval: libc::timespec {
-                tv_sec: 0,
-                tv_nsec: 0,
-            },
+        let spec = Itimerspec {
+            it_interval: ZERO,
             it_value: value,
         };
-        // SAFETY: valid timer fd and itimerspec.
-        let rc = unsafe {
-            libc::timerfd_settime(
-                self.timer.as_raw_fd(),
-                libc::TFD_TIMER_ABSTIME,
-                &spec,
-                std::ptr::null_mut(),
-            )
-        };
-        if rc < 0 {
-            return Err(os_error("timerfd_settime"));
-        }
+        timerfd_settime(&self.timer, TimerfdTimerFlags::ABSTIME, &spec)
+            .map_err(|e| os_error("timerfd_settime", e))?;
         Ok(())
     }
 
+    /// Consumes the expiry count (8 bytes); the fd is non-blocking, EAGAIN is fine.
     fn clear_timer(&self) {
-        let mut ticks = 0u64;
-        // SAFETY: reads 8 bytes into `ticks`; non-blocking fd, EAGAIN is fine.
-        unsafe {
-            libc::read(
-                self.timer.as_raw_fd(),
-                (&mut ticks as *mut u64).cast(),
-                core::mem::size_of::<u64>(),
-            );
-        }
+        let mut ticks = [0u8; 8];
+        let _ = rustix::io::read(&self.timer, &mut ticks);
     }
 }
 
 impl Inner {
     /// Makes the epoll set hold exactly the listeners of `subs` (rebuilt when it changed).
-    fn register(&mut self, timer: RawFd, subs: &[&StateSubscriber]) -> Result<(), TransportError> {
-        let wanted: Vec<(RawFd, u128)> = subs
-            .iter()
-            .map(|s| {
-                // SAFETY: the descriptor is only registered, never closed or read here.
-                let fd = unsafe { s.listener.file_descriptor().native_handle() };
-                (fd, s.listener.id().value())
-            })
-            .collect();
-        if wanted == self.registered {
+    fn register(
+        &mut self,
+        timer: BorrowedFd<'_>,
+        subs: &[&StateSubscriber],
+    ) -> Result<(), TransportError> {
+        let unchanged = self.registered.len() == subs.len()
+            && subs.iter().zip(&self.registered).all(|(s, &r)| key(s) == r);
+        if unchanged {
             return Ok(());
         }
+        let wanted: Vec<(RawFd, u128)> = subs.iter().map(|s| key(s)).collect();
         // Rebuild from scratch: a closed listener's fd may have been reused by a new one.
-        // SAFETY: see `new`.
-        let epoll = unsafe { libc::epoll_create1(libc::EPOLL_CLOEXEC) };
-        if epoll < 0 {
-            return Err(os_error("epoll_create1"));
-        }
-        self.epoll = unsafe { OwnedFd::from_raw_fd(epoll) };
+        self.epoll = epoll_set()?;
         self.registered.clear();
         add(&self.epoll, timer, TIMER_TOKEN)?;
-        for (i, &(fd, _)) in wanted.iter().enumerate() {
-            match add(&self.epoll, fd, i as u64) {
+        for (i, sub) in subs.iter().enumerate() {
+            match add(&self.epoll, listener_fd(sub), i as u64) {
                 Ok(()) => {}
                 // The same subscriber passed twice.
-                Err(_) if wanted[..i].iter().any(|&(f, _)| f == fd) => {}
+                Err(_) if wanted[..i].iter().any(|&(f, _)| f == wanted[i].0) => {}
                 Err(e) => return Err(e),
             }
         }
@@ -239,15 +213,27 @@ impl Inner {
     }
 }
 
-fn add(epoll: &OwnedFd, fd: RawFd, token: u64) -> Result<(), TransportError> {
-    let mut ev = libc::epoll_event {
-        events: libc::EPOLLIN as u32,
-        u64: token,
-    };
-    // SAFETY: valid epoll fd and event struct.
-    let rc = unsafe { libc::epoll_ctl(epoll.as_raw_fd(), libc::EPOLL_CTL_ADD, fd, &mut ev) };
-    if rc < 0 {
-        return Err(os_error("epoll_ctl(ADD)"));
-    }
-    Ok(())
+/// What identifies a registration: the listener's descriptor and id.
+fn key(sub: &StateSubscriber) -> (RawFd, u128) {
+    (listener_fd(sub).as_raw_fd(), sub.listener.id().value())
+}
+
+/// The descriptor of `sub`'s listener, borrowed for as long as `sub` is.
+fn listener_fd(sub: &StateSubscriber) -> BorrowedFd<'_> {
+    // SAFETY: `native_handle` is the descriptor the listener owns and keeps open for
+    // its whole life (iceoryx2 never swaps it); the listener lives in `sub`, so the
+    // returned borrow, tied to `sub`'s lifetime, cannot outlive it. The descriptor is
+    // only registered with epoll here, never closed, read or stored as an owner.
+    unsafe { BorrowedFd::borrow_raw(sub.listener.file_descriptor().native_handle()) }
+}
+
+/// A new, empty epoll set (close-on-exec).
+fn epoll_set() -> Result<OwnedFd, TransportError> {
+    epoll::create(CreateFlags::CLOEXEC).map_err(|e| os_error("epoll_create1", e))
+}
+
+/// Registers `fd` for input readiness (level-triggered) under `token`.
+fn add(epoll: &OwnedFd, fd: BorrowedFd<'_>, token: u64) -> Result<(), TransportError> {
+    epoll::add(epoll, fd, EventData::new_u64(token), EventFlags::IN)
+        .map_err(|e| os_error("epoll_ctl(ADD)", e))
 }

@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 
 use formation_runtime::lie::{Se2, Twist};
 use formation_runtime::transport::StateMsg;
+use rustix::process::{Pid, Signal, kill_process};
 
 /// Env var selecting the child role; the child test function does nothing without it.
 pub const ROLE_ENV: &str = "FORMATION_TRANSPORT_TEST_ROLE";
@@ -67,8 +68,8 @@ impl ChildGuard {
     /// SIGKILL by pid (the process we spawned), then reap it.
     pub fn kill(&mut self) {
         if let Ok(None) = self.child.try_wait() {
-            // SAFETY: plain syscall on the pid of our own, not yet reaped child.
-            unsafe { libc::kill(self.pid(), libc::SIGKILL) };
+            // Our own child, not yet reaped (try_wait said so): the pid is still its.
+            let _ = kill_process(Pid::from_child(&self.child), Signal::KILL);
         }
         let _ = self.child.wait();
     }

@@ -1,13 +1,16 @@
 //! The floor: two processes ping-ponging one atomic word in a shared mapping, i.e. the cost
 //! of moving one cache line from core to core and back.
 
+use std::ffi::c_void;
 use std::fs::OpenOptions;
 use std::path::PathBuf;
+use std::ptr::null_mut;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
 use anyhow::{Context, bail};
 use formation_runtime::transport::{RunNamespace, SHM_DIR, monotonic_ns};
+use rustix::mm::{MapFlags, ProtFlags, mmap, munmap};
 
 use super::peer::{Deadline, Peer};
 use super::{Plan, ROUND_TRIP_TIMEOUT, Transport, Wait};
@@ -22,7 +25,7 @@ fn shm_path(ns: &RunNamespace) -> PathBuf {
 
 /// A shared, writable mapping of the file; unmapped on drop.
 struct Mapping {
-    ptr: *mut libc::c_void,
+    ptr: *mut c_void,
 }
 
 impl Mapping {
@@ -37,35 +40,39 @@ impl Mapping {
         if create {
             file.set_len(LEN as u64)?;
         }
-        use std::os::fd::AsRawFd;
-        // SAFETY: maps LEN bytes of a file of at least LEN bytes; checked for MAP_FAILED.
+        // SAFETY: a new mapping chosen by the kernel (null hint, no MAP_FIXED), so no
+        // existing Rust object is aliased or replaced; it covers LEN bytes of a file
+        // that has at least LEN bytes (set_len above, or the creating process did so
+        // before the peer was spawned). The mapping outlives `file` (mmap keeps its
+        // own reference) and is only reached through `word`, atomically.
         let ptr = unsafe {
-            libc::mmap(
-                std::ptr::null_mut(),
+            mmap(
+                null_mut(),
                 LEN,
-                libc::PROT_READ | libc::PROT_WRITE,
-                libc::MAP_SHARED,
-                file.as_raw_fd(),
+                ProtFlags::READ | ProtFlags::WRITE,
+                MapFlags::SHARED,
+                &file,
                 0,
             )
-        };
-        if ptr == libc::MAP_FAILED {
-            return Err(std::io::Error::last_os_error()).context("mmap");
         }
+        .context("mmap")?;
         Ok(Mapping { ptr })
     }
 
     fn word(&self) -> &AtomicU64 {
-        // SAFETY: the mapping is page aligned, LEN >= 8 bytes, lives as long as `self`, and
-        // is only ever accessed atomically by both processes.
+        // SAFETY: `ptr` is the start of a live LEN-byte (>= 8) mapping, page aligned and
+        // so aligned for AtomicU64; it stays mapped until `self` is dropped, which the
+        // returned borrow cannot outlive. Both processes only ever access the word
+        // atomically, as AtomicU64 requires of shared memory.
         unsafe { &*(self.ptr as *const AtomicU64) }
     }
 }
 
 impl Drop for Mapping {
     fn drop(&mut self) {
-        // SAFETY: unmaps exactly what `open` mapped.
-        unsafe { libc::munmap(self.ptr, LEN) };
+        // SAFETY: unmaps exactly the LEN bytes `open` mapped at `ptr`; no borrow from
+        // `word` can be alive, since they borrow `self`.
+        let _ = unsafe { munmap(self.ptr, LEN) };
     }
 }
 

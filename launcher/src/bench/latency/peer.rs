@@ -5,6 +5,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
 use formation_runtime::transport::RunNamespace;
+use rustix::process::{Pid, Signal, kill_process};
 
 use super::{Plan, Transport, Wait};
 
@@ -66,8 +67,8 @@ impl Peer {
 impl Drop for Peer {
     fn drop(&mut self) {
         if let Ok(None) = self.child.try_wait() {
-            // SAFETY: plain syscall on the pid of our own child, not yet reaped.
-            unsafe { libc::kill(self.child.id() as libc::pid_t, libc::SIGKILL) };
+            // Our own child, not yet reaped (try_wait said so): the pid is still its.
+            let _ = kill_process(Pid::from_child(&self.child), Signal::KILL);
         }
         let _ = self.child.wait();
     }

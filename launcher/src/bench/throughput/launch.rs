@@ -9,6 +9,7 @@ use std::time::Duration;
 
 use anyhow::{Context, anyhow, bail};
 use formation_runtime::record::{Report, RuntimeStats};
+use rustix::process::{Pid, Signal, kill_process};
 
 use super::tempdir;
 use crate::launch::interrupt;
@@ -140,8 +141,10 @@ fn wait_forwarding_signals(child: &mut Child) -> anyhow::Result<ExitStatus> {
             return Ok(status);
         }
         if let (Some(signal), false) = (interrupt::received(), forwarded) {
-            // SAFETY: kill(2) on our own child's pid, not yet reaped (try_wait said so).
-            unsafe { libc::kill(child.id() as libc::pid_t, signal) };
+            // Our own child, not yet reaped (try_wait said so): the pid is still its.
+            if let Some(signal) = Signal::from_named_raw(signal) {
+                let _ = kill_process(Pid::from_child(child), signal);
+            }
             forwarded = true;
         }
         std::thread::sleep(Duration::from_millis(20));
