@@ -8,6 +8,8 @@
 mod csv;
 mod latency;
 mod plots;
+#[cfg(test)]
+mod plots_tests;
 mod summary;
 
 use std::path::{Path, PathBuf};
