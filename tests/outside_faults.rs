@@ -98,8 +98,8 @@ fn kill_9_of_an_agent_from_outside_is_survived() {
     let agents = agents_of(&out);
     std::thread::sleep(Duration::from_millis(1500));
     let victim = pid_of(&agents, "v3");
-    // SAFETY: kill(2) of a pid this test read from the run's agents.json, still alive.
     assert!(alive(victim));
+    // SAFETY: kill(2) of a pid this test read from the run's agents.json, still alive.
     unsafe { libc::kill(victim, libc::SIGKILL) };
     let output = run.finish();
     assert_eq!(

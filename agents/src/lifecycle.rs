@@ -6,24 +6,9 @@ use crate::AgentError;
 /// Asks for SIGKILL when the parent process exits, then checks that the parent is
 /// still the launcher (it may have died before the request took effect).
 pub fn die_with_launcher(launcher_pid: u32) -> Result<(), AgentError> {
-    // SAFETY: prctl with PR_SET_PDEATHSIG takes a signal number and no pointers.
-    let rc = unsafe {
-        libc::prctl(
-            libc::PR_SET_PDEATHSIG,
-            libc::SIGKILL as libc::c_ulong,
-            0,
-            0,
-            0,
-        )
-    };
-    if rc != 0 {
-        return Err(AgentError::Setup(format!(
-            "prctl(PR_SET_PDEATHSIG): {}",
-            std::io::Error::last_os_error()
-        )));
-    }
-    // SAFETY: getppid has no preconditions.
-    let parent = unsafe { libc::getppid() };
+    rustix::process::set_parent_process_death_signal(Some(rustix::process::Signal::KILL))
+        .map_err(|e| AgentError::Setup(format!("prctl(PR_SET_PDEATHSIG): {e}")))?;
+    let parent = rustix::process::getppid().map_or(0, |p| p.as_raw_nonzero().get());
     if parent as u32 != launcher_pid {
         return Err(AgentError::Setup(format!(
             "launcher (pid {launcher_pid}) is gone; parent is now pid {parent}"

@@ -1,6 +1,8 @@
 //! `formation`: see `formation --help`. Exit codes: 0 passed, 1 tolerance not met,
 //! 2 bad input or usage, 3 runtime failure.
 
+#![warn(clippy::undocumented_unsafe_blocks)]
+
 use clap::Parser;
 use formation_launcher::cli::{BenchCommand, Cli, Command};
 use formation_launcher::exit::Exit;
@@ -21,8 +23,7 @@ fn main() -> ExitCode {
     }
     // Everything a run creates (shared memory, iceoryx2's files, journals, outputs)
     // is for this user only; the agents inherit the mask.
-    // SAFETY: umask has no preconditions.
-    unsafe { libc::umask(0o077) };
+    rustix::process::umask(rustix::fs::Mode::from_raw_mode(0o077));
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
