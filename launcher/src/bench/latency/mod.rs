@@ -215,6 +215,14 @@ pub fn run(args: &LatencyArgs) -> anyhow::Result<Exit> {
 /// One row: a fresh namespace, the peer process, the ping-pong; wiped in every case.
 fn measure(transport: Transport, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<u64>> {
     let ns = RunNamespace::fresh();
+    // Claimed and owner-only like a launch's namespace, so that `clean` knows it lives
+    // and no other user can open its shared memory.
+    let claim = ns.claim()?;
+    if let Err(e) = ns.secure_shared_memory() {
+        let _ = ns.wipe();
+        ns.release(claim);
+        return Err(e.into());
+    }
     let result = match transport {
         Transport::Formation => formation::ping(&ns, wait, plan),
         Transport::Iceoryx2Raw => raw_iceoryx2::ping(&ns, wait, plan),
@@ -226,6 +234,7 @@ fn measure(transport: Transport, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<
         .remove_dead_nodes()
         .and_then(|_| ns.wipe())
         .with_context(|| format!("cleaning up run {}", ns.id()));
+    ns.release(claim);
     let one_way = result?;
     cleanup?;
     Ok(one_way)
