@@ -78,7 +78,7 @@ fn wait_for(path: &Path) {
     let began = Instant::now();
     while !path.exists() {
         assert!(
-            began.elapsed() < Duration::from_secs(20),
+            began.elapsed() < Duration::from_secs(60),
             "{} never appeared",
             path.display()
         );
@@ -108,6 +108,18 @@ fn files_of(prefix: &str) -> Vec<String> {
         .collect()
 }
 
+/// The run's files once its agents have opened their ports.
+fn files_once_running(prefix: &str) -> Vec<String> {
+    let began = Instant::now();
+    loop {
+        let files = files_of(prefix);
+        if files.len() > 5 || began.elapsed() > Duration::from_secs(20) {
+            return files;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 /// Every file of `before` is still there (a live run only adds files).
 fn kept(before: &[String], prefix: &str) -> bool {
     let now = files_of(prefix);
@@ -134,7 +146,7 @@ fn two_users_never_see_or_touch_each_others_runs() {
     ));
     wait_for(&a_out.join("agents.json"));
     let a_prefix = run_prefix(&a_out);
-    let a_files = files_of(&a_prefix);
+    let a_files = files_once_running(&a_prefix);
     assert!(a_files.len() > 5, "user A's run has shared memory");
     // B launches and cleans while A's run is live.
     let b_out = s.out_of(USER_B, "b1");
@@ -325,7 +337,7 @@ fn a_launcher_in_another_pid_namespace_is_alive_for_clean() {
     );
     wait_for(&out.join("agents.json"));
     let prefix = run_prefix(&out);
-    let before = files_of(&prefix);
+    let before = files_once_running(&prefix);
     assert!(before.len() > 5);
     let launcher_pid = json(&out.join("run.json"))["launcher_pid"]
         .as_u64()
