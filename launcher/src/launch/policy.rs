@@ -10,6 +10,10 @@ use std::time::Duration;
 pub struct History {
     /// Restarts so far.
     pub restarts: u32,
+    /// The run has not started yet (not every agent was ready): nothing is lost by
+    /// a restart, and orphans still in their start-up handshake could not follow a
+    /// new parent, so reparenting waits until the run runs.
+    pub in_start_up: bool,
 }
 
 /// Why the run must stop.
@@ -37,7 +41,7 @@ pub fn decide(policy: &Supervision, history: History, role: Role) -> Decision {
     match policy.on_crash {
         OnCrash::Abort => Decision::Abort(AbortReason::Policy),
         // Only vehicles can be dropped: the reference and the monitor are restarted.
-        OnCrash::Reparent if role == Role::Vehicle => Decision::Reparent,
+        OnCrash::Reparent if role == Role::Vehicle && !history.in_start_up => Decision::Reparent,
         OnCrash::Restart | OnCrash::Reparent if history.restarts >= policy.max_restarts => {
             Decision::Abort(AbortReason::TooManyRestarts {
                 restarts: history.restarts,
@@ -85,14 +89,28 @@ mod tests {
         for role in ROLES {
             for restarts in 0..2 {
                 assert_eq!(
-                    decide(&p, History { restarts }, role),
+                    decide(
+                        &p,
+                        History {
+                            restarts,
+                            ..History::default()
+                        },
+                        role
+                    ),
                     Decision::Restart {
                         backoff: Duration::from_millis(25)
                     }
                 );
             }
             assert_eq!(
-                decide(&p, History { restarts: 2 }, role),
+                decide(
+                    &p,
+                    History {
+                        restarts: 2,
+                        ..History::default()
+                    },
+                    role
+                ),
                 Decision::Abort(AbortReason::TooManyRestarts {
                     restarts: 2,
                     max: 2
@@ -105,16 +123,38 @@ mod tests {
     fn reparent_drops_vehicles_only() {
         let p = policy(OnCrash::Reparent, 1);
         assert_eq!(
-            decide(&p, History { restarts: 9 }, Role::Vehicle),
+            decide(
+                &p,
+                History {
+                    restarts: 9,
+                    ..History::default()
+                },
+                Role::Vehicle
+            ),
             Decision::Reparent
         );
+        let starting = History {
+            restarts: 0,
+            in_start_up: true,
+        };
+        assert!(matches!(
+            decide(&p, starting, Role::Vehicle),
+            Decision::Restart { .. }
+        ));
         for role in [Role::Reference, Role::Monitor] {
             assert!(matches!(
                 decide(&p, History::default(), role),
                 Decision::Restart { .. }
             ));
             assert!(matches!(
-                decide(&p, History { restarts: 1 }, role),
+                decide(
+                    &p,
+                    History {
+                        restarts: 1,
+                        ..History::default()
+                    },
+                    role
+                ),
                 Decision::Abort(AbortReason::TooManyRestarts { .. })
             ));
         }

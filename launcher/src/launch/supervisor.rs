@@ -523,6 +523,7 @@ impl Supervisor<'_> {
         let died_ns = self.faults[fault].signalled_ns.unwrap_or(now);
         let history = History {
             restarts: self.agents[index].record.restarts,
+            in_start_up: self.start_ns.is_none(),
         };
         match decide(&self.scenario.supervision, history, role) {
             Decision::Abort(reason) => {
