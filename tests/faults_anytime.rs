@@ -209,3 +209,56 @@ fn downtime_counts_from_the_death_not_from_when_the_launcher_saw_it() {
     );
     assert_nothing_left(&out);
 }
+
+/// Under `on_crash = "reparent"`, a vehicle killed before the run started is
+/// restarted (its children could not follow a new parent from their handshake),
+/// and the run stays bit-identical to `simulate`.
+#[test]
+fn a_start_up_kill_under_the_reparent_policy_restarts_the_vehicle() {
+    let dir = TestDir::new("startup-reparent");
+    let text = std::fs::read_to_string(scenario("paper-example-3.toml")).unwrap();
+    let file = dir.path("reparent.toml");
+    std::fs::write(
+        &file,
+        format!("{text}\n[supervision]\non_crash = \"reparent\"\n"),
+    )
+    .unwrap();
+    let sim = dir.path("simulate");
+    let r = formation(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&r), 0, "{}", stderr(&r));
+    let out = dir.path("run");
+    let child = Command::new(FORMATION)
+        .args(["launch", file.to_str().unwrap(), "--out"])
+        .arg(&out)
+        .args(["--misbehave", "v1=slow-start@1500"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let agents = agents_json(&out);
+    kill(pid_of(&agents, "v1"), libc::SIGKILL);
+    let done = child.wait_with_output().unwrap();
+    assert_eq!(
+        done.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    assert_eq!(
+        std::fs::read(out.join("trajectory.csv")).unwrap(),
+        std::fs::read(sim.join("trajectory.csv")).unwrap(),
+        "bit-identical to simulate"
+    );
+    let report = json(&out.join("report.json"));
+    let f = faults(&report);
+    assert_eq!(f.len(), 1, "{f:?}");
+    assert_eq!(f[0]["phase"], "start-up");
+    assert_eq!(f[0]["outcome"], "restarted");
+    assert_eq!(vehicle(&report, "v1")["lost"], false);
+    assert_nothing_left(&out);
+}
