@@ -126,6 +126,7 @@ fn scenario(
         tolerance: 1e-3,
         faults: Vec::new(),
         supervision: Default::default(),
+        placement: Default::default(),
     }
 }
 

@@ -32,5 +32,8 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<Exit> {
             v.desired.theta()
         );
     }
+    if s.placement.is_explicit() {
+        println!("  {}", s.describe_placement());
+    }
     Ok(Exit::Passed)
 }

@@ -68,6 +68,10 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         .into());
     }
     let s = scenario::load(&args.scenario)?;
+    if s.placement.is_explicit() {
+        let why = "multi-host scenarios need the multi-host launcher, not built yet";
+        return Err(BadInput(format!("{}: {why}", args.scenario.display())).into());
+    }
     let mut cli_faults: Vec<Fault> = Vec::new();
     for spec in &args.kill {
         cli_faults.push(faults::parse_kill(spec, &s)?);

@@ -2,9 +2,11 @@
 
 mod error;
 pub mod generate;
+mod hosts;
 mod location;
 mod model;
 mod parse;
+mod placement;
 mod raw;
 mod supervision;
 mod validate;
@@ -12,9 +14,11 @@ mod validate;
 pub use crate::control::{Discretization, Law, LawKind};
 pub use error::{Diagnostic, ScenarioError};
 pub use generate::{Shape, UnknownShape, generate};
+pub use hosts::{GATEWAY_PREFIX, HostNameError, MAX_HOST_LEN, check_host_name};
 pub use location::Position;
 pub use model::{Model, Parent, Reference, Scenario, Vehicle};
 pub use parse::{load, parse};
+pub use placement::{Agent, DEFAULT_HOST, Edge, Placement};
 pub use supervision::{Fault, FaultAction, MONITOR, OnCrash, Supervision};
 pub use validate::{
     DEFAULT_ALPHA, DEFAULT_TOLERANCE, MAX_ID_LEN, MAX_STEPS, NONHOLONOMIC, REFERENCE,

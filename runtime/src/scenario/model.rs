@@ -1,5 +1,6 @@
 //! The validated scenario: what every layer above `scenario` works from.
 
+use super::placement::Placement;
 use super::supervision::{Fault, Supervision};
 use crate::control::{Controller, Law, Timing};
 use crate::lie::{Se2, Twist};
@@ -73,6 +74,8 @@ pub struct Scenario {
     /// Faults to inject, sorted by time.
     pub faults: Vec<Fault>,
     pub supervision: Supervision,
+    /// Which host each agent runs on ([`Placement::default`] without `host` keys).
+    pub placement: Placement,
 }
 
 impl Scenario {

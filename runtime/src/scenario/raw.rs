@@ -90,6 +90,8 @@ pub(crate) enum RawDiscretization {
 pub(crate) struct RawReference {
     pub pose: Spanned<RawPose>,
     pub twist: Spanned<RawTwist>,
+    /// Defaults to `placement::DEFAULT_HOST`.
+    pub host: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -117,6 +119,8 @@ pub(crate) struct RawVehicle {
     pub desired: Spanned<RawDesired>,
     /// Defaults to `holonomic`.
     pub model: Option<Spanned<RawModel>>,
+    /// Defaults to the reference's host.
+    pub host: Option<Spanned<String>>,
 }
 
 /// e*: like a pose, but the heading may be left to the non-holonomic condition.
@@ -140,6 +144,8 @@ pub(crate) enum RawModel {
 pub(crate) struct RawMonitor {
     /// Defaults to 1e-3.
     pub tolerance: Option<Spanned<f64>>,
+    /// Defaults to the reference's host.
+    pub host: Option<Spanned<String>>,
 }
 
 /// A desired heading: radians, or a word (only `"nonholonomic"` is valid, which

@@ -4,6 +4,7 @@
 //! known), so that one pass over a file reports all its semantic problems.
 
 use super::error::{Diagnostics, ScenarioError};
+use super::hosts::{GATEWAY_PREFIX, check_hosts};
 use super::model::{Model, Parent, Reference, Scenario, Vehicle};
 use super::raw::{
     RawDiscretization, RawHeading, RawLawKind, RawModel, RawPose, RawScenario, RawTwist, RawVehicle,
@@ -59,6 +60,7 @@ pub(crate) fn validate(
         .collect();
     let faults = check_faults(&mut d, &raw.faults, &ids, clock.map(|c| (c.t0, c.t_end)));
     let supervision = check_supervision(&mut d, raw.supervision.as_ref());
+    let placement = check_hosts(&mut d, &raw);
 
     if !d.is_empty() {
         return Err(d.into_error(source));
@@ -72,6 +74,7 @@ pub(crate) fn validate(
         vehicles,
         faults,
         supervision,
+        placement,
     ) {
         (
             Some(name),
@@ -82,6 +85,7 @@ pub(crate) fn validate(
             Some((vehicles, order)),
             Some(faults),
             Some(supervision),
+            Some(placement),
         ) => Ok(Scenario {
             name,
             source: source.to_path_buf(),
@@ -98,6 +102,7 @@ pub(crate) fn validate(
             tolerance,
             faults,
             supervision,
+            placement,
         }),
         _ => {
             // Every `None` above comes with a diagnostic; this is only a safety net.
@@ -509,6 +514,11 @@ fn check_id(d: &mut Diagnostics, k: usize, id: &Spanned<String>) -> bool {
     } else if s == MONITOR {
         Some(format!(
             "vehicle #{}: id \"{MONITOR}\" is reserved for the monitor process",
+            k + 1
+        ))
+    } else if s.starts_with(GATEWAY_PREFIX) {
+        Some(format!(
+            "vehicle #{}: id {s:?} starts with \"{GATEWAY_PREFIX}\", which is reserved for the per-host gateway agents (\"{GATEWAY_PREFIX}<host>\")",
             k + 1
         ))
     } else if s.chars().count() > MAX_ID_LEN {

@@ -75,6 +75,7 @@ pub fn scenario(n: usize, steps_to_tf: u64, steps_total: u64) -> Scenario {
         tolerance: 1e-9,
         faults: Vec::new(),
         supervision: Default::default(),
+        placement: Default::default(),
     }
 }
 
