@@ -14,6 +14,9 @@ pub const MAX_HOST_LEN: usize = 32;
 /// `gateway-<host>`, that will carry the edges crossing hosts.
 pub const GATEWAY_PREFIX: &str = "gateway-";
 
+// `gateway-<host>` is a valid vehicle id for every host name.
+const _: () = assert!(GATEWAY_PREFIX.len() + MAX_HOST_LEN <= super::validate::MAX_ID_LEN);
+
 /// Why a string is not a host name.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum HostNameError {
@@ -145,11 +148,5 @@ mod tests {
             "it is longer than 32 characters"
         );
         assert_eq!(HostNameError::Character('_').to_string(), "it contains '_'");
-    }
-
-    #[test]
-    fn a_gateway_id_is_a_valid_vehicle_id_for_every_host_name() {
-        // Ids are at most 64 characters (validate::MAX_ID_LEN).
-        assert!(GATEWAY_PREFIX.len() + MAX_HOST_LEN <= super::super::validate::MAX_ID_LEN);
     }
 }
