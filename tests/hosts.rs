@@ -1,0 +1,174 @@
+//! Scenarios with `host` keys through the real binary (issue 9): `check` prints the
+//! placement, `simulate` ignores it bit for bit, `launch` refuses it (exit 2), and a
+//! bad host name is exit 2 from every command with its file, line and column.
+
+mod common;
+
+use common::*;
+
+/// scenarios/two-hosts.toml without its `host` lines.
+fn stripped(text: &str) -> String {
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("host ="))
+        .collect();
+    kept.join("\n") + "\n"
+}
+
+#[test]
+fn check_prints_the_placement_of_two_hosts() {
+    let file = scenario("two-hosts.toml");
+    let out = formation(&["check", file.to_str().unwrap()]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let printed = stdout(&out);
+    assert!(
+        printed.lines().any(|l| l
+            == "  hosts: alpha (reference, v1, v4, monitor), bravo (v2, v3); \
+                5 edges cross hosts: v1->v2, v1->v3, v3->v4, v2->monitor, v3->monitor"),
+        "{printed}"
+    );
+    // Without host keys there is nothing to print.
+    let out = formation(&["check", scenario("paper-example-3.toml").to_str().unwrap()]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(!stdout(&out).contains("hosts:"), "{}", stdout(&out));
+}
+
+#[test]
+fn simulate_ignores_placement_bit_for_bit() {
+    let dir = TestDir::new("hosts-simulate");
+    let text = std::fs::read_to_string(scenario("two-hosts.toml")).unwrap();
+    let plain = stripped(&text);
+    assert_eq!(text.matches("host = ").count(), 4, "the file changed");
+    assert!(!plain.contains("host ="));
+    let plain_file = dir.path("no-hosts.toml");
+    std::fs::write(&plain_file, &plain).unwrap();
+    let out = formation(&["check", plain_file.to_str().unwrap()]);
+    assert!(!stdout(&out).contains("hosts:"), "{}", stdout(&out));
+
+    let mut csv = Vec::new();
+    for (file, out_name) in [
+        (scenario("two-hosts.toml"), "with"),
+        (plain_file, "without"),
+    ] {
+        let out_dir = dir.path(out_name);
+        let out = formation(&[
+            "simulate",
+            file.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]);
+        assert_eq!(code(&out), 0, "{}", stderr(&out));
+        let bytes = std::fs::read(out_dir.join("trajectory.csv")).unwrap();
+        assert!(bytes.len() > 1000, "a trajectory of 1001 steps");
+        let report = json(&out_dir.join("report.json"));
+        csv.push((bytes, report_numbers(&report)));
+    }
+    assert!(
+        csv[0].0 == csv[1].0,
+        "trajectory.csv differs with host keys"
+    );
+    assert_eq!(csv[0].1, csv[1].1);
+}
+
+#[test]
+fn launch_refuses_a_scenario_with_hosts() {
+    let dir = TestDir::new("hosts-launch");
+    let file = scenario("two-hosts.toml");
+    let out_dir = dir.path("out");
+    let out = formation(&[
+        "launch",
+        file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    let err = stderr(&out);
+    assert_eq!(code(&out), 2, "{err}");
+    assert!(
+        err.contains(file.to_str().unwrap())
+            && err.contains("multi-host scenarios need the multi-host launcher, not built yet"),
+        "{err}"
+    );
+    assert!(!out_dir.exists(), "launch wrote outputs");
+    assert!(stdout(&out).is_empty(), "{}", stdout(&out));
+
+    // One host named is still an explicit placement: refused, never run silently here.
+    let text = std::fs::read_to_string(scenario("paper-example-3.toml")).unwrap();
+    let one = dir.path("one-host.toml");
+    std::fs::write(
+        &one,
+        text.replacen("[monitor]\n", "[monitor]\nhost = \"alpha\"\n", 1),
+    )
+    .unwrap();
+    let out = formation(&[
+        "launch",
+        one.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 2, "{}", stderr(&out));
+    assert!(!out_dir.exists(), "launch wrote outputs");
+}
+
+#[test]
+fn bad_host_names_and_gateway_ids_exit_2_with_their_place() {
+    let dir = TestDir::new("hosts-bad");
+    let good = std::fs::read_to_string(scenario("two-hosts.toml")).unwrap();
+    // (text to replace, its replacement, the bad value, what the message says)
+    let cases = [
+        (
+            "host = \"bravo\"\n\n[[vehicles]]\nid = \"v3\"",
+            "host = \"Bravo\"\n\n[[vehicles]]\nid = \"v3\"",
+            "\"Bravo\"",
+            "vehicle \"v2\": host = \"Bravo\" is not a host name: it contains 'B'",
+        ),
+        (
+            "host = \"alpha\"\n\n[[vehicles]]\nid = \"v1\"",
+            "host = \"al_pha\"\n\n[[vehicles]]\nid = \"v1\"",
+            "\"al_pha\"",
+            "reference.host = \"al_pha\" is not a host name: it contains '_'",
+        ),
+        (
+            "tolerance = 1e-3",
+            "tolerance = 1e-3\nhost = \"-m\"",
+            "\"-m\"",
+            "monitor.host = \"-m\" is not a host name: it starts with '-'",
+        ),
+        (
+            "id = \"v4\"",
+            "id = \"gateway-v4\"",
+            "\"gateway-v4\"",
+            "reserved for the per-host gateway agents",
+        ),
+    ];
+    for (i, (from, to, value, named)) in cases.iter().enumerate() {
+        assert_eq!(
+            good.matches(from).count(),
+            1,
+            "the file no longer has {from:?}"
+        );
+        let text = good.replacen(from, to, 1);
+        let at = text.find(value).unwrap();
+        let line_start = text[..at].rfind('\n').map_or(0, |n| n + 1);
+        let line = 1 + text[..at].matches('\n').count();
+        let column = 1 + at - line_start;
+        let file = dir.path(&format!("bad{i}.toml"));
+        std::fs::write(&file, &text).unwrap();
+        let out_dir = dir.path(&format!("out{i}"));
+        for command in ["check", "simulate", "launch"] {
+            let mut args = vec![command, file.to_str().unwrap()];
+            if command != "check" {
+                args.extend(["--out", out_dir.to_str().unwrap()]);
+            }
+            let out = formation(&args);
+            let err = stderr(&out);
+            assert_eq!(code(&out), 2, "{command} {to}: {err}");
+            let place = format!("{}:{line}:{column}: ", file.display());
+            assert!(
+                err.lines().any(|l| l.contains(&place) && l.contains(named)),
+                "{command}: expected {place}... {named} in: {err}"
+            );
+            assert!(!err.contains("panicked"), "{err}");
+            assert!(!out_dir.exists(), "{command} wrote outputs");
+        }
+    }
+}
