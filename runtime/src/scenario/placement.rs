@@ -139,7 +139,7 @@ impl Scenario {
             .chain(std::iter::once(Agent::Monitor))
     }
 
-    /// The agent's id: "reference", "monitor" or the vehicle's id.
+    /// The agent's id: "reference", "monitor" or the vehicle's id (`?` past the vehicles).
     pub fn agent_id(&self, agent: Agent) -> &str {
         match agent {
             Agent::Reference => super::validate::REFERENCE,

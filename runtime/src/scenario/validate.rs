@@ -1,4 +1,5 @@
-//! Turns the raw file into a validated [`Scenario`]: numbers, clock, law, tree and headings.
+//! Turns the raw file into a validated [`Scenario`]: numbers, clock, law, tree, headings
+//! (and, through `hosts`, the placement).
 //!
 //! Every check runs even after an earlier one failed (as far as its inputs are
 //! known), so that one pass over a file reports all its semantic problems.
