@@ -11,6 +11,7 @@ mod raw_iceoryx2;
 mod stats;
 mod table;
 mod uds;
+mod zenoh_raw;
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -71,6 +72,9 @@ pub enum Transport {
     /// One atomic in a shared mmap: the cost of moving a cache line between cores.
     #[value(name = "shm-floor")]
     ShmFloor,
+    /// Two plain Zenoh peers over loopback TCP: the baseline of a cross-host hop.
+    #[value(name = "zenoh-raw")]
+    ZenohRaw,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -92,6 +96,7 @@ impl Transport {
             Transport::Iceoryx2Raw => "iceoryx2-raw",
             Transport::Uds => "uds",
             Transport::ShmFloor => "shm-floor",
+            Transport::ZenohRaw => "zenoh-raw",
         }
     }
 }
@@ -131,6 +136,7 @@ pub const ROWS: &[(Transport, Wait)] = &[
     (Transport::Formation, Wait::SpinThenBlock),
     (Transport::Uds, Wait::Busy),
     (Transport::Uds, Wait::Blocking),
+    (Transport::ZenohRaw, Wait::Blocking),
 ];
 
 /// Parameters of one ping-pong, shared by both ends.
@@ -228,6 +234,7 @@ fn measure(transport: Transport, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<
         Transport::Iceoryx2Raw => raw_iceoryx2::ping(&ns, wait, plan),
         Transport::Uds => uds::ping(&ns, wait, plan),
         Transport::ShmFloor => floor::ping(&ns, wait, plan),
+        Transport::ZenohRaw => zenoh_raw::ping(&ns, wait, plan),
     };
     // The peer is gone here (exited or killed by its guard): clean up after it.
     let cleanup = ns
@@ -252,6 +259,7 @@ pub fn run_peer(args: &PeerArgs) -> anyhow::Result<Exit> {
         Transport::Iceoryx2Raw => raw_iceoryx2::pong(&ns, args.wait, &plan)?,
         Transport::Uds => uds::pong(&ns, args.wait, &plan)?,
         Transport::ShmFloor => floor::pong(&ns, args.wait, &plan)?,
+        Transport::ZenohRaw => zenoh_raw::pong(&ns, args.wait, &plan)?,
     }
     Ok(Exit::Passed)
 }

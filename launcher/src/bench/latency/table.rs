@@ -5,7 +5,8 @@ use std::fmt::Write;
 use super::Row;
 
 /// The raw iceoryx2 row a row's p50 is compared with: the same wait strategy; a blocking
-/// socket read is compared with iceoryx2's event wait (both sleep in the kernel).
+/// socket read (a Unix socket, or Zenoh's TCP link) is compared with iceoryx2's event
+/// wait (both sleep in the kernel).
 fn raw_counterpart<'a>(rows: &'a [Row], row: &Row) -> Option<&'a Row> {
     let wait = if row.wait == "blocking" {
         "event"
@@ -53,7 +54,7 @@ pub fn render(rows: &[Row]) -> String {
     }
     let _ = writeln!(
         out,
-        "p50/raw: against iceoryx2-raw with the same wait (uds blocking against iceoryx2-raw event)"
+        "p50/raw: against iceoryx2-raw with the same wait (uds and zenoh-raw blocking against iceoryx2-raw event)"
     );
     out
 }
