@@ -35,6 +35,16 @@ pub enum ScenarioError {
         path: PathBuf,
         source: std::io::Error,
     },
+    /// The path is not a regular file (a directory, FIFO, socket or device): it is
+    /// refused before anything is read from it.
+    #[error("{}: not a regular file ({kind}); a scenario must be a regular file", path.display())]
+    NotAFile { path: PathBuf, kind: &'static str },
+    /// The file is longer than [`MAX_SCENARIO_BYTES`](super::MAX_SCENARIO_BYTES).
+    #[error(
+        "{}: the file is larger than the limit of {limit} bytes for a scenario",
+        path.display()
+    )]
+    TooLarge { path: PathBuf, limit: u64 },
     /// The file was read but is not a valid scenario: every problem found.
     #[error("{}", Lines { path, diagnostics })]
     Invalid {
@@ -47,15 +57,18 @@ impl ScenarioError {
     /// The scenario file the error is about.
     pub fn path(&self) -> &Path {
         match self {
-            ScenarioError::Unreadable { path, .. } | ScenarioError::Invalid { path, .. } => path,
+            ScenarioError::Unreadable { path, .. }
+            | ScenarioError::NotAFile { path, .. }
+            | ScenarioError::TooLarge { path, .. }
+            | ScenarioError::Invalid { path, .. } => path,
         }
     }
 
     /// The problems found (empty when the file could not be read).
     pub fn diagnostics(&self) -> &[Diagnostic] {
         match self {
-            ScenarioError::Unreadable { .. } => &[],
             ScenarioError::Invalid { diagnostics, .. } => diagnostics,
+            _ => &[],
         }
     }
 }

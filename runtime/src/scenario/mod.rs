@@ -6,6 +6,7 @@ mod location;
 mod model;
 mod parse;
 mod raw;
+mod read;
 mod supervision;
 mod validate;
 
@@ -14,7 +15,8 @@ pub use error::{Diagnostic, ScenarioError};
 pub use generate::{Shape, UnknownShape, generate};
 pub use location::Position;
 pub use model::{Model, Parent, Reference, Scenario, Vehicle};
-pub use parse::{load, parse};
+pub use parse::{load, parse, read_text};
+pub use read::MAX_SCENARIO_BYTES;
 pub use supervision::{Fault, FaultAction, MONITOR, OnCrash, Supervision};
 pub use validate::{
     DEFAULT_ALPHA, DEFAULT_TOLERANCE, MAX_ID_LEN, MAX_STEPS, NONHOLONOMIC, REFERENCE,

@@ -4,21 +4,30 @@ use super::error::{Diagnostic, Diagnostics, ScenarioError};
 use super::location::Position;
 use super::model::Scenario;
 use super::raw::RawScenario;
+use super::read::read_bounded;
 use super::validate::validate;
 use std::ops::Range;
 use std::path::Path;
 
 /// Reads and validates the scenario file at `path`.
 ///
-/// An unreadable file, or one that is not UTF-8, is an error naming `path`.
+/// An unreadable file, one that is not a regular file, one larger than
+/// [`MAX_SCENARIO_BYTES`](super::MAX_SCENARIO_BYTES), or one that is not UTF-8 is an
+/// error naming `path`.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-    let bytes = std::fs::read(path).map_err(|source| ScenarioError::Unreadable {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    match std::str::from_utf8(&bytes) {
-        Ok(text) => parse(text, path),
+    let text = read_text(path)?;
+    parse(&text, path)
+}
+
+/// The text of the scenario file at `path`, read as [`load`] reads it (bounded,
+/// regular files only, UTF-8), for a caller that keeps the exact text it validated.
+pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    let bytes = read_bounded(path)?;
+    match String::from_utf8(bytes) {
+        Ok(text) => Ok(text),
         Err(e) => {
+            let bytes = e.as_bytes();
+            let e = e.utf8_error();
             let valid = bytes.get(..e.valid_up_to()).unwrap_or_default();
             // The valid prefix is UTF-8 by construction; without it, no position.
             let position = std::str::from_utf8(valid)
