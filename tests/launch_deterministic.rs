@@ -34,11 +34,11 @@ fn assert_launch_equals_simulate(scenario: &std::path::Path, dir: &TestDir) -> i
         "{}: trajectory.csv differs between simulate and launch",
         s
     );
+    assert_same_report_numbers(&sim.join("report.json"), &launch.join("report.json"));
     let (ra, rb) = (
         json(&sim.join("report.json")),
         json(&launch.join("report.json")),
     );
-    assert_eq!(report_numbers(&ra), report_numbers(&rb));
     assert_eq!(rb["mode"], "deterministic");
     for name in ["plane.svg", "states.svg", "error.svg"] {
         assert!(

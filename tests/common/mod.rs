@@ -3,6 +3,8 @@
 
 #![allow(dead_code)]
 
+pub mod raw_json;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -103,21 +105,68 @@ pub fn assert_nothing_left(dir: &Path) {
     assert!(!root.exists(), "run {run_id} left {}", root.display());
 }
 
-/// The numbers of a report that must agree between two runs of the same scenario.
-pub fn report_numbers(report: &serde_json::Value) -> Vec<(String, String)> {
-    let mut out = vec![("passed".to_string(), report["passed"].to_string())];
-    for v in report["vehicles"].as_array().expect("vehicles") {
-        for key in [
-            "terminal_error",
-            "final_error",
-            "cost",
-            "max_lateral_after_tf",
-            "desired",
-        ] {
-            out.push((format!("{}.{key}", v["id"]), v[key].to_string()));
-        }
-    }
-    out
+/// The numbers of a report file that must agree between two runs of the same
+/// scenario, as written: `(path, literal)` from the raw text (see [`raw_json`]),
+/// `passed`, `tolerance` and every vehicle's errors, cost, lateral speed and desired
+/// offset.
+pub fn report_numbers(path: &Path) -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    const KEYS: [&str; 5] = [
+        "terminal_error",
+        "final_error",
+        "cost",
+        "max_lateral_after_tf",
+        "desired.",
+    ];
+    raw_json::scalars(&text)
+        .into_iter()
+        .filter(|(key, _)| {
+            key == "passed"
+                || key == "tolerance"
+                || key.strip_prefix("vehicles[").is_some_and(|rest| {
+                    rest.split_once("].").is_some_and(|(_, k)| {
+                        KEYS.iter()
+                            .any(|want| k == *want || (want.ends_with('.') && k.starts_with(want)))
+                    })
+                })
+        })
+        .collect()
+}
+
+/// Asserts that two reports hold the same numbers, bit for bit: each literal is
+/// parsed by Rust's correctly rounded `f64::from_str` (not by serde_json), and
+/// booleans must be the same word.
+pub fn assert_same_report_numbers(a: &Path, b: &Path) {
+    let (na, nb) = (report_numbers(a), report_numbers(b));
+    let keys = |n: &[(String, String)]| n.iter().map(|(k, _)| k.clone()).collect::<Vec<_>>();
+    assert_eq!(
+        keys(&na),
+        keys(&nb),
+        "{} and {} report different keys",
+        a.display(),
+        b.display()
+    );
+    assert!(na.len() > 3, "{}: too few numbers: {na:?}", a.display());
+    let differ: Vec<String> = na
+        .iter()
+        .zip(&nb)
+        .filter(
+            |((_, x), (_, y))| match (x.parse::<f64>(), y.parse::<f64>()) {
+                (Ok(x), Ok(y)) => x.to_bits() != y.to_bits(),
+                _ => x != y,
+            },
+        )
+        .map(|((k, x), (_, y))| format!("{k}: {x} vs {y}"))
+        .collect();
+    assert!(
+        differ.is_empty(),
+        "{} of {} numbers differ between {} and {}:\n  {}",
+        differ.len(),
+        na.len(),
+        a.display(),
+        b.display(),
+        differ.join("\n  ")
+    );
 }
 
 /// The report entry of vehicle `id`.
