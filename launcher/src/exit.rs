@@ -1,5 +1,6 @@
 //! The documented exit codes of `formation`, and which error maps to which.
 
+use crate::out_dir::OutDirError;
 use formation_runtime::scenario::ScenarioError;
 
 /// 0 passed, 1 ran but a terminal error exceeds the tolerance, 2 bad input or usage,
@@ -22,11 +23,15 @@ impl Exit {
     }
 
     /// The exit code for a command that failed with `error`: bad input (a scenario
-    /// or argument error) is 2, anything else 3.
+    /// or argument error, an output folder that cannot be used) is 2, anything else 3.
     pub fn for_error(error: &anyhow::Error) -> Exit {
-        let bad_input = error
-            .chain()
-            .any(|cause| cause.is::<ScenarioError>() || cause.is::<BadInput>());
+        let bad_input = error.chain().any(|cause| {
+            cause.is::<ScenarioError>()
+                || cause.is::<BadInput>()
+                || cause
+                    .downcast_ref::<OutDirError>()
+                    .is_some_and(OutDirError::is_bad_input)
+        });
         if bad_input {
             Exit::BadInput
         } else {

@@ -9,12 +9,14 @@ use crate::launch::progress::Progress;
 use crate::launch::records::SupervisionRecord;
 use crate::launch::spawn::{AgentSpec, RunSpec};
 use crate::launch::{Outcome, interrupt, supervise};
-use crate::{out_dir, summary};
+use crate::out_dir::{self, OutDir};
+use crate::summary;
 use anyhow::Context;
 use clap::Args;
-use formation_runtime::record::Report;
+use formation_runtime::record::{Report, write_atomic};
 use formation_runtime::scenario::{self, Fault, Scenario};
 use formation_runtime::transport::RunNamespace;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// println! that ignores a closed stdout (SIGPIPE is ignored while supervising).
@@ -64,7 +66,9 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         ))
         .into());
     }
-    let s = scenario::load(&args.scenario)?;
+    // The text is kept: the agents read the copy of exactly what was validated.
+    let text = scenario::read_text(&args.scenario)?;
+    let s = scenario::parse(&text, &args.scenario)?;
     let mut cli_faults: Vec<Fault> = Vec::new();
     for spec in &args.kill {
         cli_faults.push(faults::parse_kill(spec, &s)?);
@@ -81,13 +85,14 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     clean_dead_runs(false).context("cleaning up after dead runs")?;
 
     let dir = out_dir::resolve(args.out.as_deref(), &s.name);
+    // Locked for the whole run (until `run` returns), the previous run's outputs gone.
+    let out = OutDir::claim(&dir)?;
     let logs = dir.join("logs");
     for d in [&logs, &dir.join("journal")] {
         std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
     }
     let copy = dir.join("scenario.toml");
-    std::fs::copy(&args.scenario, &copy)
-        .with_context(|| format!("cannot write {}", copy.display()))?;
+    write_atomic(&copy, |w| w.write_all(text.as_bytes()))?;
     let ns = RunNamespace::fresh();
     ns.claim()?;
     ns.restrict_permissions()?;
@@ -109,6 +114,13 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     let (outcome, record) = supervise(&run, &s, &ns, &agents, plan, &mut progress);
     let cleaned = cleanup(&ns);
     let _ = std::fs::remove_dir_all(dir.join("journal"));
+    if let Err(gone) = out.still_there() {
+        // The real cause of whatever else failed (the monitor could not write either).
+        return Err(match outcome {
+            Err(run) => run.context(gone),
+            Ok(_) => gone.into(),
+        });
+    }
     write_json(&dir.join("supervision.json"), &record)?;
     let outcome = match (outcome, cleaned) {
         (Err(run), Err(clean)) => {
@@ -202,9 +214,10 @@ fn print_faults(record: &SupervisionRecord) {
     }
 }
 
+/// Writes `value` as `path` atomically (temporary name, then rename).
 fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
-    std::fs::write(path, serde_json::to_string_pretty(value)?)
-        .with_context(|| format!("cannot write {}", path.display()))
+    let text = serde_json::to_string_pretty(value)?;
+    Ok(write_atomic(path, |w| w.write_all(text.as_bytes()))?)
 }
 
 /// `run.json`: the run's iceoryx2 namespace, so that tools and tests can check that

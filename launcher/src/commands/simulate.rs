@@ -1,7 +1,8 @@
 //! `formation simulate SCENARIO [--out DIR]`: run every vehicle in this one process.
 
 use crate::exit::Exit;
-use crate::{out_dir, summary};
+use crate::out_dir::{self, OutDir};
+use crate::summary;
 use clap::Args;
 use formation_runtime::record::{Report, write_outputs};
 use formation_runtime::{scenario, sim};
@@ -18,10 +19,11 @@ pub struct SimulateArgs {
 
 pub fn run(args: &SimulateArgs) -> anyhow::Result<Exit> {
     let s = scenario::load(&args.scenario)?;
+    // Held (locked) until the outputs are written.
+    let out = OutDir::claim(&out_dir::resolve(args.out.as_deref(), &s.name))?;
     let trajectory = sim::simulate(&s);
     let report = Report::evaluate(&s, &trajectory, "simulate");
-    let dir = out_dir::resolve(args.out.as_deref(), &s.name);
-    write_outputs(&dir, &s, &trajectory, &report)?;
-    println!("{}", summary::render(&report, &dir));
+    write_outputs(out.path(), &s, &trajectory, &report)?;
+    println!("{}", summary::render(&report, out.path()));
     Ok(Exit::from_passed(report.passed))
 }

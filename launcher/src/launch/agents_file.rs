@@ -2,8 +2,9 @@
 //! find (and kill) a given agent.
 
 use super::spawn::AgentSpec;
-use anyhow::Context;
+use formation_runtime::record::write_atomic;
 use serde::Serialize;
+use std::io::Write;
 use std::path::Path;
 
 #[derive(Serialize)]
@@ -25,8 +26,6 @@ pub fn write(path: &Path, agents: &[(AgentSpec, u32)]) -> anyhow::Result<()> {
             parent: a.parent.as_deref(),
         })
         .collect();
-    let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, serde_json::to_string_pretty(&entries)?)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .with_context(|| format!("cannot write {}", path.display()))
+    let text = serde_json::to_string_pretty(&entries)?;
+    Ok(write_atomic(path, |w| w.write_all(text.as_bytes()))?)
 }

@@ -1,5 +1,6 @@
 //! What a run leaves: the trajectory, the report and the plots.
 
+pub mod atomic;
 mod csv;
 mod outputs;
 pub mod plot;
@@ -7,8 +8,9 @@ mod report;
 mod runtime_stats;
 mod trajectory;
 
+pub use atomic::{OutputWriteError, write_atomic};
 pub use csv::{HEADER, write_csv};
-pub use outputs::{OutputWriteError, write_outputs};
+pub use outputs::{OUTPUT_FILES, write_outputs};
 pub use report::{Desired, Report, VehicleReport};
 pub use runtime_stats::{EdgeLatency, RuntimeStats, percentile};
 pub use trajectory::{State, Trajectory};

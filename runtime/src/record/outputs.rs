@@ -1,54 +1,47 @@
-//! Writes a run's output folder: report.json, trajectory.csv and the three plots.
+//! Writes a run's outputs into its (existing) folder: trajectory.csv, the three plots
+//! and report.json, staged together and committed report last, so that a failure
+//! leaves none of them (see [`atomic`](super::atomic)).
 
+use super::atomic::{OutputWriteError, commit_all, stage};
 use super::{Report, Trajectory, plot, write_csv};
 use crate::scenario::Scenario;
-use std::fs;
-use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::io::{self, Write};
+use std::path::Path;
 
-/// A file of the output folder that could not be written.
-#[derive(Debug, thiserror::Error)]
-#[error("cannot write {}: {source}", path.display())]
-pub struct OutputWriteError {
-    pub path: PathBuf,
-    #[source]
-    pub source: io::Error,
-}
+/// The files [`write_outputs`] writes, in the order they are committed.
+pub const OUTPUT_FILES: [&str; 5] = [
+    "trajectory.csv",
+    "plane.svg",
+    "states.svg",
+    "error.svg",
+    "report.json",
+];
 
-/// Writes every output of a run into `dir` (created if missing).
+/// Writes every output of a run into `dir`, which must exist: a folder that
+/// disappeared during the run is an error saying so, not silently made again.
 pub fn write_outputs(
     dir: &Path,
     scenario: &Scenario,
     trajectory: &Trajectory,
     report: &Report,
 ) -> Result<(), OutputWriteError> {
-    let at = |name: &str| dir.join(name);
-    let fail = |path: PathBuf| move |source| OutputWriteError { path, source };
-    fs::create_dir_all(dir).map_err(fail(dir.to_path_buf()))?;
-    let json = serde_json::to_string_pretty(report).map_err(io::Error::other);
-    write_file(&at("report.json"), |w| w.write_all(json?.as_bytes()))?;
-    write_file(&at("trajectory.csv"), |w| write_csv(trajectory, w))?;
-    for (name, svg) in [
-        ("plane.svg", plot::plane(scenario, trajectory)),
-        ("states.svg", plot::states(scenario, trajectory)),
-        ("error.svg", plot::error(scenario, trajectory)),
+    let mut staged = vec![stage(&dir.join("trajectory.csv"), |w| {
+        write_csv(trajectory, w)
+    })?];
+    for (name, render) in [
+        (
+            "plane.svg",
+            plot::plane as fn(&Scenario, &Trajectory) -> String,
+        ),
+        ("states.svg", plot::states),
+        ("error.svg", plot::error),
     ] {
-        write_file(&at(name), |w| w.write_all(svg.as_bytes()))?;
+        let svg = render(scenario, trajectory);
+        staged.push(stage(&dir.join(name), |w| w.write_all(svg.as_bytes()))?);
     }
-    Ok(())
-}
-
-fn write_file(
-    path: &Path,
-    body: impl FnOnce(&mut BufWriter<fs::File>) -> io::Result<()>,
-) -> Result<(), OutputWriteError> {
-    let run = || -> io::Result<()> {
-        let mut w = BufWriter::new(fs::File::create(path)?);
-        body(&mut w)?;
-        w.flush()
-    };
-    run().map_err(|source| OutputWriteError {
-        path: path.to_path_buf(),
-        source,
-    })
+    let json = serde_json::to_string_pretty(report).map_err(io::Error::other);
+    staged.push(stage(&dir.join("report.json"), |w| {
+        w.write_all(json?.as_bytes())
+    })?);
+    commit_all(staged)
 }

@@ -25,3 +25,9 @@ pub fn resolve(dir: Option<&Path>, scenario_name: &str) -> PathBuf {
         }
     }
 }
+
+mod claim;
+mod known;
+
+pub use claim::{MARKER, OutDir, OutDirError};
+pub use known::KNOWN_OUTPUTS;

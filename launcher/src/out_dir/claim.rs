@@ -1,0 +1,192 @@
+//! Taking an output folder for one run: only a new or empty folder, or one that a
+//! previous run of this program wrote (it holds the [`MARKER`] file); never two runs
+//! at once (an advisory `flock` on the marker, held for the whole run, with the
+//! holder's pid written in it); and the previous run's outputs removed before the
+//! new run starts, so that a folder never mixes two runs' files.
+//!
+//! Refusals (exit code 2) change nothing in the folder.
+
+use super::known::clear_previous_run;
+use rustix::fs::{FlockOperation, flock};
+use std::fs::{File, OpenOptions};
+use std::io::{self, Read, Seek, Write};
+use std::os::unix::fs::{MetadataExt, OpenOptionsExt};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// The file that marks a folder as a run's output folder and that is locked while
+/// the run goes on; it holds the pid of the process that runs (or last ran) there.
+pub const MARKER: &str = ".formation-run";
+
+/// Why an output folder cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum OutDirError {
+    #[error("--out {}: not a directory", path.display())]
+    NotADirectory { path: PathBuf },
+    #[error(
+        "--out {}: the folder is not empty ({}) and is not the output folder of a previous \
+         formation run (it has no {MARKER}); choose an empty or new folder",
+        path.display(),
+        entries.join(", ")
+    )]
+    NotEmpty { path: PathBuf, entries: Vec<String> },
+    #[error(
+        "--out {}: another formation run (pid {}) is using this folder; wait for it to end \
+         or choose another folder",
+        path.display(),
+        pid.map_or_else(|| "unknown".to_string(), |p| p.to_string())
+    )]
+    Busy { path: PathBuf, pid: Option<u32> },
+    #[error("--out {}: {what}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        what: &'static str,
+        #[source]
+        source: io::Error,
+    },
+    #[error("the output folder {} was removed or replaced during the run", path.display())]
+    Gone { path: PathBuf },
+}
+
+impl OutDirError {
+    /// Whether this is the user's choice of folder (exit code 2) rather than a
+    /// failure of the machine (3).
+    pub fn is_bad_input(&self) -> bool {
+        matches!(
+            self,
+            OutDirError::NotADirectory { .. }
+                | OutDirError::NotEmpty { .. }
+                | OutDirError::Busy { .. }
+        )
+    }
+}
+
+/// An output folder held by this run: locked until dropped.
+#[derive(Debug)]
+pub struct OutDir {
+    path: PathBuf,
+    /// The locked marker (opened close-on-exec: agents never hold the lock).
+    lock: File,
+}
+
+impl OutDir {
+    /// Takes `path` for a run (created if missing): see the module documentation.
+    pub fn claim(path: &Path) -> Result<OutDir, OutDirError> {
+        let io = |what| {
+            move |source| OutDirError::Io {
+                path: path.to_path_buf(),
+                what,
+                source,
+            }
+        };
+        match std::fs::metadata(path) {
+            Ok(m) if !m.is_dir() => {
+                return Err(OutDirError::NotADirectory {
+                    path: path.to_path_buf(),
+                });
+            }
+            Ok(_) => {}
+            Err(e) if e.kind() == io::ErrorKind::NotFound => {
+                std::fs::create_dir_all(path).map_err(io("cannot create the folder"))?;
+            }
+            Err(e) => return Err(io("cannot inspect the folder")(e)),
+        }
+        let marker = path.join(MARKER);
+        let mut lock = match open_marker(&marker, false) {
+            Ok(file) => file,
+            Err(e) if e.kind() == io::ErrorKind::NotFound => {
+                refuse_foreign(path)?;
+                open_marker(&marker, true).map_err(io("cannot create the marker file"))?
+            }
+            Err(e) => return Err(io("cannot open the marker file")(e)),
+        };
+        if let Err(e) = flock(&lock, FlockOperation::NonBlockingLockExclusive) {
+            if e == rustix::io::Errno::WOULDBLOCK {
+                return Err(OutDirError::Busy {
+                    path: path.to_path_buf(),
+                    pid: holder(&mut lock),
+                });
+            }
+            return Err(io("cannot lock the marker file")(e.into()));
+        }
+        let pid = format!("{}\n", std::process::id());
+        lock.set_len(0)
+            .and_then(|()| lock.rewind())
+            .and_then(|()| lock.write_all(pid.as_bytes()))
+            .map_err(io("cannot write the marker file"))?;
+        clear_previous_run(path).map_err(io("cannot clear the previous run"))?;
+        Ok(OutDir {
+            path: path.to_path_buf(),
+            lock,
+        })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// An error if the folder was removed (or replaced by another) since it was
+    /// claimed: the run's outputs cannot be where they were meant to be.
+    pub fn still_there(&self) -> Result<(), OutDirError> {
+        let ours = self.lock.metadata().map(|m| (m.dev(), m.ino()));
+        let now = std::fs::metadata(self.path.join(MARKER)).map(|m| (m.dev(), m.ino()));
+        match (ours, now) {
+            (Ok(a), Ok(b)) if a == b => Ok(()),
+            _ => Err(OutDirError::Gone {
+                path: self.path.clone(),
+            }),
+        }
+    }
+}
+
+fn open_marker(path: &Path, create: bool) -> io::Result<File> {
+    OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(create)
+        .mode(0o600)
+        // std opens every file close-on-exec already; said here because it matters:
+        // an agent that inherited the descriptor would hold the lock after we exit.
+        .custom_flags(libc::O_CLOEXEC)
+        .open(path)
+}
+
+/// Refuses a folder that holds anything (it has no marker, so it is not ours).
+fn refuse_foreign(path: &Path) -> Result<(), OutDirError> {
+    let listing = std::fs::read_dir(path).map_err(|source| OutDirError::Io {
+        path: path.to_path_buf(),
+        what: "cannot list the folder",
+        source,
+    })?;
+    let mut entries: Vec<String> = listing
+        .filter_map(Result::ok)
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    if entries.is_empty() {
+        return Ok(());
+    }
+    entries.sort();
+    let more = entries.len().saturating_sub(3);
+    entries.truncate(3);
+    if more > 0 {
+        entries.push(format!("and {more} more"));
+    }
+    Err(OutDirError::NotEmpty {
+        path: path.to_path_buf(),
+        entries,
+    })
+}
+
+/// The pid written in a locked marker (the holder may still be writing it).
+fn holder(lock: &mut File) -> Option<u32> {
+    for _ in 0..50 {
+        let mut text = String::new();
+        if lock.rewind().is_ok() && lock.read_to_string(&mut text).is_ok() {
+            if let Ok(pid) = text.trim().parse() {
+                return Some(pid);
+            }
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    None
+}

@@ -1,0 +1,91 @@
+//! The files and folders a run of `simulate` or `launch` writes, so that a new run
+//! into the same folder removes the previous run's before it starts (and never
+//! anything else).
+
+use formation_runtime::record::OUTPUT_FILES;
+use formation_runtime::record::atomic::temporary_name;
+use std::io;
+use std::path::Path;
+
+/// Files written by `launch` besides the record's [`OUTPUT_FILES`].
+const LAUNCH_FILES: [&str; 5] = [
+    "agents.json",
+    "run.json",
+    "launch.json",
+    "supervision.json",
+    "scenario.toml",
+];
+
+/// Folders written by `launch`: the agents' logs and journals.
+const LAUNCH_FOLDERS: [&str; 2] = ["logs", "journal"];
+
+/// Every name a run may leave in its output folder (besides the marker).
+pub const KNOWN_OUTPUTS: [&str; 12] = [
+    OUTPUT_FILES[0],
+    OUTPUT_FILES[1],
+    OUTPUT_FILES[2],
+    OUTPUT_FILES[3],
+    OUTPUT_FILES[4],
+    LAUNCH_FILES[0],
+    LAUNCH_FILES[1],
+    LAUNCH_FILES[2],
+    LAUNCH_FILES[3],
+    LAUNCH_FILES[4],
+    LAUNCH_FOLDERS[0],
+    LAUNCH_FOLDERS[1],
+];
+
+/// Removes what a previous run left in `dir`: its outputs, their temporary files
+/// (of a run that died while writing) and launch's folders. Other files stay.
+pub fn clear_previous_run(dir: &Path) -> io::Result<()> {
+    for name in OUTPUT_FILES.iter().chain(&LAUNCH_FILES) {
+        let path = dir.join(name);
+        // `NAME.tmp` is the temporary name older versions used (agents.json.tmp).
+        let legacy = dir.join(format!("{name}.tmp"));
+        for p in [temporary_name(&path), legacy, path] {
+            remove(&p, |p| std::fs::remove_file(p))?;
+        }
+    }
+    for name in LAUNCH_FOLDERS {
+        remove(&dir.join(name), |p| std::fs::remove_dir_all(p))?;
+    }
+    Ok(())
+}
+
+fn remove(path: &Path, how: fn(&Path) -> io::Result<()>) -> io::Result<()> {
+    match how(path) {
+        Err(e) if e.kind() != io::ErrorKind::NotFound => Err(io::Error::new(
+            e.kind(),
+            format!("cannot remove the previous run's {}: {e}", path.display()),
+        )),
+        _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clearing_removes_known_outputs_and_keeps_other_files() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let d = dir.path();
+        for name in [
+            "report.json",
+            ".trajectory.csv.tmp",
+            "agents.json.tmp",
+            "notes.txt",
+        ] {
+            std::fs::write(d.join(name), "x").expect("write");
+        }
+        std::fs::create_dir_all(d.join("logs")).expect("logs");
+        std::fs::write(d.join("logs/v1.log"), "x").expect("log");
+        clear_previous_run(d).expect("clearing");
+        let mut left: Vec<String> = std::fs::read_dir(d)
+            .expect("list")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["notes.txt"]);
+    }
+}
