@@ -94,10 +94,14 @@ impl OutDir {
         let marker = path.join(MARKER);
         let mut lock = match open_marker(&marker, false) {
             Ok(file) => file,
-            Err(e) if e.kind() == io::ErrorKind::NotFound => {
-                refuse_foreign(path)?;
-                open_marker(&marker, true).map_err(io("cannot create the marker file"))?
-            }
+            // A run that started at the same instant may have made it meanwhile: then
+            // the folder is a run's, and the lock decides.
+            Err(e) if e.kind() == io::ErrorKind::NotFound => match refuse_foreign(path) {
+                Ok(()) => {
+                    open_marker(&marker, true).map_err(io("cannot create the marker file"))?
+                }
+                Err(refused) => open_marker(&marker, false).map_err(|_| refused)?,
+            },
             Err(e) => return Err(io("cannot open the marker file")(e)),
         };
         if let Err(e) = flock(&lock, FlockOperation::NonBlockingLockExclusive) {
