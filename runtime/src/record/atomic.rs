@@ -12,13 +12,13 @@ use std::io::{self, BufWriter};
 use std::os::unix::fs::OpenOptionsExt;
 use std::path::{Path, PathBuf};
 
-/// A file of the output folder that could not be written, and why.
+/// A file of the output folder that could not be written, and why (the cause is
+/// part of the message, and so not also given as `source()`, which would repeat it).
 #[derive(Debug, thiserror::Error)]
-#[error("cannot write {}: {source}", path.display())]
+#[error("cannot write {}: {cause}", path.display())]
 pub struct OutputWriteError {
     pub path: PathBuf,
-    #[source]
-    pub source: io::Error,
+    pub cause: io::Error,
 }
 
 impl OutputWriteError {
@@ -37,7 +37,7 @@ impl OutputWriteError {
         };
         OutputWriteError {
             path: path.to_path_buf(),
-            source,
+            cause: source,
         }
     }
 }
