@@ -1,6 +1,7 @@
 //! Why an agent process failed.
 
 use formation_runtime::record::OutputWriteError;
+use formation_runtime::record::memory::MemoryError;
 use formation_runtime::scenario::ScenarioError;
 use formation_runtime::transport::TransportError;
 
@@ -12,6 +13,8 @@ pub enum AgentError {
     Transport(#[from] TransportError),
     #[error("outputs: {0}")]
     Output(#[from] OutputWriteError),
+    #[error("{0}")]
+    Memory(#[from] MemoryError),
     #[error("setup: {0}")]
     Setup(String),
     #[error("launcher pipe: {0}")]

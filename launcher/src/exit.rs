@@ -1,6 +1,7 @@
 //! The documented exit codes of `formation`, and which error maps to which.
 
 use crate::out_dir::OutDirError;
+use formation_runtime::record::memory::MemoryError;
 use formation_runtime::scenario::ScenarioError;
 
 /// 0 passed, 1 ran but a terminal error exceeds the tolerance, 2 bad input or usage,
@@ -23,7 +24,8 @@ impl Exit {
     }
 
     /// The exit code for a command that failed with `error`: bad input (a scenario
-    /// or argument error, an output folder that cannot be used) is 2, anything else 3.
+    /// or argument error, an output folder that cannot be used, a run too large for
+    /// the memory it may use) is 2, anything else 3.
     pub fn for_error(error: &anyhow::Error) -> Exit {
         let bad_input = error.chain().any(|cause| {
             cause.is::<ScenarioError>()
@@ -31,6 +33,9 @@ impl Exit {
                 || cause
                     .downcast_ref::<OutDirError>()
                     .is_some_and(OutDirError::is_bad_input)
+                || cause
+                    .downcast_ref::<MemoryError>()
+                    .is_some_and(MemoryError::is_bad_input)
         });
         if bad_input {
             Exit::BadInput

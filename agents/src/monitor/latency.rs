@@ -1,23 +1,28 @@
 //! Per-edge message age and deadline misses, from what each vehicle reported about
 //! the parent sample it used at every step.
 
+use formation_runtime::record::memory::{MemoryError, try_with_capacity};
 use formation_runtime::record::{EdgeLatency, percentile};
 use formation_runtime::scenario::Scenario;
 
 /// `inputs[k + 1]` holds vehicle k's (parent step used, age on arrival) per step, in
 /// step order.
-pub fn edges(scenario: &Scenario, inputs: &[Vec<(u64, u64)>]) -> Vec<EdgeLatency> {
+pub fn edges(
+    scenario: &Scenario,
+    inputs: &[Vec<(u64, u64)>],
+) -> Result<Vec<EdgeLatency>, MemoryError> {
     scenario
         .vehicles
         .iter()
         .enumerate()
         .map(|(k, v)| {
             let used = &inputs[k + 1];
-            let mut ages: Vec<u64> = used
-                .iter()
-                .filter(|(step, _)| *step != u64::MAX)
-                .map(|&(_, age)| age)
-                .collect();
+            let mut ages: Vec<u64> = try_with_capacity(used.len(), "one edge's message ages")?;
+            ages.extend(
+                used.iter()
+                    .filter(|(step, _)| *step != u64::MAX)
+                    .map(|&(_, age)| age),
+            );
             let deadline_misses = used
                 .iter()
                 .enumerate()
@@ -25,7 +30,7 @@ pub fn edges(scenario: &Scenario, inputs: &[Vec<(u64, u64)>]) -> Vec<EdgeLatency
                     input == u64::MAX || (i as u64).saturating_sub(input) > 2
                 })
                 .count() as u64;
-            EdgeLatency {
+            Ok(EdgeLatency {
                 parent: scenario.parent_id(v.parent).to_string(),
                 child: v.id.clone(),
                 samples: ages.len() as u64,
@@ -33,7 +38,7 @@ pub fn edges(scenario: &Scenario, inputs: &[Vec<(u64, u64)>]) -> Vec<EdgeLatency
                 p99_ns: percentile(&mut ages, 0.99),
                 max_ns: ages.iter().copied().max().unwrap_or(0),
                 deadline_misses,
-            }
+            })
         })
         .collect()
 }

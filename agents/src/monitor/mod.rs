@@ -63,7 +63,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             )
         })
         .collect();
-    let mut recorder = Recorder::new(scenario);
+    let mut recorder = Recorder::new(scenario)?;
     let mut clocks = vec![StallClock::default(); subs.len()];
     let pacer = Pacer::new(config, scenario, start_ns, scenario.depth());
     let end_ns = pacer.tick_ns(scenario.steps_total) + REALTIME_GRACE_NS;
@@ -155,7 +155,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
         rejected_states: recorder.rejected.iter().sum::<u64>()
             + inboxes.iter().map(|i| i.rejected).sum::<u64>(),
         edges: match config.mode {
-            Mode::Realtime => latency::edges(&judged, &recorder.inputs),
+            Mode::Realtime => latency::edges(&judged, &recorder.inputs)?,
             Mode::Deterministic => Vec::new(),
         },
     });

@@ -1,6 +1,7 @@
 //! Puts every agent's received states into the run's trajectory, step by step.
 
 use formation_runtime::control::kinematics::propagate;
+use formation_runtime::record::memory::{MemoryError, try_filled};
 use formation_runtime::record::{State, Trajectory};
 use formation_runtime::scenario::Scenario;
 use formation_runtime::transport::StateMsg;
@@ -21,20 +22,22 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    pub fn new(scenario: &Scenario) -> Recorder {
-        let trajectory = Trajectory::new(scenario);
+    /// Sized for the whole run, allocated fallibly (the big arrays grow as agents x
+    /// steps; see `formation_runtime::record::memory`).
+    pub fn new(scenario: &Scenario) -> Result<Recorder, MemoryError> {
+        let trajectory = Trajectory::try_new(scenario)?;
         let agents = trajectory.ids.len();
         let steps = trajectory.len();
-        Recorder {
+        Ok(Recorder {
             trajectory,
-            received: vec![vec![false; steps]; agents],
+            received: per_agent(agents, steps, false, "the monitor's received flags")?,
             counts: vec![0; agents],
-            inputs: vec![vec![(u64::MAX, 0); steps]; agents],
+            inputs: per_agent(agents, steps, (u64::MAX, 0), "the monitor's input records")?,
             rejected: vec![0; agents],
             newest: vec![None; agents],
             dt: scenario.dt,
             total: steps as u64,
-        }
+        })
     }
 
     /// Records one state of agent `a` (malformed ones are counted and dropped).
@@ -98,4 +101,16 @@ impl Recorder {
         }
         missing
     }
+}
+
+/// `steps` copies of `value` for each of `agents`, allocated fallibly.
+fn per_agent<T: Clone>(
+    agents: usize,
+    steps: usize,
+    value: T,
+    what: &'static str,
+) -> Result<Vec<Vec<T>>, MemoryError> {
+    (0..agents)
+        .map(|_| try_filled(steps, value.clone(), what))
+        .collect()
 }

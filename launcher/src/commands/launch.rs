@@ -13,6 +13,7 @@ use crate::out_dir::{self, OutDir};
 use crate::summary;
 use anyhow::Context;
 use clap::Args;
+use formation_runtime::record::memory::{self, Holder};
 use formation_runtime::record::{Report, write_atomic};
 use formation_runtime::scenario::{self, Fault, Scenario};
 use formation_runtime::transport::RunNamespace;
@@ -81,6 +82,9 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     }
     let plan = faults::plan(&s, cli_faults);
     let agents = agent_specs(&s, &args.misbehave)?;
+    // The monitor will hold the whole trajectory: refuse a run it cannot hold.
+    let realtime = args.mode == ModeArg::Realtime;
+    memory::ensure_fits(&s, Holder::Monitor { realtime })?;
     // What dead runs left behind goes first (never a live run's).
     clean_dead_runs(false).context("cleaning up after dead runs")?;
 

@@ -4,6 +4,7 @@ use crate::exit::Exit;
 use crate::out_dir::{self, OutDir};
 use crate::summary;
 use clap::Args;
+use formation_runtime::record::memory::{self, Holder};
 use formation_runtime::record::{Report, write_outputs};
 use formation_runtime::{scenario, sim};
 use std::path::PathBuf;
@@ -19,9 +20,10 @@ pub struct SimulateArgs {
 
 pub fn run(args: &SimulateArgs) -> anyhow::Result<Exit> {
     let s = scenario::load(&args.scenario)?;
+    memory::ensure_fits(&s, Holder::Simulate)?;
     // Held (locked) until the outputs are written.
     let out = OutDir::claim(&out_dir::resolve(args.out.as_deref(), &s.name))?;
-    let trajectory = sim::simulate(&s);
+    let trajectory = sim::try_simulate(&s)?;
     let report = Report::evaluate(&s, &trajectory, "simulate");
     write_outputs(out.path(), &s, &trajectory, &report)?;
     println!("{}", summary::render(&report, out.path()));

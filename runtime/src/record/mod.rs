@@ -2,6 +2,7 @@
 
 pub mod atomic;
 mod csv;
+pub mod memory;
 mod outputs;
 pub mod plot;
 mod report;

@@ -1,5 +1,6 @@
 //! The recorded run: every agent's pose and applied twist at every step.
 
+use super::memory::{MemoryError, try_filled};
 use crate::lie::{Se2, Twist};
 use crate::scenario::{Parent, Scenario};
 
@@ -22,7 +23,32 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
-    /// An empty record sized for the scenario (every state the identity with zero twist).
+    /// An empty record sized for the scenario (every state the identity with zero
+    /// twist), or [`MemoryError::OutOfMemory`] if the memory cannot be had.
+    pub fn try_new(scenario: &Scenario) -> Result<Self, MemoryError> {
+        let steps = usize::try_from(scenario.steps_total)
+            .ok()
+            .and_then(|s| s.checked_add(1))
+            .ok_or(MemoryError::OutOfMemory {
+                what: "the trajectory",
+                bytes: u64::MAX,
+            })?;
+        let mut ids = vec!["reference".to_string()];
+        ids.extend(scenario.vehicles.iter().map(|v| v.id.clone()));
+        let mut states = try_filled(ids.len(), Vec::new(), "the trajectory")?;
+        for agent in &mut states {
+            *agent = try_filled(steps, State::default(), "the trajectory")?;
+        }
+        Ok(Trajectory {
+            states,
+            ids,
+            t0: scenario.t0,
+            dt: scenario.dt,
+        })
+    }
+
+    /// [`try_new`](Self::try_new) for records known to be small (tests, benchmarks):
+    /// like any `Vec`, it aborts the process if the memory cannot be had.
     pub fn new(scenario: &Scenario) -> Self {
         let steps = scenario.steps_total as usize + 1;
         let mut ids = vec!["reference".to_string()];

@@ -6,6 +6,7 @@
 //! and in deterministic mode must reproduce this trajectory bit for bit.
 
 use crate::control::kinematics::propagate;
+use crate::record::memory::MemoryError;
 use crate::record::{State, Trajectory};
 use crate::scenario::Scenario;
 
@@ -14,8 +15,20 @@ use crate::scenario::Scenario;
 /// At step i the reference holds its constant twist; each vehicle, parents first,
 /// evaluates its law on its own pose and its parent's pose and twist of step i;
 /// then every pose is propagated over dt with the held twist.
+///
+/// The record is allocated as [`Trajectory::new`] does (aborting if memory runs
+/// out); runs of any size use [`try_simulate`].
 pub fn simulate(scenario: &Scenario) -> Trajectory {
-    let mut trajectory = Trajectory::new(scenario);
+    run(scenario, Trajectory::new(scenario))
+}
+
+/// [`simulate`], with the record allocated fallibly: [`MemoryError::OutOfMemory`]
+/// instead of an abort when it does not fit.
+pub fn try_simulate(scenario: &Scenario) -> Result<Trajectory, MemoryError> {
+    Ok(run(scenario, Trajectory::try_new(scenario)?))
+}
+
+fn run(scenario: &Scenario, mut trajectory: Trajectory) -> Trajectory {
     let controllers: Vec<_> = (0..scenario.vehicles.len())
         .map(|k| scenario.controller(k))
         .collect();
