@@ -12,7 +12,8 @@ use std::io::Read;
 use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
 use std::path::Path;
 
-/// The largest scenario file accepted: 16 MiB (a 10,000-vehicle scenario is about 1 MiB).
+/// The largest scenario file accepted: 16 MiB (a generated 10,000-vehicle scenario is
+/// about 1.6 MB).
 pub const MAX_SCENARIO_BYTES: u64 = 16 * 1024 * 1024;
 
 /// The bytes of the regular file at `path`, refused when over [`MAX_SCENARIO_BYTES`].
