@@ -49,3 +49,36 @@ impl Exit {
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct BadInput(pub String);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::out_dir::OutDirError;
+    use formation_runtime::record::memory::MemoryError;
+    use std::path::PathBuf;
+
+    fn exit_of(e: impl std::error::Error + Send + Sync + 'static) -> Exit {
+        Exit::for_error(&anyhow::Error::new(e).context("while running"))
+    }
+
+    #[test]
+    fn out_of_memory_is_a_runtime_failure_and_a_busy_folder_bad_input() {
+        let oom = MemoryError::OutOfMemory {
+            what: "the trajectory",
+            bytes: 1 << 40,
+        };
+        assert_eq!(exit_of(oom), Exit::RuntimeFailure);
+        let busy = OutDirError::Busy {
+            path: PathBuf::from("out"),
+            pid: Some(1),
+        };
+        assert_eq!(exit_of(busy), Exit::BadInput);
+        let io = OutDirError::Io {
+            path: PathBuf::from("out"),
+            what: "cannot create the folder",
+            source: std::io::Error::other("disk on fire"),
+        };
+        assert_eq!(exit_of(io), Exit::RuntimeFailure);
+        assert_eq!(exit_of(BadInput("x".into())), Exit::BadInput);
+    }
+}

@@ -194,3 +194,49 @@ fn holder(lock: &mut File) -> Option<u32> {
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_claimed_folder_is_busy_until_released_then_reusable() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let out = dir.path().join("run");
+        let held = OutDir::claim(&out).expect("a new folder");
+        let marker = std::fs::read_to_string(out.join(MARKER)).expect("marker");
+        assert_eq!(marker.trim(), std::process::id().to_string());
+        std::fs::write(out.join("report.json"), "{}").expect("an output");
+        // flock belongs to the open file: a second claim conflicts even in this process.
+        match OutDir::claim(&out) {
+            Err(OutDirError::Busy { pid, .. }) => assert_eq!(pid, Some(std::process::id())),
+            other => panic!("expected Busy, got {other:?}"),
+        }
+        assert!(
+            out.join("report.json").exists(),
+            "a refused claim changes nothing"
+        );
+        held.still_there().expect("still there");
+        drop(held);
+        let again = OutDir::claim(&out).expect("free again");
+        assert!(
+            !out.join("report.json").exists(),
+            "the previous run's outputs are cleared"
+        );
+        drop(again);
+    }
+
+    #[test]
+    fn a_foreign_folder_is_refused_unchanged_and_a_removed_one_noticed() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        std::fs::write(dir.path().join("thesis.tex"), "x").expect("a file");
+        let e = OutDir::claim(dir.path()).expect_err("not ours");
+        assert!(e.is_bad_input(), "{e}");
+        assert!(e.to_string().contains("thesis.tex"), "{e}");
+        assert!(!dir.path().join(MARKER).exists());
+        let out = dir.path().join("run");
+        let held = OutDir::claim(&out).expect("a new folder");
+        std::fs::remove_dir_all(&out).expect("removing it");
+        assert!(matches!(held.still_there(), Err(OutDirError::Gone { .. })));
+    }
+}

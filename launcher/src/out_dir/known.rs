@@ -19,22 +19,6 @@ const LAUNCH_FILES: [&str; 5] = [
 /// Folders written by `launch`: the agents' logs and journals.
 const LAUNCH_FOLDERS: [&str; 2] = ["logs", "journal"];
 
-/// Every name a run may leave in its output folder (besides the marker).
-pub const KNOWN_OUTPUTS: [&str; 12] = [
-    OUTPUT_FILES[0],
-    OUTPUT_FILES[1],
-    OUTPUT_FILES[2],
-    OUTPUT_FILES[3],
-    OUTPUT_FILES[4],
-    LAUNCH_FILES[0],
-    LAUNCH_FILES[1],
-    LAUNCH_FILES[2],
-    LAUNCH_FILES[3],
-    LAUNCH_FILES[4],
-    LAUNCH_FOLDERS[0],
-    LAUNCH_FOLDERS[1],
-];
-
 /// Removes what a previous run left in `dir`: its outputs, their temporary files
 /// (of a run that died while writing) and launch's folders. Other files stay.
 pub fn clear_previous_run(dir: &Path) -> io::Result<()> {

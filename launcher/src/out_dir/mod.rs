@@ -30,4 +30,3 @@ mod claim;
 mod known;
 
 pub use claim::{MARKER, OutDir, OutDirError};
-pub use known::KNOWN_OUTPUTS;

@@ -1,3 +1,5 @@
+//! The estimate, the limit check and the fallible allocations.
+
 use super::limits::{cgroup_v2_path, mem_available, memory_max};
 use super::*;
 use crate::record::Trajectory;
