@@ -120,9 +120,13 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     let _ = std::fs::remove_dir_all(dir.join("journal"));
     if let Err(gone) = out.still_there() {
         // The real cause of whatever else failed (the monitor could not write either).
-        return Err(match outcome {
+        let e = match outcome {
             Err(run) => run.context(gone),
             Ok(_) => gone.into(),
+        };
+        return Err(match cleaned {
+            Err(clean) => e.context(format!("and cleaning up failed too: {clean:#}")),
+            Ok(()) => e,
         });
     }
     write_json(&dir.join("supervision.json"), &record)?;
