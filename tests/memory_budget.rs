@@ -50,6 +50,11 @@ fn check_accepts_ten_million_steps() {
     let out = formation(&["check", file.to_str().unwrap()]);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     assert!(stdout(&out).contains("10000000 steps"), "{}", stdout(&out));
+    assert!(
+        stdout(&out).contains("memory: about 2.6 GiB for simulate, 3.4 GiB for the monitor"),
+        "check tells the estimate: {}",
+        stdout(&out)
+    );
 }
 
 #[test]

@@ -2,6 +2,7 @@
 
 use crate::exit::Exit;
 use clap::Args;
+use formation_runtime::record::memory::{Estimate, Holder, human};
 use formation_runtime::scenario;
 use std::path::PathBuf;
 
@@ -24,6 +25,14 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<Exit> {
         s.steps_to_tf,
         s.t_end,
         s.steps_total
+    );
+    // What `simulate` and `launch` will compare with this machine's limits.
+    let simulate = Estimate::of(&s, Holder::Simulate);
+    let monitor = Estimate::of(&s, Holder::Monitor { realtime: false });
+    println!(
+        "  memory: about {} for simulate, {} for the monitor of a deterministic launch",
+        human(simulate.bytes),
+        human(monitor.bytes)
     );
     for v in s.vehicles.iter().filter(|v| v.nonholonomic_heading) {
         println!(
