@@ -51,7 +51,7 @@ fn check_accepts_ten_million_steps() {
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     assert!(stdout(&out).contains("10000000 steps"), "{}", stdout(&out));
     assert!(
-        stdout(&out).contains("memory: about 2.6 GiB for simulate, 3.4 GiB for the monitor"),
+        stdout(&out).contains("memory: about 2.6 GiB for simulate, 3.5 GiB for the monitor"),
         "check tells the estimate: {}",
         stdout(&out)
     );
@@ -64,7 +64,7 @@ fn simulate_and_launch_refuse_a_run_that_cannot_fit_with_the_estimate() {
     let out_dir = dir.path().join("out");
     for (command, estimate, per) in [
         ("simulate", "2.6 GiB", "x 56 bytes"),
-        ("launch", "3.4 GiB", "x 73 bytes"),
+        ("launch", "3.5 GiB", "x 73 bytes"),
     ] {
         let out = formation_limited(
             &[

@@ -20,9 +20,17 @@ pub const MONITOR_BYTES_PER_AGENT_STEP: u64 =
     TRAJECTORY_BYTES_PER_AGENT_STEP + size_of::<bool>() as u64 + size_of::<(u64, u64)>() as u64;
 /// Bytes per step the realtime monitor needs at the end for one edge's message ages.
 pub const REALTIME_BYTES_PER_STEP: u64 = size_of::<u64>() as u64;
-/// What a run needs whatever its size: the program, the plots (decimated to a fixed
-/// number of points), write buffers. Measured at about 14 MiB peak for a small run.
-pub const FIXED_BYTES: u64 = 32 * 1024 * 1024;
+/// What `simulate` needs whatever the run's size: the program, the plots (decimated
+/// to a fixed number of points), write buffers. Measured: 14 MiB peak resident and
+/// under 20 MB of address space for a small run.
+pub const FIXED_BYTES: u64 = 32 * MIB;
+/// What the monitor process needs whatever the run's size: the program, its threads'
+/// stacks and iceoryx2's mappings. Measured: 80 MB of address space with 5 agents.
+pub const MONITOR_FIXED_BYTES: u64 = 96 * MIB;
+/// What the monitor needs per agent whatever the steps: its subscription's shared
+/// memory mappings. Measured: about 0.5 MB of address space per agent (64 vehicles).
+pub const MONITOR_BYTES_PER_AGENT: u64 = MIB;
+const MIB: u64 = 1024 * 1024;
 
 /// Which process holds the trajectory.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -41,7 +49,9 @@ pub struct Estimate {
     /// Recorded steps (steps_total + 1).
     pub steps: u64,
     pub bytes_per_agent_step: u64,
-    /// The total, [`FIXED_BYTES`] included.
+    /// What does not grow with the steps ([`FIXED_BYTES`], or the monitor's).
+    pub fixed_bytes: u64,
+    /// The total.
     pub bytes: u64,
 }
 
@@ -49,22 +59,24 @@ impl Estimate {
     pub fn of(scenario: &Scenario, holder: Holder) -> Estimate {
         let agents = scenario.vehicles.len() as u64 + 1;
         let steps = scenario.steps_total.saturating_add(1);
-        let (per, per_step) = match holder {
-            Holder::Simulate => (TRAJECTORY_BYTES_PER_AGENT_STEP, 0),
+        let (per, per_step, fixed) = match holder {
+            Holder::Simulate => (TRAJECTORY_BYTES_PER_AGENT_STEP, 0, FIXED_BYTES),
             Holder::Monitor { realtime } => (
                 MONITOR_BYTES_PER_AGENT_STEP,
                 if realtime { REALTIME_BYTES_PER_STEP } else { 0 },
+                MONITOR_FIXED_BYTES.saturating_add(agents.saturating_mul(MONITOR_BYTES_PER_AGENT)),
             ),
         };
         let bytes = agents
             .saturating_mul(steps)
             .saturating_mul(per)
             .saturating_add(steps.saturating_mul(per_step))
-            .saturating_add(FIXED_BYTES);
+            .saturating_add(fixed);
         Estimate {
             agents,
             steps,
             bytes_per_agent_step: per,
+            fixed_bytes: fixed,
             bytes,
         }
     }
@@ -82,7 +94,7 @@ pub enum MemoryError {
         estimate.agents,
         estimate.steps,
         estimate.bytes_per_agent_step,
-        human(FIXED_BYTES),
+        human(estimate.fixed_bytes),
         human(limit.bytes),
         limit.what
     )]

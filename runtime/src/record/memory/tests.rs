@@ -24,7 +24,11 @@ fn the_estimate_is_bytes_per_agent_step_times_agents_and_steps() {
     assert_eq!(e.bytes, 5 * 10_000_001 * 56 + FIXED_BYTES);
     let m = Estimate::of(&s, Holder::Monitor { realtime: false });
     assert_eq!(MONITOR_BYTES_PER_AGENT_STEP, 73);
-    assert_eq!(m.bytes, 5 * 10_000_001 * 73 + FIXED_BYTES);
+    assert_eq!(
+        m.fixed_bytes,
+        MONITOR_FIXED_BYTES + 5 * MONITOR_BYTES_PER_AGENT
+    );
+    assert_eq!(m.bytes, 5 * 10_000_001 * 73 + m.fixed_bytes);
     let r = Estimate::of(&s, Holder::Monitor { realtime: true });
     assert_eq!(r.bytes, m.bytes + 10_000_001 * 8);
 }
@@ -50,7 +54,7 @@ fn a_run_over_the_tightest_limit_is_refused_naming_it_and_the_estimate() {
     assert!(text.contains("example-3.toml"), "{text}");
     assert!(text.contains(&human(e.bytes)), "{text}");
     assert!(
-        text.contains("5 agents x 10000001 steps x 56 bytes"),
+        text.contains("5 agents x 10000001 steps x 56 bytes, plus 32.0 MiB fixed"),
         "{text}"
     );
     assert_eq!(check(&s, e, &limits[..1]).expect("fits"), e);
