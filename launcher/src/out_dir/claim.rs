@@ -151,7 +151,8 @@ fn open_marker(path: &Path, create: bool) -> io::Result<File> {
         .mode(0o600)
         // std opens every file close-on-exec already; said here because it matters:
         // an agent that inherited the descriptor would hold the lock after we exit.
-        .custom_flags(libc::O_CLOEXEC)
+        // Never through a symbolic link: the pid is written into the marker.
+        .custom_flags(libc::O_CLOEXEC | libc::O_NOFOLLOW)
         .open(path)
 }
 

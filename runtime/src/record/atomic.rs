@@ -62,8 +62,9 @@ pub fn temporary_name(path: &Path) -> PathBuf {
     path.with_file_name(name)
 }
 
-/// Writes `body` to `path`'s temporary name (created mode 0600, replacing any stale
-/// one), flushed; on failure the temporary file is removed.
+/// Writes `body` to `path`'s temporary name (a new file of mode 0600: a stale one, or
+/// a symbolic link planted there, is removed first and never written through),
+/// flushed; on failure the temporary file is removed.
 pub fn stage(
     path: &Path,
     body: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>,
@@ -74,10 +75,13 @@ pub fn stage(
         committed: false,
     };
     let write = || -> io::Result<()> {
+        match fs::remove_file(&staged.tmp) {
+            Err(e) if e.kind() != io::ErrorKind::NotFound => return Err(e),
+            _ => {}
+        }
         let file = OpenOptions::new()
             .write(true)
-            .create(true)
-            .truncate(true)
+            .create_new(true)
             .mode(0o600)
             .open(&staged.tmp)?;
         let mut w = BufWriter::new(file);
@@ -194,6 +198,21 @@ mod tests {
             )),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_link_planted_at_the_temporary_name_is_not_written_through() {
+        let dir = scratch("link");
+        let victim = dir.join("victim");
+        fs::write(&victim, "precious").expect("victim");
+        let path = dir.join("report.json");
+        std::os::unix::fs::symlink(&victim, temporary_name(&path)).expect("symlink");
+        let wrote = write_atomic(&path, |w| w.write_all(b"{}"));
+        let (kept, report) = (fs::read_to_string(&victim), fs::read_to_string(&path));
+        let _ = fs::remove_dir_all(&dir);
+        wrote.expect("written");
+        assert_eq!(kept.expect("victim"), "precious");
+        assert_eq!(report.expect("report"), "{}");
     }
 
     #[test]
