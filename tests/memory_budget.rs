@@ -28,7 +28,7 @@ fn formation_with_limit(args: &[&str], resource: Resource, bytes: u64) -> Output
     };
     // SAFETY: setrlimit is one system call (async-signal-safe), nothing allocates.
     unsafe {
-        cmd.pre_exec(move || Ok(setrlimit(resource, limit.clone())?));
+        cmd.pre_exec(move || Ok(setrlimit(resource, limit)?));
     }
     cmd.output().expect("running formation")
 }
