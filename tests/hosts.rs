@@ -60,8 +60,7 @@ fn simulate_ignores_placement_bit_for_bit() {
         assert_eq!(code(&out), 0, "{}", stderr(&out));
         let bytes = std::fs::read(out_dir.join("trajectory.csv")).unwrap();
         assert!(bytes.len() > 1000, "a trajectory of 1001 steps");
-        let report = json(&out_dir.join("report.json"));
-        csv.push((bytes, report_numbers(&report)));
+        csv.push((bytes, report_numbers(&out_dir.join("report.json"))));
     }
     assert!(
         csv[0].0 == csv[1].0,

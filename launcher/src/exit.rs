@@ -1,5 +1,7 @@
 //! The documented exit codes of `formation`, and which error maps to which.
 
+use crate::out_dir::OutDirError;
+use formation_runtime::record::memory::MemoryError;
 use formation_runtime::scenario::ScenarioError;
 
 /// 0 passed, 1 ran but a terminal error exceeds the tolerance, 2 bad input or usage,
@@ -22,11 +24,19 @@ impl Exit {
     }
 
     /// The exit code for a command that failed with `error`: bad input (a scenario
-    /// or argument error) is 2, anything else 3.
+    /// or argument error, an output folder that cannot be used, a run too large for
+    /// the memory it may use) is 2, anything else 3.
     pub fn for_error(error: &anyhow::Error) -> Exit {
-        let bad_input = error
-            .chain()
-            .any(|cause| cause.is::<ScenarioError>() || cause.is::<BadInput>());
+        let bad_input = error.chain().any(|cause| {
+            cause.is::<ScenarioError>()
+                || cause.is::<BadInput>()
+                || cause
+                    .downcast_ref::<OutDirError>()
+                    .is_some_and(OutDirError::is_bad_input)
+                || cause
+                    .downcast_ref::<MemoryError>()
+                    .is_some_and(MemoryError::is_bad_input)
+        });
         if bad_input {
             Exit::BadInput
         } else {
@@ -39,3 +49,36 @@ impl Exit {
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct BadInput(pub String);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::out_dir::OutDirError;
+    use formation_runtime::record::memory::MemoryError;
+    use std::path::PathBuf;
+
+    fn exit_of(e: impl std::error::Error + Send + Sync + 'static) -> Exit {
+        Exit::for_error(&anyhow::Error::new(e).context("while running"))
+    }
+
+    #[test]
+    fn out_of_memory_is_a_runtime_failure_and_a_busy_folder_bad_input() {
+        let oom = MemoryError::OutOfMemory {
+            what: "the trajectory",
+            bytes: 1 << 40,
+        };
+        assert_eq!(exit_of(oom), Exit::RuntimeFailure);
+        let busy = OutDirError::Busy {
+            path: PathBuf::from("out"),
+            pid: Some(1),
+        };
+        assert_eq!(exit_of(busy), Exit::BadInput);
+        let io = OutDirError::Io {
+            path: PathBuf::from("out"),
+            what: "cannot create the folder",
+            source: std::io::Error::other("disk on fire"),
+        };
+        assert_eq!(exit_of(io), Exit::RuntimeFailure);
+        assert_eq!(exit_of(BadInput("x".into())), Exit::BadInput);
+    }
+}

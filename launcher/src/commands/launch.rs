@@ -9,13 +9,16 @@ use crate::launch::progress::Progress;
 use crate::launch::records::SupervisionRecord;
 use crate::launch::spawn::{AgentSpec, RunSpec};
 use crate::launch::{Outcome, interrupt, supervise};
-use crate::{out_dir, summary};
+use crate::out_dir::{self, OutDir};
+use crate::summary;
 use anyhow::Context;
 use clap::Args;
 use formation_agents::Role;
-use formation_runtime::record::Report;
+use formation_runtime::record::memory::{self, Holder};
+use formation_runtime::record::{Report, write_atomic};
 use formation_runtime::scenario::{self, Fault, Scenario};
 use formation_runtime::transport::{OwnerLock, RunNamespace};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// println! that ignores a closed stdout (SIGPIPE is ignored while supervising).
@@ -67,7 +70,9 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         ))
         .into());
     }
-    let s = scenario::load(&args.scenario)?;
+    // The text is kept: the agents read the copy of exactly what was validated.
+    let text = scenario::read_text(&args.scenario)?;
+    let s = scenario::parse(&text, &args.scenario)?;
     if s.placement.is_explicit() {
         let why = "multi-host scenarios need the multi-host launcher, not built yet";
         return Err(BadInput(format!("{}: {why}", args.scenario.display())).into());
@@ -84,6 +89,9 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     }
     let plan = faults::plan(&s, cli_faults);
     let agents = agent_specs(&s, &args.misbehave)?;
+    // The monitor will hold the whole trajectory: refuse a run it cannot hold.
+    let realtime = args.mode == ModeArg::Realtime;
+    memory::ensure_fits(&s, Holder::Monitor { realtime })?;
     // What dead runs left behind goes first (never a live run's); an entry it must
     // leave alone is reported and does not stop the launch.
     for line in clean_dead_runs(false).report_skipped() {
@@ -91,13 +99,14 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     }
 
     let dir = out_dir::resolve(args.out.as_deref(), &s.name);
+    // Locked for the whole run (until `run` returns), the previous run's outputs gone.
+    let out = OutDir::claim(&dir)?;
     let logs = dir.join("logs");
     for d in [&logs, &dir.join("journal")] {
         std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
     }
     let copy = dir.join("scenario.toml");
-    std::fs::copy(&args.scenario, &copy)
-        .with_context(|| format!("cannot write {}", copy.display()))?;
+    write_atomic(&copy, |w| w.write_all(text.as_bytes()))?;
     let ns = RunNamespace::fresh();
     let claim = ns.claim()?;
     if let Err(e) = ns.secure_shared_memory() {
@@ -121,6 +130,17 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     let (outcome, record) = supervise(&run, &s, &ns, &agents, plan, &mut progress);
     let cleaned = cleanup(&ns, claim);
     let _ = std::fs::remove_dir_all(dir.join("journal"));
+    if let Err(gone) = out.still_there() {
+        // The real cause of whatever else failed (the monitor could not write either).
+        let e = match outcome {
+            Err(run) => run.context(gone),
+            Ok(_) => gone.into(),
+        };
+        return Err(match cleaned {
+            Err(clean) => e.context(format!("and cleaning up failed too: {clean:#}")),
+            Ok(()) => e,
+        });
+    }
     write_json(&dir.join("supervision.json"), &record)?;
     let outcome = match (outcome, cleaned) {
         (Err(run), Err(clean)) => {
@@ -231,9 +251,10 @@ fn print_faults(record: &SupervisionRecord) {
     }
 }
 
+/// Writes `value` as `path` atomically (temporary name, then rename).
 fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
-    std::fs::write(path, serde_json::to_string_pretty(value)?)
-        .with_context(|| format!("cannot write {}", path.display()))
+    let text = serde_json::to_string_pretty(value)?;
+    Ok(write_atomic(path, |w| w.write_all(text.as_bytes()))?)
 }
 
 /// `run.json`: the run's iceoryx2 namespace, so that tools and tests can check that

@@ -8,6 +8,7 @@ mod model;
 mod parse;
 mod placement;
 mod raw;
+mod read;
 mod supervision;
 mod validate;
 
@@ -17,8 +18,9 @@ pub use generate::{Shape, UnknownShape, generate};
 pub use hosts::{GATEWAY_PREFIX, HostNameError, MAX_HOST_LEN, check_host_name};
 pub use location::Position;
 pub use model::{Model, Parent, Reference, Scenario, Vehicle};
-pub use parse::{load, parse};
+pub use parse::{load, parse, read_text};
 pub use placement::{Agent, DEFAULT_HOST, Edge, Placement};
+pub use read::MAX_SCENARIO_BYTES;
 pub use supervision::{Fault, FaultAction, MONITOR, OnCrash, Supervision};
 pub use validate::{
     DEFAULT_ALPHA, DEFAULT_TOLERANCE, MAX_ID_LEN, MAX_STEPS, NONHOLONOMIC, REFERENCE,

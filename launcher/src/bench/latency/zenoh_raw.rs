@@ -136,8 +136,9 @@ pub fn pong(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<()> {
     let endpoint = std::fs::read_to_string(endpoint_file(ns)).context("reading the endpoint")?;
     let session = session(&[], &[endpoint.trim().to_string()])?;
     let (ping_key, pong_key) = keys(ns);
+    // Owned key: the publisher moves into Zenoh's callback.
     let publisher = session
-        .declare_publisher(&pong_key)
+        .declare_publisher(pong_key.clone())
         .congestion_control(CongestionControl::Block)
         .express(true)
         .wait()

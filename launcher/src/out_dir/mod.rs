@@ -25,3 +25,8 @@ pub fn resolve(dir: Option<&Path>, scenario_name: &str) -> PathBuf {
         }
     }
 }
+
+mod claim;
+mod known;
+
+pub use claim::{MARKER, OutDir, OutDirError};
