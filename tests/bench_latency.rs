@@ -33,6 +33,7 @@ fn quick_bench_writes_every_row() {
         ("formation", "spin-then-block"),
         ("uds", "busy"),
         ("uds", "blocking"),
+        ("zenoh-raw", "blocking"),
     ];
     assert_eq!(rows.len(), expected.len());
     for (transport, wait) in expected {
