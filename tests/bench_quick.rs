@@ -97,6 +97,34 @@ fn tree_quick_writes_its_json() {
         rate.is_finite() && (0.0..=1.0).contains(&rate),
         "deadline_miss_rate = {rate}"
     );
+    // CPU per process-tick against the floor: sane values, not timings.
+    let cpu = positive(&v, "cpu_per_process_tick_ns");
+    let floor = positive(&v, "floor_cpu_per_process_tick_ns");
+    let ratio = positive(&v, "cpu_ratio_to_floor");
+    assert!(
+        (ratio - cpu / floor).abs() <= 1e-9 * ratio,
+        "cpu_ratio_to_floor = {ratio}, cpu / floor = {}",
+        cpu / floor
+    );
+    positive(&v, "wakeups_per_process_tick");
+    positive(&v, "floor_wakeups_per_process_tick");
+    let roles = v["cpu_by_role"].as_object().expect("cpu_by_role");
+    for role in ["reference", "vehicle", "monitor", "launcher"] {
+        positive(&v["cpu_by_role"], role);
+        assert!(
+            v["wakeups_by_role"][role]
+                .as_f64()
+                .is_some_and(f64::is_finite),
+            "wakeups_by_role.{role} in {v}"
+        );
+    }
+    assert_eq!(roles.len(), 4, "cpu_by_role: {roles:?}");
+    assert_eq!(v["cpu"]["processes"], 5, "3 vehicles, reference, monitor");
+    assert_eq!(v["cpu"]["ticks"], 101);
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("CPU per process-tick"),
+        "no CPU line printed"
+    );
     let levels = v["levels"].as_array().expect("levels");
     assert_eq!(levels.len(), 3, "one level per depth of the chain");
     let edges = v["edges"].as_array().expect("edges");

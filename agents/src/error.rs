@@ -22,6 +22,11 @@ pub enum AgentError {
     UnknownAgent { id: String },
     #[error("{0}")]
     Stalled(String),
+    #[error("cpu record {}: {detail}", path.display())]
+    CpuRecord {
+        path: std::path::PathBuf,
+        detail: String,
+    },
     #[error(
         "deterministic stream of {agent} skipped from step {expected} to {got}: a sample was lost"
     )]

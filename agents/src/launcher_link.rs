@@ -41,7 +41,10 @@ impl LauncherLink {
         say(AgentLine::Ready)?;
         loop {
             match self.orders.recv() {
-                Ok(Order::Start(ns)) => return Ok(ns),
+                Ok(Order::Start(ns)) => {
+                    crate::cpu::mark_start();
+                    return Ok(ns);
+                }
                 Ok(other) => pending.push(other),
                 Err(_) => {
                     return Err(AgentError::Protocol(

@@ -7,10 +7,12 @@
 //! - [`monitor`]: subscribes to everyone, records, judges, writes the outputs.
 //! - [`ports`]: where a process opens its ports and waits for its subscribers.
 //! - [`launcher_link`] and [`protocol`]: the one-line protocol on stdin/stdout with the launcher.
+//! - [`cpu`]: the CPU time and wake-ups each process writes at its exit (`<out>/cpu/<id>.json`).
 
 #![warn(clippy::undocumented_unsafe_blocks)]
 
 pub mod config;
+pub mod cpu;
 mod error;
 pub mod inbox;
 pub mod launcher_link;
@@ -42,5 +44,6 @@ pub fn run(config: &AgentConfig) -> Result<(), AgentError> {
         Role::Reference => reference::run(config, &scenario),
         Role::Vehicle => vehicle::run(config, &scenario),
         Role::Monitor => monitor::run(config, &scenario),
-    }
+    }?;
+    cpu::write_record(&config.out, &config.id, config.role.name())
 }

@@ -61,6 +61,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             }
         }
     }
+    crate::cpu::mark_loop_end();
     link.linger(crate::LINGER);
     Ok(())
 }

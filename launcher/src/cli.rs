@@ -40,6 +40,9 @@ pub enum Command {
     /// Internal: a peer process of `bench latency`.
     #[command(hide = true)]
     BenchPeer(crate::bench::latency::PeerArgs),
+    /// Internal: a process of the CPU floor of `bench tree`.
+    #[command(hide = true)]
+    BenchFloorAgent(crate::bench::tree::floor::agent::FloorAgentArgs),
 }
 
 #[derive(Debug, Subcommand)]

@@ -47,6 +47,7 @@ fn main() -> ExitCode {
         Command::Bench(BenchCommand::Tree(args)) => bench::tree::run(args),
         Command::Bench(BenchCommand::Sweep(args)) => bench::sweep::run(args),
         Command::BenchPeer(args) => bench::latency::run_peer(args),
+        Command::BenchFloorAgent(args) => bench::tree::floor::agent::run(args),
     };
     let exit = match result {
         Ok(exit) => exit,

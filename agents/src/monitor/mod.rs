@@ -136,6 +136,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             _ => {}
         }
     }
+    crate::cpu::mark_loop_end();
     let finished = Instant::now();
     let wall_s = (monotonic_ns().saturating_sub(start_ns)) as f64 * 1e-9;
     let mut missing_states = 0;

@@ -117,6 +117,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             realtime::run(&mut vehicle, stepper, pacer)?
         }
     }
+    crate::cpu::mark_loop_end();
     vehicle.link.linger(crate::LINGER);
     Ok(())
 }

@@ -245,12 +245,19 @@ fn write_run_file(dir: &Path, ns: &RunNamespace) -> anyhow::Result<()> {
 }
 
 /// `launch.json`: the launcher's own timings (start-up: first spawn to every agent
-/// connected; run: start broadcast to the last exit).
+/// connected; run: start broadcast to the last exit) and its own CPU usage
+/// (getrusage(RUSAGE_SELF), see `formation_agents::cpu`) at the start broadcast, after
+/// the last exit, and now.
 fn write_timing_file(dir: &Path, outcome: &Outcome, processes: usize) -> anyhow::Result<()> {
     let info = serde_json::json!({
         "processes": processes,
         "startup_s": outcome.startup.as_secs_f64(),
         "run_s": outcome.run.as_secs_f64(),
+        "cpu": {
+            "start": outcome.cpu_start,
+            "loop_end": outcome.cpu_end,
+            "exit": formation_agents::cpu::Usage::now(),
+        },
     });
     write_json(&dir.join("launch.json"), &info)
 }

@@ -41,6 +41,10 @@ pub struct Outcome {
     pub startup: Duration,
     /// From the start broadcast to the last agent's exit.
     pub run: Duration,
+    /// The launcher's own getrusage(RUSAGE_SELF) at the start broadcast and after the
+    /// last agent's exit (`bench tree` reads them from launch.json).
+    pub cpu_start: formation_agents::cpu::Usage,
+    pub cpu_end: formation_agents::cpu::Usage,
 }
 
 /// Where an agent is in its life.
@@ -209,6 +213,7 @@ impl Supervisor<'_> {
             Duration::ZERO
         };
         let start_ns = monotonic_ns() + margin.as_nanos() as u64;
+        let cpu_start = formation_agents::cpu::Usage::now();
         self.start_ns = Some(start_ns);
         for index in 0..self.agents.len() {
             self.send(index, &Order::Start(start_ns));
@@ -232,6 +237,8 @@ impl Supervisor<'_> {
         Ok(Outcome {
             startup,
             run: started.elapsed(),
+            cpu_start,
+            cpu_end: formation_agents::cpu::Usage::now(),
         })
     }
 

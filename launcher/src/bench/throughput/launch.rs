@@ -1,5 +1,6 @@
 //! One `formation launch` of a generated scenario, as a child process of this one, in
-//! a temp dir removed afterwards; its report.json and launch.json read back.
+//! a temp dir removed afterwards; its report.json, launch.json and the processes' CPU
+//! records (`cpu/<id>.json`, see `formation_agents::cpu`) read back.
 
 use std::io::Read;
 use std::path::Path;
@@ -8,6 +9,7 @@ use std::thread::JoinHandle;
 use std::time::Duration;
 
 use anyhow::{Context, anyhow, bail};
+use formation_agents::cpu::{CpuRecord, Usage, read_records};
 use formation_runtime::record::{Report, RuntimeStats};
 use rustix::process::{Pid, Signal, kill_process};
 
@@ -33,6 +35,8 @@ pub struct Launched {
     pub startup_s: f64,
     /// launch.json: start broadcast to the last agent's exit.
     pub run_s: f64,
+    /// Every agent's CPU record, then the launcher's (role `launcher`, from launch.json).
+    pub cpu: Vec<CpuRecord>,
 }
 
 /// Writes `text` as `<label>.toml` in a temp dir and launches it there.
@@ -96,11 +100,35 @@ fn read_outputs(out: &Path) -> anyhow::Result<Launched> {
             .as_f64()
             .ok_or_else(|| anyhow!("{} has no number `{key}`", timing_path.display()))
     };
+    let mut cpu = read_records(out)?;
+    cpu.push(launcher_cpu(out, &timing["cpu"])?);
     Ok(Launched {
         startup_s: seconds("startup_s")?,
         run_s: seconds("run_s")?,
         report,
         runtime,
+        cpu,
+    })
+}
+
+/// The launcher's own CPU record, from launch.json `cpu` and run.json `launcher_pid`.
+fn launcher_cpu(out: &Path, cpu: &serde_json::Value) -> anyhow::Result<CpuRecord> {
+    let usage = |key: &str| -> anyhow::Result<Usage> {
+        serde_json::from_value(cpu[key].clone())
+            .with_context(|| format!("launch.json has no usage `cpu.{key}`"))
+    };
+    let run_path = out.join("run.json");
+    let text = std::fs::read_to_string(&run_path)
+        .with_context(|| format!("cannot read {}", run_path.display()))?;
+    let run: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not JSON", run_path.display()))?;
+    Ok(CpuRecord {
+        id: "launcher".into(),
+        role: "launcher".into(),
+        pid: run["launcher_pid"].as_u64().unwrap_or(0) as u32,
+        start: Some(usage("start")?),
+        loop_end: Some(usage("loop_end")?),
+        exit: usage("exit")?,
     })
 }
 

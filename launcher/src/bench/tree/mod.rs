@@ -6,9 +6,17 @@
 //! step, the receive time minus the send time of the parent sample the child used.
 //! A deadline miss is a step at which that sample was more than 2 steps old (or none
 //! had arrived).
+//!
+//! It also measures where the CPU goes: every process's CPU time and wake-ups over
+//! its loop ([`cpu`]), against a floor of the same processes doing one wake-up and
+//! one publish per tick ([`floor`]), run right after the launch.
 
+mod cpu;
 mod depth;
+pub mod floor;
 mod table;
+
+use std::collections::BTreeMap;
 
 use std::path::{Path, PathBuf};
 
@@ -20,6 +28,7 @@ use super::throughput::exe::Exe;
 use super::throughput::launch::{self, Mode};
 use super::throughput::{sizing, write_json};
 use crate::exit::{BadInput, Exit};
+pub use cpu::{CpuSummary, RoleCpu};
 pub use depth::{Edge, Level};
 
 #[derive(Debug, Args)]
@@ -89,6 +98,22 @@ pub struct Tree {
     pub worst_edge_max_ns: u64,
     /// The deepest level's path p99 (sum of edge p99s from the reference).
     pub deepest_path_p99_ns: u64,
+    /// CPU (user + system) of every process of the run, the launcher included, over
+    /// its loop, per agent process per step.
+    pub cpu_per_process_tick_ns: f64,
+    /// The same for the floor: the same processes, one wake-up and one publish per tick.
+    pub floor_cpu_per_process_tick_ns: f64,
+    pub cpu_ratio_to_floor: f64,
+    /// Voluntary context switches per agent process per step.
+    pub wakeups_per_process_tick: f64,
+    pub floor_wakeups_per_process_tick: f64,
+    /// Role (reference, vehicle, monitor, launcher) -> CPU ns per process-tick of that role.
+    pub cpu_by_role: BTreeMap<String, f64>,
+    /// Role -> wake-ups per process-tick of that role.
+    pub wakeups_by_role: BTreeMap<String, f64>,
+    /// The details of both runs.
+    pub cpu: CpuSummary,
+    pub floor_cpu: CpuSummary,
     pub passed: bool,
     pub levels: Vec<Level>,
     pub edges: Vec<Edge>,
@@ -122,6 +147,12 @@ pub fn measure(
     let s = &sized.scenario;
     let label = format!("tree-{shape}-{agents}");
     let run = launch::launch(exe, &label, &sized.text, Mode::Realtime { speed })?;
+    let processes = agents + 2;
+    let cpu = cpu::summarise(&run.cpu, processes, steps + 1)?;
+    launch::check_interrupt()?;
+    let period_ns = s.dt / speed * 1e9;
+    let floor_records = floor::measure(exe, &label, s, &sized.text, period_ns)?;
+    let floor_cpu = cpu::summarise(&floor_records, processes, steps + 1)?;
     let edges = depth::edges(s, &run.runtime.edges)?;
     let levels = depth::levels(s, &edges);
     let edge_steps = agents as u64 * (steps + 1);
@@ -136,7 +167,7 @@ pub fn measure(
         speed,
         steps,
         depth: s.depth(),
-        period_ns: s.dt / speed * 1e9,
+        period_ns,
         startup_s: run.startup_s,
         wall_s: run.runtime.wall_s,
         missing_states: run.runtime.missing_states,
@@ -148,10 +179,23 @@ pub fn measure(
         worst_edge_p99_ns: edges.iter().map(|e| e.p99_ns).max().unwrap_or(0),
         worst_edge_max_ns: edges.iter().map(|e| e.max_ns).max().unwrap_or(0),
         deepest_path_p99_ns: levels.last().map_or(0, |l| l.path_p99_ns),
+        cpu_per_process_tick_ns: cpu.per_process_tick_ns,
+        floor_cpu_per_process_tick_ns: floor_cpu.per_process_tick_ns,
+        cpu_ratio_to_floor: cpu.per_process_tick_ns / floor_cpu.per_process_tick_ns,
+        wakeups_per_process_tick: cpu.wakeups_per_process_tick,
+        floor_wakeups_per_process_tick: floor_cpu.wakeups_per_process_tick,
+        cpu_by_role: role_map(&cpu, |r| r.cpu_per_process_tick_ns),
+        wakeups_by_role: role_map(&cpu, |r| r.wakeups_per_process_tick),
+        cpu,
+        floor_cpu,
         passed: run.report.passed,
         levels,
         edges,
     })
+}
+
+fn role_map(cpu: &CpuSummary, f: impl Fn(&RoleCpu) -> f64) -> BTreeMap<String, f64> {
+    cpu.by_role.iter().map(|(k, r)| (k.clone(), f(r))).collect()
 }
 
 pub fn run(args: &TreeArgs) -> anyhow::Result<Exit> {

@@ -1,4 +1,5 @@
-//! The printed tables of `bench tree`: one row per depth, then the worst edges.
+//! The printed tables of `bench tree`: one row per depth, then the worst edges, then
+//! the CPU per process-tick against the floor, by role.
 
 use std::fmt::Write;
 
@@ -107,5 +108,48 @@ pub fn render(t: &Tree) -> String {
         us(t.worst_edge_p99_ns),
         of_period(t.worst_edge_p99_ns, t.period_ns)
     );
+    render_cpu(&mut out, t);
     out
+}
+
+fn render_cpu(out: &mut String, t: &Tree) {
+    let _ = writeln!(
+        out,
+        "CPU per process-tick (loops only; {} processes x {} steps, launcher included): {:.1} us, floor {:.1} us, ratio {:.2}x to the floor; system time {:.0}% (floor {:.0}%)",
+        t.cpu.processes,
+        t.cpu.ticks,
+        t.cpu_per_process_tick_ns / 1e3,
+        t.floor_cpu_per_process_tick_ns / 1e3,
+        t.cpu_ratio_to_floor,
+        100.0 * t.cpu.system_share,
+        100.0 * t.floor_cpu.system_share
+    );
+    let _ = writeln!(
+        out,
+        "wake-ups per process-tick: {:.2} (floor {:.2}); preemptions {:.2} (floor {:.2})",
+        t.wakeups_per_process_tick,
+        t.floor_wakeups_per_process_tick,
+        t.cpu.preemptions_per_process_tick,
+        t.floor_cpu.preemptions_per_process_tick
+    );
+    let _ = writeln!(
+        out,
+        "{:<10} {:>9} {:>13} {:>12} {:>14} {:>13}",
+        "role", "processes", "cpu/tick us", "sys/tick us", "wake-ups/tick", "floor cpu us"
+    );
+    for (role, r) in &t.cpu.by_role {
+        let floor = t.floor_cpu.by_role.get(role).map_or("-".to_string(), |f| {
+            format!("{:.1}", f.cpu_per_process_tick_ns / 1e3)
+        });
+        let _ = writeln!(
+            out,
+            "{:<10} {:>9} {:>13.1} {:>12.1} {:>14.2} {:>13}",
+            role,
+            r.processes,
+            r.cpu_per_process_tick_ns / 1e3,
+            r.system_per_process_tick_ns / 1e3,
+            r.wakeups_per_process_tick,
+            floor
+        );
+    }
 }

@@ -1,0 +1,229 @@
+//! The CPU time and wake-ups of this process, for `formation bench tree`.
+//!
+//! Every agent (and every `bench-floor-agent`) takes three readings of
+//! getrusage(RUSAGE_SELF), which covers all of its threads: when the common start
+//! instant arrives ([`mark_start`]), when its loop has published its last state or,
+//! for the monitor, recorded the last one ([`mark_loop_end`]), and just before it
+//! exits. It writes them to `<out>/cpu/<id>.json`:
+//!
+//! ```json
+//! {"id": "v1", "role": "vehicle", "pid": 1234,
+//!  "start":    {"user_ns": 0, "system_ns": 0, "voluntary_switches": 0, "involuntary_switches": 0},
+//!  "loop_end": {...}, "exit": {...}}
+//! ```
+//!
+//! `start` and `loop_end` are `null` if the process never got there. The run's CPU of a
+//! process is `loop_end - start` (start-up, output writing and lingering left out);
+//! voluntary context switches are its wake-ups (each is a sleep that ended). A
+//! restarted agent writes the file again: only its last process is in it.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use serde::{Deserialize, Serialize};
+
+use crate::AgentError;
+
+/// One getrusage(RUSAGE_SELF) reading (user and system time in ns, context switches).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Usage {
+    pub user_ns: u64,
+    pub system_ns: u64,
+    /// Sleeps that ended (`ru_nvcsw`): the process's wake-ups.
+    pub voluntary_switches: u64,
+    /// Preemptions (`ru_nivcsw`).
+    pub involuntary_switches: u64,
+}
+
+impl Usage {
+    /// This process's usage so far (all threads). Zero if getrusage fails, which it
+    /// cannot with RUSAGE_SELF and a valid buffer.
+    pub fn now() -> Usage {
+        let mut ru = std::mem::MaybeUninit::<libc::rusage>::zeroed();
+        // SAFETY: getrusage writes one `struct rusage` into the buffer, which is valid,
+        // writable and of that type; RUSAGE_SELF is a valid `who`. rustix has no getrusage.
+        let rc = unsafe { libc::getrusage(libc::RUSAGE_SELF, ru.as_mut_ptr()) };
+        if rc != 0 {
+            return Usage::default();
+        }
+        // SAFETY: zero-initialised, then filled by the successful call above; every bit
+        // pattern is a valid `rusage` (plain integers).
+        let ru = unsafe { ru.assume_init() };
+        let ns = |tv: libc::timeval| tv.tv_sec as u64 * 1_000_000_000 + tv.tv_usec as u64 * 1_000;
+        Usage {
+            user_ns: ns(ru.ru_utime),
+            system_ns: ns(ru.ru_stime),
+            voluntary_switches: ru.ru_nvcsw as u64,
+            involuntary_switches: ru.ru_nivcsw as u64,
+        }
+    }
+
+    /// User plus system time.
+    pub fn cpu_ns(&self) -> u64 {
+        self.user_ns + self.system_ns
+    }
+
+    /// What was used between `earlier` and `self`.
+    pub fn since(&self, earlier: &Usage) -> Usage {
+        Usage {
+            user_ns: self.user_ns.saturating_sub(earlier.user_ns),
+            system_ns: self.system_ns.saturating_sub(earlier.system_ns),
+            voluntary_switches: self
+                .voluntary_switches
+                .saturating_sub(earlier.voluntary_switches),
+            involuntary_switches: self
+                .involuntary_switches
+                .saturating_sub(earlier.involuntary_switches),
+        }
+    }
+
+    /// The sum of two usages.
+    pub fn plus(&self, other: &Usage) -> Usage {
+        Usage {
+            user_ns: self.user_ns + other.user_ns,
+            system_ns: self.system_ns + other.system_ns,
+            voluntary_switches: self.voluntary_switches + other.voluntary_switches,
+            involuntary_switches: self.involuntary_switches + other.involuntary_switches,
+        }
+    }
+}
+
+static START: OnceLock<Usage> = OnceLock::new();
+static LOOP_END: OnceLock<Usage> = OnceLock::new();
+
+/// Takes the `start` reading (the first call counts).
+pub fn mark_start() {
+    let _ = START.set(Usage::now());
+}
+
+/// Takes the `loop_end` reading (the first call counts).
+pub fn mark_loop_end() {
+    let _ = LOOP_END.set(Usage::now());
+}
+
+/// The content of `<out>/cpu/<id>.json`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CpuRecord {
+    pub id: String,
+    pub role: String,
+    pub pid: u32,
+    pub start: Option<Usage>,
+    pub loop_end: Option<Usage>,
+    pub exit: Usage,
+}
+
+impl CpuRecord {
+    /// The loop's usage, `loop_end - start`, if both readings were taken.
+    pub fn run(&self) -> Option<Usage> {
+        Some(self.loop_end?.since(&self.start?))
+    }
+}
+
+/// The folder of a run's CPU records.
+pub fn cpu_dir(out: &Path) -> PathBuf {
+    out.join("cpu")
+}
+
+/// Writes this process's record (with the `exit` reading taken now) to
+/// `<out>/cpu/<id>.json`.
+pub fn write_record(out: &Path, id: &str, role: &str) -> Result<(), AgentError> {
+    let record = CpuRecord {
+        id: id.to_string(),
+        role: role.to_string(),
+        pid: std::process::id(),
+        start: START.get().copied(),
+        loop_end: LOOP_END.get().copied(),
+        exit: Usage::now(),
+    };
+    let dir = cpu_dir(out);
+    let path = dir.join(format!("{id}.json"));
+    let failed = |e: std::io::Error| AgentError::CpuRecord {
+        path: path.clone(),
+        detail: e.to_string(),
+    };
+    std::fs::create_dir_all(&dir).map_err(failed)?;
+    let text = serde_json::to_string(&record).map_err(|e| failed(e.into()))?;
+    std::fs::write(&path, text + "\n").map_err(failed)
+}
+
+/// Reads every record of `<out>/cpu/` (none if the folder does not exist).
+pub fn read_records(out: &Path) -> Result<Vec<CpuRecord>, AgentError> {
+    let dir = cpu_dir(out);
+    let entries = match std::fs::read_dir(&dir) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => {
+            return Err(AgentError::CpuRecord {
+                path: dir,
+                detail: e.to_string(),
+            });
+        }
+    };
+    let mut records = Vec::new();
+    for entry in entries {
+        let path = entry
+            .map_err(|e| AgentError::CpuRecord {
+                path: dir.clone(),
+                detail: e.to_string(),
+            })?
+            .path();
+        if path.extension().is_none_or(|x| x != "json") {
+            continue;
+        }
+        let bad = |detail: String| AgentError::CpuRecord {
+            path: path.clone(),
+            detail,
+        };
+        let text = std::fs::read_to_string(&path).map_err(|e| bad(e.to_string()))?;
+        records.push(serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?);
+    }
+    records.sort_by(|a: &CpuRecord, b| a.id.cmp(&b.id));
+    Ok(records)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn usage_grows_with_work_and_subtracts() {
+        let a = Usage::now();
+        let mut x = 0u64;
+        for i in 0..2_000_000u64 {
+            x = x.wrapping_mul(31).wrapping_add(i);
+        }
+        std::hint::black_box(x);
+        let b = Usage::now();
+        assert!(b.cpu_ns() >= a.cpu_ns());
+        assert_eq!(b.since(&a).plus(&a), b);
+    }
+
+    #[test]
+    fn a_record_round_trips() {
+        let dir = tempfile_dir();
+        mark_start();
+        mark_loop_end();
+        write_record(&dir, "v1", "vehicle").unwrap();
+        let records = read_records(&dir).unwrap();
+        assert_eq!(records.len(), 1);
+        assert_eq!(records[0].id, "v1");
+        assert_eq!(records[0].role, "vehicle");
+        assert!(records[0].run().is_some());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn no_folder_means_no_records() {
+        assert!(
+            read_records(Path::new("/nonexistent/formation"))
+                .unwrap()
+                .is_empty()
+        );
+    }
+
+    fn tempfile_dir() -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("formation-cpu-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+}

@@ -1,0 +1,138 @@
+//! CPU time and wake-ups per process-tick, from the processes' CPU records.
+//!
+//! A process-tick is one process for one control step (`steps + 1` steps are run).
+//! Each process's usage is its loop's, `loop_end - start` (getrusage, see
+//! `formation_agents::cpu`): start-up, output writing and lingering are left out.
+//! The totals add every process of the run, the launcher included, and divide by the
+//! agent processes (reference, vehicles, monitor) times the steps, so that a run and
+//! its floor (which has the same processes and no launcher) compare directly. Per
+//! role, the role's processes' usage is divided by their own number times the steps.
+
+use std::collections::BTreeMap;
+
+use anyhow::bail;
+use formation_agents::cpu::{CpuRecord, Usage};
+use serde::Serialize;
+
+/// The CPU summary of one run.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct CpuSummary {
+    /// Agent processes the totals are divided by (the launcher not counted).
+    pub processes: usize,
+    /// Steps per process (`steps + 1`).
+    pub ticks: u64,
+    /// User plus system time per process-tick, ns.
+    pub per_process_tick_ns: f64,
+    /// The system time's share of it.
+    pub system_share: f64,
+    /// Voluntary context switches (wake-ups) per process-tick.
+    pub wakeups_per_process_tick: f64,
+    /// Preemptions per process-tick.
+    pub preemptions_per_process_tick: f64,
+    pub by_role: BTreeMap<String, RoleCpu>,
+}
+
+/// One role's usage per process-tick of that role.
+#[derive(Debug, Clone, Serialize)]
+pub struct RoleCpu {
+    pub processes: usize,
+    pub cpu_per_process_tick_ns: f64,
+    pub system_per_process_tick_ns: f64,
+    pub wakeups_per_process_tick: f64,
+}
+
+/// Summarises `records` of a run of `agents` agent processes over `ticks` steps.
+/// Fails if an agent's record is missing or lacks its loop readings.
+pub fn summarise(records: &[CpuRecord], agents: usize, ticks: u64) -> anyhow::Result<CpuSummary> {
+    let mut total = Usage::default();
+    let mut roles: BTreeMap<String, (usize, Usage)> = BTreeMap::new();
+    let mut counted_agents = 0;
+    for r in records {
+        let Some(run) = r.run() else {
+            bail!("the CPU record of {} has no loop readings", r.id);
+        };
+        total = total.plus(&run);
+        let entry = roles.entry(r.role.clone()).or_default();
+        entry.0 += 1;
+        entry.1 = entry.1.plus(&run);
+        if r.role != "launcher" {
+            counted_agents += 1;
+        }
+    }
+    if counted_agents != agents || ticks == 0 {
+        bail!("CPU records of {counted_agents} agents found, {agents} expected");
+    }
+    let process_ticks = (agents as u64 * ticks) as f64;
+    let by_role = roles
+        .into_iter()
+        .map(|(role, (n, u))| {
+            let pt = (n as u64 * ticks) as f64;
+            let cpu = RoleCpu {
+                processes: n,
+                cpu_per_process_tick_ns: u.cpu_ns() as f64 / pt,
+                system_per_process_tick_ns: u.system_ns as f64 / pt,
+                wakeups_per_process_tick: u.voluntary_switches as f64 / pt,
+            };
+            (role, cpu)
+        })
+        .collect();
+    Ok(CpuSummary {
+        processes: agents,
+        ticks,
+        per_process_tick_ns: total.cpu_ns() as f64 / process_ticks,
+        system_share: total.system_ns as f64 / (total.cpu_ns().max(1)) as f64,
+        wakeups_per_process_tick: total.voluntary_switches as f64 / process_ticks,
+        preemptions_per_process_tick: total.involuntary_switches as f64 / process_ticks,
+        by_role,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(id: &str, role: &str, cpu_ns: u64, switches: u64) -> CpuRecord {
+        let start = Usage::default();
+        let end = Usage {
+            user_ns: cpu_ns / 2,
+            system_ns: cpu_ns / 2,
+            voluntary_switches: switches,
+            involuntary_switches: 0,
+        };
+        CpuRecord {
+            id: id.into(),
+            role: role.into(),
+            pid: 1,
+            start: Some(start),
+            loop_end: Some(end),
+            exit: end,
+        }
+    }
+
+    #[test]
+    fn totals_are_per_agent_process_tick_and_roles_per_their_own() {
+        let records = [
+            record("reference", "reference", 1000, 10),
+            record("v1", "vehicle", 2000, 20),
+            record("v2", "vehicle", 4000, 20),
+            record("monitor", "monitor", 3000, 30),
+            record("launcher", "launcher", 2000, 10),
+        ];
+        let s = summarise(&records, 4, 10).unwrap();
+        assert_eq!(s.per_process_tick_ns, 12000.0 / 40.0);
+        assert_eq!(s.wakeups_per_process_tick, 90.0 / 40.0);
+        assert_eq!(s.system_share, 0.5);
+        assert_eq!(s.by_role["vehicle"].cpu_per_process_tick_ns, 6000.0 / 20.0);
+        assert_eq!(s.by_role["vehicle"].processes, 2);
+        assert_eq!(s.by_role["launcher"].cpu_per_process_tick_ns, 200.0);
+    }
+
+    #[test]
+    fn a_missing_agent_is_an_error() {
+        let records = [record("v1", "vehicle", 1, 1)];
+        assert!(summarise(&records, 2, 10).is_err());
+        let mut unfinished = record("v1", "vehicle", 1, 1);
+        unfinished.loop_end = None;
+        assert!(summarise(&[unfinished], 1, 10).is_err());
+    }
+}

@@ -1,0 +1,147 @@
+//! The CPU floor of `bench tree`: the same processes as the launch (reference,
+//! vehicles, monitor), on the same tree, each doing per tick one wake-up and one
+//! iceoryx2 publish and nothing else ([`agent`]), paced at the same period; spawned
+//! as `formation bench-floor-agent` processes in a namespace of their own, claimed
+//! and owner-only like a launch's, wiped afterwards. Their CPU records are read the
+//! same way as the launch's.
+
+pub mod agent;
+
+use std::io::{BufRead, BufReader, Write};
+use std::path::Path;
+use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, bail};
+use formation_agents::cpu::{CpuRecord, read_records};
+use formation_agents::topology::agents;
+use formation_runtime::scenario::{MONITOR, Scenario};
+use formation_runtime::transport::RunNamespace;
+use rustix::process::{Pid, Signal, kill_process};
+
+use super::super::throughput::tempdir;
+
+/// How far ahead of "all ready" the start instant is set.
+const START_MARGIN: Duration = Duration::from_millis(50);
+/// How long past the last tick the processes may take to exit.
+const EXIT_GRACE: Duration = Duration::from_secs(30);
+
+/// The spawned floor processes; each still running is SIGKILLed (by its pid) and
+/// reaped on drop.
+struct Floor {
+    children: Vec<Child>,
+}
+
+impl Drop for Floor {
+    fn drop(&mut self) {
+        for child in &mut self.children {
+            if let Ok(None) = child.try_wait() {
+                // Our own child, not yet reaped (try_wait said so): the pid is still its.
+                let _ = kill_process(Pid::from_child(child), Signal::KILL);
+            }
+            let _ = child.wait();
+        }
+    }
+}
+
+/// Runs the floor of scenario `s` (its file text `text`) at `period_ns` and returns
+/// the CPU records of its processes.
+pub fn measure(
+    exe: &Path,
+    label: &str,
+    s: &Scenario,
+    text: &str,
+    period_ns: f64,
+) -> anyhow::Result<Vec<CpuRecord>> {
+    let tmp = tempdir::new(&format!("floor-{label}"))?;
+    let file = tmp.path().join("scenario.toml");
+    std::fs::write(&file, text).with_context(|| format!("cannot write {}", file.display()))?;
+    let out = tmp.path().join("out");
+    let ns = RunNamespace::fresh();
+    let claim = ns.claim()?;
+    let result = ns
+        .secure_shared_memory()
+        .map_err(anyhow::Error::from)
+        .and_then(|()| run(exe, &ns, s, &file, &out, period_ns));
+    // Every process is gone here (exited, or killed by the guard): clean up after them.
+    let cleanup = ns
+        .remove_dead_nodes()
+        .and_then(|_| ns.wipe())
+        .with_context(|| format!("cleaning up floor run {}", ns.id()));
+    ns.release(claim);
+    result?;
+    cleanup?;
+    Ok(read_records(&out)?)
+}
+
+fn run(
+    exe: &Path,
+    ns: &RunNamespace,
+    s: &Scenario,
+    file: &Path,
+    out: &Path,
+    period_ns: f64,
+) -> anyhow::Result<()> {
+    let ids: Vec<&str> = agents(s)
+        .map(|a| s.parent_id(a))
+        .chain(std::iter::once(MONITOR))
+        .collect();
+    let mut floor = Floor {
+        children: Vec::new(),
+    };
+    let mut pipes: Vec<(ChildStdin, BufReader<ChildStdout>)> = Vec::new();
+    for id in &ids {
+        let mut child = Command::new(exe)
+            .arg("bench-floor-agent")
+            .args(["--run", ns.id(), "--id", id])
+            .arg("--scenario")
+            .arg(file)
+            .arg("--out")
+            .arg(out)
+            .args(["--period-ns", &(period_ns as u64).to_string()])
+            .args(["--bench-pid", &std::process::id().to_string()])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .with_context(|| format!("spawning the floor process {id}"))?;
+        let (Some(stdin), Some(stdout)) = (child.stdin.take(), child.stdout.take()) else {
+            bail!("the floor process {id} has no pipes");
+        };
+        floor.children.push(child);
+        pipes.push((stdin, BufReader::new(stdout)));
+    }
+    // A process that fails before `ready` closes its stdout: the read ends.
+    for ((_, stdout), id) in pipes.iter_mut().zip(&ids) {
+        let mut line = String::new();
+        stdout
+            .read_line(&mut line)
+            .with_context(|| format!("reading `ready` of floor process {id}"))?;
+        if line.trim() != "ready" {
+            bail!("floor process {id} did not say ready (said {line:?})");
+        }
+    }
+    let start_ns = formation_runtime::transport::monotonic_ns() + START_MARGIN.as_nanos() as u64;
+    for ((stdin, _), id) in pipes.iter_mut().zip(&ids) {
+        writeln!(stdin, "start {start_ns}")
+            .and_then(|()| stdin.flush())
+            .with_context(|| format!("starting floor process {id}"))?;
+    }
+    let run_ns = period_ns * (s.steps_total + 1) as f64;
+    let deadline = Instant::now() + Duration::from_nanos(run_ns as u64) + START_MARGIN + EXIT_GRACE;
+    for (child, id) in floor.children.iter_mut().zip(&ids) {
+        loop {
+            if let Some(status) = child.try_wait()? {
+                if !status.success() {
+                    bail!("floor process {id} failed: {status}");
+                }
+                break;
+            }
+            if Instant::now() > deadline {
+                bail!("floor process {id} did not finish in time");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+    Ok(())
+}
