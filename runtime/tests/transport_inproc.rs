@@ -52,3 +52,54 @@ fn lossless_blocks_publisher_thread() {
     ns.wipe().expect("wipe");
     assert!(ns.leftovers().is_empty());
 }
+
+/// The waiter keeps its timer armed across a wait that an event ended: waiting again
+/// for the same deadline still ends at that deadline, and an expiry left over from an
+/// earlier deadline never ends a later wait early. (Lower bounds only: no timing.)
+#[test]
+fn waiter_deadlines_survive_early_wakes_and_stale_expiries() {
+    use formation_runtime::transport::{Waiter, monotonic_ns};
+    let guard = WipeOnDrop(RunNamespace::fresh());
+    let ns = &guard.0;
+    let lim = ServiceLimits {
+        delivery: Delivery::Latest,
+        max_batch: 1,
+        ..ServiceLimits::default()
+    };
+    {
+        let node = ns.create_node("both").expect("node");
+        let p = StatePublisher::create(&node, "a", &lim).expect("pub");
+        let sub = StateSubscriber::open(&node, "a", &lim).expect("sub");
+        while !sub.connect().expect("connect") || p.subscribers() == 0 {
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        let waiter = Waiter::new().expect("waiter");
+        let msg = StateMsg::new(0, 0.0, Se2::IDENTITY, Twist::ZERO);
+        let ms = 1_000_000;
+        // An event before the deadline ends the wait; the same deadline again is kept.
+        let deadline = monotonic_ns() + 40 * ms;
+        p.publish(&[msg]).expect("publish");
+        assert!(waiter.wait_until(&[&sub], deadline).expect("wait"));
+        sub.drain(|_| {}).expect("drain");
+        assert!(!waiter.wait_until(&[&sub], deadline).expect("wait"));
+        assert!(monotonic_ns() >= deadline, "woke before the deadline");
+        // A timer armed for a short deadline, left to expire unseen, then a later one.
+        let short = monotonic_ns() + 5 * ms;
+        p.publish(&[msg]).expect("publish");
+        assert!(waiter.wait_until(&[&sub], short).expect("wait"));
+        sub.drain(|_| {}).expect("drain");
+        std::thread::sleep(Duration::from_millis(20));
+        let later = monotonic_ns() + 30 * ms;
+        assert!(!waiter.wait_until(&[&sub], later).expect("wait"));
+        assert!(monotonic_ns() >= later, "a stale expiry ended a later wait");
+        // And a relative wait after all that.
+        let before = monotonic_ns();
+        assert!(
+            !waiter
+                .wait(&[&sub], Duration::from_millis(10))
+                .expect("wait")
+        );
+        assert!(monotonic_ns() >= before + 10 * ms);
+    }
+    ns.wipe().expect("wipe");
+}

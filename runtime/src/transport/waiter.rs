@@ -1,7 +1,7 @@
 //! Blocking until one of a process's subscribers has news, or a deadline: epoll over the
 //! listeners' sockets plus a timerfd, no busy loop.
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::os::fd::{AsFd, AsRawFd, BorrowedFd, OwnedFd, RawFd};
 use std::time::Duration;
 
@@ -24,6 +24,11 @@ use super::{StateSubscriber, TransportError, monotonic_ns};
 #[derive(Debug)]
 pub struct Waiter {
     timer: OwnedFd,
+    /// The absolute deadline the timer is armed at (`None`: disarmed or expired). The
+    /// timer is left armed after a wait that an event ended, so that the next wait for
+    /// the same deadline (a paced loop woken early by a sample) costs no
+    /// timerfd_settime; any other deadline re-arms it, which also clears a stale expiry.
+    armed: Cell<Option<u64>>,
     inner: RefCell<Inner>,
 }
 
@@ -73,6 +78,7 @@ impl Waiter {
         add(&epoll, timer.as_fd(), TIMER_TOKEN)?;
         Ok(Waiter {
             timer,
+            armed: Cell::new(None),
             inner: RefCell::new(Inner {
                 epoll,
                 registered: Vec::new(),
@@ -123,7 +129,7 @@ impl Waiter {
         }
         // Arm the timer (absolute, so EINTR retries keep the deadline); None blocks forever.
         let poll_only = matches!(deadline_ns, Some(d) if d <= monotonic_ns());
-        if !poll_only {
+        if !poll_only && self.armed.get() != deadline_ns {
             self.arm(deadline_ns)?;
         }
         loop {
@@ -146,10 +152,9 @@ impl Waiter {
                 }
             }
             if timed_out {
+                // One-shot: an expired timer is disarmed.
                 self.clear_timer();
-            }
-            if !poll_only {
-                self.arm(None)?;
+                self.armed.set(None);
             }
             if woken || timed_out || poll_only {
                 return Ok(woken);
@@ -173,6 +178,7 @@ impl Waiter {
         };
         timerfd_settime(&self.timer, TimerfdTimerFlags::ABSTIME, &spec)
             .map_err(|e| os_error("timerfd_settime", e))?;
+        self.armed.set(deadline_ns);
         Ok(())
     }
 
