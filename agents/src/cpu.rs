@@ -14,8 +14,11 @@
 //!
 //! `start` and `loop_end` are `null` if the process never got there. The run's CPU of a
 //! process is `loop_end - start` (start-up, output writing and lingering left out);
-//! voluntary context switches are its wake-ups (each is a sleep that ended). A
-//! restarted agent writes the file again: only its last process is in it.
+//! voluntary context switches are its wake-ups (each is a sleep that ended). User +
+//! system is exact (the scheduler's runtime); the kernel splits it between the two by
+//! timer-tick sampling, so the split of a process using a few microseconds per tick
+//! is only indicative. A restarted agent writes the file again: only its last process
+//! is in it.
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
