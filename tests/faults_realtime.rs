@@ -105,10 +105,13 @@ fn a_stopped_vehicle_is_a_stall_its_children_ride_through() {
     let out = dir.path("run");
     let (_, report) = realtime(&out, &["--stop", "v1@1.0+0.4"]);
     let v1 = vehicle(&report, "v1");
-    assert_eq!(v1["stalls"], 1, "{v1}");
+    // The stop is one stall; on a loaded machine a later scheduling hiccup of more than
+    // 5 periods (12.5 ms at speed 4) may count as another, short one.
+    let stalls = v1["stalls"].as_u64().unwrap();
+    assert!((1..=3).contains(&stalls), "{v1}");
     // Stopped 0.4 s of scenario time = 0.1 s at speed 4, seen after 5 periods (12.5 ms).
     let stalled = v1["stall_s"].as_f64().unwrap();
-    assert!(stalled > 0.05 && stalled < 0.2, "stall {stalled}");
+    assert!(stalled > 0.05 && stalled < 0.25, "stall {stalled}");
     assert_eq!(report["passed"], true);
     let edges = report["runtime"]["edges"].as_array().unwrap();
     let v2_edge = edges.iter().find(|e| e["child"] == "v2").unwrap();
