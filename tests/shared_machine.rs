@@ -457,3 +457,27 @@ fn watcher() {
     std::fs::write(dir.join("seen"), seen.to_string()).unwrap();
     std::fs::write(dir.join("opened"), opened.join("\n")).unwrap();
 }
+
+/// A namespace used without a launcher (the transport's own tests, a benchmark)
+/// makes the base folder and its run folder 0700 itself, never iceoryx2 (which
+/// would make them group-readable, and a later launch would refuse them), and its
+/// wipe leaves no base folder behind.
+#[test]
+fn a_namespace_without_a_launcher_keeps_the_base_folder_private_and_leaves_none() {
+    if !isolated("a_namespace_without_a_launcher_keeps_the_base_folder_private_and_leaves_none")
+    {
+        return;
+    }
+    use formation_runtime::transport::{RunNamespace, base_dir};
+    use std::os::unix::fs::MetadataExt;
+    let ns = RunNamespace::fresh();
+    let node = ns.create_node("probe").expect("a node");
+    for dir in [base_dir(), ns.root().to_path_buf()] {
+        let mode = std::fs::symlink_metadata(&dir).unwrap().mode() & 0o777;
+        assert_eq!(mode, 0o700, "{} is {mode:o}", dir.display());
+    }
+    drop(node);
+    ns.wipe().expect("wiped");
+    assert!(!base_dir().exists(), "the base folder is gone");
+    assert!(files_of(ns.prefix()).is_empty(), "{:?}", shm_names());
+}

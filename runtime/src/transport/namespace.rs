@@ -130,6 +130,7 @@ impl RunNamespace {
     /// A node of this run. Signal handling is disabled: SIGINT/SIGTERM keep their default
     /// action (iceoryx2 would otherwise install handlers that swallow them).
     pub fn create_node(&self, name: &str) -> Result<Node<ipc::Service>, TransportError> {
+        self.ensure_root()?;
         let node_name = NodeName::new(name).map_err(|e| TransportError::InvalidName {
             name: name.to_string(),
             reason: format!("not a node name: {e:?}"),
@@ -143,6 +144,29 @@ impl RunNamespace {
                 node: name.to_string(),
                 detail: format!("{e:?}"),
             })
+    }
+
+    /// Creates the base folder (0700, checked) and this run's root folder in it
+    /// (0700), never leaving either to iceoryx2, which would create them
+    /// group-readable. A concurrent wipe may remove the then-empty base folder in
+    /// between: once the root exists inside, it cannot.
+    fn ensure_root(&self) -> Result<(), TransportError> {
+        let mut last = None;
+        for _ in 0..5 {
+            super::ensure_base_dir()?;
+            match rustix::fs::mkdir(&self.root, rustix::fs::Mode::RWXU) {
+                Ok(()) | Err(rustix::io::Errno::EXIST) => return Ok(()),
+                Err(rustix::io::Errno::NOENT) => last = Some(rustix::io::Errno::NOENT),
+                Err(e) => last = Some(e),
+            }
+        }
+        Err(TransportError::UnsafeBase {
+            path: self.root.clone(),
+            reason: format!(
+                "cannot create the run's folder: {}",
+                last.map_or_else(|| "unknown error".to_string(), |e| e.to_string())
+            ),
+        })
     }
 
     /// Runs iceoryx2's stale-resource cleanup on every dead node of this run (a process that
@@ -207,7 +231,14 @@ impl RunNamespace {
     /// As [`RunNamespace::wipe`], but goes on past files it cannot remove and says
     /// which they were (for `formation clean`).
     pub fn wipe_all(&self) -> cleanup::Wiped {
-        cleanup::wipe(&self.prefix, &self.root)
+        let done = cleanup::wipe(&self.prefix, &self.root);
+        // This user's base folder goes too once no run uses it (a run's owner record
+        // keeps it, see `release`).
+        let base = base_dir();
+        if super::base_dir_problem(&base).is_none() {
+            let _ = std::fs::remove_dir(base);
+        }
+        done
     }
 
     /// What of this run is still on disk: `/dev/shm/<prefix>*` and everything under (and
