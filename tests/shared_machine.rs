@@ -464,8 +464,7 @@ fn watcher() {
 /// wipe leaves no base folder behind.
 #[test]
 fn a_namespace_without_a_launcher_keeps_the_base_folder_private_and_leaves_none() {
-    if !isolated("a_namespace_without_a_launcher_keeps_the_base_folder_private_and_leaves_none")
-    {
+    if !isolated("a_namespace_without_a_launcher_keeps_the_base_folder_private_and_leaves_none") {
         return;
     }
     use formation_runtime::transport::{RunNamespace, base_dir};
