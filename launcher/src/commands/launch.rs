@@ -113,7 +113,10 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         let _ = cleanup(&ns, claim);
         return Err(e.into());
     }
-    write_run_file(&dir, &ns)?;
+    if let Err(e) = write_run_file(&dir, &ns) {
+        let _ = cleanup(&ns, claim);
+        return Err(e);
+    }
     let run = RunSpec {
         run_id: ns.id().to_string(),
         scenario: copy,
