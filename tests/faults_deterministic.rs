@@ -83,7 +83,11 @@ fn killing_each_role_keeps_the_trajectory_bit_identical() {
         if agent.starts_with('v') {
             let v = vehicle(&report, agent);
             assert_eq!(v["restarts"], 1);
-            assert!(v["downtime_s"].as_f64().unwrap() > 0.0);
+            assert!(
+                v["downtime_s"].as_f64().unwrap() > 0.0,
+                "{target}: {v} {}",
+                report["supervision"]
+            );
         }
         // agents.json names the new process.
         let agents = json(&out.join("agents.json"));

@@ -58,8 +58,9 @@ enum Life {
     },
     /// Dead; a new process is due at this instant.
     Down { respawn_at: Instant },
-    /// Exited 0 after its last state.
-    Finished,
+    /// Exited 0 after its last state (the process that did, whose last lines may
+    /// still be on their way: the reaper and the line readers are separate threads).
+    Finished { pid: u32 },
     /// Dropped from the tree (reparent policy).
     Lost,
     /// Died, and the run is being aborted.
@@ -91,7 +92,7 @@ impl Agent {
     }
 
     fn gone(&self) -> bool {
-        matches!(self.life, Life::Finished | Life::Lost | Life::Dead)
+        matches!(self.life, Life::Finished { .. } | Life::Lost | Life::Dead)
     }
 }
 
@@ -257,8 +258,13 @@ impl Supervisor<'_> {
     fn on_event(&mut self, event: Event, progress: &mut Progress) -> anyhow::Result<()> {
         match event {
             Event::Line { index, pid, line } => {
-                // A line of a process that has since died or been replaced is stale.
-                if self.agents[index].pid() == Some(pid) {
+                // A line of a process that has since died or been replaced is stale;
+                // one of a process that exited 0 may arrive after its exit was seen.
+                let current = match self.agents[index].life {
+                    Life::Up { pid: p, .. } | Life::Finished { pid: p } => Some(p),
+                    _ => None,
+                };
+                if current == Some(pid) {
                     if let Ok(line) = line.parse::<AgentLine>() {
                         self.on_line(index, line, progress);
                     }
@@ -472,7 +478,7 @@ impl Supervisor<'_> {
             return Ok(());
         };
         if ended == Ended::Exited(0) {
-            self.agents[index].life = Life::Finished;
+            self.agents[index].life = Life::Finished { pid };
             return Ok(());
         }
         let id = self.agents[index].spec.id.clone();
@@ -673,7 +679,7 @@ impl Plant for Supervisor<'_> {
                 Ok(*pid)
             }
             Life::Down { .. } => Err(Skip::Restarting),
-            Life::Finished => Err(Skip::Finished),
+            Life::Finished { .. } => Err(Skip::Finished),
             Life::Lost | Life::Dead => Err(Skip::Lost),
         }
     }
