@@ -54,6 +54,13 @@ fn faults(report: &serde_json::Value) -> Vec<serde_json::Value> {
         .unwrap_or_default()
 }
 
+fn outcomes(report: &serde_json::Value) -> Vec<String> {
+    faults(report)
+        .iter()
+        .map(|f| f["outcome"].as_str().unwrap().to_string())
+        .collect()
+}
+
 #[test]
 fn a_kill_during_start_up_is_survived_for_every_role_bit_identically() {
     let dir = TestDir::new("startup-kills");
@@ -129,7 +136,7 @@ fn every_fault_record_has_a_real_outcome() {
             &["restarted", "skipped: agent was already killed"],
         ),
     ];
-    for (i, (args, outcomes)) in cases.iter().enumerate() {
+    for (i, (args, expected)) in cases.iter().enumerate() {
         let out = dir.path(&format!("run{i}"));
         let done = spawn_launch("paper-example-3.toml", &out, args)
             .wait_with_output()
@@ -141,11 +148,8 @@ fn every_fault_record_has_a_real_outcome() {
             String::from_utf8_lossy(&done.stderr)
         );
         let report = json(&out.join("report.json"));
-        let got: Vec<String> = faults(&report)
-            .iter()
-            .map(|f| f["outcome"].as_str().unwrap().to_string())
-            .collect();
-        assert_eq!(got, *outcomes, "{args:?}");
+        let got = outcomes(&report);
+        assert_eq!(got, *expected, "{args:?}");
         assert_nothing_left(&out);
     }
     // A stop that lands on a live process is continued, and its kill then restarts.
@@ -159,10 +163,7 @@ fn every_fault_record_has_a_real_outcome() {
     .unwrap();
     assert_eq!(done.status.code(), Some(0));
     let report = json(&out.join("report.json"));
-    let got: Vec<String> = faults(&report)
-        .iter()
-        .map(|f| f["outcome"].as_str().unwrap().to_string())
-        .collect();
+    let got = outcomes(&report);
     assert_eq!(got, ["continued", "restarted"]);
 }
 

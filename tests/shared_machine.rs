@@ -58,6 +58,20 @@ impl Shared {
         home.join(name)
     }
 
+    /// `formation launch` of Example 1 (deterministic) into `out`, as user `uid`.
+    fn launch_example_1(&self, uid: u32, out: &Path) -> std::process::Output {
+        let example = self.scenario("paper-example-1.toml");
+        output(self.formation(
+            uid,
+            &[
+                "launch",
+                example.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+        ))
+    }
+
     fn formation(&self, uid: u32, args: &[&str]) -> Command {
         let mut c = as_user(uid, &self.exe);
         c.args(args).current_dir(&self.root);
@@ -150,15 +164,7 @@ fn two_users_never_see_or_touch_each_others_runs() {
     assert!(a_files.len() > 5, "user A's run has shared memory");
     // B launches and cleans while A's run is live.
     let b_out = s.out_of(USER_B, "b1");
-    let b = output(s.formation(
-        USER_B,
-        &[
-            "launch",
-            s.scenario("paper-example-1.toml").to_str().unwrap(),
-            "--out",
-            b_out.to_str().unwrap(),
-        ],
-    ));
+    let b = s.launch_example_1(USER_B, &b_out);
     assert_eq!(b.status.code(), Some(0), "B's launch: {}", text(&b));
     assert_nothing_left(&b_out);
     let clean = output(s.formation(USER_B, &["clean"]));
@@ -179,15 +185,7 @@ fn two_users_never_see_or_touch_each_others_runs() {
         "a SIGKILLed run leaves files (or this proves nothing)"
     );
     let b2_out = s.out_of(USER_B, "b2");
-    let b2 = output(s.formation(
-        USER_B,
-        &[
-            "launch",
-            s.scenario("paper-example-1.toml").to_str().unwrap(),
-            "--out",
-            b2_out.to_str().unwrap(),
-        ],
-    ));
+    let b2 = s.launch_example_1(USER_B, &b2_out);
     assert_eq!(b2.status.code(), Some(0), "B after A died: {}", text(&b2));
     let clean = output(s.formation(USER_B, &["clean"]));
     assert_eq!(clean.status.code(), Some(0), "{}", text(&clean));
@@ -238,15 +236,7 @@ fn odd_entries_are_reported_and_never_stop_a_launch_or_a_clean() {
         "another user's entry is not looked at: {said}"
     );
     let out = s.out_of(me, "run");
-    let launch = formation_as_root(
-        &s,
-        &[
-            "launch",
-            s.scenario("paper-example-1.toml").to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-    );
+    let launch = s.launch_example_1(me, &out);
     assert_eq!(launch.status.code(), Some(0), "{}", text(&launch));
     assert!(text(&launch).contains("left alone"), "{}", text(&launch));
     assert_nothing_left(&out);
@@ -272,15 +262,7 @@ fn a_base_folder_that_is_not_the_callers_own_is_refused() {
     let base = PathBuf::from(format!("/dev/shm/formation-{me}"));
     let launch = |name: &str| {
         let out = s.out_of(me, name);
-        let r = formation_as_root(
-            &s,
-            &[
-                "launch",
-                s.scenario("paper-example-1.toml").to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-            ],
-        );
+        let r = s.launch_example_1(me, &out);
         (r, out)
     };
     // Created first by another user, open to all.
@@ -386,15 +368,7 @@ fn a_watching_user_never_opens_a_runs_shared_memory() {
     wait_for(&spy.join("watching"));
     for i in 0..20 {
         let out = s.out_of(me, &format!("run-{i}"));
-        let r = formation_as_root(
-            &s,
-            &[
-                "launch",
-                s.scenario("paper-example-1.toml").to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-            ],
-        );
+        let r = s.launch_example_1(me, &out);
         assert_eq!(r.status.code(), Some(0), "launch {i}: {}", text(&r));
     }
     std::fs::write(spy.join("stop"), "").unwrap();
