@@ -10,9 +10,10 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn spawn_launch(example: &str, out: &Path, extra: &[&str]) -> Child {
+fn spawn_launch(file: &Path, out: &Path, extra: &[&str]) -> Child {
     Command::new(FORMATION)
-        .args(["launch", scenario(example).to_str().unwrap()])
+        .arg("launch")
+        .arg(file)
         .arg("--out")
         .arg(out)
         .args(extra)
@@ -20,6 +21,18 @@ fn spawn_launch(example: &str, out: &Path, extra: &[&str]) -> Child {
         .stderr(Stdio::piped())
         .spawn()
         .expect("starting a launch")
+}
+
+/// Waits for the launch to end and requires exit 0; its output.
+fn passed(child: Child, what: &str) -> std::process::Output {
+    let done = child.wait_with_output().unwrap();
+    assert_eq!(
+        done.status.code(),
+        Some(0),
+        "{what}: {}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    done
 }
 
 fn agents_json(out: &Path) -> Vec<serde_json::Value> {
@@ -88,17 +101,15 @@ fn a_kill_during_start_up_is_survived_for_every_role_bit_identically() {
             scope.spawn(move || {
                 let out = dir.path(&format!("run{i}-{victim}"));
                 let hold = format!("{slow}=slow-start@1500");
-                let child = spawn_launch("paper-example-3.toml", &out, &["--misbehave", &hold]);
+                let child = spawn_launch(
+                    &scenario("paper-example-3.toml"),
+                    &out,
+                    &["--misbehave", &hold],
+                );
                 let agents = agents_json(&out);
                 assert!(!out.join("launch.json").exists());
                 kill(pid_of(&agents, victim), libc::SIGKILL);
-                let done = child.wait_with_output().unwrap();
-                assert_eq!(
-                    done.status.code(),
-                    Some(0),
-                    "{victim}: {}",
-                    String::from_utf8_lossy(&done.stderr)
-                );
+                passed(child, victim);
                 let got = std::fs::read(out.join("trajectory.csv")).unwrap();
                 assert!(
                     &got == expected,
@@ -138,14 +149,9 @@ fn every_fault_record_has_a_real_outcome() {
     ];
     for (i, (args, expected)) in cases.iter().enumerate() {
         let out = dir.path(&format!("run{i}"));
-        let done = spawn_launch("paper-example-3.toml", &out, args)
-            .wait_with_output()
-            .unwrap();
-        assert_eq!(
-            done.status.code(),
-            Some(0),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&done.stderr)
+        passed(
+            spawn_launch(&scenario("paper-example-3.toml"), &out, args),
+            &format!("{args:?}"),
         );
         let report = json(&out.join("report.json"));
         let got = outcomes(&report);
@@ -154,14 +160,14 @@ fn every_fault_record_has_a_real_outcome() {
     }
     // A stop that lands on a live process is continued, and its kill then restarts.
     let out = dir.path("stop-then-kill");
-    let done = spawn_launch(
-        "paper-example-3.toml",
-        &out,
-        &["--stop", "v2@1+0.2", "--kill", "v2@3"],
-    )
-    .wait_with_output()
-    .unwrap();
-    assert_eq!(done.status.code(), Some(0));
+    passed(
+        spawn_launch(
+            &scenario("paper-example-3.toml"),
+            &out,
+            &["--stop", "v2@1+0.2", "--kill", "v2@3"],
+        ),
+        "stop then kill",
+    );
     let report = json(&out.join("report.json"));
     let got = outcomes(&report);
     assert_eq!(got, ["continued", "restarted"]);
@@ -175,7 +181,7 @@ fn downtime_counts_from_the_death_not_from_when_the_launcher_saw_it() {
     let dir = TestDir::new("downtime");
     let out = dir.path("run");
     let child = spawn_launch(
-        "paper-example-3.toml",
+        &scenario("paper-example-3.toml"),
         &out,
         &["--mode", "realtime", "--speed", "1"],
     );
@@ -187,13 +193,7 @@ fn downtime_counts_from_the_death_not_from_when_the_launcher_saw_it() {
     kill(pid_of(&agents, "v2"), libc::SIGKILL);
     std::thread::sleep(Duration::from_millis(1800));
     kill(launcher, libc::SIGCONT);
-    let done = child.wait_with_output().unwrap();
-    assert_eq!(
-        done.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    passed(child, "the launch");
     let report = json(&out.join("report.json"));
     let v2 = vehicle(&report, "v2");
     let down = v2["downtime_s"].as_f64().unwrap();
@@ -233,23 +233,10 @@ fn a_start_up_kill_under_the_reparent_policy_restarts_the_vehicle() {
     ]);
     assert_eq!(code(&r), 0, "{}", stderr(&r));
     let out = dir.path("run");
-    let child = Command::new(FORMATION)
-        .args(["launch", file.to_str().unwrap(), "--out"])
-        .arg(&out)
-        .args(["--misbehave", "v1=slow-start@1500"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = spawn_launch(&file, &out, &["--misbehave", "v1=slow-start@1500"]);
     let agents = agents_json(&out);
     kill(pid_of(&agents, "v1"), libc::SIGKILL);
-    let done = child.wait_with_output().unwrap();
-    assert_eq!(
-        done.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    passed(child, "the launch");
     assert_eq!(
         std::fs::read(out.join("trajectory.csv")).unwrap(),
         std::fs::read(sim.join("trajectory.csv")).unwrap(),

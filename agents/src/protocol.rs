@@ -60,27 +60,21 @@ impl FromStr for AgentLine {
     type Err = BadLine;
 
     fn from_str(line: &str) -> Result<Self, BadLine> {
-        let bad = || BadLine(line.to_string());
         let mut words = line.split_whitespace();
-        let mut number = || words.next().and_then(|w| w.parse::<u64>().ok());
-        let parsed = match line.split_whitespace().next() {
-            Some("ready") => Some(AgentLine::Ready),
-            Some("done") => Some(AgentLine::Done),
-            Some("resumed") => {
-                number();
-                number()
-                    .zip(number())
-                    .map(|(step, at_ns)| AgentLine::Resumed { step, at_ns })
-            }
-            Some("progress") => {
-                number();
-                number()
-                    .zip(number())
-                    .map(|(done, total)| AgentLine::Progress { done, total })
-            }
+        let head = words.next();
+        let numbers: Vec<Option<u64>> = words.map(|w| w.parse().ok()).collect();
+        let pair = match numbers.as_slice() {
+            [Some(a), Some(b)] => Some((*a, *b)),
             _ => None,
         };
-        parsed.ok_or_else(bad)
+        let parsed = match (head, numbers.is_empty()) {
+            (Some("ready"), true) => Some(AgentLine::Ready),
+            (Some("done"), true) => Some(AgentLine::Done),
+            (Some("resumed"), _) => pair.map(|(step, at_ns)| AgentLine::Resumed { step, at_ns }),
+            (Some("progress"), _) => pair.map(|(done, total)| AgentLine::Progress { done, total }),
+            _ => None,
+        };
+        parsed.ok_or_else(|| BadLine(line.to_string()))
     }
 }
 
