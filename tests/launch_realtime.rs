@@ -82,7 +82,10 @@ fn paper_examples_pass_in_realtime_at_speeds_1_and_4() {
                 e["deadline_misses"].as_u64().unwrap(),
             );
             assert!(samples + misses >= 1001, "{example}: {e}");
-            assert!(misses < samples, "{example}: the edge carried almost nothing: {e}");
+            assert!(
+                misses < samples,
+                "{example}: the edge carried almost nothing: {e}"
+            );
             let (p50, p99, max) = (
                 e["p50_ns"].as_u64().unwrap(),
                 e["p99_ns"].as_u64().unwrap(),

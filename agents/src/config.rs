@@ -11,6 +11,8 @@ pub enum Role {
     Vehicle,
     /// Subscribes to every agent, records the run and writes the report.
     Monitor,
+    /// Carries the edges that cross hosts: one per host of a multi-host run.
+    Gateway,
 }
 
 impl Role {
@@ -19,6 +21,7 @@ impl Role {
             Role::Reference => "reference",
             Role::Vehicle => "vehicle",
             Role::Monitor => "monitor",
+            Role::Gateway => "gateway",
         }
     }
 }
@@ -33,10 +36,10 @@ impl std::str::FromStr for Role {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Role, String> {
-        [Role::Reference, Role::Vehicle, Role::Monitor]
+        [Role::Reference, Role::Vehicle, Role::Monitor, Role::Gateway]
             .into_iter()
             .find(|r| r.name() == s)
-            .ok_or_else(|| format!("{s:?} is not a role (reference, vehicle, monitor)"))
+            .ok_or_else(|| format!("{s:?} is not a role (reference, vehicle, monitor, gateway)"))
     }
 }
 
@@ -87,6 +90,26 @@ pub struct AgentConfig {
     pub gated: bool,
     /// Test only: how long to sleep before connecting (a slow start-up).
     pub startup_delay: std::time::Duration,
+    /// A multi-host run: this agent's host and, for the gateway, how to reach the others.
+    pub net: Option<NetConfig>,
+}
+
+/// What an agent of a multi-host run knows of the network.
+#[derive(Debug, Clone, Default)]
+pub struct NetConfig {
+    /// This agent's host (as named in the scenario).
+    pub host: String,
+    /// The run's name on the network (`--run`, default the scenario's name).
+    pub run: String,
+    /// Gateway: Zenoh endpoints to connect to (the host's launcher).
+    pub connect: Vec<String>,
+    /// Gateway: Zenoh endpoints to listen on (where the other hosts' peers reach it).
+    pub listen: Vec<String>,
+    /// Gateway: a Zenoh JSON5 configuration file, under the endpoints above.
+    pub zenoh_config: Option<PathBuf>,
+    /// Realtime: CLOCK_REALTIME of each other host minus this host's (ns), as the
+    /// launchers measured at join; cross-host send stamps are corrected by it.
+    pub clock_offsets: Vec<(String, i64)>,
 }
 
 impl AgentConfig {

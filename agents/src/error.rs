@@ -30,6 +30,8 @@ pub enum AgentError {
         path: std::path::PathBuf,
         detail: String,
     },
+    #[error("network: {0}")]
+    Network(String),
     #[error(
         "deterministic stream of {agent} skipped from step {expected} to {got}: a sample was lost"
     )]

@@ -1,6 +1,7 @@
-//! In-order, gap-free, validated states of one sender, from shared memory and, for
-//! whatever shared memory did not deliver (the sender was restarted, or this agent
-//! was), from the sender's journal.
+//! In-order, gap-free, validated states of one sender, from a live stream (shared
+//! memory, or the network for a gateway) and, for whatever the stream did not deliver
+//! (the sender was restarted, or this agent was), from the sender's journal: read
+//! from the file on this host, or asked of the sender's host ([`GapSource`]).
 //!
 //! A sample that fails validation (non-finite, non-rigid, wrong layout) or whose
 //! step goes backwards in the live stream is rejected and counted; in its place the
@@ -14,11 +15,23 @@ use std::path::Path;
 /// Most states read from a journal at once.
 const CATCH_UP: usize = 4096;
 
+/// Where an inbox fills a gap in the live stream: the sender's journal.
+pub trait GapSource {
+    /// Up to `max` states from step `from` on (fewer, or none, if not recorded yet).
+    fn read(&mut self, from: u64, max: usize) -> Result<Vec<StateMsg>, AgentError>;
+}
+
+impl GapSource for JournalReader {
+    fn read(&mut self, from: u64, max: usize) -> Result<Vec<StateMsg>, AgentError> {
+        Ok(JournalReader::read(self, from, max)?)
+    }
+}
+
 pub struct Inbox {
     pub source: String,
     /// The next step expected.
     pub next: u64,
-    journal: JournalReader,
+    journal: Box<dyn GapSource + Send>,
     dt: f64,
     last_good: StateMsg,
     last_live: Option<u64>,
@@ -30,10 +43,22 @@ impl Inbox {
     /// Receives `source`'s states from step `next` on; `fallback` stands in for the
     /// last good state until one arrives (the sender's initial state).
     pub fn new(source: &str, journal_dir: &Path, next: u64, dt: f64, fallback: StateMsg) -> Inbox {
+        let journal = JournalReader::new(&journal_path(journal_dir, source));
+        Inbox::with_source(source, Box::new(journal), next, dt, fallback)
+    }
+
+    /// As [`Inbox::new`], filling gaps from `journal`.
+    pub fn with_source(
+        source: &str,
+        journal: Box<dyn GapSource + Send>,
+        next: u64,
+        dt: f64,
+        fallback: StateMsg,
+    ) -> Inbox {
         Inbox {
             source: source.to_string(),
             next,
-            journal: JournalReader::new(&journal_path(journal_dir, source)),
+            journal,
             dt,
             last_good: fallback,
             last_live: None,

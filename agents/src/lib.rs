@@ -5,6 +5,7 @@
 //! - [`reference`]: publishes the root trajectory.
 //! - [`vehicle`]: subscribes to its parent, evaluates its law, publishes.
 //! - [`monitor`]: subscribes to everyone, records, judges, writes the outputs.
+//! - [`gateway`]: one per host of a multi-host run, carries the edges between hosts (Zenoh).
 //! - [`ports`]: where a process opens its ports and waits for its subscribers.
 //! - [`launcher_link`] and [`protocol`]: the one-line protocol on stdin/stdout with the launcher.
 //! - [`cpu`]: the CPU time and wake-ups each process writes at its exit (`<out>/cpu/<id>.json`).
@@ -14,6 +15,7 @@
 pub mod config;
 pub mod cpu;
 mod error;
+pub mod gateway;
 pub mod inbox;
 pub mod launcher_link;
 pub mod lifecycle;
@@ -26,7 +28,7 @@ pub mod reference;
 pub mod topology;
 pub mod vehicle;
 
-pub use config::{AgentConfig, BadSample, Misbehave, Mode, Role};
+pub use config::{AgentConfig, BadSample, Misbehave, Mode, NetConfig, Role};
 pub use error::AgentError;
 
 use formation_runtime::scenario;
@@ -44,6 +46,7 @@ pub fn run(config: &AgentConfig) -> Result<(), AgentError> {
         Role::Reference => reference::run(config, &scenario),
         Role::Vehicle => vehicle::run(config, &scenario),
         Role::Monitor => monitor::run(config, &scenario),
+        Role::Gateway => gateway::run(config, &scenario),
     }?;
     cpu::write_record(&config.out, &config.id, config.role.name())
 }

@@ -54,4 +54,14 @@ impl Outlet {
         }
         Ok(())
     }
+
+    /// As [`Outlet::send`], keeping each state's own send stamp (a gateway's mirror
+    /// of another host's agent).
+    pub fn forward(&mut self, batch: &[StateMsg]) -> Result<(), AgentError> {
+        for chunk in batch.chunks(self.publisher.max_batch()) {
+            self.journal.append(chunk)?;
+            self.publisher.forward(chunk)?;
+        }
+        Ok(())
+    }
 }

@@ -2,7 +2,7 @@
 //! must see before it publishes, and the limits every process opens it with.
 
 use crate::config::Mode;
-use formation_runtime::scenario::{Parent, Scenario};
+use formation_runtime::scenario::{Agent, Parent, Scenario};
 use formation_runtime::transport::{Delivery, ServiceLimits};
 use std::time::Duration;
 
@@ -13,9 +13,26 @@ pub const DETERMINISTIC_BUFFER: usize = 4;
 /// Realtime mode: samples queued per subscriber (the oldest is overwritten beyond).
 pub const REALTIME_BUFFER: usize = 64;
 
-/// Number of subscribers of an agent's state service: its children and the monitor.
+/// Number of subscribers of an agent's state service on its own host: its children
+/// and the monitor there, and the host's gateway if any of them lives elsewhere.
 pub fn subscribers_of(scenario: &Scenario, agent: Parent) -> usize {
-    scenario.children(agent).count() + 1
+    let home = scenario.placement.host_index(agent.into());
+    subscribers_on(scenario, agent, home)
+}
+
+/// Number of subscribers of `agent`'s state service in host `host`'s namespace (a
+/// gateway republishes a remote agent's states for the subscribers of its host).
+pub fn subscribers_on(scenario: &Scenario, agent: Parent, host: usize) -> usize {
+    let p = &scenario.placement;
+    let on = |a: Agent| p.host_index(a) == host;
+    let children = scenario
+        .children(agent)
+        .filter(|&c| on(Agent::Vehicle(c)))
+        .count();
+    let monitor = usize::from(on(Agent::Monitor));
+    let home = p.host_index(agent.into()) == host;
+    let away = scenario.children(agent).any(|c| !on(Agent::Vehicle(c))) || !on(Agent::Monitor);
+    children + monitor + usize::from(home && away)
 }
 
 /// The limits of the state service of `agent`, the same in every process of a run.
@@ -25,6 +42,11 @@ pub fn limits_of(scenario: &Scenario, agent: Parent, mode: Mode) -> ServiceLimit
         Mode::Realtime => Delivery::Latest,
     };
     let mut limits = ServiceLimits::for_fanout(scenario.children(agent).count(), true, delivery);
+    if scenario.is_multi_host() {
+        // Room for the gateway, the same in every process of every host.
+        limits.max_subscribers += 1;
+        limits.max_nodes += 1;
+    }
     match mode {
         Mode::Deterministic => {
             limits.max_batch = DETERMINISTIC_BATCH;

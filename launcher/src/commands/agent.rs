@@ -10,6 +10,7 @@ pub enum RoleArg {
     Reference,
     Vehicle,
     Monitor,
+    Gateway,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -58,6 +59,30 @@ pub struct AgentArgs {
     /// Test only: sleep this long before connecting (a slow start-up).
     #[arg(long, default_value_t = 0)]
     pub startup_delay_ms: u64,
+    /// Multi-host: this agent's host.
+    #[arg(long)]
+    pub host: Option<String>,
+    /// Multi-host: the run's name on the network.
+    #[arg(long)]
+    pub net_run: Option<String>,
+    /// Gateway: a Zenoh endpoint to connect to (repeatable).
+    #[arg(long)]
+    pub zenoh_connect: Vec<String>,
+    /// Gateway: a Zenoh endpoint to listen on (repeatable).
+    #[arg(long)]
+    pub zenoh_listen: Vec<String>,
+    /// Gateway: a Zenoh JSON5 configuration file.
+    #[arg(long)]
+    pub zenoh_config: Option<PathBuf>,
+    /// Realtime, multi-host: HOST=NS, that host's CLOCK_REALTIME minus this one's.
+    #[arg(long, value_parser = parse_offset)]
+    pub clock_offset: Vec<(String, i64)>,
+}
+
+fn parse_offset(s: &str) -> Result<(String, i64), String> {
+    let (host, ns) = s.split_once('=').ok_or("expected HOST=NS")?;
+    let ns = ns.parse().map_err(|e| format!("offset {ns:?}: {e}"))?;
+    Ok((host.to_string(), ns))
 }
 
 fn parse_misbehave(s: &str) -> Result<Misbehave, String> {
@@ -79,6 +104,7 @@ pub fn run(args: &AgentArgs) -> anyhow::Result<Exit> {
             RoleArg::Reference => Role::Reference,
             RoleArg::Vehicle => Role::Vehicle,
             RoleArg::Monitor => Role::Monitor,
+            RoleArg::Gateway => Role::Gateway,
         },
         id: args.id.clone(),
         run: args.run.clone(),
@@ -91,6 +117,14 @@ pub fn run(args: &AgentArgs) -> anyhow::Result<Exit> {
         misbehave: args.misbehave,
         gated: args.gated,
         startup_delay: std::time::Duration::from_millis(args.startup_delay_ms),
+        net: args.host.as_ref().map(|host| formation_agents::NetConfig {
+            host: host.clone(),
+            run: args.net_run.clone().unwrap_or_default(),
+            connect: args.zenoh_connect.clone(),
+            listen: args.zenoh_listen.clone(),
+            zenoh_config: args.zenoh_config.clone(),
+            clock_offsets: args.clock_offset.clone(),
+        }),
     };
     formation_agents::run(&config)
         .map_err(|e| anyhow::anyhow!("{} {}: {e}", config.role.name(), config.id))?;

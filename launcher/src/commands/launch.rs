@@ -130,7 +130,8 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         let list: Vec<String> = plan.iter().map(Fault::describe).collect();
         progress.phase(&format!("faults planned: {}", list.join(", ")));
     }
-    let (outcome, record) = supervise(&run, &s, &ns, &agents, plan, &mut progress);
+    let mut alone = crate::launch::coordinator::Alone::default();
+    let (outcome, record) = supervise(&run, &s, &ns, &agents, plan, &mut progress, &mut alone);
     let cleaned = cleanup(&ns, claim);
     let _ = std::fs::remove_dir_all(dir.join("journal"));
     if let Err(gone) = out.still_there() {

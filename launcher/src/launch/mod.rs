@@ -4,6 +4,7 @@
 
 pub mod agents_file;
 pub mod children;
+pub mod coordinator;
 pub mod events;
 pub mod faults;
 mod injector;

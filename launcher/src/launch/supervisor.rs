@@ -5,6 +5,7 @@
 //! also injects the planned faults through the narrow [`Plant`] interface.
 
 use super::children::{Children, Ended};
+use super::coordinator::Coordinator;
 use super::events::{Event, forward_lines};
 use super::injector::{Injector, Plant};
 use super::policy::{Decision, History, decide};
@@ -112,8 +113,11 @@ pub(super) struct Supervisor<'a> {
     /// Deterministic fault injection holds the reference at this step.
     gate: Option<u64>,
     gated: bool,
-    /// Index of the monitor among `agents` (the last one).
-    monitor: usize,
+    /// Index of the monitor among `agents` (none on a host without it).
+    monitor: Option<usize>,
+    /// Index of the reference among `agents` (none on a host without it).
+    reference: Option<usize>,
+    coordinator: &'a mut dyn Coordinator,
     monitor_steps: u64,
     /// The monitor has recorded every step.
     record_complete: bool,
@@ -129,9 +133,15 @@ pub fn supervise(
     specs: &[AgentSpec],
     faults: Vec<formation_runtime::scenario::Fault>,
     progress: &mut Progress,
+    coordinator: &mut dyn Coordinator,
 ) -> (anyhow::Result<Outcome>, SupervisionRecord) {
     let (tx, rx) = mpsc::channel();
-    let gated = run.mode == crate::commands::agent::ModeArg::Deterministic && !faults.is_empty();
+    let reference = specs.iter().position(|a| a.role == Role::Reference);
+    // Deterministic faults hold the reference at a gate; across hosts there is none
+    // (a fault lands at its step or later, the results are the same).
+    let gated = run.mode == crate::commands::agent::ModeArg::Deterministic
+        && !faults.is_empty()
+        && !scenario.is_multi_host();
     let exe = match std::env::current_exe().context("cannot find the formation executable") {
         Ok(exe) => exe,
         Err(e) => return (Err(e), SupervisionRecord::empty(scenario)),
@@ -154,7 +164,9 @@ pub fn supervise(
         start_ns: None,
         gate: gated.then_some(0),
         gated,
-        monitor: specs.len() - 1,
+        monitor: specs.iter().position(|a| a.role == Role::Monitor),
+        reference,
+        coordinator,
         monitor_steps: 0,
         record_complete: false,
         journals: run.out.join("journal"),
@@ -186,9 +198,23 @@ impl Supervisor<'_> {
         self.write_agents_file()?;
         progress.phase(&self.describe_processes());
         let spawned = launched.elapsed();
-        // Start-up: every agent still in the tree must be ready; one that dies on the
-        // way is handled by the policy like any other death.
-        while !self.all_ready() {
+        // Realtime processes need a moment to receive the start before it comes;
+        // the deterministic dataflow starts at once.
+        let margin = if self.run.mode == crate::commands::agent::ModeArg::Realtime {
+            START_MARGIN
+        } else {
+            Duration::ZERO
+        };
+        // Start-up: every agent still in the tree must be ready (and, across hosts,
+        // every host); one that dies on the way is handled by the policy like any
+        // other death.
+        let start_ns = loop {
+            if let Some(start) = self.coordinator.start(self.all_ready(), margin)? {
+                break start;
+            }
+            if let Some(why) = self.coordinator.trouble() {
+                anyhow::bail!("{why}");
+            }
             self.respawn_due()?;
             let wake = (Instant::now() + TICK).min(launched + STARTUP_TIMEOUT);
             match self.next_event(Some(wake))? {
@@ -198,7 +224,7 @@ impl Supervisor<'_> {
                 }
                 None => {}
             }
-        }
+        };
         let startup = launched.elapsed();
         progress.phase(&format!(
             "all {} processes spawned in {:.2} s, connected in {:.2} s",
@@ -206,14 +232,6 @@ impl Supervisor<'_> {
             spawned.as_secs_f64(),
             startup.as_secs_f64()
         ));
-        // Realtime processes need a moment to receive the start before it comes;
-        // the deterministic dataflow starts at once.
-        let margin = if self.run.mode == crate::commands::agent::ModeArg::Realtime {
-            START_MARGIN
-        } else {
-            Duration::ZERO
-        };
-        let start_ns = monotonic_ns() + margin.as_nanos() as u64;
         let cpu_start = formation_agents::cpu::Usage::now();
         self.start_ns = Some(start_ns);
         for index in 0..self.agents.len() {
@@ -227,6 +245,12 @@ impl Supervisor<'_> {
             self.respawn_due()?;
             if self.agents.iter().all(Agent::gone) {
                 break;
+            }
+            if let Some(why) = self.coordinator.trouble() {
+                anyhow::bail!("{why}");
+            }
+            if self.coordinator.released() {
+                self.release_agents();
             }
             let wake = injector
                 .next_deadline()
@@ -376,10 +400,10 @@ impl Supervisor<'_> {
                     Some(start) => {
                         self.send(index, &Order::Start(start));
                         self.resend_tree(index);
-                        if let (true, Some(gate)) = (index == 0, self.gate) {
-                            self.send(0, &Order::Allow(gate));
+                        if let (true, Some(gate)) = (Some(index) == self.reference, self.gate) {
+                            self.send(index, &Order::Allow(gate));
                         }
-                        if self.record_complete && index != self.monitor {
+                        if self.record_complete && Some(index) != self.monitor {
                             self.send(index, &Order::Finish);
                         }
                     }
@@ -389,11 +413,15 @@ impl Supervisor<'_> {
                 self.monitor_steps = done;
                 progress.steps(done, total);
                 if done == total {
+                    self.coordinator.record_complete();
                     self.release_agents();
                 }
             }
             // The outputs are written (also when some states never came).
-            AgentLine::Done if index == self.monitor => self.release_agents(),
+            AgentLine::Done if Some(index) == self.monitor => {
+                self.coordinator.record_complete();
+                self.release_agents();
+            }
             AgentLine::Done => {}
             AgentLine::Resumed { at_ns, .. } => self.recovered(index, at_ns),
         }
@@ -420,7 +448,8 @@ impl Supervisor<'_> {
     fn release_agents(&mut self) {
         if !self.record_complete {
             self.record_complete = true;
-            for i in 0..self.monitor {
+            let monitor = self.monitor;
+            for i in (0..self.agents.len()).filter(|&i| Some(i) != monitor) {
                 self.send(i, &Order::Finish);
             }
         }
@@ -435,14 +464,14 @@ impl Supervisor<'_> {
             .iter()
             .enumerate()
             .filter(|(k, v)| self.tree[*k] != (v.parent, v.desired))
-            .filter(|(_, v)| index == self.monitor || v.id == id)
+            .filter(|(_, v)| Some(index) == self.monitor || v.id == id)
             .map(|(k, v)| Order::Reparent {
                 vehicle: v.id.clone(),
                 parent: self.scenario.parent_id(self.tree[k].0).to_string(),
                 desired: self.tree[k].1,
             })
             .collect();
-        if index == self.monitor {
+        if Some(index) == self.monitor {
             orders.extend(
                 self.agents
                     .iter()
@@ -583,20 +612,30 @@ impl Supervisor<'_> {
             .filter(|&k| self.tree[k].0 == Parent::Vehicle(j))
             .collect();
         let monitor = self.monitor;
+        let index_of = |id: &str, agents: &[Agent]| agents.iter().position(|a| a.spec.id == id);
         for k in orphans {
             let desired = formation_agents::vehicle::composed(&parent_desired, &self.tree[k].1);
             self.tree[k] = (grandparent, desired);
             let parent_id = self.scenario.parent_id(grandparent).to_string();
-            self.agents[k + 1].spec.parent = Some(parent_id.clone());
+            let child = index_of(&self.scenario.vehicles[k].id, &self.agents);
+            if let Some(c) = child {
+                self.agents[c].spec.parent = Some(parent_id.clone());
+            }
             let order = Order::Reparent {
                 vehicle: self.scenario.vehicles[k].id.clone(),
                 parent: parent_id,
                 desired,
             };
-            self.send(k + 1, &order);
-            self.send(monitor, &order);
+            if let Some(c) = child {
+                self.send(c, &order);
+            }
+            if let Some(m) = monitor {
+                self.send(m, &order);
+            }
         }
-        self.send(monitor, &Order::Lost(dead.to_string()));
+        if let Some(m) = monitor {
+            self.send(m, &Order::Lost(dead.to_string()));
+        }
     }
 
     fn respawn_due(&mut self) -> anyhow::Result<()> {
@@ -712,7 +751,9 @@ impl Plant for Supervisor<'_> {
     fn allow(&mut self, step: u64) {
         if self.gate.is_some() {
             self.gate = Some(step);
-            self.send(0, &Order::Allow(step));
+            if let Some(r) = self.reference {
+                self.send(r, &Order::Allow(step));
+            }
         }
     }
 

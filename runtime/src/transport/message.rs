@@ -114,7 +114,8 @@ impl StateMsg {
         a == b
     }
 
-    fn words(&self) -> [u64; 13] {
+    /// Every field as a 64-bit word (floats by their bits), in declaration order.
+    pub fn words(&self) -> [u64; 13] {
         [
             self.layout,
             self.step,
@@ -130,5 +131,24 @@ impl StateMsg {
             self.input_step,
             self.input_age_ns,
         ]
+    }
+
+    /// The inverse of [`StateMsg::words`].
+    pub fn from_words(w: [u64; 13]) -> StateMsg {
+        StateMsg {
+            layout: w[0],
+            step: w[1],
+            t: f64::from_bits(w[2]),
+            cos: f64::from_bits(w[3]),
+            sin: f64::from_bits(w[4]),
+            x: f64::from_bits(w[5]),
+            y: f64::from_bits(w[6]),
+            vx: f64::from_bits(w[7]),
+            vy: f64::from_bits(w[8]),
+            omega: f64::from_bits(w[9]),
+            sent_ns: w[10],
+            input_step: w[11],
+            input_age_ns: w[12],
+        }
     }
 }

@@ -6,6 +6,9 @@
 //! block in a [`Waiter`]. All resources of one run live in its [`RunNamespace`], which can be
 //! wiped after the run (also after a crash). Every process of a run opens the state services
 //! with the same [`ServiceLimits`].
+//!
+//! Between hosts, states travel as [`wire`] batches under the run's [`keys`]; the
+//! network itself (Zenoh) is the gateway agent's business, not this crate's.
 
 mod cleanup;
 mod clock;
@@ -13,6 +16,7 @@ mod error;
 mod fdlimit;
 mod global_segment;
 mod journal;
+mod keys;
 mod limits;
 mod message;
 mod namespace;
@@ -21,12 +25,14 @@ mod publisher;
 mod services;
 mod subscriber;
 mod waiter;
+mod wire;
 
 pub use cleanup::Wiped;
-pub use clock::monotonic_ns;
+pub use clock::{monotonic_ns, realtime_minus_monotonic_ns, realtime_ns};
 pub use error::{SampleFault, TransportError};
 pub use fdlimit::{open_fds, raise_fd_limit};
 pub use journal::{JournalReader, JournalWriter, journal_path};
+pub use keys::{MAX_RUN_NAME_LEN, RunKeys, RunNameError, Token, check_run_name};
 pub use limits::{Delivery, ServiceLimits};
 pub use message::{LAYOUT, RIGID_TOL, StateMsg};
 pub use namespace::{MAX_RUN_ID_LEN, RunNamespace, SHM_DIR, base_dir};
@@ -37,6 +43,7 @@ pub use publisher::StatePublisher;
 pub use services::{event_ids, event_service_name, state_service_name};
 pub use subscriber::StateSubscriber;
 pub use waiter::Waiter;
+pub use wire::{MAX_WIRE_BATCH, WireFault, content_hash, decode, encode, run_tag};
 
 /// The iceoryx2 crate this transport is built on, for code that needs the raw API (the
 /// latency benchmark's baseline) without its own dependency on it.

@@ -93,6 +93,17 @@ impl StatePublisher {
     /// a subscriber's queue is full (failing after `stall_timeout`). Returns the number of
     /// subscribers the sample was delivered to.
     pub fn publish(&self, batch: &[StateMsg]) -> Result<usize, TransportError> {
+        self.send(batch, false)
+    }
+
+    /// Like [`StatePublisher::publish`], but keeps each state's own `sent_ns`: a
+    /// gateway republishing states that came from another host keeps their send time,
+    /// so that receivers measure the age of the whole path.
+    pub fn forward(&self, batch: &[StateMsg]) -> Result<usize, TransportError> {
+        self.send(batch, true)
+    }
+
+    fn send(&self, batch: &[StateMsg], keep_stamps: bool) -> Result<usize, TransportError> {
         if batch.is_empty() || batch.len() > self.max_batch {
             return Err(TransportError::BatchSize {
                 len: batch.len(),
@@ -108,7 +119,11 @@ impl StatePublisher {
                 })?;
         let sent_ns = monotonic_ns();
         let sample = sample.write_from_fn(|i| StateMsg {
-            sent_ns,
+            sent_ns: if keep_stamps {
+                batch[i].sent_ns
+            } else {
+                sent_ns
+            },
             ..batch[i]
         });
         let delivered = sample.send().map_err(|e| TransportError::Send {

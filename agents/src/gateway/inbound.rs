@@ -1,0 +1,167 @@
+//! In: the gateway's main loop. States of other hosts' agents arrive from the network
+//! (Zenoh's callbacks put them on a channel, never blocking the network), are checked
+//! as a local receiver checks them, and are republished into this host's shared
+//! memory under the agent's own name, journal first (the mirror journal, from which
+//! this host's receivers fill their gaps as from any local sender's).
+
+use super::journals::RemoteJournal;
+use crate::config::Mode;
+use crate::inbox::Inbox;
+use crate::launcher_link::{AgentLine, LauncherLink, Order};
+use crate::outlet::Outlet;
+use crate::{AgentError, launcher_link};
+use formation_runtime::transport::{StateMsg, decode, monotonic_ns, realtime_minus_monotonic_ns};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::time::{Duration, Instant};
+
+/// Deterministic: with nothing arriving, ask the senders' journals this often.
+const IDLE_QUERY: Duration = Duration::from_millis(200);
+
+/// One remote agent's stream into this host.
+pub struct Stream {
+    pub outlet: Outlet,
+    /// Deterministic: in order and gap-free, gaps filled from the remote journal.
+    pub inbox: Inbox,
+    /// CLOCK_REALTIME of the sender's host minus this host's (ns).
+    pub offset_ns: i64,
+    /// Realtime: the newest step forwarded.
+    pub newest: Option<u64>,
+    /// The last step of the run has come in.
+    pub complete: bool,
+}
+
+/// What arrived: the stream's index and the batch's bytes.
+pub type Arrival = (usize, Vec<u8>);
+
+pub struct Inbound<'a> {
+    pub streams: Vec<Stream>,
+    pub arrivals: Receiver<Arrival>,
+    pub link: &'a LauncherLink,
+    pub mode: Mode,
+    pub tag: u64,
+    pub total: u64,
+    pub cut: Arc<AtomicBool>,
+    pub resume: bool,
+    /// Batches that were not this run's, or malformed.
+    pub rejected: u64,
+}
+
+impl Inbound<'_> {
+    /// Forwards until the launcher says `finish`.
+    pub fn run(&mut self) -> Result<(), AgentError> {
+        let mut states = Vec::new();
+        let mut out = Vec::new();
+        let mut last_query = Instant::now();
+        let mut announced = !self.resume;
+        loop {
+            for order in self.link.poll() {
+                if matches!(order, Order::Finish) {
+                    return Ok(());
+                }
+            }
+            match self.arrivals.recv_timeout(IDLE_QUERY) {
+                Ok((i, bytes)) => {
+                    if self.cut.load(Ordering::Relaxed) {
+                        continue;
+                    }
+                    states.clear();
+                    if decode(self.tag, &bytes, &mut states).is_err() {
+                        self.rejected += 1;
+                        continue;
+                    }
+                    self.take(i, &mut states, &mut out)?;
+                }
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => {
+                    return Err(AgentError::Network("the network session closed".into()));
+                }
+            }
+            if self.mode == Mode::Deterministic && last_query.elapsed() >= IDLE_QUERY {
+                last_query = Instant::now();
+                self.catch_up(&mut out)?;
+            }
+            if !announced && self.streams.iter().any(|s| s.outlet.recorded() > 0) {
+                announced = true;
+                launcher_link::say(AgentLine::Resumed {
+                    step: 0,
+                    at_ns: monotonic_ns(),
+                })?;
+            }
+        }
+    }
+
+    /// Checks and forwards the states of one batch of stream `i`.
+    fn take(
+        &mut self,
+        i: usize,
+        states: &mut [StateMsg],
+        out: &mut Vec<StateMsg>,
+    ) -> Result<(), AgentError> {
+        let stream = &mut self.streams[i];
+        // The sender's realtime stamp, on this host's monotonic clock.
+        let shift = realtime_minus_monotonic_ns() + stream.offset_ns;
+        for m in states.iter_mut() {
+            m.sent_ns = (m.sent_ns as i64 - shift).max(0) as u64;
+        }
+        out.clear();
+        match self.mode {
+            Mode::Deterministic => {
+                for m in states.iter() {
+                    stream.inbox.accept(m, out)?;
+                }
+            }
+            Mode::Realtime => {
+                for m in states.iter() {
+                    let newer = stream.newest.is_none_or(|n| m.step > n);
+                    if newer && m.check().is_ok() {
+                        stream.newest = Some(m.step);
+                        out.push(*m);
+                    } else {
+                        stream.inbox.rejected += 1;
+                    }
+                }
+            }
+        }
+        forward(stream, out, self.total)
+    }
+
+    /// Deterministic: asks the journal of every stream not complete for what it has
+    /// beyond what came in (a sender that restarted, a cut that healed, a lost start).
+    fn catch_up(&mut self, out: &mut Vec<StateMsg>) -> Result<(), AgentError> {
+        for stream in self.streams.iter_mut().filter(|s| !s.complete) {
+            out.clear();
+            stream.inbox.catch_up(out)?;
+            forward(stream, out, self.total)?;
+        }
+        Ok(())
+    }
+}
+
+fn forward(stream: &mut Stream, out: &[StateMsg], total: u64) -> Result<(), AgentError> {
+    if out.is_empty() {
+        return Ok(());
+    }
+    stream.outlet.forward(out)?;
+    if out.last().is_some_and(|m| m.step >= total) {
+        stream.complete = true;
+    }
+    Ok(())
+}
+
+/// The journal of a remote agent, for its [`Inbox`].
+pub fn remote_journal(
+    session: &zenoh::Session,
+    key: String,
+    tag: u64,
+    cut: Arc<AtomicBool>,
+) -> Box<RemoteJournal> {
+    Box::new(RemoteJournal {
+        session: session.clone(),
+        key,
+        tag,
+        cut,
+        rejected: 0,
+    })
+}

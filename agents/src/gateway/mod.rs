@@ -1,0 +1,222 @@
+//! The gateway process of one host of a multi-host run: it holds the host's Zenoh
+//! session and carries every edge that crosses hosts, so that vehicles never care
+//! where their parent lives (they stay on iceoryx2).
+//!
+//! - [`plan`]: which states go out of this host and which come in.
+//! - [`outbound`]: local shared memory to the network (a thread of its own).
+//! - [`inbound`]: the network to local shared memory, journaled (the main loop).
+//! - [`journals`]: journals across hosts, to fill gaps.
+//! - [`session`]: how a session of the run is opened (the launchers use it too).
+
+mod inbound;
+mod journals;
+mod outbound;
+pub mod plan;
+pub mod session;
+
+use crate::AgentError;
+use crate::config::AgentConfig;
+use crate::inbox::Inbox;
+use crate::launcher_link::LauncherLink;
+use crate::outlet::Outlet;
+use crate::ports::{Endpoint, HANDSHAKE_TIMEOUT};
+use crate::topology::{initial_state, subscribers_on};
+use formation_runtime::scenario::Scenario;
+use formation_runtime::transport::{RunKeys, StatePublisher, content_hash, run_tag};
+use inbound::{Arrival, Inbound, Stream};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+use zenoh::Wait as _;
+
+pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
+    let Some(net) = &config.net else {
+        return Err(AgentError::Setup(
+            "a gateway needs its host and the network".into(),
+        ));
+    };
+    let Some(host) = scenario
+        .placement
+        .hosts()
+        .iter()
+        .position(|h| *h == net.host)
+    else {
+        return Err(AgentError::Setup(format!(
+            "{:?} is not a host of the scenario",
+            net.host
+        )));
+    };
+    let text = std::fs::read(&config.scenario)
+        .map_err(|e| AgentError::Setup(format!("{}: {e}", config.scenario.display())))?;
+    let tag = run_tag(&net.run, content_hash(&text));
+    let keys = RunKeys::new(&net.run).map_err(|e| AgentError::Setup(format!("run name: {e}")))?;
+    let crossings = plan::crossings(scenario, host);
+    let link = LauncherLink::connect()?;
+    let session = session::open(&session::SessionSpec {
+        listen: &net.listen,
+        connect: &net.connect,
+        config_file: net.zenoh_config.as_deref(),
+    })?;
+    let _alive = session
+        .liveliness()
+        .declare_token(keys.gateway(&net.host))
+        .wait()
+        .map_err(|e| AgentError::Network(format!("declaring the gateway's token: {e}")))?;
+    let cut = Arc::new(AtomicBool::new(false));
+
+    // In: network subscribers first, so that the other hosts' out threads see them.
+    let (tx, arrivals) = mpsc::channel::<Arrival>();
+    let mut subscribers = Vec::new();
+    for (i, &agent) in crossings.inbound.iter().enumerate() {
+        let key = keys.state(scenario.parent_id(agent));
+        let tx = tx.clone();
+        subscribers.push(
+            session
+                .declare_subscriber(key.clone())
+                .callback(move |sample| {
+                    let _ = tx.send((i, sample.payload().to_bytes().into_owned()));
+                })
+                .wait()
+                .map_err(|e| AgentError::Network(format!("subscribing to {key}: {e}")))?,
+        );
+    }
+    drop(tx);
+    // Out: this host's journals answer the other hosts' gap queries.
+    let mut queryables = Vec::new();
+    for &agent in &crossings.outbound {
+        let id = scenario.parent_id(agent);
+        queryables.push(journals::serve(
+            &session,
+            keys.journal(id),
+            config.journal_dir(),
+            id,
+            tag,
+            cut.clone(),
+        )?);
+    }
+    let shared = outbound::Shared {
+        stop: Arc::new(AtomicBool::new(false)),
+        cut: cut.clone(),
+        sent: Arc::new(AtomicU64::new(0)),
+    };
+    let (ready_tx, ready_rx) = mpsc::channel();
+    let out_thread = outbound::spawn(
+        config,
+        scenario,
+        session.clone(),
+        keys.clone(),
+        tag,
+        crossings.outbound.clone(),
+        shared.clone(),
+        ready_tx,
+    )?;
+
+    // In: this host's copies of the remote agents' state services.
+    let endpoint = Endpoint::join(config)?;
+    let mut publishers = Vec::new();
+    for &agent in &crossings.inbound {
+        publishers.push(endpoint.publisher(scenario, agent, config.mode)?);
+    }
+    if !config.resume {
+        await_local_subscribers(scenario, host, &crossings.inbound, &publishers)?;
+    }
+    ready_rx
+        .recv_timeout(HANDSHAKE_TIMEOUT + Duration::from_secs(1))
+        .map_err(|_| AgentError::Stalled("the gateway's out thread never got ready".into()))??;
+    let mut streams = Vec::new();
+    for (&agent, publisher) in crossings.inbound.iter().zip(publishers) {
+        let id = scenario.parent_id(agent).to_string();
+        let outlet = Outlet::new(&config.journal_dir(), &id, publisher)?;
+        let from = scenario.host_of(agent.into()).to_string();
+        let offset_ns = net
+            .clock_offsets
+            .iter()
+            .find(|(h, _)| *h == from)
+            .map_or(0, |(_, o)| *o);
+        let journal = inbound::remote_journal(&session, keys.journal(&id), tag, cut.clone());
+        let next = outlet.recorded();
+        let inbox = Inbox::with_source(
+            &id,
+            journal,
+            next,
+            scenario.dt,
+            initial_state(scenario, agent),
+        );
+        streams.push(Stream {
+            complete: next > scenario.steps_total,
+            outlet,
+            inbox,
+            offset_ns,
+            newest: next.checked_sub(1),
+        });
+    }
+    let mut orders = Vec::new();
+    link.ready_then_wait_for_start(&mut orders)?;
+    let mut inbound = Inbound {
+        streams,
+        arrivals,
+        link: &link,
+        mode: config.mode,
+        tag,
+        total: scenario.steps_total,
+        cut: cut.clone(),
+        resume: config.resume,
+        rejected: 0,
+    };
+    let result = inbound.run();
+    shared.stop.store(true, Ordering::Relaxed);
+    let out = out_thread.join().unwrap_or_else(|_| {
+        Err(AgentError::Setup(
+            "the gateway's out thread panicked".into(),
+        ))
+    });
+    let rejected = inbound.rejected
+        + inbound
+            .streams
+            .iter()
+            .map(|s| s.inbox.rejected)
+            .sum::<u64>();
+    eprintln!(
+        "gateway {}: {} states out, {} streams in, {rejected} samples rejected",
+        net.host,
+        shared.sent.load(Ordering::Relaxed),
+        inbound.streams.len()
+    );
+    drop(subscribers);
+    drop(queryables);
+    let _ = session.close().wait();
+    crate::cpu::mark_loop_end();
+    result.and(out)
+}
+
+/// Until every copy of a remote agent's service has its subscribers on this host.
+fn await_local_subscribers(
+    scenario: &Scenario,
+    host: usize,
+    agents: &[formation_runtime::scenario::Parent],
+    publishers: &[StatePublisher],
+) -> Result<(), AgentError> {
+    let began = Instant::now();
+    let mut nap = Duration::from_millis(1);
+    loop {
+        let waiting: Vec<&str> = agents
+            .iter()
+            .zip(publishers)
+            .filter(|(a, p)| p.subscribers() < subscribers_on(scenario, **a, host))
+            .map(|(a, _)| scenario.parent_id(*a))
+            .collect();
+        if waiting.is_empty() {
+            return Ok(());
+        }
+        if began.elapsed() > HANDSHAKE_TIMEOUT {
+            return Err(AgentError::Stalled(format!(
+                "gateway start-up not done after {HANDSHAKE_TIMEOUT:?}: no local subscribers yet \
+                 for {}",
+                waiting.join(", ")
+            )));
+        }
+        std::thread::sleep(nap);
+        nap = (nap * 3 / 2).min(Duration::from_millis(50));
+    }
+}

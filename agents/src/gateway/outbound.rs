@@ -1,0 +1,163 @@
+//! Out: a thread of the gateway that subscribes (in shared memory) to this host's
+//! agents whose states another host needs, and puts every batch it drains on the
+//! network. It never blocks on shared memory (it only reads), so the host's agents
+//! are never held up by a busy inbound side; a send stamp leaves as CLOCK_REALTIME.
+
+use crate::AgentError;
+use crate::config::{AgentConfig, Mode};
+use crate::ports::HANDSHAKE_TIMEOUT;
+use crate::topology::limits_of;
+use formation_runtime::scenario::{Parent, Scenario};
+use formation_runtime::transport::{
+    MAX_WIRE_BATCH, RunKeys, RunNamespace, StateMsg, StateSubscriber, Waiter, encode,
+    realtime_minus_monotonic_ns,
+};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc::Sender;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+use zenoh::Wait as _;
+use zenoh::qos::CongestionControl;
+
+/// Wake up at least this often (to see the stop flag).
+const POLL: Duration = Duration::from_millis(50);
+
+/// What the out thread shares with the rest of the gateway.
+#[derive(Clone)]
+pub struct Shared {
+    pub stop: Arc<AtomicBool>,
+    pub cut: Arc<AtomicBool>,
+    /// States put on the network.
+    pub sent: Arc<AtomicU64>,
+}
+
+/// Starts the out thread; it reports on `ready` once its subscriptions are connected
+/// and every stream has a subscriber on the network (or with the error that stopped it).
+pub fn spawn(
+    config: &AgentConfig,
+    scenario: &Scenario,
+    session: zenoh::Session,
+    keys: RunKeys,
+    tag: u64,
+    agents: Vec<Parent>,
+    shared: Shared,
+    ready: Sender<Result<(), AgentError>>,
+) -> Result<JoinHandle<Result<(), AgentError>>, AgentError> {
+    let (config, scenario) = (config.clone(), scenario.clone());
+    std::thread::Builder::new()
+        .name("gateway-out".into())
+        .spawn(move || {
+            let result = run(
+                &config, &scenario, &session, &keys, tag, &agents, &shared, &ready,
+            );
+            if let Err(e) = &result {
+                let _ = ready.send(Err(AgentError::Network(e.to_string())));
+            }
+            result
+        })
+        .map_err(|e| AgentError::Setup(format!("cannot start the gateway's out thread: {e}")))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run(
+    config: &AgentConfig,
+    scenario: &Scenario,
+    session: &zenoh::Session,
+    keys: &RunKeys,
+    tag: u64,
+    agents: &[Parent],
+    shared: &Shared,
+    ready: &Sender<Result<(), AgentError>>,
+) -> Result<(), AgentError> {
+    // iceoryx2 ports stay in the thread that made them: a node of its own.
+    let ns = RunNamespace::new(&config.run)?;
+    let node = ns.create_node(&format!("{}-out", config.id))?;
+    let mut subs = Vec::with_capacity(agents.len());
+    let mut pubs = Vec::with_capacity(agents.len());
+    let congestion = match config.mode {
+        Mode::Deterministic => CongestionControl::Block,
+        Mode::Realtime => CongestionControl::Drop,
+    };
+    for &agent in agents {
+        let id = scenario.parent_id(agent);
+        subs.push(StateSubscriber::open(
+            &node,
+            id,
+            &limits_of(scenario, agent, config.mode),
+        )?);
+        let key = keys.state(id);
+        pubs.push(
+            session
+                .declare_publisher(key.clone())
+                .congestion_control(congestion)
+                .express(true)
+                .wait()
+                .map_err(|e| AgentError::Network(format!("publishing on {key}: {e}")))?,
+        );
+    }
+    if !config.resume {
+        handshake(&subs, &pubs)?;
+    }
+    let _ = ready.send(Ok(()));
+    let waiter = Waiter::new()?;
+    let refs: Vec<&StateSubscriber> = subs.iter().collect();
+    let mut batch: Vec<StateMsg> = Vec::new();
+    while !shared.stop.load(Ordering::Relaxed) {
+        waiter.wait(&refs, POLL)?;
+        for (sub, publisher) in subs.iter().zip(&pubs) {
+            batch.clear();
+            sub.drain(|m| batch.push(*m))?;
+            // A partition (`cut`): what is drained is dropped; receivers fill the gap
+            // from the journal once the cut heals (deterministic) or coast (realtime).
+            if batch.is_empty() || shared.cut.load(Ordering::Relaxed) {
+                continue;
+            }
+            let shift = realtime_minus_monotonic_ns();
+            for m in &mut batch {
+                m.sent_ns = (m.sent_ns as i64 + shift).max(0) as u64;
+            }
+            for chunk in batch.chunks(MAX_WIRE_BATCH) {
+                publisher.put(encode(tag, chunk)).wait().map_err(|e| {
+                    AgentError::Network(format!("put on {}: {e}", publisher.key_expr()))
+                })?;
+            }
+            shared.sent.fetch_add(batch.len() as u64, Ordering::Relaxed);
+        }
+    }
+    Ok(())
+}
+
+/// Until every local stream is subscribed and every network stream has a
+/// subscriber (states put before would be lost, and then fetched again from the
+/// journal: correct, but slow).
+fn handshake(
+    subs: &[StateSubscriber],
+    pubs: &[zenoh::pubsub::Publisher<'static>],
+) -> Result<(), AgentError> {
+    let began = Instant::now();
+    let mut nap = Duration::from_millis(1);
+    loop {
+        let mut connected = 0;
+        for s in subs {
+            connected += usize::from(s.connect()?);
+        }
+        let matched = pubs
+            .iter()
+            .filter(|p| p.matching_status().wait().is_ok_and(|m| m.matching()))
+            .count();
+        if connected == subs.len() && matched == pubs.len() {
+            return Ok(());
+        }
+        if began.elapsed() > HANDSHAKE_TIMEOUT {
+            return Err(AgentError::Stalled(format!(
+                "gateway start-up not done after {HANDSHAKE_TIMEOUT:?}: {connected} of {} local \
+                 streams connected, {matched} of {} network streams with a receiver",
+                subs.len(),
+                pubs.len()
+            )));
+        }
+        std::thread::sleep(nap);
+        nap = (nap * 3 / 2).min(Duration::from_millis(50));
+    }
+}

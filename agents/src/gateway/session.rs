@@ -1,0 +1,62 @@
+//! Opening a Zenoh session of a multi-host run (the gateways' and the launchers').
+//!
+//! Peer mode; multicast scouting off unless a configuration file says otherwise, so
+//! that a run reaches exactly the endpoints it is given; the flags' endpoints override
+//! the file's. Peers learn of each other by gossip through the endpoints they connect
+//! to, and connect directly (since Zenoh 1.9 peers do not relay for other peers).
+
+use crate::AgentError;
+use std::path::Path;
+use zenoh::Wait as _;
+
+/// Where a session listens and what it connects to.
+#[derive(Debug, Clone, Default)]
+pub struct SessionSpec<'a> {
+    pub listen: &'a [String],
+    pub connect: &'a [String],
+    /// A Zenoh JSON5 configuration (TLS, routers, anything Zenoh offers).
+    pub config_file: Option<&'a Path>,
+}
+
+/// The Zenoh configuration of `spec` (checked, not opened).
+pub fn config(spec: &SessionSpec) -> Result<zenoh::Config, AgentError> {
+    let mut config = match spec.config_file {
+        Some(path) => zenoh::Config::from_file(path).map_err(|e| {
+            AgentError::Network(format!(
+                "{}: not a Zenoh configuration: {e}",
+                path.display()
+            ))
+        })?,
+        None => {
+            let mut c = zenoh::Config::default();
+            set(&mut c, "mode", "\"peer\"")?;
+            set(&mut c, "scouting/multicast/enabled", "false")?;
+            c
+        }
+    };
+    let list = |v: &[String]| serde_json::to_string(v).unwrap_or_else(|_| "[]".into());
+    if !spec.listen.is_empty() {
+        set(&mut config, "listen/endpoints", &list(spec.listen))?;
+    }
+    if !spec.connect.is_empty() {
+        set(&mut config, "connect/endpoints", &list(spec.connect))?;
+    }
+    Ok(config)
+}
+
+fn set(config: &mut zenoh::Config, key: &str, value: &str) -> Result<(), AgentError> {
+    config
+        .insert_json5(key, value)
+        .map_err(|e| AgentError::Network(format!("zenoh configuration {key} = {value}: {e}")))
+}
+
+/// Opens the session.
+pub fn open(spec: &SessionSpec) -> Result<zenoh::Session, AgentError> {
+    let config = config(spec)?;
+    zenoh::open(config).wait().map_err(|e| {
+        AgentError::Network(format!(
+            "opening a zenoh session (listen {:?}, connect {:?}): {e}",
+            spec.listen, spec.connect
+        ))
+    })
+}
