@@ -64,4 +64,18 @@ impl Outlet {
         }
         Ok(())
     }
+
+    /// Realtime gateway: publishes at once, keeping the send stamps; journaled later,
+    /// in order, with [`Outlet::record`] (a lossy stream may have gaps to fill first).
+    pub fn forward_live(&mut self, batch: &[StateMsg]) -> Result<(), AgentError> {
+        for chunk in batch.chunks(self.publisher.max_batch()) {
+            self.publisher.forward(chunk)?;
+        }
+        Ok(())
+    }
+
+    /// Journals `batch` without publishing it (it must continue the journal).
+    pub fn record(&mut self, batch: &[StateMsg]) -> Result<(), AgentError> {
+        Ok(self.journal.append(batch)?)
+    }
 }

@@ -23,6 +23,17 @@ impl Exit {
         }
     }
 
+    /// The exit of a documented code (another host's verdict); anything else is a
+    /// runtime failure.
+    pub fn from_code(code: i32) -> Exit {
+        match code {
+            0 => Exit::Passed,
+            1 => Exit::ToleranceNotMet,
+            2 => Exit::BadInput,
+            _ => Exit::RuntimeFailure,
+        }
+    }
+
     /// The exit code for a command that failed with `error`: bad input (a scenario
     /// or argument error, an output folder that cannot be used, a run too large for
     /// the memory it may use) is 2, anything else 3.

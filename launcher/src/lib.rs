@@ -7,6 +7,7 @@ pub mod bench;
 pub mod cli;
 pub mod commands;
 pub mod exit;
+pub mod hosts;
 pub mod launch;
 pub mod out_dir;
 pub mod summary;

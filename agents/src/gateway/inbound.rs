@@ -28,6 +28,10 @@ pub struct Stream {
     pub offset_ns: i64,
     /// Realtime: the newest step forwarded.
     pub newest: Option<u64>,
+    /// Realtime: states forwarded but not journaled yet (a gap before them).
+    pub unrecorded: Vec<StateMsg>,
+    /// Realtime: the sender's journal, to fill the mirror journal's gaps.
+    pub remote: Box<RemoteJournal>,
     /// The last step of the run has come in.
     pub complete: bool,
 }
@@ -78,9 +82,16 @@ impl Inbound<'_> {
                     return Err(AgentError::Network("the network session closed".into()));
                 }
             }
-            if self.mode == Mode::Deterministic && last_query.elapsed() >= IDLE_QUERY {
+            if last_query.elapsed() >= IDLE_QUERY {
                 last_query = Instant::now();
-                self.catch_up(&mut out)?;
+                match self.mode {
+                    Mode::Deterministic => self.catch_up(&mut out)?,
+                    Mode::Realtime => {
+                        for stream in &mut self.streams {
+                            record_realtime(stream, true)?;
+                        }
+                    }
+                }
             }
             if !announced && self.streams.iter().any(|s| s.outlet.recorded() > 0) {
                 announced = true;
@@ -122,6 +133,14 @@ impl Inbound<'_> {
                         stream.inbox.rejected += 1;
                     }
                 }
+                if out.is_empty() {
+                    return Ok(());
+                }
+                // Live first; the journal (read by this host's monitor for what it
+                // missed) follows in order.
+                stream.outlet.forward_live(out)?;
+                stream.unrecorded.extend_from_slice(out);
+                return record_realtime(stream, false);
             }
         }
         forward(stream, out, self.total)
@@ -148,6 +167,43 @@ fn forward(stream: &mut Stream, out: &[StateMsg], total: u64) -> Result<(), Agen
         stream.complete = true;
     }
     Ok(())
+}
+
+/// Realtime: journals the forwarded states that continue the mirror journal; with
+/// `fill`, first asks the sender's journal for the states the stream lost.
+fn record_realtime(stream: &mut Stream, fill: bool) -> Result<(), AgentError> {
+    use crate::inbox::GapSource as _;
+    loop {
+        let len = stream.outlet.recorded();
+        stream.unrecorded.retain(|m| m.step >= len);
+        let Some(first) = stream.unrecorded.first().map(|m| m.step) else {
+            return Ok(());
+        };
+        if first == len {
+            let run = stream
+                .unrecorded
+                .iter()
+                .enumerate()
+                .take_while(|(i, m)| m.step == len + *i as u64)
+                .count();
+            let batch: Vec<StateMsg> = stream.unrecorded.drain(..run).collect();
+            stream.outlet.record(&batch)?;
+            continue;
+        }
+        if !fill {
+            return Ok(());
+        }
+        let missing = stream.remote.read(len, (first - len) as usize)?;
+        let usable = missing
+            .iter()
+            .enumerate()
+            .take_while(|(i, m)| m.step == len + *i as u64 && m.step < first)
+            .count();
+        if usable == 0 {
+            return Ok(()); // not there yet: later
+        }
+        stream.outlet.record(&missing[..usable])?;
+    }
 }
 
 /// The journal of a remote agent, for its [`Inbox`].

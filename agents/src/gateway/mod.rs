@@ -149,6 +149,8 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             inbox,
             offset_ns,
             newest: next.checked_sub(1),
+            unrecorded: Vec::new(),
+            remote: inbound::remote_journal(&session, keys.journal(&id), tag, cut.clone()),
         });
     }
     let mut orders = Vec::new();

@@ -58,11 +58,51 @@ pub struct LaunchArgs {
     /// Test only: make an agent publish one malformed sample, ID=KIND@STEP.
     #[arg(long, hide = true)]
     pub misbehave: Vec<String>,
+    /// Multi-host: run only this host's agents (one such launch per machine).
+    #[arg(long, value_name = "NAME")]
+    pub host: Option<String>,
+    /// Multi-host: a Zenoh endpoint to listen on, e.g. tcp/10.0.0.2:7447 (repeatable).
+    #[arg(long, value_name = "ENDPOINT")]
+    pub listen: Vec<String>,
+    /// Multi-host: a Zenoh endpoint of another host to connect to (repeatable).
+    #[arg(long, value_name = "ENDPOINT")]
+    pub connect: Vec<String>,
+    /// Multi-host: a Zenoh JSON5 configuration (TLS, routers, ...); the flags override it.
+    #[arg(long, value_name = "FILE")]
+    pub zenoh_config: Option<PathBuf>,
+    /// Multi-host: the run's name on the network (default: the scenario's name).
+    #[arg(long, value_name = "NAME")]
+    pub run: Option<String>,
+    /// Multi-host: how long to wait for every host to join, in seconds.
+    #[arg(long, value_name = "S", default_value_t = 30.0)]
+    pub join_timeout: f64,
+    /// Internal: the one-command multi-host launcher that started this host's; this
+    /// launcher ends its part of the run (SIGTERM) if that one dies.
+    #[arg(long, hide = true, value_name = "PID")]
+    pub with_parent: Option<u32>,
+}
+
+impl LaunchArgs {
+    /// Whether any of the multi-host flags was given.
+    fn net_flags(&self) -> bool {
+        self.host.is_some()
+            || !self.listen.is_empty()
+            || !self.connect.is_empty()
+            || self.zenoh_config.is_some()
+            || self.run.is_some()
+    }
 }
 
 pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     // From here on every signal that would end the launcher ends the run cleanly.
     interrupt::install();
+    if let Some(parent) = args.with_parent {
+        let _ = rustix::process::set_parent_process_death_signal(Some(
+            rustix::process::Signal::TERM,
+        ));
+        let now = rustix::process::getppid().map_or(0, |p| p.as_raw_nonzero().get() as u32);
+        anyhow::ensure!(now == parent, "the launcher that started this host (pid {parent}) is gone");
+    }
     if !(args.speed.is_finite() && args.speed > 0.0) {
         return Err(BadInput(format!(
             "--speed must be a positive number, got {}",
@@ -73,25 +113,67 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     // The text is kept: the agents read the copy of exactly what was validated.
     let text = scenario::read_text(&args.scenario)?;
     let s = scenario::parse(&text, &args.scenario)?;
-    if s.placement.is_explicit() {
-        let why = "multi-host scenarios need the multi-host launcher, not built yet";
-        return Err(BadInput(format!("{}: {why}", args.scenario.display())).into());
+    let file = args.scenario.display();
+    if !s.is_multi_host() {
+        if args.net_flags() {
+            return Err(BadInput(format!(
+                "{file}: --host, --listen, --connect, --zenoh-config and --run are for \
+                 scenarios whose agents name more than one host"
+            ))
+            .into());
+        }
+        return launch_here(args, &s, &text, None);
     }
+    if s.supervision.on_crash == scenario::OnCrash::Reparent {
+        return Err(BadInput(format!(
+            "{file}: supervision.on_crash = \"reparent\" is not supported across hosts \
+             (use \"restart\" or \"abort\")"
+        ))
+        .into());
+    }
+    match &args.host {
+        None if args.net_flags() => Err(BadInput(format!(
+            "{file}: --listen, --connect, --zenoh-config and --run need --host NAME \
+             (without --host, every host runs on this machine)"
+        ))
+        .into()),
+        None => crate::hosts::local::run(args, &s),
+        Some(host) => {
+            let here = crate::hosts::per_host::join(args, &s, &text, host)?;
+            launch_here(args, &s, &text, Some(here))
+        }
+    }
+}
+
+/// Runs the agents of this machine: every agent of a single-host scenario, or one
+/// host's (with its gateway) of a multi-host one.
+fn launch_here(
+    args: &LaunchArgs,
+    s: &Scenario,
+    text: &str,
+    mut here: Option<crate::hosts::per_host::HostRun>,
+) -> anyhow::Result<Exit> {
     let mut cli_faults: Vec<Fault> = Vec::new();
     for spec in &args.kill {
-        cli_faults.push(faults::parse_kill(spec, &s)?);
+        cli_faults.push(faults::parse_kill(spec, s)?);
     }
     for spec in &args.stop {
-        cli_faults.push(faults::parse_stop(spec, &s)?);
+        cli_faults.push(faults::parse_stop(spec, s)?);
     }
     if let Some(n) = args.chaos {
-        cli_faults.extend(faults::chaos(n, args.seed, &s));
+        cli_faults.extend(faults::chaos(n, args.seed, s));
     }
-    let plan = faults::plan(&s, cli_faults);
-    let agents = agent_specs(&s, &args.misbehave)?;
+    let mut plan = faults::plan(s, cli_faults);
+    let mut agents = agent_specs(s, &args.misbehave)?;
+    if let Some(h) = &here {
+        // This host's agents and faults only, and its gateway.
+        agents.retain(|a| h.hosts_agent(s, &a.id));
+        agents.push(h.gateway_spec());
+        plan.retain(|f| h.hosts_agent(s, &f.target) || f.target == h.gateway_id());
+    }
     // The monitor will hold the whole trajectory: refuse a run it cannot hold.
     let realtime = args.mode == ModeArg::Realtime;
-    memory::ensure_fits(&s, Holder::Monitor { realtime })?;
+    memory::ensure_fits(s, Holder::Monitor { realtime })?;
     // What dead runs left behind goes first (never a live run's); an entry it must
     // leave alone is reported and does not stop the launch.
     for line in clean_dead_runs(false).report_skipped() {
@@ -113,7 +195,7 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         let _ = cleanup(&ns, claim);
         return Err(e.into());
     }
-    if let Err(e) = write_run_file(&dir, &ns) {
+    if let Err(e) = write_run_file(&dir, &ns, here.as_ref()) {
         let _ = cleanup(&ns, claim);
         return Err(e);
     }
@@ -124,6 +206,7 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         speed: args.speed,
         out: dir.clone(),
         logs,
+        net: here.as_ref().map(crate::hosts::per_host::HostRun::gateway_net),
     };
     let mut progress = Progress::new();
     if !plan.is_empty() {
@@ -131,7 +214,11 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         progress.phase(&format!("faults planned: {}", list.join(", ")));
     }
     let mut alone = crate::launch::coordinator::Alone::default();
-    let (outcome, record) = supervise(&run, &s, &ns, &agents, plan, &mut progress, &mut alone);
+    let coordinator: &mut dyn crate::launch::coordinator::Coordinator = match &mut here {
+        Some(h) => &mut h.control,
+        None => &mut alone,
+    };
+    let (outcome, record) = supervise(&run, s, &ns, &agents, plan, &mut progress, coordinator);
     let cleaned = cleanup(&ns, claim);
     let _ = std::fs::remove_dir_all(dir.join("journal"));
     if let Err(gone) = out.still_there() {
@@ -147,29 +234,68 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     }
     write_json(&dir.join("supervision.json"), &record)?;
     let outcome = match (outcome, cleaned) {
-        (Err(run), Err(clean)) => {
-            return Err(run.context(format!("and cleaning up failed too: {clean:#}")));
-        }
-        (outcome, cleaned) => {
-            cleaned?;
-            outcome?
-        }
+        (Err(run), Err(clean)) => Err(run.context(format!("and cleaning up failed too: {clean:#}"))),
+        (outcome, cleaned) => cleaned.and(outcome),
     };
-    interrupted()?;
-    let report = patch_report(&dir, &record)?;
+    let outcome = match (outcome.and_then(|o| interrupted().map(|()| o)), here) {
+        (Ok(o), h) => (o, h),
+        (Err(e), Some(mut h)) => {
+            // Everyone else stops too.
+            h.control.declare_abort();
+            h.close();
+            return Err(e);
+        }
+        (Err(e), None) => return Err(e),
+    };
+    let (outcome, here) = outcome;
     write_timing_file(&dir, &outcome, agents.len())?;
+    let described = match &here {
+        Some(h) => format!("host {}: {} processes", h.host, agents.len()),
+        None => format!(
+            "{} processes ({} vehicles, reference, monitor)",
+            agents.len(),
+            s.vehicles.len()
+        ),
+    };
     say!(
-        "{} processes ({} vehicles, reference, monitor) ready in {:.2} s, ran in {:.2} s ({})",
-        agents.len(),
-        s.vehicles.len(),
+        "{described} ready in {:.2} s, ran in {:.2} s ({})",
         outcome.startup.as_secs_f64(),
         outcome.run.as_secs_f64(),
-        report.mode
+        args.mode.mode().name()
     );
     print_faults(&record);
+    let monitor_here = agents.iter().any(|a| a.role == Role::Monitor);
+    if !monitor_here {
+        // The verdict is the monitor's host's.
+        let Some(h) = here else {
+            anyhow::bail!("no monitor in this run");
+        };
+        let verdict = h.control.await_verdict(crate::hosts::per_host::VERDICT_TIMEOUT);
+        h.close();
+        let code = verdict.map_err(|why| anyhow::anyhow!("{why}"))?;
+        say!("verdict of the monitor's host: exit {code}");
+        return Ok(Exit::from_code(code));
+    }
+    let report = match patch_report(&dir, &record) {
+        Ok(r) => r,
+        Err(e) => {
+            if let Some(mut h) = here {
+                h.control.declare_abort();
+                h.close();
+            }
+            return Err(e);
+        }
+    };
     say!("{}", summary::render(&report, &dir));
+    let exit = Exit::from_passed(report.passed);
+    if let Some(mut h) = here {
+        h.control.declare_verdict(exit as i32);
+        h.control
+            .await_others_leaving(crate::hosts::per_host::VERDICT_TIMEOUT);
+        h.close();
+    }
     interrupted()?;
-    Ok(Exit::from_passed(report.passed))
+    Ok(exit)
 }
 
 /// The reference, every vehicle in file order, and the monitor.
@@ -263,13 +389,22 @@ fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> 
 
 /// `run.json`: the run's iceoryx2 namespace, so that tools and tests can check that
 /// nothing of it remains.
-fn write_run_file(dir: &Path, ns: &RunNamespace) -> anyhow::Result<()> {
-    let info = serde_json::json!({
+fn write_run_file(
+    dir: &Path,
+    ns: &RunNamespace,
+    here: Option<&crate::hosts::per_host::HostRun>,
+) -> anyhow::Result<()> {
+    let mut info = serde_json::json!({
         "run_id": ns.id(),
         "shm_prefix": Path::new(formation_runtime::transport::SHM_DIR).join(ns.prefix()),
         "iceoryx2_root": ns.root(),
         "launcher_pid": std::process::id(),
     });
+    if let Some(h) = here {
+        info["host"] = serde_json::json!(h.host);
+        info["network_run"] = serde_json::json!(h.net_run);
+        info["clocks"] = serde_json::to_value(&h.control.clocks)?;
+    }
     write_json(&dir.join("run.json"), &info)
 }
 

@@ -3,7 +3,7 @@
 
 use crate::exit::BadInput;
 use formation_runtime::rng::SplitMix64;
-use formation_runtime::scenario::{Fault, FaultAction, MONITOR, Scenario};
+use formation_runtime::scenario::{Fault, FaultAction, GATEWAY_PREFIX, MONITOR, Scenario};
 
 /// `v3@2.0` (kill at t = 2.0).
 pub fn parse_kill(spec: &str, s: &Scenario) -> Result<Fault, BadInput> {
@@ -63,12 +63,22 @@ fn number(text: &str, spec: &str, flag: &str) -> Result<f64, BadInput> {
 }
 
 fn checked(f: Fault, s: &Scenario, spec: &str) -> Result<Fault, BadInput> {
+    let gateway = f
+        .target
+        .strip_prefix(GATEWAY_PREFIX)
+        .is_some_and(|h| s.is_multi_host() && s.placement.hosts().iter().any(|x| x == h));
     let known = f.target == "reference"
         || f.target == MONITOR
+        || gateway
         || s.vehicles.iter().any(|v| v.id == f.target);
     if !known {
+        let gateways = if s.is_multi_host() {
+            ", a gateway (gateway-<host>)"
+        } else {
+            ""
+        };
         return Err(BadInput(format!(
-            "{spec}: {:?} is not \"reference\", \"monitor\" or a vehicle of {}",
+            "{spec}: {:?} is not \"reference\", \"monitor\"{gateways} or a vehicle of {}",
             f.target, s.name
         )));
     }

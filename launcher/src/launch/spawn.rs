@@ -33,6 +33,8 @@ pub struct RunSpec {
     pub speed: f64,
     pub out: PathBuf,
     pub logs: PathBuf,
+    /// A multi-host run: what the host's gateway is told of the network.
+    pub net: Option<formation_agents::NetConfig>,
 }
 
 /// A started agent: its pid and its ends of the control pipes.
@@ -76,6 +78,21 @@ pub fn spawn(
     }
     if agent.startup_delay_ms > 0 {
         command.args(["--startup-delay-ms", &agent.startup_delay_ms.to_string()]);
+    }
+    if let (Some(net), Role::Gateway) = (&run.net, agent.role) {
+        command.args(["--host", &net.host, "--net-run", &net.run]);
+        for e in &net.connect {
+            command.args(["--zenoh-connect", e]);
+        }
+        for e in &net.listen {
+            command.args(["--zenoh-listen", e]);
+        }
+        if let Some(file) = &net.zenoh_config {
+            command.arg("--zenoh-config").arg(file);
+        }
+        for (host, ns) in &net.clock_offsets {
+            command.args(["--clock-offset", &format!("{host}={ns}")]);
+        }
     }
     let mut child = command
         .args([

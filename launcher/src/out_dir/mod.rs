@@ -11,16 +11,7 @@ pub fn resolve(dir: Option<&Path>, scenario_name: &str) -> PathBuf {
             let secs = SystemTime::now()
                 .duration_since(UNIX_EPOCH)
                 .map_or(0, |d| d.as_secs());
-            let safe: String = scenario_name
-                .chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                        c
-                    } else {
-                        '_'
-                    }
-                })
-                .collect();
+            let safe = safe_name(scenario_name);
             PathBuf::from("runs").join(format!("{safe}-{secs}-{}", std::process::id()))
         }
     }
@@ -30,3 +21,18 @@ mod claim;
 mod known;
 
 pub use claim::{MARKER, OutDir, OutDirError};
+
+/// A scenario's name with every character but `[A-Za-z0-9_-]` made `_` (at most 40).
+pub fn safe_name(scenario_name: &str) -> String {
+    scenario_name
+        .chars()
+        .take(40)
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,375 @@
+//! The control plane of a multi-host run, between the hosts' launchers: one Zenoh
+//! session per launcher, and the run's state as liveliness tokens (see
+//! `formation_runtime::transport::RunKeys`), which late joiners see (history) and
+//! which vanish with their session, so that a lost host is noticed by everyone.
+//!
+//! Join: every launcher declares `host/<name>/<scenario hash>`; the run goes on when
+//! every host of the scenario has joined with the same hash. Start: each host says
+//! `ready/<name>` when its agents are; the reference's host then declares
+//! `start/<CLOCK_REALTIME ns>`. End: the monitor's host declares `released` when the
+//! record is complete and `verdict/<exit code>` when the report is judged.
+
+use crate::launch::coordinator::Coordinator;
+use formation_runtime::transport::{RunKeys, Token, realtime_minus_monotonic_ns, realtime_ns};
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+use zenoh::Wait as _;
+use zenoh::sample::SampleKind;
+
+/// Realtime across hosts: how far ahead of "all ready" the start instant is set.
+pub const NET_START_MARGIN: Duration = Duration::from_millis(300);
+
+/// What this launcher has seen of the run.
+#[derive(Debug, Default, Clone)]
+pub struct Seen {
+    /// Live hosts and the hash of their scenario.
+    pub hosts: BTreeMap<String, u64>,
+    /// Hosts that joined and have since vanished.
+    pub lost: BTreeSet<String>,
+    pub ready: BTreeSet<String>,
+    pub start: Option<u64>,
+    pub released: bool,
+    pub verdict: Option<i32>,
+    pub aborted: BTreeSet<String>,
+}
+
+/// Why a host could not join.
+#[derive(Debug, thiserror::Error)]
+pub enum JoinError {
+    #[error("host {host} runs another scenario (its hash {theirs:016x}, this one's {ours:016x})")]
+    OtherScenario { host: String, theirs: u64, ours: u64 },
+    #[error("hosts {} did not join within {waited:?}", missing.join(", "))]
+    Missing {
+        missing: Vec<String>,
+        waited: Duration,
+    },
+    #[error("another launcher already runs host {0} in this run")]
+    Duplicate(String),
+    #[error("{0}")]
+    Network(String),
+}
+
+pub struct Control {
+    pub session: zenoh::Session,
+    keys: RunKeys,
+    host: String,
+    /// The hosts of the scenario; the first is the reference's.
+    hosts: Vec<String>,
+    monitor_host: String,
+    seen: Arc<Mutex<Seen>>,
+    tokens: Vec<zenoh::liveliness::LivelinessToken>,
+    _watch: zenoh::pubsub::Subscriber<()>,
+    _clock: zenoh::query::Queryable<()>,
+    /// CLOCK_REALTIME of each other host minus this one's (ns) and the round trip.
+    pub clocks: Vec<ClockSample>,
+    complete: bool,
+    said_ready: bool,
+}
+
+/// A clock offset measured at join.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ClockSample {
+    pub host: String,
+    pub clock_offset_ns: i64,
+    pub round_trip_ns: u64,
+}
+
+fn net(what: &str, e: impl std::fmt::Display) -> JoinError {
+    JoinError::Network(format!("{what}: {e}"))
+}
+
+impl Control {
+    /// Opens the session, declares this host, and watches the run's tokens.
+    pub fn open(
+        session: zenoh::Session,
+        keys: RunKeys,
+        host: &str,
+        hosts: Vec<String>,
+        monitor_host: &str,
+        scenario_hash: u64,
+    ) -> Result<Control, JoinError> {
+        let seen = Arc::new(Mutex::new(Seen::default()));
+        let watch = {
+            let (seen, keys) = (seen.clone(), keys.clone());
+            session
+                .liveliness()
+                .declare_subscriber(keys.all())
+                .history(true)
+                .callback(move |sample| {
+                    let Some(token) = keys.parse(sample.key_expr().as_str()) else {
+                        return;
+                    };
+                    let live = sample.kind() == SampleKind::Put;
+                    note(&mut lock(&seen), token, live);
+                })
+                .wait()
+                .map_err(|e| net("watching the run's hosts", e))?
+        };
+        let clock = session
+            .declare_queryable(keys.clock(host))
+            .callback(|query| {
+                let now = realtime_ns().to_le_bytes().to_vec();
+                let _ = query.reply(query.key_expr().clone(), now).wait();
+            })
+            .wait()
+            .map_err(|e| net("declaring the clock", e))?;
+        let mut control = Control {
+            session,
+            keys,
+            host: host.to_owned(),
+            hosts,
+            monitor_host: monitor_host.to_owned(),
+            seen,
+            tokens: Vec::new(),
+            _watch: watch,
+            _clock: clock,
+            clocks: Vec::new(),
+            complete: false,
+            said_ready: false,
+        };
+        if lock(&control.seen).hosts.contains_key(host) {
+            return Err(JoinError::Duplicate(host.to_owned()));
+        }
+        let key = control.keys.host(host, scenario_hash);
+        control.declare(&key)?;
+        Ok(control)
+    }
+
+    fn declare(&mut self, key: &str) -> Result<(), JoinError> {
+        let token = self
+            .session
+            .liveliness()
+            .declare_token(key.to_owned())
+            .wait()
+            .map_err(|e| net(key, e))?;
+        self.tokens.push(token);
+        Ok(())
+    }
+
+    pub fn seen(&self) -> Seen {
+        lock(&self.seen).clone()
+    }
+
+    /// Waits until every host has joined with the same scenario.
+    pub fn await_hosts(&self, hash: u64, timeout: Duration) -> Result<(), JoinError> {
+        let began = Instant::now();
+        loop {
+            let seen = self.seen();
+            if let Some((host, &theirs)) = seen.hosts.iter().find(|(_, h)| **h != hash) {
+                return Err(JoinError::OtherScenario {
+                    host: host.clone(),
+                    theirs,
+                    ours: hash,
+                });
+            }
+            let missing: Vec<String> = self
+                .hosts
+                .iter()
+                .filter(|h| !seen.hosts.contains_key(*h))
+                .cloned()
+                .collect();
+            if missing.is_empty() {
+                return Ok(());
+            }
+            if began.elapsed() >= timeout {
+                return Err(JoinError::Missing {
+                    missing,
+                    waited: timeout,
+                });
+            }
+            if crate::launch::interrupt::received().is_some() {
+                return Err(JoinError::Network("interrupted while joining".into()));
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    /// Measures every other host's clock against this one's (the best of a few
+    /// NTP-style exchanges: the offset of the one with the shortest round trip).
+    pub fn measure_clocks(&mut self) {
+        const EXCHANGES: usize = 8;
+        for other in self.hosts.iter().filter(|h| **h != self.host) {
+            let mut best: Option<ClockSample> = None;
+            for _ in 0..EXCHANGES {
+                let t1 = realtime_ns();
+                let Ok(replies) = self
+                    .session
+                    .get(self.keys.clock(other))
+                    .timeout(Duration::from_secs(2))
+                    .wait()
+                else {
+                    continue;
+                };
+                let Ok(reply) = replies.recv() else { continue };
+                let t4 = realtime_ns();
+                let Some(theirs) = reply.result().ok().and_then(|s| {
+                    let b = s.payload().to_bytes();
+                    Some(u64::from_le_bytes(b.get(..8)?.try_into().ok()?))
+                }) else {
+                    continue;
+                };
+                let round_trip_ns = t4.saturating_sub(t1);
+                let clock_offset_ns = theirs as i64 - (t1 / 2 + t4 / 2) as i64;
+                if best.as_ref().is_none_or(|b| round_trip_ns < b.round_trip_ns) {
+                    best = Some(ClockSample {
+                        host: other.clone(),
+                        clock_offset_ns,
+                        round_trip_ns,
+                    });
+                }
+            }
+            self.clocks.extend(best);
+        }
+    }
+
+    fn offset_to(&self, host: &str) -> i64 {
+        self.clocks
+            .iter()
+            .find(|c| c.host == host)
+            .map_or(0, |c| c.clock_offset_ns)
+    }
+
+    /// This host's verdict for everyone (the monitor's host).
+    pub fn declare_verdict(&mut self, code: i32) {
+        let key = self.keys.verdict(code);
+        let _ = self.declare(&key);
+    }
+
+    /// This host gives up: everyone else stops too.
+    pub fn declare_abort(&mut self) {
+        let key = self.keys.abort(&self.host);
+        let _ = self.declare(&key);
+    }
+
+    /// Waits for the verdict of the monitor's host (or trouble, or `timeout`).
+    pub fn await_verdict(&self, timeout: Duration) -> Result<i32, String> {
+        let began = Instant::now();
+        loop {
+            if let Some(code) = self.seen().verdict {
+                return Ok(code);
+            }
+            if let Some(why) = self.trouble() {
+                return Err(why);
+            }
+            if began.elapsed() >= timeout {
+                return Err(format!(
+                    "no verdict from host {} within {timeout:?}",
+                    self.monitor_host
+                ));
+            }
+            if let Some(signal) = crate::launch::interrupt::received() {
+                return Err(format!(
+                    "interrupted by {}",
+                    crate::launch::interrupt::name(signal)
+                ));
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    /// After the verdict: until the other hosts have left (they have read it), or `timeout`.
+    pub fn await_others_leaving(&self, timeout: Duration) {
+        let began = Instant::now();
+        while began.elapsed() < timeout {
+            let seen = self.seen();
+            if seen.hosts.keys().all(|h| *h == self.host) {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    pub fn close(self) {
+        drop(self.tokens);
+        let _ = self.session.close().wait();
+    }
+}
+
+impl Coordinator for Control {
+    fn start(&mut self, locally_ready: bool, margin: Duration) -> anyhow::Result<Option<u64>> {
+        if locally_ready && !self.said_ready {
+            self.said_ready = true;
+            let key = self.keys.ready(&self.host);
+            self.declare(&key)?;
+        }
+        let seen = self.seen();
+        let leader = self.hosts[0].clone();
+        if self.host == leader && seen.start.is_none() {
+            let all = self.hosts.iter().all(|h| seen.ready.contains(h));
+            if all {
+                let margin = if margin.is_zero() {
+                    Duration::ZERO
+                } else {
+                    margin.max(NET_START_MARGIN)
+                };
+                let at = realtime_ns() + margin.as_nanos() as u64;
+                let key = self.keys.start(at);
+                self.declare(&key)?;
+            }
+        }
+        // The start instant is on the reference host's clock: on this host's it is
+        // that minus the offset, and on this host's CLOCK_MONOTONIC that minus
+        // (realtime - monotonic).
+        Ok(seen.start.map(|at| {
+            let local = at as i64 - self.offset_to(&leader) - realtime_minus_monotonic_ns();
+            local.max(0) as u64
+        }))
+    }
+
+    fn record_complete(&mut self) {
+        if !self.complete {
+            self.complete = true;
+            let key = self.keys.released();
+            let _ = self.declare(&key);
+        }
+    }
+
+    fn released(&self) -> bool {
+        self.complete || self.seen().released
+    }
+
+    fn trouble(&self) -> Option<String> {
+        let seen = self.seen();
+        if let Some(host) = seen.aborted.iter().find(|h| **h != self.host) {
+            return Some(format!("host {host} gave up the run"));
+        }
+        // A host that leaves after the verdict has done its part.
+        if seen.verdict.is_none() {
+            if let Some(host) = seen.lost.iter().next() {
+                return Some(format!("lost host {host} (its launcher is gone)"));
+            }
+        }
+        None
+    }
+}
+
+fn lock(seen: &Mutex<Seen>) -> MutexGuard<'_, Seen> {
+    seen.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+fn note(seen: &mut Seen, token: Token, live: bool) {
+    match token {
+        Token::Host {
+            host,
+            scenario_hash,
+        } => {
+            if live {
+                seen.lost.remove(&host);
+                seen.hosts.insert(host, scenario_hash);
+            } else if seen.hosts.remove(&host).is_some() {
+                seen.lost.insert(host);
+            }
+        }
+        Token::Ready(host) if live => {
+            seen.ready.insert(host);
+        }
+        Token::Start(at) if live => seen.start = Some(at),
+        Token::Released if live => seen.released = true,
+        Token::Verdict(code) if live => seen.verdict = Some(code),
+        Token::Abort(host) if live => {
+            seen.aborted.insert(host);
+        }
+        _ => {}
+    }
+}

@@ -1,0 +1,182 @@
+//! `formation launch SCENARIO --host NAME ...`: joins the run's other hosts, then
+//! runs this host's agents and its gateway under this launcher's supervisor.
+
+use super::control::{Control, JoinError};
+use crate::commands::launch::LaunchArgs;
+use crate::exit::BadInput;
+use crate::launch::spawn::AgentSpec;
+use formation_agents::Role;
+use formation_agents::gateway::session::{SessionSpec, open};
+use formation_runtime::scenario::{GATEWAY_PREFIX, Scenario};
+use formation_runtime::transport::{RunKeys, content_hash};
+use std::time::Duration;
+
+/// How long a host waits for the monitor's host's verdict once its agents are done,
+/// and the monitor's host for the others to read it.
+pub const VERDICT_TIMEOUT: Duration = Duration::from_secs(30);
+
+/// This machine's part of a multi-host run.
+pub struct HostRun {
+    pub host: String,
+    host_index: usize,
+    pub net_run: String,
+    pub control: Control,
+    listen: Vec<String>,
+    connect: Vec<String>,
+    zenoh_config: Option<std::path::PathBuf>,
+}
+
+/// Joins the run as host `host`: checks the name, opens the control plane, waits for
+/// every host of the scenario, and measures their clocks.
+pub fn join(args: &LaunchArgs, s: &Scenario, text: &str, host: &str) -> anyhow::Result<HostRun> {
+    let file = args.scenario.display();
+    let Some(host_index) = s.placement.hosts().iter().position(|h| h == host) else {
+        return Err(BadInput(format!(
+            "--host {host}: {file} has no such host (its hosts: {})",
+            s.placement.hosts().join(", ")
+        ))
+        .into());
+    };
+    let net_run = args.run.clone().unwrap_or_else(|| s.name.clone());
+    let keys = RunKeys::new(&net_run)
+        .map_err(|e| BadInput(format!("run name {net_run:?} (--run, or the scenario's name): {e}")))?;
+    if !(args.join_timeout.is_finite() && args.join_timeout > 0.0) {
+        return Err(BadInput(format!(
+            "--join-timeout must be a positive number of seconds, got {}",
+            args.join_timeout
+        ))
+        .into());
+    }
+    if let Some(path) = &args.zenoh_config {
+        if !path.is_file() {
+            return Err(BadInput(format!("--zenoh-config {}: no such file", path.display())).into());
+        }
+    }
+    let spec = SessionSpec {
+        listen: &args.listen,
+        connect: &args.connect,
+        config_file: args.zenoh_config.as_deref(),
+    };
+    // A configuration that Zenoh refuses is the user's (exit 2), a session that
+    // cannot open is the machine's (exit 3).
+    formation_agents::gateway::session::config(&spec).map_err(|e| BadInput(e.to_string()))?;
+    let session = open(&spec)?;
+    let hash = content_hash(text.as_bytes());
+    let monitor_host = s.host_of(formation_runtime::scenario::Agent::Monitor);
+    let mut control = Control::open(
+        session,
+        keys,
+        host,
+        s.placement.hosts().to_vec(),
+        monitor_host,
+        hash,
+    )
+    .map_err(join_error)?;
+    eprintln!(
+        "formation: host {host} of run {net_run}: waiting for {} to join",
+        s.placement.hosts().join(", ")
+    );
+    control
+        .await_hosts(hash, Duration::from_secs_f64(args.join_timeout))
+        .map_err(join_error)?;
+    control.measure_clocks();
+    Ok(HostRun {
+        host: host.to_owned(),
+        host_index,
+        net_run,
+        control,
+        listen: args.listen.clone(),
+        connect: args.connect.clone(),
+        zenoh_config: args.zenoh_config.clone(),
+    })
+}
+
+fn join_error(e: JoinError) -> anyhow::Error {
+    match e {
+        JoinError::OtherScenario { .. } | JoinError::Duplicate(_) => BadInput(e.to_string()).into(),
+        other => anyhow::Error::new(other),
+    }
+}
+
+impl HostRun {
+    /// Whether agent `id` (reference, monitor, a vehicle) lives on this host.
+    pub fn hosts_agent(&self, s: &Scenario, id: &str) -> bool {
+        s.agents()
+            .find(|&a| s.agent_id(a) == id)
+            .is_some_and(|a| s.placement.host_index(a) == self.host_index)
+    }
+
+    pub fn gateway_id(&self) -> String {
+        format!("{GATEWAY_PREFIX}{}", self.host)
+    }
+
+    pub fn gateway_spec(&self) -> AgentSpec {
+        AgentSpec {
+            id: self.gateway_id(),
+            role: Role::Gateway,
+            parent: None,
+            misbehave: None,
+            startup_delay_ms: 0,
+        }
+    }
+
+    /// What the gateway is told: it listens where the launcher does (another port)
+    /// and connects to the launcher, from which it learns of the other hosts' peers.
+    pub fn gateway_net(&self) -> formation_agents::NetConfig {
+        let listen = self.listen.iter().map(|e| with_port(e, 0)).collect();
+        let mut connect: Vec<String> = self.listen.iter().map(|e| reachable(e)).collect();
+        connect.extend(self.connect.iter().cloned());
+        formation_agents::NetConfig {
+            host: self.host.clone(),
+            run: self.net_run.clone(),
+            connect,
+            listen,
+            zenoh_config: self.zenoh_config.clone(),
+            clock_offsets: self
+                .control
+                .clocks
+                .iter()
+                .map(|c| (c.host.clone(), c.clock_offset_ns))
+                .collect(),
+        }
+    }
+
+    pub fn close(self) {
+        self.control.close();
+    }
+}
+
+/// `tcp/10.0.0.2:7447` with another port (`tcp/10.0.0.2:0`: any free one).
+fn with_port(endpoint: &str, port: u16) -> String {
+    let (locator, rest) = endpoint.split_once('#').map_or((endpoint, None), |(l, r)| (l, Some(r)));
+    let base = match locator.rsplit_once(':') {
+        Some((addr, p)) if p.parse::<u16>().is_ok() => format!("{addr}:{port}"),
+        _ => locator.to_owned(),
+    };
+    match rest {
+        Some(r) => format!("{base}#{r}"),
+        None => base,
+    }
+}
+
+/// Where a local process reaches a listening endpoint: an unspecified address
+/// (0.0.0.0, [::]) through loopback.
+fn reachable(endpoint: &str) -> String {
+    endpoint
+        .replacen("/0.0.0.0:", "/127.0.0.1:", 1)
+        .replacen("/[::]:", "/[::1]:", 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_gateway_listens_beside_its_launcher_and_reaches_it() {
+        assert_eq!(with_port("tcp/10.0.0.2:7447", 0), "tcp/10.0.0.2:0");
+        assert_eq!(with_port("tcp/[::1]:7447", 0), "tcp/[::1]:0");
+        assert_eq!(with_port("tcp/h:7447#iface=eth0", 0), "tcp/h:0#iface=eth0");
+        assert_eq!(reachable("tcp/0.0.0.0:7447"), "tcp/127.0.0.1:7447");
+        assert_eq!(reachable("tcp/10.0.0.2:7447"), "tcp/10.0.0.2:7447");
+    }
+}
