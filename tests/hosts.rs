@@ -1,6 +1,7 @@
 //! Scenarios with `host` keys through the real binary (issue 9): `check` prints the
-//! placement, `simulate` ignores it bit for bit, `launch` refuses it (exit 2), and a
-//! bad host name is exit 2 from every command with its file, line and column.
+//! placement, `simulate` ignores it bit for bit, `launch` refuses flags that make no
+//! sense for the scenario (exit 2), and a bad host name is exit 2 from every command
+//! with its file, line and column. Multi-host runs themselves: tests/multi_host.rs.
 
 mod common;
 
@@ -70,42 +71,58 @@ fn simulate_ignores_placement_bit_for_bit() {
 }
 
 #[test]
-fn launch_refuses_a_scenario_with_hosts() {
+fn launch_flags_that_make_no_sense_exit_2_and_change_nothing() {
     let dir = TestDir::new("hosts-launch");
-    let file = scenario("two-hosts.toml");
+    let two = scenario("two-hosts.toml");
+    let plain = scenario("paper-example-3.toml");
     let out_dir = dir.path("out");
-    let out = formation(&[
-        "launch",
-        file.to_str().unwrap(),
-        "--out",
-        out_dir.to_str().unwrap(),
-    ]);
-    let err = stderr(&out);
-    assert_eq!(code(&out), 2, "{err}");
-    assert!(
-        err.contains(file.to_str().unwrap())
-            && err.contains("multi-host scenarios need the multi-host launcher, not built yet"),
-        "{err}"
-    );
-    assert!(!out_dir.exists(), "launch wrote outputs");
-    assert!(stdout(&out).is_empty(), "{}", stdout(&out));
+    let cases: [(&std::path::Path, &[&str], &str); 4] = [
+        (&two, &["--host", "charlie"], "--host charlie: "),
+        (&two, &["--listen", "tcp/127.0.0.1:1"], "need --host NAME"),
+        (&plain, &["--host", "alpha"], "more than one host"),
+        (
+            &two,
+            &["--host", "alpha", "--run", "a/b"],
+            "run name \"a/b\"",
+        ),
+    ];
+    for (file, flags, says) in cases {
+        let mut args = vec![
+            "launch",
+            file.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ];
+        args.extend_from_slice(flags);
+        let out = formation(&args);
+        let err = stderr(&out);
+        assert_eq!(code(&out), 2, "{flags:?}: {err}");
+        assert!(err.contains(says), "{flags:?}: {err}");
+        assert!(!out_dir.exists(), "{flags:?}: launch wrote outputs");
+    }
+}
 
-    // One host named is still an explicit placement: refused, never run silently here.
+#[test]
+fn one_host_named_runs_as_a_single_host_launch() {
+    let dir = TestDir::new("hosts-one");
     let text = std::fs::read_to_string(scenario("paper-example-3.toml")).unwrap();
     let one = dir.path("one-host.toml");
     std::fs::write(
         &one,
-        text.replacen("[monitor]\n", "[monitor]\nhost = \"alpha\"\n", 1),
+        text.replacen("[reference]\n", "[reference]\nhost = \"alpha\"\n", 1),
     )
     .unwrap();
+    let out_dir = dir.path("out");
     let out = formation(&[
         "launch",
         one.to_str().unwrap(),
         "--out",
         out_dir.to_str().unwrap(),
     ]);
-    assert_eq!(code(&out), 2, "{}", stderr(&out));
-    assert!(!out_dir.exists(), "launch wrote outputs");
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(!out_dir.join("hosts").exists());
+    assert!(!stdout(&out).contains("gateway"), "{}", stdout(&out));
+    assert_nothing_left(&out_dir);
 }
 
 #[test]

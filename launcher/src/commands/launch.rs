@@ -97,11 +97,13 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     // From here on every signal that would end the launcher ends the run cleanly.
     interrupt::install();
     if let Some(parent) = args.with_parent {
-        let _ = rustix::process::set_parent_process_death_signal(Some(
-            rustix::process::Signal::TERM,
-        ));
+        let _ =
+            rustix::process::set_parent_process_death_signal(Some(rustix::process::Signal::TERM));
         let now = rustix::process::getppid().map_or(0, |p| p.as_raw_nonzero().get() as u32);
-        anyhow::ensure!(now == parent, "the launcher that started this host (pid {parent}) is gone");
+        anyhow::ensure!(
+            now == parent,
+            "the launcher that started this host (pid {parent}) is gone"
+        );
     }
     if !(args.speed.is_finite() && args.speed > 0.0) {
         return Err(BadInput(format!(
@@ -128,6 +130,17 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         return Err(BadInput(format!(
             "{file}: supervision.on_crash = \"reparent\" is not supported across hosts \
              (use \"restart\" or \"abort\")"
+        ))
+        .into());
+    }
+    let faults = !(args.kill.is_empty() && args.stop.is_empty() && s.faults.is_empty())
+        || args.chaos.is_some();
+    if faults && args.mode == ModeArg::Deterministic {
+        // A deterministic fault lands at its step because the reference waits at a
+        // gate until it has; that gate does not reach across hosts yet.
+        return Err(BadInput(format!(
+            "{file}: faults in a deterministic multi-host run are not supported yet \
+             (they are in --mode realtime)"
         ))
         .into());
     }
@@ -164,6 +177,7 @@ fn launch_here(
         cli_faults.extend(faults::chaos(n, args.seed, s));
     }
     let mut plan = faults::plan(s, cli_faults);
+
     let mut agents = agent_specs(s, &args.misbehave)?;
     if let Some(h) = &here {
         // This host's agents and faults only, and its gateway.
@@ -206,7 +220,9 @@ fn launch_here(
         speed: args.speed,
         out: dir.clone(),
         logs,
-        net: here.as_ref().map(crate::hosts::per_host::HostRun::gateway_net),
+        net: here
+            .as_ref()
+            .map(crate::hosts::per_host::HostRun::gateway_net),
     };
     let mut progress = Progress::new();
     if !plan.is_empty() {
@@ -234,7 +250,9 @@ fn launch_here(
     }
     write_json(&dir.join("supervision.json"), &record)?;
     let outcome = match (outcome, cleaned) {
-        (Err(run), Err(clean)) => Err(run.context(format!("and cleaning up failed too: {clean:#}"))),
+        (Err(run), Err(clean)) => {
+            Err(run.context(format!("and cleaning up failed too: {clean:#}")))
+        }
         (outcome, cleaned) => cleaned.and(outcome),
     };
     let outcome = match (outcome.and_then(|o| interrupted().map(|()| o)), here) {
@@ -270,7 +288,9 @@ fn launch_here(
         let Some(h) = here else {
             anyhow::bail!("no monitor in this run");
         };
-        let verdict = h.control.await_verdict(crate::hosts::per_host::VERDICT_TIMEOUT);
+        let verdict = h
+            .control
+            .await_verdict(crate::hosts::per_host::VERDICT_TIMEOUT);
         h.close();
         let code = verdict.map_err(|why| anyhow::anyhow!("{why}"))?;
         say!("verdict of the monitor's host: exit {code}");

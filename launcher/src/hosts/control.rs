@@ -38,7 +38,11 @@ pub struct Seen {
 #[derive(Debug, thiserror::Error)]
 pub enum JoinError {
     #[error("host {host} runs another scenario (its hash {theirs:016x}, this one's {ours:016x})")]
-    OtherScenario { host: String, theirs: u64, ours: u64 },
+    OtherScenario {
+        host: String,
+        theirs: u64,
+        ours: u64,
+    },
     #[error("hosts {} did not join within {waited:?}", missing.join(", "))]
     Missing {
         missing: Vec<String>,
@@ -211,7 +215,10 @@ impl Control {
                 };
                 let round_trip_ns = t4.saturating_sub(t1);
                 let clock_offset_ns = theirs as i64 - (t1 / 2 + t4 / 2) as i64;
-                if best.as_ref().is_none_or(|b| round_trip_ns < b.round_trip_ns) {
+                if best
+                    .as_ref()
+                    .is_none_or(|b| round_trip_ns < b.round_trip_ns)
+                {
                     best = Some(ClockSample {
                         host: other.clone(),
                         clock_offset_ns,
@@ -345,7 +352,8 @@ impl Coordinator for Control {
 }
 
 fn lock(seen: &Mutex<Seen>) -> MutexGuard<'_, Seen> {
-    seen.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    seen.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 fn note(seen: &mut Seen, token: Token, live: bool) {

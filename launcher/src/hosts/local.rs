@@ -107,13 +107,29 @@ pub fn run(args: &LaunchArgs, s: &Scenario) -> anyhow::Result<Exit> {
     let described: Vec<String> = hosts
         .iter()
         .zip(&codes)
-        .map(|(h, c)| format!("{h} {}", c.map_or("killed".to_string(), |c| format!("exit {c}"))))
+        .map(|(h, c)| {
+            format!(
+                "{h} {}",
+                c.map_or("killed".to_string(), |c| format!("exit {c}"))
+            )
+        })
         .collect();
-    println!("hosts: {}; outputs in {}", described.join(", "), dir.display());
+    println!(
+        "hosts: {}; outputs in {}",
+        described.join(", "),
+        dir.display()
+    );
     // Every host exits with the run's code; if they disagree, the worst counts.
     let worst = codes.iter().map(|c| c.unwrap_or(3)).max().unwrap_or(3);
-    if worst >= 2 {
-        anyhow::bail!("the run failed on host(s) {}", failed(&hosts, &codes).join(", "));
+    if worst == 2 {
+        let hosts = failed(&hosts, &codes).join(", ");
+        return Err(crate::exit::BadInput(format!("host(s) {hosts} refused the run")).into());
+    }
+    if worst > 2 {
+        anyhow::bail!(
+            "the run failed on host(s) {}",
+            failed(&hosts, &codes).join(", ")
+        );
     }
     Ok(Exit::from_code(worst))
 }
@@ -137,10 +153,7 @@ fn free_ports(n: usize) -> anyhow::Result<Vec<u16>> {
         .map(|_| std::net::TcpListener::bind("127.0.0.1:0"))
         .collect::<Result<_, _>>()
         .context("finding free loopback ports")?;
-    probes
-        .iter()
-        .map(|p| Ok(p.local_addr()?.port()))
-        .collect()
+    probes.iter().map(|p| Ok(p.local_addr()?.port())).collect()
 }
 
 /// Copies a host launcher's output to ours, each line prefixed with its host.
@@ -189,4 +202,3 @@ fn wait_all(children: &mut [(String, Child)]) -> Vec<Option<i32>> {
     }
     codes.into_iter().map(Option::flatten).collect()
 }
-

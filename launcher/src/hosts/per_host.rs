@@ -38,8 +38,11 @@ pub fn join(args: &LaunchArgs, s: &Scenario, text: &str, host: &str) -> anyhow::
         .into());
     };
     let net_run = args.run.clone().unwrap_or_else(|| s.name.clone());
-    let keys = RunKeys::new(&net_run)
-        .map_err(|e| BadInput(format!("run name {net_run:?} (--run, or the scenario's name): {e}")))?;
+    let keys = RunKeys::new(&net_run).map_err(|e| {
+        BadInput(format!(
+            "run name {net_run:?} (--run, or the scenario's name): {e}"
+        ))
+    })?;
     if !(args.join_timeout.is_finite() && args.join_timeout > 0.0) {
         return Err(BadInput(format!(
             "--join-timeout must be a positive number of seconds, got {}",
@@ -49,7 +52,9 @@ pub fn join(args: &LaunchArgs, s: &Scenario, text: &str, host: &str) -> anyhow::
     }
     if let Some(path) = &args.zenoh_config {
         if !path.is_file() {
-            return Err(BadInput(format!("--zenoh-config {}: no such file", path.display())).into());
+            return Err(
+                BadInput(format!("--zenoh-config {}: no such file", path.display())).into(),
+            );
         }
     }
     let spec = SessionSpec {
@@ -148,7 +153,9 @@ impl HostRun {
 
 /// `tcp/10.0.0.2:7447` with another port (`tcp/10.0.0.2:0`: any free one).
 fn with_port(endpoint: &str, port: u16) -> String {
-    let (locator, rest) = endpoint.split_once('#').map_or((endpoint, None), |(l, r)| (l, Some(r)));
+    let (locator, rest) = endpoint
+        .split_once('#')
+        .map_or((endpoint, None), |(l, r)| (l, Some(r)));
     let base = match locator.rsplit_once(':') {
         Some((addr, p)) if p.parse::<u16>().is_ok() => format!("{addr}:{port}"),
         _ => locator.to_owned(),

@@ -1,0 +1,390 @@
+//! Multi-host runs through the real binary (issue 9): one launcher process per host,
+//! each host its own iceoryx2 namespace, real Zenoh sessions over loopback TCP between
+//! them, a gateway agent per host. Deterministic runs are byte-identical to `simulate`
+//! whatever the split; realtime runs meet the tolerance, also when a gateway is
+//! killed; the per-host launches of a deployment agree on the verdict, refuse a
+//! host with another scenario, give up on a host that never joins, and end when a
+//! host's launcher is SIGKILLed, leaving nothing behind.
+
+mod common;
+
+use common::*;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn simulate(file: &Path, dir: &TestDir) -> PathBuf {
+    let out = dir.path("simulated");
+    let run = formation(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&run), 0, "{}", stderr(&run));
+    out
+}
+
+/// Every host's part of a one-command run in `dir` is gone.
+fn assert_hosts_left_nothing(dir: &Path, hosts: &[&str]) {
+    for h in hosts {
+        let part = dir.join("hosts").join(h);
+        assert!(
+            part.join("supervision.json").is_file(),
+            "{}",
+            part.display()
+        );
+        assert!(
+            !part.join("journal").exists(),
+            "{} kept its journal",
+            part.display()
+        );
+        assert_nothing_left(&part);
+    }
+}
+
+fn bytes(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Example 3 over three hosts: reference and v1 on alpha, v2 and v3 on bravo, v4 and
+/// the monitor on charlie (every edge of the tree but reference -> v1 crosses).
+fn three_hosts(dir: &TestDir) -> PathBuf {
+    let text = std::fs::read_to_string(scenario("two-hosts.toml")).unwrap();
+    let text = text
+        .replace("name = \"two-hosts\"", "name = \"three-hosts\"")
+        .replacen(
+            "id = \"v4\"\nparent = \"v3\"",
+            "id = \"v4\"\nparent = \"v3\"\nhost = \"charlie\"",
+            1,
+        )
+        .replace(
+            "model = \"holonomic\"\nhost = \"alpha\"",
+            "model = \"holonomic\"",
+        )
+        .replace("[monitor]\n", "[monitor]\nhost = \"charlie\"\n");
+    let file = dir.path("three-hosts.toml");
+    std::fs::write(&file, text).unwrap();
+    file
+}
+
+#[test]
+fn two_and_three_hosts_launch_byte_identical_to_simulate() {
+    let dir = TestDir::new("multi-host-det");
+    let three = three_hosts(&dir);
+    let check = formation(&["check", three.to_str().unwrap()]);
+    assert!(
+        stdout(&check)
+            .contains("hosts: alpha (reference, v1), bravo (v2, v3), charlie (v4, monitor)"),
+        "{}",
+        stdout(&check)
+    );
+    for (file, hosts) in [
+        (scenario("two-hosts.toml"), vec!["alpha", "bravo"]),
+        (three, vec!["alpha", "bravo", "charlie"]),
+    ] {
+        let reference = simulate(&file, &dir);
+        let out = dir.path(&format!("launched-{}", hosts.len()));
+        let run = formation(&[
+            "launch",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code(&run), 0, "{}", stderr(&run));
+        assert_eq!(
+            bytes(&out.join("trajectory.csv")),
+            bytes(&reference.join("trajectory.csv")),
+            "{} hosts: the trajectory differs from simulate",
+            hosts.len()
+        );
+        assert_same_report_numbers(&out.join("report.json"), &reference.join("report.json"));
+        assert_hosts_left_nothing(&out, &hosts);
+        // Each host ran its own agents and its gateway, and nothing else.
+        for h in &hosts {
+            let agents = json(&out.join("hosts").join(h).join("agents.json"));
+            let ids: Vec<&str> = agents
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|a| a["id"].as_str().unwrap())
+                .collect();
+            assert!(
+                ids.contains(&format!("gateway-{h}").as_str()),
+                "{h}: {ids:?}"
+            );
+            let run = json(&out.join("hosts").join(h).join("run.json"));
+            assert_eq!(run["host"], *h);
+        }
+        // No host saw another's namespace.
+        let ids: std::collections::BTreeSet<String> = hosts
+            .iter()
+            .map(|h| json(&out.join("hosts").join(h).join("run.json"))["run_id"].to_string())
+            .collect();
+        assert_eq!(ids.len(), hosts.len());
+    }
+}
+
+#[test]
+fn a_killed_gateway_is_restarted_and_the_run_meets_the_tolerance() {
+    let dir = TestDir::new("multi-host-gateway-kill");
+    let file = scenario("two-hosts.toml");
+    for target in ["gateway-bravo", "gateway-alpha"] {
+        let out = dir.path(target);
+        let run = formation(&[
+            "launch",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--mode",
+            "realtime",
+            "--speed",
+            "2",
+            "--kill",
+            &format!("{target}@2"),
+        ]);
+        assert_eq!(code(&run), 0, "{target}: {}", stderr(&run));
+        let report = json(&out.join("report.json"));
+        assert_eq!(report["passed"], true, "{target}: {report}");
+        let host = target.trim_start_matches("gateway-");
+        let record = json(&out.join("hosts").join(host).join("supervision.json"));
+        let faults = record["faults"].as_array().unwrap();
+        assert!(
+            faults.iter().any(|f| f["agent"] == target
+                && f["kind"] == "kill"
+                && f["outcome"] == "restarted"),
+            "{target}: {record}"
+        );
+        assert_hosts_left_nothing(&out, &["alpha", "bravo"]);
+    }
+    // Deterministic faults need the gate that holds the reference at their step,
+    // which does not reach across hosts yet: refused, not run differently.
+    let out = dir.path("deterministic");
+    let run = formation(&[
+        "launch",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--kill",
+        "gateway-bravo@2",
+    ]);
+    assert_eq!(code(&run), 2, "{}", stderr(&run));
+    assert!(
+        stderr(&run).contains("not supported yet"),
+        "{}",
+        stderr(&run)
+    );
+}
+
+#[test]
+fn two_hosts_in_realtime_meet_the_tolerance() {
+    let dir = TestDir::new("multi-host-rt");
+    let out = dir.path("out");
+    let run = formation(&[
+        "launch",
+        scenario("two-hosts.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--mode",
+        "realtime",
+        "--speed",
+        "4",
+    ]);
+    assert_eq!(code(&run), 0, "{}", stderr(&run));
+    let report = json(&out.join("report.json"));
+    assert_eq!(report["mode"], "realtime");
+    assert_eq!(report["passed"], true, "{report}");
+    let runtime = &report["runtime"];
+    assert_eq!(runtime["missing_states"], 0, "{runtime}");
+    let edges = runtime["edges"].as_array().unwrap();
+    assert_eq!(edges.len(), 4);
+    for e in edges {
+        let samples = e["samples"].as_u64().unwrap();
+        let misses = e["deadline_misses"].as_u64().unwrap();
+        assert!(samples + misses >= 1001 && misses < samples, "{e}");
+    }
+    for h in ["alpha", "bravo"] {
+        let clocks = &json(&out.join("hosts").join(h).join("run.json"))["clocks"];
+        let c = &clocks[0];
+        assert!(c["round_trip_ns"].as_u64().unwrap() > 0, "{h}: {clocks}");
+        // One machine, one clock: what the exchange measured is the network's noise.
+        assert!(
+            c["clock_offset_ns"].as_i64().unwrap().abs() < 50_000_000,
+            "{h}: {clocks}"
+        );
+    }
+    assert_hosts_left_nothing(&out, &["alpha", "bravo"]);
+}
+
+/// A loopback port nobody listens on right now.
+fn free_port() -> u16 {
+    let probe = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    probe.local_addr().unwrap().port()
+}
+
+/// `formation launch FILE --host HOST ...` as a deployment would start it.
+fn host_launch(file: &Path, host: &str, out: &Path, extra: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_formation"))
+        .arg("launch")
+        .arg(file)
+        .args(["--host", host, "--out"])
+        .arg(out)
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("starting a host launcher")
+}
+
+fn finish(child: Child) -> (i32, String) {
+    let out = child
+        .wait_with_output()
+        .expect("waiting for a host launcher");
+    (code(&out), stderr(&out))
+}
+
+#[test]
+fn per_host_launches_agree_on_the_verdict_started_in_any_order() {
+    let dir = TestDir::new("multi-host-deploy");
+    let file = scenario("two-hosts.toml");
+    let reference = simulate(&file, &dir);
+    let port = free_port();
+    let listen = format!("tcp/127.0.0.1:{port}");
+    let (a, b) = (dir.path("alpha"), dir.path("bravo"));
+    // bravo first: it waits for alpha to join.
+    let bravo = host_launch(
+        &file,
+        "bravo",
+        &b,
+        &["--connect", &listen, "--run", "deploy-1"],
+    );
+    std::thread::sleep(Duration::from_millis(300));
+    let alpha = host_launch(
+        &file,
+        "alpha",
+        &a,
+        &["--listen", &listen, "--run", "deploy-1"],
+    );
+    let ((ca, ea), (cb, eb)) = (finish(alpha), finish(bravo));
+    assert_eq!((ca, cb), (0, 0), "alpha: {ea}\nbravo: {eb}");
+    // The monitor's host writes the outputs into its own folder.
+    assert_eq!(
+        bytes(&a.join("trajectory.csv")),
+        bytes(&reference.join("trajectory.csv"))
+    );
+    assert!(!b.join("trajectory.csv").exists());
+    for part in [&a, &b] {
+        assert!(
+            json(&part.join("run.json"))["launcher_pid"]
+                .as_u64()
+                .is_some()
+        );
+        assert_nothing_left(part);
+    }
+}
+
+#[test]
+fn a_host_with_another_scenario_exits_2_and_a_missing_host_is_named() {
+    let dir = TestDir::new("multi-host-join");
+    let file = scenario("two-hosts.toml");
+    let other = dir.path("other.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    std::fs::write(&other, text.replace("tolerance = 1e-3", "tolerance = 2e-3")).unwrap();
+    let listen = format!("tcp/127.0.0.1:{}", free_port());
+    let alpha = host_launch(
+        &file,
+        "alpha",
+        &dir.path("alpha"),
+        &[
+            "--listen",
+            &listen,
+            "--run",
+            "join-1",
+            "--join-timeout",
+            "4",
+        ],
+    );
+    std::thread::sleep(Duration::from_millis(300));
+    let bravo = host_launch(
+        &other,
+        "bravo",
+        &dir.path("bravo"),
+        &[
+            "--connect",
+            &listen,
+            "--run",
+            "join-1",
+            "--join-timeout",
+            "4",
+        ],
+    );
+    let (cb, eb) = finish(bravo);
+    assert_eq!(cb, 2, "{eb}");
+    assert!(eb.contains("runs another scenario"), "{eb}");
+    let (ca, ea) = finish(alpha);
+    assert_eq!(ca, 3, "{ea}");
+    assert!(ea.contains("hosts bravo did not join"), "{ea}");
+    assert!(
+        !dir.path("bravo").exists(),
+        "the refused host wrote outputs"
+    );
+}
+
+#[test]
+fn a_host_whose_launcher_is_killed_ends_the_run_everywhere() {
+    let dir = TestDir::new("multi-host-lost");
+    let file = scenario("two-hosts.toml");
+    let listen = format!("tcp/127.0.0.1:{}", free_port());
+    let (a, b) = (dir.path("alpha"), dir.path("bravo"));
+    let args = ["--run", "lost-1", "--mode", "realtime"];
+    let mut alpha_args = vec!["--listen", listen.as_str()];
+    alpha_args.extend_from_slice(&args);
+    let mut bravo_args = vec!["--connect", listen.as_str()];
+    bravo_args.extend_from_slice(&args);
+    let alpha = host_launch(&file, "alpha", &a, &alpha_args);
+    let mut bravo = host_launch(&file, "bravo", &b, &bravo_args);
+    // Once bravo's agents run, SIGKILL its launcher (its agents die with it).
+    let began = Instant::now();
+    while !b.join("agents.json").exists() {
+        assert!(
+            began.elapsed() < Duration::from_secs(30),
+            "bravo never started"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(1500));
+    bravo.kill().expect("SIGKILL to bravo's launcher");
+    let killed = Instant::now();
+    let _ = bravo.wait();
+    let (ca, ea) = finish(alpha);
+    let took = killed.elapsed();
+    assert_eq!(ca, 3, "{ea}");
+    assert!(ea.contains("lost host bravo"), "{ea}");
+    assert!(
+        took < Duration::from_secs(10),
+        "alpha took {took:?} to give up"
+    );
+    assert_nothing_left(&a);
+    // bravo's agents died with their launcher; its shared memory is the next
+    // launch's or `clean`'s to remove (as for any SIGKILLed launcher).
+    for agent in json(&b.join("agents.json")).as_array().unwrap() {
+        let pid = agent["pid"].as_u64().unwrap();
+        let began = Instant::now();
+        while Path::new(&format!("/proc/{pid}")).exists()
+            && began.elapsed() < Duration::from_secs(5)
+        {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+        assert!(
+            stat.is_empty() || stat.contains(") Z "),
+            "{} outlived its launcher",
+            agent["id"]
+        );
+    }
+    let clean = formation(&["clean"]);
+    assert_eq!(code(&clean), 0, "{}", stderr(&clean));
+    let run = json(&b.join("run.json"));
+    let root = Path::new(run["iceoryx2_root"].as_str().unwrap());
+    assert!(!root.exists(), "clean left {}", root.display());
+}
