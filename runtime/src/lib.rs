@@ -1,7 +1,7 @@
 //! `formation-runtime`: the library behind the `formation` command.
 //!
 //! Layers, each depending only on those before it:
-//! - [`lie`]: SE(2) poses and twists (exp, log, Ad).
+//! - [`lie`]: SE(2) and SE(3) poses and twists (exp, log, Ad), and the `LieGroup` trait.
 //! - [`control`]: the paper's formation laws, and where each is evaluated per step.
 //! - [`scenario`]: the TOML scenario file, its validation and the formation tree.
 //! - [`sim`]: the single-process simulator (the reference result).

@@ -2,7 +2,7 @@
 //! defining identities, on the identity, near-identity (Taylor branch), near-pi and
 //! random inputs.
 
-use formation_runtime::lie::{Se2, Twist, wrap_angle};
+use formation_runtime::lie::{LieGroup, Se2, Twist, wrap_angle};
 use nalgebra::Matrix3;
 use proptest::prelude::*;
 use std::f64::consts::PI;
@@ -87,6 +87,44 @@ fn log_at_a_half_turn_is_finite_and_inverts() {
         assert!(xi.omega.abs() <= PI && xi.omega.abs() > PI - 1e-9);
         let back = Se2::exp(xi);
         assert!(max_diff(mat(back.matrix()), mat(g.matrix())) < 1e-12);
+    }
+}
+
+fn bits(g: Se2) -> [u64; 4] {
+    [g.cos, g.sin, g.x, g.y].map(f64::to_bits)
+}
+
+fn twist_bits(xi: Twist) -> [u64; 3] {
+    xi.to_array().map(f64::to_bits)
+}
+
+#[test]
+fn the_lie_group_trait_gives_the_inherent_bits() {
+    // Trajectories are compared bit for bit: the trait must not change a result.
+    assert_eq!(<Se2 as LieGroup>::DIM, 3);
+    assert_eq!(bits(<Se2 as LieGroup>::identity()), bits(Se2::IDENTITY));
+    let twists = special_twists();
+    for (i, &xi) in twists.iter().enumerate() {
+        let g = Se2::exp(xi);
+        let h = Se2::new(-0.4, 2.1, -2.3 + i as f64);
+        let eta = twists[(i + 1) % twists.len()];
+        assert_eq!(bits(<Se2 as LieGroup>::exp(xi)), bits(g));
+        assert_eq!(twist_bits(LieGroup::log(&g)), twist_bits(g.log()));
+        assert_eq!(
+            twist_bits(LieGroup::adjoint(&g, eta)),
+            twist_bits(g.adjoint(eta))
+        );
+        assert_eq!(bits(LieGroup::compose(&g, &h)), bits(g.compose(&h)));
+        assert_eq!(bits(LieGroup::inverse(&g)), bits(g.inverse()));
+        assert_eq!(bits(LieGroup::between(&g, &h)), bits(g.between(&h)));
+        assert_eq!(<Se2 as LieGroup>::hat(xi), xi.hat());
+        assert_eq!(
+            twist_bits(<Se2 as LieGroup>::vee(&xi.hat())),
+            twist_bits(xi)
+        );
+        assert_eq!(LieGroup::matrix(&g), g.matrix());
+        assert_eq!(<Se2 as LieGroup>::norm(xi).to_bits(), xi.norm().to_bits());
+        assert!(LieGroup::is_finite(&g));
     }
 }
 

@@ -1,0 +1,161 @@
+//! The operations every matrix Lie group of the project offers, as one trait, so that
+//! code and tests can be written once for SE(2) and SE(3) (in the spirit of the
+//! `LieGroup` traits of sophus-rs and manif).
+//!
+//! Matrices are fixed-size row-major arrays (`[[f64; 3]; 3]` for SE(2),
+//! `[[f64; 4]; 4]` for SE(3)), as the inherent `matrix` and `hat` methods already
+//! return: the runtime has no linear-algebra dependency, and arrays are `Copy` and
+//! allocation free. Tangent vectors are the groups' own twist types, whose
+//! coordinates are ordered linear part first.
+
+use super::{Se2, Se3, Twist, Twist3};
+use std::fmt::Debug;
+use std::ops::{Add, Mul, Neg, Sub};
+
+/// A matrix Lie group `G` with its Lie algebra identified with `R^DIM` through
+/// `hat`/`vee`.
+///
+/// Implementations delegate to the types' inherent methods, which callers that know
+/// the group can use directly (inherent methods take precedence over the trait's).
+pub trait LieGroup: Copy + Debug + PartialEq {
+    /// Coordinates of the Lie algebra; `Default` is the zero twist.
+    type Tangent: Copy
+        + Debug
+        + Default
+        + PartialEq
+        + Add<Output = Self::Tangent>
+        + Sub<Output = Self::Tangent>
+        + Neg<Output = Self::Tangent>
+        + Mul<f64, Output = Self::Tangent>;
+
+    /// The homogeneous matrix of an element or of a twist, row major.
+    type Matrix: Copy + Debug + PartialEq;
+
+    /// The dimension of the group, that is of [`LieGroup::Tangent`].
+    const DIM: usize;
+
+    /// The identity element.
+    fn identity() -> Self;
+
+    /// The group product `self * other`.
+    fn compose(&self, other: &Self) -> Self;
+
+    /// The group inverse.
+    fn inverse(&self) -> Self;
+
+    /// `self^-1 * other`.
+    fn between(&self, other: &Self) -> Self {
+        self.inverse().compose(other)
+    }
+
+    /// The exponential map `exp(hat(xi))`.
+    fn exp(xi: Self::Tangent) -> Self;
+
+    /// The logarithm, the inverse of [`LieGroup::exp`] on its injectivity domain.
+    fn log(&self) -> Self::Tangent;
+
+    /// The adjoint action `Ad_g xi = vee(g hat(xi) g^-1)`.
+    fn adjoint(&self, xi: Self::Tangent) -> Self::Tangent;
+
+    /// The hat map from coordinates to the matrix Lie algebra.
+    fn hat(xi: Self::Tangent) -> Self::Matrix;
+
+    /// The vee map, inverse of [`LieGroup::hat`].
+    fn vee(m: &Self::Matrix) -> Self::Tangent;
+
+    /// The homogeneous matrix of the element.
+    fn matrix(&self) -> Self::Matrix;
+
+    /// The norm on the algebra: the Euclidean norm of the coordinates (the identity
+    /// metric).
+    fn norm(xi: Self::Tangent) -> f64;
+
+    /// Every stored component finite.
+    fn is_finite(&self) -> bool;
+}
+
+impl LieGroup for Se2 {
+    type Tangent = Twist;
+    type Matrix = [[f64; 3]; 3];
+    const DIM: usize = 3;
+
+    fn identity() -> Self {
+        Se2::IDENTITY
+    }
+    fn compose(&self, other: &Self) -> Self {
+        Se2::compose(self, other)
+    }
+    fn inverse(&self) -> Self {
+        Se2::inverse(self)
+    }
+    fn between(&self, other: &Self) -> Self {
+        Se2::between(self, other)
+    }
+    fn exp(xi: Twist) -> Self {
+        Se2::exp(xi)
+    }
+    fn log(&self) -> Twist {
+        Se2::log(self)
+    }
+    fn adjoint(&self, xi: Twist) -> Twist {
+        Se2::adjoint(self, xi)
+    }
+    fn hat(xi: Twist) -> [[f64; 3]; 3] {
+        xi.hat()
+    }
+    fn vee(m: &[[f64; 3]; 3]) -> Twist {
+        Twist::vee(m)
+    }
+    fn matrix(&self) -> [[f64; 3]; 3] {
+        Se2::matrix(self)
+    }
+    fn norm(xi: Twist) -> f64 {
+        xi.norm()
+    }
+    fn is_finite(&self) -> bool {
+        Se2::is_finite(self)
+    }
+}
+
+impl LieGroup for Se3 {
+    type Tangent = Twist3;
+    type Matrix = [[f64; 4]; 4];
+    const DIM: usize = 6;
+
+    fn identity() -> Self {
+        Se3::IDENTITY
+    }
+    fn compose(&self, other: &Self) -> Self {
+        Se3::compose(self, other)
+    }
+    fn inverse(&self) -> Self {
+        Se3::inverse(self)
+    }
+    fn between(&self, other: &Self) -> Self {
+        Se3::between(self, other)
+    }
+    fn exp(xi: Twist3) -> Self {
+        Se3::exp(xi)
+    }
+    fn log(&self) -> Twist3 {
+        Se3::log(self)
+    }
+    fn adjoint(&self, xi: Twist3) -> Twist3 {
+        Se3::adjoint(self, xi)
+    }
+    fn hat(xi: Twist3) -> [[f64; 4]; 4] {
+        xi.hat()
+    }
+    fn vee(m: &[[f64; 4]; 4]) -> Twist3 {
+        Twist3::vee(m)
+    }
+    fn matrix(&self) -> [[f64; 4]; 4] {
+        Se3::matrix(self)
+    }
+    fn norm(xi: Twist3) -> f64 {
+        xi.norm()
+    }
+    fn is_finite(&self) -> bool {
+        Se3::is_finite(self)
+    }
+}
