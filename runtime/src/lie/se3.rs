@@ -166,21 +166,24 @@ impl Se3 {
         }
     }
 
-    /// The rotation vector, angle and the half-angle sine and cosine (`|q_v|`, `q_w`)
-    /// of the quaternion after bringing it to `q_w >= 0`.
-    fn rotation_log_parts(&self) -> ([f64; 3], f64, f64, f64) {
+    /// The rotation vector, the angle `theta` and `cot(theta / 2) = q_w / |q_v|` of the
+    /// quaternion after bringing it to `q_w >= 0` (the cotangent is infinite, and
+    /// unused, in the series branch).
+    fn rotation_log_parts(&self) -> ([f64; 3], f64, f64) {
         let sign = if self.q[0] < 0.0 { -1.0 } else { 1.0 };
         let [c, x, y, z] = self.q.map(|e| sign * e);
         let s = (x * x + y * y + z * z).sqrt();
         // theta / s, with theta = 2 atan2(s, c) in [0, pi].
-        let scale = if s < SMALL_QV * c {
+        let (scale, cot_half) = if s < SMALL_QV * c {
             let r = s / c;
             let r2 = r * r;
-            2.0 / c * (1.0 - r2 * (1.0 / 3.0 - r2 / 5.0))
+            (2.0 / c * (1.0 - r2 * (1.0 / 3.0 - r2 / 5.0)), f64::INFINITY)
         } else {
-            2.0 * s.atan2(c) / s
+            // 1 / s is independent of the atan2, so the two overlap.
+            let inv_s = 1.0 / s;
+            (2.0 * s.atan2(c) * inv_s, c * inv_s)
         };
-        ([scale * x, scale * y, scale * z], scale * s, s, c)
+        ([scale * x, scale * y, scale * z], scale * s, cot_half)
     }
 
     /// The rotation vector `w` of the rotation (`exp([w]_x) = R`), with `|w|` in
@@ -201,8 +204,8 @@ impl Se3 {
     /// and stays finite at pi (where it is `1 / pi^2`); below a rotation angle of 0.1 it
     /// comes from its series.
     pub fn log(&self) -> Twist3 {
-        let (w, t, s, c) = self.rotation_log_parts();
-        let k = so3_log_coefficient(t, s, c);
+        let (w, t, cot_half) = self.rotation_log_parts();
+        let k = so3_log_coefficient(t, cot_half);
         let p = self.p;
         let wp = cross(w, p);
         let wwp = cross(w, wp);

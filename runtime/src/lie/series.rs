@@ -59,25 +59,28 @@ pub(crate) fn so3_exp_coefficients(t: f64, s: f64, c: f64) -> (f64, f64, f64) {
             - t2 * (1.0 / 120.0 - t2 * (1.0 / 5040.0 - t2 * (1.0 / 362880.0 - t2 / 39916800.0)));
         (half_sinc, a, b)
     } else {
-        let k = s / t;
-        // 1 - cos t = 2 sin^2(t/2) and sin t = 2 sin(t/2) cos(t/2): no second sin_cos.
-        (k, 2.0 * k * k, (t - 2.0 * s * c) / (t * t * t))
+        // One division; 1 - cos t = 2 sin^2(t/2) and sin t = 2 sin(t/2) cos(t/2), so no
+        // second sin_cos.
+        let inv = 1.0 / t;
+        let k = s * inv;
+        (k, 2.0 * k * k, (t - 2.0 * s * c) * (inv * inv * inv))
     }
 }
 
 /// `(1 - (t/2) cot(t/2)) / t^2`, the `W^2` coefficient of the inverse left Jacobian
 /// `V^-1 = I - W / 2 + (1 - (t/2) cot(t/2)) / t^2 W^2`, for `t` in `[0, pi]` given
-/// `(s, c) = (sin(t/2), cos(t/2))` up to a common positive factor.
+/// `cot_half = cot(t/2)` (used only from [`SMALL_SO3`] on).
 ///
-/// Written with `cot(t/2) = c / s`, it needs no trigonometric call and is finite up to
-/// and at `t = pi` (where `c = 0` and it equals `1 / pi^2`).
-pub(crate) fn so3_log_coefficient(t: f64, s: f64, c: f64) -> f64 {
+/// The logarithm passes `cot(t/2) = q_w / |q_v|`, so the coefficient needs no
+/// trigonometric call; it is finite up to and at `t = pi` (where the cotangent is 0
+/// and the coefficient `1 / pi^2`).
+pub(crate) fn so3_log_coefficient(t: f64, cot_half: f64) -> f64 {
     if t < SMALL_SO3 {
         let t2 = t * t;
         1.0 / 12.0
             + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0 + t2 / 47900160.0)))
     } else {
-        (1.0 - 0.5 * t * c / s) / (t * t)
+        (1.0 - 0.5 * t * cot_half) / (t * t)
     }
 }
 
@@ -109,8 +112,8 @@ mod tests {
         assert!((a0 - a1).abs() < 1e-15, "{a0} {a1}");
         assert!(((b0 - b1) / b1).abs() < 2e-13, "{b0} {b1}");
         let (c0, c1) = (
-            so3_log_coefficient(inside, s, c),
-            so3_log_coefficient(outside, s, c),
+            so3_log_coefficient(inside, c / s),
+            so3_log_coefficient(outside, c / s),
         );
         assert!(((c0 - c1) / c1).abs() < 2e-13, "{c0} {c1}");
     }
@@ -125,13 +128,13 @@ mod tests {
             assert!((b - (t - t.sin()) / (t * t * t)).abs() < 1e-14);
             let h = 0.5 * t;
             let expected = (1.0 - h * h.cos() / h.sin()) / (t * t);
-            assert!((so3_log_coefficient(t, s, c) - expected).abs() < 1e-14);
+            assert!((so3_log_coefficient(t, c / s) - expected).abs() < 1e-14);
         }
         let pi = std::f64::consts::PI;
         let (s, c) = (0.5 * pi).sin_cos();
-        assert!((so3_log_coefficient(pi, s, c) - 1.0 / (pi * pi)).abs() < 1e-15);
+        assert!((so3_log_coefficient(pi, c / s) - 1.0 / (pi * pi)).abs() < 1e-15);
         // The series at zero.
         assert_eq!(so3_exp_coefficients(0.0, 0.0, 1.0), (0.5, 0.5, 1.0 / 6.0));
-        assert_eq!(so3_log_coefficient(0.0, 0.0, 1.0), 1.0 / 12.0);
+        assert_eq!(so3_log_coefficient(0.0, f64::INFINITY), 1.0 / 12.0);
     }
 }
