@@ -1,18 +1,20 @@
 //! Criterion benchmarks of the maths on every vehicle's step: SE(2) exp, log, Ad and
 //! compose, one evaluation of each law in both discretizations, and nalgebra's
-//! general 3x3 matrix exponential on the same twist as the closed-form exp.
+//! general 3x3 matrix exponential on the same twist as the closed-form exp; and the
+//! same group operations on SE(3), with nalgebra's general 4x4 matrix exponential.
 //!
-//! `cargo bench --bench maths`. Targets of the issue: exp, log, Ad each under 30 ns,
-//! one law evaluation under 150 ns, the closed-form exp at least 10x faster than the
-//! general matrix exponential.
+//! `cargo bench --bench maths` (`-- se3` for the SE(3) group alone). Targets of the
+//! issue: SE(2) exp, log, Ad each under 30 ns, one law evaluation under 150 ns, the
+//! closed-form exp at least 10x faster than the general matrix exponential; SE(3) exp
+//! and log each under 60 ns.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use formation_runtime::control::{Controller, Discretization, Law, LawKind, Timing};
-use formation_runtime::lie::{Se2, Twist};
-use nalgebra::Matrix3;
+use formation_runtime::lie::{Se2, Se3, Twist, Twist3};
+use nalgebra::{Matrix3, Matrix4};
 
 /// A twist with a turn large enough to leave the small-angle series.
 const XI: Twist = Twist::new(0.8, -0.3, 0.9);
@@ -20,6 +22,9 @@ const XI: Twist = Twist::new(0.8, -0.3, 0.9);
 fn pose() -> Se2 {
     Se2::new(1.2, -0.7, 0.9)
 }
+
+/// An SE(3) twist turning 1.15 rad about an oblique axis, outside the series.
+const XI3: Twist3 = Twist3::new([0.8, -0.3, 0.5], [0.4, 0.9, -0.6]);
 
 fn lie(c: &mut Criterion) {
     let mut g = c.benchmark_group("se2");
@@ -31,6 +36,25 @@ fn lie(c: &mut Criterion) {
     });
     g.bench_function("compose", |bench| {
         bench.iter(|| black_box(&a).compose(black_box(&b)))
+    });
+    g.finish();
+}
+
+fn lie3(c: &mut Criterion) {
+    let mut g = c.benchmark_group("se3");
+    let a = Se3::new([1.2, -0.7, 0.4], 0.3, -0.5, 0.9);
+    let b = Se3::new([-0.4, 2.1, 1.0], -1.1, 0.4, -2.3);
+    g.bench_function("exp", |bench| bench.iter(|| Se3::exp(black_box(XI3))));
+    g.bench_function("log", |bench| bench.iter(|| black_box(&a).log()));
+    g.bench_function("adjoint", |bench| {
+        bench.iter(|| black_box(&a).adjoint(black_box(XI3)))
+    });
+    g.bench_function("compose", |bench| {
+        bench.iter(|| black_box(&a).compose(black_box(&b)))
+    });
+    let hat = Matrix4::from_row_slice(&XI3.hat().concat());
+    g.bench_function("nalgebra_matrix4_exp", |bench| {
+        bench.iter(|| black_box(&hat).exp())
     });
     g.finish();
 }
@@ -95,6 +119,6 @@ criterion_group! {
     config = Criterion::default()
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3));
-    targets = lie, exp_against_general, laws
+    targets = lie, lie3, exp_against_general, laws
 }
 criterion_main!(maths);
