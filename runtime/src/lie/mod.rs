@@ -10,9 +10,9 @@
 //! `hat(xi) = [[[w]_x, v], [0, 0]]`), as the paper's Remark 5 (end of Sect. 4.2)
 //! anticipates for its holonomic results; see [`Se3`] for the quaternion convention.
 //!
-//! Everything here is closed form and allocation free; `exp`, `log` and `adjoint`
-//! switch to Taylor series near zero rotation so that tiny rotations keep full
-//! relative precision, and the SE(3) logarithm stays accurate up to a half turn.
+//! Everything here is closed form and allocation free; `exp` and `log` switch to
+//! Taylor series near zero rotation so that tiny rotations keep full relative
+//! precision, and the SE(3) logarithm stays accurate up to a half turn.
 
 mod group;
 mod se2;
