@@ -104,9 +104,11 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     let out_thread = outbound::spawn(
         config,
         scenario,
-        session.clone(),
-        keys.clone(),
-        tag,
+        outbound::Net {
+            session: session.clone(),
+            keys: keys.clone(),
+            tag,
+        },
         crossings.outbound.clone(),
         shared.clone(),
         ready_tx,

@@ -32,14 +32,19 @@ pub struct Shared {
     pub sent: Arc<AtomicU64>,
 }
 
+/// The run on the network: the session, its keys and the run's tag.
+pub struct Net {
+    pub session: zenoh::Session,
+    pub keys: RunKeys,
+    pub tag: u64,
+}
+
 /// Starts the out thread; it reports on `ready` once its subscriptions are connected
 /// and every stream has a subscriber on the network (or with the error that stopped it).
 pub fn spawn(
     config: &AgentConfig,
     scenario: &Scenario,
-    session: zenoh::Session,
-    keys: RunKeys,
-    tag: u64,
+    net: Net,
     agents: Vec<Parent>,
     shared: Shared,
     ready: Sender<Result<(), AgentError>>,
@@ -48,9 +53,7 @@ pub fn spawn(
     std::thread::Builder::new()
         .name("gateway-out".into())
         .spawn(move || {
-            let result = run(
-                &config, &scenario, &session, &keys, tag, &agents, &shared, &ready,
-            );
+            let result = run(&config, &scenario, &net, &agents, &shared, &ready);
             if let Err(e) = &result {
                 let _ = ready.send(Err(AgentError::Network(e.to_string())));
             }
@@ -59,17 +62,15 @@ pub fn spawn(
         .map_err(|e| AgentError::Setup(format!("cannot start the gateway's out thread: {e}")))
 }
 
-#[allow(clippy::too_many_arguments)]
 fn run(
     config: &AgentConfig,
     scenario: &Scenario,
-    session: &zenoh::Session,
-    keys: &RunKeys,
-    tag: u64,
+    net: &Net,
     agents: &[Parent],
     shared: &Shared,
     ready: &Sender<Result<(), AgentError>>,
 ) -> Result<(), AgentError> {
+    let (session, keys, tag) = (&net.session, &net.keys, net.tag);
     // iceoryx2 ports stay in the thread that made them: a node of its own.
     let ns = RunNamespace::new(&config.run)?;
     let node = ns.create_node(&format!("{}-out", config.id))?;
