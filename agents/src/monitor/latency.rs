@@ -3,7 +3,7 @@
 
 use formation_runtime::record::memory::{MemoryError, try_with_capacity};
 use formation_runtime::record::{EdgeLatency, percentile};
-use formation_runtime::scenario::Scenario;
+use formation_runtime::scenario::{Agent, Scenario};
 
 /// `inputs[k + 1]` holds vehicle k's (parent step used, age on arrival) per step, in
 /// step order.
@@ -38,6 +38,8 @@ pub fn edges(
                 p99_ns: percentile(&mut ages, 0.99),
                 max_ns: ages.iter().copied().max().unwrap_or(0),
                 deadline_misses,
+                cross_host: scenario.placement.host_index(v.parent.into())
+                    != scenario.placement.host_index(Agent::Vehicle(k)),
             })
         })
         .collect()

@@ -285,9 +285,11 @@ fn launch_here(
     let monitor_here = agents.iter().any(|a| a.role == Role::Monitor);
     if !monitor_here {
         // The verdict is the monitor's host's.
-        let Some(h) = here else {
+        let Some(mut h) = here else {
             anyhow::bail!("no monitor in this run");
         };
+        let offer = h.record_to_offer(&record);
+        h.control.offer_record(&offer);
         let verdict = h
             .control
             .await_verdict(crate::hosts::per_host::VERDICT_TIMEOUT);
@@ -296,7 +298,16 @@ fn launch_here(
         say!("verdict of the monitor's host: exit {code}");
         return Ok(Exit::from_code(code));
     }
-    let report = match patch_report(&dir, &record) {
+    let hosts = match &here {
+        Some(h) => {
+            let others = h
+                .control
+                .collect_records(crate::hosts::per_host::VERDICT_TIMEOUT);
+            Some(h.hosts_report(s, &record, &others)?)
+        }
+        None => None,
+    };
+    let report = match patch_report(&dir, &record, hosts) {
         Ok(r) => r,
         Err(e) => {
             if let Some(mut h) = here {
@@ -362,20 +373,28 @@ fn agent_specs(s: &Scenario, misbehave: &[String]) -> anyhow::Result<Vec<AgentSp
 }
 
 /// Adds the supervisor's record to the monitor's report and judges it again.
-fn patch_report(dir: &Path, record: &SupervisionRecord) -> anyhow::Result<Report> {
+/// A multi-host run also adds every host's part (`hosts`) and the other hosts'
+/// per-agent records.
+fn patch_report(
+    dir: &Path,
+    record: &SupervisionRecord,
+    hosts: Option<(serde_json::Value, Vec<crate::launch::records::AgentRecord>)>,
+) -> anyhow::Result<Report> {
     let path = dir.join("report.json");
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("the monitor left no {}", path.display()))?;
     let mut report: Report = serde_json::from_str(&text)
         .with_context(|| format!("{} is not a report", path.display()))?;
+    let (hosts, remote) = hosts.map_or((None, Vec::new()), |(h, r)| (Some(h), r));
     for v in &mut report.vehicles {
-        if let Some(a) = record.agents.iter().find(|a| a.id == v.id) {
+        if let Some(a) = record.agents.iter().chain(&remote).find(|a| a.id == v.id) {
             v.restarts = a.restarts;
             v.downtime_s = a.downtime_s;
             v.lost |= a.lost;
         }
     }
     report.supervision = Some(serde_json::to_value(record)?);
+    report.hosts = hosts;
     report.rejudge();
     write_json(&path, &report)?;
     Ok(report)

@@ -69,6 +69,7 @@ pub struct Control {
     pub clocks: Vec<ClockSample>,
     complete: bool,
     said_ready: bool,
+    offered: Option<zenoh::query::Queryable<()>>,
 }
 
 /// A clock offset measured at join.
@@ -131,6 +132,7 @@ impl Control {
             clocks: Vec::new(),
             complete: false,
             said_ready: false,
+            offered: None,
         };
         if lock(&control.seen).hosts.contains_key(host) {
             return Err(JoinError::Duplicate(host.to_owned()));
@@ -287,7 +289,57 @@ impl Control {
         }
     }
 
+    /// Offers this host's part of the record (its supervision, once its agents are
+    /// done) to the monitor's host, until this launcher leaves.
+    pub fn offer_record(&mut self, record: &serde_json::Value) {
+        let text = record.to_string();
+        let key = self.keys.record(&self.host);
+        self.offered = self
+            .session
+            .declare_queryable(key)
+            .callback(move |query| {
+                let _ = query.reply(query.key_expr().clone(), text.clone()).wait();
+            })
+            .wait()
+            .ok();
+    }
+
+    /// The other hosts' records, each as soon as it is offered (None for a host
+    /// that offered none within `timeout`).
+    pub fn collect_records(&self, timeout: Duration) -> Vec<(String, Option<serde_json::Value>)> {
+        let began = Instant::now();
+        let mut got: Vec<(String, Option<serde_json::Value>)> = self
+            .hosts
+            .iter()
+            .filter(|h| **h != self.host)
+            .map(|h| (h.clone(), None))
+            .collect();
+        while got.iter().any(|(_, r)| r.is_none()) && began.elapsed() < timeout {
+            for (host, record) in got.iter_mut().filter(|(_, r)| r.is_none()) {
+                let Ok(replies) = self
+                    .session
+                    .get(self.keys.record(host))
+                    .timeout(Duration::from_secs(1))
+                    .wait()
+                else {
+                    continue;
+                };
+                if let Ok(reply) = replies.recv() {
+                    *record = reply
+                        .result()
+                        .ok()
+                        .and_then(|s| serde_json::from_slice(&s.payload().to_bytes()).ok());
+                }
+            }
+            if got.iter().any(|(_, r)| r.is_none()) {
+                std::thread::sleep(Duration::from_millis(50));
+            }
+        }
+        got
+    }
+
     pub fn close(self) {
+        drop(self.offered);
         drop(self.tokens);
         let _ = self.session.close().wait();
     }

@@ -4,6 +4,7 @@
 use super::control::{Control, JoinError};
 use crate::commands::launch::LaunchArgs;
 use crate::exit::BadInput;
+use crate::launch::records::{AgentRecord, SupervisionRecord};
 use crate::launch::spawn::AgentSpec;
 use formation_agents::Role;
 use formation_agents::gateway::session::{SessionSpec, open};
@@ -148,6 +149,74 @@ impl HostRun {
 
     pub fn close(self) {
         self.control.close();
+    }
+
+    /// What this host offers the monitor's host: its supervision record.
+    pub fn record_to_offer(&self, record: &SupervisionRecord) -> serde_json::Value {
+        serde_json::json!({ "host": self.host, "supervision": record })
+    }
+
+    /// The monitor's host: the report's `hosts` (each host, its agents, its clock
+    /// against the reference's host's, its supervision record) and the other hosts'
+    /// per-agent records.
+    pub fn hosts_report(
+        &self,
+        s: &Scenario,
+        own: &SupervisionRecord,
+        others: &[(String, Option<serde_json::Value>)],
+    ) -> anyhow::Result<(serde_json::Value, Vec<AgentRecord>)> {
+        let offset = |h: &str| {
+            self.control
+                .clocks
+                .iter()
+                .find(|c| c.host == h)
+                .map(|c| (c.clock_offset_ns, c.round_trip_ns))
+        };
+        let reference = s.placement.hosts()[0].as_str();
+        let to_reference = offset(reference).map_or(0, |(o, _)| o);
+        let mut remote_agents = Vec::new();
+        let mut hosts = Vec::new();
+        for (i, name) in s.placement.hosts().iter().enumerate() {
+            let mut agents: Vec<&str> = s
+                .agents()
+                .filter(|&a| s.placement.host_index(a) == i)
+                .map(|a| s.agent_id(a))
+                .collect();
+            let gateway = format!("{GATEWAY_PREFIX}{name}");
+            agents.push(&gateway);
+            let (clock_offset_ns, round_trip_ns) = if *name == self.host {
+                (-to_reference, 0)
+            } else {
+                let (o, rtt) = offset(name).unwrap_or((0, 0));
+                (o - to_reference, rtt)
+            };
+            let supervision = if *name == self.host {
+                serde_json::to_value(own)?
+            } else {
+                let record = others
+                    .iter()
+                    .find(|(h, _)| h == name)
+                    .and_then(|(_, r)| r.as_ref())
+                    .map(|r| r["supervision"].clone())
+                    .unwrap_or(serde_json::Value::Null);
+                if let Some(list) = record["agents"].as_array() {
+                    for a in list {
+                        if let Ok(a) = serde_json::from_value::<AgentRecord>(a.clone()) {
+                            remote_agents.push(a);
+                        }
+                    }
+                }
+                record
+            };
+            hosts.push(serde_json::json!({
+                "name": name,
+                "agents": agents,
+                "clock_offset_ns": clock_offset_ns,
+                "round_trip_ns": round_trip_ns,
+                "supervision": supervision,
+            }));
+        }
+        Ok((serde_json::Value::Array(hosts), remote_agents))
     }
 }
 

@@ -127,8 +127,8 @@ pub struct FaultRecord {
     pub signalled_ns: Option<u64>,
 }
 
-/// Per-agent supervision totals.
-#[derive(Debug, Clone, Default, Serialize)]
+/// Per-agent supervision totals (another host's arrive as JSON, hence Deserialize).
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
 pub struct AgentRecord {
     pub id: String,
     pub restarts: u32,

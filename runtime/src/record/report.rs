@@ -61,6 +61,10 @@ pub struct Report {
     /// Filled by the multi-process runtime's monitor.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub runtime: Option<RuntimeStats>,
+    /// A multi-host run: each host, its agents, and its clock against the reference's
+    /// host's; filled by the monitor's host's launcher.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub hosts: Option<serde_json::Value>,
 }
 
 impl Report {
@@ -131,6 +135,7 @@ impl Report {
             tolerance: scenario.tolerance,
             vehicles,
             runtime: None,
+            hosts: None,
             supervision: None,
         }
     }

@@ -13,6 +13,7 @@
 //! | `formation/<run>/verdict/<code>` | liveliness: the run's exit code |
 //! | `formation/<run>/abort/<host>` | liveliness: a host gave up |
 //! | `formation/<run>/clock/<host>` | queryable: the host's CLOCK_REALTIME |
+//! | `formation/<run>/record/<host>` | queryable: the host's supervision record, once its agents are done |
 
 /// The longest run name.
 pub const MAX_RUN_NAME_LEN: usize = 64;
@@ -102,6 +103,10 @@ impl RunKeys {
 
     pub fn clock(&self, host: &str) -> String {
         format!("{}/clock/{host}", self.root)
+    }
+
+    pub fn record(&self, host: &str) -> String {
+        format!("{}/record/{host}", self.root)
     }
 
     /// Every liveliness token of the run (hosts, gateways, barrier, verdict).
