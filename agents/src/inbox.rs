@@ -14,6 +14,9 @@ use std::path::Path;
 
 /// Most states read from a journal at once.
 const CATCH_UP: usize = 4096;
+/// States remembered (by a hash of their contents) to check late live copies of
+/// states already taken from the journal: at least what a subscriber's queue holds.
+const REMEMBERED: usize = 4096;
 
 /// Where an inbox fills a gap in the live stream: the sender's journal.
 pub trait GapSource {
@@ -35,6 +38,8 @@ pub struct Inbox {
     dt: f64,
     last_good: StateMsg,
     last_live: Option<u64>,
+    /// Contents hash of each recent state taken, at `step % REMEMBERED`.
+    recent: Vec<u64>,
     /// Samples rejected by validation or ordering.
     pub rejected: u64,
 }
@@ -62,6 +67,7 @@ impl Inbox {
             dt,
             last_good: fallback,
             last_live: None,
+            recent: vec![0; REMEMBERED],
             rejected: 0,
         }
     }
@@ -77,7 +83,13 @@ impl Inbox {
         }
         self.last_live = Some(msg.step);
         if msg.step < self.next {
-            return Ok(()); // already had it from the journal
+            // Already had it from the journal: a live copy must say the same (a
+            // sample that repeats an old step with other contents went backwards).
+            let recent = self.next - msg.step <= REMEMBERED as u64;
+            if recent && self.recent[msg.step as usize % REMEMBERED] != contents(msg) {
+                self.rejected += 1;
+            }
+            return Ok(());
         }
         if msg.step > self.next {
             self.catch_up_to(msg.step, out)?;
@@ -131,7 +143,57 @@ impl Inbox {
         if good {
             self.last_good = msg;
         }
+        self.recent[state.step as usize % REMEMBERED] = contents(&state);
         out.push(state);
         self.next += 1;
+    }
+}
+
+/// A hash of a state's contents, its send stamp excepted (the journal's copy is
+/// written before the stamp).
+fn contents(m: &StateMsg) -> u64 {
+    let mut w = m.words();
+    w[10] = 0;
+    w.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &x| {
+        (h.rotate_left(5) ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use formation_runtime::lie::{Se2, Twist};
+    use formation_runtime::transport::JournalWriter;
+
+    fn state(step: u64) -> StateMsg {
+        StateMsg::new(
+            step,
+            step as f64 * 0.01,
+            Se2::new(step as f64, 0.5, 0.1),
+            Twist::new(1.0, 0.0, 0.2),
+        )
+    }
+
+    #[test]
+    fn a_late_live_copy_must_match_what_the_journal_gave() {
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        let mut journal = JournalWriter::open(&journal_path(dir.path(), "v1")).expect("journal");
+        let states: Vec<StateMsg> = (0..10).map(state).collect();
+        journal.append(&states).expect("append");
+        let mut inbox = Inbox::new("v1", dir.path(), 0, 0.01, state(0));
+        let mut out = Vec::new();
+        inbox.catch_up(&mut out).expect("catch up");
+        assert_eq!(out.len(), 10);
+        // The live copy of a state the journal gave, stamped when sent: fine.
+        let mut copy = state(6);
+        copy.sent_ns = 12345;
+        inbox.accept(&copy, &mut out).expect("accept");
+        assert_eq!(inbox.rejected, 0);
+        // A sample that repeats step 7 with step 9's contents went backwards.
+        let mut stale = state(9);
+        stale.step = 7;
+        inbox.accept(&stale, &mut out).expect("accept");
+        assert_eq!(inbox.rejected, 1);
+        assert_eq!(out.len(), 10, "nothing of either is taken again");
     }
 }

@@ -38,6 +38,9 @@ pub enum Order {
     Allow(u64),
     /// The monitor has every state: the agent may tear down and exit.
     Finish,
+    /// Gateway: drop all traffic with the other hosts, both ways, for this many
+    /// milliseconds (a partition).
+    Cut(u64),
 }
 
 /// A line that is not part of the protocol.
@@ -94,6 +97,7 @@ impl fmt::Display for Order {
             Order::Lost(id) => write!(f, "lost {id}"),
             Order::Allow(step) => write!(f, "allow {step}"),
             Order::Finish => write!(f, "finish"),
+            Order::Cut(ms) => write!(f, "cut {ms}"),
         }
     }
 }
@@ -109,6 +113,7 @@ impl FromStr for Order {
             Some("lost") => words.next().map(|id| Order::Lost(id.to_string())),
             Some("allow") => words.next().and_then(|w| w.parse().ok()).map(Order::Allow),
             Some("finish") => Some(Order::Finish),
+            Some("cut") => words.next().and_then(|w| w.parse().ok()).map(Order::Cut),
             Some("reparent") => (|| {
                 let vehicle = words.next()?.to_string();
                 let parent = words.next()?.to_string();
@@ -143,6 +148,7 @@ mod tests {
             Order::Lost("v3".into()),
             Order::Allow(42),
             Order::Finish,
+            Order::Cut(1000),
         ];
         for order in orders {
             assert_eq!(order.to_string().parse::<Order>(), Ok(order));

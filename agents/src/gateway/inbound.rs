@@ -59,11 +59,23 @@ impl Inbound<'_> {
         let mut out = Vec::new();
         let mut last_query = Instant::now();
         let mut announced = !self.resume;
+        let mut healed_at: Option<Instant> = None;
         loop {
             for order in self.link.poll() {
-                if matches!(order, Order::Finish) {
-                    return Ok(());
+                match order {
+                    Order::Finish => return Ok(()),
+                    Order::Cut(ms) => {
+                        self.cut.store(true, Ordering::Relaxed);
+                        healed_at = Some(Instant::now() + Duration::from_millis(ms));
+                        eprintln!("gateway: cut for {ms} ms");
+                    }
+                    _ => {}
                 }
+            }
+            if healed_at.is_some_and(|t| Instant::now() >= t) {
+                healed_at = None;
+                self.cut.store(false, Ordering::Relaxed);
+                eprintln!("gateway: cut healed");
             }
             match self.arrivals.recv_timeout(IDLE_QUERY) {
                 Ok((i, bytes)) => {

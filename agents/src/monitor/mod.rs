@@ -220,7 +220,7 @@ fn apply(order: &Order, judged: &mut Scenario, lost: &mut [bool]) {
                 judged.vehicles[k].desired = *desired;
             }
         }
-        Order::Start(_) | Order::Allow(_) | Order::Finish => {}
+        Order::Start(_) | Order::Allow(_) | Order::Finish | Order::Cut(_) => {}
     }
 }
 

@@ -133,17 +133,8 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         ))
         .into());
     }
-    let faults = !(args.kill.is_empty() && args.stop.is_empty() && s.faults.is_empty())
-        || args.chaos.is_some();
-    if faults && args.mode == ModeArg::Deterministic {
-        // A deterministic fault lands at its step because the reference waits at a
-        // gate until it has; that gate does not reach across hosts yet.
-        return Err(BadInput(format!(
-            "{file}: faults in a deterministic multi-host run are not supported yet \
-             (they are in --mode realtime)"
-        ))
-        .into());
-    }
+    // Bad faults are refused before any host starts.
+    faults::CliFaults::of(args).parse(&s)?;
     match &args.host {
         None if args.net_flags() => Err(BadInput(format!(
             "{file}: --listen, --connect, --zenoh-config and --run need --host NAME \
@@ -166,24 +157,24 @@ fn launch_here(
     text: &str,
     mut here: Option<crate::hosts::per_host::HostRun>,
 ) -> anyhow::Result<Exit> {
+    // Across hosts every host plans every host's command-line faults, in host order,
+    // so that each fault has the same index everywhere.
+    let own = faults::CliFaults::of(args);
+    let everyone = match &here {
+        Some(h) => h.cli_faults.clone(),
+        None => vec![own],
+    };
     let mut cli_faults: Vec<Fault> = Vec::new();
-    for spec in &args.kill {
-        cli_faults.push(faults::parse_kill(spec, s)?);
+    for given in &everyone {
+        cli_faults.extend(given.parse(s)?);
     }
-    for spec in &args.stop {
-        cli_faults.push(faults::parse_stop(spec, s)?);
-    }
-    if let Some(n) = args.chaos {
-        cli_faults.extend(faults::chaos(n, args.seed, s));
-    }
-    let mut plan = faults::plan(s, cli_faults);
+    let plan = faults::plan(s, cli_faults);
 
     let mut agents = agent_specs(s, &args.misbehave)?;
     if let Some(h) = &here {
-        // This host's agents and faults only, and its gateway.
+        // This host's agents only, and its gateway.
         agents.retain(|a| h.hosts_agent(s, &a.id));
         agents.push(h.gateway_spec());
-        plan.retain(|f| h.hosts_agent(s, &f.target) || f.target == h.gateway_id());
     }
     // The monitor will hold the whole trajectory: refuse a run it cannot hold.
     let realtime = args.mode == ModeArg::Realtime;

@@ -32,6 +32,8 @@ pub struct Seen {
     pub released: bool,
     pub verdict: Option<i32>,
     pub aborted: BTreeSet<String>,
+    /// Planned faults injected (by index).
+    pub faults: BTreeSet<usize>,
 }
 
 /// Why a host could not join.
@@ -70,6 +72,7 @@ pub struct Control {
     complete: bool,
     said_ready: bool,
     offered: Option<zenoh::query::Queryable<()>>,
+    offered_faults: Option<zenoh::query::Queryable<()>>,
 }
 
 /// A clock offset measured at join.
@@ -133,6 +136,7 @@ impl Control {
             complete: false,
             said_ready: false,
             offered: None,
+            offered_faults: None,
         };
         if lock(&control.seen).hosts.contains_key(host) {
             return Err(JoinError::Duplicate(host.to_owned()));
@@ -289,19 +293,49 @@ impl Control {
         }
     }
 
-    /// Offers this host's part of the record (its supervision, once its agents are
-    /// done) to the monitor's host, until this launcher leaves.
-    pub fn offer_record(&mut self, record: &serde_json::Value) {
-        let text = record.to_string();
-        let key = self.keys.record(&self.host);
-        self.offered = self
-            .session
+    pub fn keys(&self) -> &RunKeys {
+        &self.keys
+    }
+
+    /// Offers the faults given on this host's command line to the other hosts.
+    pub fn offer_faults(&mut self, faults: &serde_json::Value) {
+        self.offered_faults = self.serve(self.keys.faults(&self.host), faults.to_string());
+    }
+
+    fn serve(&self, key: String, text: String) -> Option<zenoh::query::Queryable<()>> {
+        self.session
             .declare_queryable(key)
             .callback(move |query| {
                 let _ = query.reply(query.key_expr().clone(), text.clone()).wait();
             })
             .wait()
-            .ok();
+            .ok()
+    }
+
+    /// The JSON another host serves on `key`, asked until it answers or `timeout`.
+    pub fn fetch(&self, key: &str, timeout: Duration) -> Option<serde_json::Value> {
+        let began = Instant::now();
+        while began.elapsed() < timeout {
+            if let Ok(replies) = self.session.get(key).timeout(Duration::from_secs(1)).wait() {
+                if let Ok(reply) = replies.recv() {
+                    if let Some(v) = reply
+                        .result()
+                        .ok()
+                        .and_then(|s| serde_json::from_slice(&s.payload().to_bytes()).ok())
+                    {
+                        return Some(v);
+                    }
+                }
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        None
+    }
+
+    /// Offers this host's part of the record (its supervision, once its agents are
+    /// done) to the monitor's host, until this launcher leaves.
+    pub fn offer_record(&mut self, record: &serde_json::Value) {
+        self.offered = self.serve(self.keys.record(&self.host), record.to_string());
     }
 
     /// The other hosts' records, each as soon as it is offered (None for a host
@@ -314,32 +348,16 @@ impl Control {
             .filter(|h| **h != self.host)
             .map(|h| (h.clone(), None))
             .collect();
-        while got.iter().any(|(_, r)| r.is_none()) && began.elapsed() < timeout {
-            for (host, record) in got.iter_mut().filter(|(_, r)| r.is_none()) {
-                let Ok(replies) = self
-                    .session
-                    .get(self.keys.record(host))
-                    .timeout(Duration::from_secs(1))
-                    .wait()
-                else {
-                    continue;
-                };
-                if let Ok(reply) = replies.recv() {
-                    *record = reply
-                        .result()
-                        .ok()
-                        .and_then(|s| serde_json::from_slice(&s.payload().to_bytes()).ok());
-                }
-            }
-            if got.iter().any(|(_, r)| r.is_none()) {
-                std::thread::sleep(Duration::from_millis(50));
-            }
+        for (host, record) in &mut got {
+            let left = timeout.saturating_sub(began.elapsed());
+            *record = self.fetch(&self.keys.record(host), left);
         }
         got
     }
 
     pub fn close(self) {
         drop(self.offered);
+        drop(self.offered_faults);
         drop(self.tokens);
         let _ = self.session.close().wait();
     }
@@ -388,6 +406,15 @@ impl Coordinator for Control {
         self.complete || self.seen().released
     }
 
+    fn fault_done(&self, index: usize) -> bool {
+        self.seen().faults.contains(&index)
+    }
+
+    fn announce_fault(&mut self, index: usize) {
+        let key = self.keys.fault(index);
+        let _ = self.declare(&key);
+    }
+
     fn trouble(&self) -> Option<String> {
         let seen = self.seen();
         if let Some(host) = seen.aborted.iter().find(|h| **h != self.host) {
@@ -429,6 +456,9 @@ fn note(seen: &mut Seen, token: Token, live: bool) {
         Token::Verdict(code) if live => seen.verdict = Some(code),
         Token::Abort(host) if live => {
             seen.aborted.insert(host);
+        }
+        Token::Fault(index) if live => {
+            seen.faults.insert(index);
         }
         _ => {}
     }

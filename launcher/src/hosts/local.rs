@@ -54,14 +54,17 @@ pub fn run(args: &LaunchArgs, s: &Scenario) -> anyhow::Result<Exit> {
         for &p in &ports[..i] {
             c.args(["--connect", &endpoint(p)]);
         }
-        for k in &args.kill {
-            c.args(["--kill", k]);
-        }
-        for st in &args.stop {
-            c.args(["--stop", st]);
-        }
-        if let Some(n) = args.chaos {
-            c.args(["--chaos", &n.to_string(), "--seed", &args.seed.to_string()]);
+        // The command line's faults go to one host, which hands them to the others.
+        if i == 0 {
+            for k in &args.kill {
+                c.args(["--kill", k]);
+            }
+            for st in &args.stop {
+                c.args(["--stop", st]);
+            }
+            if let Some(n) = args.chaos {
+                c.args(["--chaos", &n.to_string(), "--seed", &args.seed.to_string()]);
+            }
         }
         for m in &args.misbehave {
             c.args(["--misbehave", m]);

@@ -4,6 +4,7 @@
 use super::control::{Control, JoinError};
 use crate::commands::launch::LaunchArgs;
 use crate::exit::BadInput;
+use crate::launch::faults::CliFaults;
 use crate::launch::records::{AgentRecord, SupervisionRecord};
 use crate::launch::spawn::AgentSpec;
 use formation_agents::Role;
@@ -25,6 +26,8 @@ pub struct HostRun {
     listen: Vec<String>,
     connect: Vec<String>,
     zenoh_config: Option<std::path::PathBuf>,
+    /// Every host's command-line faults, in host order (this one's included).
+    pub cli_faults: Vec<CliFaults>,
 }
 
 /// Joins the run as host `host`: checks the name, opens the control plane, waits for
@@ -86,7 +89,25 @@ pub fn join(args: &LaunchArgs, s: &Scenario, text: &str, host: &str) -> anyhow::
         .await_hosts(hash, Duration::from_secs_f64(args.join_timeout))
         .map_err(join_error)?;
     control.measure_clocks();
+    // Every host learns every host's command-line faults (`--kill v3@2` on any host
+    // kills v3 wherever it lives).
+    let own = CliFaults::of(args);
+    own.parse(s)?;
+    control.offer_faults(&serde_json::to_value(&own)?);
+    let mut cli_faults = Vec::new();
+    for h in s.placement.hosts() {
+        if h == host {
+            cli_faults.push(own.clone());
+            continue;
+        }
+        let theirs = control
+            .fetch(&control.keys().faults(h), Duration::from_secs(10))
+            .and_then(|v| serde_json::from_value::<CliFaults>(v).ok())
+            .ok_or_else(|| anyhow::anyhow!("host {h} did not say which faults it was given"))?;
+        cli_faults.push(theirs);
+    }
     Ok(HostRun {
+        cli_faults,
         host: host.to_owned(),
         host_index,
         net_run,

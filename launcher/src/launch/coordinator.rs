@@ -16,6 +16,11 @@ pub trait Coordinator {
     fn released(&self) -> bool;
     /// Why the run cannot go on: a host lost or given up.
     fn trouble(&self) -> Option<String>;
+    /// Deterministic faults across hosts: the host of the planned fault `index` has
+    /// injected it (the reference's host holds its gate until then).
+    fn fault_done(&self, index: usize) -> bool;
+    /// This host injected the planned fault `index`.
+    fn announce_fault(&mut self, index: usize);
 }
 
 /// A single-host run: it starts when its agents are ready.
@@ -40,4 +45,10 @@ impl Coordinator for Alone {
     fn trouble(&self) -> Option<String> {
         None
     }
+
+    fn fault_done(&self, _index: usize) -> bool {
+        true
+    }
+
+    fn announce_fault(&mut self, _index: usize) {}
 }

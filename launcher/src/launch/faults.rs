@@ -119,3 +119,38 @@ pub fn plan(s: &Scenario, cli: Vec<Fault>) -> Vec<Fault> {
     all.sort_by(|a, b| a.at.total_cmp(&b.at));
     all
 }
+
+/// The faults given on one launcher's command line, as given: a multi-host run hands
+/// them to every host (JSON over the control plane), and each host parses them alike.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CliFaults {
+    pub kill: Vec<String>,
+    pub stop: Vec<String>,
+    /// `--chaos N --seed S`.
+    pub chaos: Option<(usize, u64)>,
+}
+
+impl CliFaults {
+    pub fn of(args: &crate::commands::launch::LaunchArgs) -> CliFaults {
+        CliFaults {
+            kill: args.kill.clone(),
+            stop: args.stop.clone(),
+            chaos: args.chaos.map(|n| (n, args.seed)),
+        }
+    }
+
+    /// The faults, checked against the scenario (`--kill`s, then `--stop`s, then chaos).
+    pub fn parse(&self, s: &Scenario) -> Result<Vec<Fault>, BadInput> {
+        let mut all = Vec::new();
+        for spec in &self.kill {
+            all.push(parse_kill(spec, s)?);
+        }
+        for spec in &self.stop {
+            all.push(parse_stop(spec, s)?);
+        }
+        if let Some((n, seed)) = self.chaos {
+            all.extend(chaos(n, seed, s));
+        }
+        Ok(all)
+    }
+}

@@ -1,10 +1,14 @@
 //! Fault injection: sends the planned SIGKILL / SIGSTOP (then SIGCONT) to an agent
-//! by pid at the planned time.
+//! by pid at the planned time, or tells a gateway to cut its host off for a while.
 //!
 //! Realtime: at the wall-clock instant of the fault's scenario time. Deterministic
 //! (no clock): the reference is held at a gate; the injector lets the dataflow run up
 //! to the fault's step, waits until the target has published that step, and then
 //! signals it, so a fault lands at the same step in every run.
+//!
+//! Across hosts every host knows the whole plan, by index, and injects the faults of
+//! its own agents; the reference's host holds its gate at each fault's step until the
+//! fault's host says it injected it ([`Plant::fault_done`]).
 
 use super::records::{FaultKind, FaultRecord, Outcome, Phase, Skip};
 use super::spawn::RunSpec;
@@ -17,6 +21,9 @@ use std::time::{Duration, Instant};
 
 /// Deterministic: how long to wait for the target to reach the fault's step.
 const REACH_TIMEOUT: Duration = Duration::from_secs(5);
+/// Deterministic, across hosts: how long the gate waits for another host's fault,
+/// and a host without the gate for its target to reach the fault's step.
+const REMOTE_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// What the injector may do to a run (the supervisor implements it).
 pub trait Plant {
@@ -35,12 +42,21 @@ pub trait Plant {
     fn record(&mut self, fault: FaultRecord) -> usize;
     /// Gives a pending record its outcome.
     fn settle(&mut self, fault: usize, outcome: Outcome);
+    /// Whether agent `id` runs under this launcher (not on another host).
+    fn is_local(&self, id: &str) -> bool;
+    /// Tells a gateway to cut its host off for `ms`: its pid, or why not.
+    fn cut(&mut self, id: &str, ms: u64) -> Result<u32, Skip>;
+    /// Another host injected the planned fault `index`.
+    fn fault_done(&self, index: usize) -> bool;
+    /// This host injected the planned fault `index`.
+    fn announce_fault(&mut self, index: usize);
 }
 
 pub struct Injector {
-    pending: VecDeque<Fault>,
-    /// Deterministic: the fault being approached, its step, and since when.
-    current: Option<(Fault, u64, Instant)>,
+    /// The run's plan, each fault with its index in it.
+    pending: VecDeque<(usize, Fault)>,
+    /// Deterministic: the fault being approached (with its index), its step, and since when.
+    current: Option<(usize, Fault, u64, Instant)>,
     realtime: bool,
     t0: f64,
     dt: f64,
@@ -49,13 +65,15 @@ pub struct Injector {
     start: Instant,
     /// SIGCONTs due: (when, fault record, agent, pid).
     conts: Vec<(Instant, usize, String, u32)>,
+    /// Cuts that heal: (when, fault record).
+    heals: Vec<(Instant, usize)>,
 }
 
 impl Injector {
     pub fn new(s: &Scenario, run: &RunSpec, faults: Vec<Fault>, start_ns: u64) -> Injector {
         let ahead = Duration::from_nanos(start_ns.saturating_sub(monotonic_ns()));
         Injector {
-            pending: faults.into(),
+            pending: faults.into_iter().enumerate().collect(),
             current: None,
             realtime: run.mode == ModeArg::Realtime,
             t0: s.t0,
@@ -64,6 +82,7 @@ impl Injector {
             total: s.steps_total,
             start: Instant::now() + ahead,
             conts: Vec::new(),
+            heals: Vec::new(),
         }
     }
 
@@ -78,12 +97,13 @@ impl Injector {
     /// When the injector next needs to act.
     pub fn next_deadline(&self) -> Option<Instant> {
         let cont = self.conts.iter().map(|c| c.0).min();
+        let heal = self.heals.iter().map(|h| h.0).min();
         let fault = if self.realtime {
-            self.pending.front().map(|f| self.wall(f.at))
+            self.pending.front().map(|(_, f)| self.wall(f.at))
         } else {
             None
         };
-        [cont, fault].into_iter().flatten().min()
+        [cont, heal, fault].into_iter().flatten().min()
     }
 
     pub fn advance(&mut self, sup: &mut impl Plant) -> anyhow::Result<()> {
@@ -96,20 +116,32 @@ impl Injector {
                 sup.settle(fault, Outcome::Continued);
             }
         }
+        let (healed, later): (Vec<_>, Vec<_>) = self.heals.drain(..).partition(|h| h.0 <= now);
+        self.heals = later;
+        for (_, fault) in healed {
+            sup.settle(fault, Outcome::Healed);
+        }
         if self.realtime {
-            while self.pending.front().is_some_and(|f| self.wall(f.at) <= now) {
-                let fault = self.pending.pop_front().expect("checked");
-                self.inject(sup, &fault);
+            while self
+                .pending
+                .front()
+                .is_some_and(|(_, f)| self.wall(f.at) <= now)
+            {
+                let (_, fault) = self.pending.pop_front().expect("checked");
+                // Another host's fault is that host's to inject, at the same instant.
+                if sup.is_local(&fault.target) {
+                    self.inject(sup, &fault);
+                }
             }
             return Ok(());
         }
         loop {
             if self.current.is_none() {
                 match self.pending.pop_front() {
-                    Some(f) => {
+                    Some((index, f)) => {
                         let step = self.step_of(f.at);
                         sup.allow(step);
-                        self.current = Some((f, step, now));
+                        self.current = Some((index, f, step, now));
                     }
                     None => {
                         if sup.gate().is_some_and(|g| g < self.total) {
@@ -119,28 +151,43 @@ impl Injector {
                     }
                 }
             }
-            let Some((fault, step, since)) = self.current.clone() else {
+            let Some((index, fault, step, since)) = self.current.clone() else {
                 return Ok(());
             };
-            let reached = sup.published(&fault.target) > step;
-            let gone = sup.gone(&fault.target);
-            if !(reached || gone || since.elapsed() > REACH_TIMEOUT) {
+            let gating = sup.gate().is_some();
+            if sup.is_local(&fault.target) {
+                let reached = sup.published(&fault.target) > step;
+                let gone = sup.gone(&fault.target);
+                let patience = if gating {
+                    REACH_TIMEOUT
+                } else {
+                    REMOTE_TIMEOUT
+                };
+                if !(reached || gone || since.elapsed() > patience) {
+                    return Ok(());
+                }
+                self.inject(sup, &fault);
+                sup.announce_fault(index);
+            } else if gating && !(sup.fault_done(index) || since.elapsed() > REMOTE_TIMEOUT) {
+                // The gate holds until the fault's host has injected it.
                 return Ok(());
             }
             self.current = None;
-            self.inject(sup, &fault);
         }
     }
 
     fn inject(&mut self, sup: &mut impl Plant, fault: &Fault) {
         let now = Instant::now();
         let now_ns = monotonic_ns();
-        let (signal, kind) = match fault.action {
-            FaultAction::Kill => (Signal::KILL, FaultKind::Kill),
-            FaultAction::Stop { .. } => (Signal::STOP, FaultKind::Stop),
-        };
         let step = (!self.realtime).then(|| sup.published(&fault.target).saturating_sub(1));
-        let sent = sup.signal(&fault.target, signal);
+        let (sent, kind) = match fault.action {
+            FaultAction::Kill => (sup.signal(&fault.target, Signal::KILL), FaultKind::Kill),
+            FaultAction::Stop { .. } => (sup.signal(&fault.target, Signal::STOP), FaultKind::Stop),
+            FaultAction::Cut { duration } => {
+                let ms = (self.wall_seconds(duration) * 1e3).round() as u64;
+                (sup.cut(&fault.target, ms), FaultKind::Cut)
+            }
+        };
         let index = sup.record(FaultRecord {
             kind,
             agent: fault.target.clone(),
@@ -157,9 +204,26 @@ impl Injector {
             },
             signalled_ns: Some(now_ns),
         });
-        if let (Ok(pid), FaultAction::Stop { duration }) = (sent, fault.action) {
-            let until = now + Duration::from_secs_f64(duration / self.speed);
-            self.conts.push((until, index, fault.target.clone(), pid));
+        match (sent, fault.action) {
+            (Ok(pid), FaultAction::Stop { duration }) => {
+                let until = now + Duration::from_secs_f64(self.wall_seconds(duration));
+                self.conts.push((until, index, fault.target.clone(), pid));
+            }
+            (Ok(_), FaultAction::Cut { duration }) => {
+                let until = now + Duration::from_secs_f64(self.wall_seconds(duration));
+                self.heals.push((until, index));
+            }
+            _ => {}
+        }
+    }
+
+    /// Seconds of the wall clock for `duration` seconds of scenario time (realtime
+    /// runs scale them with the speed; a deterministic run has no clock: wall seconds).
+    fn wall_seconds(&self, duration: f64) -> f64 {
+        if self.realtime {
+            duration / self.speed
+        } else {
+            duration
         }
     }
 }

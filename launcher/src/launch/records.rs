@@ -14,6 +14,8 @@ pub enum FaultKind {
     Stop,
     /// A death the launcher did not cause (an agent that failed, or `kill` from outside).
     Crash,
+    /// A partition: the host's gateway dropped all traffic for the fault's duration.
+    Cut,
 }
 
 impl fmt::Display for FaultKind {
@@ -22,6 +24,7 @@ impl fmt::Display for FaultKind {
             FaultKind::Kill => "kill",
             FaultKind::Stop => "stop",
             FaultKind::Crash => "crash",
+            FaultKind::Cut => "cut",
         })
     }
 }
@@ -59,6 +62,8 @@ pub enum Outcome {
     Aborted,
     /// A stopped agent was continued.
     Continued,
+    /// A cut that ended after its duration (the gateway carries traffic again).
+    Healed,
     /// A stopped agent died (killed) before its SIGCONT was due.
     DiedWhileStopped,
     Skipped(Skip),
@@ -85,6 +90,7 @@ impl fmt::Display for Outcome {
             Outcome::Reparented => f.write_str("reparented"),
             Outcome::Aborted => f.write_str("aborted"),
             Outcome::Continued => f.write_str("continued"),
+            Outcome::Healed => f.write_str("healed"),
             Outcome::DiedWhileStopped => f.write_str("died while stopped"),
             Outcome::Skipped(why) => write!(f, "skipped: {why}"),
             Outcome::RunEnded => f.write_str("none: the run ended first"),

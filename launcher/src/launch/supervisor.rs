@@ -137,11 +137,10 @@ pub fn supervise(
 ) -> (anyhow::Result<Outcome>, SupervisionRecord) {
     let (tx, rx) = mpsc::channel();
     let reference = specs.iter().position(|a| a.role == Role::Reference);
-    // Deterministic faults hold the reference at a gate; across hosts there is none
-    // (a fault lands at its step or later, the results are the same).
+    // Deterministic faults hold the reference at a gate (on the reference's host).
     let gated = run.mode == crate::commands::agent::ModeArg::Deterministic
         && !faults.is_empty()
-        && !scenario.is_multi_host();
+        && reference.is_some();
     let exe = match std::env::current_exe().context("cannot find the formation executable") {
         Ok(exe) => exe,
         Err(e) => return (Err(e), SupervisionRecord::empty(scenario)),
@@ -734,7 +733,49 @@ impl Plant for Supervisor<'_> {
         if id == MONITOR {
             return self.monitor_steps;
         }
+        let gateway = |a: &Agent| a.spec.id == id && a.spec.role == Role::Gateway;
+        if self.agents.iter().any(gateway) {
+            // A gateway has no journal of its own: how far the streams it carries
+            // have come on this host (its mirrors, and the local agents it sends out).
+            return self
+                .gateway_streams()
+                .iter()
+                .map(|s| JournalReader::new(&journal_path(&self.journals, s)).records())
+                .max()
+                .unwrap_or(0);
+        }
         JournalReader::new(&journal_path(&self.journals, id)).records()
+    }
+
+    fn is_local(&self, id: &str) -> bool {
+        self.agents.iter().any(|a| a.spec.id == id)
+    }
+
+    fn cut(&mut self, id: &str, ms: u64) -> Result<u32, Skip> {
+        let Some(index) = self.agents.iter().position(|a| a.spec.id == id) else {
+            return Err(Skip::Lost);
+        };
+        match &self.agents[index].life {
+            Life::Up {
+                pid, killed: false, ..
+            } => {
+                let pid = *pid;
+                self.send(index, &Order::Cut(ms));
+                Ok(pid)
+            }
+            Life::Up { .. } => Err(Skip::AlreadyKilled),
+            Life::Down { .. } => Err(Skip::Restarting),
+            Life::Finished { .. } => Err(Skip::Finished),
+            Life::Lost | Life::Dead => Err(Skip::Lost),
+        }
+    }
+
+    fn fault_done(&self, index: usize) -> bool {
+        self.coordinator.fault_done(index)
+    }
+
+    fn announce_fault(&mut self, index: usize) {
+        self.coordinator.announce_fault(index);
     }
 
     fn gone(&self, id: &str) -> bool {
@@ -769,6 +810,30 @@ impl Plant for Supervisor<'_> {
                 f.outcome = outcome;
             }
         }
+    }
+}
+
+impl Supervisor<'_> {
+    /// The agents whose states this host's gateway carries (in or out).
+    fn gateway_streams(&self) -> Vec<String> {
+        let Some(net) = &self.run.net else {
+            return Vec::new();
+        };
+        let Some(host) = self
+            .scenario
+            .placement
+            .hosts()
+            .iter()
+            .position(|h| *h == net.host)
+        else {
+            return Vec::new();
+        };
+        let c = formation_agents::gateway::plan::crossings(self.scenario, host);
+        c.inbound
+            .iter()
+            .chain(&c.outbound)
+            .map(|&a| self.scenario.parent_id(a).to_string())
+            .collect()
     }
 }
 

@@ -37,6 +37,8 @@ pub(crate) struct RawFault {
     pub at: Spanned<f64>,
     pub kill: Option<Spanned<String>>,
     pub stop: Option<Spanned<String>>,
+    /// A partition: the named host's gateway drops all traffic for `duration`.
+    pub cut: Option<Spanned<String>>,
     pub duration: Option<Spanned<f64>>,
 }
 

@@ -1,6 +1,7 @@
 //! Faults to inject and the supervisor's policy (`[[faults]]`, `[supervision]`).
 
 use super::error::Diagnostics;
+use super::hosts::GATEWAY_PREFIX;
 use super::raw::{RawFault, RawOnCrash, RawSupervision};
 use std::collections::HashSet;
 use toml::Spanned;
@@ -58,9 +59,14 @@ pub enum FaultAction {
     Kill,
     /// SIGSTOP, then SIGCONT after `duration` seconds of scenario time.
     Stop { duration: f64 },
+    /// A partition of the target gateway's host (`cut = "HOST"`): the gateway drops
+    /// all traffic with the other hosts, both ways, for `duration` seconds of
+    /// scenario time.
+    Cut { duration: f64 },
 }
 
-/// A fault against one agent ("reference", "monitor" or a vehicle id) at scenario time `at`.
+/// A fault against one agent ("reference", "monitor", a vehicle id, or a host's
+/// gateway `gateway-<host>`) at scenario time `at`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Fault {
     pub at: f64,
@@ -76,15 +82,24 @@ impl Fault {
             FaultAction::Stop { duration } => {
                 format!("stop {}@{}+{duration}", self.target, self.at)
             }
+            FaultAction::Cut { duration } => {
+                let host = self
+                    .target
+                    .strip_prefix(GATEWAY_PREFIX)
+                    .unwrap_or(&self.target);
+                format!("cut {host}@{}+{duration}", self.at)
+            }
         }
     }
 }
 
-/// Validates `[[faults]]` against the agents and the run's time span.
+/// Validates `[[faults]]` against the agents, the hosts of a multi-host scenario
+/// (`hosts`: their names; gateways and `cut` only there) and the run's time span.
 pub(crate) fn check_faults(
     d: &mut Diagnostics,
     raw: &[Spanned<RawFault>],
     vehicle_ids: &HashSet<&str>,
+    hosts: Option<&[String]>,
     span: Option<(f64, f64)>,
 ) -> Option<Vec<Fault>> {
     let mut faults = Vec::with_capacity(raw.len());
@@ -93,31 +108,54 @@ pub(crate) fn check_faults(
         let n = i + 1;
         let fault = f.get_ref();
         let at = *fault.at.get_ref();
-        let target = match (&fault.kill, &fault.stop) {
-            (Some(t), None) | (None, Some(t)) => Some(t),
-            (Some(_), Some(t)) => {
+        let given: Vec<&Spanned<String>> = [&fault.kill, &fault.stop, &fault.cut]
+            .into_iter()
+            .flatten()
+            .collect();
+        let target = match given.as_slice() {
+            [t] => Some(*t),
+            [_, t, ..] => {
                 d.at(
                     t.span(),
-                    format!("fault #{n}: give either kill or stop, not both"),
+                    format!("fault #{n}: give one of kill, stop or cut, not several"),
                 );
                 None
             }
-            (None, None) => {
+            [] => {
                 d.at(
                     f.span(),
-                    format!("fault #{n}: needs kill = \"<agent>\" or stop = \"<agent>\""),
+                    format!(
+                        "fault #{n}: needs kill = \"<agent>\", stop = \"<agent>\" or cut = \"<host>\""
+                    ),
                 );
                 None
             }
         };
         let mut good = target.is_some();
-        if let Some(t) = target {
+        let is_host = |h: &str| hosts.is_some_and(|hs| hs.iter().any(|x| x == h));
+        if let (Some(t), true) = (target, fault.cut.is_some()) {
             let name = t.get_ref().as_str();
-            if name != "reference" && name != MONITOR && !vehicle_ids.contains(name) {
+            if !is_host(name) {
+                let why = match hosts {
+                    Some(hs) => format!("is not a host of the scenario ({})", hs.join(", ")),
+                    None => "needs a scenario whose agents name more than one host".into(),
+                };
+                d.at(t.span(), format!("fault #{n}: cut = {name:?} {why}"));
+                good = false;
+            }
+        } else if let Some(t) = target {
+            let name = t.get_ref().as_str();
+            let gateway = name.strip_prefix(GATEWAY_PREFIX).is_some_and(is_host);
+            if name != "reference" && name != MONITOR && !gateway && !vehicle_ids.contains(name) {
+                let gateways = if hosts.is_some() {
+                    ", a gateway (gateway-<host>)"
+                } else {
+                    ""
+                };
                 d.at(
                     t.span(),
                     format!(
-                        "fault #{n}: {name:?} is not \"reference\", \"monitor\" or a vehicle id"
+                        "fault #{n}: {name:?} is not \"reference\", \"monitor\"{gateways} or a vehicle id"
                     ),
                 );
                 good = false;
@@ -138,8 +176,13 @@ pub(crate) fn check_faults(
                 good = false;
             }
         }
-        let action = match (&fault.stop, &fault.duration) {
-            (Some(_), Some(dur)) => {
+        let timed = fault
+            .stop
+            .as_ref()
+            .map(|s| ("stop", s))
+            .or(fault.cut.as_ref().map(|c| ("cut", c)));
+        let action = match (timed, &fault.duration) {
+            (Some((what, _)), Some(dur)) => {
                 let v = *dur.get_ref();
                 if !(v.is_finite() && v > 0.0) {
                     d.at(
@@ -148,12 +191,16 @@ pub(crate) fn check_faults(
                     );
                     good = false;
                 }
-                FaultAction::Stop { duration: v }
+                if what == "stop" {
+                    FaultAction::Stop { duration: v }
+                } else {
+                    FaultAction::Cut { duration: v }
+                }
             }
-            (Some(s), None) => {
+            (Some((what, s)), None) => {
                 d.at(
                     s.span(),
-                    format!("fault #{n}: stop needs duration = <seconds>"),
+                    format!("fault #{n}: {what} needs duration = <seconds>"),
                 );
                 good = false;
                 FaultAction::Kill
@@ -161,7 +208,7 @@ pub(crate) fn check_faults(
             (None, Some(dur)) => {
                 d.at(
                     dur.span(),
-                    format!("fault #{n}: duration is only used with stop"),
+                    format!("fault #{n}: duration is only used with stop and cut"),
                 );
                 good = false;
                 FaultAction::Kill
@@ -170,11 +217,13 @@ pub(crate) fn check_faults(
         };
         if good {
             if let Some(t) = target {
-                faults.push(Fault {
-                    at,
-                    target: t.get_ref().clone(),
-                    action,
-                });
+                let name = t.get_ref().clone();
+                let target = if fault.cut.is_some() {
+                    format!("{GATEWAY_PREFIX}{name}")
+                } else {
+                    name
+                };
+                faults.push(Fault { at, target, action });
             }
         }
         ok &= good;

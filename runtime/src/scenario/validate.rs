@@ -59,9 +59,19 @@ pub(crate) fn validate(
         .iter()
         .map(|v| v.get_ref().id.get_ref().as_str())
         .collect();
-    let faults = check_faults(&mut d, &raw.faults, &ids, clock.map(|c| (c.t0, c.t_end)));
-    let supervision = check_supervision(&mut d, raw.supervision.as_ref());
     let placement = check_hosts(&mut d, &raw);
+    let hosts = placement
+        .as_ref()
+        .filter(|p| p.is_multi_host())
+        .map(|p| p.hosts().to_vec());
+    let faults = check_faults(
+        &mut d,
+        &raw.faults,
+        &ids,
+        hosts.as_deref(),
+        clock.map(|c| (c.t0, c.t_end)),
+    );
+    let supervision = check_supervision(&mut d, raw.supervision.as_ref());
 
     if !d.is_empty() {
         return Err(d.into_error(source));

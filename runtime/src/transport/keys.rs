@@ -12,6 +12,8 @@
 //! | `formation/<run>/released` | liveliness: the monitor has every state |
 //! | `formation/<run>/verdict/<code>` | liveliness: the run's exit code |
 //! | `formation/<run>/abort/<host>` | liveliness: a host gave up |
+//! | `formation/<run>/fault/<index>` | liveliness: the planned fault of that index was injected |
+//! | `formation/<run>/faults/<host>` | queryable: the faults given on that host's command line |
 //! | `formation/<run>/clock/<host>` | queryable: the host's CLOCK_REALTIME |
 //! | `formation/<run>/record/<host>` | queryable: the host's supervision record, once its agents are done |
 
@@ -105,6 +107,14 @@ impl RunKeys {
         format!("{}/clock/{host}", self.root)
     }
 
+    pub fn fault(&self, index: usize) -> String {
+        format!("{}/fault/{index}", self.root)
+    }
+
+    pub fn faults(&self, host: &str) -> String {
+        format!("{}/faults/{host}", self.root)
+    }
+
     pub fn record(&self, host: &str) -> String {
         format!("{}/record/{host}", self.root)
     }
@@ -129,6 +139,7 @@ impl RunKeys {
             ["released"] => Token::Released,
             ["verdict", code] => Token::Verdict(code.parse().ok()?),
             ["abort", host] => Token::Abort((*host).to_owned()),
+            ["fault", index] => Token::Fault(index.parse().ok()?),
             _ => return None,
         })
     }
@@ -144,6 +155,7 @@ pub enum Token {
     Released,
     Verdict(i32),
     Abort(String),
+    Fault(usize),
 }
 
 #[cfg(test)]
@@ -176,6 +188,7 @@ mod tests {
             (keys.released(), Token::Released),
             (keys.verdict(1), Token::Verdict(1)),
             (keys.abort("c"), Token::Abort("c".into())),
+            (keys.fault(3), Token::Fault(3)),
         ];
         for (key, token) in cases {
             assert_eq!(keys.parse(&key), Some(token), "{key}");
