@@ -1,8 +1,9 @@
 //! Multi-host runs through the real binary (issue 9): one launcher process per host,
 //! each host its own iceoryx2 namespace, real Zenoh sessions over loopback TCP between
 //! them, a gateway agent per host. Deterministic runs are byte-identical to `simulate`
-//! whatever the split; realtime runs meet the tolerance, also when a gateway is
-//! killed; the per-host launches of a deployment agree on the verdict, refuse a
+//! whatever the split, also when any agent of any host (gateways too) is killed at a
+//! step or a host is cut off; realtime runs meet the tolerance through gateway kills
+//! and cuts; the per-host launches of a deployment agree on the verdict, refuse a
 //! host with another scenario, give up on a host that never joins, and end when a
 //! host's launcher is SIGKILLed, leaving nothing behind.
 
@@ -157,23 +158,134 @@ fn a_killed_gateway_is_restarted_and_the_run_meets_the_tolerance() {
         );
         assert_hosts_left_nothing(&out, &["alpha", "bravo"]);
     }
-    // Deterministic faults need the gate that holds the reference at their step,
-    // which does not reach across hosts yet: refused, not run differently.
+}
+
+#[test]
+fn deterministic_kills_on_any_host_land_at_their_step_byte_identically() {
+    let dir = TestDir::new("multi-host-det-kills");
+    let file = scenario("two-hosts.toml");
+    let reference = simulate(&file, &dir);
+    // Gateways of both hosts, a vehicle of each host, and the monitor.
+    for (target, host) in [
+        ("gateway-bravo", "bravo"),
+        ("gateway-alpha", "alpha"),
+        ("v3", "bravo"),
+        ("v1", "alpha"),
+        ("monitor", "alpha"),
+    ] {
+        let out = dir.path(&format!("kill-{target}"));
+        let run = formation(&[
+            "launch",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--kill",
+            &format!("{target}@2"),
+        ]);
+        assert_eq!(code(&run), 0, "{target}: {}", stderr(&run));
+        assert_eq!(
+            bytes(&out.join("trajectory.csv")),
+            bytes(&reference.join("trajectory.csv")),
+            "{target}: the trajectory differs from simulate"
+        );
+        let record = json(&out.join("hosts").join(host).join("supervision.json"));
+        let fault = record["faults"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["agent"] == target && f["kind"] == "kill")
+            .unwrap_or_else(|| panic!("{target}: no kill in {record}"))
+            .clone();
+        assert_eq!(fault["outcome"], "restarted", "{target}: {fault}");
+        // The gate held the reference at step 200 until bravo had killed it.
+        let step = fault["step"].as_u64().unwrap();
+        assert!(
+            (200..=205).contains(&step),
+            "{target}: killed at step {step}: {fault}"
+        );
+        // The monitor's report counts the restart, wherever the vehicle lives.
+        if target.starts_with('v') {
+            let report = json(&out.join("report.json"));
+            assert_eq!(
+                vehicle(&report, target)["restarts"],
+                1,
+                "{target}: {report}"
+            );
+        }
+        assert_hosts_left_nothing(&out, &["alpha", "bravo"]);
+    }
+}
+
+/// scenarios/two-hosts.toml with bravo cut off for 1 s at t = 2.
+fn with_cut(dir: &TestDir) -> PathBuf {
+    let text = std::fs::read_to_string(scenario("two-hosts.toml")).unwrap();
+    let file = dir.path("cut.toml");
+    std::fs::write(
+        &file,
+        text + "\n[[faults]]\nat = 2.0\ncut = \"bravo\"\nduration = 1.0\n",
+    )
+    .unwrap();
+    file
+}
+
+#[test]
+fn a_cut_host_is_waited_for_in_deterministic_runs_and_coasted_through_in_realtime() {
+    let dir = TestDir::new("multi-host-cut");
+    let file = with_cut(&dir);
+    let reference = simulate(&scenario("two-hosts.toml"), &dir);
     let out = dir.path("deterministic");
     let run = formation(&[
         "launch",
         file.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-        "--kill",
-        "gateway-bravo@2",
     ]);
-    assert_eq!(code(&run), 2, "{}", stderr(&run));
-    assert!(
-        stderr(&run).contains("not supported yet"),
-        "{}",
-        stderr(&run)
+    assert_eq!(code(&run), 0, "{}", stderr(&run));
+    assert_eq!(
+        bytes(&out.join("trajectory.csv")),
+        bytes(&reference.join("trajectory.csv")),
+        "deterministic: the trajectory differs from simulate"
     );
+    let record = json(&out.join("hosts/bravo/supervision.json"));
+    let cut = &record["faults"][0];
+    assert_eq!(
+        (&cut["kind"], &cut["outcome"]),
+        (&"cut".into(), &"healed".into()),
+        "{record}"
+    );
+    assert!(
+        json(&out.join("report.json"))["runtime"]["wall_s"]
+            .as_f64()
+            .unwrap()
+            >= 1.0
+    );
+    assert_hosts_left_nothing(&out, &["alpha", "bravo"]);
+
+    let out = dir.path("realtime");
+    let run = formation(&[
+        "launch",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--mode",
+        "realtime",
+        "--speed",
+        "2",
+    ]);
+    assert_eq!(code(&run), 0, "{}", stderr(&run));
+    let report = json(&out.join("report.json"));
+    assert_eq!(report["passed"], true, "{report}");
+    for e in report["runtime"]["edges"].as_array().unwrap() {
+        let outage = e["outage_s"].as_f64().unwrap();
+        if e["cross_host"] == true {
+            // 1 s of scenario time without the parent's states, give or take the
+            // 2-step deadline and the machine.
+            assert!((0.7..=1.5).contains(&outage), "{e}");
+        } else {
+            assert!(outage < 0.5, "{e}");
+        }
+    }
+    assert_hosts_left_nothing(&out, &["alpha", "bravo"]);
 }
 
 #[test]

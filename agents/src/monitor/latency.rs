@@ -23,13 +23,15 @@ pub fn edges(
                     .filter(|(step, _)| *step != u64::MAX)
                     .map(|&(_, age)| age),
             );
-            let deadline_misses = used
-                .iter()
-                .enumerate()
-                .filter(|&(i, &(input, _))| {
-                    input == u64::MAX || (i as u64).saturating_sub(input) > 2
-                })
-                .count() as u64;
+            let missed = |(i, &(input, _)): (usize, &(u64, u64))| {
+                input == u64::MAX || (i as u64).saturating_sub(input) > 2
+            };
+            let deadline_misses = used.iter().enumerate().filter(|&x| missed(x)).count() as u64;
+            let (mut run, mut longest) = (0u64, 0u64);
+            for x in used.iter().enumerate() {
+                run = if missed(x) { run + 1 } else { 0 };
+                longest = longest.max(run);
+            }
             Ok(EdgeLatency {
                 parent: scenario.parent_id(v.parent).to_string(),
                 child: v.id.clone(),
@@ -38,6 +40,7 @@ pub fn edges(
                 p99_ns: percentile(&mut ages, 0.99),
                 max_ns: ages.iter().copied().max().unwrap_or(0),
                 deadline_misses,
+                outage_s: longest as f64 * scenario.dt,
                 cross_host: scenario.placement.host_index(v.parent.into())
                     != scenario.placement.host_index(Agent::Vehicle(k)),
             })

@@ -16,6 +16,10 @@ pub struct EdgeLatency {
     /// Steps at which the parent's latest sample was more than 2 dt older than the
     /// step's time (or no sample had arrived yet).
     pub deadline_misses: u64,
+    /// The longest run of consecutive deadline misses, in scenario seconds (an
+    /// outage of the edge: a stalled parent, a cut or a link down between hosts).
+    #[serde(default)]
+    pub outage_s: f64,
     /// The parent and the child live on different hosts (the states crossed the
     /// network; the age includes both gateways). Absent in single-host runs.
     #[serde(skip_serializing_if = "std::ops::Not::not", default)]
