@@ -500,3 +500,80 @@ fn a_host_whose_launcher_is_killed_ends_the_run_everywhere() {
     let root = Path::new(run["iceoryx2_root"].as_str().unwrap());
     assert!(!root.exists(), "clean left {}", root.display());
 }
+
+#[test]
+fn batches_from_another_run_or_malformed_are_rejected_and_counted() {
+    use formation_runtime::lie::{Se2, Twist};
+    use formation_runtime::transport::{StateMsg, content_hash, encode, run_tag};
+    use zenoh::Wait as _;
+
+    let dir = TestDir::new("multi-host-foreign");
+    let file = scenario("two-hosts.toml");
+    let port = free_port();
+    let listen = format!("tcp/127.0.0.1:{port}");
+    let (a, b) = (dir.path("alpha"), dir.path("bravo"));
+    let common = ["--run", "foreign-1", "--mode", "realtime", "--speed", "4"];
+    let mut alpha_args = vec!["--listen", listen.as_str()];
+    alpha_args.extend_from_slice(&common);
+    let mut bravo_args = vec!["--connect", listen.as_str()];
+    bravo_args.extend_from_slice(&common);
+    let alpha = host_launch(&file, "alpha", &a, &alpha_args);
+    let bravo = host_launch(&file, "bravo", &b, &bravo_args);
+
+    // Another peer on the run's network: it puts on v1's key, which bravo's gateway
+    // takes in, what a broken or foreign sender would.
+    let mut config = zenoh::Config::default();
+    for (k, v) in [
+        ("mode", "\"peer\"".to_string()),
+        ("scouting/multicast/enabled", "false".to_string()),
+        ("connect/endpoints", format!("[\"{listen}\"]")),
+    ] {
+        config.insert_json5(k, &v).unwrap();
+    }
+    let session = zenoh::open(config).wait().expect("a zenoh session");
+    let began = Instant::now();
+    while !b.join("agents.json").exists() {
+        assert!(
+            began.elapsed() < Duration::from_secs(30),
+            "bravo never started"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let text = std::fs::read(&file).unwrap();
+    let ours = run_tag("foreign-1", content_hash(&text));
+    let theirs = run_tag("another-run", content_hash(&text));
+    let mut nan = StateMsg::new(
+        900,
+        9.0,
+        Se2::new(f64::NAN, 0.0, 0.0),
+        Twist::new(1.0, 0.0, 0.0),
+    );
+    nan.sent_ns = 1;
+    let good_shape = StateMsg::new(900, 9.0, Se2::new(1.0, 0.0, 0.0), Twist::new(1.0, 0.0, 0.0));
+    let key = "formation/foreign-1/state/v1";
+    std::thread::sleep(Duration::from_millis(500));
+    for _ in 0..20 {
+        session.put(key, vec![1u8, 2, 3]).wait().unwrap();
+        session
+            .put(key, encode(theirs, &[good_shape]))
+            .wait()
+            .unwrap();
+        session.put(key, encode(ours, &[nan])).wait().unwrap();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let ((ca, ea), (cb, eb)) = (finish(alpha), finish(bravo));
+    let _ = session.close().wait();
+    assert_eq!((ca, cb), (0, 0), "alpha: {ea}\nbravo: {eb}");
+    let stats = json(&b.join("gateway.json"));
+    // 20 garbage and 20 foreign batches; 20 non-finite states of this run.
+    assert!(stats["batches_rejected"].as_u64().unwrap() >= 40, "{stats}");
+    assert!(stats["states_rejected"].as_u64().unwrap() >= 20, "{stats}");
+    let report = json(&a.join("report.json"));
+    assert_eq!(report["passed"], true);
+    let hosts = report["hosts"].as_array().unwrap();
+    let bravo_part = hosts.iter().find(|h| h["name"] == "bravo").unwrap();
+    assert_eq!(bravo_part["gateway"], stats, "{bravo_part}");
+    // None of it reached a vehicle: every state of v2 and v3 is finite.
+    let csv = std::fs::read_to_string(a.join("trajectory.csv")).unwrap();
+    assert!(!csv.contains("NaN") && !csv.contains("nan"));
+}

@@ -50,6 +50,8 @@ pub struct Inbound<'a> {
     pub resume: bool,
     /// Batches that were not this run's, or malformed.
     pub rejected: u64,
+    /// States forwarded into this host.
+    pub forwarded: u64,
 }
 
 impl Inbound<'_> {
@@ -151,10 +153,12 @@ impl Inbound<'_> {
                 // Live first; the journal (read by this host's monitor for what it
                 // missed) follows in order.
                 stream.outlet.forward_live(out)?;
+                self.forwarded += out.len() as u64;
                 stream.unrecorded.extend_from_slice(out);
                 return record_realtime(stream, false);
             }
         }
+        self.forwarded += out.len() as u64;
         forward(stream, out, self.total)
     }
 
@@ -164,6 +168,7 @@ impl Inbound<'_> {
         for stream in self.streams.iter_mut().filter(|s| !s.complete) {
             out.clear();
             stream.inbox.catch_up(out)?;
+            self.forwarded += out.len() as u64;
             forward(stream, out, self.total)?;
         }
         Ok(())

@@ -167,6 +167,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
         cut: cut.clone(),
         resume: config.resume,
         rejected: 0,
+        forwarded: 0,
     };
     let result = inbound.run();
     shared.stop.store(true, Ordering::Relaxed);
@@ -175,23 +176,54 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             "the gateway's out thread panicked".into(),
         ))
     });
-    let rejected = inbound.rejected
-        + inbound
-            .streams
-            .iter()
-            .map(|s| s.inbox.rejected)
-            .sum::<u64>();
-    eprintln!(
-        "gateway {}: {} states out, {} streams in, {rejected} samples rejected",
-        net.host,
-        shared.sent.load(Ordering::Relaxed),
-        inbound.streams.len()
-    );
+    let mut stats = GatewayStats {
+        states_out: shared.sent.load(Ordering::Relaxed),
+        states_in: inbound.forwarded,
+        batches_rejected: inbound.rejected,
+        states_rejected: inbound.streams.iter().map(|s| s.inbox.rejected).sum(),
+    };
+    let path = config.out.join(STATS_FILE);
+    if config.resume {
+        // Counts of the processes before this one (a restarted gateway).
+        if let Some(before) = std::fs::read(&path)
+            .ok()
+            .and_then(|b| serde_json::from_slice::<GatewayStats>(&b).ok())
+        {
+            stats.add(&before);
+        }
+    }
+    eprintln!("gateway {}: {stats:?}", net.host);
+    let text = serde_json::to_string_pretty(&stats).unwrap_or_default();
+    formation_runtime::record::write_atomic(&path, |w| {
+        std::io::Write::write_all(w, text.as_bytes())
+    })?;
     drop(subscribers);
     drop(queryables);
     let _ = session.close().wait();
     crate::cpu::mark_loop_end();
     result.and(out)
+}
+
+/// What a host's gateway writes at its exit (`<out>/gateway.json`), summed over its
+/// processes: states sent to and received from the other hosts, and what it refused
+/// (batches that were not this run's or malformed, states that failed the checks).
+pub const STATS_FILE: &str = "gateway.json";
+
+#[derive(Debug, Default, serde::Serialize, serde::Deserialize)]
+pub struct GatewayStats {
+    pub states_out: u64,
+    pub states_in: u64,
+    pub batches_rejected: u64,
+    pub states_rejected: u64,
+}
+
+impl GatewayStats {
+    fn add(&mut self, o: &GatewayStats) {
+        self.states_out += o.states_out;
+        self.states_in += o.states_in;
+        self.batches_rejected += o.batches_rejected;
+        self.states_rejected += o.states_rejected;
+    }
 }
 
 /// Until every copy of a remote agent's service has its subscribers on this host.

@@ -279,7 +279,7 @@ fn launch_here(
         let Some(mut h) = here else {
             anyhow::bail!("no monitor in this run");
         };
-        let offer = h.record_to_offer(&record);
+        let offer = h.record_to_offer(&record, &dir);
         h.control.offer_record(&offer);
         let verdict = h
             .control
@@ -294,7 +294,7 @@ fn launch_here(
             let others = h
                 .control
                 .collect_records(crate::hosts::per_host::VERDICT_TIMEOUT);
-            Some(h.hosts_report(s, &record, &others)?)
+            Some(h.hosts_report(s, &record, &dir, &others)?)
         }
         None => None,
     };

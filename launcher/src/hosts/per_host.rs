@@ -11,6 +11,7 @@ use formation_agents::Role;
 use formation_agents::gateway::session::{SessionSpec, open};
 use formation_runtime::scenario::{GATEWAY_PREFIX, Scenario};
 use formation_runtime::transport::{RunKeys, content_hash};
+use std::path::Path;
 use std::time::Duration;
 
 /// How long a host waits for the monitor's host's verdict once its agents are done,
@@ -172,9 +173,10 @@ impl HostRun {
         self.control.close();
     }
 
-    /// What this host offers the monitor's host: its supervision record.
-    pub fn record_to_offer(&self, record: &SupervisionRecord) -> serde_json::Value {
-        serde_json::json!({ "host": self.host, "supervision": record })
+    /// What this host offers the monitor's host: its supervision record and what its
+    /// gateway carried and refused.
+    pub fn record_to_offer(&self, record: &SupervisionRecord, dir: &Path) -> serde_json::Value {
+        serde_json::json!({ "host": self.host, "supervision": record, "gateway": gateway_stats(dir) })
     }
 
     /// The monitor's host: the report's `hosts` (each host, its agents, its clock
@@ -184,6 +186,7 @@ impl HostRun {
         &self,
         s: &Scenario,
         own: &SupervisionRecord,
+        dir: &Path,
         others: &[(String, Option<serde_json::Value>)],
     ) -> anyhow::Result<(serde_json::Value, Vec<AgentRecord>)> {
         let offset = |h: &str| {
@@ -211,15 +214,15 @@ impl HostRun {
                 let (o, rtt) = offset(name).unwrap_or((0, 0));
                 (o - to_reference, rtt)
             };
-            let supervision = if *name == self.host {
-                serde_json::to_value(own)?
+            let (supervision, gateway) = if *name == self.host {
+                (serde_json::to_value(own)?, gateway_stats(dir))
             } else {
-                let record = others
+                let offered = others
                     .iter()
                     .find(|(h, _)| h == name)
-                    .and_then(|(_, r)| r.as_ref())
-                    .map(|r| r["supervision"].clone())
-                    .unwrap_or(serde_json::Value::Null);
+                    .and_then(|(_, r)| r.as_ref());
+                let part = |k: &str| offered.map_or(serde_json::Value::Null, |r| r[k].clone());
+                let (record, gateway) = (part("supervision"), part("gateway"));
                 if let Some(list) = record["agents"].as_array() {
                     for a in list {
                         if let Ok(a) = serde_json::from_value::<AgentRecord>(a.clone()) {
@@ -227,18 +230,27 @@ impl HostRun {
                         }
                     }
                 }
-                record
+                (record, gateway)
             };
             hosts.push(serde_json::json!({
                 "name": name,
                 "agents": agents,
                 "clock_offset_ns": clock_offset_ns,
                 "round_trip_ns": round_trip_ns,
+                "gateway": gateway,
                 "supervision": supervision,
             }));
         }
         Ok((serde_json::Value::Array(hosts), remote_agents))
     }
+}
+
+/// What this host's gateway wrote at its exit (null if it wrote nothing).
+fn gateway_stats(dir: &Path) -> serde_json::Value {
+    std::fs::read(dir.join(formation_agents::gateway::STATS_FILE))
+        .ok()
+        .and_then(|b| serde_json::from_slice(&b).ok())
+        .unwrap_or(serde_json::Value::Null)
 }
 
 /// `tcp/10.0.0.2:7447` with another port (`tcp/10.0.0.2:0`: any free one).
