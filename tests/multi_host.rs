@@ -577,3 +577,53 @@ fn batches_from_another_run_or_malformed_are_rejected_and_counted() {
     let csv = std::fs::read_to_string(a.join("trajectory.csv")).unwrap();
     assert!(!csv.contains("NaN") && !csv.contains("nan"));
 }
+
+#[test]
+fn two_runs_of_one_scenario_share_the_network_without_seeing_each_other() {
+    let dir = TestDir::new("multi-host-two-runs");
+    let file = scenario("two-hosts.toml");
+    let reference = simulate(&file, &dir);
+    let (p1, p2) = (free_port(), free_port());
+    let (l1, l2) = (format!("tcp/127.0.0.1:{p1}"), format!("tcp/127.0.0.1:{p2}"));
+    // One Zenoh network: every launcher reaches p1; the runs differ by name only.
+    let launches = [
+        ("alpha", "run-a", vec!["--listen", l1.as_str()]),
+        ("bravo", "run-a", vec!["--connect", l1.as_str()]),
+        (
+            "alpha",
+            "run-b",
+            vec!["--listen", l2.as_str(), "--connect", l1.as_str()],
+        ),
+        ("bravo", "run-b", vec!["--connect", l1.as_str()]),
+    ];
+    let children: Vec<(PathBuf, Child)> = launches
+        .iter()
+        .map(|(host, run, flags)| {
+            let out = dir.path(&format!("{run}-{host}"));
+            let mut args = flags.clone();
+            args.extend_from_slice(&["--run", run]);
+            let child = host_launch(&file, host, &out, &args);
+            (out, child)
+        })
+        .collect();
+    let mut outs = Vec::new();
+    for (out, child) in children {
+        let (c, e) = finish(child);
+        assert_eq!(c, 0, "{}: {e}", out.display());
+        outs.push(out);
+    }
+    for run in ["run-a", "run-b"] {
+        let alpha = dir.path(&format!("{run}-alpha"));
+        assert_eq!(
+            bytes(&alpha.join("trajectory.csv")),
+            bytes(&reference.join("trajectory.csv")),
+            "{run}"
+        );
+        // No batch of the other run reached this run.s gateway.
+        let stats = json(&alpha.join("gateway.json"));
+        assert_eq!(stats["batches_rejected"], 0, "{run}: {stats}");
+    }
+    for out in &outs {
+        assert_nothing_left(out);
+    }
+}
