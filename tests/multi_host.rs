@@ -619,7 +619,7 @@ fn two_runs_of_one_scenario_share_the_network_without_seeing_each_other() {
             bytes(&reference.join("trajectory.csv")),
             "{run}"
         );
-        // No batch of the other run reached this run.s gateway.
+        // No batch of the other run reached this run's gateway.
         let stats = json(&alpha.join("gateway.json"));
         assert_eq!(stats["batches_rejected"], 0, "{run}: {stats}");
     }
