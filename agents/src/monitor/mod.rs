@@ -74,11 +74,26 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     let mut reported = 0;
     let mut last_progress = Instant::now();
     let mut buffer: Vec<StateMsg> = Vec::new();
+    let tick = Waiter::new()?;
+    let drain_every = (pacer.period_ns() as u64).max(1);
+    let mut next_drain = pacer.tick_ns(0);
     loop {
         for order in orders.drain(..).chain(link.poll()) {
             apply(&order, &mut judged, &mut lost);
         }
-        let woken = waiter.wait(&refs, POLL)?;
+        let woken = match config.mode {
+            Mode::Deterministic => waiter.wait(&refs, POLL)?,
+            // Realtime: one wake-up per period on the monitor's own clock, then every
+            // subscriber is drained (not a wake-up per arriving sample: 65 per tick
+            // with 64 vehicles). The queues hold far more than a period's samples.
+            Mode::Realtime => {
+                let now = monotonic_ns();
+                next_drain = next_drain.max(now);
+                tick.wait_until(&[], next_drain)?;
+                next_drain += drain_every;
+                waiter.wait(&refs, Duration::ZERO)?
+            }
+        };
         let now = Instant::now();
         for (a, sub) in subs.iter().enumerate() {
             let before = recorder.counts[a];
