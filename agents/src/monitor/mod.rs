@@ -34,6 +34,8 @@ const REALTIME_GRACE_NS: u64 = 1_000_000_000;
 const REALTIME_STALL_PERIODS: f64 = 5.0;
 /// Wake up at least this often (journals, orders, stalls).
 const POLL: Duration = Duration::from_millis(50);
+/// Realtime: progress lines to the launcher at most this often.
+const PROGRESS_EVERY: Duration = Duration::from_millis(100);
 
 pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
     let _ = raise_fd_limit();
@@ -75,6 +77,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     let mut last_progress = Instant::now();
     let mut buffer: Vec<StateMsg> = Vec::new();
     let tick = Waiter::new()?;
+    let mut last_said = Instant::now();
     let drain_every = (pacer.period_ns() as u64).max(1);
     let mut next_drain = pacer.tick_ns(0);
     loop {
@@ -131,9 +134,14 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
                 at_ns: monotonic_ns(),
             })?;
         }
-        if done > reported {
+        // Realtime: at most PROGRESS_EVERY (the launcher wakes for each line).
+        let due = config.mode == Mode::Deterministic
+            || done == scenario.steps_total + 1
+            || now.duration_since(last_said) >= PROGRESS_EVERY;
+        if done > reported && due {
             reported = done;
             last_progress = now;
+            last_said = now;
             launcher_link::say(AgentLine::Progress {
                 done,
                 total: scenario.steps_total + 1,

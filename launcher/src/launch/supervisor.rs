@@ -32,8 +32,12 @@ use std::time::{Duration, Instant};
 const STARTUP_TIMEOUT: Duration = Duration::from_secs(120);
 /// Realtime: how far ahead of "all ready" the common start instant is set.
 const START_MARGIN: Duration = Duration::from_millis(50);
-/// The supervisor wakes at least this often (timers, interrupts).
+/// The supervisor wakes at least this often in start-up (timers, interrupts).
 const TICK: Duration = Duration::from_millis(5);
+/// While running it wakes for its events (deaths, lines), its timers (restarts,
+/// faults) and at least this often (interrupts, the other hosts), not every few ms:
+/// in a realtime run its own wake-ups cost every tick.
+const RUNNING_TICK: Duration = Duration::from_millis(50);
 
 /// What a supervised run produced.
 #[derive(Debug)]
@@ -251,9 +255,10 @@ impl Supervisor<'_> {
             if self.coordinator.released() {
                 self.release_agents();
             }
-            let wake = injector
-                .next_deadline()
-                .map_or(Instant::now() + TICK, |d| d.min(Instant::now() + TICK));
+            let wake = [injector.next_deadline(), self.next_respawn()]
+                .into_iter()
+                .flatten()
+                .fold(Instant::now() + RUNNING_TICK, Instant::min);
             if let Some(event) = self.next_event(Some(wake))? {
                 self.on_event(event, progress)?;
             }
@@ -635,6 +640,17 @@ impl Supervisor<'_> {
         if let Some(m) = monitor {
             self.send(m, &Order::Lost(dead.to_string()));
         }
+    }
+
+    /// When the next restart is due.
+    fn next_respawn(&self) -> Option<Instant> {
+        self.agents
+            .iter()
+            .filter_map(|a| match a.life {
+                Life::Down { respawn_at } => Some(respawn_at),
+                _ => None,
+            })
+            .min()
     }
 
     fn respawn_due(&mut self) -> anyhow::Result<()> {
