@@ -34,6 +34,7 @@ fn quick_bench_writes_every_row() {
         ("uds", "busy"),
         ("uds", "blocking"),
         ("zenoh-raw", "blocking"),
+        ("formation-zenoh", "event"),
     ];
     assert_eq!(rows.len(), expected.len());
     for (transport, wait) in expected {
@@ -56,6 +57,55 @@ fn quick_bench_writes_every_row() {
             "{transport}/{wait}: unordered {p:?}"
         );
     }
+    // The rows that cross hosts: each process's CPU per round trip, and the
+    // cross-host row against its bound (fields, not timings).
+    for (transport, processes) in [
+        ("zenoh-raw", &["ping", "pong"][..]),
+        (
+            "formation-zenoh",
+            &["ping", "gateway-h0", "gateway-h1", "pong"][..],
+        ),
+    ] {
+        let row = rows.iter().find(|r| r["transport"] == transport).unwrap();
+        let cpu = row["cpu"].as_array().expect("cpu");
+        let names: Vec<&str> = cpu.iter().map(|p| p["process"].as_str().unwrap()).collect();
+        assert_eq!(names, processes, "{transport}");
+        for p in cpu {
+            assert!(
+                p["round_trips"].as_u64().unwrap() >= 2000,
+                "{transport}: {p}"
+            );
+            assert!(
+                p["cpu_per_round_trip_ns"].as_f64().unwrap() > 0.0,
+                "{transport}: {p}"
+            );
+            assert!(
+                p["wakeups_per_round_trip"].as_f64().is_some(),
+                "{transport}: {p}"
+            );
+        }
+    }
+    let cross = &rows
+        .iter()
+        .find(|r| r["transport"] == "formation-zenoh")
+        .unwrap()["cross_host"];
+    let field = |k: &str| {
+        cross[k]
+            .as_u64()
+            .unwrap_or_else(|| panic!("cross_host.{k}: {cross}"))
+    };
+    assert_eq!(
+        field("bound_p50_ns"),
+        field("zenoh_raw_p50_ns") + 2 * field("event_hop_p50_ns")
+    );
+    assert_eq!(
+        cross["met"].as_bool(),
+        Some(field("p50_ns") <= field("bound_p50_ns"))
+    );
+    assert!(
+        stdout.contains("bound zenoh-raw + 2 x formation event"),
+        "{stdout}"
+    );
     // One progress line per row (start and result) on stderr.
     assert!(
         stderr.matches("bench latency [").count() >= 2 * expected.len(),

@@ -27,7 +27,7 @@ fn limits() -> ServiceLimits {
     }
 }
 
-fn recv(
+pub(super) fn recv(
     rx: &StateSubscriber,
     waiter: &Waiter,
     wait: Wait,

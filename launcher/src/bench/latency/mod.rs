@@ -4,8 +4,10 @@
 //! one-way = RTT / 2. Each row is one transport with one wait strategy, each in its own
 //! [`RunNamespace`](formation_runtime::transport::RunNamespace), wiped afterwards.
 
+pub mod cpu;
 mod floor;
 mod formation;
+mod formation_zenoh;
 mod peer;
 mod raw_iceoryx2;
 mod stats;
@@ -21,6 +23,7 @@ use clap::{Args, ValueEnum};
 use formation_runtime::transport::RunNamespace;
 
 use crate::exit::{BadInput, Exit};
+pub use cpu::ProcessCpu;
 pub use stats::Percentiles;
 
 /// Round trips per row by default, and with `--quick`.
@@ -75,6 +78,9 @@ pub enum Transport {
     /// Two plain Zenoh peers over loopback TCP: the baseline of a cross-host hop.
     #[value(name = "zenoh-raw")]
     ZenohRaw,
+    /// Across two hosts on this machine: iceoryx2, the real gateway agents and Zenoh.
+    #[value(name = "formation-zenoh")]
+    FormationZenoh,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -97,6 +103,7 @@ impl Transport {
             Transport::Uds => "uds",
             Transport::ShmFloor => "shm-floor",
             Transport::ZenohRaw => "zenoh-raw",
+            Transport::FormationZenoh => "formation-zenoh",
         }
     }
 }
@@ -123,6 +130,73 @@ pub struct Row {
     pub p99_ns: u64,
     pub p999_ns: u64,
     pub max_ns: u64,
+    /// CPU per round trip of each process of the row (zenoh-raw, formation-zenoh).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub cpu: Vec<ProcessCpu>,
+    /// formation-zenoh: its p50 against the bound of the same run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cross_host: Option<CrossHost>,
+}
+
+/// The cross-host row against its bound: zenoh-raw p50 + 2 x the local event hop
+/// (the `formation event` row: this project's iceoryx2 event path, which the gateways
+/// use on both hosts), all from the same run.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CrossHost {
+    pub p50_ns: u64,
+    pub zenoh_raw_p50_ns: u64,
+    /// `formation event` p50.
+    pub event_hop_p50_ns: u64,
+    /// `iceoryx2-raw event` p50, for reference.
+    pub iceoryx2_raw_event_p50_ns: u64,
+    /// zenoh_raw_p50_ns + 2 * event_hop_p50_ns.
+    pub bound_p50_ns: u64,
+    pub met: bool,
+    /// p50_ns - zenoh_raw_p50_ns.
+    pub over_zenoh_raw_ns: i64,
+    /// over_zenoh_raw_ns / event_hop_p50_ns (the bound allows 2).
+    pub over_zenoh_raw_in_event_hops: f64,
+}
+
+impl CrossHost {
+    /// From the rows of one run, if it has the three rows.
+    pub fn of(rows: &[Row]) -> Option<CrossHost> {
+        let p50 = |t: &str, w: &str| {
+            rows.iter()
+                .find(|r| r.transport == t && r.wait == w)
+                .map(|r| r.p50_ns)
+        };
+        let p50_ns = p50("formation-zenoh", "event")?;
+        let zenoh = p50("zenoh-raw", "blocking")?;
+        let event = p50("formation", "event")?;
+        let bound = zenoh + 2 * event;
+        let over = p50_ns as i64 - zenoh as i64;
+        Some(CrossHost {
+            p50_ns,
+            zenoh_raw_p50_ns: zenoh,
+            event_hop_p50_ns: event,
+            iceoryx2_raw_event_p50_ns: p50("iceoryx2-raw", "event").unwrap_or(0),
+            bound_p50_ns: bound,
+            met: p50_ns <= bound,
+            over_zenoh_raw_ns: over,
+            over_zenoh_raw_in_event_hops: over as f64 / event.max(1) as f64,
+        })
+    }
+}
+
+/// What one row's ping-pong gives.
+pub struct Measured {
+    pub one_way: Vec<u64>,
+    pub cpu: Vec<ProcessCpu>,
+}
+
+impl From<Vec<u64>> for Measured {
+    fn from(one_way: Vec<u64>) -> Measured {
+        Measured {
+            one_way,
+            cpu: Vec::new(),
+        }
+    }
 }
 
 /// Every row of the benchmark, in table order.
@@ -137,6 +211,7 @@ pub const ROWS: &[(Transport, Wait)] = &[
     (Transport::Uds, Wait::Busy),
     (Transport::Uds, Wait::Blocking),
     (Transport::ZenohRaw, Wait::Blocking),
+    (Transport::FormationZenoh, Wait::Event),
 ];
 
 /// Parameters of one ping-pong, shared by both ends.
@@ -186,9 +261,9 @@ pub fn run(args: &LatencyArgs) -> anyhow::Result<Exit> {
             plan.warmup,
             plan.samples
         );
-        let one_way = measure(transport, wait, &plan)
+        let measured = measure(transport, wait, &plan)
             .with_context(|| format!("{}/{}", transport.label(), wait.label()))?;
-        let p = Percentiles::of(one_way);
+        let p = Percentiles::of(measured.one_way);
         eprintln!(
             "bench latency [{}/{}] {}/{}: p50 {} ns, p99 {} ns, max {} ns",
             i + 1,
@@ -208,7 +283,13 @@ pub fn run(args: &LatencyArgs) -> anyhow::Result<Exit> {
             p99_ns: p.p99,
             p999_ns: p.p999,
             max_ns: p.max,
+            cpu: measured.cpu,
+            cross_host: None,
         });
+    }
+    let cross_host = CrossHost::of(&rows);
+    if let Some(row) = rows.iter_mut().find(|r| r.transport == "formation-zenoh") {
+        row.cross_host = cross_host;
     }
     print!("{}", table::render(&rows));
     if let Some(path) = &args.json {
@@ -219,7 +300,7 @@ pub fn run(args: &LatencyArgs) -> anyhow::Result<Exit> {
 }
 
 /// One row: a fresh namespace, the peer process, the ping-pong; wiped in every case.
-fn measure(transport: Transport, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<u64>> {
+fn measure(transport: Transport, wait: Wait, plan: &Plan) -> anyhow::Result<Measured> {
     let ns = RunNamespace::fresh();
     // Claimed and owner-only like a launch's namespace, so that `clean` knows it lives
     // and no other user can open its shared memory.
@@ -230,11 +311,12 @@ fn measure(transport: Transport, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<
         return Err(e.into());
     }
     let result = match transport {
-        Transport::Formation => formation::ping(&ns, wait, plan),
-        Transport::Iceoryx2Raw => raw_iceoryx2::ping(&ns, wait, plan),
-        Transport::Uds => uds::ping(&ns, wait, plan),
-        Transport::ShmFloor => floor::ping(&ns, wait, plan),
+        Transport::Formation => formation::ping(&ns, wait, plan).map(Measured::from),
+        Transport::Iceoryx2Raw => raw_iceoryx2::ping(&ns, wait, plan).map(Measured::from),
+        Transport::Uds => uds::ping(&ns, wait, plan).map(Measured::from),
+        Transport::ShmFloor => floor::ping(&ns, wait, plan).map(Measured::from),
         Transport::ZenohRaw => zenoh_raw::ping(&ns, wait, plan),
+        Transport::FormationZenoh => formation_zenoh::ping(&ns, wait, plan),
     };
     // The peer is gone here (exited or killed by its guard): clean up after it.
     let cleanup = ns
@@ -242,9 +324,9 @@ fn measure(transport: Transport, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<
         .and_then(|_| ns.wipe())
         .with_context(|| format!("cleaning up run {}", ns.id()));
     ns.release(claim);
-    let one_way = result?;
+    let measured = result?;
     cleanup?;
-    Ok(one_way)
+    Ok(measured)
 }
 
 pub fn run_peer(args: &PeerArgs) -> anyhow::Result<Exit> {
@@ -260,6 +342,7 @@ pub fn run_peer(args: &PeerArgs) -> anyhow::Result<Exit> {
         Transport::Uds => uds::pong(&ns, args.wait, &plan)?,
         Transport::ShmFloor => floor::pong(&ns, args.wait, &plan)?,
         Transport::ZenohRaw => zenoh_raw::pong(&ns, args.wait, &plan)?,
+        Transport::FormationZenoh => formation_zenoh::pong(&ns, args.wait, &plan)?,
     }
     Ok(Exit::Passed)
 }

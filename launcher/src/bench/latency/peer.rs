@@ -38,6 +38,10 @@ impl Peer {
         Ok(Peer { child })
     }
 
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
     /// Fails if the peer already exited (used while waiting for it to come up).
     pub fn check_alive(&mut self) -> anyhow::Result<()> {
         if let Some(status) = self.child.try_wait()? {

@@ -4,10 +4,13 @@ use std::fmt::Write;
 
 use super::Row;
 
-/// The raw iceoryx2 row a row's p50 is compared with: the same wait strategy; a blocking
+/// The raw row a row's p50 is compared with: the same wait strategy; a blocking
 /// socket read (a Unix socket, or Zenoh's TCP link) is compared with iceoryx2's event
-/// wait (both sleep in the kernel).
+/// wait (both sleep in the kernel); the path across hosts with plain Zenoh.
 fn raw_counterpart<'a>(rows: &'a [Row], row: &Row) -> Option<&'a Row> {
+    if row.transport == "formation-zenoh" {
+        return rows.iter().find(|r| r.transport == "zenoh-raw");
+    }
     let wait = if row.wait == "blocking" {
         "event"
     } else {
@@ -32,14 +35,14 @@ pub fn render(rows: &[Row]) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "one-way latency (RTT/2) in ns\n{:<13} {:<16} {:>8} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9}",
+        "one-way latency (RTT/2) in ns\n{:<15} {:<16} {:>8} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9}",
         "transport", "wait", "samples", "p50", "p90", "p99", "p99.9", "max", "p50/raw", "p50/floor"
     );
     for r in rows {
         let raw = raw_counterpart(rows, r).map(|x| x.p50_ns);
         let _ = writeln!(
             out,
-            "{:<13} {:<16} {:>8} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9}",
+            "{:<15} {:<16} {:>8} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9}",
             r.transport,
             r.wait,
             r.samples,
@@ -54,7 +57,57 @@ pub fn render(rows: &[Row]) -> String {
     }
     let _ = writeln!(
         out,
-        "p50/raw: against iceoryx2-raw with the same wait (uds and zenoh-raw blocking against iceoryx2-raw event)"
+        "p50/raw: against iceoryx2-raw with the same wait (uds and zenoh-raw blocking against iceoryx2-raw event; formation-zenoh against zenoh-raw)"
     );
+    for r in rows.iter().filter(|r| r.cross_host.is_some()) {
+        render_cross_host(&mut out, r);
+    }
+    for r in rows.iter().filter(|r| !r.cpu.is_empty()) {
+        render_cpu(&mut out, r);
+    }
     out
+}
+
+fn render_cross_host(out: &mut String, r: &Row) {
+    let Some(c) = &r.cross_host else { return };
+    let _ = writeln!(
+        out,
+        "{}: p50 {} ns = zenoh-raw {} ns + {} ns ({:.1} local event hops of {} ns); bound zenoh-raw + 2 x formation event = {} ns: {}",
+        r.transport,
+        c.p50_ns,
+        c.zenoh_raw_p50_ns,
+        c.over_zenoh_raw_ns,
+        c.over_zenoh_raw_in_event_hops,
+        c.event_hop_p50_ns,
+        c.bound_p50_ns,
+        if c.met {
+            "met".to_string()
+        } else {
+            format!("missed by {} ns", c.p50_ns as i64 - c.bound_p50_ns as i64)
+        }
+    );
+}
+
+fn render_cpu(out: &mut String, r: &Row) {
+    let parts: Vec<String> = r
+        .cpu
+        .iter()
+        .map(|p| {
+            format!(
+                "{} {:.1} us ({:.1} wake-ups)",
+                p.process,
+                p.cpu_per_round_trip_ns / 1e3,
+                p.wakeups_per_round_trip
+            )
+        })
+        .collect();
+    let total: f64 = r.cpu.iter().map(|p| p.cpu_per_round_trip_ns).sum();
+    let _ = writeln!(
+        out,
+        "{} CPU per round trip: {}; together {:.1} us, against a round trip of {:.1} us at p50",
+        r.transport,
+        parts.join(", "),
+        total / 1e3,
+        2.0 * r.p50_ns as f64 / 1e3
+    );
 }

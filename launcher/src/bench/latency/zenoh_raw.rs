@@ -14,8 +14,12 @@ use formation_runtime::transport::{RunNamespace, monotonic_ns};
 use zenoh::Wait as _;
 use zenoh::qos::CongestionControl;
 
+use super::cpu::{ProcessCpu, read_peer, write_peer};
 use super::peer::Peer;
-use super::{Plan, ROUND_TRIP_TIMEOUT, Transport, Wait};
+use super::{Measured, Plan, ROUND_TRIP_TIMEOUT, Transport, Wait};
+use formation_agents::cpu::Usage;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A state sample's size (`StateMsg`).
 const MSG: usize = 104;
@@ -61,7 +65,7 @@ fn free_port() -> anyhow::Result<u16> {
     Ok(probe.local_addr()?.port())
 }
 
-pub fn ping(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<u64>> {
+pub fn ping(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<Measured> {
     check(wait)?;
     std::fs::create_dir_all(ns.root()).context("creating the run directory")?;
     let endpoint = format!("tcp/127.0.0.1:{}", free_port()?);
@@ -107,9 +111,14 @@ pub fn ping(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<u6
     }
     while rx.try_recv().is_ok() {}
     let mut one_way = Vec::with_capacity(plan.samples);
+    let before = Usage::now();
+    let mut window = (0, 0);
     for i in 0..plan.count() as u64 {
         msg[..8].copy_from_slice(&i.to_le_bytes());
         let t0 = monotonic_ns();
+        if i as usize == plan.warmup {
+            window.0 = t0;
+        }
         publisher
             .put(msg.to_vec())
             .wait()
@@ -124,11 +133,25 @@ pub fn ping(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<u6
         if i as usize >= plan.warmup {
             one_way.push((t1 - t0) / 2);
         }
+        window.1 = t1;
     }
+    // For a scheduler trace of the measured round trips (benches/gateway_threads.sh).
+    eprintln!(
+        "bench latency zenoh-raw/blocking: {} measured round trips on CLOCK_MONOTONIC {:.6}..{:.6} s; pids: ping {}, pong {}",
+        plan.samples,
+        window.0 as f64 * 1e-9,
+        window.1 as f64 * 1e-9,
+        std::process::id(),
+        peer.pid()
+    );
+    let ping_cpu = ProcessCpu::new("ping", Usage::now().since(&before), plan.count() as u64);
     // The peer exits after `count` echoes (probes are extra and not counted).
     peer.finish(Duration::from_secs(20))?;
     let _ = session.close().wait();
-    Ok(one_way)
+    Ok(Measured {
+        one_way,
+        cpu: vec![ping_cpu, read_peer(ns, "pong")?],
+    })
 }
 
 pub fn pong(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<()> {
@@ -145,6 +168,11 @@ pub fn pong(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!("publishing on {pong_key}: {e}"))?;
     let (tx, rx) = mpsc::channel::<()>();
     let count = plan.count() as u64;
+    // Echoes of measured round trips (probes, tagged u64::MAX - 1, are not counted),
+    // and the usage from the first of them.
+    let echoed = Arc::new(AtomicU64::new(0));
+    let first = Arc::new(std::sync::OnceLock::new());
+    let (echoed_cb, first_cb) = (echoed.clone(), first.clone());
     let _echo = session
         .declare_subscriber(&ping_key)
         .callback(move |sample| {
@@ -153,7 +181,13 @@ pub fn pong(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<()> {
                 .get(..8)
                 .and_then(|b| b.try_into().ok())
                 .map_or(0, u64::from_le_bytes);
+            if tag == 0 {
+                let _ = first_cb.set(Usage::now());
+            }
             let _ = publisher.put(bytes).wait();
+            if tag < count {
+                echoed_cb.fetch_add(1, Ordering::Relaxed);
+            }
             if tag == count - 1 {
                 let _ = tx.send(());
             }
@@ -162,6 +196,8 @@ pub fn pong(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!("subscribing to {ping_key}: {e}"))?;
     rx.recv_timeout(ROUND_TRIP_TIMEOUT * plan.count().max(1) as u32)
         .context("the last ping never came")?;
+    let usage = Usage::now().since(first.get().unwrap_or(&Usage::default()));
+    write_peer(ns, usage, echoed.load(Ordering::Relaxed))?;
     let _ = session.close().wait();
     Ok(())
 }
