@@ -141,6 +141,126 @@ fn tree_quick_writes_its_json() {
 }
 
 #[test]
+fn throughput_across_two_hosts_writes_its_json() {
+    let dir = TestDir::new("bench-throughput-hosts");
+    let file = dir.path("throughput.json");
+    let out = formation(&[
+        "bench",
+        "throughput",
+        "--agents",
+        "4",
+        "--steps",
+        "200",
+        "--hosts",
+        "2",
+        "--json",
+        file.to_str().unwrap(),
+    ]);
+    ran(&out);
+    let v = json(&file);
+    // The single-host launch against simulate, as without --hosts.
+    positive(&v, "vehicle_steps_per_s");
+    positive(&v, "ratio_to_simulate");
+    let h = &v["across_hosts"];
+    assert_eq!(h["hosts"], 2, "{h}");
+    let per_host: Vec<u64> = h["vehicles_per_host"]
+        .as_array()
+        .expect("vehicles_per_host")
+        .iter()
+        .map(|n| n.as_u64().unwrap())
+        .collect();
+    assert_eq!(per_host, [2, 2]);
+    assert!(h["cross_host_edges"].as_u64().unwrap() >= 1, "{h}");
+    for key in [
+        "vehicle_steps_per_s",
+        "single_host_vehicle_steps_per_s",
+        "ratio_to_single_host",
+        "startup_s",
+    ] {
+        positive(h, key);
+    }
+    let pairs = h["pairs"].as_array().expect("pairs");
+    assert_eq!(pairs.len(), 1);
+    for key in [
+        "single_host_wall_s",
+        "wall_s",
+        "ratio",
+        "startup_s",
+        "run_s",
+    ] {
+        positive(&pairs[0], key);
+    }
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("2 hosts / 1 host"),
+        "no comparison printed"
+    );
+}
+
+#[test]
+fn tree_across_two_hosts_writes_its_json() {
+    let dir = TestDir::new("bench-tree-hosts");
+    let file = dir.path("tree.json");
+    let out = formation(&[
+        "bench",
+        "tree",
+        "--shape",
+        "binary",
+        "--agents",
+        "4",
+        "--seconds",
+        "1",
+        "--hosts",
+        "2",
+        "--json",
+        file.to_str().unwrap(),
+    ]);
+    ran(&out);
+    let v = json(&file);
+    assert_eq!(v["agents"], 4);
+    assert_eq!(v["steps"], 100);
+    // Four vehicles, reference, monitor and a gateway per host.
+    assert_eq!(v["cpu"]["processes"], 8);
+    positive(&v["cpu_by_role"], "gateway");
+    // No floor across hosts.
+    assert!(v.get("floor_cpu").is_none() && v.get("cpu_ratio_to_floor").is_none());
+    let h = &v["across_hosts"];
+    assert_eq!(h["hosts"], 2);
+    let (cross, local) = (&h["cross_host"], &h["local"]);
+    let count = |g: &Value| g["edges"].as_u64().unwrap();
+    assert!(count(cross) >= 1, "{h}");
+    assert_eq!(count(cross) + count(local), 4);
+    for g in [cross, local, &h["single_host"]] {
+        let rate = g["deadline_miss_rate"]
+            .as_f64()
+            .expect("deadline_miss_rate");
+        assert!((0.0..=1.0).contains(&rate), "{g}");
+        assert!(g["worst_edge_p99_ns"].as_u64().is_some(), "{g}");
+    }
+    assert_eq!(h["single_host"]["edge_steps"], 4 * 101);
+    // Each host measured the other's clock.
+    assert_eq!(h["clocks"].as_array().expect("clocks").len(), 2);
+    let edges = v["edges"].as_array().expect("edges");
+    let crossing: Vec<&Value> = edges
+        .iter()
+        .filter(|e| e["parent_host"] != e["child_host"])
+        .collect();
+    assert_eq!(crossing.len() as u64, count(cross));
+    for e in edges {
+        assert!(
+            e["parent_host"].is_string() && e["child_host"].is_string(),
+            "{e}"
+        );
+    }
+    for e in crossing {
+        assert!(e["clock_offset_ns"].is_i64(), "{e}");
+    }
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("cross-host"),
+        "no cross-host table printed"
+    );
+}
+
+#[test]
 fn bad_arguments_exit_with_2() {
     for args in [
         &["bench", "throughput", "--agents", "0"][..],
@@ -160,6 +280,22 @@ fn bad_arguments_exit_with_2() {
         ],
         &["bench", "tree", "--shape", "random", "--agents", "2"],
         &["bench", "sweep", "--max", "0"],
+        &["bench", "throughput", "--agents", "4", "--hosts", "0"],
+        &["bench", "throughput", "--agents", "4", "--hosts", "5"],
+        &["bench", "throughput", "--agents", "4", "--repeat", "2"],
+        &[
+            "bench",
+            "throughput",
+            "--agents",
+            "4",
+            "--hosts",
+            "2",
+            "--repeat",
+            "0",
+        ],
+        &[
+            "bench", "tree", "--shape", "chain", "--agents", "2", "--hosts", "3",
+        ],
     ] {
         let out = formation(args);
         assert_eq!(

@@ -22,6 +22,7 @@ fn throughput(agents: usize, launch: f64, simulate: f64, startup_s: f64) -> Thro
         wall_s_is_bound: false,
         run_s: 0.02,
         passed: true,
+        across_hosts: None,
     }
 }
 
@@ -60,17 +61,18 @@ fn tree(shape: &'static str, agents: usize, levels: Vec<Level>) -> Tree {
         worst_edge_max_ns: 0,
         deepest_path_p99_ns: 0,
         cpu_per_process_tick_ns: 2.0,
-        floor_cpu_per_process_tick_ns: 1.0,
-        cpu_ratio_to_floor: 2.0,
+        floor_cpu_per_process_tick_ns: Some(1.0),
+        cpu_ratio_to_floor: Some(2.0),
         wakeups_per_process_tick: 1.0,
-        floor_wakeups_per_process_tick: 1.0,
+        floor_wakeups_per_process_tick: Some(1.0),
         cpu_by_role: Default::default(),
         wakeups_by_role: Default::default(),
         cpu: Default::default(),
-        floor_cpu: Default::default(),
+        floor_cpu: Some(Default::default()),
         passed: true,
         levels,
         edges: Vec::new(),
+        across_hosts: None,
     }
 }
 

@@ -1,6 +1,8 @@
 //! One `formation launch` of a generated scenario, as a child process of this one, in
 //! a temp dir removed afterwards; its report.json, launch.json and the processes' CPU
-//! records (`cpu/<id>.json`, see `formation_agents::cpu`) read back.
+//! records (`cpu/<id>.json`, see `formation_agents::cpu`) read back. A scenario with
+//! hosts runs every host on this machine (one launcher each, `formation launch`'s
+//! local multi-host run); each host's files are then in `hosts/<name>/`.
 
 use std::io::Read;
 use std::path::Path;
@@ -37,6 +39,27 @@ pub struct Launched {
     pub run_s: f64,
     /// Every agent's CPU record, then the launcher's (role `launcher`, from launch.json).
     pub cpu: Vec<CpuRecord>,
+    /// A multi-host run: each host's own timing and clocks, in the scenario's order of
+    /// hosts (empty for a single host).
+    pub hosts: Vec<HostRun>,
+}
+
+/// One host of a multi-host launch (its launch.json and run.json).
+#[derive(Debug, Clone)]
+pub struct HostRun {
+    pub host: String,
+    pub startup_s: f64,
+    pub run_s: f64,
+    /// run.json `clocks`: each other host's CLOCK_REALTIME minus this one's, as the
+    /// launchers measured at join (the gateways correct cross-host send stamps by it).
+    pub clocks: Vec<Clock>,
+}
+
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct Clock {
+    pub host: String,
+    pub clock_offset_ns: i64,
+    pub round_trip_ns: u64,
 }
 
 /// Writes `text` as `<label>.toml` in a temp dir and launches it there.
@@ -90,7 +113,48 @@ fn read_outputs(out: &Path) -> anyhow::Result<Launched> {
         .runtime
         .clone()
         .ok_or_else(|| anyhow!("{} has no runtime section", report_path.display()))?;
-    let timing_path = out.join("launch.json");
+    let hosts_dir = out.join("hosts");
+    if !hosts_dir.is_dir() {
+        let (timing, cpu) = read_host(out, "launcher")?;
+        return Ok(Launched {
+            startup_s: timing.startup_s,
+            run_s: timing.run_s,
+            report,
+            runtime,
+            cpu,
+            hosts: Vec::new(),
+        });
+    }
+    let mut names: Vec<String> = std::fs::read_dir(&hosts_dir)
+        .with_context(|| format!("cannot read {}", hosts_dir.display()))?
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().is_dir())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let mut hosts = Vec::new();
+    let mut cpu = Vec::new();
+    for name in names {
+        let (mut timing, records) = read_host(&hosts_dir.join(&name), &format!("launcher-{name}"))?;
+        timing.host = name;
+        hosts.push(timing);
+        cpu.extend(records);
+    }
+    let worst = |f: fn(&HostRun) -> f64| hosts.iter().map(f).fold(0.0, f64::max);
+    Ok(Launched {
+        startup_s: worst(|h| h.startup_s),
+        run_s: worst(|h| h.run_s),
+        report,
+        runtime,
+        cpu,
+        hosts,
+    })
+}
+
+/// One launcher's folder: its timing and clocks, and every CPU record (its agents',
+/// then its own as `launcher_id`).
+fn read_host(dir: &Path, launcher_id: &str) -> anyhow::Result<(HostRun, Vec<CpuRecord>)> {
+    let timing_path = dir.join("launch.json");
     let text = std::fs::read_to_string(&timing_path)
         .with_context(|| format!("cannot read {}", timing_path.display()))?;
     let timing: serde_json::Value = serde_json::from_str(&text)
@@ -100,30 +164,39 @@ fn read_outputs(out: &Path) -> anyhow::Result<Launched> {
             .as_f64()
             .ok_or_else(|| anyhow!("{} has no number `{key}`", timing_path.display()))
     };
-    let mut cpu = read_records(out)?;
-    cpu.push(launcher_cpu(out, &timing["cpu"])?);
-    Ok(Launched {
-        startup_s: seconds("startup_s")?,
-        run_s: seconds("run_s")?,
-        report,
-        runtime,
-        cpu,
-    })
-}
-
-/// The launcher's own CPU record, from launch.json `cpu` and run.json `launcher_pid`.
-fn launcher_cpu(out: &Path, cpu: &serde_json::Value) -> anyhow::Result<CpuRecord> {
-    let usage = |key: &str| -> anyhow::Result<Usage> {
-        serde_json::from_value(cpu[key].clone())
-            .with_context(|| format!("launch.json has no usage `cpu.{key}`"))
-    };
-    let run_path = out.join("run.json");
+    let run_path = dir.join("run.json");
     let text = std::fs::read_to_string(&run_path)
         .with_context(|| format!("cannot read {}", run_path.display()))?;
     let run: serde_json::Value = serde_json::from_str(&text)
         .with_context(|| format!("{} is not JSON", run_path.display()))?;
+    let clocks: Vec<Clock> = match run.get("clocks") {
+        Some(c) => serde_json::from_value(c.clone())
+            .with_context(|| format!("{}: `clocks` is not a list of clocks", run_path.display()))?,
+        None => Vec::new(),
+    };
+    let mut cpu = read_records(dir)?;
+    cpu.push(launcher_cpu(&run, launcher_id, &timing["cpu"])?);
+    let host = HostRun {
+        host: run["host"].as_str().unwrap_or_default().to_string(),
+        startup_s: seconds("startup_s")?,
+        run_s: seconds("run_s")?,
+        clocks,
+    };
+    Ok((host, cpu))
+}
+
+/// The launcher's own CPU record, from launch.json `cpu` and run.json `launcher_pid`.
+fn launcher_cpu(
+    run: &serde_json::Value,
+    id: &str,
+    cpu: &serde_json::Value,
+) -> anyhow::Result<CpuRecord> {
+    let usage = |key: &str| -> anyhow::Result<Usage> {
+        serde_json::from_value(cpu[key].clone())
+            .with_context(|| format!("launch.json has no usage `cpu.{key}`"))
+    };
     Ok(CpuRecord {
-        id: "launcher".into(),
+        id: id.into(),
         role: "launcher".into(),
         pid: run["launcher_pid"].as_u64().unwrap_or(0) as u32,
         start: Some(usage("start")?),

@@ -18,10 +18,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
-use formation_runtime::scenario::Shape;
+use formation_runtime::scenario::{Agent, Shape};
 use serde::Serialize;
 
-use crate::exit::Exit;
+use crate::exit::{BadInput, Exit};
 use baseline::Budget;
 
 /// What report.json `runtime.wall_s` misses of a deterministic run, in seconds: nothing.
@@ -55,6 +55,15 @@ pub struct ThroughputArgs {
     /// Short run: 200 steps unless --steps is given, fewer simulate repetitions.
     #[arg(long)]
     pub quick: bool,
+    /// Also launch the tree split over this many hosts on this machine (`generate
+    /// --hosts`: one launcher per host, joined over loopback Zenoh) and compare it with
+    /// the single-host launch of the same tree in the same invocation.
+    #[arg(long, default_value_t = 1)]
+    pub hosts: usize,
+    /// With --hosts: launch the single-host and the split tree this many times each,
+    /// alternately, and report the median ratio.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -106,6 +115,49 @@ pub struct Throughput {
     pub run_s: f64,
     /// Whether every vehicle met the tolerance (as `launch` judged it).
     pub passed: bool,
+    /// With --hosts: the split tree against this single-host launch.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub across_hosts: Option<AcrossHosts>,
+}
+
+/// The same tree split over hosts against its single-host launch, pair by pair
+/// (each pair: the single-host launch, then the split one).
+#[derive(Debug, Clone, Serialize)]
+pub struct AcrossHosts {
+    pub hosts: usize,
+    /// Vehicles on each host, in the scenario's order of hosts (h0 first).
+    pub vehicles_per_host: Vec<usize>,
+    /// Edges whose ends are on different hosts: tree edges and edges to the monitor.
+    pub cross_host_edges: usize,
+    /// Of those, the tree's (parent to child).
+    pub cross_host_tree_edges: usize,
+    /// Median over the pairs.
+    pub vehicle_steps_per_s: f64,
+    /// The single-host launches' median.
+    pub single_host_vehicle_steps_per_s: f64,
+    /// Median over the pairs of split / single host.
+    pub ratio_to_single_host: f64,
+    /// Median over the split launches; per host, first spawn to every agent connected,
+    /// the slowest host.
+    pub startup_s: f64,
+    /// Whether every split launch met the tolerance.
+    pub passed: bool,
+    pub pairs: Vec<Pair>,
+}
+
+/// One single-host launch and the split launch after it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Pair {
+    /// First step to the last state recorded (report.json runtime.wall_s).
+    pub single_host_wall_s: f64,
+    pub wall_s: f64,
+    /// single_host_wall_s / wall_s: the split tree's rate over the single host's.
+    pub ratio: f64,
+    pub single_host_startup_s: f64,
+    pub startup_s: f64,
+    /// Start broadcast to the last exit (the slowest host's).
+    pub single_host_run_s: f64,
+    pub run_s: f64,
 }
 
 /// One measurement: the launch, then the simulate baseline on the same scenario.
@@ -125,7 +177,7 @@ pub fn measure(
     let vehicle_steps = (agents as u64 * (steps + 1)) as f64;
     let rate = |seconds: f64| vehicle_steps / seconds.max(1e-9);
     let report_wall_s = run.runtime.wall_s;
-    let wall_s = report_wall_s.max(0.0) + START_OFFSET_S;
+    let wall_s = wall_of(&run);
     let launch_rate = rate(wall_s);
     Ok(Throughput {
         agents,
@@ -143,7 +195,110 @@ pub fn measure(
         wall_s_is_bound: report_wall_s <= 0.0,
         run_s: run.run_s,
         passed: run.report.passed,
+        across_hosts: None,
     })
+}
+
+/// First step to the last state recorded (see [`START_OFFSET_S`]).
+fn wall_of(run: &launch::Launched) -> f64 {
+    run.runtime.wall_s.max(0.0) + START_OFFSET_S
+}
+
+/// [`measure`], then `repeat` pairs of launches: the tree split over `hosts` hosts
+/// right after a single-host launch of it (the first pair's single-host launch is
+/// [`measure`]'s own).
+#[allow(clippy::too_many_arguments)]
+pub fn measure_across_hosts(
+    exe: &Path,
+    shape: Shape,
+    agents: usize,
+    steps: u64,
+    seed: u64,
+    quick: bool,
+    hosts: usize,
+    repeat: usize,
+) -> anyhow::Result<Throughput> {
+    let single = sizing::sized(shape, agents, seed, steps)?;
+    let split = sizing::sized_on_hosts(shape, agents, seed, steps, hosts)?;
+    let mut result = measure(exe, shape, agents, steps, seed, quick)?;
+    let label = format!("throughput-{shape}-{agents}-hosts-{hosts}");
+    let single_label = format!("throughput-{shape}-{agents}");
+    let vehicle_steps = (agents as u64 * (steps + 1)) as f64;
+    let mut pairs = Vec::with_capacity(repeat);
+    let mut passed = true;
+    let mut first = Some((result.wall_s, result.startup_s, result.run_s));
+    for i in 0..repeat {
+        launch::check_interrupt()?;
+        let (single_wall_s, single_startup_s, single_run_s) = match first.take() {
+            Some(f) => f,
+            None => {
+                let r = launch::launch(
+                    exe,
+                    &single_label,
+                    &single.text,
+                    launch::Mode::Deterministic,
+                )?;
+                (wall_of(&r), r.startup_s, r.run_s)
+            }
+        };
+        eprintln!(
+            "bench throughput: pair {}/{repeat}: launching the tree on {hosts} hosts ...",
+            i + 1
+        );
+        let run = launch::launch(exe, &label, &split.text, launch::Mode::Deterministic)?;
+        passed &= run.report.passed;
+        let wall_s = wall_of(&run);
+        pairs.push(Pair {
+            single_host_wall_s: single_wall_s,
+            wall_s,
+            ratio: single_wall_s.max(1e-9) / wall_s.max(1e-9),
+            single_host_startup_s: single_startup_s,
+            startup_s: run.startup_s,
+            single_host_run_s: single_run_s,
+            run_s: run.run_s,
+        });
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            (v[n / 2 - 1] + v[n / 2]) / 2.0
+        }
+    };
+    let s = &split.scenario;
+    let edges = s.cross_host_edges();
+    let vehicles_per_host = (0..s.placement.hosts().len())
+        .map(|h| {
+            (0..s.vehicles.len())
+                .filter(|&k| s.placement.host_index(Agent::Vehicle(k)) == h)
+                .count()
+        })
+        .collect();
+    result.across_hosts = Some(AcrossHosts {
+        hosts,
+        vehicles_per_host,
+        cross_host_edges: edges.len(),
+        cross_host_tree_edges: edges.iter().filter(|e| e.to != Agent::Monitor).count(),
+        vehicle_steps_per_s: median(
+            pairs
+                .iter()
+                .map(|p| vehicle_steps / p.wall_s.max(1e-9))
+                .collect(),
+        ),
+        single_host_vehicle_steps_per_s: median(
+            pairs
+                .iter()
+                .map(|p| vehicle_steps / p.single_host_wall_s.max(1e-9))
+                .collect(),
+        ),
+        ratio_to_single_host: median(pairs.iter().map(|p| p.ratio).collect()),
+        startup_s: median(pairs.iter().map(|p| p.startup_s).collect()),
+        passed,
+        pairs,
+    });
+    Ok(result)
 }
 
 pub fn run(args: &ThroughputArgs) -> anyhow::Result<Exit> {
@@ -154,13 +309,33 @@ pub fn run(args: &ThroughputArgs) -> anyhow::Result<Exit> {
     });
     let shape = args.shape.shape();
     // Bad arguments fail before anything is launched.
-    sizing::sized(shape, args.agents, args.seed, steps)?;
+    sizing::sized_on_hosts(shape, args.agents, args.seed, steps, args.hosts)?;
+    if args.repeat == 0 || (args.repeat > 1 && args.hosts < 2) {
+        return Err(BadInput(format!(
+            "--repeat must be at least 1, and more than 1 only with --hosts 2 or more (got --repeat {} --hosts {})",
+            args.repeat, args.hosts
+        ))
+        .into());
+    }
     eprintln!(
         "bench throughput: launching a {shape} tree of {} vehicles for {steps} steps (deterministic) ...",
         args.agents
     );
     let exe = exe::Exe::pinned()?;
-    let result = measure(exe.path(), shape, args.agents, steps, args.seed, args.quick)?;
+    let result = if args.hosts > 1 {
+        measure_across_hosts(
+            exe.path(),
+            shape,
+            args.agents,
+            steps,
+            args.seed,
+            args.quick,
+            args.hosts,
+            args.repeat,
+        )?
+    } else {
+        measure(exe.path(), shape, args.agents, steps, args.seed, args.quick)?
+    };
     print!("{}", table::render(&result));
     if let Some(path) = &args.json {
         write_json(path, &result)?;

@@ -19,8 +19,26 @@ pub struct Sized {
 /// If `steps * dt` is shorter than `tf - t0`, tf becomes `t0 + k dt` with k the
 /// generated scenario's share of steps before tf (500 of 600), at least one step.
 pub fn sized(shape: Shape, vehicles: usize, seed: u64, steps: u64) -> anyhow::Result<Sized> {
+    sized_on_hosts(shape, vehicles, seed, steps, 1)
+}
+
+/// [`sized`], the tree split over `hosts` hosts (`generate --hosts`): the same
+/// vehicles and steps, with `host` keys when `hosts > 1`.
+pub fn sized_on_hosts(
+    shape: Shape,
+    vehicles: usize,
+    seed: u64,
+    steps: u64,
+    hosts: usize,
+) -> anyhow::Result<Sized> {
     if vehicles == 0 {
         return Err(BadInput("--agents must be at least 1".into()).into());
+    }
+    if hosts == 0 || hosts > vehicles {
+        return Err(BadInput(format!(
+            "--hosts must be in 1..={vehicles} (at most one host per vehicle), got {hosts}"
+        ))
+        .into());
     }
     if steps == 0 || steps > MAX_STEPS {
         return Err(BadInput(format!(
@@ -29,7 +47,7 @@ pub fn sized(shape: Shape, vehicles: usize, seed: u64, steps: u64) -> anyhow::Re
         .into());
     }
     let source = Path::new("generated.toml");
-    let text = scenario::generate(shape, vehicles, seed);
+    let text = scenario::generate::generate_on_hosts(shape, vehicles, seed, hosts);
     let base =
         scenario::parse(&text, source).context("the generated scenario does not validate")?;
     let mut text = set_top_level(&text, "t_end", base.t0 + steps as f64 * base.dt)?;
@@ -116,6 +134,24 @@ mod tests {
                 steps_for_seconds(bad).unwrap_err().is::<BadInput>(),
                 "{bad}"
             );
+        }
+    }
+
+    #[test]
+    fn a_split_tree_keeps_its_steps_and_names_its_hosts() {
+        let one = sized(Shape::Binary, 64, 1, 600).unwrap().scenario;
+        let two = sized_on_hosts(Shape::Binary, 64, 1, 600, 2)
+            .unwrap()
+            .scenario;
+        assert_eq!(two.steps_total, one.steps_total);
+        assert_eq!(two.steps_to_tf, one.steps_to_tf);
+        assert_eq!(two.placement.hosts(), ["h0", "h1"]);
+        assert!(!one.is_multi_host());
+        for bad in [0, 65] {
+            let e = sized_on_hosts(Shape::Binary, 64, 1, 600, bad)
+                .err()
+                .unwrap();
+            assert!(e.is::<BadInput>(), "{e:#}");
         }
     }
 

@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use super::Throughput;
+use super::{AcrossHosts, Throughput};
 
 pub fn render(t: &Throughput) -> String {
     let mut out = String::new();
@@ -56,5 +56,63 @@ pub fn render(t: &Throughput) -> String {
         t.startup_s
     );
     let _ = writeln!(out, "launch run (start to last exit): {:.3} s", t.run_s);
+    if let Some(h) = &t.across_hosts {
+        render_hosts(&mut out, t, h);
+    }
     out
+}
+
+fn render_hosts(out: &mut String, t: &Throughput, h: &AcrossHosts) {
+    let per_host: Vec<String> = h
+        .vehicles_per_host
+        .iter()
+        .enumerate()
+        .map(|(i, n)| format!("h{i} {n}"))
+        .collect();
+    let _ = writeln!(
+        out,
+        "across {} hosts on this machine (vehicles per host: {}; {} edges cross hosts, {} of them in the tree), {} pair(s) of launches:",
+        h.hosts,
+        per_host.join(", "),
+        h.cross_host_edges,
+        h.cross_host_tree_edges,
+        h.pairs.len()
+    );
+    let _ = writeln!(
+        out,
+        "{:>4} {:>14} {:>14} {:>9} {:>16} {:>16}",
+        "pair", "1 host run s", "split run s", "ratio", "1 host start-up", "split start-up"
+    );
+    for (i, p) in h.pairs.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "{:>4} {:>14.6} {:>14.6} {:>8.2}x {:>14.3} s {:>14.3} s",
+            i + 1,
+            p.single_host_wall_s,
+            p.wall_s,
+            p.ratio,
+            p.single_host_startup_s,
+            p.startup_s
+        );
+    }
+    let _ = writeln!(
+        out,
+        "launch on {} hosts ({} processes): {:.4e} vehicle-steps/s; on 1 host ({} processes): {:.4e} (medians)",
+        h.hosts,
+        t.agents + 2 + h.hosts,
+        h.vehicle_steps_per_s,
+        t.agents + 2,
+        h.single_host_vehicle_steps_per_s
+    );
+    let _ = writeln!(
+        out,
+        "{} hosts / 1 host: {:.2}x (median of the pairs){}",
+        h.hosts,
+        h.ratio_to_single_host,
+        if h.passed {
+            ""
+        } else {
+            "; a split launch missed the tolerance"
+        }
+    );
 }

@@ -16,6 +16,25 @@ pub struct Edge {
     pub p99_ns: u64,
     pub max_ns: u64,
     pub deadline_misses: u64,
+    /// Across hosts: the parent's host.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub parent_host: Option<String>,
+    /// Across hosts: the child's host.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub child_host: Option<String>,
+    /// An edge between hosts: the clock offset (the parent's host's CLOCK_REALTIME
+    /// minus the child's, as the launchers measured it) by which the child's gateway
+    /// corrected the parent's send stamps. On one machine the true offset is 0, so
+    /// the edge's ages are off by exactly this much.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub clock_offset_ns: Option<i64>,
+}
+
+impl Edge {
+    /// Whether parent and child are on different hosts.
+    pub fn crosses_hosts(&self) -> bool {
+        matches!((&self.parent_host, &self.child_host), (Some(a), Some(b)) if a != b)
+    }
 }
 
 /// The edges into the vehicles at one depth.
@@ -55,6 +74,9 @@ pub fn edges(scenario: &Scenario, reported: &[EdgeLatency]) -> anyhow::Result<Ve
                 p99_ns: e.p99_ns,
                 max_ns: e.max_ns,
                 deadline_misses: e.deadline_misses,
+                parent_host: None,
+                child_host: None,
+                clock_offset_ns: None,
             })
         })
         .collect()

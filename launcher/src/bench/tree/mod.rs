@@ -10,10 +10,16 @@
 //! It also measures where the CPU goes: every process's CPU time and wake-ups over
 //! its loop ([`cpu`]), against a floor of the same processes doing one wake-up and
 //! one publish per tick ([`floor`]), run right after the launch.
+//!
+//! With `--hosts N` the tree is split over N hosts on this machine ([`hosts`]): the
+//! single-host launch of the same tree runs first as the baseline, then the split
+//! one, whose cross-host edges are reported apart from its local ones (no floor: it
+//! has no gateways).
 
 mod cpu;
 mod depth;
 pub mod floor;
+mod hosts;
 mod table;
 
 use std::collections::BTreeMap;
@@ -30,6 +36,7 @@ use super::throughput::{sizing, write_json};
 use crate::exit::{BadInput, Exit};
 pub use cpu::{CpuSummary, RoleCpu};
 pub use depth::{Edge, Level};
+pub use hosts::{EdgeGroup, HostClock, SingleHost, TreeAcrossHosts};
 
 #[derive(Debug, Args)]
 pub struct TreeArgs {
@@ -51,6 +58,10 @@ pub struct TreeArgs {
     /// Seed of the generated scenario.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Split the tree over this many hosts on this machine (`generate --hosts`), after
+    /// the single-host launch of the same tree as the baseline.
+    #[arg(long, default_value_t = 1)]
+    pub hosts: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -101,37 +112,47 @@ pub struct Tree {
     /// CPU (user + system) of every process of the run, the launcher included, over
     /// its loop, per agent process per step.
     pub cpu_per_process_tick_ns: f64,
-    /// The same for the floor: the same processes, one wake-up and one publish per tick.
-    pub floor_cpu_per_process_tick_ns: f64,
-    pub cpu_ratio_to_floor: f64,
+    /// The same for the floor: the same processes, one wake-up and one publish per
+    /// tick (not run across hosts).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub floor_cpu_per_process_tick_ns: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cpu_ratio_to_floor: Option<f64>,
     /// Voluntary context switches per agent process per step.
     pub wakeups_per_process_tick: f64,
-    pub floor_wakeups_per_process_tick: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub floor_wakeups_per_process_tick: Option<f64>,
     /// Role (reference, vehicle, monitor, launcher) -> CPU ns per process-tick of that role.
     pub cpu_by_role: BTreeMap<String, f64>,
     /// Role -> wake-ups per process-tick of that role.
     pub wakeups_by_role: BTreeMap<String, f64>,
     /// The details of both runs.
     pub cpu: CpuSummary,
-    pub floor_cpu: CpuSummary,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub floor_cpu: Option<CpuSummary>,
     pub passed: bool,
     pub levels: Vec<Level>,
     pub edges: Vec<Edge>,
+    /// With --hosts: the placement, cross-host edges apart, and the single-host baseline.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub across_hosts: Option<TreeAcrossHosts>,
 }
 
-/// The scenario of a tree measurement; fails on bad arguments.
+/// The scenario of a tree measurement (split over `hosts` hosts when more than one);
+/// fails on bad arguments.
 fn scenario(
     shape: Shape,
     agents: usize,
     seconds: f64,
     speed: f64,
     seed: u64,
+    hosts: usize,
 ) -> anyhow::Result<sizing::Sized> {
     if !(speed.is_finite() && speed > 0.0) {
         return Err(BadInput(format!("--speed must be a positive number, got {speed}")).into());
     }
     let steps = sizing::steps_for_seconds(seconds)?;
-    sizing::sized(shape, agents, seed, steps)
+    sizing::sized_on_hosts(shape, agents, seed, steps, hosts)
 }
 
 pub fn measure(
@@ -142,17 +163,72 @@ pub fn measure(
     speed: f64,
     seed: u64,
 ) -> anyhow::Result<Tree> {
-    let sized = scenario(shape, agents, seconds, speed, seed)?;
-    let steps = sized.scenario.steps_total;
+    let sized = scenario(shape, agents, seconds, speed, seed, 1)?;
     let s = &sized.scenario;
     let label = format!("tree-{shape}-{agents}");
     let run = launch::launch(exe, &label, &sized.text, Mode::Realtime { speed })?;
-    let processes = agents + 2;
-    let cpu = cpu::summarise(&run.cpu, processes, steps + 1)?;
+    let mut tree = of_run(shape, seed, seconds, speed, s, &run, agents + 2)?;
     launch::check_interrupt()?;
+    let floor_records = floor::measure(exe, &label, s, &sized.text, tree.period_ns)?;
+    let floor_cpu = cpu::summarise(&floor_records, agents + 2, tree.steps + 1)?;
+    tree.floor_cpu_per_process_tick_ns = Some(floor_cpu.per_process_tick_ns);
+    tree.cpu_ratio_to_floor = Some(tree.cpu.per_process_tick_ns / floor_cpu.per_process_tick_ns);
+    tree.floor_wakeups_per_process_tick = Some(floor_cpu.wakeups_per_process_tick);
+    tree.floor_cpu = Some(floor_cpu);
+    Ok(tree)
+}
+
+/// The single-host launch of the tree, then the tree split over `hosts` hosts; the
+/// result is the split launch's, with the baseline in `across_hosts`.
+pub fn measure_across_hosts(
+    exe: &Path,
+    shape: Shape,
+    agents: usize,
+    seconds: f64,
+    speed: f64,
+    seed: u64,
+    hosts: usize,
+) -> anyhow::Result<Tree> {
+    let single = scenario(shape, agents, seconds, speed, seed, 1)?;
+    let split = scenario(shape, agents, seconds, speed, seed, hosts)?;
+    let label = format!("tree-{shape}-{agents}");
+    let run = launch::launch(exe, &label, &single.text, Mode::Realtime { speed })?;
+    let baseline = of_run(
+        shape,
+        seed,
+        seconds,
+        speed,
+        &single.scenario,
+        &run,
+        agents + 2,
+    )?;
+    launch::check_interrupt()?;
+    eprintln!("bench tree: launching the same tree on {hosts} hosts ...");
+    let label = format!("tree-{shape}-{agents}-hosts-{hosts}");
+    let run = launch::launch(exe, &label, &split.text, Mode::Realtime { speed })?;
+    let s = &split.scenario;
+    // Every host runs a gateway: agent processes too.
+    let mut tree = of_run(shape, seed, seconds, speed, s, &run, agents + 2 + hosts)?;
+    hosts::mark_edges(s, &run, &mut tree.edges);
+    tree.across_hosts = Some(hosts::summarise(s, &run, &tree, &baseline));
+    Ok(tree)
+}
+
+/// A tree measurement from a finished launch of `s` (`processes` agent processes,
+/// gateways included), without the floor.
+fn of_run(
+    shape: Shape,
+    seed: u64,
+    seconds: f64,
+    speed: f64,
+    s: &formation_runtime::scenario::Scenario,
+    run: &launch::Launched,
+    processes: usize,
+) -> anyhow::Result<Tree> {
+    let steps = s.steps_total;
+    let agents = s.vehicles.len();
+    let cpu = cpu::summarise(&run.cpu, processes, steps + 1)?;
     let period_ns = s.dt / speed * 1e9;
-    let floor_records = floor::measure(exe, &label, s, &sized.text, period_ns)?;
-    let floor_cpu = cpu::summarise(&floor_records, processes, steps + 1)?;
     let edges = depth::edges(s, &run.runtime.edges)?;
     let levels = depth::levels(s, &edges);
     let edge_steps = agents as u64 * (steps + 1);
@@ -180,17 +256,18 @@ pub fn measure(
         worst_edge_max_ns: edges.iter().map(|e| e.max_ns).max().unwrap_or(0),
         deepest_path_p99_ns: levels.last().map_or(0, |l| l.path_p99_ns),
         cpu_per_process_tick_ns: cpu.per_process_tick_ns,
-        floor_cpu_per_process_tick_ns: floor_cpu.per_process_tick_ns,
-        cpu_ratio_to_floor: cpu.per_process_tick_ns / floor_cpu.per_process_tick_ns,
+        floor_cpu_per_process_tick_ns: None,
+        cpu_ratio_to_floor: None,
         wakeups_per_process_tick: cpu.wakeups_per_process_tick,
-        floor_wakeups_per_process_tick: floor_cpu.wakeups_per_process_tick,
+        floor_wakeups_per_process_tick: None,
         cpu_by_role: role_map(&cpu, |r| r.cpu_per_process_tick_ns),
         wakeups_by_role: role_map(&cpu, |r| r.wakeups_per_process_tick),
         cpu,
-        floor_cpu,
+        floor_cpu: None,
         passed: run.report.passed,
         levels,
         edges,
+        across_hosts: None,
     })
 }
 
@@ -200,20 +277,39 @@ fn role_map(cpu: &CpuSummary, f: impl Fn(&RoleCpu) -> f64) -> BTreeMap<String, f
 
 pub fn run(args: &TreeArgs) -> anyhow::Result<Exit> {
     let shape = args.shape.shape();
-    scenario(shape, args.agents, args.seconds, args.speed, args.seed)?;
-    eprintln!(
-        "bench tree: launching a {shape} tree of {} vehicles for {} s of scenario time at speed {} (realtime) ...",
-        args.agents, args.seconds, args.speed
-    );
-    let exe = Exe::pinned()?;
-    let result = measure(
-        exe.path(),
+    scenario(
         shape,
         args.agents,
         args.seconds,
         args.speed,
         args.seed,
+        args.hosts,
     )?;
+    eprintln!(
+        "bench tree: launching a {shape} tree of {} vehicles for {} s of scenario time at speed {} (realtime) ...",
+        args.agents, args.seconds, args.speed
+    );
+    let exe = Exe::pinned()?;
+    let result = if args.hosts > 1 {
+        measure_across_hosts(
+            exe.path(),
+            shape,
+            args.agents,
+            args.seconds,
+            args.speed,
+            args.seed,
+            args.hosts,
+        )?
+    } else {
+        measure(
+            exe.path(),
+            shape,
+            args.agents,
+            args.seconds,
+            args.speed,
+            args.seed,
+        )?
+    };
     print!("{}", table::render(&result));
     if let Some(path) = &args.json {
         write_json(path, &result)?;

@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use super::Tree;
+use super::{EdgeGroup, Tree, TreeAcrossHosts};
 
 /// Edges listed individually: all of them up to this many, else the worst by p99.
 const EDGES_SHOWN: usize = 10;
@@ -109,38 +109,64 @@ pub fn render(t: &Tree) -> String {
         of_period(t.worst_edge_p99_ns, t.period_ns)
     );
     render_cpu(&mut out, t);
+    if let Some(h) = &t.across_hosts {
+        render_hosts(&mut out, t, h);
+    }
     out
 }
 
 fn render_cpu(out: &mut String, t: &Tree) {
+    let Some(floor) = &t.floor_cpu else {
+        let _ = writeln!(
+            out,
+            "CPU per process-tick (loops only; {} processes x {} steps, launchers included): {:.1} us; system time {:.0}% (no floor across hosts)",
+            t.cpu.processes,
+            t.cpu.ticks,
+            t.cpu_per_process_tick_ns / 1e3,
+            100.0 * t.cpu.system_share
+        );
+        let _ = writeln!(
+            out,
+            "wake-ups per process-tick: {:.2}; preemptions {:.2}",
+            t.wakeups_per_process_tick, t.cpu.preemptions_per_process_tick
+        );
+        render_roles(out, t, None);
+        return;
+    };
     let _ = writeln!(
         out,
         "CPU per process-tick (loops only; {} processes x {} steps, launcher included): {:.1} us, floor {:.1} us, ratio {:.2}x to the floor; system time {:.0}% (floor {:.0}%)",
         t.cpu.processes,
         t.cpu.ticks,
         t.cpu_per_process_tick_ns / 1e3,
-        t.floor_cpu_per_process_tick_ns / 1e3,
-        t.cpu_ratio_to_floor,
+        floor.per_process_tick_ns / 1e3,
+        t.cpu.per_process_tick_ns / floor.per_process_tick_ns,
         100.0 * t.cpu.system_share,
-        100.0 * t.floor_cpu.system_share
+        100.0 * floor.system_share
     );
     let _ = writeln!(
         out,
         "wake-ups per process-tick: {:.2} (floor {:.2}); preemptions {:.2} (floor {:.2})",
         t.wakeups_per_process_tick,
-        t.floor_wakeups_per_process_tick,
+        floor.wakeups_per_process_tick,
         t.cpu.preemptions_per_process_tick,
-        t.floor_cpu.preemptions_per_process_tick
+        floor.preemptions_per_process_tick
     );
+    render_roles(out, t, Some(floor));
+}
+
+fn render_roles(out: &mut String, t: &Tree, floor: Option<&super::CpuSummary>) {
     let _ = writeln!(
         out,
         "{:<10} {:>9} {:>13} {:>12} {:>14} {:>13}",
         "role", "processes", "cpu/tick us", "sys/tick us", "wake-ups/tick", "floor cpu us"
     );
     for (role, r) in &t.cpu.by_role {
-        let floor = t.floor_cpu.by_role.get(role).map_or("-".to_string(), |f| {
-            format!("{:.1}", f.cpu_per_process_tick_ns / 1e3)
-        });
+        let floor = floor
+            .and_then(|f| f.by_role.get(role))
+            .map_or("-".to_string(), |f| {
+                format!("{:.1}", f.cpu_per_process_tick_ns / 1e3)
+            });
         let _ = writeln!(
             out,
             "{:<10} {:>9} {:>13.1} {:>12.1} {:>14.2} {:>13}",
@@ -152,4 +178,103 @@ fn render_cpu(out: &mut String, t: &Tree) {
             floor
         );
     }
+}
+
+fn render_hosts(out: &mut String, t: &Tree, h: &TreeAcrossHosts) {
+    let per_host: Vec<String> = h
+        .vehicles_per_host
+        .iter()
+        .enumerate()
+        .map(|(i, n)| format!("h{i} {n}"))
+        .collect();
+    let _ = writeln!(
+        out,
+        "across {} hosts on this machine (vehicles per host: {}), the tree's edges by where their ends are (us):",
+        h.hosts,
+        per_host.join(", ")
+    );
+    let _ = writeln!(
+        out,
+        "{:<11} {:>5} {:>10} {:>7} {:>8} {:>9} {:>9} {:>10}",
+        "edges", "count", "edge-steps", "misses", "miss %", "edge p50", "edge p99", "edge max"
+    );
+    let row = |out: &mut String, name: &str, g: &EdgeGroup| {
+        let _ = writeln!(
+            out,
+            "{:<11} {:>5} {:>10} {:>7} {:>8.3} {:>9} {:>9} {:>10}",
+            name,
+            g.edges,
+            g.edge_steps,
+            g.deadline_misses,
+            100.0 * g.deadline_miss_rate,
+            us(g.median_edge_p50_ns),
+            us(g.worst_edge_p99_ns),
+            us(g.worst_edge_max_ns)
+        );
+    };
+    row(out, "cross-host", &h.cross_host);
+    row(out, "local", &h.local);
+    let b = &h.single_host;
+    let _ = writeln!(
+        out,
+        "{:<11} {:>5} {:>10} {:>7} {:>8.3} {:>9} {:>9} {:>10}",
+        "1 host",
+        t.agents,
+        b.edge_steps,
+        b.deadline_misses,
+        100.0 * b.deadline_miss_rate,
+        us(b.median_edge_p50_ns),
+        us(b.worst_edge_p99_ns),
+        us(b.worst_edge_max_ns)
+    );
+    let _ = writeln!(
+        out,
+        "edge p50: median of the group's edges; p99, max: worst edge; 1 host: the same tree launched on one host just before"
+    );
+    let _ = writeln!(
+        out,
+        "cross-host edges (their ages include the clock offset the gateway corrected them by):"
+    );
+    let _ = writeln!(
+        out,
+        "{:<10} {:<10} {:>9} {:>9} {:>9} {:>10} {:>7} {:>10}",
+        "parent", "child", "hosts", "p50", "p99", "max", "misses", "offset"
+    );
+    for e in t.edges.iter().filter(|e| e.crosses_hosts()) {
+        let _ = writeln!(
+            out,
+            "{:<10} {:<10} {:>9} {:>9} {:>9} {:>10} {:>7} {:>10}",
+            e.parent,
+            e.child,
+            format!(
+                "{}>{}",
+                e.parent_host.as_deref().unwrap_or("?"),
+                e.child_host.as_deref().unwrap_or("?")
+            ),
+            us(e.p50_ns),
+            us(e.p99_ns),
+            us(e.max_ns),
+            e.deadline_misses,
+            e.clock_offset_ns
+                .map_or("-".to_string(), |o| format!("{:.1}", o as f64 / 1e3))
+        );
+    }
+    let clocks: Vec<String> = h
+        .clocks
+        .iter()
+        .map(|c| {
+            format!(
+                "{} sees {} at {:+.1} us (round trip {:.1} us)",
+                c.host,
+                c.from,
+                c.clock_offset_ns as f64 / 1e3,
+                c.round_trip_ns as f64 / 1e3
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        out,
+        "clock offsets measured at join (one machine: the true offsets are 0): {}",
+        clocks.join("; ")
+    );
 }
