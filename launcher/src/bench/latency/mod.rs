@@ -130,6 +130,8 @@ pub struct Row {
     pub p99_ns: u64,
     pub p999_ns: u64,
     pub max_ns: u64,
+    /// Mean one-way latency (the CPU per round trip compares with twice this).
+    pub mean_ns: u64,
     /// CPU per round trip of each process of the row (zenoh-raw, formation-zenoh).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub cpu: Vec<ProcessCpu>,
@@ -263,6 +265,7 @@ pub fn run(args: &LatencyArgs) -> anyhow::Result<Exit> {
         );
         let measured = measure(transport, wait, &plan)
             .with_context(|| format!("{}/{}", transport.label(), wait.label()))?;
+        let mean_ns = measured.one_way.iter().sum::<u64>() / measured.one_way.len().max(1) as u64;
         let p = Percentiles::of(measured.one_way);
         eprintln!(
             "bench latency [{}/{}] {}/{}: p50 {} ns, p99 {} ns, max {} ns",
@@ -283,6 +286,7 @@ pub fn run(args: &LatencyArgs) -> anyhow::Result<Exit> {
             p99_ns: p.p99,
             p999_ns: p.p999,
             max_ns: p.max,
+            mean_ns,
             cpu: measured.cpu,
             cross_host: None,
         });

@@ -104,10 +104,11 @@ fn render_cpu(out: &mut String, r: &Row) {
     let total: f64 = r.cpu.iter().map(|p| p.cpu_per_round_trip_ns).sum();
     let _ = writeln!(
         out,
-        "{} CPU per round trip: {}; together {:.1} us, against a round trip of {:.1} us at p50",
+        "{} CPU per round trip: {}; together {:.1} us, against a mean round trip of {:.1} us (p50 {:.1} us)",
         r.transport,
         parts.join(", "),
         total / 1e3,
+        2.0 * r.mean_ns as f64 / 1e3,
         2.0 * r.p50_ns as f64 / 1e3
     );
 }
