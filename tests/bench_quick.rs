@@ -235,6 +235,10 @@ fn tree_across_two_hosts_writes_its_json() {
             .expect("deadline_miss_rate");
         assert!((0.0..=1.0).contains(&rate), "{g}");
         assert!(g["worst_edge_p99_ns"].as_u64().is_some(), "{g}");
+        assert!(
+            g["misses_without_sample"].as_u64().unwrap() <= g["deadline_misses"].as_u64().unwrap(),
+            "{g}"
+        );
     }
     assert_eq!(h["single_host"]["edge_steps"], 4 * 101);
     // Each host measured the other's clock.

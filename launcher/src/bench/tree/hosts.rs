@@ -32,6 +32,11 @@ pub struct EdgeGroup {
     pub edge_steps: u64,
     pub deadline_misses: u64,
     pub deadline_miss_rate: f64,
+    /// Of the misses, the steps at which the child had no parent sample at all: a
+    /// vehicle keeps its parent's newest sample, so these are the steps before the
+    /// first one arrived (`steps + 1 - samples` per edge, at most its misses). The
+    /// rest came late.
+    pub misses_without_sample: u64,
     /// Median over the group's edges of their p50.
     pub median_edge_p50_ns: u64,
     pub worst_edge_p99_ns: u64,
@@ -50,6 +55,10 @@ impl EdgeGroup {
             edge_steps,
             deadline_misses: misses,
             deadline_miss_rate: misses as f64 / edge_steps.max(1) as f64,
+            misses_without_sample: edges
+                .iter()
+                .map(|e| ticks.saturating_sub(e.samples).min(e.deadline_misses))
+                .sum(),
             median_edge_p50_ns: p50s.get(p50s.len() / 2).copied().unwrap_or(0),
             worst_edge_p99_ns: edges.iter().map(|e| e.p99_ns).max().unwrap_or(0),
             worst_edge_max_ns: edges.iter().map(|e| e.max_ns).max().unwrap_or(0),
@@ -78,6 +87,8 @@ pub struct SingleHost {
     pub deadline_misses: u64,
     pub edge_steps: u64,
     pub deadline_miss_rate: f64,
+    /// As [`EdgeGroup::misses_without_sample`].
+    pub misses_without_sample: u64,
     pub median_edge_p50_ns: u64,
     pub worst_edge_p99_ns: u64,
     pub worst_edge_max_ns: u64,
@@ -136,6 +147,8 @@ pub fn summarise(s: &Scenario, run: &Launched, tree: &Tree, baseline: &Tree) -> 
             deadline_misses: baseline.deadline_misses,
             edge_steps: baseline.edge_steps,
             deadline_miss_rate: baseline.deadline_miss_rate,
+            misses_without_sample: EdgeGroup::of(baseline.edges.iter(), baseline.steps + 1)
+                .misses_without_sample,
             median_edge_p50_ns: baseline.median_edge_p50_ns,
             worst_edge_p99_ns: baseline.worst_edge_p99_ns,
             worst_edge_max_ns: baseline.worst_edge_max_ns,

@@ -195,18 +195,27 @@ fn render_hosts(out: &mut String, t: &Tree, h: &TreeAcrossHosts) {
     );
     let _ = writeln!(
         out,
-        "{:<11} {:>5} {:>10} {:>7} {:>8} {:>9} {:>9} {:>10}",
-        "edges", "count", "edge-steps", "misses", "miss %", "edge p50", "edge p99", "edge max"
+        "{:<11} {:>5} {:>10} {:>7} {:>8} {:>10} {:>9} {:>9} {:>10}",
+        "edges",
+        "count",
+        "edge-steps",
+        "misses",
+        "miss %",
+        "no sample",
+        "edge p50",
+        "edge p99",
+        "edge max"
     );
     let row = |out: &mut String, name: &str, g: &EdgeGroup| {
         let _ = writeln!(
             out,
-            "{:<11} {:>5} {:>10} {:>7} {:>8.3} {:>9} {:>9} {:>10}",
+            "{:<11} {:>5} {:>10} {:>7} {:>8.3} {:>10} {:>9} {:>9} {:>10}",
             name,
             g.edges,
             g.edge_steps,
             g.deadline_misses,
             100.0 * g.deadline_miss_rate,
+            g.misses_without_sample,
             us(g.median_edge_p50_ns),
             us(g.worst_edge_p99_ns),
             us(g.worst_edge_max_ns)
@@ -217,19 +226,20 @@ fn render_hosts(out: &mut String, t: &Tree, h: &TreeAcrossHosts) {
     let b = &h.single_host;
     let _ = writeln!(
         out,
-        "{:<11} {:>5} {:>10} {:>7} {:>8.3} {:>9} {:>9} {:>10}",
+        "{:<11} {:>5} {:>10} {:>7} {:>8.3} {:>10} {:>9} {:>9} {:>10}",
         "1 host",
         t.agents,
         b.edge_steps,
         b.deadline_misses,
         100.0 * b.deadline_miss_rate,
+        b.misses_without_sample,
         us(b.median_edge_p50_ns),
         us(b.worst_edge_p99_ns),
         us(b.worst_edge_max_ns)
     );
     let _ = writeln!(
         out,
-        "edge p50: median of the group's edges; p99, max: worst edge; 1 host: the same tree launched on one host just before"
+        "no sample: misses at steps before the child's first parent sample arrived; edge p50: median of the group's edges; p99, max: worst edge; 1 host: the same tree launched on one host just before"
     );
     let _ = writeln!(
         out,
