@@ -551,16 +551,27 @@ fn batches_from_another_run_or_malformed_are_rejected_and_counted() {
     nan.sent_ns = 1;
     let good_shape = StateMsg::new(900, 9.0, Se2::new(1.0, 0.0, 0.0), Twist::new(1.0, 0.0, 0.0));
     let key = "formation/foreign-1/state/v1";
-    std::thread::sleep(Duration::from_millis(500));
+    // Put only once the network routes to bravo's gateway (its subscriber matches).
+    let publisher = session.declare_publisher(key).wait().expect("a publisher");
+    let began = Instant::now();
+    while !publisher
+        .matching_status()
+        .wait()
+        .is_ok_and(|m| m.matching())
+    {
+        assert!(
+            began.elapsed() < Duration::from_secs(20),
+            "never reached bravo's gateway"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
     for _ in 0..20 {
-        session.put(key, vec![1u8, 2, 3]).wait().unwrap();
-        session
-            .put(key, encode(theirs, &[good_shape]))
-            .wait()
-            .unwrap();
-        session.put(key, encode(ours, &[nan])).wait().unwrap();
+        publisher.put(vec![1u8, 2, 3]).wait().unwrap();
+        publisher.put(encode(theirs, &[good_shape])).wait().unwrap();
+        publisher.put(encode(ours, &[nan])).wait().unwrap();
         std::thread::sleep(Duration::from_millis(20));
     }
+    drop(publisher);
     let ((ca, ea), (cb, eb)) = (finish(alpha), finish(bravo));
     let _ = session.close().wait();
     assert_eq!((ca, cb), (0, 0), "alpha: {ea}\nbravo: {eb}");
