@@ -14,16 +14,23 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn simulate(file: &Path, dir: &TestDir) -> PathBuf {
-    let out = dir.path("simulated");
-    let run = formation(&[
-        "simulate",
+/// `formation launch FILE --out OUT EXTRA...` on this machine's hosts: exit 0 and the
+/// trajectory byte-identical to the simulated one in `reference`.
+fn launch_as_simulated(file: &Path, out: &Path, extra: &[&str], reference: &Path, what: &str) {
+    let mut args = vec![
+        "launch",
         file.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-    ]);
-    assert_eq!(code(&run), 0, "{}", stderr(&run));
-    out
+    ];
+    args.extend_from_slice(extra);
+    let run = formation(&args);
+    assert_eq!(code(&run), 0, "{what}: {}", stderr(&run));
+    assert_eq!(
+        bytes(&out.join("trajectory.csv")),
+        bytes(&reference.join("trajectory.csv")),
+        "{what}: the trajectory differs from simulate"
+    );
 }
 
 /// Every host's part of a one-command run in `dir` is gone.
@@ -42,10 +49,6 @@ fn assert_hosts_left_nothing(dir: &Path, hosts: &[&str]) {
         );
         assert_nothing_left(&part);
     }
-}
-
-fn bytes(path: &Path) -> Vec<u8> {
-    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 /// Example 3 over three hosts: reference and v1 on alpha, v2 and v3 on bravo, v4 and
@@ -84,21 +87,10 @@ fn two_and_three_hosts_launch_byte_identical_to_simulate() {
         (scenario("two-hosts.toml"), vec!["alpha", "bravo"]),
         (three, vec!["alpha", "bravo", "charlie"]),
     ] {
-        let reference = simulate(&file, &dir);
+        let reference = simulated(&file, &dir);
         let out = dir.path(&format!("launched-{}", hosts.len()));
-        let run = formation(&[
-            "launch",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert_eq!(code(&run), 0, "{}", stderr(&run));
-        assert_eq!(
-            bytes(&out.join("trajectory.csv")),
-            bytes(&reference.join("trajectory.csv")),
-            "{} hosts: the trajectory differs from simulate",
-            hosts.len()
-        );
+        let what = format!("{} hosts", hosts.len());
+        launch_as_simulated(&file, &out, &[], &reference, &what);
         assert_same_report_numbers(&out.join("report.json"), &reference.join("report.json"));
         assert_hosts_left_nothing(&out, &hosts);
         // Each host ran its own agents and its gateway, and nothing else.
@@ -164,7 +156,7 @@ fn a_killed_gateway_is_restarted_and_the_run_meets_the_tolerance() {
 fn deterministic_kills_on_any_host_land_at_their_step_byte_identically() {
     let dir = TestDir::new("multi-host-det-kills");
     let file = scenario("two-hosts.toml");
-    let reference = simulate(&file, &dir);
+    let reference = simulated(&file, &dir);
     // Gateways of both hosts, a vehicle of each host, and the monitor.
     for (target, host) in [
         ("gateway-bravo", "bravo"),
@@ -174,20 +166,8 @@ fn deterministic_kills_on_any_host_land_at_their_step_byte_identically() {
         ("monitor", "alpha"),
     ] {
         let out = dir.path(&format!("kill-{target}"));
-        let run = formation(&[
-            "launch",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--kill",
-            &format!("{target}@2"),
-        ]);
-        assert_eq!(code(&run), 0, "{target}: {}", stderr(&run));
-        assert_eq!(
-            bytes(&out.join("trajectory.csv")),
-            bytes(&reference.join("trajectory.csv")),
-            "{target}: the trajectory differs from simulate"
-        );
+        let kill = format!("{target}@2");
+        launch_as_simulated(&file, &out, &["--kill", &kill], &reference, target);
         let record = json(&out.join("hosts").join(host).join("supervision.json"));
         let fault = record["faults"]
             .as_array()
@@ -232,20 +212,9 @@ fn with_cut(dir: &TestDir) -> PathBuf {
 fn a_cut_host_is_waited_for_in_deterministic_runs_and_coasted_through_in_realtime() {
     let dir = TestDir::new("multi-host-cut");
     let file = with_cut(&dir);
-    let reference = simulate(&scenario("two-hosts.toml"), &dir);
+    let reference = simulated(&scenario("two-hosts.toml"), &dir);
     let out = dir.path("deterministic");
-    let run = formation(&[
-        "launch",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code(&run), 0, "{}", stderr(&run));
-    assert_eq!(
-        bytes(&out.join("trajectory.csv")),
-        bytes(&reference.join("trajectory.csv")),
-        "deterministic: the trajectory differs from simulate"
-    );
+    launch_as_simulated(&file, &out, &[], &reference, "deterministic");
     let record = json(&out.join("hosts/bravo/supervision.json"));
     let cut = &record["faults"][0];
     assert_eq!(
@@ -359,7 +328,7 @@ fn finish(child: Child) -> (i32, String) {
 fn per_host_launches_agree_on_the_verdict_started_in_any_order() {
     let dir = TestDir::new("multi-host-deploy");
     let file = scenario("two-hosts.toml");
-    let reference = simulate(&file, &dir);
+    let reference = simulated(&file, &dir);
     let port = free_port();
     let listen = format!("tcp/127.0.0.1:{port}");
     let (a, b) = (dir.path("alpha"), dir.path("bravo"));
@@ -593,7 +562,7 @@ fn batches_from_another_run_or_malformed_are_rejected_and_counted() {
 fn two_runs_of_one_scenario_share_the_network_without_seeing_each_other() {
     let dir = TestDir::new("multi-host-two-runs");
     let file = scenario("two-hosts.toml");
-    let reference = simulate(&file, &dir);
+    let reference = simulated(&file, &dir);
     let (p1, p2) = (free_port(), free_port());
     let (l1, l2) = (format!("tcp/127.0.0.1:{p1}"), format!("tcp/127.0.0.1:{p2}"));
     // One Zenoh network: every launcher reaches p1; the runs differ by name only.

@@ -22,22 +22,6 @@ const PORT: u16 = 7447;
 /// How long a test waits for a host's run to get somewhere.
 const PATIENCE: Duration = Duration::from_secs(40);
 
-fn simulate(file: &Path, dir: &TestDir) -> PathBuf {
-    let out = dir.path("simulated");
-    let run = formation(&[
-        "simulate",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code(&run), 0, "{}", stderr(&run));
-    out
-}
-
-fn bytes(path: &Path) -> Vec<u8> {
-    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
 /// `formation launch FILE --host HOST --out OUT EXTRA...` in test host `host`.
 fn launch(net: &TestNet, host: &str, file: &Path, out: &Path, extra: &[&str]) -> HostProcess {
     let mut c = net.host(host).command(FORMATION);
@@ -148,7 +132,7 @@ fn two_hosts_over_a_link_are_byte_identical_to_simulate() {
     };
     let dir = TestDir::new("netns-det");
     let file = scenario("two-hosts.toml");
-    let reference = simulate(&file, &dir);
+    let reference = simulated(&file, &dir);
     let (alpha, bravo) = start_both(&net, &file, &dir, &[]);
     let (fa, fb) = (alpha.finish(), bravo.finish());
     eprintln!(
@@ -285,7 +269,7 @@ fn a_link_down_for_a_second_leaves_a_deterministic_run_byte_identical() {
         "{}",
         stdout(&check)
     );
-    let reference = simulate(&file, &dir);
+    let reference = simulated(&file, &dir);
     let (alpha, bravo) = start_both(&net, &file, &dir, &[]);
     let started = alpha.started;
     // At alpha's first progress line (the monitor has recorded some steps) the

@@ -176,3 +176,21 @@ pub fn vehicle(report: &serde_json::Value, id: &str) -> serde_json::Value {
         .unwrap_or_else(|| panic!("no vehicle {id} in the report"))
         .clone()
 }
+
+/// `formation simulate FILE` into `dir/simulated` (the reference result); the folder.
+pub fn simulated(file: &Path, dir: &TestDir) -> PathBuf {
+    let out = dir.path("simulated");
+    let run = formation(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&run), 0, "{}", stderr(&run));
+    out
+}
+
+/// A file's bytes (a test fails naming the file if it cannot be read).
+pub fn bytes(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
