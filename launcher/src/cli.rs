@@ -27,6 +27,8 @@ pub enum Command {
     Simulate(crate::commands::simulate::SimulateArgs),
     /// Run a scenario with one OS process per vehicle over iceoryx2 shared memory.
     Launch(crate::commands::launch::LaunchArgs),
+    /// Write a run folder's record for robotics viewers (run.mcap) from its outputs.
+    Export(crate::commands::export::ExportArgs),
     /// Write a scenario with a generated tree (chain, star, binary or random).
     Generate(crate::commands::generate::GenerateArgs),
     /// Remove what dead runs left in /dev/shm and iceoryx2's folders (live runs are kept).

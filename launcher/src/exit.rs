@@ -1,6 +1,8 @@
 //! The documented exit codes of `formation`, and which error maps to which.
 
 use crate::out_dir::OutDirError;
+use formation_runtime::record::CsvError;
+use formation_runtime::record::mcap::McapError;
 use formation_runtime::record::memory::MemoryError;
 use formation_runtime::scenario::ScenarioError;
 
@@ -36,7 +38,8 @@ impl Exit {
 
     /// The exit code for a command that failed with `error`: bad input (a scenario
     /// or argument error, an output folder that cannot be used, a run too large for
-    /// the memory it may use) is 2, anything else 3.
+    /// the memory it may use, a run folder whose outputs cannot be exported) is 2,
+    /// anything else 3.
     pub fn for_error(error: &anyhow::Error) -> Exit {
         let bad_input = error.chain().any(|cause| {
             cause.is::<ScenarioError>()
@@ -47,6 +50,12 @@ impl Exit {
                 || cause
                     .downcast_ref::<MemoryError>()
                     .is_some_and(MemoryError::is_bad_input)
+                || cause
+                    .downcast_ref::<CsvError>()
+                    .is_some_and(CsvError::is_bad_input)
+                || cause
+                    .downcast_ref::<McapError>()
+                    .is_some_and(McapError::is_bad_input)
         });
         if bad_input {
             Exit::BadInput

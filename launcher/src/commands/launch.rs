@@ -76,6 +76,9 @@ pub struct LaunchArgs {
     /// Multi-host: how long to wait for every host to join, in seconds.
     #[arg(long, value_name = "S", default_value_t = 30.0)]
     pub join_timeout: f64,
+    /// Also write run.mcap (poses, states, events for Foxglove, Lichtblick, Rerun).
+    #[arg(long)]
+    pub mcap: bool,
     /// Internal: the one-command multi-host launcher that started this host's; this
     /// launcher ends its part of the run (SIGTERM) if that one dies.
     #[arg(long, hide = true, value_name = "PID")]
@@ -115,6 +118,7 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     // The text is kept: the agents read the copy of exactly what was validated.
     let text = scenario::read_text(&args.scenario)?;
     let s = scenario::parse(&text, &args.scenario)?;
+    super::export::check_launch(args, &s)?;
     let file = args.scenario.display();
     if !s.is_multi_host() {
         if args.net_flags() {
@@ -317,6 +321,7 @@ fn launch_here(
         h.close();
     }
     interrupted()?;
+    super::export::after_launch(args.mcap, &dir, s, text)?;
     Ok(exit)
 }
 

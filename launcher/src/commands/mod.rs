@@ -3,6 +3,7 @@
 pub mod agent;
 pub mod check;
 pub mod clean;
+pub mod export;
 pub mod generate;
 pub mod launch;
 pub mod simulate;

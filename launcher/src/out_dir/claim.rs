@@ -143,6 +143,44 @@ impl OutDir {
     }
 }
 
+/// A previous run's folder held for reading its outputs (`formation export`): a
+/// shared lock on its marker, so that no run starts there meanwhile.
+#[derive(Debug)]
+pub struct ReadLock {
+    _lock: File,
+}
+
+impl ReadLock {
+    /// Holds `path` for reading: refused while a run goes on there ([`OutDirError::Busy`],
+    /// exit code 2). A folder without a marker (outputs copied elsewhere) is read
+    /// without a lock (`None`).
+    pub fn hold(path: &Path) -> Result<Option<ReadLock>, OutDirError> {
+        let mut lock = match open_marker(&path.join(MARKER), false) {
+            Ok(file) => file,
+            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
+            Err(source) => {
+                return Err(OutDirError::Io {
+                    path: path.to_path_buf(),
+                    what: "cannot open the marker file",
+                    source,
+                });
+            }
+        };
+        match flock(&lock, FlockOperation::NonBlockingLockShared) {
+            Ok(()) => Ok(Some(ReadLock { _lock: lock })),
+            Err(e) if e == rustix::io::Errno::WOULDBLOCK => Err(OutDirError::Busy {
+                path: path.to_path_buf(),
+                pid: holder(&mut lock),
+            }),
+            Err(e) => Err(OutDirError::Io {
+                path: path.to_path_buf(),
+                what: "cannot lock the marker file",
+                source: e.into(),
+            }),
+        }
+    }
+}
+
 fn open_marker(path: &Path, create: bool) -> io::Result<File> {
     OpenOptions::new()
         .read(true)
@@ -199,6 +237,23 @@ fn holder(lock: &mut File) -> Option<u32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_folder_in_use_cannot_be_read_and_one_being_read_cannot_be_claimed() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let out = dir.path().join("run");
+        assert!(ReadLock::hold(dir.path()).expect("no marker").is_none());
+        let held = OutDir::claim(&out).expect("a new folder");
+        assert!(matches!(
+            ReadLock::hold(&out),
+            Err(OutDirError::Busy { pid: Some(_), .. })
+        ));
+        drop(held);
+        let reading = ReadLock::hold(&out).expect("free").expect("a run's folder");
+        assert!(matches!(OutDir::claim(&out), Err(OutDirError::Busy { .. })));
+        drop(reading);
+        drop(OutDir::claim(&out).expect("free again"));
+    }
 
     #[test]
     fn a_claimed_folder_is_busy_until_released_then_reusable() {

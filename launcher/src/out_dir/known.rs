@@ -4,6 +4,7 @@
 
 use formation_runtime::record::OUTPUT_FILES;
 use formation_runtime::record::atomic::temporary_name;
+use formation_runtime::record::mcap;
 use std::io;
 use std::path::Path;
 
@@ -16,13 +17,20 @@ const LAUNCH_FILES: [&str; 5] = [
     "scenario.toml",
 ];
 
+/// Files written on request (`--mcap`) by `simulate`, `launch` and `export`.
+const RECORD_FILES: [&str; 1] = [mcap::FILE_NAME];
+
 /// Folders written by `launch`: the agents' logs and journals.
 const LAUNCH_FOLDERS: [&str; 2] = ["logs", "journal"];
 
 /// Removes what a previous run left in `dir`: its outputs, their temporary files
 /// (of a run that died while writing) and launch's folders. Other files stay.
 pub fn clear_previous_run(dir: &Path) -> io::Result<()> {
-    for name in OUTPUT_FILES.iter().chain(&LAUNCH_FILES) {
+    for name in OUTPUT_FILES
+        .iter()
+        .chain(&LAUNCH_FILES)
+        .chain(&RECORD_FILES)
+    {
         let path = dir.join(name);
         // `NAME.tmp` is the temporary name older versions used (agents.json.tmp).
         let legacy = dir.join(format!("{name}.tmp"));
@@ -56,6 +64,8 @@ mod tests {
         let d = dir.path();
         for name in [
             "report.json",
+            "run.mcap",
+            ".run.mcap.tmp",
             ".trajectory.csv.tmp",
             "agents.json.tmp",
             "notes.txt",

@@ -20,7 +20,7 @@ pub fn resolve(dir: Option<&Path>, scenario_name: &str) -> PathBuf {
 mod claim;
 mod known;
 
-pub use claim::{MARKER, OutDir, OutDirError};
+pub use claim::{MARKER, OutDir, OutDirError, ReadLock};
 
 /// A scenario's name with every character but `[A-Za-z0-9_-]` made `_` (at most 40).
 pub fn safe_name(scenario_name: &str) -> String {

@@ -1,0 +1,160 @@
+//! `formation export RUN_DIR --mcap [--scenario FILE]`: writes `RUN_DIR/run.mcap` from
+//! a run folder's outputs; and the `--mcap` of `simulate` and `launch`, which write
+//! the same record at the end of their run.
+
+use super::launch::LaunchArgs;
+use crate::exit::{BadInput, Exit};
+use crate::out_dir::ReadLock;
+use clap::Args;
+use formation_runtime::record::mcap::{self, RunRecord};
+use formation_runtime::record::memory::{self, Holder};
+use formation_runtime::record::{Report, Rows, read_csv};
+use formation_runtime::scenario::{self, Scenario};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// The output folder of a `simulate` or `launch` run (trajectory.csv, report.json).
+    pub run_dir: PathBuf,
+    /// Write RUN_DIR/run.mcap: poses, states and events for Foxglove, Lichtblick, Rerun.
+    #[arg(long)]
+    pub mcap: bool,
+    /// The run's scenario file (default: RUN_DIR/scenario.toml, which `launch` writes;
+    /// a `simulate` run's folder has none).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+}
+
+pub fn run(args: &ExportArgs) -> anyhow::Result<Exit> {
+    if !args.mcap {
+        return Err(
+            BadInput("nothing to export: give --mcap (the one format so far)".into()).into(),
+        );
+    }
+    let dir = &args.run_dir;
+    if !dir.is_dir() {
+        return Err(BadInput(format!(
+            "{}: not a run's output folder (no such folder)",
+            dir.display()
+        ))
+        .into());
+    }
+    // No run may start in the folder (and clear it) while its outputs are read.
+    let _reading = ReadLock::hold(dir)?;
+    let scenario_path = match &args.scenario {
+        Some(path) => path.clone(),
+        None => {
+            let path = dir.join("scenario.toml");
+            if !path.exists() {
+                return Err(BadInput(format!(
+                    "{}: no scenario.toml (a `simulate` run's folder has none): give the run's \
+                     scenario with --scenario FILE",
+                    dir.display()
+                ))
+                .into());
+            }
+            path
+        }
+    };
+    let text = scenario::read_text(&scenario_path)?;
+    let s = scenario::parse(&text, &scenario_path)?;
+    mcap::check_span(s.t0, s.time(s.steps_total))?;
+    // The trajectory read back takes less than simulate's record of it.
+    memory::ensure_fits(&s, Holder::Simulate)?;
+    let path = from_folder(dir, &s, &text, Some(&scenario_path))?;
+    println!("{}: written", path.display());
+    Ok(Exit::Passed)
+}
+
+/// `launch --mcap`: refuses up front what the record could not hold, and the run of
+/// every host on this machine (whose folders the host launchers write: export its
+/// folder afterwards).
+pub fn check_launch(args: &LaunchArgs, s: &Scenario) -> anyhow::Result<()> {
+    if !args.mcap {
+        return Ok(());
+    }
+    if s.is_multi_host() && args.host.is_none() {
+        return Err(BadInput(format!(
+            "{}: --mcap is not available when every host runs on this machine: run \
+             `formation export DIR --mcap` on the run's folder afterwards",
+            args.scenario.display()
+        ))
+        .into());
+    }
+    Ok(mcap::check_span(s.t0, s.time(s.steps_total))?)
+}
+
+/// `launch --mcap`: the record of the run whose outputs the monitor wrote into `dir`.
+pub fn after_launch(mcap: bool, dir: &Path, s: &Scenario, text: &str) -> anyhow::Result<()> {
+    if mcap {
+        from_folder(dir, s, text, None)?;
+    }
+    Ok(())
+}
+
+/// `simulate --mcap`: the record of the run in memory (the same bytes as its export).
+pub fn after_simulate(
+    dir: &Path,
+    s: &Scenario,
+    text: &str,
+    rows: &dyn Rows,
+    report: &Report,
+) -> anyhow::Result<()> {
+    let json = serde_json::to_string_pretty(report)?;
+    write(dir, s, text, rows, report, &json)
+}
+
+/// Writes `dir/run.mcap` from `dir`'s trajectory.csv and report.json; returns its path.
+fn from_folder(
+    dir: &Path,
+    s: &Scenario,
+    text: &str,
+    scenario_path: Option<&Path>,
+) -> anyhow::Result<PathBuf> {
+    let report_path = dir.join("report.json");
+    let json = std::fs::read_to_string(&report_path).map_err(|e| {
+        BadInput(format!(
+            "{}: cannot read the run's report: {e}",
+            report_path.display()
+        ))
+    })?;
+    let report: Report = serde_json::from_str(&json).map_err(|e| {
+        BadInput(format!(
+            "{}: not a run's report: {e}",
+            report_path.display()
+        ))
+    })?;
+    if report.scenario != s.name {
+        let named = scenario_path.map_or(String::new(), |p| format!(" ({})", p.display()));
+        return Err(BadInput(format!(
+            "{}: a report of scenario {:?}, not of {:?}{named}",
+            report_path.display(),
+            report.scenario,
+            s.name
+        ))
+        .into());
+    }
+    let rows = read_csv(&dir.join("trajectory.csv"), s)?;
+    write(dir, s, text, &rows, &report, &json)?;
+    Ok(dir.join(mcap::FILE_NAME))
+}
+
+fn write(
+    dir: &Path,
+    s: &Scenario,
+    text: &str,
+    rows: &dyn Rows,
+    report: &Report,
+    report_json: &str,
+) -> anyhow::Result<()> {
+    let events = mcap::events(s, report)?;
+    let record = RunRecord {
+        scenario: s,
+        rows,
+        report,
+        report_json,
+        scenario_text: text,
+        events: &events,
+    };
+    Ok(mcap::write_mcap(&dir.join(mcap::FILE_NAME), &record)?)
+}

@@ -1,0 +1,210 @@
+//! Reading `trajectory.csv` back into a [`Table`] of its [`Row`]s, checked against
+//! the scenario it is a run of: the header, every agent in order at every step, the
+//! time of each step bit for bit, and finite numbers. The numbers are Rust's
+//! shortest round-trip form, so every value reads back with the bits it was
+//! written with.
+
+use super::csv::HEADER;
+use super::memory::MemoryError;
+use super::rows::{Row, Rows, Table};
+use crate::lie::Twist;
+use crate::scenario::Scenario;
+use std::io::{self, BufRead, BufReader};
+use std::path::{Path, PathBuf};
+
+/// Why a trajectory file cannot be read back.
+#[derive(Debug, thiserror::Error)]
+pub enum CsvError {
+    #[error("{}: cannot read the trajectory: {source}", path.display())]
+    Unreadable { path: PathBuf, source: io::Error },
+    #[error("{}:{line}: {problem}", path.display())]
+    Invalid {
+        path: PathBuf,
+        line: u64,
+        problem: String,
+    },
+    #[error(transparent)]
+    Memory(#[from] MemoryError),
+}
+
+impl CsvError {
+    /// Whether the file is at fault (exit code 2) rather than the machine (3).
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            CsvError::Unreadable { .. } | CsvError::Invalid { .. } => true,
+            CsvError::Memory(e) => e.is_bad_input(),
+        }
+    }
+}
+
+/// Reads the trajectory file at `path` of a run of `scenario`.
+pub fn read_csv(path: &Path, scenario: &Scenario) -> Result<Table, CsvError> {
+    let unreadable = |source| CsvError::Unreadable {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(unreadable)?;
+    let mut table = Table::try_new(scenario)?;
+    let invalid = |line: u64, problem: String| CsvError::Invalid {
+        path: path.to_path_buf(),
+        line,
+        problem,
+    };
+    let agents = table.ids.len();
+    let steps = table.len();
+    let rows = steps * agents;
+    let mut lines = BufReader::new(file).lines();
+    match lines.next().transpose().map_err(unreadable)? {
+        Some(h) if h == HEADER => {}
+        Some(h) => {
+            return Err(invalid(
+                1,
+                format!("expected the header {HEADER:?}, found {h:?}"),
+            ));
+        }
+        None => return Err(invalid(1, "the file is empty".to_string())),
+    }
+    let mut row = 0;
+    for (n, text) in lines.enumerate() {
+        let text = text.map_err(unreadable)?;
+        let line = n as u64 + 2;
+        if row == rows {
+            return Err(invalid(
+                line,
+                format!("more rows than the scenario's {steps} steps of {agents} agents"),
+            ));
+        }
+        let (step, agent) = (row / agents, row % agents);
+        let parsed = parse_row(&text, step, &table.ids[agent], table.time(step))
+            .map_err(|problem| invalid(line, problem))?;
+        table.rows[agent][step] = parsed;
+        row += 1;
+    }
+    if row < rows {
+        return Err(invalid(
+            row as u64 + 2,
+            format!(
+                "the file ends after {row} rows; a run of the scenario has {rows} \
+                 ({steps} steps of {agents} agents)"
+            ),
+        ));
+    }
+    Ok(table)
+}
+
+/// One row, which must be agent `id` at `step` and time `t`.
+fn parse_row(text: &str, step: usize, id: &str, t: f64) -> Result<Row, String> {
+    let fields: Vec<&str> = text.split(',').collect();
+    let [s, time, got_id, x, y, theta, vx, vy, omega] = fields[..] else {
+        return Err(format!("expected 9 fields, found {}", fields.len()));
+    };
+    if s != step.to_string() || got_id != id {
+        return Err(format!(
+            "expected step {step} of {id:?}, found step {s:?} of {got_id:?}"
+        ));
+    }
+    let number = |name: &str, v: &str| -> Result<f64, String> {
+        match v.parse::<f64>() {
+            Ok(f) if f.is_finite() => Ok(f),
+            _ => Err(format!("{name} = {v:?} is not a finite number")),
+        }
+    };
+    let time = number("t", time)?;
+    if time.to_bits() != t.to_bits() {
+        return Err(format!(
+            "t = {time} is not the scenario's time of step {step} ({t})"
+        ));
+    }
+    Ok(Row {
+        x: number("x", x)?,
+        y: number("y", y)?,
+        theta: number("theta", theta)?,
+        twist: Twist::new(
+            number("vx", vx)?,
+            number("vy", vy)?,
+            number("omega", omega)?,
+        ),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::{Trajectory, write_csv};
+
+    const SCENARIO: &str = r#"
+name = "csv-read"
+t0 = 0.0
+tf = 0.05
+dt = 0.01
+[law]
+kind = "switching"
+[reference]
+pose = { x = 0.0, y = 0.0, theta = 1.0471975511965976 }
+twist = { vx = 1.0, vy = 0.0, omega = -0.15 }
+[[vehicles]]
+id = "v1"
+parent = "reference"
+pose = { x = -4.0, y = 4.0, theta = 0.3 }
+desired = { x = -1.0, y = 2.0, theta = 0.0 }
+"#;
+
+    fn scenario() -> Scenario {
+        crate::scenario::parse(SCENARIO, Path::new("csv-read.toml")).expect("scenario")
+    }
+
+    fn written(dir: &Path, s: &Scenario) -> (PathBuf, Trajectory) {
+        let trajectory = crate::sim::simulate(s);
+        let path = dir.join("trajectory.csv");
+        let mut bytes = Vec::new();
+        write_csv(&trajectory, &mut bytes).expect("csv");
+        std::fs::write(&path, bytes).expect("write");
+        (path, trajectory)
+    }
+
+    #[test]
+    fn a_written_trajectory_reads_back_as_written() {
+        let dir = tempfile::tempdir().expect("dir");
+        let s = scenario();
+        let (path, trajectory) = written(dir.path(), &s);
+        let back = read_csv(&path, &s).expect("read back");
+        assert_eq!(back.ids, trajectory.ids);
+        for agent in 0..back.ids.len() {
+            for step in 0..Rows::len(&trajectory) {
+                let (a, b) = (back.row(agent, step), trajectory.row(agent, step));
+                let bits = |r: Row| {
+                    [r.x, r.y, r.theta, r.twist.vx, r.twist.vy, r.twist.omega].map(f64::to_bits)
+                };
+                assert_eq!(bits(a), bits(b), "agent {agent} step {step}");
+                assert_eq!(
+                    Rows::time(&back, step).to_bits(),
+                    Rows::time(&trajectory, step).to_bits()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_row_out_of_place_or_a_short_file_names_the_line() {
+        let dir = tempfile::tempdir().expect("dir");
+        let s = scenario();
+        let (path, _) = written(dir.path(), &s);
+        let text = std::fs::read_to_string(&path).expect("text");
+        let mut lines: Vec<&str> = text.lines().collect();
+        lines.swap(2, 3);
+        std::fs::write(&path, lines.join("\n")).expect("write");
+        let e = read_csv(&path, &s).expect_err("swapped rows");
+        assert!(
+            e.to_string()
+                .contains("trajectory.csv:3: expected step 0 of \"v1\""),
+            "{e}"
+        );
+        std::fs::write(&path, text.lines().take(4).collect::<Vec<_>>().join("\n")).expect("cut");
+        let e = read_csv(&path, &s).expect_err("short");
+        assert!(
+            e.to_string().contains(":5: the file ends after 3 rows"),
+            "{e}"
+        );
+        assert!(e.is_bad_input());
+    }
+}

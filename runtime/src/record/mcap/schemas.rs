@@ -1,0 +1,91 @@
+//! The schemas of a record: Foxglove's well-known protobuf schemas (from the
+//! `foxglove` crate, as its viewers know them) and this project's JSON schema of an
+//! agent's state.
+
+use super::McapError;
+use foxglove::Encode;
+use foxglove::messages::{FrameTransform, Log, PoseInFrame};
+
+/// The name of the JSON schema of `/formation/<id>/state`.
+pub const STATE_SCHEMA: &str = "formation.AgentState";
+
+/// The JSON schema of `/formation/<id>/state` (encoding `jsonschema`, messages `json`).
+pub const STATE_JSON_SCHEMA: &str = r#"{
+  "title": "formation.AgentState",
+  "description": "An agent of a formation run at one step: the twist it holds over the step and, for a vehicle, its formation error and its cost so far.",
+  "type": "object",
+  "properties": {
+    "step": { "type": "integer", "description": "Step i; t = t0 + i dt" },
+    "t": { "type": "number", "description": "Scenario time of the step, s (the t of trajectory.csv)" },
+    "vx": { "type": "number", "description": "Body twist held over [t, t + dt): forward velocity, m/s" },
+    "vy": { "type": "number", "description": "Body twist: lateral velocity, m/s" },
+    "omega": { "type": "number", "description": "Body twist: turn rate, rad/s" },
+    "error": { "type": "number", "description": "Vehicles: formation error |log(e*^-1 g_parent^-1 g)| at t" },
+    "cost": { "type": "number", "description": "Vehicles: cost so far, 1/2 sum over t_j < min(t, tf) of |xi_e(t_j)|^2 dt; from tf on, the report's cost" }
+  },
+  "required": ["step", "t", "vx", "vy", "omega"]
+}"#;
+
+/// One schema as the MCAP file holds it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SchemaDef {
+    pub name: String,
+    pub encoding: String,
+    pub data: Vec<u8>,
+}
+
+fn well_known<T: Encode>() -> Result<SchemaDef, McapError> {
+    let s = T::get_schema().ok_or(McapError::Encode(
+        "the foxglove crate gave no schema for a well-known message".to_string(),
+    ))?;
+    Ok(SchemaDef {
+        name: s.name,
+        encoding: s.encoding,
+        data: s.data.into_owned(),
+    })
+}
+
+/// `foxglove.FrameTransform` (protobuf).
+pub fn frame_transform() -> Result<SchemaDef, McapError> {
+    well_known::<FrameTransform>()
+}
+
+/// `foxglove.PoseInFrame` (protobuf).
+pub fn pose_in_frame() -> Result<SchemaDef, McapError> {
+    well_known::<PoseInFrame>()
+}
+
+/// `foxglove.Log` (protobuf).
+pub fn log() -> Result<SchemaDef, McapError> {
+    well_known::<Log>()
+}
+
+/// [`STATE_JSON_SCHEMA`].
+pub fn state() -> SchemaDef {
+    SchemaDef {
+        name: STATE_SCHEMA.to_string(),
+        encoding: "jsonschema".to_string(),
+        data: STATE_JSON_SCHEMA.as_bytes().to_vec(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_well_known_schemas_are_foxglove_protobuf_and_the_state_schema_is_json() {
+        for (s, name) in [
+            (frame_transform(), "foxglove.FrameTransform"),
+            (pose_in_frame(), "foxglove.PoseInFrame"),
+            (log(), "foxglove.Log"),
+        ] {
+            let s = s.expect("schema");
+            assert_eq!((s.name.as_str(), s.encoding.as_str()), (name, "protobuf"));
+            assert!(!s.data.is_empty());
+        }
+        let v: serde_json::Value =
+            serde_json::from_slice(&state().data).expect("the state schema is JSON");
+        assert_eq!(v["title"], STATE_SCHEMA);
+    }
+}

@@ -1,0 +1,122 @@
+//! What `/formation/<id>/state` says of a vehicle at each step besides its twist:
+//! its formation error and its cost so far, computed from the [`Rows`] (poses
+//! `Se2::new(x, y, theta)` of the trajectory file) with the formulas of the report.
+
+use crate::control::kinematics::{formation_error, relative_twist};
+use crate::lie::Se2;
+use crate::record::Report;
+use crate::record::rows::Rows;
+use crate::scenario::Scenario;
+
+/// Per vehicle: whom it is judged against, and its running cost.
+#[derive(Debug, Clone)]
+pub struct VehicleTrack {
+    /// The agent index of the vehicle.
+    pub agent: usize,
+    /// The agent index of its parent.
+    pub parent: usize,
+    /// e*, the desired configuration relative to the parent.
+    pub desired: Se2,
+    /// sum over the steps so far (before tf) of |xi_e|^2.
+    sum: f64,
+}
+
+/// A vehicle's error and cost so far at one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Judged {
+    pub error: f64,
+    pub cost: f64,
+}
+
+/// The tracks of every vehicle, in file order. Each vehicle is judged against the
+/// parent its report names: its parent in the scenario, or the one it was given
+/// when the tree was reparented (with the report's composed `desired`).
+pub fn tracks(scenario: &Scenario, report: &Report, ids: &[String]) -> Vec<VehicleTrack> {
+    scenario
+        .vehicles
+        .iter()
+        .enumerate()
+        .map(|(k, v)| {
+            let own = crate::record::Trajectory::parent_agent(v.parent);
+            let moved = report
+                .vehicles
+                .iter()
+                .find(|r| r.id == v.id && r.parent != scenario.parent_id(v.parent))
+                .and_then(|r| {
+                    let p = ids.iter().position(|id| *id == r.parent)?;
+                    Some((p, Se2::new(r.desired.x, r.desired.y, r.desired.theta)))
+                });
+            let (parent, desired) = moved.unwrap_or((own, v.desired));
+            VehicleTrack {
+                agent: k + 1,
+                parent,
+                desired,
+                sum: 0.0,
+            }
+        })
+        .collect()
+}
+
+impl VehicleTrack {
+    /// The error at `step` and the cost of the steps before it (before tf: steps
+    /// `0 .. min(step, tf_step)`), then adds this step's term if it is before tf.
+    /// Steps must come in order from 0.
+    pub fn step<R: Rows + ?Sized>(
+        &mut self,
+        rows: &R,
+        step: usize,
+        tf_step: usize,
+        dt: f64,
+    ) -> Judged {
+        let (own, parent) = (rows.row(self.agent, step), rows.row(self.parent, step));
+        let (g, gp) = (own.pose(), parent.pose());
+        let judged = Judged {
+            error: formation_error(&self.desired, &gp, &g),
+            cost: 0.5 * dt * self.sum,
+        };
+        if step < tf_step {
+            self.sum += relative_twist(&gp.between(&g), own.twist, parent.twist).norm_squared();
+        }
+        judged
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::Trajectory;
+
+    #[test]
+    fn the_cost_from_tf_on_is_the_reports_and_the_error_at_tf_its_terminal_error() {
+        let s = crate::scenario::load(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../scenarios/paper-example-3.toml"
+        )))
+        .expect("scenario");
+        let trajectory: Trajectory = crate::sim::simulate(&s);
+        let report = Report::evaluate(&s, &trajectory, "simulate");
+        let mut tracks = tracks(&s, &report, &trajectory.ids);
+        let tf = s.steps_to_tf as usize;
+        for step in 0..Rows::len(&trajectory) {
+            for (t, r) in tracks.iter_mut().zip(&report.vehicles) {
+                let j = t.step(&trajectory, step, tf, s.dt);
+                if step == 0 {
+                    assert_eq!(j.cost, 0.0);
+                }
+                if step >= tf {
+                    // The rows' rotations are recomputed from the heading: equal to
+                    // the report's (full rotation) to rounding.
+                    assert!(
+                        (j.cost - r.cost).abs() <= 1e-12 * r.cost,
+                        "{} {}",
+                        j.cost,
+                        r.cost
+                    );
+                }
+                if step == tf {
+                    assert!((j.error - r.terminal_error).abs() < 1e-12);
+                }
+            }
+        }
+    }
+}
