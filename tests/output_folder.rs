@@ -290,7 +290,14 @@ fn an_output_folder_removed_during_a_launch_is_named_as_the_cause() {
         &out,
     );
     wait_for_agents(&out);
-    std::fs::remove_dir_all(&out).expect("removing the folder");
+    // The agents keep writing into it: a file created while the folder is emptied
+    // makes the last rmdir fail (ENOTEMPTY); go on removing until it is gone.
+    let mut tries = 0;
+    while let Err(e) = std::fs::remove_dir_all(&out) {
+        tries += 1;
+        assert!(tries < 100, "removing the folder: {e}");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
     let r = run.finish();
     let err = stderr(&r);
     assert_eq!(code(&r), 3, "{err}");
