@@ -93,6 +93,11 @@ fn two_and_three_hosts_launch_byte_identical_to_simulate() {
         launch_as_simulated(&file, &out, &[], &reference, &what);
         assert_same_report_numbers(&out.join("report.json"), &reference.join("report.json"));
         assert_hosts_left_nothing(&out, &hosts);
+        // Nothing failed on the way (a restart would hide a broken agent).
+        for h in &hosts {
+            let record = json(&out.join("hosts").join(h).join("supervision.json"));
+            assert_eq!(record["faults"], serde_json::json!([]), "{h}: {record}");
+        }
         // Each host ran its own agents and its gateway, and nothing else.
         for h in &hosts {
             let agents = json(&out.join("hosts").join(h).join("agents.json"));

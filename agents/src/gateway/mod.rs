@@ -81,7 +81,9 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
                 .map_err(|e| AgentError::Network(format!("subscribing to {key}: {e}")))?,
         );
     }
-    drop(tx);
+    // Held to the end: a host that receives nothing (no stream comes in) has no
+    // subscriber holding a sender, and its channel must not read as closed.
+    let _arrivals_open = tx;
     // Out: this host's journals answer the other hosts' gap queries.
     let mut queryables = Vec::new();
     for &agent in &crossings.outbound {
