@@ -2,23 +2,32 @@
 
 use crate::AgentError;
 use formation_runtime::transport::{JournalWriter, StateMsg, StatePublisher, journal_path};
+use iceoryx2::prelude::{Service, ipc};
 use std::path::Path;
+use std::sync::Arc;
 
-pub struct Outlet {
+/// `S` is the publisher's iceoryx2 service type (see [`StatePublisher`]).
+pub struct Outlet<S: Service = ipc::Service> {
     journal: JournalWriter,
-    publisher: StatePublisher,
+    publisher: Arc<StatePublisher<S>>,
 }
 
-impl Outlet {
+impl<S: Service> Outlet<S> {
     pub fn new(
         journal_dir: &Path,
         agent: &str,
-        publisher: StatePublisher,
-    ) -> Result<Outlet, AgentError> {
+        publisher: StatePublisher<S>,
+    ) -> Result<Outlet<S>, AgentError> {
         Ok(Outlet {
             journal: JournalWriter::open(&journal_path(journal_dir, agent))?,
-            publisher,
+            publisher: Arc::new(publisher),
         })
+    }
+
+    /// The publisher, for a thread that publishes without journaling (a realtime
+    /// gateway's receive callback; journaled later with [`Outlet::record`]).
+    pub fn live(&self) -> Arc<StatePublisher<S>> {
+        self.publisher.clone()
     }
 
     /// States already recorded (a restarted agent resumes after them).
@@ -31,7 +40,7 @@ impl Outlet {
         Ok(self.journal.last()?)
     }
 
-    pub fn publisher(&self) -> &StatePublisher {
+    pub fn publisher(&self) -> &StatePublisher<S> {
         &self.publisher
     }
 
@@ -60,15 +69,6 @@ impl Outlet {
     pub fn forward(&mut self, batch: &[StateMsg]) -> Result<(), AgentError> {
         for chunk in batch.chunks(self.publisher.max_batch()) {
             self.journal.append(chunk)?;
-            self.publisher.forward(chunk)?;
-        }
-        Ok(())
-    }
-
-    /// Realtime gateway: publishes at once, keeping the send stamps; journaled later,
-    /// in order, with [`Outlet::record`] (a lossy stream may have gaps to fill first).
-    pub fn forward_live(&mut self, batch: &[StateMsg]) -> Result<(), AgentError> {
-        for chunk in batch.chunks(self.publisher.max_batch()) {
             self.publisher.forward(chunk)?;
         }
         Ok(())

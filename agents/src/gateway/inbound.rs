@@ -1,10 +1,16 @@
 //! In: the gateway's main loop. States of other hosts' agents arrive from the network
-//! (Zenoh's callbacks put them on a channel, never blocking the network), are checked
-//! as a local receiver checks them, and are republished into this host's shared
-//! memory under the agent's own name, journal first (the mirror journal, from which
-//! this host's receivers fill their gaps as from any local sender's).
+//! and are republished into this host's shared memory under the agent's own name,
+//! with a mirror journal from which this host's receivers fill their gaps as from any
+//! local sender's.
+//!
+//! Deterministic: Zenoh's callbacks put the batches on a channel (never blocking the
+//! network); this loop checks them as a local receiver does, in order and gap-free,
+//! and forwards them journal first. Realtime: the callbacks publish at once
+//! ([`super::live`]) and this loop journals what they forwarded, in order, filling the
+//! journal's gaps from the sender's.
 
 use super::journals::RemoteJournal;
+use super::live::{MirrorService, SharedLive};
 use crate::config::Mode;
 use crate::inbox::Inbox;
 use crate::launcher_link::{AgentLine, LauncherLink, Order};
@@ -18,29 +24,36 @@ use std::time::{Duration, Instant};
 
 /// Deterministic: with nothing arriving, ask the senders' journals this often.
 const IDLE_QUERY: Duration = Duration::from_millis(200);
+/// Realtime: journal what the callbacks forwarded this often.
+const JOURNAL_TICK: Duration = Duration::from_millis(20);
 
 /// One remote agent's stream into this host.
 pub struct Stream {
-    pub outlet: Outlet,
+    pub outlet: Outlet<MirrorService>,
     /// Deterministic: in order and gap-free, gaps filled from the remote journal.
     pub inbox: Inbox,
     /// CLOCK_REALTIME of the sender's host minus this host's (ns).
     pub offset_ns: i64,
-    /// Realtime: the newest step forwarded.
-    pub newest: Option<u64>,
     /// Realtime: states forwarded but not journaled yet (a gap before them).
     pub unrecorded: Vec<StateMsg>,
+    /// Realtime: what was last taken from the callback's side (emptied after use).
+    pub taken: Vec<StateMsg>,
     /// Realtime: the sender's journal, to fill the mirror journal's gaps.
     pub remote: Box<RemoteJournal>,
     /// The last step of the run has come in.
     pub complete: bool,
 }
 
-/// What arrived: the stream's index and the batch's bytes.
-pub type Arrival = (usize, Vec<u8>);
+/// What the network's callbacks hand to the main loop.
+pub enum Arrival {
+    /// Deterministic: a batch of stream `.0`, as it came.
+    Batch(usize, Vec<u8>),
+}
 
 pub struct Inbound<'a> {
     pub streams: Vec<Stream>,
+    /// Realtime: the callbacks' side of each stream, in the same order.
+    pub lives: &'a [SharedLive],
     pub arrivals: Receiver<Arrival>,
     pub link: &'a LauncherLink,
     pub mode: Mode,
@@ -79,8 +92,12 @@ impl Inbound<'_> {
                 self.cut.store(false, Ordering::Relaxed);
                 eprintln!("gateway: cut healed");
             }
-            match self.arrivals.recv_timeout(IDLE_QUERY) {
-                Ok((i, bytes)) => {
+            let wait = match self.mode {
+                Mode::Deterministic => IDLE_QUERY,
+                Mode::Realtime => JOURNAL_TICK,
+            };
+            match self.arrivals.recv_timeout(wait) {
+                Ok(Arrival::Batch(i, bytes)) => {
                     if self.cut.load(Ordering::Relaxed) {
                         continue;
                     }
@@ -95,6 +112,9 @@ impl Inbound<'_> {
                 Err(RecvTimeoutError::Disconnected) => {
                     return Err(AgentError::Network("the network session closed".into()));
                 }
+            }
+            if self.mode == Mode::Realtime {
+                self.journal_live()?;
             }
             if last_query.elapsed() >= IDLE_QUERY {
                 last_query = Instant::now();
@@ -117,7 +137,7 @@ impl Inbound<'_> {
         }
     }
 
-    /// Checks and forwards the states of one batch of stream `i`.
+    /// Deterministic: checks and forwards the states of one batch of stream `i`.
     fn take(
         &mut self,
         i: usize,
@@ -127,39 +147,36 @@ impl Inbound<'_> {
         let stream = &mut self.streams[i];
         // The sender's realtime stamp, on this host's monotonic clock.
         let shift = realtime_minus_monotonic_ns() + stream.offset_ns;
+        out.clear();
         for m in states.iter_mut() {
             m.sent_ns = (m.sent_ns as i64 - shift).max(0) as u64;
-        }
-        out.clear();
-        match self.mode {
-            Mode::Deterministic => {
-                for m in states.iter() {
-                    stream.inbox.accept(m, out)?;
-                }
-            }
-            Mode::Realtime => {
-                for m in states.iter() {
-                    let newer = stream.newest.is_none_or(|n| m.step > n);
-                    if newer && m.check().is_ok() {
-                        stream.newest = Some(m.step);
-                        out.push(*m);
-                    } else {
-                        stream.inbox.rejected += 1;
-                    }
-                }
-                if out.is_empty() {
-                    return Ok(());
-                }
-                // Live first; the journal (read by this host's monitor for what it
-                // missed) follows in order.
-                stream.outlet.forward_live(out)?;
-                self.forwarded += out.len() as u64;
-                stream.unrecorded.extend_from_slice(out);
-                return record_realtime(stream, false);
-            }
+            stream.inbox.accept(m, out)?;
         }
         self.forwarded += out.len() as u64;
         forward(stream, out, self.total)
+    }
+
+    /// Realtime: takes what the callbacks forwarded and journals it.
+    fn journal_live(&mut self) -> Result<(), AgentError> {
+        for (stream, live) in self.streams.iter_mut().zip(self.lives) {
+            {
+                let Ok(mut live) = live.lock() else {
+                    return Err(AgentError::Network("a receive callback panicked".into()));
+                };
+                if let Some(why) = live.failed.take() {
+                    return Err(AgentError::Network(why));
+                }
+                // Buffers swap, so that neither side allocates in the steady state.
+                std::mem::swap(&mut live.pending, &mut stream.taken);
+            }
+            if stream.taken.is_empty() {
+                continue;
+            }
+            self.forwarded += stream.taken.len() as u64;
+            stream.unrecorded.append(&mut stream.taken);
+            record_realtime(stream, false)?;
+        }
+        Ok(())
     }
 
     /// Deterministic: asks the journal of every stream not complete for what it has

@@ -10,23 +10,26 @@
 
 mod inbound;
 mod journals;
+mod live;
 mod outbound;
 pub mod plan;
 pub mod session;
 
 use crate::AgentError;
 use crate::config::AgentConfig;
+use crate::config::Mode;
 use crate::inbox::Inbox;
 use crate::launcher_link::LauncherLink;
 use crate::outlet::Outlet;
-use crate::ports::{Endpoint, HANDSHAKE_TIMEOUT};
-use crate::topology::{initial_state, subscribers_on};
+use crate::ports::HANDSHAKE_TIMEOUT;
+use crate::topology::{initial_state, limits_of, subscribers_on};
 use formation_runtime::scenario::Scenario;
-use formation_runtime::transport::{RunKeys, StatePublisher, content_hash, run_tag};
+use formation_runtime::transport::{RunKeys, RunNamespace, StatePublisher, content_hash, run_tag};
 use inbound::{Arrival, Inbound, Stream};
-use std::sync::Arc;
+use live::{Live, MirrorService, SharedLive};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use zenoh::Wait as _;
 
@@ -65,25 +68,6 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
         .map_err(|e| AgentError::Network(format!("declaring the gateway's token: {e}")))?;
     let cut = Arc::new(AtomicBool::new(false));
 
-    // In: network subscribers first, so that the other hosts' out threads see them.
-    let (tx, arrivals) = mpsc::channel::<Arrival>();
-    let mut subscribers = Vec::new();
-    for (i, &agent) in crossings.inbound.iter().enumerate() {
-        let key = keys.state(scenario.parent_id(agent));
-        let tx = tx.clone();
-        subscribers.push(
-            session
-                .declare_subscriber(key.clone())
-                .callback(move |sample| {
-                    let _ = tx.send((i, sample.payload().to_bytes().into_owned()));
-                })
-                .wait()
-                .map_err(|e| AgentError::Network(format!("subscribing to {key}: {e}")))?,
-        );
-    }
-    // Held to the end: a host that receives nothing (no stream comes in) has no
-    // subscriber holding a sender, and its channel must not read as closed.
-    let _arrivals_open = tx;
     // Out: this host's journals answer the other hosts' gap queries.
     let mut queryables = Vec::new();
     for &agent in &crossings.outbound {
@@ -117,17 +101,20 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     )?;
 
     // In: this host's copies of the remote agents' state services.
-    let endpoint = Endpoint::join(config)?;
+    let ns = RunNamespace::new(&config.run)?;
+    let node = ns.create_node_of::<MirrorService>(&config.id)?;
     let mut publishers = Vec::new();
     for &agent in &crossings.inbound {
-        publishers.push(endpoint.publisher(scenario, agent, config.mode)?);
+        let id = scenario.parent_id(agent);
+        publishers.push(StatePublisher::create(
+            &node,
+            id,
+            &limits_of(scenario, agent, config.mode),
+        )?);
     }
     if !config.resume {
         await_local_subscribers(scenario, host, &crossings.inbound, &publishers)?;
     }
-    ready_rx
-        .recv_timeout(HANDSHAKE_TIMEOUT + Duration::from_secs(1))
-        .map_err(|_| AgentError::Stalled("the gateway's out thread never got ready".into()))??;
     let mut streams = Vec::new();
     for (&agent, publisher) in crossings.inbound.iter().zip(publishers) {
         let id = scenario.parent_id(agent).to_string();
@@ -152,15 +139,59 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             outlet,
             inbox,
             offset_ns,
-            newest: next.checked_sub(1),
             unrecorded: Vec::new(),
+            taken: Vec::new(),
             remote: inbound::remote_journal(&session, keys.journal(&id), tag, cut.clone()),
         });
     }
+
+    // In, from the network: deterministic batches go to the main loop on a channel;
+    // realtime states are published from the callback (see `live`).
+    let (tx, arrivals) = mpsc::channel::<Arrival>();
+    let mut lives: Vec<SharedLive> = Vec::new();
+    let mut subscribers = Vec::new();
+    for (i, (&agent, stream)) in crossings.inbound.iter().zip(&streams).enumerate() {
+        let key = keys.state(scenario.parent_id(agent));
+        let builder = session.declare_subscriber(key.clone());
+        let subscriber = match config.mode {
+            Mode::Deterministic => {
+                let tx = tx.clone();
+                builder
+                    .callback(move |sample| {
+                        let _ =
+                            tx.send(Arrival::Batch(i, sample.payload().to_bytes().into_owned()));
+                    })
+                    .wait()
+            }
+            Mode::Realtime => {
+                let live = Arc::new(Mutex::new(Live::new(
+                    stream.outlet.live(),
+                    stream.outlet.recorded().checked_sub(1),
+                    stream.offset_ns,
+                    tag,
+                    cut.clone(),
+                )));
+                lives.push(live.clone());
+                builder
+                    .callback(move |sample| live::deliver(&live, &sample.payload().to_bytes()))
+                    .wait()
+            }
+        };
+        subscribers.push(
+            subscriber.map_err(|e| AgentError::Network(format!("subscribing to {key}: {e}")))?,
+        );
+    }
+    // Held to the end: a host that receives nothing (no stream comes in) has no
+    // subscriber holding a sender, and its channel must not read as closed.
+    let _arrivals_open = tx;
+    ready_rx
+        .recv_timeout(HANDSHAKE_TIMEOUT + Duration::from_secs(1))
+        .map_err(|_| AgentError::Stalled("the gateway's out thread never got ready".into()))??;
     let mut orders = Vec::new();
     link.ready_then_wait_for_start(&mut orders)?;
     let mut inbound = Inbound {
         streams,
+        lives: &lives,
         arrivals,
         link: &link,
         mode: config.mode,
@@ -178,11 +209,25 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             "the gateway's out thread panicked".into(),
         ))
     });
+    // The callbacks stop with their subscribers; then their counts are final.
+    drop(subscribers);
+    let (mut live_batches, mut live_states) = (0, 0);
+    for live in &lives {
+        if let Ok(live) = live.lock() {
+            live_batches += live.batches_rejected;
+            live_states += live.states_rejected;
+        }
+    }
     let mut stats = GatewayStats {
         states_out: shared.sent.load(Ordering::Relaxed),
         states_in: inbound.forwarded,
-        batches_rejected: inbound.rejected,
-        states_rejected: inbound.streams.iter().map(|s| s.inbox.rejected).sum(),
+        batches_rejected: inbound.rejected + live_batches,
+        states_rejected: inbound
+            .streams
+            .iter()
+            .map(|s| s.inbox.rejected)
+            .sum::<u64>()
+            + live_states,
     };
     let path = config.out.join(STATS_FILE);
     if config.resume {
@@ -199,7 +244,6 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     formation_runtime::record::write_atomic(&path, |w| {
         std::io::Write::write_all(w, text.as_bytes())
     })?;
-    drop(subscribers);
     drop(queryables);
     let _ = session.close().wait();
     crate::cpu::mark_loop_end();
@@ -233,7 +277,7 @@ fn await_local_subscribers(
     scenario: &Scenario,
     host: usize,
     agents: &[formation_runtime::scenario::Parent],
-    publishers: &[StatePublisher],
+    publishers: &[StatePublisher<MirrorService>],
 ) -> Result<(), AgentError> {
     let began = Instant::now();
     let mut nap = Duration::from_millis(1);

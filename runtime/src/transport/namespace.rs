@@ -130,6 +130,12 @@ impl RunNamespace {
     /// A node of this run. Signal handling is disabled: SIGINT/SIGTERM keep their default
     /// action (iceoryx2 would otherwise install handlers that swallow them).
     pub fn create_node(&self, name: &str) -> Result<Node<ipc::Service>, TransportError> {
+        self.create_node_of::<ipc::Service>(name)
+    }
+
+    /// As [`RunNamespace::create_node`], for another iceoryx2 service type (the
+    /// thread-safe `ipc_threadsafe::Service`, which shares `ipc`'s shared memory).
+    pub fn create_node_of<S: Service>(&self, name: &str) -> Result<Node<S>, TransportError> {
         self.ensure_root()?;
         let node_name = NodeName::new(name).map_err(|e| TransportError::InvalidName {
             name: name.to_string(),
@@ -139,7 +145,7 @@ impl RunNamespace {
             .name(&node_name)
             .config(&self.config)
             .signal_handling_mode(SignalHandlingMode::Disabled)
-            .create::<ipc::Service>()
+            .create::<S>()
             .map_err(|e| TransportError::CreateNode {
                 node: name.to_string(),
                 detail: format!("{e:?}"),

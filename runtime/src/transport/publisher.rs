@@ -11,16 +11,21 @@ use super::services::{self, EventService, StateService, event_ids};
 use super::{Delivery, ServiceLimits, StateMsg, StateSubscriber, TransportError, monotonic_ns};
 
 /// Publishes one agent's states on `state/<agent>` and notifies `state/<agent>/ev` after each send.
+///
+/// `S` is iceoryx2's service type: [`ipc::Service`] for a port used by the thread
+/// that made it (every agent), `ipc_threadsafe::Service` for one shared with other
+/// threads (a gateway publishing from the network's receive callbacks). Both use the
+/// same shared memory, so either end can be of either type.
 #[derive(Debug)]
-pub struct StatePublisher {
+pub struct StatePublisher<S: Service = ipc::Service> {
     name: String,
     ev_name: String,
     max_batch: usize,
     // Ports before their services: fields drop in declaration order.
-    publisher: Publisher<ipc::Service, [StateMsg], ()>,
-    notifier: Notifier<ipc::Service>,
-    service: StateService,
-    _events: EventService,
+    publisher: Publisher<S, [StateMsg], ()>,
+    notifier: Notifier<S>,
+    service: StateService<S>,
+    _events: EventService<S>,
 }
 
 /// Quick retries of a blocked lossless send before it sleeps between retries.
@@ -28,11 +33,11 @@ const BACKPRESSURE_SPINS: u64 = 64;
 /// Sleep between retries of a blocked lossless send.
 const BACKPRESSURE_NAP: std::time::Duration = std::time::Duration::from_micros(50);
 
-impl StatePublisher {
+impl<S: Service> StatePublisher<S> {
     /// Opens the agent's services (creating them if this is the first process) and its ports,
     /// in the namespace `node` was created in.
     pub fn create(
-        node: &Node<ipc::Service>,
+        node: &Node<S>,
         agent: &str,
         limits: &ServiceLimits,
     ) -> Result<Self, TransportError> {

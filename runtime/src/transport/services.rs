@@ -6,8 +6,8 @@ use iceoryx2::service::port_factory::{event, publish_subscribe};
 use super::{Delivery, ServiceLimits, StateMsg, TransportError};
 
 /// A sample: a batch of consecutive states of one agent.
-pub(crate) type StateService = publish_subscribe::PortFactory<ipc::Service, [StateMsg], ()>;
-pub(crate) type EventService = event::PortFactory<ipc::Service>;
+pub(crate) type StateService<S = ipc::Service> = publish_subscribe::PortFactory<S, [StateMsg], ()>;
+pub(crate) type EventService<S = ipc::Service> = event::PortFactory<S>;
 
 /// Event ids on `state/<agent>/ev`.
 pub mod event_ids {
@@ -56,11 +56,11 @@ fn service_name(name: &str) -> Result<ServiceName, TransportError> {
 }
 
 /// Opens (or creates) `state/<agent>` with exactly the run's limits.
-pub(crate) fn open_state(
-    node: &Node<ipc::Service>,
+pub(crate) fn open_state<S: Service>(
+    node: &Node<S>,
     agent: &str,
     limits: &ServiceLimits,
-) -> Result<(String, StateService), TransportError> {
+) -> Result<(String, StateService<S>), TransportError> {
     check_agent(agent)?;
     limits.validate()?;
     let name = state_service_name(agent);
@@ -83,11 +83,11 @@ pub(crate) fn open_state(
 }
 
 /// Opens (or creates) `state/<agent>/ev`: one notifier per publisher, one listener per subscriber.
-pub(crate) fn open_event(
-    node: &Node<ipc::Service>,
+pub(crate) fn open_event<S: Service>(
+    node: &Node<S>,
     agent: &str,
     limits: &ServiceLimits,
-) -> Result<(String, EventService), TransportError> {
+) -> Result<(String, EventService<S>), TransportError> {
     check_agent(agent)?;
     let name = event_service_name(agent);
     let service = node
