@@ -568,18 +568,34 @@ fn two_runs_of_one_scenario_share_the_network_without_seeing_each_other() {
     let dir = TestDir::new("multi-host-two-runs");
     let file = scenario("two-hosts.toml");
     let reference = simulated(&file, &dir);
-    let (p1, p2) = (free_port(), free_port());
-    let (l1, l2) = (format!("tcp/127.0.0.1:{p1}"), format!("tcp/127.0.0.1:{p2}"));
-    // One Zenoh network: every launcher reaches p1; the runs differ by name only.
+    use zenoh::Wait as _;
+    let (p0, p1, p2) = (free_port(), free_port(), free_port());
+    let [l0, l1, l2] = [p0, p1, p2].map(|p| format!("tcp/127.0.0.1:{p}"));
+    // One Zenoh network that outlives both runs (a plain peer of this test, which
+    // every launcher reaches); the runs differ by name only. (Through one run's
+    // launcher instead, a late launcher of the other run could find it gone.)
+    let mut config = zenoh::Config::default();
+    for (k, v) in [
+        ("mode", "\"peer\"".to_string()),
+        ("scouting/multicast/enabled", "false".to_string()),
+        ("listen/endpoints", format!("[\"{l0}\"]")),
+    ] {
+        config.insert_json5(k, &v).unwrap();
+    }
+    let network = zenoh::open(config).wait().expect("a zenoh session");
     let launches = [
-        ("alpha", "run-a", vec!["--listen", l1.as_str()]),
-        ("bravo", "run-a", vec!["--connect", l1.as_str()]),
+        (
+            "alpha",
+            "run-a",
+            vec!["--listen", l1.as_str(), "--connect", l0.as_str()],
+        ),
+        ("bravo", "run-a", vec!["--connect", l0.as_str()]),
         (
             "alpha",
             "run-b",
-            vec!["--listen", l2.as_str(), "--connect", l1.as_str()],
+            vec!["--listen", l2.as_str(), "--connect", l0.as_str()],
         ),
-        ("bravo", "run-b", vec!["--connect", l1.as_str()]),
+        ("bravo", "run-b", vec!["--connect", l0.as_str()]),
     ];
     let children: Vec<(PathBuf, Child)> = launches
         .iter()
@@ -597,6 +613,7 @@ fn two_runs_of_one_scenario_share_the_network_without_seeing_each_other() {
         assert_eq!(c, 0, "{}: {e}", out.display());
         outs.push(out);
     }
+    let _ = network.close().wait();
     for run in ["run-a", "run-b"] {
         let alpha = dir.path(&format!("{run}-alpha"));
         assert_eq!(

@@ -92,3 +92,20 @@ pub fn handshake(
         nap = (nap * 3 / 2).min(Duration::from_millis(50));
     }
 }
+
+/// After the handshake (or on a restart, which has none): opens every connection of
+/// the agent's ports now rather than in the first step, so that step 0 of a realtime
+/// run costs what every other step does (iceoryx2 maps the peers' shared memory in the
+/// first send or receive otherwise).
+pub fn warm_up(
+    own: Option<&StatePublisher>,
+    subscriptions: &[&StateSubscriber],
+) -> Result<(), AgentError> {
+    if let Some(publisher) = own {
+        publisher.warm_up()?;
+    }
+    for sub in subscriptions {
+        sub.warm_up()?;
+    }
+    Ok(())
+}

@@ -6,7 +6,7 @@ use crate::config::{AgentConfig, Mode};
 use crate::launcher_link::{LauncherLink, Order};
 use crate::outlet::Outlet;
 use crate::pacing::Pacer;
-use crate::ports::{Endpoint, handshake};
+use crate::ports::{Endpoint, handshake, warm_up};
 use crate::{AgentError, launcher_link};
 use formation_runtime::control::kinematics::propagate;
 use formation_runtime::scenario::{Parent, Scenario};
@@ -19,6 +19,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     if !config.resume {
         handshake(scenario, Some((&publisher, Parent::Reference)), &[])?;
     }
+    warm_up(Some(&publisher), &[])?;
     let mut outlet = Outlet::new(&config.journal_dir(), &config.id, publisher)?;
     let start_ns = link.ready_then_wait_for_start(&mut Vec::new())?;
     let twist = scenario.reference.twist;

@@ -115,6 +115,9 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     if !config.resume {
         await_local_subscribers(scenario, host, &crossings.inbound, &publishers)?;
     }
+    for publisher in &publishers {
+        publisher.warm_up()?;
+    }
     let mut streams = Vec::new();
     for (&agent, publisher) in crossings.inbound.iter().zip(publishers) {
         let id = scenario.parent_id(agent).to_string();

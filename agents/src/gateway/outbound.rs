@@ -100,6 +100,15 @@ fn run(
     if !config.resume {
         handshake(&subs, &pubs)?;
     }
+    // Warm-up: every connection open and every route used once (an empty batch, which
+    // receivers take as nothing) before the run starts.
+    for (sub, publisher) in subs.iter().zip(&pubs) {
+        sub.warm_up()?;
+        publisher
+            .put(encode(tag, &[]))
+            .wait()
+            .map_err(|e| AgentError::Network(format!("put on {}: {e}", publisher.key_expr())))?;
+    }
     let _ = ready.send(Ok(()));
     let waiter = Waiter::new()?;
     let refs: Vec<&StateSubscriber> = subs.iter().collect();

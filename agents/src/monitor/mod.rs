@@ -14,7 +14,7 @@ use crate::config::{AgentConfig, Mode};
 use crate::inbox::Inbox;
 use crate::launcher_link::{AgentLine, LauncherLink, Order};
 use crate::pacing::Pacer;
-use crate::ports::{Endpoint, handshake};
+use crate::ports::{Endpoint, handshake, warm_up};
 use crate::topology::{agent_of, agents, initial_state};
 use crate::{AgentError, launcher_link};
 use formation_runtime::record::{Report, RuntimeStats, Trajectory, write_outputs};
@@ -49,6 +49,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     if !config.resume {
         handshake(scenario, None, &refs)?;
     }
+    warm_up(None, &refs)?;
     let mut orders = Vec::new();
     let start_ns = link.ready_then_wait_for_start(&mut orders)?;
     let mut judged = scenario.clone();

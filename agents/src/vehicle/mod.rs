@@ -11,7 +11,7 @@ use crate::AgentError;
 use crate::config::{AgentConfig, Mode};
 use crate::launcher_link::{LauncherLink, Order};
 use crate::outlet::Outlet;
-use crate::ports::{Endpoint, handshake};
+use crate::ports::{Endpoint, handshake, warm_up};
 use crate::topology::agent_of;
 use formation_runtime::control::Controller;
 use formation_runtime::lie::Se2;
@@ -86,6 +86,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             &[&subscription],
         )?;
     }
+    warm_up(Some(&publisher), &[&subscription])?;
     let outlet = Outlet::new(&config.journal_dir(), &config.id, publisher)?;
     let mut orders = Vec::new();
     let start_ns = link.ready_then_wait_for_start(&mut orders)?;

@@ -5,6 +5,7 @@ use std::time::{Duration, Instant};
 use iceoryx2::port::BackpressureAction;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::update_connections::UpdateConnections as _;
 use iceoryx2::prelude::*;
 
 use super::services::{self, EventService, StateService, event_ids};
@@ -140,6 +141,33 @@ impl<S: Service> StatePublisher<S> {
             detail: format!("{e:?}"),
         })?;
         Ok(delivered)
+    }
+
+    /// Before the first send (once the handshake is done): opens the connections to
+    /// the subscribers and listeners now (iceoryx2 would open them, mapping shared
+    /// memory, in the first send), and touches a sample's memory, so that the first
+    /// state costs what every other does.
+    pub fn warm_up(&self) -> Result<(), TransportError> {
+        let fail = |detail: String| TransportError::Send {
+            service: self.name.clone(),
+            detail,
+        };
+        self.publisher
+            .update_connections()
+            .map_err(|e| fail(format!("connecting to the subscribers: {e:?}")))?;
+        self.notifier
+            .update_connections()
+            .map_err(|e| fail(format!("connecting to the listeners: {e:?}")))?;
+        // Loaned and dropped unsent: it goes back to the pool.
+        let sample = self
+            .publisher
+            .loan_slice_uninit(self.max_batch)
+            .map_err(|e| TransportError::Loan {
+                service: self.name.clone(),
+                detail: format!("{e:?}"),
+            })?;
+        drop(sample.write_from_fn(|_| StateMsg::default()));
+        Ok(())
     }
 
     /// Subscriber ports currently connected to the service (any process). Samples published

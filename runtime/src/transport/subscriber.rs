@@ -4,6 +4,7 @@ use std::cell::{Cell, OnceCell};
 
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections as _;
 use iceoryx2::prelude::*;
 
 use super::services::{self, EventService, StateService};
@@ -87,6 +88,21 @@ impl StateSubscriber {
         // Only this thread's `&self` can reach here: the cell is empty.
         let _ = self.subscriber.set(port);
         Ok(true)
+    }
+
+    /// Before the first receive (once connected): maps the publishers' memory now
+    /// (iceoryx2 would in the first receive), so that the first state costs what
+    /// every other does.
+    pub fn warm_up(&self) -> Result<(), TransportError> {
+        if let Some(subscriber) = self.subscriber.get() {
+            subscriber
+                .update_connections()
+                .map_err(|e| TransportError::Receive {
+                    service: self.name.clone(),
+                    detail: format!("connecting to the publishers: {e:?}"),
+                })?;
+        }
+        Ok(())
     }
 
     /// Whether the subscriber port exists (see [`StateSubscriber::connect`]).
