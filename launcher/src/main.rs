@@ -21,6 +21,18 @@ fn main() -> ExitCode {
         // SAFETY: restoring the default disposition of SIGPIPE before any thread exists.
         unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
     }
+    // Zenoh's runtimes, sized once per process (the agents inherit it), unless the
+    // user sized them.
+    let zenoh_runtime = formation_agents::gateway::session::RUNTIME_ENV;
+    if std::env::var_os(zenoh_runtime).is_none() {
+        // SAFETY: no other thread exists yet, so nothing reads the environment meanwhile.
+        unsafe {
+            std::env::set_var(
+                zenoh_runtime,
+                formation_agents::gateway::session::RUNTIME_DEFAULT,
+            )
+        };
+    }
     // Everything a run creates (shared memory, iceoryx2's files, journals, outputs)
     // is for this user only; the agents inherit the mask.
     rustix::process::umask(rustix::fs::Mode::from_raw_mode(0o077));

@@ -6,6 +6,15 @@
 //! to, and connect directly (since Zenoh 1.9 peers do not relay for other peers).
 
 use crate::AgentError;
+
+/// The environment variable through which Zenoh sizes its runtimes (RON syntax).
+pub const RUNTIME_ENV: &str = "ZENOH_RUNTIME";
+
+/// What every `formation` process gives Zenoh when [`RUNTIME_ENV`] is unset: one
+/// receive worker instead of two. A process of a run holds one link per other host,
+/// and with two workers each message woke both, by turns (two threads per received
+/// message on two cores; `bench latency`, row formation-zenoh, in BENCHMARKS.md).
+pub const RUNTIME_DEFAULT: &str = "(rx: (worker_threads: 1))";
 use std::path::Path;
 use zenoh::Wait as _;
 
