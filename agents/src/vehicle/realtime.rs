@@ -1,9 +1,11 @@
-//! Realtime mode: the vehicle evaluates step i at its own tick, against its parent's
-//! latest state extrapolated to t_i with the parent's twist, g_j exp(xi_j age).
+//! Realtime mode: the vehicle evaluates step i as soon as its parent's state of step
+//! i arrives (event-driven: one wake-up per step, and root-to-leaf latency a sum of
+//! hops), and at the latest at its deadline, its tick plus a quarter period, against
+//! its parent's latest state extrapolated to t_i with the parent's twist,
+//! g_j exp(xi_j age). The reference paces the tree on CLOCK_MONOTONIC.
 //!
-//! Between ticks it sleeps in the waiter and receives samples as they arrive, so
-//! that each sample's age (receive time minus send time) is the transport's, not
-//! the tick's. The state it publishes carries the parent step it used and that
+//! It sleeps in the waiter and receives samples as they arrive, so that each
+//! sample's age (receive time minus send time) is the transport's. The state it publishes carries the parent step it used and that
 //! sample's age, from which the monitor reports per-edge latency and deadline misses.
 //! A restarted vehicle first publishes the steps it was down for, coasting with its
 //! last twist (which is what the vehicle physically did meanwhile).
@@ -44,20 +46,17 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper, pacer: Pacer) -> Result<(), Ag
                 latest = None;
             }
         }
-        let tick = pacer.tick_ns(step);
-        // At its tick a vehicle takes its parent's newest state; if the parent's state
-        // of this very step is not in yet, it waits for it a quarter period at most,
-        // then goes on with what it has, extrapolated.
-        let patience = tick + (pacer.period_ns() * PATIENCE) as u64;
+        // The parent's state of this very step is taken the moment it arrives; if it
+        // is not in by the deadline (the tick plus a quarter period), the vehicle goes
+        // on with what it has, extrapolated.
+        let deadline = pacer.tick_ns(step) + (pacer.period_ns() * PATIENCE) as u64;
         loop {
             receive(&v.subscription, &mut latest)?;
-            let now = monotonic_ns();
             let current = latest.as_ref().is_some_and(|l| l.msg.step >= step);
-            if (now >= tick && current) || now >= patience {
+            if current || monotonic_ns() >= deadline {
                 break;
             }
-            let until = if now < tick { tick } else { patience };
-            v.waiter.wait_until(&[&v.subscription], until)?;
+            v.waiter.wait_until(&[&v.subscription], deadline)?;
         }
         let (pose, twist, input_step, input_age_ns) = match &latest {
             Some(l) => {
