@@ -74,6 +74,9 @@ pub struct AgentConfig {
     pub run: String,
     /// The validated scenario file (the launcher's copy in the output folder).
     pub scenario: PathBuf,
+    /// The launcher's run plan of that file (`scenario::write_plan`), read instead of
+    /// parsing the file when given.
+    pub plan: Option<PathBuf>,
     pub mode: Mode,
     /// Realtime: scenario seconds per wall-clock second.
     pub speed: f64,

@@ -9,6 +9,8 @@ use formation_runtime::transport::TransportError;
 pub enum AgentError {
     #[error("scenario: {0}")]
     Scenario(#[from] ScenarioError),
+    #[error("{0}")]
+    Plan(#[from] formation_runtime::scenario::PlanError),
     #[error("transport: {0}")]
     Transport(#[from] TransportError),
     #[error("outputs: {0}")]

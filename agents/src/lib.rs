@@ -41,7 +41,10 @@ pub const LINGER: std::time::Duration = std::time::Duration::from_secs(30);
 pub fn run(config: &AgentConfig) -> Result<(), AgentError> {
     lifecycle::die_with_launcher(config.launcher_pid)?;
     std::thread::sleep(config.startup_delay);
-    let scenario = scenario::load(&config.scenario)?;
+    let scenario = match &config.plan {
+        Some(plan) => scenario::load_plan(plan)?,
+        None => scenario::load(&config.scenario)?,
+    };
     match config.role {
         Role::Reference => reference::run(config, &scenario),
         Role::Vehicle => vehicle::run(config, &scenario),

@@ -70,14 +70,15 @@ pub fn handshake(
     let began = Instant::now();
     // Poll gently: hundreds of agents start at once on few cores.
     let mut nap = Duration::from_millis(1);
+    // Counted once: it scans the tree (at 1024 agents, every poll of every agent
+    // scanning it was a tenth of the start-up's CPU).
+    let want = own.map_or(0, |(_, agent)| subscribers_of(scenario, agent));
     loop {
         let mut connected = 0;
         for sub in subscriptions {
             connected += usize::from(sub.connect()?);
         }
-        let (have, want) = own.map_or((0, 0), |(p, agent)| {
-            (p.subscribers(), subscribers_of(scenario, agent))
-        });
+        let have = own.map_or(0, |(p, _)| p.subscribers());
         if connected == subscriptions.len() && have >= want {
             return Ok(());
         }

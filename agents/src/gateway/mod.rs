@@ -284,12 +284,17 @@ fn await_local_subscribers(
 ) -> Result<(), AgentError> {
     let began = Instant::now();
     let mut nap = Duration::from_millis(1);
+    let wanted: Vec<usize> = agents
+        .iter()
+        .map(|&a| subscribers_on(scenario, a, host))
+        .collect();
     loop {
         let waiting: Vec<&str> = agents
             .iter()
             .zip(publishers)
-            .filter(|(a, p)| p.subscribers() < subscribers_on(scenario, **a, host))
-            .map(|(a, _)| scenario.parent_id(*a))
+            .zip(&wanted)
+            .filter(|((_, p), want)| p.subscribers() < **want)
+            .map(|((a, _), _)| scenario.parent_id(*a))
             .collect();
         if waiting.is_empty() {
             return Ok(());

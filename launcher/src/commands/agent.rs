@@ -38,6 +38,10 @@ pub struct AgentArgs {
     pub run: String,
     #[arg(long)]
     pub scenario: PathBuf,
+    /// The run plan of the scenario (what the launcher validated), read instead of
+    /// parsing the scenario file.
+    #[arg(long)]
+    pub plan: Option<PathBuf>,
     #[arg(long, value_enum)]
     pub mode: ModeArg,
     #[arg(long, default_value_t = 1.0)]
@@ -109,6 +113,7 @@ pub fn run(args: &AgentArgs) -> anyhow::Result<Exit> {
         id: args.id.clone(),
         run: args.run.clone(),
         scenario: args.scenario.clone(),
+        plan: args.plan.clone(),
         mode: args.mode.mode(),
         speed: args.speed,
         out: args.out.clone(),

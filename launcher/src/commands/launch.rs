@@ -198,6 +198,11 @@ fn launch_here(
     }
     let copy = dir.join("scenario.toml");
     write_atomic(&copy, |w| w.write_all(text.as_bytes()))?;
+    // What the agents read: the same scenario, already validated, named by the copy.
+    let plan_file = dir.join("journal").join("plan.json");
+    let mut planned = s.clone();
+    planned.source = copy.clone();
+    scenario::write_plan(&planned, &plan_file)?;
     let ns = RunNamespace::fresh();
     let claim = ns.claim()?;
     if let Err(e) = ns.secure_shared_memory() {
@@ -211,6 +216,7 @@ fn launch_here(
     let run = RunSpec {
         run_id: ns.id().to_string(),
         scenario: copy,
+        plan: plan_file,
         mode: args.mode,
         speed: args.speed,
         out: dir.clone(),

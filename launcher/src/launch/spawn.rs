@@ -29,6 +29,8 @@ pub struct AgentSpec {
 pub struct RunSpec {
     pub run_id: String,
     pub scenario: PathBuf,
+    /// The run plan of `scenario` that the agents read (`scenario::write_plan`).
+    pub plan: PathBuf,
     pub mode: ModeArg,
     pub speed: f64,
     pub out: PathBuf,
@@ -107,6 +109,8 @@ pub fn spawn(
         ])
         .arg("--scenario")
         .arg(&run.scenario)
+        .arg("--plan")
+        .arg(&run.plan)
         .arg("--out")
         .arg(&run.out)
         .args(["--speed", &run.speed.to_string()])

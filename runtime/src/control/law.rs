@@ -2,7 +2,7 @@
 
 /// Which of the paper's laws drives the vehicles before tf (after tf all use eq. 22,
 /// except `smooth`, whose gain after tf is 1/tau).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum LawKind {
     /// Eq. 21 then eq. 22 (together eq. 23): real-time feedback with gain 1/(tf - t).
     Switching,
@@ -26,7 +26,7 @@ impl LawKind {
 }
 
 /// How the continuous law becomes a per-step twist held over dt.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Discretization {
     /// Sample the continuous law at t_i (zero-order hold).
     Zoh,
@@ -43,7 +43,7 @@ impl Discretization {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Law {
     pub kind: LawKind,
     /// Gain of eq. 22 after tf.

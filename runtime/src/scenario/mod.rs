@@ -7,6 +7,7 @@ mod location;
 mod model;
 mod parse;
 mod placement;
+mod plan;
 mod raw;
 mod read;
 mod supervision;
@@ -20,6 +21,7 @@ pub use location::Position;
 pub use model::{Model, Parent, Reference, Scenario, Vehicle};
 pub use parse::{load, parse, read_text};
 pub use placement::{Agent, DEFAULT_HOST, Edge, Placement};
+pub use plan::{PlanError, load_plan, plan_text, write_plan};
 pub use read::MAX_SCENARIO_BYTES;
 pub use supervision::{Fault, FaultAction, MONITOR, OnCrash, Supervision};
 pub use validate::{

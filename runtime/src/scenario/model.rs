@@ -7,7 +7,7 @@ use crate::lie::{Se2, Twist};
 use std::path::PathBuf;
 
 /// Holonomic (eq. 5) or unicycle (eq. 6, no lateral velocity once in formation).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Model {
     Holonomic,
     Unicycle,
@@ -23,21 +23,21 @@ impl Model {
 }
 
 /// The root of the tree: a trajectory with a constant body twist (eq. 7).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Reference {
     pub pose: Se2,
     pub twist: Twist,
 }
 
 /// A vehicle's parent in the directed tree (eq. 25).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Parent {
     Reference,
     /// Index into [`Scenario::vehicles`].
     Vehicle(usize),
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Vehicle {
     pub id: String,
     pub parent: Parent,
@@ -51,7 +51,7 @@ pub struct Vehicle {
     pub depth: usize,
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Scenario {
     pub name: String,
     /// The file it was read from (for messages and reports).

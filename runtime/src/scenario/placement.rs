@@ -40,7 +40,7 @@ pub struct Edge {
 }
 
 /// The host of every agent, as indices into [`Placement::hosts`].
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Placement {
     /// Distinct host names: the reference's first (index 0), then in the order the
     /// vehicles (in file order) and the monitor first name them.

@@ -10,7 +10,7 @@ use toml::Spanned;
 pub const MONITOR: &str = "monitor";
 
 /// What the supervisor does when an agent's process dies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum OnCrash {
     /// Start a new process for the agent, resuming from its last published state.
     Restart,
@@ -31,7 +31,7 @@ impl OnCrash {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Supervision {
     pub on_crash: OnCrash,
     /// Restarts allowed per agent; one more crash aborts the run.
@@ -53,7 +53,7 @@ impl Default for Supervision {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum FaultAction {
     /// SIGKILL.
     Kill,
@@ -67,7 +67,7 @@ pub enum FaultAction {
 
 /// A fault against one agent ("reference", "monitor", a vehicle id, or a host's
 /// gateway `gateway-<host>`) at scenario time `at`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Fault {
     pub at: f64,
     pub target: String,

@@ -1,0 +1,58 @@
+//! The run plan: the validated scenario as a launcher hands it to its agents, so that
+//! each agent reads it in a fraction of the time the TOML takes.
+//!
+//! Every agent needs the whole tree (its limits, its children, the monitor's streams),
+//! so with one TOML parse per agent a launch of N agents parsed N files of N vehicles:
+//! at 1024 agents, about 10 ms each, ten seconds of CPU of the start-up. The plan is
+//! the [`Scenario`] model itself as JSON (floats in the shortest form that reads back
+//! to the same bits), written once by the launcher after validating the file, and
+//! read without validating again. It lives in the run's own folder (mode 0700), next
+//! to the journals; it is not an input format.
+
+use super::model::Scenario;
+use super::read::read_bounded;
+use std::path::Path;
+
+/// Why a plan could not be written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    #[error("{}: cannot write the run plan: {source}", path.display())]
+    Write {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: cannot read the run plan: {detail}", path.display())]
+    Read {
+        path: std::path::PathBuf,
+        detail: String,
+    },
+}
+
+/// The plan of `scenario`, as written by [`write_plan`].
+pub fn plan_text(scenario: &Scenario) -> String {
+    // The model has no map keys and only finite floats (validated): it always serializes.
+    serde_json::to_string(scenario).unwrap_or_default()
+}
+
+/// Writes the plan of `scenario` to `path` (whole, then renamed into place, so that
+/// an agent never reads half of it).
+pub fn write_plan(scenario: &Scenario, path: &Path) -> Result<(), PlanError> {
+    let fail = |source| PlanError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut staged = path.as_os_str().to_owned();
+    staged.push(".part");
+    std::fs::write(&staged, plan_text(scenario)).map_err(fail)?;
+    std::fs::rename(&staged, path).map_err(fail)
+}
+
+/// Reads a plan written by [`write_plan`].
+pub fn load_plan(path: &Path) -> Result<Scenario, PlanError> {
+    let fail = |detail: String| PlanError::Read {
+        path: path.to_path_buf(),
+        detail,
+    };
+    let bytes = read_bounded(path).map_err(|e| fail(e.to_string()))?;
+    serde_json::from_slice(&bytes).map_err(|e| fail(e.to_string()))
+}
