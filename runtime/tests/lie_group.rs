@@ -125,6 +125,23 @@ fn the_lie_group_trait_gives_the_inherent_bits() {
         assert_eq!(LieGroup::matrix(&g), g.matrix());
         assert_eq!(<Se2 as LieGroup>::norm(xi).to_bits(), xi.norm().to_bits());
         assert!(LieGroup::is_finite(&g));
+        assert_eq!(
+            twist_bits(LieGroup::adjoint_inv(&g, eta)),
+            twist_bits(g.adjoint_inv(eta))
+        );
+        assert_eq!(
+            <Se2 as LieGroup>::norm_squared(xi).to_bits(),
+            xi.norm_squared().to_bits()
+        );
+        assert_eq!(bits(LieGroup::renormalized(&g)), bits(g.renormalized()));
+        assert_eq!(
+            twist_bits(LieGroup::geodesic_log(&g, &h)),
+            twist_bits(g.geodesic_log(&h))
+        );
+        assert_eq!(
+            bits(LieGroup::geodesic_point(&g, &h, 0.3)),
+            bits(g.geodesic_point(&h, 0.3))
+        );
     }
 }
 

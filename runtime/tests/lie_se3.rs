@@ -1,11 +1,11 @@
 //! SE(3) group laws checked against nalgebra's general matrix exponential, its
 //! quaternions and the defining identities, on the identity, near-identity (Taylor
 //! branches), near-pi and random inputs; and the `LieGroup` trait checked generically
-//! on SE(2) and SE(3).
+//! on SE(2) and SE(3), with the geodesics of the identity metric.
 
 use formation_runtime::lie::{LieGroup, Se2, Se3, Twist, Twist3};
 use formation_runtime::rng::SplitMix64;
-use nalgebra::{Matrix3, Matrix4, Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Matrix4, Quaternion, Rotation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -358,6 +358,16 @@ fn planar_motions_agree_with_se2() {
             planar(g2.adjoint_inv(xi)),
             1e-12
         ));
+        let h3 = planar_pose(e2);
+        assert!(close(
+            g3.geodesic_log(&h3),
+            planar(g2.geodesic_log(&e2)),
+            1e-11
+        ));
+        let left = rng.uniform(0.0, 1.0);
+        let point = mat4(g3.geodesic_point(&h3, left).matrix());
+        let planar_point = mat4(planar_pose(g2.geodesic_point(&e2, left)).matrix());
+        assert!(max_diff4(point, planar_point) < 1e-11);
     }
 }
 
@@ -400,6 +410,28 @@ fn check_lie_group_laws<G: LieGroup>(tangents: &[G::Tangent], tol: f64) {
         let conjugated = a.compose(&G::exp(xi)).compose(&a.inverse());
         let scale = scale + G::norm(xi);
         assert!(distance(&conjugated, &G::exp(a.adjoint(xi))) <= tol * scale);
+        let inverse_adjoint = a.inverse().adjoint(xi);
+        assert!(G::norm(a.adjoint_inv(xi) - inverse_adjoint) <= tol * scale);
+        assert!(G::norm(a.adjoint_inv(a.adjoint(xi)) - xi) <= tol * scale);
+        // The geodesic of the identity metric: its ends, and the log of a point part
+        // of the way along it is that part of the whole log.
+        assert!(distance(&a.geodesic_point(b, 1.0), a) <= tol * scale);
+        assert!(distance(&a.geodesic_point(b, 0.0), b) <= tol * scale);
+        let whole = a.geodesic_log(b);
+        for left in [0.25, 0.5, 0.9] {
+            let part = a.geodesic_log(&a.geodesic_point(b, left));
+            assert!(
+                G::norm(part - whole * (1.0 - left)) <= tol * scale,
+                "{a:?} {b:?}"
+            );
+        }
+        assert!(G::norm(a.geodesic_log(a)) <= tol * scale);
+    }
+    for &xi in tangents {
+        let n = G::norm(xi);
+        assert!((G::norm_squared(xi) - n * n).abs() <= tol * (1.0 + n * n));
+        let g = G::exp(xi);
+        assert!(distance(&g.renormalized(), &g) <= tol * (1.0 + n));
     }
 }
 
@@ -443,7 +475,15 @@ fn the_trait_returns_the_inherent_results() {
     assert_eq!(LieGroup::adjoint(&g, xi), g.adjoint(xi));
     assert_eq!(<Se3 as LieGroup>::hat(xi), xi.hat());
     assert_eq!(<Se3 as LieGroup>::norm(xi), xi.norm());
+    assert_eq!(<Se3 as LieGroup>::norm_squared(xi), xi.norm_squared());
     assert_eq!(LieGroup::matrix(&g), g.matrix());
+    assert_eq!(LieGroup::adjoint_inv(&g, xi), g.adjoint_inv(xi));
+    assert_eq!(LieGroup::renormalized(&g), g.renormalized());
+    assert_eq!(LieGroup::geodesic_log(&g, &h), g.geodesic_log(&h));
+    assert_eq!(
+        LieGroup::geodesic_point(&g, &h, 0.3),
+        g.geodesic_point(&h, 0.3)
+    );
 }
 
 // ----- Random inputs -----
@@ -522,6 +562,24 @@ proptest! {
         let between = inverse * mat4(b.matrix());
         prop_assert!(max_diff4(mat4(a.between(&b).matrix()), between) < 1e-11);
         prop_assert!((a * b).is_rigid(1e-14));
+    }
+
+    #[test]
+    fn geodesic_is_the_chord_and_the_rotation_geodesic(a in pose(), b in pose(), left in 0.0..1.0f64) {
+        // Through nalgebra's matrices: v = R_a^T (p_b - p_a), exp([w]_x) = R_a^T R_b.
+        let (ra, rb) = (mat3(a.rotation_matrix()), mat3(b.rotation_matrix()));
+        let xi = a.geodesic_log(&b);
+        let chord = ra.transpose() * (vec3(b.p) - vec3(a.p));
+        prop_assert!((vec3(xi.v) - chord).norm() < 1e-12 * (1.0 + chord.norm()));
+        prop_assert!(vec3(xi.w).norm() <= PI + 1e-12);
+        let turn = Rotation3::from_scaled_axis(vec3(xi.w)).into_inner();
+        prop_assert!(max_diff3(turn, ra.transpose() * rb) < 1e-10);
+        // The point with `left` of the way to go: p_b + left (p_a - p_b), R_b exp(-left [w]_x).
+        let g = a.geodesic_point(&b, left);
+        let p = vec3(b.p) + (vec3(a.p) - vec3(b.p)) * left;
+        prop_assert!((vec3(g.p) - p).norm() < 1e-12 * (1.0 + p.norm()));
+        let r = rb * Rotation3::from_scaled_axis(vec3(xi.w) * -left).into_inner();
+        prop_assert!(max_diff3(mat3(g.rotation_matrix()), r) < 1e-10);
     }
 
     #[test]

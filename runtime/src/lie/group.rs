@@ -57,6 +57,10 @@ pub trait LieGroup: Copy + Debug + PartialEq {
     /// The adjoint action `Ad_g xi = vee(g hat(xi) g^-1)`.
     fn adjoint(&self, xi: Self::Tangent) -> Self::Tangent;
 
+    /// `Ad_{g^-1} xi`, the adjoint action of the inverse (the laws' feed-forward of
+    /// the parent's twist, eq. 8 and 20-24).
+    fn adjoint_inv(&self, xi: Self::Tangent) -> Self::Tangent;
+
     /// The hat map from coordinates to the matrix Lie algebra.
     fn hat(xi: Self::Tangent) -> Self::Matrix;
 
@@ -69,6 +73,27 @@ pub trait LieGroup: Copy + Debug + PartialEq {
     /// The norm on the algebra: the Euclidean norm of the coordinates (the identity
     /// metric).
     fn norm(xi: Self::Tangent) -> f64;
+
+    /// The square of [`LieGroup::norm`], summed directly (the integrand of cost (9)).
+    fn norm_squared(xi: Self::Tangent) -> f64;
+
+    /// The element with its rotation scaled back to unit length, so that rounding
+    /// never accumulates into a non-rigid pose.
+    fn renormalized(&self) -> Self;
+
+    /// The body-frame velocity of the unit-time geodesic of the identity metric (the
+    /// metric of cost (9)) from `self` to `to`: `(R^T (p_to - p), log_SO(n)(R^T R_to))`.
+    ///
+    /// The metric splits into translation and rotation, `|xi|^2 = |p'|^2 + |w|^2`, so
+    /// its geodesics move the position on the straight chord at constant speed and
+    /// the rotation along the geodesic of SO(n).
+    fn geodesic_log(&self, to: &Self) -> Self::Tangent;
+
+    /// The point of the geodesic from `self` to `to` (see [`LieGroup::geodesic_log`])
+    /// that still has the fraction `left` of the way to go:
+    /// `(p_to + left (p - p_to), R_to exp(-left log_SO(n)(R^T R_to)))`; `left = 1` is
+    /// `self` and `left = 0` is `to`.
+    fn geodesic_point(&self, to: &Self, left: f64) -> Self;
 
     /// Every stored component finite.
     fn is_finite(&self) -> bool;
@@ -100,6 +125,9 @@ impl LieGroup for Se2 {
     fn adjoint(&self, xi: Twist) -> Twist {
         Se2::adjoint(self, xi)
     }
+    fn adjoint_inv(&self, xi: Twist) -> Twist {
+        Se2::adjoint_inv(self, xi)
+    }
     fn hat(xi: Twist) -> [[f64; 3]; 3] {
         xi.hat()
     }
@@ -111,6 +139,18 @@ impl LieGroup for Se2 {
     }
     fn norm(xi: Twist) -> f64 {
         xi.norm()
+    }
+    fn norm_squared(xi: Twist) -> f64 {
+        xi.norm_squared()
+    }
+    fn renormalized(&self) -> Self {
+        Se2::renormalized(self)
+    }
+    fn geodesic_log(&self, to: &Self) -> Twist {
+        Se2::geodesic_log(self, to)
+    }
+    fn geodesic_point(&self, to: &Self, left: f64) -> Self {
+        Se2::geodesic_point(self, to, left)
     }
     fn is_finite(&self) -> bool {
         Se2::is_finite(self)
@@ -143,6 +183,9 @@ impl LieGroup for Se3 {
     fn adjoint(&self, xi: Twist3) -> Twist3 {
         Se3::adjoint(self, xi)
     }
+    fn adjoint_inv(&self, xi: Twist3) -> Twist3 {
+        Se3::adjoint_inv(self, xi)
+    }
     fn hat(xi: Twist3) -> [[f64; 4]; 4] {
         xi.hat()
     }
@@ -154,6 +197,18 @@ impl LieGroup for Se3 {
     }
     fn norm(xi: Twist3) -> f64 {
         xi.norm()
+    }
+    fn norm_squared(xi: Twist3) -> f64 {
+        xi.norm_squared()
+    }
+    fn renormalized(&self) -> Self {
+        Se3::renormalized(self)
+    }
+    fn geodesic_log(&self, to: &Self) -> Twist3 {
+        Se3::geodesic_log(self, to)
+    }
+    fn geodesic_point(&self, to: &Self, left: f64) -> Self {
+        Se3::geodesic_point(self, to, left)
     }
     fn is_finite(&self) -> bool {
         Se3::is_finite(self)

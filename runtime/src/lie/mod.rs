@@ -14,6 +14,7 @@
 //! Taylor series near zero rotation so that tiny rotations keep full relative
 //! precision, and the SE(3) logarithm stays accurate up to a half turn.
 
+mod geodesic;
 mod group;
 mod se2;
 mod se3;
