@@ -1,25 +1,26 @@
 //! One vehicle's law, ready to evaluate at any step: the single place where the
-//! simulator and the vehicle processes turn states into a twist.
+//! simulator and the vehicle processes turn states into a twist, on any
+//! [`LieGroup`].
 
 use super::continuous;
 use super::exact;
 use super::law::{Discretization, Law, LawKind};
 use super::timing::Timing;
-use crate::lie::{Se2, Twist};
+use crate::lie::{LieGroup, Se2};
 
 /// A vehicle's control law: which law, its desired configuration e* relative to its
-/// parent, and e(t0) (needed by eq. 20).
+/// parent, and e(t0) (needed by eq. 20), on the group `G` (SE(2) unless named).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Controller {
+pub struct Controller<G: LieGroup = Se2> {
     pub law: Law,
     pub timing: Timing,
-    pub desired: Se2,
+    pub desired: G,
     /// e(t0) = g_j(t0)^-1 g_k(t0), fixed by the scenario's initial poses.
-    pub initial: Se2,
+    pub initial: G,
 }
 
-impl Controller {
-    pub fn new(law: Law, timing: Timing, desired: Se2, initial: Se2) -> Self {
+impl<G: LieGroup> Controller<G> {
+    pub fn new(law: Law, timing: Timing, desired: G, initial: G) -> Self {
         Controller {
             law,
             timing,
@@ -30,7 +31,7 @@ impl Controller {
 
     /// The twist vehicle `k` holds over step `i`, from its pose, its parent's pose
     /// and its parent's twist at the same step.
-    pub fn twist(&self, step: u64, own: &Se2, parent: &Se2, parent_twist: Twist) -> Twist {
+    pub fn twist(&self, step: u64, own: &G, parent: &G, parent_twist: G::Tangent) -> G::Tangent {
         match self.law.discretization {
             Discretization::Zoh => self.sampled(step, own, parent, parent_twist),
             Discretization::Exact => {
@@ -41,7 +42,7 @@ impl Controller {
     }
 
     /// The continuous law sampled at t_i (zero-order hold).
-    fn sampled(&self, step: u64, own: &Se2, parent: &Se2, parent_twist: Twist) -> Twist {
+    fn sampled(&self, step: u64, own: &G, parent: &G, parent_twist: G::Tangent) -> G::Tangent {
         let e = parent.between(own);
         let d = &self.desired;
         let t = self.timing.time(step);
@@ -65,7 +66,7 @@ impl Controller {
     }
 
     /// Where the continuous closed loop puts the relative configuration one step on.
-    fn next_relative(&self, step: u64, e: &Se2) -> Se2 {
+    fn next_relative(&self, step: u64, e: &G) -> G {
         let d = &self.desired;
         let dt = self.timing.dt;
         if !self.timing.before_tf(step) {

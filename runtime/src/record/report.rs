@@ -2,7 +2,8 @@
 //! lateral velocity, judged against the scenario's tolerance.
 
 use super::{RuntimeStats, Trajectory};
-use crate::control::kinematics::{formation_error, relative_twist};
+use crate::control::cost::{cost, cost_rate};
+use crate::control::kinematics::formation_error;
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 
@@ -90,14 +91,12 @@ impl Report {
                 let parent = &trajectory.states[Trajectory::parent_agent(v.parent)];
                 let error_at =
                     |i: usize| formation_error(&v.desired, &parent[i].pose, &own[i].pose);
-                let cost = 0.5
-                    * scenario.dt
-                    * (0..tf_step)
-                        .map(|i| {
-                            let e = parent[i].pose.between(&own[i].pose);
-                            relative_twist(&e, own[i].twist, parent[i].twist).norm_squared()
-                        })
-                        .sum::<f64>();
+                let cost = cost(
+                    scenario.dt,
+                    (0..tf_step).map(|i| {
+                        cost_rate(&parent[i].pose, &own[i].pose, parent[i].twist, own[i].twist)
+                    }),
+                );
                 let max_lateral_after_tf = own[tf_step..=last]
                     .iter()
                     .map(|s| s.twist.vy.abs())

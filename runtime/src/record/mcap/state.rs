@@ -2,7 +2,8 @@
 //! its formation error and its cost so far, computed from the [`Rows`] (poses
 //! `Se2::new(x, y, theta)` of the trajectory file) with the formulas of the report.
 
-use crate::control::kinematics::{formation_error, relative_twist};
+use crate::control::cost::cost_rate;
+use crate::control::kinematics::formation_error;
 use crate::lie::Se2;
 use crate::record::Report;
 use crate::record::rows::Rows;
@@ -75,7 +76,7 @@ impl VehicleTrack {
             cost: 0.5 * dt * self.sum,
         };
         if step < tf_step {
-            self.sum += relative_twist(&gp.between(&g), own.twist, parent.twist).norm_squared();
+            self.sum += cost_rate(&gp, &g, parent.twist, own.twist);
         }
         judged
     }
