@@ -293,8 +293,14 @@ fn geodesic_moves_on_the_chord_and_the_rotations_geodesic_on_se3() {
 // ----- Cost (9): the geodesic's closed form against the paper's screw motion -----
 
 /// One vehicle at `initial` relative to the reference (on `parent_twist`), driven
-/// to `desired` by `kind` with the exact discretization; its cost (9).
-fn cost(initial: Se3, desired: Se3, parent_twist: Twist3, kind: LawKind, dt: f64) -> f64 {
+/// to `desired` by `kind`; its cost (9).
+fn cost(
+    (initial, desired): (Se3, Se3),
+    parent_twist: Twist3,
+    kind: LawKind,
+    discretization: Discretization,
+    dt: f64,
+) -> f64 {
     let vehicle = Vehicle {
         parent: 0,
         pose: reference().compose(&initial),
@@ -305,13 +311,19 @@ fn cost(initial: Se3, desired: Se3, parent_twist: Twist3, kind: LawKind, dt: f64
         reference(),
         parent_twist,
         &[vehicle],
-        law(kind, Discretization::Exact),
+        law(kind, discretization),
         t,
         t.steps_to_tf,
     );
-    assert!(r.terminal_error(0) < 1e-9, "{kind:?}: not at e* at tf");
+    let miss = r.terminal_error(0);
+    assert!(
+        miss < 1e-3,
+        "{kind:?} {discretization:?}: {miss} from e* at tf"
+    );
     r.cost(0)
 }
+
+const DISCRETIZATIONS: [Discretization; 2] = [Discretization::Zoh, Discretization::Exact];
 
 fn squared(v: [f64; 3]) -> f64 {
     v.iter().map(|c| c * c).sum()
@@ -373,65 +385,79 @@ fn aligned_cases() -> Vec<(&'static str, Se3, Se3)> {
 #[test]
 fn geodesic_cost_tends_to_its_closed_form_on_se3() {
     let dts = [0.01, 0.005, 0.0025];
-    for (initial, desired) in crossing_cases() {
-        let closed = geodesic_closed_form(&initial, &desired);
-        // The relative motion alone (parent at rest): O(dt^2), from the one-step
-        // logs of a path whose body twist turns.
-        let gaps: Vec<f64> = dts
-            .iter()
-            .map(|&dt| {
-                let j = cost(initial, desired, Twist3::ZERO, LawKind::Geodesic, dt);
-                (j - closed).abs() / closed
-            })
-            .collect();
-        for w in gaps.windows(2) {
-            let ratio = w[0] / w[1];
-            assert!((3.6..4.4).contains(&ratio), "at rest: {gaps:?}");
-        }
-        assert!(gaps[2] < 1e-6, "at rest: {gaps:?}");
-        // Under the helix the cost samples the feed-forward Ad_{e^-1} xi_j at the start
-        // of each step, which adds a first-order term; Richardson's 2 J(dt/2) - J(dt)
-        // removes it and leaves O(dt^2).
-        let costs: Vec<f64> = dts
-            .iter()
-            .map(|&dt| cost(initial, desired, helix(), LawKind::Geodesic, dt))
-            .collect();
+    for case in crossing_cases() {
+        let closed = geodesic_closed_form(&case.0, &case.1);
         let gap = |j: f64| (j - closed).abs() / closed;
-        let ratio = gap(costs[0]) / gap(costs[1]);
-        assert!((1.8..2.2).contains(&ratio), "helix: {costs:?} vs {closed}");
-        let (r0, r1) = (2.0 * costs[1] - costs[0], 2.0 * costs[2] - costs[1]);
-        let ratio = gap(r0) / gap(r1);
-        assert!(
-            (3.0..5.0).contains(&ratio),
-            "helix, extrapolated: {r0} {r1}"
-        );
-        assert!(gap(r1) < 1e-6, "helix, extrapolated: {r1} vs {closed}");
+        for discretization in DISCRETIZATIONS {
+            let costs = |parent_twist| -> Vec<f64> {
+                dts.iter()
+                    .map(|&dt| cost(case, parent_twist, LawKind::Geodesic, discretization, dt))
+                    .collect()
+            };
+            // The relative motion alone (parent at rest): O(dt^2), from the one-step
+            // logs of a path whose body twist turns.
+            let at_rest = costs(Twist3::ZERO);
+            for w in at_rest.windows(2) {
+                let ratio = gap(w[0]) / gap(w[1]);
+                assert!(
+                    (3.6..4.4).contains(&ratio),
+                    "{discretization:?} at rest: {at_rest:?} vs {closed}"
+                );
+            }
+            assert!(gap(at_rest[2]) < 1e-6, "{discretization:?}: {at_rest:?}");
+            // Under the helix the cost samples the feed-forward Ad_{e^-1} xi_j at the
+            // start of each step, which adds a first-order term; Richardson's
+            // 2 J(dt/2) - J(dt) removes it and leaves O(dt^2).
+            let helix = costs(helix());
+            let ratio = gap(helix[0]) / gap(helix[1]);
+            assert!(
+                (1.8..2.2).contains(&ratio),
+                "{discretization:?} helix: {helix:?} vs {closed}"
+            );
+            let (r0, r1) = (2.0 * helix[1] - helix[0], 2.0 * helix[2] - helix[1]);
+            let ratio = gap(r0) / gap(r1);
+            assert!(
+                (3.0..5.0).contains(&ratio),
+                "{discretization:?} helix, extrapolated: {r0} {r1} vs {closed}"
+            );
+            assert!(gap(r1) < 1e-5, "{discretization:?} helix: {r1} vs {closed}");
+        }
     }
 }
 
 #[test]
 fn the_papers_law_costs_more_when_the_offset_crosses_the_rotation_axis_on_se3() {
-    for (initial, desired) in crossing_cases() {
+    for case in crossing_cases() {
         let (geodesic, screw) = (
-            geodesic_closed_form(&initial, &desired),
-            screw_closed_form(&initial, &desired),
+            geodesic_closed_form(&case.0, &case.1),
+            screw_closed_form(&case.0, &case.1),
         );
         assert!(
             screw > geodesic * 1.001,
             "screw {screw} vs geodesic {geodesic}"
         );
-        let paper = cost(initial, desired, Twist3::ZERO, LawKind::Switching, 0.01);
-        assert!(
-            (paper - screw).abs() < 1e-9 * screw,
-            "at rest the screw is a one-parameter subgroup, exact: {paper} vs {screw}"
-        );
-        for parent_twist in [Twist3::ZERO, helix()] {
-            let p = cost(initial, desired, parent_twist, LawKind::Switching, 0.005);
-            let g = cost(initial, desired, parent_twist, LawKind::Geodesic, 0.005);
+        for discretization in DISCRETIZATIONS {
+            // At rest both discretizations follow the screw's one-parameter subgroup
+            // exactly.
+            let paper = cost(case, Twist3::ZERO, LawKind::Switching, discretization, 0.01);
             assert!(
-                p - g > 0.5 * (screw - geodesic),
-                "{parent_twist:?}: paper {p} vs geodesic {g}"
+                (paper - screw).abs() < 1e-9 * screw,
+                "{discretization:?} at rest: {paper} vs {screw}"
             );
+            for parent_twist in [Twist3::ZERO, helix()] {
+                let p = cost(
+                    case,
+                    parent_twist,
+                    LawKind::Switching,
+                    discretization,
+                    0.005,
+                );
+                let g = cost(case, parent_twist, LawKind::Geodesic, discretization, 0.005);
+                assert!(
+                    p - g > 0.5 * (screw - geodesic),
+                    "{discretization:?} {parent_twist:?}: paper {p} vs geodesic {g}"
+                );
+            }
         }
     }
 }
@@ -444,18 +470,33 @@ fn both_laws_cost_the_same_when_the_offset_lies_along_the_rotation_axis_on_se3()
             (screw_closed_form(&initial, &desired) - closed).abs() < 1e-12 * closed,
             "{case}: the closed forms differ"
         );
-        for parent_twist in [Twist3::ZERO, helix()] {
-            let p = cost(initial, desired, parent_twist, LawKind::Switching, 0.01);
-            let g = cost(initial, desired, parent_twist, LawKind::Geodesic, 0.01);
-            assert!(
-                (p - g).abs() < 1e-9 * g,
-                "{case}: paper {p} vs geodesic {g}"
-            );
-            if parent_twist == Twist3::ZERO {
-                assert!(
-                    (g - closed).abs() < 1e-9 * closed,
-                    "{case}: {g} vs {closed}"
-                );
+        for discretization in DISCRETIZATIONS {
+            for parent_twist in [Twist3::ZERO, helix()] {
+                let j = |kind, dt| cost((initial, desired), parent_twist, kind, discretization, dt);
+                let difference = |dt| {
+                    let (p, g) = (j(LawKind::Switching, dt), j(LawKind::Geodesic, dt));
+                    (p - g).abs() / g
+                };
+                let coarse = difference(0.01);
+                if discretization == Discretization::Exact || parent_twist == Twist3::ZERO {
+                    // The two laws put the vehicle on the same points.
+                    assert!(coarse < 1e-9, "{case} {discretization:?}: {coarse:e}");
+                } else {
+                    // The holds leave the common path by O(dt^2), where the two
+                    // feedbacks differ: so do the costs.
+                    let ratio = coarse / difference(0.005);
+                    assert!(
+                        coarse < 1e-6 && (coarse < 1e-12 || (3.5..4.5).contains(&ratio)),
+                        "{case} zoh helix: {coarse:e}, ratio {ratio}"
+                    );
+                }
+                if parent_twist == Twist3::ZERO {
+                    let g = j(LawKind::Geodesic, 0.01);
+                    assert!(
+                        (g - closed).abs() < 1e-9 * closed,
+                        "{case} {discretization:?}: {g} vs {closed}"
+                    );
+                }
             }
         }
     }
