@@ -12,6 +12,7 @@ use super::{Se2, Se3, Twist, Twist3, wrap_angle};
 impl Se2 {
     /// `(R^T (p_to - p), wrap(th_to - th))`: the body-frame velocity of the unit-time
     /// geodesic from `self` to `to`.
+    #[inline]
     pub fn geodesic_log(&self, to: &Se2) -> Twist {
         let [vx, vy] = self.rotate_inv([to.x - self.x, to.y - self.y]);
         Twist::new(vx, vy, wrap_angle(to.theta() - self.theta()))
@@ -20,6 +21,7 @@ impl Se2 {
     /// The geodesic's point with the fraction `left` of the way from `self` to `to`
     /// still to go: position `p_to + left (p - p_to)`, heading
     /// `th_to - left wrap(th_to - th)`.
+    #[inline]
     pub fn geodesic_point(&self, to: &Se2, left: f64) -> Se2 {
         let turn = wrap_angle(to.theta() - self.theta());
         Se2::new(
@@ -33,6 +35,7 @@ impl Se2 {
 impl Se3 {
     /// `(R^T (p_to - p), log_SO3(R^T R_to))`: the body-frame velocity of the unit-time
     /// geodesic from `self` to `to`; both parts are those of `self^-1 to`.
+    #[inline]
     pub fn geodesic_log(&self, to: &Se3) -> Twist3 {
         let relative = self.between(to);
         Twist3::new(relative.p, relative.rotation_log())
@@ -41,6 +44,7 @@ impl Se3 {
     /// The geodesic's point with the fraction `left` of the way from `self` to `to`
     /// still to go: position `p_to + left (p - p_to)`, rotation
     /// `R_to exp(-left log_SO3(R^T R_to))`.
+    #[inline]
     pub fn geodesic_point(&self, to: &Se3, left: f64) -> Se3 {
         let w = self.between(to).rotation_log();
         let back = Se3::exp(Twist3::new([0.0; 3], w.map(|c| -left * c)));

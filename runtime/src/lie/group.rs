@@ -104,54 +104,71 @@ impl LieGroup for Se2 {
     type Matrix = [[f64; 3]; 3];
     const DIM: usize = 3;
 
+    #[inline]
     fn identity() -> Self {
         Se2::IDENTITY
     }
+    #[inline]
     fn compose(&self, other: &Self) -> Self {
         Se2::compose(self, other)
     }
+    #[inline]
     fn inverse(&self) -> Self {
         Se2::inverse(self)
     }
+    #[inline]
     fn between(&self, other: &Self) -> Self {
         Se2::between(self, other)
     }
+    #[inline]
     fn exp(xi: Twist) -> Self {
         Se2::exp(xi)
     }
+    #[inline]
     fn log(&self) -> Twist {
         Se2::log(self)
     }
+    #[inline]
     fn adjoint(&self, xi: Twist) -> Twist {
         Se2::adjoint(self, xi)
     }
+    #[inline]
     fn adjoint_inv(&self, xi: Twist) -> Twist {
         Se2::adjoint_inv(self, xi)
     }
+    #[inline]
     fn hat(xi: Twist) -> [[f64; 3]; 3] {
         xi.hat()
     }
+    #[inline]
     fn vee(m: &[[f64; 3]; 3]) -> Twist {
         Twist::vee(m)
     }
+    #[inline]
     fn matrix(&self) -> [[f64; 3]; 3] {
         Se2::matrix(self)
     }
+    #[inline]
     fn norm(xi: Twist) -> f64 {
         xi.norm()
     }
+    #[inline]
     fn norm_squared(xi: Twist) -> f64 {
         xi.norm_squared()
     }
+    #[inline]
     fn renormalized(&self) -> Self {
         Se2::renormalized(self)
     }
+    #[inline]
     fn geodesic_log(&self, to: &Self) -> Twist {
         Se2::geodesic_log(self, to)
     }
+    #[inline]
     fn geodesic_point(&self, to: &Self, left: f64) -> Self {
         Se2::geodesic_point(self, to, left)
     }
+    #[inline]
     fn is_finite(&self) -> bool {
         Se2::is_finite(self)
     }
@@ -162,54 +179,71 @@ impl LieGroup for Se3 {
     type Matrix = [[f64; 4]; 4];
     const DIM: usize = 6;
 
+    #[inline]
     fn identity() -> Self {
         Se3::IDENTITY
     }
+    #[inline]
     fn compose(&self, other: &Self) -> Self {
         Se3::compose(self, other)
     }
+    #[inline]
     fn inverse(&self) -> Self {
         Se3::inverse(self)
     }
+    #[inline]
     fn between(&self, other: &Self) -> Self {
         Se3::between(self, other)
     }
+    #[inline]
     fn exp(xi: Twist3) -> Self {
         Se3::exp(xi)
     }
+    #[inline]
     fn log(&self) -> Twist3 {
         Se3::log(self)
     }
+    #[inline]
     fn adjoint(&self, xi: Twist3) -> Twist3 {
         Se3::adjoint(self, xi)
     }
+    #[inline]
     fn adjoint_inv(&self, xi: Twist3) -> Twist3 {
         Se3::adjoint_inv(self, xi)
     }
+    #[inline]
     fn hat(xi: Twist3) -> [[f64; 4]; 4] {
         xi.hat()
     }
+    #[inline]
     fn vee(m: &[[f64; 4]; 4]) -> Twist3 {
         Twist3::vee(m)
     }
+    #[inline]
     fn matrix(&self) -> [[f64; 4]; 4] {
         Se3::matrix(self)
     }
+    #[inline]
     fn norm(xi: Twist3) -> f64 {
         xi.norm()
     }
+    #[inline]
     fn norm_squared(xi: Twist3) -> f64 {
         xi.norm_squared()
     }
+    #[inline]
     fn renormalized(&self) -> Self {
         Se3::renormalized(self)
     }
+    #[inline]
     fn geodesic_log(&self, to: &Self) -> Twist3 {
         Se3::geodesic_log(self, to)
     }
+    #[inline]
     fn geodesic_point(&self, to: &Self, left: f64) -> Self {
         Se3::geodesic_point(self, to, left)
     }
+    #[inline]
     fn is_finite(&self) -> bool {
         Se3::is_finite(self)
     }

@@ -29,6 +29,7 @@ pub use twist::Twist;
 pub use twist3::Twist3;
 
 /// Wraps an angle to `(-pi, pi]`.
+#[inline]
 pub fn wrap_angle(theta: f64) -> f64 {
     let wrapped = theta.sin().atan2(theta.cos());
     if wrapped == -std::f64::consts::PI {

@@ -33,17 +33,20 @@ impl Se2 {
     };
 
     /// The pose at position (x, y) with heading `theta` (radians).
+    #[inline]
     pub fn new(x: f64, y: f64, theta: f64) -> Self {
         let (sin, cos) = theta.sin_cos();
         Se2 { cos, sin, x, y }
     }
 
     /// The heading angle in `(-pi, pi]`.
+    #[inline]
     pub fn theta(&self) -> f64 {
         self.sin.atan2(self.cos)
     }
 
     /// The group inverse `g^-1 = [[R^T, -R^T p], [0, 1]]`.
+    #[inline]
     pub fn inverse(&self) -> Se2 {
         Se2 {
             cos: self.cos,
@@ -54,6 +57,7 @@ impl Se2 {
     }
 
     /// The group product `self * other` (matrix product of the homogeneous forms).
+    #[inline]
     pub fn compose(&self, other: &Se2) -> Se2 {
         Se2 {
             cos: self.cos * other.cos - self.sin * other.sin,
@@ -65,11 +69,13 @@ impl Se2 {
 
     /// `self^-1 * other`, the pose of `other` seen from `self` (the paper's
     /// relative configuration `e = g_j^-1 g_k` for `g_j.between(&g_k)`).
+    #[inline]
     pub fn between(&self, other: &Se2) -> Se2 {
         self.inverse().compose(other)
     }
 
     /// The exponential map `exp(hat(xi))`, in closed form.
+    #[inline]
     pub fn exp(xi: Twist) -> Se2 {
         let w = xi.omega;
         let (sin, cos) = w.sin_cos();
@@ -84,6 +90,7 @@ impl Se2 {
     }
 
     /// The logarithm, the inverse of [`Se2::exp`] with omega in `(-pi, pi]`.
+    #[inline]
     pub fn log(&self) -> Twist {
         let w = self.theta();
         let a = half_cot(w);
@@ -96,6 +103,7 @@ impl Se2 {
     }
 
     /// The adjoint action `Ad_g xi = vee(g hat(xi) g^-1) = (R v + omega (y, -x), omega)`.
+    #[inline]
     pub fn adjoint(&self, xi: Twist) -> Twist {
         Twist {
             vx: self.cos * xi.vx - self.sin * xi.vy + xi.omega * self.y,
@@ -105,6 +113,7 @@ impl Se2 {
     }
 
     /// `Ad_{g^-1} xi`, without forming the inverse.
+    #[inline]
     pub fn adjoint_inv(&self, xi: Twist) -> Twist {
         let vx = xi.vx - xi.omega * self.y;
         let vy = xi.vy + xi.omega * self.x;
@@ -119,6 +128,7 @@ impl Se2 {
     ///
     /// Propagation applies this after every step so that rounding does not
     /// accumulate into a non-rigid rotation.
+    #[inline]
     pub fn renormalized(&self) -> Se2 {
         let n = self.cos.hypot(self.sin);
         Se2 {
@@ -130,6 +140,7 @@ impl Se2 {
     }
 
     /// Rotates a body-frame vector into the world frame: `R v`.
+    #[inline]
     pub fn rotate(&self, v: [f64; 2]) -> [f64; 2] {
         [
             self.cos * v[0] - self.sin * v[1],
@@ -138,6 +149,7 @@ impl Se2 {
     }
 
     /// Rotates a world-frame vector into the body frame: `R^T v`.
+    #[inline]
     pub fn rotate_inv(&self, v: [f64; 2]) -> [f64; 2] {
         [
             self.cos * v[0] + self.sin * v[1],

@@ -5,6 +5,7 @@
 const SMALL: f64 = 1e-4;
 
 /// `sin(w) / w`.
+#[inline]
 pub(crate) fn sinc(w: f64) -> f64 {
     if w.abs() < SMALL {
         let w2 = w * w;
@@ -15,6 +16,7 @@ pub(crate) fn sinc(w: f64) -> f64 {
 }
 
 /// `(1 - cos w) / w`, computed as `2 sin^2(w/2) / w` to avoid cancellation.
+#[inline]
 pub(crate) fn versinc(w: f64) -> f64 {
     if w.abs() < SMALL {
         let w2 = w * w;
@@ -26,6 +28,7 @@ pub(crate) fn versinc(w: f64) -> f64 {
 }
 
 /// `(w/2) cot(w/2)`, the diagonal of the inverse of the left Jacobian; finite on `[-pi, pi]`.
+#[inline]
 pub(crate) fn half_cot(w: f64) -> f64 {
     if w.abs() < SMALL {
         let w2 = w * w;

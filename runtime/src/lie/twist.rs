@@ -37,14 +37,17 @@ impl Twist {
     }
 
     /// Euclidean norm of (vx, vy, omega): the norm of the paper's inner product (Sect. 3.3).
+    #[inline]
     pub fn norm(self) -> f64 {
         self.norm_squared().sqrt()
     }
 
+    #[inline]
     pub fn norm_squared(self) -> f64 {
         self.vx * self.vx + self.vy * self.vy + self.omega * self.omega
     }
 
+    #[inline]
     pub fn scale(self, k: f64) -> Self {
         Twist::new(self.vx * k, self.vy * k, self.omega * k)
     }
@@ -60,6 +63,7 @@ impl Twist {
 
 impl Add for Twist {
     type Output = Twist;
+    #[inline]
     fn add(self, o: Twist) -> Twist {
         Twist::new(self.vx + o.vx, self.vy + o.vy, self.omega + o.omega)
     }
@@ -67,6 +71,7 @@ impl Add for Twist {
 
 impl Sub for Twist {
     type Output = Twist;
+    #[inline]
     fn sub(self, o: Twist) -> Twist {
         Twist::new(self.vx - o.vx, self.vy - o.vy, self.omega - o.omega)
     }
@@ -74,6 +79,7 @@ impl Sub for Twist {
 
 impl Neg for Twist {
     type Output = Twist;
+    #[inline]
     fn neg(self) -> Twist {
         Twist::new(-self.vx, -self.vy, -self.omega)
     }
@@ -81,6 +87,7 @@ impl Neg for Twist {
 
 impl Mul<f64> for Twist {
     type Output = Twist;
+    #[inline]
     fn mul(self, k: f64) -> Twist {
         self.scale(k)
     }

@@ -59,14 +59,17 @@ impl Twist3 {
 
     /// Euclidean norm of the six coordinates (the identity metric on se(3), as the
     /// paper's inner product of Sect. 3.3 is on se(2)).
+    #[inline]
     pub fn norm(self) -> f64 {
         self.norm_squared().sqrt()
     }
 
+    #[inline]
     pub fn norm_squared(self) -> f64 {
         self.to_array().iter().map(|c| c * c).sum()
     }
 
+    #[inline]
     pub fn scale(self, k: f64) -> Self {
         Twist3 {
             v: self.v.map(|c| c * k),
@@ -79,12 +82,14 @@ impl Twist3 {
     }
 
     /// `(vx, vy, vz, wx, wy, wz)`.
+    #[inline]
     pub fn to_array(self) -> [f64; 6] {
         let (v, w) = (self.v, self.w);
         [v[0], v[1], v[2], w[0], w[1], w[2]]
     }
 
     /// The inverse of [`Twist3::to_array`].
+    #[inline]
     pub fn from_array(a: [f64; 6]) -> Self {
         Twist3 {
             v: [a[0], a[1], a[2]],
@@ -92,6 +97,7 @@ impl Twist3 {
         }
     }
 
+    #[inline]
     fn zip(self, o: Twist3, f: impl Fn(f64, f64) -> f64) -> Twist3 {
         let (a, b) = (self.to_array(), o.to_array());
         Twist3::from_array(std::array::from_fn(|i| f(a[i], b[i])))
@@ -100,6 +106,7 @@ impl Twist3 {
 
 impl Add for Twist3 {
     type Output = Twist3;
+    #[inline]
     fn add(self, o: Twist3) -> Twist3 {
         self.zip(o, |a, b| a + b)
     }
@@ -107,6 +114,7 @@ impl Add for Twist3 {
 
 impl Sub for Twist3 {
     type Output = Twist3;
+    #[inline]
     fn sub(self, o: Twist3) -> Twist3 {
         self.zip(o, |a, b| a - b)
     }
@@ -114,6 +122,7 @@ impl Sub for Twist3 {
 
 impl Neg for Twist3 {
     type Output = Twist3;
+    #[inline]
     fn neg(self) -> Twist3 {
         self.scale(-1.0)
     }
@@ -121,6 +130,7 @@ impl Neg for Twist3 {
 
 impl Mul<f64> for Twist3 {
     type Output = Twist3;
+    #[inline]
     fn mul(self, k: f64) -> Twist3 {
         self.scale(k)
     }
