@@ -1,19 +1,20 @@
 //! Criterion benchmarks of the maths on every vehicle's step: SE(2) exp, log, Ad and
 //! compose, one evaluation of each law in both discretizations, and nalgebra's
 //! general 3x3 matrix exponential on the same twist as the closed-form exp; and the
-//! same group operations on SE(3), with nalgebra's general 4x4 matrix exponential.
+//! same group operations and law evaluations on SE(3) (the same generic laws), with
+//! nalgebra's general 4x4 matrix exponential.
 //!
-//! `cargo bench --bench maths` (`-- se3` for the SE(3) group alone). Targets of the
-//! issue: SE(2) exp, log, Ad each under 30 ns, one law evaluation under 150 ns, the
-//! closed-form exp at least 10x faster than the general matrix exponential; SE(3) exp
-//! and log each under 60 ns.
+//! `cargo bench --bench maths` (`-- se3` for the SE(3) group alone, `-- law` for the
+//! laws on both groups). Targets of the issue: SE(2) exp, log, Ad each under 30 ns,
+//! one law evaluation under 150 ns, the closed-form exp at least 10x faster than the
+//! general matrix exponential; SE(3) exp and log each under 60 ns.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use formation_runtime::control::{Controller, Discretization, Law, LawKind, Timing};
-use formation_runtime::lie::{Se2, Se3, Twist, Twist3};
+use formation_runtime::lie::{LieGroup, Se2, Se3, Twist, Twist3};
 use nalgebra::{Matrix3, Matrix4};
 
 /// A twist with a turn large enough to leave the small-angle series.
@@ -71,19 +72,22 @@ fn exp_against_general(c: &mut Criterion) {
     g.finish();
 }
 
-fn laws(c: &mut Criterion) {
+/// One evaluation of every law in both discretizations, at step 100 of 500 to tf,
+/// in the criterion group `group`.
+fn law_evaluations<G: LieGroup>(
+    c: &mut Criterion,
+    group: &str,
+    (desired, parent, own): (G, G, G),
+    parent_twist: G::Tangent,
+) {
     let timing = Timing {
         t0: 0.0,
         tf: 5.0,
         dt: 0.01,
         steps_to_tf: 500,
     };
-    let desired = Se2::new(-1.5, 1.2, 0.2);
-    let parent = Se2::new(0.5, 0.3, 1.0);
-    let own = Se2::new(-2.0, 3.0, -0.4);
     let initial = parent.between(&own);
-    let parent_twist = Twist::new(1.0, 0.0, -0.15);
-    let mut g = c.benchmark_group("law");
+    let mut g = c.benchmark_group(group);
     for kind in [
         LawKind::Switching,
         LawKind::OpenLoop,
@@ -114,11 +118,32 @@ fn laws(c: &mut Criterion) {
     g.finish();
 }
 
+fn laws(c: &mut Criterion) {
+    let poses = (
+        Se2::new(-1.5, 1.2, 0.2),
+        Se2::new(0.5, 0.3, 1.0),
+        Se2::new(-2.0, 3.0, -0.4),
+    );
+    law_evaluations(c, "law", poses, Twist::new(1.0, 0.0, -0.15));
+}
+
+/// The same laws on SE(3): the poses of the SE(2) benches lifted off the plane with
+/// roll and pitch, the parent on the climbing helix.
+fn laws3(c: &mut Criterion) {
+    let poses = (
+        Se3::new([-1.5, 1.2, 0.4], 0.1, -0.2, 0.2),
+        Se3::new([0.5, 0.3, 1.0], 0.3, 0.2, 1.0),
+        Se3::new([-2.0, 3.0, -0.5], -0.4, 0.35, -0.4),
+    );
+    let helix = Twist3::new([1.0, 0.0, 0.2], [0.0, 0.0, -0.15]);
+    law_evaluations(c, "law_se3", poses, helix);
+}
+
 criterion_group! {
     name = maths;
     config = Criterion::default()
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3));
-    targets = lie, lie3, exp_against_general, laws
+    targets = lie, lie3, exp_against_general, laws, laws3
 }
 criterion_main!(maths);
