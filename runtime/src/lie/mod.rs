@@ -14,6 +14,7 @@
 //! Taylor series near zero rotation so that tiny rotations keep full relative
 //! precision, and the SE(3) logarithm stays accurate up to a half turn.
 
+mod geodesic;
 mod group;
 mod se2;
 mod se3;
@@ -28,6 +29,7 @@ pub use twist::Twist;
 pub use twist3::Twist3;
 
 /// Wraps an angle to `(-pi, pi]`.
+#[inline]
 pub fn wrap_angle(theta: f64) -> f64 {
     let wrapped = theta.sin().atan2(theta.cos());
     if wrapped == -std::f64::consts::PI {
