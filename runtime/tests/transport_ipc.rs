@@ -18,6 +18,7 @@ const ENTRY: &str = "child_entry";
 fn limits(delivery: &str, buffer: usize, batch: usize) -> ServiceLimits {
     ServiceLimits {
         max_subscribers: 3,
+        observers: 0,
         max_publishers: 2,
         max_nodes: 4,
         buffer,

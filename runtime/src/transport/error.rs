@@ -31,6 +31,8 @@ pub enum TransportError {
     InvalidName { name: String, reason: String },
     #[error("invalid service limits: {0}")]
     InvalidLimits(String),
+    #[error("run {run} is not live: no {}", root.display())]
+    NoRun { run: String, root: PathBuf },
     #[error("creating node {node:?}: {detail}")]
     CreateNode { node: String, detail: String },
     #[error("opening service {service:?}: {detail}")]

@@ -17,15 +17,20 @@ pub enum Delivery {
     Latest,
 }
 
-/// Limits of one state service `state/<agent>` and its event service.
+/// Limits of one state service `state/<agent>`, its event service and its observer
+/// service `observe/<agent>`.
 ///
 /// iceoryx2 fixes these when the first process creates the service; every later opener must
 /// ask for the same (or smaller) values and the same [`Delivery`], so give every process of a
 /// run the same `ServiceLimits`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ServiceLimits {
-    /// Subscriber ports per service (children of the agent + monitor + spare).
+    /// Subscriber ports per state service (children of the agent + monitor + spare).
     pub max_subscribers: usize,
+    /// Subscriber ports of the observer service (readers outside the run, see
+    /// [`super::observer`]); 0: the agent has no observer service. Only publishers
+    /// open the observer service, so only they need this.
+    pub observers: usize,
     /// Publisher ports per service (1, or 2 so a restarted agent can open before its corpse is cleaned).
     pub max_publishers: usize,
     /// Nodes (processes) that may have the service open at once.
@@ -44,6 +49,7 @@ impl Default for ServiceLimits {
     fn default() -> Self {
         ServiceLimits {
             max_subscribers: 8,
+            observers: 0,
             max_publishers: 2,
             max_nodes: 16,
             buffer: 64,
@@ -83,6 +89,12 @@ impl ServiceLimits {
                     "{name} must be at least 1"
                 )));
             }
+        }
+        if self.observers > super::MAX_OBSERVERS {
+            return Err(TransportError::InvalidLimits(format!(
+                "observers must be at most {}",
+                super::MAX_OBSERVERS
+            )));
         }
         if self.max_nodes < 2 {
             return Err(TransportError::InvalidLimits(

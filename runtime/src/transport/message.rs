@@ -9,6 +9,10 @@ use crate::lie::{Se2, Twist};
 /// A receiver that finds another value in [`StateMsg::layout`] talks to an incompatible sender.
 pub const LAYOUT: u64 = 0x464D_5354_0002_0068;
 
+/// The iceoryx2 type name of [`StateMsg`] (its `#[type_name]` below), which a
+/// client's payload type must declare to open the run's services.
+pub const TYPE_NAME: &str = "FormationStateV2";
+
 /// Tolerance of the rigidity check `|cos^2 + sin^2 - 1|`.
 pub const RIGID_TOL: f64 = 1e-9;
 

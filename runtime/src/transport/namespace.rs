@@ -62,7 +62,7 @@ impl RunNamespace {
         }
         let prefix = format!("fm{run_id}_");
         let root = base_dir().join(run_id);
-        let root_str = format!("{}/", root.display());
+        let root_str = root_path_text(&root);
 
         // Config::default(), never Config::global_config(): nothing is read from
         // ./config/iceoryx2.toml, ~/.config or /etc.
@@ -122,6 +122,12 @@ impl RunNamespace {
         &self.root
     }
 
+    /// The root path exactly as this run's iceoryx2 config holds it: `base_dir()/<id>/`
+    /// (iceoryx2 appends names to it, so the trailing `/` matters).
+    pub fn root_path(&self) -> String {
+        root_path_text(&self.root)
+    }
+
     /// The iceoryx2 configuration of this run (defaults + prefix + root path).
     pub fn config(&self) -> &Config {
         &self.config
@@ -131,6 +137,23 @@ impl RunNamespace {
     /// action (iceoryx2 would otherwise install handlers that swallow them).
     pub fn create_node(&self, name: &str) -> Result<Node<ipc::Service>, TransportError> {
         self.ensure_root()?;
+        self.node(name)
+    }
+
+    /// A node of this run for a reader outside it (an observer): as
+    /// [`RunNamespace::create_node`], but it never creates the run's folders, so that a
+    /// reader of a run that has ended (or not begun) leaves nothing behind.
+    pub fn attach_node(&self, name: &str) -> Result<Node<ipc::Service>, TransportError> {
+        if !self.root.is_dir() {
+            return Err(TransportError::NoRun {
+                run: self.id.clone(),
+                root: self.root.clone(),
+            });
+        }
+        self.node(name)
+    }
+
+    fn node(&self, name: &str) -> Result<Node<ipc::Service>, TransportError> {
         let node_name = NodeName::new(name).map_err(|e| TransportError::InvalidName {
             name: name.to_string(),
             reason: format!("not a node name: {e:?}"),
@@ -246,6 +269,10 @@ impl RunNamespace {
     pub fn leftovers(&self) -> Vec<PathBuf> {
         cleanup::leftovers(&self.prefix, &self.root)
     }
+}
+
+fn root_path_text(root: &StdPath) -> String {
+    format!("{}/", root.display())
 }
 
 fn base36(mut v: u64, width: usize) -> String {

@@ -1,5 +1,7 @@
-//! The publishing side of one agent's state: one sample per batch, then one notification.
+//! The publishing side of one agent's state: one sample per batch, then one
+//! notification, then the same states offered to the observers.
 
+use std::cell::{Cell, RefCell};
 use std::time::{Duration, Instant};
 
 use iceoryx2::port::BackpressureAction;
@@ -7,16 +9,26 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
 
+use super::observer::ObserverOutlet;
 use super::services::{self, EventService, StateService, event_ids};
 use super::{Delivery, ServiceLimits, StateMsg, StateSubscriber, TransportError, monotonic_ns};
 
-/// Publishes one agent's states on `state/<agent>` and notifies `state/<agent>/ev` after each send.
+/// Publishes one agent's states on `state/<agent>`, notifies `state/<agent>/ev` after
+/// each send, and offers each sample to the observers on `observe/<agent>` (when the
+/// limits give observer slots).
+///
+/// The observers' path never fails a publish: if it cannot be created or a sample
+/// cannot be offered, it is switched off for this publisher and the reason is kept
+/// for [`StatePublisher::take_observer_fault`].
 #[derive(Debug)]
 pub struct StatePublisher {
     name: String,
     ev_name: String,
     max_batch: usize,
     // Ports before their services: fields drop in declaration order.
+    observers: Option<ObserverOutlet>,
+    observers_off: Cell<bool>,
+    observer_fault: RefCell<Option<TransportError>>,
     publisher: Publisher<ipc::Service, [StateMsg], ()>,
     notifier: Notifier<ipc::Service>,
     service: StateService,
@@ -77,10 +89,20 @@ impl StatePublisher {
                 service: ev_name.clone(),
                 detail: format!("{e:?}"),
             })?;
+        let (observers, observer_fault) = match limits.observers {
+            0 => (None, None),
+            _ => match ObserverOutlet::create(node, agent, limits) {
+                Ok(outlet) => (Some(outlet), None),
+                Err(e) => (None, Some(e)),
+            },
+        };
         Ok(StatePublisher {
             name,
             ev_name,
             max_batch: limits.max_batch,
+            observers_off: Cell::new(observers.is_none()),
+            observers,
+            observer_fault: RefCell::new(observer_fault),
             publisher,
             notifier,
             service,
@@ -118,14 +140,15 @@ impl StatePublisher {
                     detail: format!("{e:?}"),
                 })?;
         let sent_ns = monotonic_ns();
-        let sample = sample.write_from_fn(|i| StateMsg {
+        let stamped = |i: usize| StateMsg {
             sent_ns: if keep_stamps {
                 batch[i].sent_ns
             } else {
                 sent_ns
             },
             ..batch[i]
-        });
+        };
+        let sample = sample.write_from_fn(stamped);
         let delivered = sample.send().map_err(|e| TransportError::Send {
             service: self.name.clone(),
             detail: format!("{e:?}"),
@@ -134,7 +157,27 @@ impl StatePublisher {
             service: self.ev_name.clone(),
             detail: format!("{e:?}"),
         })?;
+        self.offer_observers(batch.len(), stamped);
         Ok(delivered)
+    }
+
+    /// The same states to the observers, unless their path is off.
+    fn offer_observers(&self, len: usize, stamped: impl FnMut(usize) -> StateMsg) {
+        if self.observers_off.get() {
+            return;
+        }
+        let Some(outlet) = &self.observers else {
+            return;
+        };
+        if let Err(e) = outlet.offer(len, stamped) {
+            self.observers_off.set(true);
+            *self.observer_fault.borrow_mut() = Some(e);
+        }
+    }
+
+    /// Why the observers' path was switched off, once (then `None`; it stays off).
+    pub fn take_observer_fault(&self) -> Option<TransportError> {
+        self.observer_fault.borrow_mut().take()
     }
 
     /// Subscriber ports currently connected to the service (any process). Samples published

@@ -1,4 +1,4 @@
-//! Service names and how the state and event services of one agent are opened.
+//! Service names and how the state, event and observer services of one agent are opened.
 
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
@@ -8,6 +8,8 @@ use super::{Delivery, ServiceLimits, StateMsg, TransportError};
 /// A sample: a batch of consecutive states of one agent.
 pub(crate) type StateService = publish_subscribe::PortFactory<ipc::Service, [StateMsg], ()>;
 pub(crate) type EventService = event::PortFactory<ipc::Service>;
+/// The observers' lossy copy of `state/<agent>` (see [`super::observer`]).
+pub(crate) type ObserverService = publish_subscribe::PortFactory<ipc::Service, [StateMsg], ()>;
 
 /// Event ids on `state/<agent>/ev`.
 pub mod event_ids {
@@ -30,6 +32,34 @@ pub fn state_service_name(agent: &str) -> String {
 /// Name of the event service that accompanies `state/<agent>`.
 pub fn event_service_name(agent: &str) -> String {
     format!("state/{agent}/ev")
+}
+
+/// Name of the observer service of `agent`: the same samples as `state/<agent>`, for
+/// readers outside the run, never waited for.
+pub fn observer_service_name(agent: &str) -> String {
+    format!("observe/{agent}")
+}
+
+/// The services of one agent, by their iceoryx2 names.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct ServiceNames {
+    /// `state/<agent>`: the run's own publish-subscribe service (children, monitor, gateway).
+    pub state: String,
+    /// `state/<agent>/ev`: its event service (a notification per sample).
+    pub event: String,
+    /// `observe/<agent>`: the observers' copy; absent when the run has no observer slots.
+    pub observer: Option<String>,
+}
+
+impl ServiceNames {
+    /// The names of `agent`'s services in a run with `observers` observer slots.
+    pub fn of(agent: &str, observers: usize) -> ServiceNames {
+        ServiceNames {
+            state: state_service_name(agent),
+            event: event_service_name(agent),
+            observer: (observers > 0).then(|| observer_service_name(agent)),
+        }
+    }
 }
 
 fn check_agent(agent: &str) -> Result<(), TransportError> {
@@ -74,6 +104,35 @@ pub(crate) fn open_state(
         .subscriber_max_borrowed_samples(1)
         .history_size(0)
         .enable_safe_overflow(limits.delivery == Delivery::Latest)
+        .open_or_create()
+        .map_err(|e| TransportError::OpenService {
+            service: name.clone(),
+            detail: format!("{e:?}"),
+        })?;
+    Ok((name, service))
+}
+
+/// Opens (or creates) `observe/<agent>` with room for `limits.observers` subscribers:
+/// safe overflow (a full queue loses its oldest sample, the publisher never waits),
+/// no history, queues of `limits.buffer` samples of up to `limits.max_batch` states.
+pub(crate) fn open_observer(
+    node: &Node<ipc::Service>,
+    agent: &str,
+    limits: &ServiceLimits,
+) -> Result<(String, ObserverService), TransportError> {
+    check_agent(agent)?;
+    limits.validate()?;
+    let name = observer_service_name(agent);
+    let service = node
+        .service_builder(&service_name(&name)?)
+        .publish_subscribe::<[StateMsg]>()
+        .max_publishers(limits.max_publishers)
+        .max_subscribers(limits.observers)
+        .max_nodes(limits.max_publishers + limits.observers)
+        .subscriber_max_buffer_size(limits.buffer)
+        .subscriber_max_borrowed_samples(super::OBSERVER_BORROWS)
+        .history_size(0)
+        .enable_safe_overflow(true)
         .open_or_create()
         .map_err(|e| TransportError::OpenService {
             service: name.clone(),

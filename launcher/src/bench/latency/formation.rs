@@ -18,6 +18,7 @@ const SETUP_TIMEOUT: Duration = Duration::from_secs(20);
 fn limits() -> ServiceLimits {
     ServiceLimits {
         max_subscribers: 2,
+        observers: 0,
         max_publishers: 1,
         max_nodes: 3,
         buffer: 4,
