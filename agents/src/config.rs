@@ -90,6 +90,9 @@ pub struct AgentConfig {
     pub gated: bool,
     /// Test only: how long to sleep before connecting (a slow start-up).
     pub startup_delay: std::time::Duration,
+    /// Subscriber slots of each observer service this agent publishes (`launch
+    /// --observers`, the same in every process of the run; 0: none).
+    pub observers: usize,
     /// A multi-host run: this agent's host and, for the gateway, how to reach the others.
     pub net: Option<NetConfig>,
 }

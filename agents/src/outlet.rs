@@ -52,6 +52,7 @@ impl Outlet {
             self.journal.append(chunk)?;
             self.publisher.publish(chunk)?;
         }
+        self.report_observer_fault();
         Ok(())
     }
 
@@ -62,6 +63,7 @@ impl Outlet {
             self.journal.append(chunk)?;
             self.publisher.forward(chunk)?;
         }
+        self.report_observer_fault();
         Ok(())
     }
 
@@ -71,7 +73,19 @@ impl Outlet {
         for chunk in batch.chunks(self.publisher.max_batch()) {
             self.publisher.forward(chunk)?;
         }
+        self.report_observer_fault();
         Ok(())
+    }
+
+    /// The observers' path never stops the run; when it breaks, the agent's log says
+    /// why (once) and the run goes on without it.
+    fn report_observer_fault(&self) {
+        if let Some(e) = self.publisher.take_observer_fault() {
+            eprintln!(
+                "{}: observers switched off: {e}",
+                self.publisher.service_name()
+            );
+        }
     }
 
     /// Journals `batch` without publishing it (it must continue the journal).

@@ -5,7 +5,7 @@ use crate::AgentError;
 use crate::config::{AgentConfig, Mode};
 use crate::topology::{limits_of, subscribers_of};
 use formation_runtime::scenario::{Parent, Scenario};
-use formation_runtime::transport::{RunNamespace, StatePublisher, StateSubscriber};
+use formation_runtime::transport::{RunNamespace, ServiceLimits, StatePublisher, StateSubscriber};
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
 
@@ -16,16 +16,23 @@ pub const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(60);
 pub struct Endpoint {
     pub ns: RunNamespace,
     pub node: Node<ipc::Service>,
+    /// Observer slots of every observer service this process opens.
+    observers: usize,
 }
 
 impl Endpoint {
     pub fn join(config: &AgentConfig) -> Result<Endpoint, AgentError> {
         let ns = RunNamespace::new(&config.run)?;
         let node = ns.create_node(&config.id)?;
-        Ok(Endpoint { ns, node })
+        Ok(Endpoint {
+            ns,
+            node,
+            observers: config.observers,
+        })
     }
 
-    /// The publisher of `agent`'s state.
+    /// The publisher of `agent`'s state (and of its observer service, with the run's
+    /// observer slots).
     pub fn publisher(
         &self,
         scenario: &Scenario,
@@ -33,11 +40,11 @@ impl Endpoint {
         mode: Mode,
     ) -> Result<StatePublisher, AgentError> {
         let name = scenario.parent_id(agent);
-        Ok(StatePublisher::create(
-            &self.node,
-            name,
-            &limits_of(scenario, agent, mode),
-        )?)
+        let limits = ServiceLimits {
+            observers: self.observers,
+            ..limits_of(scenario, agent, mode)
+        };
+        Ok(StatePublisher::create(&self.node, name, &limits)?)
     }
 
     /// A subscriber to `agent`'s state.

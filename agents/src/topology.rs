@@ -35,6 +35,16 @@ pub fn subscribers_on(scenario: &Scenario, agent: Parent, host: usize) -> usize 
     children + monitor + usize::from(home && away)
 }
 
+/// The agents whose state services exist in host `host`'s namespace, in agent order:
+/// those that live there, and those whose states its gateway republishes there (a
+/// child or the monitor lives there). A single-host run: every agent.
+pub fn published_on(scenario: &Scenario, host: usize) -> Vec<Parent> {
+    let p = &scenario.placement;
+    agents(scenario)
+        .filter(|&a| p.host_index(a.into()) == host || subscribers_on(scenario, a, host) > 0)
+        .collect()
+}
+
 /// The limits of the state service of `agent`, the same in every process of a run.
 pub fn limits_of(scenario: &Scenario, agent: Parent, mode: Mode) -> ServiceLimits {
     let delivery = match mode {
@@ -86,4 +96,36 @@ pub fn initial_state(scenario: &Scenario, agent: Parent) -> formation_runtime::t
         Parent::Vehicle(_) => formation_runtime::lie::Twist::ZERO,
     };
     formation_runtime::transport::StateMsg::new(0, scenario.t0, scenario.initial_pose(agent), twist)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ids(s: &Scenario, agents: &[Parent]) -> Vec<String> {
+        agents.iter().map(|&a| s.parent_id(a).to_string()).collect()
+    }
+
+    /// scenarios/two-hosts.toml: alpha has the reference, v1, v4 and the monitor;
+    /// bravo has v2 and v3 (children of v1; v4 is v3's child).
+    #[test]
+    fn each_host_publishes_its_agents_and_the_mirrors_its_subscribers_need() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/two-hosts.toml");
+        let s = formation_runtime::scenario::load(&path).expect("two-hosts.toml");
+        // The monitor's host mirrors everyone.
+        let alpha = published_on(&s, 0);
+        assert_eq!(ids(&s, &alpha), ["reference", "v1", "v2", "v3", "v4"]);
+        // bravo: its own two and their parent.
+        let bravo = published_on(&s, 1);
+        assert_eq!(ids(&s, &bravo), ["v1", "v2", "v3"]);
+    }
+
+    #[test]
+    fn a_single_host_publishes_every_agent() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../scenarios/paper-example-1.toml");
+        let s = formation_runtime::scenario::load(&path).expect("example 1");
+        assert_eq!(ids(&s, &published_on(&s, 0)), ["reference", "v1", "v2"]);
+    }
 }

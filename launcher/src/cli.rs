@@ -33,6 +33,9 @@ pub enum Command {
     Generate(crate::commands::generate::GenerateArgs),
     /// Remove what dead runs left in /dev/shm and iceoryx2's folders (live runs are kept).
     Clean(crate::commands::clean::CleanArgs),
+    /// Internal: read a live launch's states as an observer (tests/observers.rs).
+    #[command(hide = true)]
+    Observe(crate::commands::observe::ObserveArgs),
     /// Internal: one process of a launched run.
     #[command(hide = true)]
     Agent(crate::commands::agent::AgentArgs),

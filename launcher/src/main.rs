@@ -40,6 +40,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Launch(args) => commands::launch::run(args),
         Command::Agent(args) => commands::agent::run(args),
+        Command::Observe(args) => commands::observe::run(args),
         Command::Clean(args) => commands::clean::run(args),
         Command::Generate(args) => commands::generate::run(args),
         Command::Export(args) => commands::export::run(args),

@@ -59,6 +59,10 @@ pub struct AgentArgs {
     /// Test only: sleep this long before connecting (a slow start-up).
     #[arg(long, default_value_t = 0)]
     pub startup_delay_ms: u64,
+    /// Subscriber slots of each observer service this agent publishes (the launch's
+    /// --observers; 0: no observer service).
+    #[arg(long, default_value_t = 0)]
+    pub observers: usize,
     /// Multi-host: this agent's host.
     #[arg(long)]
     pub host: Option<String>,
@@ -117,6 +121,7 @@ pub fn run(args: &AgentArgs) -> anyhow::Result<Exit> {
         misbehave: args.misbehave,
         gated: args.gated,
         startup_delay: std::time::Duration::from_millis(args.startup_delay_ms),
+        observers: args.observers,
         net: args.host.as_ref().map(|host| formation_agents::NetConfig {
             host: host.clone(),
             run: args.net_run.clone().unwrap_or_default(),

@@ -7,6 +7,7 @@ use crate::exit::{BadInput, Exit};
 use crate::launch::faults;
 use crate::launch::progress::Progress;
 use crate::launch::records::SupervisionRecord;
+use crate::launch::run_file::RunFile;
 use crate::launch::spawn::{AgentSpec, RunSpec};
 use crate::launch::{Outcome, interrupt, supervise};
 use crate::out_dir::{self, OutDir};
@@ -17,7 +18,7 @@ use formation_agents::Role;
 use formation_runtime::record::memory::{self, Holder};
 use formation_runtime::record::{Report, write_atomic};
 use formation_runtime::scenario::{self, Fault, Scenario};
-use formation_runtime::transport::{OwnerLock, RunNamespace};
+use formation_runtime::transport::{MAX_OBSERVERS, OwnerLock, RunNamespace};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -79,11 +80,19 @@ pub struct LaunchArgs {
     /// Also write run.mcap (poses, states, events for Foxglove, Lichtblick, Rerun).
     #[arg(long)]
     pub mcap: bool,
+    /// Readers outside the run that may attach at once, per agent (0 ..= 16): each
+    /// agent's states are also offered on `observe/<agent>` with this many slots,
+    /// a service that drops for a reader that falls behind instead of waiting.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_OBSERVERS)]
+    pub observers: usize,
     /// Internal: the one-command multi-host launcher that started this host's; this
     /// launcher ends its part of the run (SIGTERM) if that one dies.
     #[arg(long, hide = true, value_name = "PID")]
     pub with_parent: Option<u32>,
 }
+
+/// Observer slots per agent unless `--observers` says otherwise.
+pub const DEFAULT_OBSERVERS: usize = 2;
 
 impl LaunchArgs {
     /// Whether any of the multi-host flags was given.
@@ -112,6 +121,13 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         return Err(BadInput(format!(
             "--speed must be a positive number, got {}",
             args.speed
+        ))
+        .into());
+    }
+    if args.observers > MAX_OBSERVERS {
+        return Err(BadInput(format!(
+            "--observers must be 0 ..= {MAX_OBSERVERS}, got {}",
+            args.observers
         ))
         .into());
     }
@@ -204,7 +220,8 @@ fn launch_here(
         let _ = cleanup(&ns, claim);
         return Err(e.into());
     }
-    if let Err(e) = write_run_file(&dir, &ns, here.as_ref()) {
+    let run_file = RunFile::new(s, &ns, args.observers, here.as_ref());
+    if let Err(e) = write_run_file(&dir, &run_file) {
         let _ = cleanup(&ns, claim);
         return Err(e);
     }
@@ -215,6 +232,7 @@ fn launch_here(
         speed: args.speed,
         out: dir.clone(),
         logs,
+        observers: args.observers,
         net: here
             .as_ref()
             .map(crate::hosts::per_host::HostRun::gateway_net),
@@ -422,25 +440,9 @@ fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> 
     Ok(write_atomic(path, |w| w.write_all(text.as_bytes()))?)
 }
 
-/// `run.json`: the run's iceoryx2 namespace, so that tools and tests can check that
-/// nothing of it remains.
-fn write_run_file(
-    dir: &Path,
-    ns: &RunNamespace,
-    here: Option<&crate::hosts::per_host::HostRun>,
-) -> anyhow::Result<()> {
-    let mut info = serde_json::json!({
-        "run_id": ns.id(),
-        "shm_prefix": Path::new(formation_runtime::transport::SHM_DIR).join(ns.prefix()),
-        "iceoryx2_root": ns.root(),
-        "launcher_pid": std::process::id(),
-    });
-    if let Some(h) = here {
-        info["host"] = serde_json::json!(h.host);
-        info["network_run"] = serde_json::json!(h.net_run);
-        info["clocks"] = serde_json::to_value(&h.control.clocks)?;
-    }
-    write_json(&dir.join("run.json"), &info)
+/// `run.json` (see [`RunFile`]).
+fn write_run_file(dir: &Path, file: &RunFile) -> anyhow::Result<()> {
+    write_json(&dir.join("run.json"), file)
 }
 
 /// `launch.json`: the launcher's own timings (start-up: first spawn to every agent
@@ -476,7 +478,16 @@ fn cleanup(ns: &RunNamespace, claim: OwnerLock) -> anyhow::Result<()> {
     let nodes = ns
         .remove_dead_nodes()
         .context("cleaning dead agents' resources");
-    let wiped = ns.wipe().context("removing the run's shared memory");
+    let mut wiped = ns.wipe().context("removing the run's shared memory");
+    // A reader outside the run (an observer) may be creating its files just now:
+    // what appears meanwhile goes too.
+    for _ in 0..WIPE_RETRIES {
+        if wiped.is_err() || ns.leftovers().is_empty() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+        wiped = ns.wipe().context("removing the run's shared memory");
+    }
     ns.release(claim);
     nodes?;
     wiped?;
@@ -484,3 +495,6 @@ fn cleanup(ns: &RunNamespace, claim: OwnerLock) -> anyhow::Result<()> {
     anyhow::ensure!(left.is_empty(), "files of run {} remain: {left:?}", ns.id());
     Ok(())
 }
+
+/// Wipes again after the first while files of the run remain.
+const WIPE_RETRIES: usize = 3;

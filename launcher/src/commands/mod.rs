@@ -6,4 +6,5 @@ pub mod clean;
 pub mod export;
 pub mod generate;
 pub mod launch;
+pub mod observe;
 pub mod simulate;

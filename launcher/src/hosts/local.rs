@@ -48,6 +48,7 @@ pub fn run(args: &LaunchArgs, s: &Scenario) -> anyhow::Result<Exit> {
             .arg(&host_dir)
             .args(["--mode", args.mode.mode().name()])
             .args(["--speed", &args.speed.to_string()])
+            .args(["--observers", &args.observers.to_string()])
             .args(["--join-timeout", &args.join_timeout.to_string()])
             .args(["--with-parent", &std::process::id().to_string()]);
         // Each host reaches the hosts before it; gossip does the rest.

@@ -12,6 +12,7 @@ pub mod interrupt;
 mod policy;
 pub mod progress;
 pub mod records;
+pub mod run_file;
 pub mod spawn;
 mod supervisor;
 

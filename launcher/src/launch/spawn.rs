@@ -33,6 +33,8 @@ pub struct RunSpec {
     pub speed: f64,
     pub out: PathBuf,
     pub logs: PathBuf,
+    /// Observer slots per agent (`launch --observers`).
+    pub observers: usize,
     /// A multi-host run: what the host's gateway is told of the network.
     pub net: Option<formation_agents::NetConfig>,
 }
@@ -110,6 +112,7 @@ pub fn spawn(
         .arg("--out")
         .arg(&run.out)
         .args(["--speed", &run.speed.to_string()])
+        .args(["--observers", &run.observers.to_string()])
         .args(["--launcher-pid", &std::process::id().to_string()])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
