@@ -3,6 +3,7 @@
 
 #![allow(dead_code)]
 
+pub mod observe;
 pub mod raw_json;
 
 use std::path::{Path, PathBuf};
