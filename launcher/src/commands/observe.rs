@@ -9,7 +9,7 @@ use anyhow::Context;
 use clap::Args;
 use formation_runtime::record::HEADER;
 use formation_runtime::transport::{
-    Attachment, ObserverSubscriber, RunNamespace, StateMsg, iceoryx2,
+    Attachment, ObserverSubscriber, RunNamespace, StateMsg, TransportError, iceoryx2,
 };
 use std::io::Write;
 use std::path::PathBuf;
@@ -95,9 +95,16 @@ pub fn run(args: &ObserveArgs) -> anyhow::Result<Exit> {
     while ns.root().is_dir() && limit.is_none_or(|l| began.elapsed() < l) {
         for (id, port) in wanted.iter().zip(&mut ports) {
             if port.is_none() {
-                // An agent creates its observer service when it starts.
-                let Ok(opened) = ObserverSubscriber::open(&node, id) else {
-                    continue;
+                let opened = match ObserverSubscriber::open(&node, id) {
+                    Ok(opened) => opened,
+                    // An agent creates its observer service when it starts.
+                    Err(TransportError::OpenService { .. }) => continue,
+                    Err(e) => {
+                        return Err(anyhow::Error::new(e).context(format!(
+                            "attaching to {id} (every one of the run's {} observer slots taken?)",
+                            att.observers
+                        )));
+                    }
                 };
                 eprintln!("observe: attached to {id}");
                 *port = Some(opened);
