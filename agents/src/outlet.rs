@@ -61,6 +61,7 @@ impl<S: Service> Outlet<S> {
             self.journal.append(chunk)?;
             self.publisher.publish(chunk)?;
         }
+        self.report_observer_fault();
         Ok(())
     }
 
@@ -71,7 +72,19 @@ impl<S: Service> Outlet<S> {
             self.journal.append(chunk)?;
             self.publisher.forward(chunk)?;
         }
+        self.report_observer_fault();
         Ok(())
+    }
+
+    /// The observers' path never stops the run; when it breaks, the agent's log says
+    /// why (once) and the run goes on without it.
+    fn report_observer_fault(&self) {
+        if let Some(e) = self.publisher.take_observer_fault() {
+            eprintln!(
+                "{}: observers switched off: {e}",
+                self.publisher.service_name()
+            );
+        }
     }
 
     /// Journals `batch` without publishing it (it must continue the journal).

@@ -62,7 +62,7 @@ impl RunNamespace {
         }
         let prefix = format!("fm{run_id}_");
         let root = base_dir().join(run_id);
-        let root_str = format!("{}/", root.display());
+        let root_str = root_path_text(&root);
 
         // Config::default(), never Config::global_config(): nothing is read from
         // ./config/iceoryx2.toml, ~/.config or /etc.
@@ -122,6 +122,12 @@ impl RunNamespace {
         &self.root
     }
 
+    /// The root path exactly as this run's iceoryx2 config holds it: `base_dir()/<id>/`
+    /// (iceoryx2 appends names to it, so the trailing `/` matters).
+    pub fn root_path(&self) -> String {
+        root_path_text(&self.root)
+    }
+
     /// The iceoryx2 configuration of this run (defaults + prefix + root path).
     pub fn config(&self) -> &Config {
         &self.config
@@ -137,6 +143,23 @@ impl RunNamespace {
     /// thread-safe `ipc_threadsafe::Service`, which shares `ipc`'s shared memory).
     pub fn create_node_of<S: Service>(&self, name: &str) -> Result<Node<S>, TransportError> {
         self.ensure_root()?;
+        self.node::<S>(name)
+    }
+
+    /// A node of this run for a reader outside it (an observer): as
+    /// [`RunNamespace::create_node`], but it never creates the run's folders, so that a
+    /// reader of a run that has ended (or not begun) leaves nothing behind.
+    pub fn attach_node(&self, name: &str) -> Result<Node<ipc::Service>, TransportError> {
+        if !self.root.is_dir() {
+            return Err(TransportError::NoRun {
+                run: self.id.clone(),
+                root: self.root.clone(),
+            });
+        }
+        self.node::<ipc::Service>(name)
+    }
+
+    fn node<S: Service>(&self, name: &str) -> Result<Node<S>, TransportError> {
         let node_name = NodeName::new(name).map_err(|e| TransportError::InvalidName {
             name: name.to_string(),
             reason: format!("not a node name: {e:?}"),
@@ -252,6 +275,10 @@ impl RunNamespace {
     pub fn leftovers(&self) -> Vec<PathBuf> {
         cleanup::leftovers(&self.prefix, &self.root)
     }
+}
+
+fn root_path_text(root: &StdPath) -> String {
+    format!("{}/", root.display())
 }
 
 fn base36(mut v: u64, width: usize) -> String {

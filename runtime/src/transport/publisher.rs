@@ -1,5 +1,8 @@
-//! The publishing side of one agent's state: one sample per batch, then one notification.
+//! The publishing side of one agent's state: one sample per batch, then one
+//! notification, then the same states offered to the observers.
 
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use iceoryx2::port::BackpressureAction;
@@ -8,6 +11,7 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::update_connections::UpdateConnections as _;
 use iceoryx2::prelude::*;
 
+use super::observer::ObserverOutlet;
 use super::services::{self, EventService, StateService, event_ids};
 use super::{Delivery, ServiceLimits, StateMsg, StateSubscriber, TransportError, monotonic_ns};
 
@@ -17,12 +21,20 @@ use super::{Delivery, ServiceLimits, StateMsg, StateSubscriber, TransportError, 
 /// that made it (every agent), `ipc_threadsafe::Service` for one shared with other
 /// threads (a gateway publishing from the network's receive callbacks). Both use the
 /// same shared memory, so either end can be of either type.
+///
+/// Each sample is also offered to the observers on `observe/<agent>` (when the
+/// limits give observer slots). The observers' path never fails a publish: if it
+/// cannot be created or a sample cannot be offered, it is switched off for this
+/// publisher and the reason is kept for [`StatePublisher::take_observer_fault`].
 #[derive(Debug)]
 pub struct StatePublisher<S: Service = ipc::Service> {
     name: String,
     ev_name: String,
     max_batch: usize,
     // Ports before their services: fields drop in declaration order.
+    observers: Option<ObserverOutlet<S>>,
+    observers_off: AtomicBool,
+    observer_fault: Mutex<Option<TransportError>>,
     publisher: Publisher<S, [StateMsg], ()>,
     notifier: Notifier<S>,
     service: StateService<S>,
@@ -83,10 +95,20 @@ impl<S: Service> StatePublisher<S> {
                 service: ev_name.clone(),
                 detail: format!("{e:?}"),
             })?;
+        let (observers, observer_fault) = match limits.observers {
+            0 => (None, None),
+            _ => match ObserverOutlet::create(node, agent, limits) {
+                Ok(outlet) => (Some(outlet), None),
+                Err(e) => (None, Some(e)),
+            },
+        };
         Ok(StatePublisher {
             name,
             ev_name,
             max_batch: limits.max_batch,
+            observers_off: AtomicBool::new(observers.is_none()),
+            observers,
+            observer_fault: Mutex::new(observer_fault),
             publisher,
             notifier,
             service,
@@ -124,14 +146,15 @@ impl<S: Service> StatePublisher<S> {
                     detail: format!("{e:?}"),
                 })?;
         let sent_ns = monotonic_ns();
-        let sample = sample.write_from_fn(|i| StateMsg {
+        let stamped = |i: usize| StateMsg {
             sent_ns: if keep_stamps {
                 batch[i].sent_ns
             } else {
                 sent_ns
             },
             ..batch[i]
-        });
+        };
+        let sample = sample.write_from_fn(stamped);
         let delivered = sample.send().map_err(|e| TransportError::Send {
             service: self.name.clone(),
             detail: format!("{e:?}"),
@@ -140,6 +163,7 @@ impl<S: Service> StatePublisher<S> {
             service: self.ev_name.clone(),
             detail: format!("{e:?}"),
         })?;
+        self.offer_observers(batch.len(), stamped);
         Ok(delivered)
     }
 
@@ -168,6 +192,27 @@ impl<S: Service> StatePublisher<S> {
             })?;
         drop(sample.write_from_fn(|_| StateMsg::default()));
         Ok(())
+    }
+
+    /// The same states to the observers, unless their path is off.
+    fn offer_observers(&self, len: usize, stamped: impl FnMut(usize) -> StateMsg) {
+        if self.observers_off.load(Ordering::Relaxed) {
+            return;
+        }
+        let Some(outlet) = &self.observers else {
+            return;
+        };
+        if let Err(e) = outlet.offer(len, stamped) {
+            self.observers_off.store(true, Ordering::Relaxed);
+            if let Ok(mut fault) = self.observer_fault.lock() {
+                *fault = Some(e);
+            }
+        }
+    }
+
+    /// Why the observers' path was switched off, once (then `None`; it stays off).
+    pub fn take_observer_fault(&self) -> Option<TransportError> {
+        self.observer_fault.lock().ok().and_then(|mut f| f.take())
     }
 
     /// Subscriber ports currently connected to the service (any process). Samples published
