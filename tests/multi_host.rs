@@ -407,9 +407,16 @@ fn a_host_with_another_scenario_exits_2_and_a_missing_host_is_named() {
     let (cb, eb) = finish(bravo);
     assert_eq!(cb, 2, "{eb}");
     assert!(eb.contains("runs another scenario"), "{eb}");
+    // Alpha either saw bravo's token (with the other hash) before bravo left, and
+    // refuses the run as bravo did, or never did, and bravo did not join in time.
     let (ca, ea) = finish(alpha);
-    assert_eq!(ca, 3, "{ea}");
-    assert!(ea.contains("hosts bravo did not join"), "{ea}");
+    match ca {
+        2 => assert!(ea.contains("host bravo runs another scenario"), "{ea}"),
+        _ => {
+            assert_eq!(ca, 3, "{ea}");
+            assert!(ea.contains("hosts bravo did not join"), "{ea}");
+        }
+    }
     assert!(
         !dir.path("bravo").exists(),
         "the refused host wrote outputs"
