@@ -15,7 +15,7 @@ use closed_loop::{Run, Vehicle, run};
 use formation_runtime::control::{Controller, Discretization, Law, LawKind, Timing};
 use formation_runtime::lie::{Se2, Se3, Twist, Twist3};
 use formation_runtime::record::Trajectory;
-use formation_runtime::scenario::load;
+use formation_runtime::scenario::{AnyScenario, load_any};
 use formation_runtime::sim::simulate;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_3, FRAC_PI_6};
 
@@ -559,7 +559,11 @@ fn the_generic_loop_on_se2_is_the_simulator() {
     let mut checked = 0;
     for entry in std::fs::read_dir(folder).unwrap() {
         let path = entry.unwrap().path();
-        let s = load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let s = match load_any(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())) {
+            AnyScenario::Se2(s) => s,
+            // The simulator compared against runs SE(2) scenarios only so far.
+            AnyScenario::Se3(_) => continue,
+        };
         let vehicles: Vec<Vehicle<Se2>> = s
             .vehicles
             .iter()

@@ -1,7 +1,9 @@
 //! The run plan (the validated scenario the launcher hands its agents) reads back
 //! to exactly the scenario it was written from.
 
-use formation_runtime::scenario::{Shape, generate, load, load_plan, parse, plan_text, write_plan};
+use formation_runtime::scenario::{
+    AnyScenario, Shape, generate, load_any, load_plan, parse, plan_text, write_plan,
+};
 use std::path::Path;
 
 fn scenarios() -> Vec<formation_runtime::scenario::Scenario> {
@@ -10,7 +12,11 @@ fn scenarios() -> Vec<formation_runtime::scenario::Scenario> {
         .expect("scenarios/")
         .map(|e| e.expect("entry").path())
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .map(|p| load(&p).unwrap_or_else(|e| panic!("{e}")))
+        .filter_map(|p| match load_any(&p).unwrap_or_else(|e| panic!("{e}")) {
+            AnyScenario::Se2(s) => Some(s),
+            // Plans are written by `launch`, which runs SE(2) scenarios only so far.
+            AnyScenario::Se3(_) => None,
+        })
         .collect();
     for shape in [Shape::Binary, Shape::Random] {
         let text = generate(shape, 64, 7);

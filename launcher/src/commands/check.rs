@@ -2,9 +2,10 @@
 
 use crate::exit::Exit;
 use clap::Args;
+use formation_runtime::lie::LieGroup;
 use formation_runtime::record::memory::{Estimate, Holder, human};
-use formation_runtime::scenario;
-use std::path::PathBuf;
+use formation_runtime::scenario::{self, AnyScenario, Scenario};
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
 pub struct CheckArgs {
@@ -13,19 +14,15 @@ pub struct CheckArgs {
 }
 
 pub fn run(args: &CheckArgs) -> anyhow::Result<Exit> {
-    let s = scenario::load(&args.scenario)?;
-    println!(
-        "{}: ok: {} vehicles, depth {}, {} law ({}), tf = {} ({} steps), t_end = {} ({} steps)",
-        args.scenario.display(),
-        s.vehicles.len(),
-        s.depth(),
-        s.law.kind.name(),
-        s.law.discretization.name(),
-        s.tf,
-        s.steps_to_tf,
-        s.t_end,
-        s.steps_total
-    );
+    let s = match scenario::load_any(&args.scenario)? {
+        AnyScenario::Se2(s) => s,
+        AnyScenario::Se3(s) => {
+            summary(&args.scenario, "SE3, ", &s);
+            println!("  SE(3): simulate and launch do not run SE(3) scenarios yet");
+            return Ok(Exit::Passed);
+        }
+    };
+    summary(&args.scenario, "", &s);
     // What `simulate` and `launch` will compare with this machine's limits.
     let simulate = Estimate::of(&s, Holder::Simulate);
     let monitor = Estimate::of(&s, Holder::Monitor { realtime: false });
@@ -45,4 +42,21 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<Exit> {
         println!("  {}", s.describe_placement());
     }
     Ok(Exit::Passed)
+}
+
+/// The first line: what the file asks for (`group` is `"SE3, "` or empty for SE(2),
+/// whose line is as it always was).
+fn summary<G: LieGroup>(path: &Path, group: &str, s: &Scenario<G>) {
+    println!(
+        "{}: ok: {group}{} vehicles, depth {}, {} law ({}), tf = {} ({} steps), t_end = {} ({} steps)",
+        path.display(),
+        s.vehicles.len(),
+        s.depth(),
+        s.law.kind.name(),
+        s.law.discretization.name(),
+        s.tf,
+        s.steps_to_tf,
+        s.t_end,
+        s.steps_total
+    );
 }

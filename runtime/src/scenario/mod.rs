@@ -1,7 +1,9 @@
-//! Scenario files: the TOML model, its validation and the formation tree.
+//! Scenario files: the TOML model, its validation and the formation tree, on SE(2) or
+//! SE(3) (the file's `group`).
 
 mod error;
 pub mod generate;
+mod group;
 mod hosts;
 mod location;
 mod model;
@@ -16,10 +18,11 @@ mod validate;
 pub use crate::control::{Discretization, Law, LawKind};
 pub use error::{Diagnostic, ScenarioError};
 pub use generate::{Shape, UnknownShape, generate};
+pub use group::QUATERNION_TOLERANCE;
 pub use hosts::{GATEWAY_PREFIX, HostNameError, MAX_HOST_LEN, check_host_name};
 pub use location::Position;
-pub use model::{Model, Parent, Reference, Scenario, Vehicle};
-pub use parse::{load, parse, read_text};
+pub use model::{AnyScenario, Model, Parent, Reference, Scenario, Vehicle};
+pub use parse::{load, load_any, parse, parse_any, read_text};
 pub use placement::{Agent, DEFAULT_HOST, Edge, Placement};
 pub use plan::{PlanError, load_plan, plan_text, write_plan};
 pub use read::MAX_SCENARIO_BYTES;

@@ -1,9 +1,14 @@
 //! The validated scenario: what every layer above `scenario` works from.
+//!
+//! The model is generic over the group of the file's `group` key, `Scenario<G>`, with
+//! SE(2) as the default type so that `Scenario` keeps naming the planar model every
+//! SE(2)-only layer (simulator, record, transport, agents) works with.
 
 use super::placement::Placement;
 use super::supervision::{Fault, Supervision};
 use crate::control::{Controller, Law, Timing};
-use crate::lie::{Se2, Twist};
+use crate::lie::{LieGroup, Se2, Se3};
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// Holonomic (eq. 5) or unicycle (eq. 6, no lateral velocity once in formation).
@@ -23,10 +28,14 @@ impl Model {
 }
 
 /// The root of the tree: a trajectory with a constant body twist (eq. 7).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Reference {
-    pub pose: Se2,
-    pub twist: Twist,
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "G: Serialize, G::Tangent: Serialize",
+    deserialize = "G: Deserialize<'de>, G::Tangent: Deserialize<'de>"
+))]
+pub struct Reference<G: LieGroup = Se2> {
+    pub pose: G,
+    pub twist: G::Tangent,
 }
 
 /// A vehicle's parent in the directed tree (eq. 25).
@@ -37,22 +46,28 @@ pub enum Parent {
     Vehicle(usize),
 }
 
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Vehicle {
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound(serialize = "G: Serialize", deserialize = "G: Deserialize<'de>"))]
+pub struct Vehicle<G: LieGroup = Se2> {
     pub id: String,
     pub parent: Parent,
-    pub pose: Se2,
+    pub pose: G,
     /// e*: the desired configuration relative to the parent, heading resolved.
-    pub desired: Se2,
-    /// Whether the desired heading came from the non-holonomic condition (eq. 30/31).
+    pub desired: G,
+    /// Whether the desired heading came from the non-holonomic condition (eq. 30/31;
+    /// SE(2) only, always false on SE(3)).
     pub nonholonomic_heading: bool,
     pub model: Model,
     /// Number of edges to the reference (children of the reference have depth 1).
     pub depth: usize,
 }
 
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Scenario {
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "G: Serialize, G::Tangent: Serialize",
+    deserialize = "G: Deserialize<'de>, G::Tangent: Deserialize<'de>"
+))]
+pub struct Scenario<G: LieGroup = Se2> {
     pub name: String,
     /// The file it was read from (for messages and reports).
     pub source: PathBuf,
@@ -65,9 +80,9 @@ pub struct Scenario {
     /// (t_end - t0) / dt, a whole number.
     pub steps_total: u64,
     pub law: Law,
-    pub reference: Reference,
+    pub reference: Reference<G>,
     /// In file order.
-    pub vehicles: Vec<Vehicle>,
+    pub vehicles: Vec<Vehicle<G>>,
     /// Vehicle indices with every parent before its children.
     pub order: Vec<usize>,
     pub tolerance: f64,
@@ -78,7 +93,7 @@ pub struct Scenario {
     pub placement: Placement,
 }
 
-impl Scenario {
+impl<G: LieGroup> Scenario<G> {
     /// Time of step `i`: `t0 + i dt` (computed, never accumulated).
     pub fn time(&self, step: u64) -> f64 {
         self.t0 + step as f64 * self.dt
@@ -107,7 +122,7 @@ impl Scenario {
     }
 }
 
-impl Scenario {
+impl<G: LieGroup> Scenario<G> {
     /// The run's discrete clock.
     pub fn timing(&self) -> Timing {
         Timing {
@@ -119,7 +134,7 @@ impl Scenario {
     }
 
     /// The initial pose of a vehicle's parent.
-    pub fn initial_pose(&self, parent: Parent) -> Se2 {
+    pub fn initial_pose(&self, parent: Parent) -> G {
         match parent {
             Parent::Reference => self.reference.pose,
             Parent::Vehicle(j) => self.vehicles[j].pose,
@@ -127,9 +142,26 @@ impl Scenario {
     }
 
     /// Vehicle `k`'s law, with e(t0) from the initial poses.
-    pub fn controller(&self, k: usize) -> Controller {
+    pub fn controller(&self, k: usize) -> Controller<G> {
         let v = &self.vehicles[k];
         let initial = self.initial_pose(v.parent).between(&v.pose);
         Controller::new(self.law, self.timing(), v.desired, initial)
+    }
+}
+
+/// A validated scenario on the group its file names (`group = "SE2" | "SE3"`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnyScenario {
+    Se2(Scenario<Se2>),
+    Se3(Scenario<Se3>),
+}
+
+impl AnyScenario {
+    /// The value of the file's `group` key: `"SE2"` or `"SE3"`.
+    pub fn group(&self) -> &'static str {
+        match self {
+            AnyScenario::Se2(_) => "SE2",
+            AnyScenario::Se3(_) => "SE3",
+        }
     }
 }

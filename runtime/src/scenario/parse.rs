@@ -2,14 +2,14 @@
 
 use super::error::{Diagnostic, Diagnostics, ScenarioError};
 use super::location::Position;
-use super::model::Scenario;
-use super::raw::RawScenario;
+use super::model::{AnyScenario, Scenario};
+use super::raw::{RawGroup, RawScenario};
 use super::read::read_bounded;
 use super::validate::validate;
 use std::ops::Range;
 use std::path::Path;
 
-/// Reads and validates the scenario file at `path`.
+/// Reads and validates the SE(2) scenario file at `path` (see [`parse`]).
 ///
 /// An unreadable file, one that is not a regular file, one larger than
 /// [`MAX_SCENARIO_BYTES`](super::MAX_SCENARIO_BYTES), or one that is not UTF-8 is an
@@ -17,6 +17,13 @@ use std::path::Path;
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     let text = read_text(path)?;
     parse(&text, path)
+}
+
+/// Reads and validates the scenario file at `path` on the group it names (see
+/// [`parse_any`]).
+pub fn load_any(path: &Path) -> Result<AnyScenario, ScenarioError> {
+    let text = read_text(path)?;
+    parse_any(&text, path)
 }
 
 /// The text of the scenario file at `path`, read as [`load`] reads it (bounded,
@@ -44,23 +51,56 @@ pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
     }
 }
 
-/// Parses and validates scenario text; `source` names the file in messages and in
-/// [`Scenario::source`].
+/// Parses and validates SE(2) scenario text; `source` names the file in messages and
+/// in [`Scenario::source`].
+///
+/// A valid `group = "SE3"` file is an error at its `group` key: the simulator, the
+/// record and the processes run SE(2) scenarios only so far (use [`parse_any`] to
+/// validate either group).
 pub fn parse(text: &str, source: &Path) -> Result<Scenario, ScenarioError> {
-    match toml::from_str::<RawScenario>(text) {
-        Ok(raw) => validate(raw, text, source),
-        Err(e) => {
+    let raw = parse_raw(text, source)?;
+    let group = raw.group.as_ref().map(|g| g.span());
+    match validate_any(raw, text, source)? {
+        AnyScenario::Se2(s) => Ok(s),
+        AnyScenario::Se3(_) => {
             let mut d = Diagnostics::new(text);
-            let span = e.span();
-            let message = explain(text, span.clone(), e.message());
-            match span {
-                // An empty span at the start is the document itself (a missing top-level key).
-                Some(span) if span != (0..0) => d.at(span, message),
-                _ => d.general(message),
+            let message = "group = \"SE3\": SE(3) runs are not yet supported by simulate and launch (formation check validates the file)";
+            match group {
+                Some(span) => d.at(span, message),
+                None => d.general(message),
             }
             Err(d.into_error(source))
         }
     }
+}
+
+/// Parses and validates scenario text on the group its `group` key names (SE(2) when
+/// it has none).
+pub fn parse_any(text: &str, source: &Path) -> Result<AnyScenario, ScenarioError> {
+    let raw = parse_raw(text, source)?;
+    validate_any(raw, text, source)
+}
+
+fn validate_any(raw: RawScenario, text: &str, source: &Path) -> Result<AnyScenario, ScenarioError> {
+    match raw.group.as_ref().map(|g| *g.get_ref()) {
+        None | Some(RawGroup::Se2) => validate(raw, text, source).map(AnyScenario::Se2),
+        Some(RawGroup::Se3) => validate(raw, text, source).map(AnyScenario::Se3),
+    }
+}
+
+/// The file's TOML in the raw model: syntax, type and unknown-key errors.
+fn parse_raw(text: &str, source: &Path) -> Result<RawScenario, ScenarioError> {
+    toml::from_str::<RawScenario>(text).map_err(|e| {
+        let mut d = Diagnostics::new(text);
+        let span = e.span();
+        let message = explain(text, span.clone(), e.message());
+        match span {
+            // An empty span at the start is the document itself (a missing top-level key).
+            Some(span) if span != (0..0) => d.at(span, message),
+            _ => d.general(message),
+        }
+        d.into_error(source)
+    })
 }
 
 /// toml's message, in this file format's words and with the key it concerns.

@@ -6,6 +6,7 @@
 //! ignores it, and only a launcher decides from it which processes run where.
 
 use super::model::{Parent, Scenario};
+use crate::lie::LieGroup;
 use std::fmt::Write as _;
 
 /// The host of a reference that names none (and so of every agent that names none).
@@ -131,7 +132,7 @@ impl Placement {
     }
 }
 
-impl Scenario {
+impl<G: LieGroup> Scenario<G> {
     /// The reference, every vehicle in file order, and the monitor.
     pub fn agents(&self) -> impl Iterator<Item = Agent> + '_ {
         std::iter::once(Agent::Reference)

@@ -3,6 +3,10 @@
 //! Every table denies unknown keys. Numbers are read as `f64` (TOML integers are
 //! accepted and converted); whether they are finite, positive and consistent is
 //! checked later, in `validate`, so that every such problem is reported at once.
+//!
+//! Poses, twists and e* accept the keys of both groups, every one optional: which
+//! keys a table needs, and which belong to the other group, depends on the file's
+//! `group`, and `keys` says so with the position of the key.
 
 use serde::Deserialize;
 use serde::de::{self, Deserializer, Visitor};
@@ -12,6 +16,8 @@ use toml::Spanned;
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawScenario {
+    /// Defaults to SE(2).
+    pub group: Option<Spanned<RawGroup>>,
     pub name: Spanned<String>,
     pub t0: Spanned<f64>,
     pub tf: Spanned<f64>,
@@ -96,20 +102,44 @@ pub(crate) struct RawReference {
     pub host: Option<Spanned<String>>,
 }
 
+/// The top-level `group`: the Lie group the vehicles' poses live in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+pub(crate) enum RawGroup {
+    #[serde(rename = "SE2")]
+    Se2,
+    #[serde(rename = "SE3")]
+    Se3,
+}
+
+/// A pose: `{ x, y, theta }` on SE(2); `{ x, y, z, roll, pitch, yaw }` or
+/// `{ x, y, z, qw, qx, qy, qz }` on SE(3).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawPose {
-    pub x: Spanned<f64>,
-    pub y: Spanned<f64>,
-    pub theta: Spanned<f64>,
+    pub x: Option<Spanned<f64>>,
+    pub y: Option<Spanned<f64>>,
+    pub z: Option<Spanned<f64>>,
+    pub theta: Option<Spanned<f64>>,
+    pub roll: Option<Spanned<f64>>,
+    pub pitch: Option<Spanned<f64>>,
+    pub yaw: Option<Spanned<f64>>,
+    pub qw: Option<Spanned<f64>>,
+    pub qx: Option<Spanned<f64>>,
+    pub qy: Option<Spanned<f64>>,
+    pub qz: Option<Spanned<f64>>,
 }
 
+/// A body twist: `{ vx, vy, omega }` on SE(2), `{ vx, vy, vz, wx, wy, wz }` on SE(3).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawTwist {
-    pub vx: Spanned<f64>,
-    pub vy: Spanned<f64>,
-    pub omega: Spanned<f64>,
+    pub vx: Option<Spanned<f64>>,
+    pub vy: Option<Spanned<f64>>,
+    pub omega: Option<Spanned<f64>>,
+    pub vz: Option<Spanned<f64>>,
+    pub wx: Option<Spanned<f64>>,
+    pub wy: Option<Spanned<f64>>,
+    pub wz: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -125,13 +155,21 @@ pub(crate) struct RawVehicle {
     pub host: Option<Spanned<String>>,
 }
 
-/// e*: like a pose, but the heading may be left to the non-holonomic condition.
+/// e*: like a pose, but the SE(2) heading may be left to the non-holonomic condition.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawDesired {
-    pub x: Spanned<f64>,
-    pub y: Spanned<f64>,
-    pub theta: Spanned<RawHeading>,
+    pub x: Option<Spanned<f64>>,
+    pub y: Option<Spanned<f64>>,
+    pub z: Option<Spanned<f64>>,
+    pub theta: Option<Spanned<RawHeading>>,
+    pub roll: Option<Spanned<f64>>,
+    pub pitch: Option<Spanned<f64>>,
+    pub yaw: Option<Spanned<f64>>,
+    pub qw: Option<Spanned<f64>>,
+    pub qx: Option<Spanned<f64>>,
+    pub qy: Option<Spanned<f64>>,
+    pub qz: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]

@@ -5,15 +5,12 @@
 //! known), so that one pass over a file reports all its semantic problems.
 
 use super::error::{Diagnostics, ScenarioError};
+use super::group::{Desired, FileGroup};
 use super::hosts::{GATEWAY_PREFIX, check_hosts};
 use super::model::{Model, Parent, Reference, Scenario, Vehicle};
-use super::raw::{
-    RawDiscretization, RawHeading, RawLawKind, RawModel, RawPose, RawScenario, RawTwist, RawVehicle,
-};
+use super::raw::{RawDiscretization, RawLawKind, RawModel, RawScenario, RawVehicle};
 use super::supervision::{MONITOR, check_faults, check_supervision};
-use crate::control::nonholonomic;
 use crate::control::{Discretization, Law, LawKind};
-use crate::lie::{Se2, Twist};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 use std::path::Path;
@@ -36,22 +33,21 @@ pub const REFERENCE: &str = "reference";
 
 /// Relative tolerance on `(tf - t0) / dt` being a whole number.
 const STEP_TOLERANCE: f64 = 1e-9;
-/// Largest |Phi| (eq. 30) accepted for a unicycle.
-const LATERAL_TOLERANCE: f64 = 1e-9;
 
-/// Validates `raw` (parsed from `text`, read from `source`) into a [`Scenario`].
-pub(crate) fn validate(
+/// Validates `raw` (parsed from `text`, read from `source`) into a [`Scenario`] on
+/// the group `G` (the file's `group`, which the caller has read).
+pub(crate) fn validate<G: FileGroup>(
     raw: RawScenario,
     text: &str,
     source: &Path,
-) -> Result<Scenario, ScenarioError> {
+) -> Result<Scenario<G>, ScenarioError> {
     let mut d = Diagnostics::new(text);
 
     let name = check_name(&mut d, &raw.name);
     let clock = check_clock(&mut d, &raw);
     let horizon = clock.map(|c| c.tf - c.t0);
     let law = check_law(&mut d, &raw, horizon);
-    let reference = check_reference(&mut d, &raw);
+    let reference = check_reference::<G>(&mut d, &raw);
     let tolerance = check_tolerance(&mut d, &raw);
     let vehicles = check_vehicles(&mut d, &raw.vehicles, reference.map(|r| r.twist));
     let ids: std::collections::HashSet<&str> = raw
@@ -124,7 +120,7 @@ pub(crate) fn validate(
 }
 
 /// The value of a number key if it is finite; otherwise a diagnostic.
-fn finite(d: &mut Diagnostics, key: &str, value: &Spanned<f64>) -> Option<f64> {
+pub(super) fn finite(d: &mut Diagnostics, key: &str, value: &Spanned<f64>) -> Option<f64> {
     let v = *value.get_ref();
     if v.is_finite() {
         Some(v)
@@ -334,24 +330,10 @@ fn check_law(d: &mut Diagnostics, raw: &RawScenario, horizon: Option<f64>) -> Op
     })
 }
 
-fn check_pose(d: &mut Diagnostics, prefix: &str, key: &str, pose: &RawPose) -> Option<Se2> {
-    let x = finite(d, &format!("{prefix}{key}.x"), &pose.x);
-    let y = finite(d, &format!("{prefix}{key}.y"), &pose.y);
-    let theta = finite(d, &format!("{prefix}{key}.theta"), &pose.theta);
-    Some(Se2::new(x?, y?, theta?))
-}
-
-fn check_twist(d: &mut Diagnostics, key: &str, twist: &RawTwist) -> Option<Twist> {
-    let vx = finite(d, &format!("{key}.vx"), &twist.vx);
-    let vy = finite(d, &format!("{key}.vy"), &twist.vy);
-    let omega = finite(d, &format!("{key}.omega"), &twist.omega);
-    Some(Twist::new(vx?, vy?, omega?))
-}
-
-fn check_reference(d: &mut Diagnostics, raw: &RawScenario) -> Option<Reference> {
+fn check_reference<G: FileGroup>(d: &mut Diagnostics, raw: &RawScenario) -> Option<Reference<G>> {
     let r = raw.reference.get_ref();
-    let pose = check_pose(d, "", "reference.pose", r.pose.get_ref());
-    let twist = check_twist(d, "reference.twist", r.twist.get_ref());
+    let pose = G::pose(d, "reference.pose", &r.pose);
+    let twist = G::twist(d, "reference.twist", &r.twist);
     Some(Reference {
         pose: pose?,
         twist: twist?,
@@ -369,28 +351,22 @@ fn check_tolerance(d: &mut Diagnostics, raw: &RawScenario) -> Option<f64> {
     }
 }
 
-/// A desired heading as asked for, before resolution.
-#[derive(Debug, Clone, Copy)]
-enum Heading {
-    Radians(f64),
-    Nonholonomic,
-}
-
 /// What the per-vehicle checks learn, before the tree is known.
-struct Checked {
+struct Checked<G> {
     label: String,
     parent: Option<Parent>,
-    pose: Option<Se2>,
-    desired_xy: Option<(f64, f64)>,
-    heading: Option<Heading>,
+    pose: Option<G>,
+    desired: Option<Desired<G>>,
     model: Model,
 }
 
-fn check_vehicles(
+type Tree<G> = (Vec<Vehicle<G>>, Vec<usize>);
+
+fn check_vehicles<G: FileGroup>(
     d: &mut Diagnostics,
     raw: &[Spanned<RawVehicle>],
-    reference_twist: Option<Twist>,
-) -> Option<(Vec<Vehicle>, Vec<usize>)> {
+    reference_twist: Option<G::Tangent>,
+) -> Option<Tree<G>> {
     if raw.is_empty() {
         d.general("no vehicles: a scenario needs at least one [[vehicles]] table");
         return None;
@@ -421,7 +397,7 @@ fn check_vehicles(
         }
     }
 
-    let checked: Vec<Checked> = raw
+    let checked: Vec<Checked<G>> = raw
         .iter()
         .enumerate()
         .map(|(k, v)| check_vehicle(d, k, v.get_ref(), &first))
@@ -432,8 +408,8 @@ fn check_vehicles(
     // Resolve headings parents first, carrying each vehicle's steady-state twist
     // (Theorem 3: a child's parent moves with Ad_{e*^-1} of its own parent's twist).
     let n = raw.len();
-    let mut desired: Vec<Option<Se2>> = vec![None; n];
-    let mut steady: Vec<Option<Twist>> = vec![None; n];
+    let mut desired: Vec<Option<G>> = vec![None; n];
+    let mut steady: Vec<Option<G::Tangent>> = vec![None; n];
     let mut nonholonomic_heading = vec![false; n];
     for &k in &order {
         let c = &checked[k];
@@ -442,22 +418,22 @@ fn check_vehicles(
             Some(Parent::Vehicle(j)) => steady[j],
             None => None,
         };
-        let Some((x, y)) = c.desired_xy else { continue };
-        let e = match c.heading {
-            Some(Heading::Radians(theta)) => Some(Se2::new(x, y, theta)),
-            Some(Heading::Nonholonomic) => {
+        let Some(spec) = c.desired else { continue };
+        let e = match spec {
+            Desired::Fixed(e) => Some(e),
+            Desired::Nonholonomic { x, y } => {
                 nonholonomic_heading[k] = true;
-                parent_steady.map(|s| Se2::new(x, y, nonholonomic::heading(s, x, y)))
+                parent_steady.map(|s| G::nonholonomic(x, y, s))
             }
-            None => None,
         };
         let (Some(e), Some(s)) = (e, parent_steady) else {
             desired[k] = e;
             continue;
         };
         let raw_desired = raw[k].get_ref().desired.get_ref();
-        let own = nonholonomic::steady_twist(s, &e);
-        if !e.is_finite() || !own.is_finite() {
+        // The adjoint-orbit control Ad_{e*^-1} xi_p (proof of Theorem 3).
+        let own = e.adjoint_inv(s);
+        if !e.is_finite() || !G::tangent_is_finite(own) {
             d.at(
                 raw[k].get_ref().desired.span(),
                 format!(
@@ -468,22 +444,7 @@ fn check_vehicles(
             continue;
         }
         if c.model == Model::Unicycle {
-            let phi = nonholonomic::lateral_velocity(s, &e);
-            if phi.abs() > LATERAL_TOLERANCE {
-                let fix = nonholonomic::heading(s, x, y);
-                let written = match c.heading {
-                    Some(Heading::Radians(t)) => format!("{t:?}"),
-                    _ => format!("{NONHOLONOMIC:?}"),
-                };
-                d.at(
-                    raw_desired.theta.span(),
-                    format!(
-                        "{}: model = \"unicycle\" but desired.theta = {written} gives lateral velocity Phi = {phi:.6e} in formation (eq. 30 needs 0); \
-                         use desired.theta = \"nonholonomic\" (resolves to {fix:?})",
-                        c.label,
-                    ),
-                );
-            }
+            G::check_unicycle(d, &c.label, raw_desired, &e, s);
         }
         desired[k] = Some(e);
         steady[k] = Some(own);
@@ -492,7 +453,7 @@ fn check_vehicles(
     if !ids_ok || !d.is_empty() {
         return None;
     }
-    let vehicles: Option<Vec<Vehicle>> = raw
+    let vehicles: Option<Vec<Vehicle<G>>> = raw
         .iter()
         .zip(checked)
         .enumerate()
@@ -554,12 +515,12 @@ fn check_id(d: &mut Diagnostics, k: usize, id: &Spanned<String>) -> bool {
     }
 }
 
-fn check_vehicle(
+fn check_vehicle<G: FileGroup>(
     d: &mut Diagnostics,
     k: usize,
     v: &RawVehicle,
     first: &HashMap<&str, usize>,
-) -> Checked {
+) -> Checked<G> {
     let id = v.id.get_ref();
     let label = if id.is_empty() {
         format!("vehicle #{}", k + 1)
@@ -593,44 +554,30 @@ fn check_vehicle(
         }
     };
 
-    let pose = check_pose(d, &prefix, "pose", v.pose.get_ref());
-    let raw_desired = v.desired.get_ref();
-    let x = finite(d, &format!("{prefix}desired.x"), &raw_desired.x);
-    let y = finite(d, &format!("{prefix}desired.y"), &raw_desired.y);
-    let heading = match raw_desired.theta.get_ref() {
-        RawHeading::Radians(t) if t.is_finite() => Some(Heading::Radians(*t)),
-        RawHeading::Radians(t) => {
-            d.at(
-                raw_desired.theta.span(),
-                format!("{prefix}desired.theta = {t:?} is not a finite number"),
-            );
-            None
-        }
-        RawHeading::Word(w) if w == NONHOLONOMIC => Some(Heading::Nonholonomic),
-        RawHeading::Word(w) => {
-            d.at(
-                raw_desired.theta.span(),
-                format!(
-                    "{prefix}desired.theta = {w:?} is not a heading: use a number (radians) or \"{NONHOLONOMIC}\""
-                ),
-            );
-            None
-        }
-    };
-    let model = match v.model.as_ref().map(|m| *m.get_ref()) {
-        None | Some(RawModel::Holonomic) => Model::Holonomic,
-        Some(RawModel::Unicycle) => Model::Unicycle,
-    };
-    let desired_xy = match (x, y) {
-        (Some(x), Some(y)) => Some((x, y)),
-        _ => None,
+    let pose = G::pose(d, &format!("{prefix}pose"), &v.pose);
+    let desired = G::desired(d, &format!("{prefix}desired"), &v.desired);
+    let model = match v.model.as_ref() {
+        None => Model::Holonomic,
+        Some(m) => match m.get_ref() {
+            RawModel::Holonomic => Model::Holonomic,
+            RawModel::Unicycle if G::PLANAR => Model::Unicycle,
+            RawModel::Unicycle => {
+                d.at(
+                    m.span(),
+                    format!(
+                        "{label}: model = \"unicycle\" is planar (eq. 6, Theorem 3) and not available with group = \"{}\"; use model = \"holonomic\"",
+                        G::NAME
+                    ),
+                );
+                Model::Holonomic
+            }
+        },
     };
     Checked {
         label,
         parent,
         pose,
-        desired_xy,
-        heading,
+        desired,
         model,
     }
 }
@@ -639,10 +586,10 @@ fn check_vehicle(
 /// step the earliest vehicle whose parent is placed), and each vehicle's depth.
 /// Vehicles that cannot be reached from the reference are left out; parent cycles
 /// among them get a diagnostic naming their vehicles.
-fn tree_order(
+fn tree_order<G>(
     d: &mut Diagnostics,
     raw: &[Spanned<RawVehicle>],
-    checked: &[Checked],
+    checked: &[Checked<G>],
 ) -> (Vec<usize>, Vec<Option<usize>>) {
     let n = checked.len();
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
