@@ -86,6 +86,40 @@ fn service_name(name: &str) -> Result<ServiceName, TransportError> {
     })
 }
 
+/// What differs between the two publish-subscribe services of an agent.
+struct Room {
+    subscribers: usize,
+    nodes: usize,
+    borrowed: usize,
+    safe_overflow: bool,
+}
+
+/// Opens (or creates) the publish-subscribe service `name` of the run's states.
+fn open_states<S: Service>(
+    node: &Node<S>,
+    name: String,
+    limits: &ServiceLimits,
+    room: Room,
+) -> Result<(String, StateService<S>), TransportError> {
+    limits.validate()?;
+    let service = node
+        .service_builder(&service_name(&name)?)
+        .publish_subscribe::<[StateMsg]>()
+        .max_publishers(limits.max_publishers)
+        .max_subscribers(room.subscribers)
+        .max_nodes(room.nodes)
+        .subscriber_max_buffer_size(limits.buffer)
+        .subscriber_max_borrowed_samples(room.borrowed)
+        .history_size(0)
+        .enable_safe_overflow(room.safe_overflow)
+        .open_or_create()
+        .map_err(|e| TransportError::OpenService {
+            service: name.clone(),
+            detail: format!("{e:?}"),
+        })?;
+    Ok((name, service))
+}
+
 /// Opens (or creates) `state/<agent>` with exactly the run's limits.
 pub(crate) fn open_state<S: Service>(
     node: &Node<S>,
@@ -93,24 +127,13 @@ pub(crate) fn open_state<S: Service>(
     limits: &ServiceLimits,
 ) -> Result<(String, StateService<S>), TransportError> {
     check_agent(agent)?;
-    limits.validate()?;
-    let name = state_service_name(agent);
-    let service = node
-        .service_builder(&service_name(&name)?)
-        .publish_subscribe::<[StateMsg]>()
-        .max_publishers(limits.max_publishers)
-        .max_subscribers(limits.max_subscribers)
-        .max_nodes(limits.max_nodes)
-        .subscriber_max_buffer_size(limits.buffer)
-        .subscriber_max_borrowed_samples(1)
-        .history_size(0)
-        .enable_safe_overflow(limits.delivery == Delivery::Latest)
-        .open_or_create()
-        .map_err(|e| TransportError::OpenService {
-            service: name.clone(),
-            detail: format!("{e:?}"),
-        })?;
-    Ok((name, service))
+    let room = Room {
+        subscribers: limits.max_subscribers,
+        nodes: limits.max_nodes,
+        borrowed: 1,
+        safe_overflow: limits.delivery == Delivery::Latest,
+    };
+    open_states(node, state_service_name(agent), limits, room)
 }
 
 /// Opens (or creates) `observe/<agent>` with room for `limits.observers` subscribers:
@@ -122,24 +145,13 @@ pub(crate) fn open_observer<S: Service>(
     limits: &ServiceLimits,
 ) -> Result<(String, ObserverService<S>), TransportError> {
     check_agent(agent)?;
-    limits.validate()?;
-    let name = observer_service_name(agent);
-    let service = node
-        .service_builder(&service_name(&name)?)
-        .publish_subscribe::<[StateMsg]>()
-        .max_publishers(limits.max_publishers)
-        .max_subscribers(limits.observers)
-        .max_nodes(limits.max_publishers + limits.observers)
-        .subscriber_max_buffer_size(limits.buffer)
-        .subscriber_max_borrowed_samples(super::OBSERVER_BORROWS)
-        .history_size(0)
-        .enable_safe_overflow(true)
-        .open_or_create()
-        .map_err(|e| TransportError::OpenService {
-            service: name.clone(),
-            detail: format!("{e:?}"),
-        })?;
-    Ok((name, service))
+    let room = Room {
+        subscribers: limits.observers,
+        nodes: limits.max_publishers + limits.observers,
+        borrowed: super::OBSERVER_BORROWS,
+        safe_overflow: true,
+    };
+    open_states(node, observer_service_name(agent), limits, room)
 }
 
 /// Opens (or creates) `state/<agent>/ev`: one notifier per publisher, one listener per subscriber.
