@@ -38,6 +38,9 @@ fn child_entry() {
     if role == "stuck-subscriber" {
         return stuck_subscriber();
     }
+    if role == "half-creator" {
+        return half_creator();
+    }
     assert_eq!(role, "publish", "unknown role");
     let ns = RunNamespace::new(&env("FT_RUN")).expect("namespace");
     let agent = env("FT_AGENT");
@@ -83,6 +86,57 @@ fn stuck_subscriber() {
         .expect("connect")));
     println!("@@READY");
     std::thread::sleep(Duration::from_secs(120));
+}
+
+/// Child role: a process killed inside iceoryx2's service creation, at the point where it
+/// has made its service tag and the service's static config (mode 0600, not yet written).
+/// It leaves each service of `FT_HASHES` in that state and waits to be killed.
+fn half_creator() {
+    use iceoryx2::prelude::SemanticString;
+    use std::os::unix::fs::OpenOptionsExt;
+    let ns = RunNamespace::new(&env("FT_RUN")).expect("namespace");
+    let node = ns.create_node("creator").expect("node");
+    let global = &ns.config().global;
+    let prefix = String::from_utf8_lossy(global.prefix.as_bytes()).into_owned();
+    let node_dir = text_path(global.node_dir().as_bytes()).join(node.id().value().to_string());
+    let service_dir = text_path(global.service_dir().as_bytes());
+    std::fs::create_dir_all(&service_dir).expect("service folder");
+    for hash in env("FT_HASHES").split(',') {
+        std::fs::write(node_dir.join(format!("{prefix}{hash}.service_tag")), b"").expect("tag");
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .mode(0o600)
+            .open(service_dir.join(format!("{prefix}{hash}.service")))
+            .expect("static config being created");
+    }
+    println!("@@READY");
+    std::thread::sleep(Duration::from_secs(120));
+}
+
+fn text_path(bytes: &[u8]) -> std::path::PathBuf {
+    std::path::PathBuf::from(String::from_utf8_lossy(bytes).into_owned())
+}
+
+/// The hashes (file names without prefix and suffix) of the static configs in `ns`.
+fn service_hashes(ns: &RunNamespace) -> Vec<String> {
+    use iceoryx2::prelude::SemanticString;
+    let global = &ns.config().global;
+    let prefix = String::from_utf8_lossy(global.prefix.as_bytes()).into_owned();
+    let mut hashes: Vec<String> = std::fs::read_dir(text_path(global.service_dir().as_bytes()))
+        .expect("service folder")
+        .filter_map(Result::ok)
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            Some(
+                name.strip_prefix(&prefix)?
+                    .strip_suffix(".service")?
+                    .to_string(),
+            )
+        })
+        .collect();
+    hashes.sort();
+    hashes
 }
 
 fn spawn_publisher(
@@ -281,6 +335,59 @@ fn killed_publisher_is_cleaned_up_and_wiped() {
             rest.len(),
             ns.leftovers().len()
         );
+    }
+    finish(ns);
+}
+
+/// (c2) An agent killed inside service creation (after iceoryx2 made the static config,
+/// before it wrote it) leaves services that every later open reports as hanging in
+/// creation; the dead-node cleanup removes them, never while their creator lives, and the
+/// agent's services then work again.
+#[test]
+fn services_left_half_created_by_a_dead_process_are_removed() {
+    let lim = limits("lossless", 4, 3);
+    // The names of a0's services, from a namespace of their own (a hash depends on the
+    // service name alone).
+    let hashes = {
+        let scratch = WipeOnDrop(RunNamespace::fresh());
+        let node = scratch.0.create_node("probe").expect("node");
+        let _sub = StateSubscriber::open(&node, "a0", &lim).expect("subscriber");
+        service_hashes(&scratch.0)
+    };
+    assert!(!hashes.is_empty());
+    let guard = WipeOnDrop(RunNamespace::fresh());
+    let ns = &guard.0;
+    {
+        let mut creator = ChildGuard::spawn(
+            ENTRY,
+            "half-creator",
+            &[
+                ("FT_RUN", ns.id().to_string()),
+                ("FT_HASHES", hashes.join(",")),
+            ],
+        );
+        creator.expect_line("@@READY", Duration::from_secs(20));
+        assert_eq!(service_hashes(ns), hashes);
+        // While the creator lives its services are left alone.
+        assert_eq!(ns.remove_dead_nodes().expect("cleanup"), 0);
+        assert_eq!(service_hashes(ns), hashes);
+        creator.kill();
+        let node = ns.create_node("sub").expect("node");
+        match StateSubscriber::open(&node, "a0", &lim) {
+            Err(e) => assert!(
+                format!("{e}").contains("HangsInCreation"),
+                "expected the open to hang in creation, got: {e}"
+            ),
+            Ok(_) => panic!("a service left half-created opened"),
+        }
+        // One dead node and every half-created service.
+        assert_eq!(ns.remove_dead_nodes().expect("cleanup"), 1 + hashes.len());
+        let sub = StateSubscriber::open(&node, "a0", &lim).expect("subscriber after cleanup");
+        let mut child = spawn_publisher(ns, "a0", 30, 3, "lossless", 4, 0.0);
+        let got = collect(&sub, 30, Duration::ZERO, Duration::from_secs(20));
+        assert_stream(&got, 0, 0.0);
+        drop(sub);
+        child.wait_success(Duration::from_secs(20));
     }
     finish(ns);
 }

@@ -18,6 +18,7 @@ mod clock;
 mod error;
 mod fdlimit;
 mod global_segment;
+mod half_created;
 mod journal;
 mod keys;
 mod limits;

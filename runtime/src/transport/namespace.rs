@@ -8,7 +8,7 @@ use iceoryx2::config::Config;
 use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
 
-use super::{TransportError, cleanup, monotonic_ns};
+use super::{TransportError, cleanup, half_created, monotonic_ns};
 
 /// Parent of this user's runs' root paths: `/dev/shm/formation-<euid>` (mode 0700,
 /// owned by the user; see [`super::ensure_base_dir`]), so that one user's runs are
@@ -199,7 +199,8 @@ impl RunNamespace {
     }
 
     /// Runs iceoryx2's stale-resource cleanup on every dead node of this run (a process that
-    /// died without dropping its node). Returns how many nodes were cleaned up. Afterwards
+    /// died without dropping its node), then removes any service a dead process left
+    /// half-created. Returns how many nodes and services were cleaned up. Afterwards
     /// publishers and subscribers of living processes see the dead ports disconnected.
     pub fn remove_dead_nodes(&self) -> Result<usize, TransportError> {
         if !self.root.exists() {
@@ -221,6 +222,16 @@ impl RunNamespace {
             run: self.id.clone(),
             detail: format!("{e:?}"),
         })?;
+        // A creator killed inside service creation leaves a service no one can open or
+        // create again, which iceoryx2's cleanup above does not remove (see half_created).
+        let half = half_created::remove_half_created(&self.config, || self.ids_not_dead())?;
+        cleaned += half.removed.len();
+        if let (None, Some((path, reason))) = (&failure, half.failed.first()) {
+            failure = Some(format!(
+                "service {} left half-created by a dead process: {reason}",
+                path.display()
+            ));
+        }
         match failure {
             Some(detail) => Err(TransportError::RemoveDeadNodes {
                 run: self.id.clone(),
@@ -230,23 +241,41 @@ impl RunNamespace {
         }
     }
 
+    /// The ids of this run's nodes not known to be dead (alive, or of a state this process
+    /// cannot tell).
+    fn ids_not_dead(&self) -> Result<Vec<u128>, TransportError> {
+        let mut ids = Vec::new();
+        self.each_node(|state| match state {
+            NodeState::Alive(view) => ids.push(view.id().value()),
+            NodeState::Inaccessible(id) | NodeState::Undefined(id) => ids.push(id.value()),
+            NodeState::Dead(_) => {}
+        })?;
+        Ok(ids)
+    }
+
     /// Nodes of this run whose process is alive.
     pub fn live_nodes(&self) -> Result<usize, TransportError> {
         if !self.root.exists() {
             return Ok(0);
         }
         let mut alive = 0;
-        Node::<ipc::Service>::list(&self.config, |state| {
+        self.each_node(|state| {
             if matches!(state, NodeState::Alive(_)) {
                 alive += 1;
             }
+        })?;
+        Ok(alive)
+    }
+
+    fn each_node(&self, mut f: impl FnMut(NodeState<ipc::Service>)) -> Result<(), TransportError> {
+        Node::<ipc::Service>::list(&self.config, |state| {
+            f(state);
             CallbackProgression::Continue
         })
         .map_err(|e| TransportError::ListNodes {
             run: self.id.clone(),
             detail: format!("{e:?}"),
-        })?;
-        Ok(alive)
+        })
     }
 
     /// Removes every file of this run from `/dev/shm` (names starting with the prefix) and the
