@@ -3,7 +3,8 @@
 # per host, joined over loopback Zenoh.
 #
 # 1. `formation bench latency` (20,000 round trips per row), three runs: the
-#    formation-zenoh row beside zenoh-raw and the local rows of the same run
+#    formation-zenoh row beside zenoh-raw, gateway-floor and the local rows of the
+#    same run
 #    -> benches/results/latency-hosts-{1,2,3}.txt and .json
 # 2. `formation bench throughput --agents 64 --hosts 2 --repeat 5`: the binary tree of
 #    64 split over two hosts against its single-host launch, five pairs
@@ -15,7 +16,9 @@
 #       tree-hosts-{binary,chain,star}-32-10s.txt and .json (10 s)
 # The load average before and after each goes to benches/results/hosts-load.txt (the
 # machine is shared). The thread-by-thread breakdown is benches/gateway_threads.sh.
+# `benches/hosts.sh latency` runs step 1 only.
 set -eu
+part=${1:-all}
 cd "$(dirname "$0")/.."
 bin=target/release/formation
 out=benches/results
@@ -27,6 +30,11 @@ for i in 1 2 3; do
     note "before latency-hosts-$i"
     "$bin" bench latency --json "$out/latency-hosts-$i.json" > "$out/latency-hosts-$i.txt"
 done
+if [ "$part" = latency ]; then
+    note "after"
+    cat "$load"
+    exit 0
+fi
 note "before throughput-hosts-64"
 "$bin" bench throughput --agents 64 --hosts 2 --repeat 5 \
     --json "$out/throughput-hosts-64.json" > "$out/throughput-hosts-64.txt"

@@ -35,6 +35,7 @@ fn quick_bench_writes_every_row() {
         ("uds", "blocking"),
         ("zenoh-raw", "blocking"),
         ("formation-zenoh", "event"),
+        ("gateway-floor", "event"),
     ];
     assert_eq!(rows.len(), expected.len());
     for (transport, wait) in expected {
@@ -64,6 +65,10 @@ fn quick_bench_writes_every_row() {
         (
             "formation-zenoh",
             &["ping", "gateway-h0", "gateway-h1", "pong"][..],
+        ),
+        (
+            "gateway-floor",
+            &["ping", "relay-h0", "relay-h1", "pong"][..],
         ),
     ] {
         let row = rows.iter().find(|r| r["transport"] == transport).unwrap();
@@ -97,6 +102,15 @@ fn quick_bench_writes_every_row() {
     assert_eq!(
         field("bound_p50_ns"),
         field("zenoh_raw_p50_ns") + 2 * field("event_hop_p50_ns")
+    );
+    let floor = rows
+        .iter()
+        .find(|r| r["transport"] == "gateway-floor")
+        .unwrap();
+    assert_eq!(cross["gateway_floor_p50_ns"], floor["p50_ns"]);
+    assert!(
+        stdout.contains("formation-zenoh: gateway-floor"),
+        "{stdout}"
     );
     assert_eq!(
         cross["met"].as_bool(),

@@ -15,6 +15,9 @@ mod outbound;
 pub mod plan;
 pub mod session;
 
+/// The iceoryx2 service type of the mirror publishers (used from Zenoh's callbacks).
+pub use live::MirrorService;
+
 use crate::AgentError;
 use crate::config::AgentConfig;
 use crate::config::Mode;
@@ -26,7 +29,7 @@ use crate::topology::{initial_state, limits_of, subscribers_on};
 use formation_runtime::scenario::Scenario;
 use formation_runtime::transport::{RunKeys, RunNamespace, StatePublisher, content_hash, run_tag};
 use inbound::{Arrival, Inbound, Stream};
-use live::{Live, MirrorService, SharedLive};
+use live::{Live, SharedLive};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};

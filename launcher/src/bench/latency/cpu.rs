@@ -46,20 +46,26 @@ struct PeerReading {
     round_trips: u64,
 }
 
-fn peer_file(ns: &RunNamespace) -> PathBuf {
-    ns.root().join("peer-cpu.json")
+fn peer_file(ns: &RunNamespace, process: &str) -> PathBuf {
+    ns.root().join(format!("{process}-cpu.json"))
 }
 
-/// The peer's side: its loop's usage and how many messages it echoed.
-pub fn write_peer(ns: &RunNamespace, usage: Usage, round_trips: u64) -> anyhow::Result<()> {
-    let path = peer_file(ns);
+/// The peer's side: its loop's usage and how many messages it echoed (or relayed), left
+/// under the name `process` (several peers may share a namespace).
+pub fn write_peer(
+    ns: &RunNamespace,
+    process: &str,
+    usage: Usage,
+    round_trips: u64,
+) -> anyhow::Result<()> {
+    let path = peer_file(ns, process);
     let text = serde_json::to_string(&PeerReading { usage, round_trips })?;
     std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))
 }
 
 /// The pinging side, once the peer has exited.
 pub fn read_peer(ns: &RunNamespace, process: &str) -> anyhow::Result<ProcessCpu> {
-    let path = peer_file(ns);
+    let path = peer_file(ns, process);
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let r: PeerReading = serde_json::from_str(&text)

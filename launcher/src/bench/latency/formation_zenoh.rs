@@ -69,11 +69,11 @@ host = "h1"
 host = "h0"
 "#;
 
-const SETUP_TIMEOUT: Duration = Duration::from_secs(30);
+pub(super) const SETUP_TIMEOUT: Duration = Duration::from_secs(30);
 /// How long a probe waits for its echo before the next one is sent.
 const PROBE_WAIT: Duration = Duration::from_millis(50);
 
-fn parsed() -> anyhow::Result<Scenario> {
+pub(super) fn parsed() -> anyhow::Result<Scenario> {
     scenario::parse(SCENARIO, Path::new("bench-latency-two-hosts.toml"))
         .context("the two-host scenario of the latency bench does not validate")
 }
@@ -89,13 +89,20 @@ pub fn ping(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<Measur
         );
     }
     let s = parsed()?;
-    // h1's namespace; h0's is the row's own.
+    with_far_host(|far| ping_across(ns, far, &s, wait, plan))
+}
+
+/// Runs `body` with h1's namespace (h0's is the row's own), claimed and owner-only as
+/// a launch's, cleaned up and wiped afterwards in every case.
+pub(super) fn with_far_host(
+    body: impl FnOnce(&RunNamespace) -> anyhow::Result<Measured>,
+) -> anyhow::Result<Measured> {
     let far = RunNamespace::fresh();
     let claim = far.claim()?;
     let result = far
         .secure_shared_memory()
         .map_err(anyhow::Error::from)
-        .and_then(|()| ping_across(ns, &far, &s, wait, plan));
+        .and_then(|()| body(&far));
     let cleanup = far
         .remove_dead_nodes()
         .and_then(|_| far.wipe())
@@ -170,7 +177,10 @@ fn ping_across(
     let gateway_pids: Vec<u32> = gateways.iter().map(|g| g.child.id()).collect();
     let waiter = Waiter::new()?;
     let before = Usage::now();
-    let measured = measure(&tx, &rx, &waiter, wait, plan, &mut peer, &mut gateways);
+    let measured = measure(&tx, &rx, &waiter, wait, plan, &mut || {
+        peer.check_alive()?;
+        gateways.iter_mut().try_for_each(Gateway::check_alive)
+    });
     let ping_usage = Usage::now().since(&before);
     // Whatever happened, the gateways finish and exit (or are killed on drop).
     let mut finished = Ok(());
@@ -215,14 +225,14 @@ fn ping_across(
 /// Probes until an echo comes back, then the warm-up and the measured round trips,
 /// then the last message (`t = -1`). The one-way latencies, and the number of round
 /// trips of all kinds, and when the measured ones began and ended (CLOCK_MONOTONIC ns).
-fn measure(
+/// `check_alive` fails if a process of the path died.
+pub(super) fn measure(
     tx: &StatePublisher,
     rx: &StateSubscriber,
     waiter: &Waiter,
     wait: Wait,
     plan: &Plan,
-    peer: &mut Peer,
-    gateways: &mut [Gateway],
+    check_alive: &mut dyn FnMut() -> anyhow::Result<()>,
 ) -> anyhow::Result<(Vec<u64>, u64, (u64, u64))> {
     let mut step = 0u64;
     let began = Instant::now();
@@ -232,10 +242,7 @@ fn measure(
         if echo_within(rx, waiter, PROBE_WAIT)?.is_some() {
             break;
         }
-        peer.check_alive()?;
-        for g in gateways.iter_mut() {
-            g.check_alive()?;
-        }
+        check_alive()?;
         if began.elapsed() > SETUP_TIMEOUT {
             bail!("no echo through the gateways within {SETUP_TIMEOUT:?}");
         }
@@ -321,7 +328,7 @@ pub fn pong(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<()> {
         tx.publish(&[msg])?;
         echoed += 1;
         if msg.t < 0.0 {
-            return write_peer(ns, Usage::now().since(&before), echoed);
+            return write_peer(ns, "pong", Usage::now().since(&before), echoed);
         }
         msg = recv_for(&rx, &waiter, wait, plan, ROUND_TRIP_TIMEOUT)?;
     }
@@ -344,12 +351,12 @@ fn recv_for(
     }
 }
 
-fn endpoint(port: u16) -> String {
+pub(super) fn endpoint(port: u16) -> String {
     format!("tcp/127.0.0.1:{port}")
 }
 
 /// `n` distinct loopback ports nobody listens on right now.
-fn free_ports(n: usize) -> anyhow::Result<Vec<u16>> {
+pub(super) fn free_ports(n: usize) -> anyhow::Result<Vec<u16>> {
     let probes: Vec<std::net::TcpListener> = (0..n)
         .map(|_| std::net::TcpListener::bind("127.0.0.1:0"))
         .collect::<Result<_, _>>()

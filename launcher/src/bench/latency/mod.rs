@@ -8,6 +8,7 @@ pub mod cpu;
 mod floor;
 mod formation;
 mod formation_zenoh;
+mod gateway_floor;
 mod peer;
 mod raw_iceoryx2;
 mod stats;
@@ -61,6 +62,10 @@ pub struct PeerArgs {
     pub count: usize,
     #[arg(long, default_value_t = 20)]
     pub spin_us: u64,
+    /// gateway-floor: this peer is a host's relay (its specification is in the
+    /// namespace's root folder), not an end.
+    #[arg(long)]
+    pub relay: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -81,6 +86,10 @@ pub enum Transport {
     /// Across two hosts on this machine: iceoryx2, the real gateway agents and Zenoh.
     #[value(name = "formation-zenoh")]
     FormationZenoh,
+    /// formation-zenoh's path with each gateway a relay that only moves the bytes:
+    /// what the machine and the dependencies cost for that path.
+    #[value(name = "gateway-floor")]
+    GatewayFloor,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -104,6 +113,7 @@ impl Transport {
             Transport::ShmFloor => "shm-floor",
             Transport::ZenohRaw => "zenoh-raw",
             Transport::FormationZenoh => "formation-zenoh",
+            Transport::GatewayFloor => "gateway-floor",
         }
     }
 }
@@ -153,6 +163,8 @@ pub struct CrossHost {
     pub iceoryx2_raw_event_p50_ns: u64,
     /// zenoh_raw_p50_ns + 2 * event_hop_p50_ns.
     pub bound_p50_ns: u64,
+    /// `gateway-floor` p50: the same path through relays that only move the bytes.
+    pub gateway_floor_p50_ns: Option<u64>,
     pub met: bool,
     /// p50_ns - zenoh_raw_p50_ns.
     pub over_zenoh_raw_ns: i64,
@@ -179,6 +191,7 @@ impl CrossHost {
             event_hop_p50_ns: event,
             iceoryx2_raw_event_p50_ns: p50("iceoryx2-raw", "event").unwrap_or(0),
             bound_p50_ns: bound,
+            gateway_floor_p50_ns: p50("gateway-floor", "event"),
             met: p50_ns <= bound,
             over_zenoh_raw_ns: over,
             over_zenoh_raw_in_event_hops: over as f64 / event.max(1) as f64,
@@ -214,6 +227,7 @@ pub const ROWS: &[(Transport, Wait)] = &[
     (Transport::Uds, Wait::Blocking),
     (Transport::ZenohRaw, Wait::Blocking),
     (Transport::FormationZenoh, Wait::Event),
+    (Transport::GatewayFloor, Wait::Event),
 ];
 
 /// Parameters of one ping-pong, shared by both ends.
@@ -321,6 +335,7 @@ fn measure(transport: Transport, wait: Wait, plan: &Plan) -> anyhow::Result<Meas
         Transport::ShmFloor => floor::ping(&ns, wait, plan).map(Measured::from),
         Transport::ZenohRaw => zenoh_raw::ping(&ns, wait, plan),
         Transport::FormationZenoh => formation_zenoh::ping(&ns, wait, plan),
+        Transport::GatewayFloor => gateway_floor::ping(&ns, wait, plan),
     };
     // The peer is gone here (exited or killed by its guard): clean up after it.
     let cleanup = ns
@@ -347,6 +362,10 @@ pub fn run_peer(args: &PeerArgs) -> anyhow::Result<Exit> {
         Transport::ShmFloor => floor::pong(&ns, args.wait, &plan)?,
         Transport::ZenohRaw => zenoh_raw::pong(&ns, args.wait, &plan)?,
         Transport::FormationZenoh => formation_zenoh::pong(&ns, args.wait, &plan)?,
+        Transport::GatewayFloor if args.relay => gateway_floor::relay(&ns)?,
+        Transport::GatewayFloor => {
+            anyhow::bail!("the peers of gateway-floor are relays (--relay) and formation-zenoh's")
+        }
     }
     Ok(Exit::Passed)
 }

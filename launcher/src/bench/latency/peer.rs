@@ -22,6 +22,17 @@ impl Peer {
         wait: Wait,
         plan: &Plan,
     ) -> anyhow::Result<Peer> {
+        Peer::spawn_with(ns, transport, wait, plan, &[])
+    }
+
+    /// As [`Peer::spawn`], with more arguments for the peer.
+    pub fn spawn_with(
+        ns: &RunNamespace,
+        transport: Transport,
+        wait: Wait,
+        plan: &Plan,
+        extra: &[&str],
+    ) -> anyhow::Result<Peer> {
         let exe = std::env::current_exe().context("locating the formation executable")?;
         let child = Command::new(exe)
             .arg("bench-peer")
@@ -30,6 +41,7 @@ impl Peer {
             .args(["--run", ns.id()])
             .args(["--count", &plan.count().to_string()])
             .args(["--spin-us", &plan.spin.as_micros().to_string()])
+            .args(extra)
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .stderr(Stdio::inherit())

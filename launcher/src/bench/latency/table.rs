@@ -6,9 +6,9 @@ use super::Row;
 
 /// The raw row a row's p50 is compared with: the same wait strategy; a blocking
 /// socket read (a Unix socket, or Zenoh's TCP link) is compared with iceoryx2's event
-/// wait (both sleep in the kernel); the path across hosts with plain Zenoh.
+/// wait (both sleep in the kernel); the paths across hosts with plain Zenoh.
 fn raw_counterpart<'a>(rows: &'a [Row], row: &Row) -> Option<&'a Row> {
-    if row.transport == "formation-zenoh" {
+    if row.transport == "formation-zenoh" || row.transport == "gateway-floor" {
         return rows.iter().find(|r| r.transport == "zenoh-raw");
     }
     let wait = if row.wait == "blocking" {
@@ -57,7 +57,7 @@ pub fn render(rows: &[Row]) -> String {
     }
     let _ = writeln!(
         out,
-        "p50/raw: against iceoryx2-raw with the same wait (uds and zenoh-raw blocking against iceoryx2-raw event; formation-zenoh against zenoh-raw)"
+        "p50/raw: against iceoryx2-raw with the same wait (uds and zenoh-raw blocking against iceoryx2-raw event; formation-zenoh and gateway-floor against zenoh-raw)"
     );
     for r in rows.iter().filter(|r| r.cross_host.is_some()) {
         render_cross_host(&mut out, r);
@@ -86,6 +86,18 @@ fn render_cross_host(out: &mut String, r: &Row) {
             format!("missed by {} ns", c.p50_ns as i64 - c.bound_p50_ns as i64)
         }
     );
+    if let Some(floor) = c.gateway_floor_p50_ns {
+        let _ = writeln!(
+            out,
+            "{}: gateway-floor (the same path, relays that only move the bytes) p50 {} ns = zenoh-raw + {} ns; {} is {} ns over it ({:.2}x)",
+            r.transport,
+            floor,
+            floor as i64 - c.zenoh_raw_p50_ns as i64,
+            r.transport,
+            c.p50_ns as i64 - floor as i64,
+            c.p50_ns as f64 / floor.max(1) as f64
+        );
+    }
 }
 
 fn render_cpu(out: &mut String, r: &Row) {

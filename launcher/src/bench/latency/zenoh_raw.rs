@@ -197,7 +197,7 @@ pub fn pong(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<()> {
     rx.recv_timeout(ROUND_TRIP_TIMEOUT * plan.count().max(1) as u32)
         .context("the last ping never came")?;
     let usage = Usage::now().since(first.get().unwrap_or(&Usage::default()));
-    write_peer(ns, usage, echoed.load(Ordering::Relaxed))?;
+    write_peer(ns, "pong", usage, echoed.load(Ordering::Relaxed))?;
     let _ = session.close().wait();
     Ok(())
 }
