@@ -16,7 +16,7 @@
 #       tree-hosts-{binary,chain,star}-32-10s.txt and .json (10 s)
 # The load average before and after each goes to benches/results/hosts-load.txt (the
 # machine is shared). The thread-by-thread breakdown is benches/gateway_threads.sh.
-# `benches/hosts.sh latency` runs step 1 only.
+# `benches/hosts.sh latency` runs step 1 only (its load record: hosts-latency-load.txt).
 set -eu
 part=${1:-all}
 cd "$(dirname "$0")/.."
@@ -24,6 +24,8 @@ bin=target/release/formation
 out=benches/results
 mkdir -p "$out"
 load=$out/hosts-load.txt
+# step 1 alone keeps its own load record
+[ "$part" = latency ] && load=$out/hosts-latency-load.txt
 : > "$load"
 note() { echo "$1: $(cat /proc/loadavg)" >> "$load"; }
 for i in 1 2 3; do
