@@ -61,7 +61,7 @@ impl<S: Service> Outlet<S> {
             self.journal.append(chunk)?;
             self.publisher.publish(chunk)?;
         }
-        self.report_observer_fault();
+        report_observer_fault(&self.publisher);
         Ok(())
     }
 
@@ -72,23 +72,20 @@ impl<S: Service> Outlet<S> {
             self.journal.append(chunk)?;
             self.publisher.forward(chunk)?;
         }
-        self.report_observer_fault();
+        report_observer_fault(&self.publisher);
         Ok(())
-    }
-
-    /// The observers' path never stops the run; when it breaks, the agent's log says
-    /// why (once) and the run goes on without it.
-    fn report_observer_fault(&self) {
-        if let Some(e) = self.publisher.take_observer_fault() {
-            eprintln!(
-                "{}: observers switched off: {e}",
-                self.publisher.service_name()
-            );
-        }
     }
 
     /// Journals `batch` without publishing it (it must continue the journal).
     pub fn record(&mut self, batch: &[StateMsg]) -> Result<(), AgentError> {
         Ok(self.journal.append(batch)?)
+    }
+}
+
+/// The observers' path never stops the run; when it breaks, the agent's log says why
+/// (once) and the run goes on without it.
+pub(crate) fn report_observer_fault<S: Service>(publisher: &StatePublisher<S>) {
+    if let Some(e) = publisher.take_observer_fault() {
+        eprintln!("{}: observers switched off: {e}", publisher.service_name());
     }
 }

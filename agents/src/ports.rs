@@ -74,26 +74,41 @@ pub fn handshake(
     own: Option<(&StatePublisher, Parent)>,
     subscriptions: &[&StateSubscriber],
 ) -> Result<(), AgentError> {
-    let began = Instant::now();
-    // Poll gently: hundreds of agents start at once on few cores.
-    let mut nap = Duration::from_millis(1);
     // Counted once: it scans the tree (at 1024 agents, every poll of every agent
     // scanning it was a tenth of the start-up's CPU).
     let want = own.map_or(0, |(_, agent)| subscribers_of(scenario, agent));
-    loop {
+    poll_until("start-up handshake", || {
         let mut connected = 0;
         for sub in subscriptions {
             connected += usize::from(sub.connect()?);
         }
         let have = own.map_or(0, |(p, _)| p.subscribers());
-        if connected == subscriptions.len() && have >= want {
+        Ok((connected < subscriptions.len() || have < want).then(|| {
+            format!(
+                "{connected} of {} subscriptions connected, {have} of {want} subscribers",
+                subscriptions.len()
+            )
+        }))
+    })
+}
+
+/// Polls `pending` until it says nothing is missing (`None`), gently: hundreds of agents
+/// start at once on few cores (naps from 1 ms growing to 50 ms). After
+/// [`HANDSHAKE_TIMEOUT`] the agent has stalled: the error names `what` and what
+/// `pending` said was still missing.
+pub fn poll_until(
+    what: &str,
+    mut pending: impl FnMut() -> Result<Option<String>, AgentError>,
+) -> Result<(), AgentError> {
+    let began = Instant::now();
+    let mut nap = Duration::from_millis(1);
+    loop {
+        let Some(missing) = pending()? else {
             return Ok(());
-        }
+        };
         if began.elapsed() > HANDSHAKE_TIMEOUT {
             return Err(AgentError::Stalled(format!(
-                "start-up handshake not done after {HANDSHAKE_TIMEOUT:?}: {connected} of {} subscriptions \
-                 connected, {have} of {want} subscribers",
-                subscriptions.len()
+                "{what} not done after {HANDSHAKE_TIMEOUT:?}: {missing}"
             )));
         }
         std::thread::sleep(nap);

@@ -86,12 +86,6 @@ fn at(text: &str, needle: &str) -> String {
     format!("{SOURCE}:{line}:{column}")
 }
 
-/// The error is exactly one line: `place: message`.
-#[track_caller]
-fn assert_only(text: &str, place: &str, message: &str) {
-    assert_eq!(err(text), format!("{place}: {message}"));
-}
-
 #[test]
 fn the_base_file_is_valid_and_reads_every_form() {
     let s = se3(BASE);
@@ -120,16 +114,6 @@ fn without_a_group_and_with_se2_a_file_is_planar_and_the_same() {
         }
         other => panic!("not SE(2): {other:?}"),
     }
-}
-
-#[test]
-fn an_unknown_group_is_named() {
-    let text = edit(BASE, "group = \"SE3\"", "group = \"SO3\"");
-    assert_only(
-        &text,
-        &at(&text, "\"SO3\""),
-        "group: unknown variant `SO3`, expected `SE2` or `SE3`",
-    );
 }
 
 #[test]
@@ -185,133 +169,173 @@ fn the_two_pose_forms_give_the_same_rotation() {
 }
 
 #[test]
-fn a_quaternion_off_by_1e_6_is_rejected_naming_its_norm() {
-    let from = "qw = 1.0, qx = 0.0";
-    let text = edit(BASE, from, "qw = 1.000001, qx = 0.0");
-    assert_only(
-        &text,
-        &at(&text, "{ x = -1.0"),
-        "vehicle \"v1\": desired: the quaternion (qw, qx, qy, qz) has norm 1.000001; it must be 1 within 1e-9",
-    );
-    // Within the tolerance: accepted, and scaled to unit length.
-    let s = se3(&edit(BASE, from, "qw = 1.0000000005, qx = 0.0"));
+fn a_quaternion_within_1e_9_of_unit_norm_is_accepted_and_scaled() {
+    let s = se3(&edit(
+        BASE,
+        "qw = 1.0, qx = 0.0",
+        "qw = 1.0000000005, qx = 0.0",
+    ));
     assert_eq!(s.vehicles[0].desired.quaternion_norm(), 1.0);
 }
 
-#[test]
-fn mixing_the_two_forms_is_an_error() {
-    let text = edit(BASE, "yaw = 0.1 }", "yaw = 0.1, qw = 1.0 }");
-    assert_only(
-        &text,
-        &at(&text, "{ x = 1.0, y = 2.0, z = 3.0"),
-        "vehicle \"v1\": pose mixes roll/pitch/yaw with qw/qx/qy/qz: write the attitude in one form only",
-    );
+/// One error case: `base` with `from` replaced by `to` (appended when `from` is empty)
+/// fails with exactly `message`, at the (single) occurrence of `place` in the edited text.
+struct Case {
+    what: &'static str,
+    base: &'static str,
+    from: &'static str,
+    to: &'static str,
+    place: &'static str,
+    message: &'static str,
 }
 
-#[test]
-fn a_pose_without_attitude_or_with_half_of_one_is_an_error() {
-    let text = edit(BASE, ", roll = 0.3, pitch = -0.2, yaw = 0.1", "");
-    assert_only(
-        &text,
-        &at(&text, "{ x = 1.0, y = 2.0, z = 3.0 }"),
-        "vehicle \"v1\": pose has no attitude: with group = \"SE3\" write roll, pitch, yaw (radians) or qw, qx, qy, qz",
-    );
-    let text = edit(BASE, ", pitch = -0.2", "");
-    assert_only(
-        &text,
-        &at(&text, "{ x = 1.0, y = 2.0, z = 3.0"),
-        "vehicle \"v1\": missing key `pitch` in `pose`",
-    );
-    let text = edit(BASE, "z = 0.0, roll", "roll");
-    assert_only(
-        &text,
-        &at(&text, "{ x = 0.0, y = 0.0, roll"),
-        "missing key `z` in `reference.pose`",
-    );
-}
+const CASES: &[Case] = &[
+    Case {
+        what: "an unknown group",
+        base: BASE,
+        from: "group = \"SE3\"",
+        to: "group = \"SO3\"",
+        place: "\"SO3\"",
+        message: "group: unknown variant `SO3`, expected `SE2` or `SE3`",
+    },
+    Case {
+        what: "a quaternion off by 1e-6",
+        base: BASE,
+        from: "qw = 1.0, qx = 0.0",
+        to: "qw = 1.000001, qx = 0.0",
+        place: "{ x = -1.0",
+        message: "vehicle \"v1\": desired: the quaternion (qw, qx, qy, qz) has norm 1.000001; it must be 1 within 1e-9",
+    },
+    Case {
+        what: "both attitude forms in one pose",
+        base: BASE,
+        from: "yaw = 0.1 }",
+        to: "yaw = 0.1, qw = 1.0 }",
+        place: "{ x = 1.0, y = 2.0, z = 3.0",
+        message: "vehicle \"v1\": pose mixes roll/pitch/yaw with qw/qx/qy/qz: write the attitude in one form only",
+    },
+    Case {
+        what: "a pose without attitude",
+        base: BASE,
+        from: ", roll = 0.3, pitch = -0.2, yaw = 0.1",
+        to: "",
+        place: "{ x = 1.0, y = 2.0, z = 3.0 }",
+        message: "vehicle \"v1\": pose has no attitude: with group = \"SE3\" write roll, pitch, yaw (radians) or qw, qx, qy, qz",
+    },
+    Case {
+        what: "half an attitude",
+        base: BASE,
+        from: ", pitch = -0.2",
+        to: "",
+        place: "{ x = 1.0, y = 2.0, z = 3.0",
+        message: "vehicle \"v1\": missing key `pitch` in `pose`",
+    },
+    Case {
+        what: "a pose without z",
+        base: BASE,
+        from: "z = 0.0, roll",
+        to: "roll",
+        place: "{ x = 0.0, y = 0.0, roll",
+        message: "missing key `z` in `reference.pose`",
+    },
+    Case {
+        what: "a twist of five components",
+        base: BASE,
+        from: ", wy = 0.0",
+        to: "",
+        place: "{ vx = 1.0",
+        message: "missing key `wy` in `reference.twist`",
+    },
+    Case {
+        what: "theta on SE(3)",
+        base: BASE,
+        from: "yaw = 0.1 }",
+        to: "yaw = 0.1, theta = 0.5 }",
+        place: "0.5 }",
+        message: "vehicle \"v1\": unknown key `theta` in `pose` for this group: with group = \"SE3\" a pose is { x, y, z, roll, pitch, yaw } or { x, y, z, qw, qx, qy, qz }",
+    },
+    Case {
+        what: "omega on SE(3)",
+        base: BASE,
+        from: "wz = -0.15 }",
+        to: "wz = -0.15, omega = 2.0 }",
+        place: "2.0 }",
+        message: "unknown key `omega` in `reference.twist` for this group: with group = \"SE3\" a twist is { vx, vy, vz, wx, wy, wz }",
+    },
+    Case {
+        what: "z on SE(2)",
+        base: BASE2,
+        from: "theta = 0.5 }",
+        to: "theta = 0.5, z = 7.0 }",
+        place: "7.0 }",
+        message: "vehicle \"v1\": unknown key `z` in `pose` for this group: with group = \"SE2\" (the default) a pose is { x, y, theta }",
+    },
+    Case {
+        what: "qw in an SE(2) e*",
+        base: BASE2,
+        from: "theta = 0.0 }",
+        to: "theta = 0.0, qw = 4.0 }",
+        place: "4.0 }",
+        message: "vehicle \"v1\": unknown key `qw` in `desired` for this group: with group = \"SE2\" (the default) a pose is { x, y, theta }",
+    },
+    Case {
+        what: "wz on SE(2)",
+        base: BASE2,
+        from: "omega = -0.15 }",
+        to: "omega = -0.15, wz = 3.0 }",
+        place: "3.0 }",
+        message: "unknown key `wz` in `reference.twist` for this group: with group = \"SE2\" (the default) a twist is { vx, vy, omega }",
+    },
+    Case {
+        what: "the non-holonomic heading on SE(3)",
+        base: BASE,
+        from: "z = 0.5, qw = 1.0, qx = 0.0, qy = 0.0, qz = 0.0 }",
+        to: "z = 0.5, roll = 0.0, pitch = 0.0, yaw = 0.0, theta = \"nonholonomic\" }",
+        place: "\"nonholonomic\"",
+        message: "vehicle \"v1\": desired.theta = \"nonholonomic\": the non-holonomic heading (eq. 30, Theorem 3) is planar and not available with group = \"SE3\"; give e*'s attitude as roll, pitch, yaw or qw, qx, qy, qz",
+    },
+    Case {
+        what: "the unicycle on SE(3)",
+        base: BASE,
+        from: "",
+        to: "model = \"unicycle\"\n",
+        place: "\"unicycle\"",
+        message: "vehicle \"v1\": model = \"unicycle\" is planar (eq. 6, Theorem 3) and not available with group = \"SE3\"; use model = \"holonomic\"",
+    },
+    Case {
+        what: "a NaN in a twist",
+        base: BASE,
+        from: "vz = 0.2",
+        to: "vz = nan",
+        place: "nan",
+        message: "reference.twist.vz = NaN is not a finite number",
+    },
+    Case {
+        what: "an infinite angle",
+        base: BASE,
+        from: "roll = 0.3",
+        to: "roll = inf",
+        place: "inf",
+        message: "vehicle \"v1\": pose.roll = inf is not a finite number",
+    },
+];
 
 #[test]
-fn a_twist_needs_all_six_components() {
-    let text = edit(BASE, ", wy = 0.0", "");
-    assert_only(
-        &text,
-        &at(&text, "{ vx = 1.0"),
-        "missing key `wy` in `reference.twist`",
-    );
-}
-
-#[test]
-fn planar_keys_are_errors_on_se3() {
-    let text = edit(BASE, "yaw = 0.1 }", "yaw = 0.1, theta = 0.5 }");
-    assert_only(
-        &text,
-        &at(&text, "0.5 }"),
-        "vehicle \"v1\": unknown key `theta` in `pose` for this group: with group = \"SE3\" a pose is { x, y, z, roll, pitch, yaw } or { x, y, z, qw, qx, qy, qz }",
-    );
-    let text = edit(BASE, "wz = -0.15 }", "wz = -0.15, omega = 2.0 }");
-    assert_only(
-        &text,
-        &at(&text, "2.0 }"),
-        "unknown key `omega` in `reference.twist` for this group: with group = \"SE3\" a twist is { vx, vy, vz, wx, wy, wz }",
-    );
-}
-
-#[test]
-fn spatial_keys_are_errors_on_se2() {
-    let text = edit(BASE2, "theta = 0.5 }", "theta = 0.5, z = 7.0 }");
-    assert_only(
-        &text,
-        &at(&text, "7.0 }"),
-        "vehicle \"v1\": unknown key `z` in `pose` for this group: with group = \"SE2\" (the default) a pose is { x, y, theta }",
-    );
-    let text = edit(BASE2, "theta = 0.0 }", "theta = 0.0, qw = 4.0 }");
-    assert_only(
-        &text,
-        &at(&text, "4.0 }"),
-        "vehicle \"v1\": unknown key `qw` in `desired` for this group: with group = \"SE2\" (the default) a pose is { x, y, theta }",
-    );
-    let text = edit(BASE2, "omega = -0.15 }", "omega = -0.15, wz = 3.0 }");
-    assert_only(
-        &text,
-        &at(&text, "3.0 }"),
-        "unknown key `wz` in `reference.twist` for this group: with group = \"SE2\" (the default) a twist is { vx, vy, omega }",
-    );
-}
-
-#[test]
-fn the_nonholonomic_heading_and_the_unicycle_are_planar() {
-    let text = edit(
-        BASE,
-        "z = 0.5, qw = 1.0, qx = 0.0, qy = 0.0, qz = 0.0 }",
-        "z = 0.5, roll = 0.0, pitch = 0.0, yaw = 0.0, theta = \"nonholonomic\" }",
-    );
-    assert_only(
-        &text,
-        &at(&text, "\"nonholonomic\""),
-        "vehicle \"v1\": desired.theta = \"nonholonomic\": the non-holonomic heading (eq. 30, Theorem 3) is planar and not available with group = \"SE3\"; give e*'s attitude as roll, pitch, yaw or qw, qx, qy, qz",
-    );
-    let text = format!("{BASE}model = \"unicycle\"\n");
-    assert_only(
-        &text,
-        &at(&text, "\"unicycle\""),
-        "vehicle \"v1\": model = \"unicycle\" is planar (eq. 6, Theorem 3) and not available with group = \"SE3\"; use model = \"holonomic\"",
-    );
-}
-
-#[test]
-fn a_number_that_is_not_finite_is_named() {
-    let text = edit(BASE, "vz = 0.2", "vz = nan");
-    assert_only(
-        &text,
-        &at(&text, "nan"),
-        "reference.twist.vz = NaN is not a finite number",
-    );
-    let text = edit(BASE, "roll = 0.3", "roll = inf");
-    assert_only(
-        &text,
-        &at(&text, "inf"),
-        "vehicle \"v1\": pose.roll = inf is not a finite number",
-    );
+fn each_error_is_one_line_naming_its_place_and_problem() {
+    assert!(CASES.len() >= 16);
+    for case in CASES {
+        let text = if case.from.is_empty() {
+            format!("{}{}", case.base, case.to)
+        } else {
+            edit(case.base, case.from, case.to)
+        };
+        assert_eq!(
+            err(&text),
+            format!("{}: {}", at(&text, case.place), case.message),
+            "case: {}",
+            case.what
+        );
+    }
 }
 
 #[test]

@@ -44,11 +44,9 @@ pub struct Stream {
     pub complete: bool,
 }
 
-/// What the network's callbacks hand to the main loop.
-pub enum Arrival {
-    /// Deterministic: a batch of stream `.0`, as it came.
-    Batch(usize, Vec<u8>),
-}
+/// What the network's callbacks hand to the main loop (deterministic): a batch of
+/// stream `.0`, as it came.
+pub type Arrival = (usize, Vec<u8>);
 
 pub struct Inbound<'a> {
     pub streams: Vec<Stream>,
@@ -97,7 +95,7 @@ impl Inbound<'_> {
                 Mode::Realtime => JOURNAL_TICK,
             };
             match self.arrivals.recv_timeout(wait) {
-                Ok(Arrival::Batch(i, bytes)) => {
+                Ok((i, bytes)) => {
                     if self.cut.load(Ordering::Relaxed) {
                         continue;
                     }

@@ -89,13 +89,7 @@ impl Live {
                 return;
             }
         }
-        // The observers' path never stops the run; the log says once why it broke.
-        if let Some(e) = self.publisher.take_observer_fault() {
-            eprintln!(
-                "{}: observers switched off: {e}",
-                self.publisher.service_name()
-            );
-        }
+        crate::outlet::report_observer_fault(&self.publisher);
     }
 }
 

@@ -24,7 +24,7 @@ use crate::config::Mode;
 use crate::inbox::Inbox;
 use crate::launcher_link::LauncherLink;
 use crate::outlet::Outlet;
-use crate::ports::HANDSHAKE_TIMEOUT;
+use crate::ports::{HANDSHAKE_TIMEOUT, poll_until};
 use crate::topology::{initial_state, limits_of, subscribers_on};
 use formation_runtime::scenario::Scenario;
 use formation_runtime::transport::{RunKeys, RunNamespace, StatePublisher, content_hash, run_tag};
@@ -33,7 +33,7 @@ use live::{Live, SharedLive};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use zenoh::Wait as _;
 
 pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
@@ -164,8 +164,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
                 let tx = tx.clone();
                 builder
                     .callback(move |sample| {
-                        let _ =
-                            tx.send(Arrival::Batch(i, sample.payload().to_bytes().into_owned()));
+                        let _ = tx.send((i, sample.payload().to_bytes().into_owned()));
                     })
                     .wait()
             }
@@ -285,13 +284,11 @@ fn await_local_subscribers(
     agents: &[formation_runtime::scenario::Parent],
     publishers: &[StatePublisher<MirrorService>],
 ) -> Result<(), AgentError> {
-    let began = Instant::now();
-    let mut nap = Duration::from_millis(1);
     let wanted: Vec<usize> = agents
         .iter()
         .map(|&a| subscribers_on(scenario, a, host))
         .collect();
-    loop {
+    poll_until("gateway start-up", || {
         let waiting: Vec<&str> = agents
             .iter()
             .zip(publishers)
@@ -299,17 +296,7 @@ fn await_local_subscribers(
             .filter(|((_, p), want)| p.subscribers() < **want)
             .map(|((a, _), _)| scenario.parent_id(*a))
             .collect();
-        if waiting.is_empty() {
-            return Ok(());
-        }
-        if began.elapsed() > HANDSHAKE_TIMEOUT {
-            return Err(AgentError::Stalled(format!(
-                "gateway start-up not done after {HANDSHAKE_TIMEOUT:?}: no local subscribers yet \
-                 for {}",
-                waiting.join(", ")
-            )));
-        }
-        std::thread::sleep(nap);
-        nap = (nap * 3 / 2).min(Duration::from_millis(50));
-    }
+        Ok((!waiting.is_empty())
+            .then(|| format!("no local subscribers yet for {}", waiting.join(", "))))
+    })
 }

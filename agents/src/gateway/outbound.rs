@@ -5,7 +5,7 @@
 
 use crate::AgentError;
 use crate::config::{AgentConfig, Mode};
-use crate::ports::HANDSHAKE_TIMEOUT;
+use crate::ports::poll_until;
 use crate::topology::limits_of;
 use formation_runtime::scenario::{Parent, Scenario};
 use formation_runtime::transport::{
@@ -16,7 +16,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::Sender;
 use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use zenoh::Wait as _;
 use zenoh::qos::CongestionControl;
 
@@ -145,9 +145,7 @@ fn handshake(
     subs: &[StateSubscriber],
     pubs: &[zenoh::pubsub::Publisher<'static>],
 ) -> Result<(), AgentError> {
-    let began = Instant::now();
-    let mut nap = Duration::from_millis(1);
-    loop {
+    poll_until("gateway start-up", || {
         let mut connected = 0;
         for s in subs {
             connected += usize::from(s.connect()?);
@@ -156,18 +154,13 @@ fn handshake(
             .iter()
             .filter(|p| p.matching_status().wait().is_ok_and(|m| m.matching()))
             .count();
-        if connected == subs.len() && matched == pubs.len() {
-            return Ok(());
-        }
-        if began.elapsed() > HANDSHAKE_TIMEOUT {
-            return Err(AgentError::Stalled(format!(
-                "gateway start-up not done after {HANDSHAKE_TIMEOUT:?}: {connected} of {} local \
-                 streams connected, {matched} of {} network streams with a receiver",
+        Ok((connected < subs.len() || matched < pubs.len()).then(|| {
+            format!(
+                "{connected} of {} local streams connected, {matched} of {} network streams \
+                 with a receiver",
                 subs.len(),
                 pubs.len()
-            )));
-        }
-        std::thread::sleep(nap);
-        nap = (nap * 3 / 2).min(Duration::from_millis(50));
-    }
+            )
+        }))
+    })
 }
