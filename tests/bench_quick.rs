@@ -108,6 +108,14 @@ fn tree_quick_writes_its_json() {
     );
     positive(&v, "wakeups_per_process_tick");
     positive(&v, "floor_wakeups_per_process_tick");
+    positive(&v, "floor_worst_edge_p99_ns");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains(
+            "floor (one wake-up and one publish per process and tick, same tree): worst edge p99"
+        ),
+        "{stdout}"
+    );
     let roles = v["cpu_by_role"].as_object().expect("cpu_by_role");
     for role in ["reference", "vehicle", "monitor", "launcher"] {
         positive(&v["cpu_by_role"], role);

@@ -122,6 +122,11 @@ pub struct Tree {
     pub wakeups_per_process_tick: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub floor_wakeups_per_process_tick: Option<f64>,
+    /// The floor's worst tree edge p99 age (a vehicle's parent sample: receive minus
+    /// send time), from the same run: what one wake-up and one publish per process
+    /// and tick cost the ages on this tree.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub floor_worst_edge_p99_ns: Option<u64>,
     /// Role (reference, vehicle, monitor, launcher) -> CPU ns per process-tick of that role.
     pub cpu_by_role: BTreeMap<String, f64>,
     /// Role -> wake-ups per process-tick of that role.
@@ -169,7 +174,12 @@ pub fn measure(
     let run = launch::launch(exe, &label, &sized.text, Mode::Realtime { speed })?;
     let mut tree = of_run(shape, seed, seconds, speed, s, &run, agents + 2)?;
     launch::check_interrupt()?;
-    let floor_records = floor::measure(exe, &label, s, &sized.text, tree.period_ns)?;
+    let (floor_records, floor_ages) = floor::measure(exe, &label, s, &sized.text, tree.period_ns)?;
+    tree.floor_worst_edge_p99_ns = floor_ages
+        .iter()
+        .filter(|a| a.role == "vehicle")
+        .map(|a| a.p99_ns)
+        .max();
     let floor_cpu = cpu::summarise(&floor_records, agents + 2, tree.steps + 1)?;
     tree.floor_cpu_per_process_tick_ns = Some(floor_cpu.per_process_tick_ns);
     tree.cpu_ratio_to_floor = Some(tree.cpu.per_process_tick_ns / floor_cpu.per_process_tick_ns);
@@ -260,6 +270,7 @@ fn of_run(
         cpu_ratio_to_floor: None,
         wakeups_per_process_tick: cpu.wakeups_per_process_tick,
         floor_wakeups_per_process_tick: None,
+        floor_worst_edge_p99_ns: None,
         cpu_by_role: role_map(&cpu, |r| r.cpu_per_process_tick_ns),
         wakeups_by_role: role_map(&cpu, |r| r.wakeups_per_process_tick),
         cpu,

@@ -108,6 +108,14 @@ pub fn render(t: &Tree) -> String {
         us(t.worst_edge_p99_ns),
         of_period(t.worst_edge_p99_ns, t.period_ns)
     );
+    if let Some(floor) = t.floor_worst_edge_p99_ns {
+        let _ = writeln!(
+            out,
+            "floor (one wake-up and one publish per process and tick, same tree): worst edge p99 {} us = {} of the period",
+            us(floor),
+            of_period(floor, t.period_ns)
+        );
+    }
     render_cpu(&mut out, t);
     if let Some(h) = &t.across_hosts {
         render_hosts(&mut out, t, h);

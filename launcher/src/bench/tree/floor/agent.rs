@@ -8,7 +8,9 @@
 //! limits are those of a realtime launch of the same scenario (`state/<id>`, the
 //! realtime [`limits_of`]). Protocol with the bench on stdin/stdout: the process
 //! says `ready` once its ports are connected, then reads `start <ns>`; it writes its
-//! CPU record (`<out>/cpu/<id>.json`) at its exit, as the agents do.
+//! CPU record (`<out>/cpu/<id>.json`) at its exit, as the agents do, and, below the
+//! root, the ages of the parent samples it took (`<out>/ages/<id>.json`: receive
+//! minus send time, as a vehicle's input age).
 
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
@@ -26,6 +28,7 @@ use formation_runtime::transport::{
     monotonic_ns,
 };
 
+use crate::bench::latency::Percentiles;
 use crate::exit::Exit;
 
 /// How long the ports may take to connect.
@@ -125,6 +128,7 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
     let tick = |step: u64| start_ns + (step as f64 * period) as u64;
     let last = s.steps_total;
     let msg = |step: u64| StateMsg::new(step, s.time(step), s.reference.pose, s.reference.twist);
+    let mut ages = Vec::with_capacity(last as usize + 1);
     match &parent {
         None => {
             for step in 0..=last {
@@ -137,13 +141,18 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
             let mut next = 0;
             while next <= last {
                 let patience = tick(next) + (PATIENCE_PERIODS * period) as u64;
-                let mut newest = None;
+                let mut newest: Option<StateMsg> = None;
                 waiter.wait_until(&[sub], patience)?;
-                sub.drain(|m| newest = newest.max(Some(m.step)))?;
+                sub.drain(|m| {
+                    if newest.is_none_or(|n| m.step > n.step) {
+                        newest = Some(*m);
+                    }
+                })?;
                 match newest {
-                    Some(step) if step >= next => {
-                        publisher.publish(&[msg(step)])?;
-                        next = step + 1;
+                    Some(m) if m.step >= next => {
+                        ages.push(monotonic_ns().saturating_sub(m.sent_ns));
+                        publisher.publish(&[msg(m.step)])?;
+                        next = m.step + 1;
                     }
                     _ if monotonic_ns() >= patience => {
                         publisher.publish(&[msg(next)])?;
@@ -156,7 +165,59 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
     }
     cpu::mark_loop_end();
     cpu::write_record(&args.out, &args.id, place.role)?;
+    if parent.is_some() {
+        write_ages(&args.out, &args.id, place.role, ages)?;
+    }
     Ok(Exit::Passed)
+}
+
+/// The ages of the parent samples one floor process took.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct FloorAges {
+    pub id: String,
+    /// `vehicle`, or `monitor` (which waits on the reference's service).
+    pub role: String,
+    pub samples: usize,
+    pub p50_ns: u64,
+    pub p99_ns: u64,
+    pub max_ns: u64,
+}
+
+fn ages_dir(out: &std::path::Path) -> PathBuf {
+    out.join("ages")
+}
+
+fn write_ages(out: &std::path::Path, id: &str, role: &str, ages: Vec<u64>) -> anyhow::Result<()> {
+    let p = Percentiles::of(ages);
+    let record = FloorAges {
+        id: id.to_string(),
+        role: role.to_string(),
+        samples: p.samples,
+        p50_ns: p.p50,
+        p99_ns: p.p99,
+        max_ns: p.max,
+    };
+    let dir = ages_dir(out);
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let path = dir.join(format!("{id}.json"));
+    std::fs::write(&path, serde_json::to_string(&record)?)
+        .with_context(|| format!("writing {}", path.display()))
+}
+
+/// Every floor process's ages under `out`.
+pub fn read_ages(out: &std::path::Path) -> anyhow::Result<Vec<FloorAges>> {
+    let dir = ages_dir(out);
+    let mut all = Vec::new();
+    for entry in std::fs::read_dir(&dir).with_context(|| format!("reading {}", dir.display()))? {
+        let path = entry?.path();
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        all.push(
+            serde_json::from_str(&text)
+                .with_context(|| format!("{} is not a floor ages record", path.display()))?,
+        );
+    }
+    Ok(all)
 }
 
 /// Waits until the parent's service is connected and `subscribers` have connected to

@@ -3,7 +3,7 @@
 //! iceoryx2 publish and nothing else ([`agent`]), paced at the same period; spawned
 //! as `formation bench-floor-agent` processes in a namespace of their own, claimed
 //! and owner-only like a launch's, wiped afterwards. Their CPU records are read the
-//! same way as the launch's.
+//! same way as the launch's; beside them, the ages of the samples each took.
 
 pub mod agent;
 
@@ -45,14 +45,14 @@ impl Drop for Floor {
 }
 
 /// Runs the floor of scenario `s` (its file text `text`) at `period_ns` and returns
-/// the CPU records of its processes.
+/// the CPU records of its processes and the ages of the samples they took.
 pub fn measure(
     exe: &Path,
     label: &str,
     s: &Scenario,
     text: &str,
     period_ns: f64,
-) -> anyhow::Result<Vec<CpuRecord>> {
+) -> anyhow::Result<(Vec<CpuRecord>, Vec<agent::FloorAges>)> {
     let tmp = tempdir::new(&format!("floor-{label}"))?;
     let file = tmp.path().join("scenario.toml");
     std::fs::write(&file, text).with_context(|| format!("cannot write {}", file.display()))?;
@@ -71,7 +71,7 @@ pub fn measure(
     ns.release(claim);
     result?;
     cleanup?;
-    Ok(read_records(&out)?)
+    Ok((read_records(&out)?, agent::read_ages(&out)?))
 }
 
 fn run(
