@@ -4,7 +4,7 @@
 use crate::exit::{BadInput, Exit};
 use clap::Args;
 use formation_runtime::scenario::Shape;
-use formation_runtime::scenario::generate::generate_on_hosts;
+use formation_runtime::scenario::generate::{GeneratedGroup, generate_in};
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -21,6 +21,10 @@ pub struct GenerateArgs {
     /// the reference and the monitor on h0 (1: no `host` keys).
     #[arg(long, default_value_t = 1)]
     pub hosts: usize,
+    /// SE2 or SE3: the group the poses are written in (SE3: the reference on a
+    /// climbing helix, vehicles with heights, roll and pitch).
+    #[arg(long, default_value = "SE2")]
+    pub group: GeneratedGroup,
     /// Write here instead of standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -37,7 +41,7 @@ pub fn run(args: &GenerateArgs) -> anyhow::Result<Exit> {
         ))
         .into());
     }
-    let text = generate_on_hosts(args.shape, args.vehicles, args.seed, args.hosts);
+    let text = generate_in(args.group, args.shape, args.vehicles, args.seed, args.hosts);
     match &args.out {
         Some(path) => std::fs::write(path, text)
             .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?,
@@ -58,6 +62,7 @@ mod tests {
                 vehicles: 2,
                 seed: 1,
                 hosts,
+                group: GeneratedGroup::Se2,
                 out: None,
             };
             assert!(run(&args).unwrap_err().is::<BadInput>(), "--hosts {hosts}");
