@@ -91,11 +91,8 @@ pub fn agents(scenario: &Scenario) -> impl Iterator<Item = Parent> + '_ {
 
 /// The state of `agent` at t0 (for receivers that have heard nothing yet).
 pub fn initial_state(scenario: &Scenario, agent: Parent) -> formation_runtime::transport::StateMsg {
-    let twist = match agent {
-        Parent::Reference => scenario.reference.twist,
-        Parent::Vehicle(_) => formation_runtime::lie::Twist::ZERO,
-    };
-    formation_runtime::transport::StateMsg::new(0, scenario.t0, scenario.initial_pose(agent), twist)
+    let s = formation_runtime::sim::initial_state(scenario, agent);
+    formation_runtime::transport::StateMsg::new(0, scenario.t0, s.pose, s.twist)
 }
 
 #[cfg(test)]

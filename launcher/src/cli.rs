@@ -29,6 +29,9 @@ pub enum Command {
     Launch(crate::commands::launch::LaunchArgs),
     /// Write a run folder's record for robotics viewers (run.mcap) from its outputs.
     Export(crate::commands::export::ExportArgs),
+    /// Compute a realtime run again in one process from its record (inputs.csv) and
+    /// compare it with the run's trajectory.csv; or replay it with another law.
+    Replay(crate::commands::replay::ReplayArgs),
     /// Write a scenario with a generated tree (chain, star, binary or random).
     Generate(crate::commands::generate::GenerateArgs),
     /// Remove what dead runs left in /dev/shm and iceoryx2's folders (live runs are kept).

@@ -1,10 +1,11 @@
 //! The documented exit codes of `formation`, and which error maps to which.
 
 use crate::out_dir::OutDirError;
-use formation_runtime::record::CsvError;
 use formation_runtime::record::mcap::McapError;
 use formation_runtime::record::memory::MemoryError;
+use formation_runtime::record::{CsvError, InputsError};
 use formation_runtime::scenario::ScenarioError;
+use formation_runtime::sim::ReplayError;
 
 /// 0 passed, 1 ran but a terminal error exceeds the tolerance, 2 bad input or usage,
 /// 3 runtime failure.
@@ -53,6 +54,15 @@ impl Exit {
                 || cause
                     .downcast_ref::<CsvError>()
                     .is_some_and(CsvError::is_bad_input)
+                || cause
+                    .downcast_ref::<InputsError>()
+                    .is_some_and(InputsError::is_bad_input)
+                || cause
+                    .downcast_ref::<ReplayError>()
+                    .is_some_and(|e| match e {
+                        ReplayError::Impossible { .. } => true,
+                        ReplayError::Memory(m) => m.is_bad_input(),
+                    })
                 || cause
                     .downcast_ref::<McapError>()
                     .is_some_and(McapError::is_bad_input)

@@ -56,6 +56,7 @@ fn main() -> ExitCode {
         Command::Clean(args) => commands::clean::run(args),
         Command::Generate(args) => commands::generate::run(args),
         Command::Export(args) => commands::export::run(args),
+        Command::Replay(args) => commands::replay::run(args),
         Command::Bench(BenchCommand::Latency(args)) => bench::latency::run(args),
         Command::Bench(BenchCommand::Throughput(args)) => bench::throughput::run(args),
         Command::Bench(BenchCommand::Tree(args)) => bench::tree::run(args),

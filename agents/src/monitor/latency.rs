@@ -2,7 +2,7 @@
 //! the parent sample it used at every step.
 
 use formation_runtime::record::memory::{MemoryError, try_with_capacity};
-use formation_runtime::record::{EdgeLatency, percentile};
+use formation_runtime::record::{EdgeLatency, Input, percentile};
 use formation_runtime::scenario::{Agent, Scenario};
 
 /// `inputs[k + 1]` holds vehicle k's (parent step used, age on arrival) per step, in
@@ -18,13 +18,15 @@ pub fn edges(
         .map(|(k, v)| {
             let used = &inputs[k + 1];
             let mut ages: Vec<u64> = try_with_capacity(used.len(), "one edge's message ages")?;
-            ages.extend(
-                used.iter()
-                    .filter(|(step, _)| *step != u64::MAX)
-                    .map(|&(_, age)| age),
-            );
-            let missed = |(i, &(input, _)): (usize, &(u64, u64))| {
-                input == u64::MAX || (i as u64).saturating_sub(input) > 2
+            let parent_step = |&(step, age): &(u64, u64)| match Input::of_vehicle_message(step, age)
+            {
+                Input::Parent { step, age_ns } => Some((step, age_ns)),
+                _ => None,
+            };
+            ages.extend(used.iter().filter_map(parent_step).map(|(_, age)| age));
+            // No parent sample at all (none yet, or coasting while down) is a miss.
+            let missed = |(i, used): (usize, &(u64, u64))| {
+                parent_step(used).is_none_or(|(input, _)| (i as u64).saturating_sub(input) > 2)
             };
             let deadline_misses = used.iter().enumerate().filter(|&x| missed(x)).count() as u64;
             let (mut run, mut longest) = (0u64, 0u64);

@@ -17,7 +17,9 @@ use crate::pacing::Pacer;
 use crate::ports::{Endpoint, handshake, warm_up};
 use crate::topology::{agent_of, agents, initial_state};
 use crate::{AgentError, launcher_link};
-use formation_runtime::record::{Report, RuntimeStats, Trajectory, write_outputs};
+use formation_runtime::record::{
+    Report, RuntimeStats, Trajectory, write_outputs, write_realtime_outputs,
+};
 use formation_runtime::scenario::{Parent, Scenario};
 use formation_runtime::transport::{
     JournalReader, StateMsg, StateSubscriber, Waiter, journal_path, monotonic_ns, raise_fd_limit,
@@ -190,7 +192,16 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             Mode::Deterministic => Vec::new(),
         },
     });
-    write_outputs(&config.out, &judged, &recorder.trajectory, &report)?;
+    match config.mode {
+        Mode::Deterministic => write_outputs(&config.out, &judged, &recorder.trajectory, &report)?,
+        Mode::Realtime => write_realtime_outputs(
+            &config.out,
+            &judged,
+            &recorder.trajectory,
+            &recorder,
+            &report,
+        )?,
+    }
     launcher_link::say(AgentLine::Done)
 }
 

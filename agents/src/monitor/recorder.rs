@@ -1,8 +1,7 @@
 //! Puts every agent's received states into the run's trajectory, step by step.
 
-use formation_runtime::control::kinematics::propagate;
 use formation_runtime::record::memory::{MemoryError, try_filled};
-use formation_runtime::record::{State, Trajectory};
+use formation_runtime::record::{Input, InputSource, State, Trajectory};
 use formation_runtime::scenario::Scenario;
 use formation_runtime::transport::StateMsg;
 
@@ -12,7 +11,8 @@ pub struct Recorder {
     received: Vec<Vec<bool>>,
     /// Per agent: number of distinct steps recorded so far.
     pub counts: Vec<u64>,
-    /// Per agent and step: the vehicle-side input (parent step used, its age).
+    /// Per agent and step: the vehicle-side input (parent step used, its age), as
+    /// the state message stated it (see [`Input::of_vehicle_message`]).
     pub inputs: Vec<Vec<(u64, u64)>>,
     pub rejected: Vec<u64>,
     /// Per agent: the newest step received (realtime stall detection).
@@ -32,7 +32,12 @@ impl Recorder {
             trajectory,
             received: per_agent(agents, steps, false, "the monitor's received flags")?,
             counts: vec![0; agents],
-            inputs: per_agent(agents, steps, (u64::MAX, 0), "the monitor's input records")?,
+            inputs: per_agent(
+                agents,
+                steps,
+                (formation_runtime::record::NO_PARENT_SAMPLE, 0),
+                "the monitor's input records",
+            )?,
             rejected: vec![0; agents],
             newest: vec![None; agents],
             dt: scenario.dt,
@@ -91,15 +96,25 @@ impl Recorder {
                 missing += 1;
                 if step > 0 {
                     let prev = self.trajectory.states[a][step - 1];
-                    let pose = propagate(&prev.pose, prev.twist, self.dt);
-                    self.trajectory.states[a][step] = State {
-                        pose,
-                        twist: prev.twist,
-                    };
+                    self.trajectory.states[a][step] = prev.coasted(self.dt);
                 }
             }
         }
         missing
+    }
+}
+
+impl InputSource for Recorder {
+    /// What the record says agent `a`'s state of `step` came from (`inputs.csv`).
+    fn input(&self, a: usize, step: usize) -> Input {
+        let (input_step, age_ns) = self.inputs[a][step];
+        if !self.received[a][step] {
+            Input::Missing
+        } else if a == 0 {
+            Input::Clock
+        } else {
+            Input::of_vehicle_message(input_step, age_ns)
+        }
     }
 }
 

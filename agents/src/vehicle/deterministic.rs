@@ -3,12 +3,12 @@
 //! published as one batch. No clock is involved, so the result is the simulator's,
 //! also across restarts (states come from the journal when shared memory missed them).
 
-use super::stepper::Stepper;
 use super::{Vehicle, misbehave};
 use crate::inbox::Inbox;
 use crate::launcher_link::AgentLine;
 use crate::topology::initial_state;
 use crate::{AgentError, launcher_link};
+use formation_runtime::sim::Stepper;
 use formation_runtime::transport::{StateMsg, monotonic_ns};
 use std::time::{Duration, Instant};
 
@@ -48,7 +48,7 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper) -> Result<(), AgentError> {
             if stepper.next > total {
                 break;
             }
-            batch.push(stepper.step(&input.pose(), input.twist()));
+            batch.push(stepper.step(&input.pose(), input.twist()).into());
         }
         if !batch.is_empty() {
             let stale = misbehave::apply(v.config.misbehave, &mut batch);

@@ -5,7 +5,6 @@
 mod deterministic;
 mod misbehave;
 mod realtime;
-mod stepper;
 
 use crate::AgentError;
 use crate::config::{AgentConfig, Mode};
@@ -15,9 +14,10 @@ use crate::ports::{Endpoint, handshake, warm_up};
 use crate::topology::agent_of;
 use formation_runtime::control::Controller;
 use formation_runtime::lie::Se2;
+use formation_runtime::record::State;
 use formation_runtime::scenario::{Parent, Scenario};
+use formation_runtime::sim::Stepper;
 use formation_runtime::transport::{StateSubscriber, Waiter};
-use stepper::Stepper;
 
 /// What a vehicle process works with.
 pub struct Vehicle<'a> {
@@ -93,7 +93,11 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     let mut stepper = Stepper::new(scenario, k);
     if config.resume {
         if let Some(last) = outlet.last()? {
-            stepper.resume_after(&last);
+            let state = State {
+                pose: last.pose(),
+                twist: last.twist(),
+            };
+            stepper.resume_after(last.step, &state);
         }
     }
     let mut vehicle = Vehicle {

@@ -6,17 +6,19 @@
 //!
 //! It sleeps in the waiter and receives samples as they arrive, so that each
 //! sample's age (receive time minus send time) is the transport's. The state it publishes carries the parent step it used and that
-//! sample's age, from which the monitor reports per-edge latency and deadline misses.
+//! sample's age, from which the monitor reports per-edge latency and deadline misses
+//! and writes `inputs.csv`, the record `formation replay` computes the run again from.
 //! A restarted vehicle first publishes the steps it was down for, coasting with its
-//! last twist (which is what the vehicle physically did meanwhile).
+//! last twist (which is what the vehicle physically did meanwhile), marked
+//! [`COASTED_WHILE_DOWN`]. The parent's state it steps against comes from
+//! [`parent_input`], which the replay uses too.
 
-use super::stepper::Stepper;
 use super::{Vehicle, misbehave};
 use crate::launcher_link::AgentLine;
 use crate::pacing::Pacer;
-use crate::topology::initial_state;
 use crate::{AgentError, launcher_link};
-use formation_runtime::control::kinematics::propagate;
+use formation_runtime::record::{COASTED_WHILE_DOWN, NO_PARENT_SAMPLE, State};
+use formation_runtime::sim::{Stepper, parent_input};
 use formation_runtime::transport::{StateMsg, StateSubscriber, monotonic_ns};
 
 /// How long past its tick a vehicle waits for its parent's state of the same step,
@@ -58,25 +60,24 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper, pacer: Pacer) -> Result<(), Ag
             }
             v.waiter.wait_until(&[&v.subscription], deadline)?;
         }
-        let (pose, twist, input_step, input_age_ns) = match &latest {
-            Some(l) => {
-                let age = (step as f64 - l.msg.step as f64) * v.scenario.dt;
-                let pose = if age == 0.0 {
-                    l.msg.pose()
-                } else {
-                    propagate(&l.msg.pose(), l.msg.twist(), age)
-                };
-                (pose, l.msg.twist(), l.msg.step, l.age_ns)
-            }
-            // Nothing heard yet: the parent's initial state moved on with its twist
-            // (known for the reference, zero otherwise); a miss (input_step = MAX).
-            None => {
-                let s = initial_state(v.scenario, v.parent);
-                let pose = propagate(&s.pose(), s.twist(), v.scenario.time(step) - v.scenario.t0);
-                (pose, s.twist(), u64::MAX, 0)
-            }
-        };
-        let mut msg = stepper.step(&pose, twist);
+        // Nothing heard yet: the parent's initial state moved on with its twist
+        // (known for the reference, zero otherwise); a miss (NO_PARENT_SAMPLE).
+        let heard = latest.as_ref().map(|l| {
+            let state = State {
+                pose: l.msg.pose(),
+                twist: l.msg.twist(),
+            };
+            (l.msg.step, state, l.age_ns)
+        });
+        let used = parent_input(
+            v.scenario,
+            v.parent,
+            step,
+            heard.as_ref().map(|(j, s, _)| (*j, s)),
+        );
+        let (input_step, input_age_ns) =
+            heard.map_or((NO_PARENT_SAMPLE, 0), |(j, _, age)| (j, age));
+        let mut msg: StateMsg = stepper.step(&used.pose, used.twist).into();
         msg.input_step = input_step;
         msg.input_age_ns = input_age_ns;
         let mut batch = [msg];
@@ -102,8 +103,8 @@ fn coast_through_downtime(
     let now = monotonic_ns();
     let mut batch = Vec::new();
     while stepper.next <= v.scenario.steps_total && pacer.tick_ns(stepper.next) < now {
-        let mut msg = stepper.hold(last.twist());
-        msg.input_step = u64::MAX;
+        let mut msg: StateMsg = stepper.hold(last.twist()).into();
+        msg.input_step = COASTED_WHILE_DOWN;
         batch.push(msg);
     }
     v.outlet.send(&batch)

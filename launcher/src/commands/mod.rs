@@ -7,4 +7,5 @@ pub mod export;
 pub mod generate;
 pub mod launch;
 pub mod observe;
+pub mod replay;
 pub mod simulate;

@@ -2,14 +2,15 @@
 //! into the same folder removes the previous run's before it starts (and never
 //! anything else).
 
-use formation_runtime::record::OUTPUT_FILES;
 use formation_runtime::record::atomic::temporary_name;
 use formation_runtime::record::mcap;
+use formation_runtime::record::{INPUTS_FILE, OUTPUT_FILES};
 use std::io;
 use std::path::Path;
 
 /// Files written by `launch` besides the record's [`OUTPUT_FILES`].
-const LAUNCH_FILES: [&str; 5] = [
+const LAUNCH_FILES: [&str; 6] = [
+    INPUTS_FILE,
     "agents.json",
     "run.json",
     "launch.json",
@@ -20,8 +21,9 @@ const LAUNCH_FILES: [&str; 5] = [
 /// Files written on request (`--mcap`) by `simulate`, `launch` and `export`.
 const RECORD_FILES: [&str; 1] = [mcap::FILE_NAME];
 
-/// Folders written by `launch`: the agents' logs and journals.
-const LAUNCH_FOLDERS: [&str; 2] = ["logs", "journal"];
+/// Folders written by `launch` (the agents' logs and journals) and by `replay` (its
+/// outputs' default folder).
+const LAUNCH_FOLDERS: [&str; 3] = ["logs", "journal", "replay"];
 
 /// Removes what a previous run left in `dir`: its outputs, their temporary files
 /// (of a run that died while writing) and launch's folders. Other files stay.

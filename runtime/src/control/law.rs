@@ -15,6 +15,19 @@ pub enum LawKind {
 }
 
 impl LawKind {
+    /// Every law, in the order the scenario file lists them.
+    pub const ALL: [LawKind; 4] = [
+        LawKind::Switching,
+        LawKind::OpenLoop,
+        LawKind::Smooth,
+        LawKind::Geodesic,
+    ];
+
+    /// The law of a scenario file's `law.kind` name (`"switching"`, ...).
+    pub fn from_name(name: &str) -> Option<LawKind> {
+        LawKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             LawKind::Switching => "switching",

@@ -1,9 +1,11 @@
-//! What a run leaves: the trajectory, the report, the plots and (on request) an MCAP
-//! record for robotics viewers.
+//! What a run leaves: the trajectory, the report, the plots, a realtime run's inputs
+//! and (on request) an MCAP record for robotics viewers.
 
 pub mod atomic;
 mod csv;
+mod csv_compare;
 mod csv_read;
+mod inputs;
 pub mod mcap;
 pub mod memory;
 mod outputs;
@@ -16,8 +18,13 @@ mod trajectory;
 
 pub use atomic::{OutputWriteError, write_atomic};
 pub use csv::{HEADER, write_csv};
+pub use csv_compare::{Difference, first_difference};
 pub use csv_read::{CsvError, read_csv};
-pub use outputs::{OUTPUT_FILES, write_outputs};
+pub use inputs::{
+    COASTED_WHILE_DOWN, INPUTS_FILE, INPUTS_HEADER, Input, InputSource, Inputs, InputsError,
+    NO_PARENT_SAMPLE, read_inputs, write_inputs,
+};
+pub use outputs::{OUTPUT_FILES, write_outputs, write_realtime_outputs};
 pub use percentile::{nearest_rank, percentile};
 pub use report::{Desired, Report, VehicleReport};
 pub use rows::{Row, Rows, Table};

@@ -1,8 +1,9 @@
-//! Writes a run's outputs into its (existing) folder: trajectory.csv, the three plots
-//! and report.json, staged together and committed report last, so that a failure
-//! leaves none of them (see [`atomic`](super::atomic)).
+//! Writes a run's outputs into its (existing) folder: trajectory.csv, the three plots,
+//! a realtime run's inputs.csv and report.json, staged together and committed report
+//! last, so that a failure leaves none of them (see [`atomic`](super::atomic)).
 
 use super::atomic::{OutputWriteError, commit_all, stage};
+use super::inputs::{INPUTS_FILE, InputSource, write_inputs};
 use super::{Report, Trajectory, plot, write_csv};
 use crate::scenario::Scenario;
 use std::io::{self, Write};
@@ -25,6 +26,28 @@ pub fn write_outputs(
     trajectory: &Trajectory,
     report: &Report,
 ) -> Result<(), OutputWriteError> {
+    write_all(dir, scenario, trajectory, None, report)
+}
+
+/// [`write_outputs`] and, committed with them before the report, the run's
+/// [`INPUTS_FILE`] (what each recorded state was computed from).
+pub fn write_realtime_outputs(
+    dir: &Path,
+    scenario: &Scenario,
+    trajectory: &Trajectory,
+    inputs: &dyn InputSource,
+    report: &Report,
+) -> Result<(), OutputWriteError> {
+    write_all(dir, scenario, trajectory, Some(inputs), report)
+}
+
+fn write_all(
+    dir: &Path,
+    scenario: &Scenario,
+    trajectory: &Trajectory,
+    inputs: Option<&dyn InputSource>,
+    report: &Report,
+) -> Result<(), OutputWriteError> {
     let mut staged = vec![stage(&dir.join("trajectory.csv"), |w| {
         write_csv(trajectory, w)
     })?];
@@ -38,6 +61,11 @@ pub fn write_outputs(
     ] {
         let svg = render(scenario, trajectory);
         staged.push(stage(&dir.join(name), |w| w.write_all(svg.as_bytes()))?);
+    }
+    if let Some(inputs) = inputs {
+        staged.push(stage(&dir.join(INPUTS_FILE), |w| {
+            write_inputs(&trajectory.ids, trajectory.len(), inputs, w)
+        })?);
     }
     let json = serde_json::to_string_pretty(report).map_err(io::Error::other);
     staged.push(stage(&dir.join("report.json"), |w| {

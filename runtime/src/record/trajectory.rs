@@ -1,6 +1,7 @@
 //! The recorded run: every agent's pose and applied twist at every step.
 
 use super::memory::{MemoryError, try_filled};
+use crate::control::kinematics::propagate;
 use crate::lie::{Se2, Twist};
 use crate::scenario::{Parent, Scenario};
 
@@ -9,6 +10,18 @@ use crate::scenario::{Parent, Scenario};
 pub struct State {
     pub pose: Se2,
     pub twist: Twist,
+}
+
+impl State {
+    /// The state one step after `self` when nothing was recorded for that step:
+    /// moved on with its twist over `dt`, the twist held (what a vehicle does with no
+    /// new command; how the monitor fills a step that never reached it).
+    pub fn coasted(&self, dt: f64) -> State {
+        State {
+            pose: propagate(&self.pose, self.twist, dt),
+            twist: self.twist,
+        }
+    }
 }
 
 /// The whole run. Agent 0 is the reference; agent `k + 1` is `scenario.vehicles[k]`.

@@ -4,6 +4,17 @@
 //! the same [`Controller`](crate::control::Controller) and the same
 //! [`propagate`](crate::control::kinematics::propagate) in each vehicle's process,
 //! and in deterministic mode must reproduce this trajectory bit for bit.
+//!
+//! A realtime run is computed again from its record by [`replay`], with the pieces
+//! its vehicle processes step with: [`Stepper`] and [`parent_input`].
+
+mod parent_input;
+mod replay;
+mod stepper;
+
+pub use parent_input::{initial_state, parent_input};
+pub use replay::{ReplayError, replay};
+pub use stepper::{Stepped, Stepper};
 
 use crate::control::kinematics::propagate;
 use crate::record::memory::MemoryError;

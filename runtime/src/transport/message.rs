@@ -4,6 +4,7 @@ use iceoryx2::prelude::ZeroCopySend;
 
 use super::SampleFault;
 use crate::lie::{Se2, Twist};
+use crate::sim::Stepped;
 
 /// Magic and version of the [`StateMsg`] layout: "FMST", layout version 2, size 104 bytes.
 /// A receiver that finds another value in [`StateMsg::layout`] talks to an incompatible sender.
@@ -37,8 +38,11 @@ pub struct StateMsg {
     pub omega: f64,
     /// `CLOCK_MONOTONIC` ns when the sample was sent (0 until published).
     pub sent_ns: u64,
-    /// The parent's step this state was computed from (realtime: may lag `step`;
-    /// `u64::MAX` when no parent sample had arrived; equal to `step` in deterministic mode).
+    /// The parent's step this state was computed from (realtime: may lag or lead
+    /// `step`; [`NO_PARENT_SAMPLE`](crate::record::NO_PARENT_SAMPLE) = `u64::MAX` when
+    /// no parent sample had arrived, [`COASTED_WHILE_DOWN`](crate::record::COASTED_WHILE_DOWN)
+    /// = `u64::MAX - 1` for a step a restarted vehicle coasted through; equal to
+    /// `step` in deterministic mode).
     pub input_step: u64,
     /// Age of that parent sample on arrival: receive minus send time, ns.
     pub input_age_ns: u64,
@@ -51,6 +55,13 @@ impl Default for StateMsg {
     /// Step 0 at t = 0, identity pose, zero twist, with the right layout word.
     fn default() -> Self {
         StateMsg::new(0, 0.0, Se2::IDENTITY, Twist::ZERO)
+    }
+}
+
+impl From<Stepped> for StateMsg {
+    /// A vehicle's step as its state message (not yet stamped).
+    fn from(s: Stepped) -> StateMsg {
+        StateMsg::new(s.step, s.t, s.state.pose, s.state.twist)
     }
 }
 

@@ -1,0 +1,273 @@
+//! `inputs.csv` of a realtime run: for every agent and step, what its recorded state
+//! was computed from (which parent step, or that the vehicle coasted while down, or
+//! that no state reached the record), so that `formation replay` can compute the run
+//! again in one process. Rows are in `trajectory.csv`'s order, one per agent per step.
+
+use super::memory::{MemoryError, try_filled};
+use crate::scenario::Scenario;
+use std::io::{self, BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+
+/// The file's name in a run folder.
+pub const INPUTS_FILE: &str = "inputs.csv";
+
+pub const INPUTS_HEADER: &str = "step,id,input,input_step,input_age_ns";
+
+/// `StateMsg::input_step` of a vehicle that had no parent sample yet.
+pub const NO_PARENT_SAMPLE: u64 = u64::MAX;
+/// `StateMsg::input_step` of a step a restarted vehicle coasted through while down.
+pub const COASTED_WHILE_DOWN: u64 = u64::MAX - 1;
+
+/// What one recorded state of one agent was computed from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Input {
+    /// The reference: its own trajectory, a function of time.
+    Clock,
+    /// A vehicle: its law evaluated against its parent's state of step `step`,
+    /// extrapolated with that state's twist over `(this step - step) dt`; the sample
+    /// was `age_ns` old on arrival (receive minus send time; it does not enter the state).
+    Parent { step: u64, age_ns: u64 },
+    /// A vehicle that had no parent sample yet: its parent's initial state moved on
+    /// with its initial twist.
+    Initial,
+    /// A step the vehicle was down for, published by its restarted process: the last
+    /// twist held.
+    CoastedWhileDown,
+    /// No state of this step reached the record (neither its stream nor its journal):
+    /// the monitor held the previous state's twist.
+    Missing,
+}
+
+impl Input {
+    /// The input a vehicle's state message states (`input_step`, `input_age_ns`).
+    pub fn of_vehicle_message(input_step: u64, input_age_ns: u64) -> Input {
+        match input_step {
+            NO_PARENT_SAMPLE => Input::Initial,
+            COASTED_WHILE_DOWN => Input::CoastedWhileDown,
+            step => Input::Parent {
+                step,
+                age_ns: input_age_ns,
+            },
+        }
+    }
+
+    /// Its name in the file's `input` column.
+    pub fn name(self) -> &'static str {
+        match self {
+            Input::Clock => "clock",
+            Input::Parent { .. } => "parent",
+            Input::Initial => "initial",
+            Input::CoastedWhileDown => "coasted",
+            Input::Missing => "missing",
+        }
+    }
+}
+
+/// Anything that knows each agent's input at each step (the monitor's record, or a
+/// file read back).
+pub trait InputSource {
+    /// Agent `agent` (0 the reference, `k + 1` vehicle k) at step `step`.
+    fn input(&self, agent: usize, step: usize) -> Input;
+}
+
+/// Writes `inputs.csv` for agents `ids` (trajectory order) over `steps` steps.
+pub fn write_inputs(
+    ids: &[String],
+    steps: usize,
+    source: &dyn InputSource,
+    out: &mut impl Write,
+) -> io::Result<()> {
+    writeln!(out, "{INPUTS_HEADER}")?;
+    for step in 0..steps {
+        for (agent, id) in ids.iter().enumerate() {
+            let input = source.input(agent, step);
+            let name = input.name();
+            match input {
+                Input::Parent { step: j, age_ns } => {
+                    writeln!(out, "{step},{id},{name},{j},{age_ns}")?
+                }
+                _ => writeln!(out, "{step},{id},{name},,")?,
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Why an `inputs.csv` cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum InputsError {
+    #[error("{}: cannot read the run's inputs: {source}", path.display())]
+    Unreadable { path: PathBuf, source: io::Error },
+    #[error("{}:{line}: {problem}", path.display())]
+    Invalid {
+        path: PathBuf,
+        line: u64,
+        problem: String,
+    },
+    #[error(transparent)]
+    Memory(#[from] MemoryError),
+}
+
+impl InputsError {
+    /// Whether the file is at fault (exit code 2) rather than the machine (3).
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            InputsError::Unreadable { .. } | InputsError::Invalid { .. } => true,
+            InputsError::Memory(e) => e.is_bad_input(),
+        }
+    }
+}
+
+/// A run's inputs read back: `per_agent[agent][step]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inputs {
+    pub per_agent: Vec<Vec<Input>>,
+}
+
+impl InputSource for Inputs {
+    fn input(&self, agent: usize, step: usize) -> Input {
+        self.per_agent[agent][step]
+    }
+}
+
+/// Reads the `inputs.csv` at `path` of a realtime run of `scenario`: the header, every
+/// agent in trajectory order at every step, inputs that the agent's role can have
+/// (the reference: `clock` or `missing`), parent steps within the run, no coasting at
+/// step 0.
+pub fn read_inputs(path: &Path, scenario: &Scenario) -> Result<Inputs, InputsError> {
+    let unreadable = |source| InputsError::Unreadable {
+        path: path.to_path_buf(),
+        source,
+    };
+    let invalid = |line: u64, problem: String| InputsError::Invalid {
+        path: path.to_path_buf(),
+        line,
+        problem,
+    };
+    let file = std::fs::File::open(path).map_err(unreadable)?;
+    let ids: Vec<&str> = std::iter::once(crate::scenario::REFERENCE)
+        .chain(scenario.vehicles.iter().map(|v| v.id.as_str()))
+        .collect();
+    let steps = usize::try_from(scenario.steps_total)
+        .ok()
+        .and_then(|s| s.checked_add(1))
+        .ok_or(MemoryError::OutOfMemory {
+            what: "the run's inputs",
+            bytes: u64::MAX,
+        })?;
+    let mut per_agent = try_filled(ids.len(), Vec::new(), "the run's inputs")?;
+    for agent in &mut per_agent {
+        *agent = try_filled(steps, Input::Missing, "the run's inputs")?;
+    }
+    let mut lines = BufReader::new(file).lines();
+    match lines.next().transpose().map_err(unreadable)? {
+        Some(h) if h == INPUTS_HEADER => {}
+        Some(h) => {
+            return Err(invalid(
+                1,
+                format!("expected the header {INPUTS_HEADER:?}, found {h:?}"),
+            ));
+        }
+        None => return Err(invalid(1, "the file is empty".to_string())),
+    }
+    let rows = steps * ids.len();
+    let mut row = 0;
+    for (n, text) in lines.enumerate() {
+        let text = text.map_err(unreadable)?;
+        let line = n as u64 + 2;
+        if row == rows {
+            return Err(invalid(
+                line,
+                format!(
+                    "more rows than the scenario's {steps} steps of {} agents",
+                    ids.len()
+                ),
+            ));
+        }
+        let (step, agent) = (row / ids.len(), row % ids.len());
+        per_agent[agent][step] = parse_row(&text, step, ids[agent], agent == 0, scenario)
+            .map_err(|problem| invalid(line, problem))?;
+        row += 1;
+    }
+    if row < rows {
+        return Err(invalid(
+            row as u64 + 2,
+            format!(
+                "the file ends after {row} rows; a run of the scenario has {rows} \
+                 ({steps} steps of {} agents)",
+                ids.len()
+            ),
+        ));
+    }
+    Ok(Inputs { per_agent })
+}
+
+/// One row, which must be agent `id` at `step`.
+fn parse_row(
+    text: &str,
+    step: usize,
+    id: &str,
+    reference: bool,
+    scenario: &Scenario,
+) -> Result<Input, String> {
+    let fields: Vec<&str> = text.split(',').collect();
+    let [s, got_id, kind, input_step, age] = fields[..] else {
+        return Err(format!("expected 5 fields, found {}", fields.len()));
+    };
+    if s != step.to_string() || got_id != id {
+        return Err(format!(
+            "expected step {step} of {id:?}, found step {s:?} of {got_id:?}"
+        ));
+    }
+    let input = match kind {
+        "clock" => Input::Clock,
+        "parent" => {
+            let number = |name: &str, v: &str| {
+                v.parse::<u64>()
+                    .map_err(|_| format!("{name} = {v:?} is not a whole number"))
+            };
+            let j = number("input_step", input_step)?;
+            if j > scenario.steps_total {
+                return Err(format!(
+                    "input_step = {j} is beyond the run's last step {}",
+                    scenario.steps_total
+                ));
+            }
+            let age_ns = number("input_age_ns", age)?;
+            return if reference {
+                Err("the reference has no parent: its input is clock or missing".to_string())
+            } else {
+                Ok(Input::Parent { step: j, age_ns })
+            };
+        }
+        "initial" => Input::Initial,
+        "coasted" => Input::CoastedWhileDown,
+        "missing" => Input::Missing,
+        other => {
+            return Err(format!(
+                "input = {other:?} is none of clock, parent, initial, coasted, missing"
+            ));
+        }
+    };
+    if !input_step.is_empty() || !age.is_empty() {
+        return Err(format!(
+            "input_step and input_age_ns are only for input = parent, found {input_step:?} \
+             and {age:?} with {kind}"
+        ));
+    }
+    match input {
+        Input::Clock if !reference => Err(format!(
+            "{id} is a vehicle: its input is parent, initial, coasted or missing"
+        )),
+        Input::Initial | Input::CoastedWhileDown if reference => Err(format!(
+            "the reference has no parent: its input is clock or missing, not {kind}"
+        )),
+        Input::CoastedWhileDown if step == 0 => {
+            Err("a vehicle cannot coast at step 0 (it has held no twist yet)".to_string())
+        }
+        _ => Ok(input),
+    }
+}
+
+#[cfg(test)]
+mod tests;
