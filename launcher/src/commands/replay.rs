@@ -46,7 +46,7 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<Exit> {
     if let Some(name) = &args.law {
         s.law.kind = other_law(name, &s, &dir.join("scenario.toml"))?;
     }
-    memory::ensure_fits(&s, Holder::Monitor { realtime: true })?;
+    memory::ensure_fits(&s, Holder::Replay)?;
     let inputs = read_inputs(&dir.join(INPUTS_FILE), &s)?;
     let out = OutDir::claim(&args.out.clone().unwrap_or_else(|| dir.join("replay")))?;
     let trajectory = sim::replay(&s, &inputs)?;

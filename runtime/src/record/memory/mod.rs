@@ -18,6 +18,10 @@ pub const TRAJECTORY_BYTES_PER_AGENT_STEP: u64 = size_of::<State>() as u64;
 /// received flag and the vehicle's input record (parent step used, its age).
 pub const MONITOR_BYTES_PER_AGENT_STEP: u64 =
     TRAJECTORY_BYTES_PER_AGENT_STEP + size_of::<bool>() as u64 + size_of::<(u64, u64)>() as u64;
+/// Bytes per agent and step `formation replay` holds: the trajectory it computes and
+/// the run's inputs read back.
+pub const REPLAY_BYTES_PER_AGENT_STEP: u64 =
+    TRAJECTORY_BYTES_PER_AGENT_STEP + size_of::<super::Input>() as u64;
 /// Bytes per step the realtime monitor needs at the end for one edge's message ages.
 pub const REALTIME_BYTES_PER_STEP: u64 = size_of::<u64>() as u64;
 /// What `simulate` needs whatever the run's size: the program, the plots (decimated
@@ -39,6 +43,8 @@ pub enum Holder {
     Simulate,
     /// The monitor process of `formation launch`.
     Monitor { realtime: bool },
+    /// `formation replay`.
+    Replay,
 }
 
 /// The estimated peak memory of a run.
@@ -61,6 +67,7 @@ impl Estimate {
         let steps = scenario.steps_total.saturating_add(1);
         let (per, per_step, fixed) = match holder {
             Holder::Simulate => (TRAJECTORY_BYTES_PER_AGENT_STEP, 0, FIXED_BYTES),
+            Holder::Replay => (REPLAY_BYTES_PER_AGENT_STEP, 0, FIXED_BYTES),
             Holder::Monitor { realtime } => (
                 MONITOR_BYTES_PER_AGENT_STEP,
                 if realtime { REALTIME_BYTES_PER_STEP } else { 0 },
