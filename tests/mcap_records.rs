@@ -354,6 +354,16 @@ fn simulate_records_every_pose_and_state_with_the_csvs_bits_and_export_rewrites_
     assert_poses_and_states(&record, &out, &file);
     assert_attachment_and_metadata(&record, &out, &file);
     assert!(events(&record).is_empty(), "a simulation has no faults");
+    for (topic, states) in record
+        .messages
+        .iter()
+        .filter(|(t, _)| t.ends_with("/state"))
+    {
+        for m in states {
+            let v: serde_json::Value = serde_json::from_slice(&m.3).expect("state JSON");
+            assert!(v.get("input").is_none(), "{topic}: {v}");
+        }
+    }
 
     // The record is a function of the run's files: export rewrites the same bytes.
     let first = std::fs::read(out.join("run.mcap")).expect("record");
@@ -513,6 +523,47 @@ fn a_realtime_record_holds_the_csvs_bits_at_scenario_times() {
     assert_poses_and_states(&record, &out, &file);
     assert_attachment_and_metadata(&record, &out, &file);
     assert_eq!(json(&out.join("report.json"))["mode"], "realtime");
+    assert_inputs(&record, &out.join("inputs.csv"));
+    let first = std::fs::read(out.join("run.mcap")).expect("record");
+    let r = formation(&["export", out.to_str().unwrap(), "--mcap"]);
+    assert_eq!(code(&r), 0, "{}{}", stdout(&r), stderr(&r));
+    assert!(
+        std::fs::read(out.join("run.mcap")).expect("record") == first,
+        "export differs from launch --mcap"
+    );
+}
+
+/// Every state message says what `inputs.csv` says its state was computed from.
+fn assert_inputs(r: &Record, inputs: &Path) {
+    let text = std::fs::read_to_string(inputs).expect("inputs.csv");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("step,id,input,input_step,input_age_ns"));
+    let mut parents = 0;
+    let mut rows = 0;
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let (step, id, input) = (f[0].parse::<usize>().expect("step"), f[1], f[2]);
+        let m = &r.messages[&format!("/formation/{id}/state")][step];
+        let v: serde_json::Value = serde_json::from_slice(&m.3).expect("state JSON");
+        assert_eq!(v["step"], step as u64, "{line}");
+        assert_eq!(v["input"], input, "{line}");
+        if input == "parent" {
+            parents += 1;
+            assert_eq!(v["input_step"].to_string(), f[3], "{line}");
+            assert_eq!(v["input_age_ns"].to_string(), f[4], "{line}");
+        } else {
+            assert!(v.get("input_step").is_none(), "{line}: {v}");
+        }
+        rows += 1;
+    }
+    let states: usize = r
+        .messages
+        .iter()
+        .filter(|(topic, _)| topic.ends_with("/state"))
+        .map(|(_, m)| m.len())
+        .sum();
+    assert_eq!(rows, states, "one row of inputs.csv per state message");
+    assert!(parents > 0, "no state computed from a parent sample");
 }
 
 /// The names in a folder, sorted.

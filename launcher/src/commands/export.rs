@@ -8,7 +8,7 @@ use crate::out_dir::ReadLock;
 use clap::Args;
 use formation_runtime::record::mcap::{self, RunRecord};
 use formation_runtime::record::memory::{self, Holder};
-use formation_runtime::record::{Report, Rows, read_csv};
+use formation_runtime::record::{INPUTS_FILE, InputSource, Report, Rows, read_csv, read_inputs};
 use formation_runtime::scenario::{self, Scenario};
 use std::path::{Path, PathBuf};
 
@@ -101,7 +101,7 @@ pub fn after_simulate(
     report: &Report,
 ) -> anyhow::Result<()> {
     let json = serde_json::to_string_pretty(report)?;
-    write(dir, s, text, rows, report, &json)
+    write(dir, s, text, rows, report, &json, None)
 }
 
 /// Writes `dir/run.mcap` from `dir`'s trajectory.csv and report.json; returns its path.
@@ -135,7 +135,21 @@ fn from_folder(
         .into());
     }
     let rows = read_csv(&dir.join("trajectory.csv"), s)?;
-    write(dir, s, text, &rows, &report, &json)?;
+    // A realtime run's record of what each state was computed from.
+    let inputs_path = dir.join(INPUTS_FILE);
+    let inputs = if inputs_path.exists() {
+        Some(read_inputs(&inputs_path, s).map_err(|e| {
+            if e.is_bad_input() {
+                anyhow::Error::from(BadInput(e.to_string()))
+            } else {
+                e.into()
+            }
+        })?)
+    } else {
+        None
+    };
+    let inputs = inputs.as_ref().map(|i| i as &dyn InputSource);
+    write(dir, s, text, &rows, &report, &json, inputs)?;
     Ok(dir.join(mcap::FILE_NAME))
 }
 
@@ -146,6 +160,7 @@ fn write(
     rows: &dyn Rows,
     report: &Report,
     report_json: &str,
+    inputs: Option<&dyn InputSource>,
 ) -> anyhow::Result<()> {
     let events = mcap::events(s, report)?;
     let record = RunRecord {
@@ -155,6 +170,7 @@ fn write(
         report_json,
         scenario_text: text,
         events: &events,
+        inputs,
     };
     Ok(mcap::write_mcap(&dir.join(mcap::FILE_NAME), &record)?)
 }

@@ -4,6 +4,7 @@
 use super::McapError;
 use super::events::Event;
 use super::state::Judged;
+use crate::record::Input;
 use crate::record::rows::Row;
 use foxglove::Encode;
 use foxglove::messages::{FrameTransform, Log, Pose, PoseInFrame, Quaternion, Timestamp, Vector3};
@@ -69,18 +70,30 @@ struct State {
     error: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     cost: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    input: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    input_step: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    input_age_ns: Option<u64>,
 }
 
 /// Writes the state message of an agent at `step` (time `t`) into `buf` (cleared
-/// first): the twist, and a vehicle's error and cost so far.
+/// first): the twist, a vehicle's error and cost so far, and (realtime runs) what the
+/// state was computed from.
 pub fn state(
     buf: &mut Vec<u8>,
     step: usize,
     t: f64,
     row: &Row,
     judged: Option<Judged>,
+    input: Option<Input>,
 ) -> Result<(), McapError> {
     buf.clear();
+    let parent = match input {
+        Some(Input::Parent { step, age_ns }) => Some((step, age_ns)),
+        _ => None,
+    };
     let s = State {
         step: step as u64,
         t,
@@ -89,6 +102,9 @@ pub fn state(
         omega: row.twist.omega,
         error: judged.map(|j| j.error),
         cost: judged.map(|j| j.cost),
+        input: input.map(Input::name),
+        input_step: parent.map(|p| p.0),
+        input_age_ns: parent.map(|p| p.1),
     };
     serde_json::to_writer(buf, &s).map_err(|e| McapError::Encode(e.to_string()))
 }
@@ -144,7 +160,7 @@ mod tests {
             twist: Twist::new(1.0, -0.0, 0.25),
         };
         let mut buf = Vec::new();
-        state(&mut buf, 3, 0.03, &row, None).expect("json");
+        state(&mut buf, 3, 0.03, &row, None, None).expect("json");
         assert_eq!(
             String::from_utf8(buf.clone()).expect("utf-8"),
             r#"{"step":3,"t":0.03,"vx":1.0,"vy":-0.0,"omega":0.25}"#
@@ -153,11 +169,35 @@ mod tests {
             error: 0.5,
             cost: 2.0,
         };
-        state(&mut buf, 3, 0.03, &row, Some(judged)).expect("json");
+        state(&mut buf, 3, 0.03, &row, Some(judged), None).expect("json");
         let v: serde_json::Value = serde_json::from_slice(&buf).expect("parse");
         assert_eq!(
             (v["error"].as_f64(), v["cost"].as_f64()),
             (Some(0.5), Some(2.0))
         );
+    }
+
+    #[test]
+    fn a_realtime_state_says_what_it_was_computed_from() {
+        let row = Row {
+            x: 0.0,
+            y: 0.0,
+            theta: 0.0,
+            twist: Twist::new(1.0, 0.0, 0.0),
+        };
+        let mut buf = Vec::new();
+        let from = Input::Parent {
+            step: 2,
+            age_ns: 81_234,
+        };
+        state(&mut buf, 3, 0.03, &row, None, Some(from)).expect("json");
+        assert_eq!(
+            String::from_utf8(buf.clone()).expect("utf-8"),
+            r#"{"step":3,"t":0.03,"vx":1.0,"vy":0.0,"omega":0.0,"input":"parent","input_step":2,"input_age_ns":81234}"#
+        );
+        state(&mut buf, 3, 0.03, &row, None, Some(Input::CoastedWhileDown)).expect("json");
+        let v: serde_json::Value = serde_json::from_slice(&buf).expect("parse");
+        assert_eq!(v["input"], "coasted");
+        assert!(v.get("input_step").is_none() && v.get("input_age_ns").is_none());
     }
 }

@@ -13,7 +13,7 @@
 //! |---|---|---|
 //! | `/formation/<id>/transform` | `foxglove.FrameTransform` (protobuf) | `world` -> `<id>`: translation `(x, y, 0)`, rotation `(0, 0, sin(theta/2), cos(theta/2))` |
 //! | `/formation/<id>/pose` | `foxglove.PoseInFrame` (protobuf) | frame `world`, the same position and orientation |
-//! | `/formation/<id>/state` | `formation.AgentState` (JSON schema, JSON) | `step, t, vx, vy, omega` exactly; vehicles add `error` and `cost` |
+//! | `/formation/<id>/state` | `formation.AgentState` (JSON schema, JSON) | `step, t, vx, vy, omega` exactly; vehicles add `error` and `cost`; realtime runs add `input`, `input_step`, `input_age_ns` (`inputs.csv`) |
 //! | `/formation/events` | `foxglove.Log` (protobuf) | faults, restarts, an abort, stalls and rejections ([`events`]) |
 //!
 //! - The quaternion is computed from `theta` as written, `(theta / 2.0).sin_cos()`;
@@ -27,8 +27,8 @@
 //! - Times: message publish time, log time and the messages' timestamps are the
 //!   step's scenario time `t0 + i dt` in nanoseconds ([`time`]); the monitor's
 //!   receive time of a realtime run is not among the run's outputs, so realtime
-//!   records use scenario time too. A realtime vehicle's input age is not among the
-//!   outputs either and is not recorded.
+//!   records use scenario time too. A realtime run's `inputs.csv` gives each state
+//!   message what it was computed from (a parent's step and that sample's age).
 //! - The scenario file is the attachment `scenario.toml` (`application/toml`); the
 //!   report is the metadata `report` (key `report.json`: the file's text; and its
 //!   `scenario, mode, law, discretization, passed, tolerance`).

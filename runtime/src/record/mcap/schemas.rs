@@ -21,7 +21,10 @@ pub const STATE_JSON_SCHEMA: &str = r#"{
     "vy": { "type": "number", "description": "Body twist: lateral velocity, m/s" },
     "omega": { "type": "number", "description": "Body twist: turn rate, rad/s" },
     "error": { "type": "number", "description": "Vehicles: formation error |log(e*^-1 g_parent^-1 g)| at t" },
-    "cost": { "type": "number", "description": "Vehicles: cost so far, 1/2 sum over t_j < min(t, tf) of |xi_e(t_j)|^2 dt; from tf on, the report's cost" }
+    "cost": { "type": "number", "description": "Vehicles: cost so far, 1/2 sum over t_j < min(t, tf) of |xi_e(t_j)|^2 dt; from tf on, the report's cost" },
+    "input": { "type": "string", "enum": ["clock", "parent", "initial", "coasted", "missing"], "description": "Realtime runs (inputs.csv): what the state was computed from: its own clock (the reference), a parent state, the parent's initial state (no sample yet), its last twist while down, or nothing (the step never reached the record)" },
+    "input_step": { "type": "integer", "description": "input = parent: the parent's step the law was evaluated on (extrapolated over the steps between)" },
+    "input_age_ns": { "type": "integer", "description": "input = parent: that parent sample's age on arrival, receive minus send time, ns" }
   },
   "required": ["step", "t", "vx", "vy", "omega"]
 }"#;

@@ -7,9 +7,9 @@ use super::events::Event;
 use super::state::{self, Judged};
 use super::time::{check_span, nanos, timestamp};
 use super::{ATTACHMENT, METADATA, McapError, messages};
-use crate::record::Report;
 use crate::record::atomic::write_atomic;
 use crate::record::rows::Rows;
+use crate::record::{InputSource, Report};
 use crate::scenario::Scenario;
 use ::mcap::records::{MessageHeader, Metadata};
 use ::mcap::{Attachment, WriteOptions, Writer};
@@ -32,6 +32,9 @@ pub struct RunRecord<'a> {
     pub scenario_text: &'a str,
     /// The run's events ([`events`](super::events())).
     pub events: &'a [Event],
+    /// A realtime run's `inputs.csv`, read back: each state message then says what
+    /// its state was computed from (parent step and its age).
+    pub inputs: Option<&'a dyn InputSource>,
 }
 
 /// Writes `run` as the MCAP file `path`, atomically (a temporary name, renamed into
@@ -108,7 +111,8 @@ pub fn encode<W: Write + Seek>(run: &RunRecord<'_>, out: W) -> Result<(), McapEr
             w.write_to_known_channel(&header(channels.transform[agent]), &buf)?;
             messages::encode(&messages::pose(&row, stamp), &mut buf)?;
             w.write_to_known_channel(&header(channels.pose[agent]), &buf)?;
-            messages::state(&mut buf, step, t, &row, judged[agent])?;
+            let input = run.inputs.map(|i| i.input(agent, step));
+            messages::state(&mut buf, step, t, &row, judged[agent], input)?;
             w.write_to_known_channel(&header(channels.state[agent]), &buf)?;
         }
         // Events up to this step's time, after the step's states.
