@@ -49,8 +49,10 @@ impl serde::Serialize for Role {
     }
 }
 
-/// Deterministic dataflow, or paced by CLOCK_MONOTONIC.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Deterministic dataflow, or paced by CLOCK_MONOTONIC (in run.json as
+/// `"deterministic"` or `"realtime"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Mode {
     Deterministic,
     Realtime,

@@ -220,12 +220,27 @@ fn launch_here(
     planned.source = copy.clone();
     scenario::write_plan(&planned, &plan_file)?;
     let ns = RunNamespace::fresh();
-    let claim = ns.claim()?;
-    if let Err(e) = ns.secure_shared_memory() {
+    let mut claim = ns.claim()?;
+    let prepared = (|| -> anyhow::Result<()> {
+        // Where `formation top` finds the run's folder among this user's live runs.
+        let abs = dir
+            .canonicalize()
+            .with_context(|| format!("cannot resolve {}", dir.display()))?;
+        claim.record_folder(&abs)?;
+        ns.secure_shared_memory()?;
+        Ok(())
+    })();
+    if let Err(e) = prepared {
         let _ = cleanup(&ns, claim);
-        return Err(e.into());
+        return Err(e);
     }
-    let run_file = RunFile::new(s, &ns, args.observers, here.as_ref());
+    let run_file = RunFile::new(
+        s,
+        &ns,
+        (args.mode.mode(), args.speed),
+        args.observers,
+        here.as_ref(),
+    );
     if let Err(e) = write_run_file(&dir, &run_file) {
         let _ = cleanup(&ns, claim);
         return Err(e);

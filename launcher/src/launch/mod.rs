@@ -9,6 +9,7 @@ pub mod events;
 pub mod faults;
 mod injector;
 pub mod interrupt;
+pub mod live_record;
 mod policy;
 pub mod progress;
 pub mod records;

@@ -4,6 +4,7 @@
 
 use crate::hosts::control::ClockSample;
 use crate::hosts::per_host::HostRun;
+use formation_agents::Mode;
 use formation_agents::topology::published_on;
 use formation_runtime::scenario::Scenario;
 use formation_runtime::transport::{Attachment, RunNamespace, SHM_DIR};
@@ -17,6 +18,10 @@ pub struct RunFile<'a> {
     /// The run's iceoryx2 folder (`iceoryx2.root_path` without its trailing `/`).
     pub iceoryx2_root: &'a Path,
     pub launcher_pid: u32,
+    pub mode: Mode,
+    /// Realtime: scenario seconds per wall-clock second (`launch --speed`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
     pub iceoryx2: Attachment,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub host: Option<&'a str>,
@@ -27,11 +32,13 @@ pub struct RunFile<'a> {
 }
 
 impl<'a> RunFile<'a> {
-    /// The run file of this launch: run `ns` of scenario `s` with `observers` slots
-    /// per observer service, one host's part of it if `here`.
+    /// The run file of this launch: run `ns` of scenario `s` in `mode` (at `speed`,
+    /// realtime) with `observers` slots per observer service, one host's part of it
+    /// if `here`.
     pub fn new(
         s: &'a Scenario,
         ns: &'a RunNamespace,
+        (mode, speed): (Mode, f64),
         observers: usize,
         here: Option<&'a HostRun>,
     ) -> RunFile<'a> {
@@ -56,6 +63,8 @@ impl<'a> RunFile<'a> {
             shm_prefix: Path::new(SHM_DIR).join(ns.prefix()),
             iceoryx2_root: ns.root(),
             launcher_pid: std::process::id(),
+            mode,
+            speed: (mode == Mode::Realtime).then_some(speed),
             iceoryx2: Attachment::new(ns, observers, agents),
             host: here.map(|h| h.host.as_str()),
             network_run: here.map(|h| h.net_run.as_str()),

@@ -14,6 +14,7 @@ use super::records::{
     AgentRecord, FaultKind, FaultRecord, Outcome as FaultOutcome, Phase, Skip, SupervisionRecord,
 };
 use super::spawn::{AgentSpec, RunSpec, spawn};
+use super::live_record::LiveRecord;
 use super::{agents_file, interrupt};
 use anyhow::{Context, anyhow};
 use formation_agents::Role;
@@ -126,6 +127,8 @@ pub(super) struct Supervisor<'a> {
     /// The monitor has recorded every step.
     record_complete: bool,
     journals: PathBuf,
+    /// The record as it goes, for tools watching the run.
+    live: LiveRecord,
 }
 
 /// Runs the agents of `specs` (reference first, monitor last) to completion; also
@@ -173,6 +176,7 @@ pub fn supervise(
         monitor_steps: 0,
         record_complete: false,
         journals: run.out.join("journal"),
+        live: LiveRecord::new(&run.out.join("journal")),
     };
     let result = sup.run_all(specs, faults, progress);
     progress.finish();
@@ -227,6 +231,7 @@ impl Supervisor<'_> {
                 }
                 None => {}
             }
+            self.update_live_record();
         };
         let startup = launched.elapsed();
         progress.phase(&format!(
@@ -262,6 +267,7 @@ impl Supervisor<'_> {
             if let Some(event) = self.next_event(Some(wake))? {
                 self.on_event(event, progress)?;
             }
+            self.update_live_record();
         }
         Ok(Outcome {
             startup,
@@ -311,6 +317,16 @@ impl Supervisor<'_> {
             agents: self.agents.iter().map(|a| a.record.clone()).collect(),
             aborted,
         }
+    }
+
+    /// Rewrites `journal/supervision.json` if the record changed.
+    fn update_live_record(&mut self) {
+        if !self.live.due() {
+            return;
+        }
+        // The inherent record (the `Plant`'s `record` adds a fault).
+        let record = Supervisor::record(self, None);
+        self.live.update(&record);
     }
 
     /// Spawns `spec` (a new agent, or a new process of a known one).

@@ -5,7 +5,9 @@
 //! holds an advisory lock (`flock`) on `<base>/<run id>.owner` for its whole life:
 //! a run is alive exactly while that lock is held, whatever PID namespace the
 //! launcher lives in (a container sharing `/dev/shm` sees the same lock). The file
-//! also says the launcher's pid and start time, for people.
+//! also says the launcher's pid and start time, for people, and (second line, once
+//! the launcher knows it) the run's output folder, for tools that look for the
+//! user's live runs (`formation top`).
 
 use super::namespace::{SHM_DIR, base_dir};
 use super::{RunNamespace, TransportError};
@@ -19,8 +21,27 @@ use std::path::{Path, PathBuf};
 /// launcher's death) ends the run's claim.
 #[derive(Debug)]
 pub struct OwnerLock {
-    _file: File,
+    file: File,
     path: PathBuf,
+}
+
+impl OwnerLock {
+    /// Records the run's output folder (absolute) as the record's second line. A
+    /// folder whose path is not UTF-8 or holds a line break is not recorded (tools
+    /// then need to be told the folder).
+    pub fn record_folder(&mut self, folder: &Path) -> Result<(), TransportError> {
+        let Some(text) = folder.to_str().filter(|t| !t.contains('\n')) else {
+            return Ok(());
+        };
+        writeln!(self.file, "{text}").map_err(|e| TransportError::Claim {
+            run: self
+                .path
+                .file_stem()
+                .map_or_else(String::new, |s| s.to_string_lossy().into_owned()),
+            path: self.path.clone(),
+            source: e,
+        })
+    }
 }
 
 /// Whether a run's launcher lives.
@@ -171,7 +192,7 @@ impl RunNamespace {
             match attempt() {
                 Ok(file) => {
                     return Ok(OwnerLock {
-                        _file: file,
+                        file,
                         path: owner,
                     });
                 }
@@ -215,7 +236,10 @@ impl RunNamespace {
                 Err(e) => return Err(odd(format!("cannot test its lock: {e}"))),
             }
             let text = std::fs::read_to_string(&path).unwrap_or_default();
-            let words: Vec<Option<u64>> = text.split_whitespace().map(|w| w.parse().ok()).collect();
+            // The first line is `pid start`; a second one, the folder, may follow.
+            let first = text.lines().next().unwrap_or_default();
+            let words: Vec<Option<u64>> =
+                first.split_whitespace().map(|w| w.parse().ok()).collect();
             let parsed = words.len() == 2 && words.iter().all(Option::is_some);
             // An empty claim is a launcher that died while claiming.
             let dead_claim = text.is_empty() && path.extension().is_some_and(|e| e == "claim");
@@ -228,6 +252,18 @@ impl RunNamespace {
         } else {
             Liveness::NoOwner
         })
+    }
+
+    /// The run's output folder as its owner record says it, and when the record was
+    /// last written (the launcher writes it at its start): `None` without a record or
+    /// a folder in it.
+    pub fn recorded_folder(&self) -> Option<(PathBuf, std::time::SystemTime)> {
+        let path = owner_file(self.id());
+        let file = open_own(&path).ok()?;
+        let written = file.metadata().ok()?.modified().ok()?;
+        let text = std::io::read_to_string(file).ok()?;
+        let folder = text.lines().nth(1).filter(|l| !l.is_empty())?;
+        Some((PathBuf::from(folder), written))
     }
 
     /// Removes the dead run's owner and claim records; what could not be removed.
