@@ -31,6 +31,8 @@ pub enum Command {
     Export(crate::commands::export::ExportArgs),
     /// Write a scenario with a generated tree (chain, star, binary or random).
     Generate(crate::commands::generate::GenerateArgs),
+    /// Watch a running launch live: per agent its step, error, twist, input ages, faults.
+    Top(crate::top::TopArgs),
     /// Remove what dead runs left in /dev/shm and iceoryx2's folders (live runs are kept).
     Clean(crate::commands::clean::CleanArgs),
     /// Internal: read a live launch's states as an observer (tests/observers.rs).

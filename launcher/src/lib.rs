@@ -3,6 +3,7 @@
 
 #![warn(clippy::undocumented_unsafe_blocks)]
 
+pub mod attach;
 pub mod bench;
 pub mod cli;
 pub mod commands;
@@ -11,3 +12,4 @@ pub mod hosts;
 pub mod launch;
 pub mod out_dir;
 pub mod summary;
+pub mod top;

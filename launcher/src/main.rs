@@ -54,6 +54,7 @@ fn main() -> ExitCode {
         Command::Agent(args) => commands::agent::run(args),
         Command::Observe(args) => commands::observe::run(args),
         Command::Clean(args) => commands::clean::run(args),
+        Command::Top(args) => formation_launcher::top::run(args),
         Command::Generate(args) => commands::generate::run(args),
         Command::Export(args) => commands::export::run(args),
         Command::Bench(BenchCommand::Latency(args)) => bench::latency::run(args),

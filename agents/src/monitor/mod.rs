@@ -8,7 +8,7 @@
 
 mod latency;
 mod recorder;
-mod stalls;
+pub mod stalls;
 
 use crate::config::{AgentConfig, Mode};
 use crate::inbox::Inbox;

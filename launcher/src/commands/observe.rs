@@ -4,13 +4,12 @@
 //! rows, or with `--idle` attaches and never reads (the slow reader of
 //! tests/observers.rs, which must not hold the run back).
 
+use crate::attach::{LiveRun, ObserverPorts};
 use crate::exit::{BadInput, Exit};
 use anyhow::Context;
 use clap::Args;
 use formation_runtime::record::HEADER;
-use formation_runtime::transport::{
-    Attachment, ObserverSubscriber, RunNamespace, StateMsg, TransportError, iceoryx2,
-};
+use formation_runtime::transport::{StateMsg, iceoryx2};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -30,89 +29,47 @@ pub struct ObserveArgs {
     pub agent: Vec<String>,
 }
 
-/// The part of run.json a reader needs.
-#[derive(Debug, serde::Deserialize)]
-struct RunFile {
-    run_id: String,
-    iceoryx2: Attachment,
-}
-
 /// How often the observer looks at its queues and for services not yet there.
 const POLL: Duration = Duration::from_millis(1);
 
 pub fn run(args: &ObserveArgs) -> anyhow::Result<Exit> {
-    let path = args.run_dir.join("run.json");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| BadInput(format!("{}: {e} (not a launch's folder?)", path.display())))?;
-    let run: RunFile =
-        serde_json::from_str(&text).map_err(|e| BadInput(format!("{}: {e}", path.display())))?;
-    let ns =
-        RunNamespace::new(&run.run_id).map_err(|e| BadInput(format!("{}: {e}", path.display())))?;
-    let att = &run.iceoryx2;
-    if att.prefix != ns.prefix() || att.root_path != ns.root_path() {
-        return Err(BadInput(format!(
-            "{}: run {} is not this user's (prefix {}, root path {})",
-            path.display(),
-            run.run_id,
-            att.prefix,
-            att.root_path
-        ))
-        .into());
-    }
-    let wanted: Vec<&str> = att
+    let run = LiveRun::read(&args.run_dir)?;
+    let att = &run.attachment;
+    let wanted = att
         .agents
         .iter()
         .filter(|a| a.services.observer.is_some())
         .map(|a| a.id.as_str())
-        .filter(|id| args.agent.is_empty() || args.agent.iter().any(|w| w == id))
-        .collect();
-    if wanted.is_empty() {
+        .filter(|id| args.agent.is_empty() || args.agent.iter().any(|w| w == id));
+    let mut ports = ObserverPorts::new(wanted, att.observers);
+    if ports.is_empty() {
         return Err(BadInput(format!(
             "{}: no observer service to attach to (launch --observers 0, or no such agent)",
-            path.display()
+            run.file().display()
         ))
         .into());
     }
-    if !ns.root().is_dir() {
-        return Err(BadInput(format!(
-            "{}: run {} is not live (it has ended, or not begun)",
-            path.display(),
-            run.run_id
-        ))
-        .into());
-    }
+    run.ensure_live()?;
     // The run's files are removed at its end, possibly before this reader lets go of
     // them; iceoryx2 would warn about each one it finds gone.
     iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
-    let node = ns.attach_node("observe").context("attaching to the run")?;
-    let mut ports: Vec<Option<ObserverSubscriber>> = wanted.iter().map(|_| None).collect();
+    let node = run.ns.attach_node("observe").context("attaching to the run")?;
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     if !args.idle {
         writeln!(out, "{HEADER}")?;
     }
     let began = Instant::now();
     let limit = args.seconds.map(Duration::from_secs_f64);
-    while ns.root().is_dir() && limit.is_none_or(|l| began.elapsed() < l) {
-        for (id, port) in wanted.iter().zip(&mut ports) {
-            if port.is_none() {
-                let opened = match ObserverSubscriber::open(&node, id) {
-                    Ok(opened) => opened,
-                    // An agent creates its observer service when it starts.
-                    Err(TransportError::OpenService { .. }) => continue,
-                    Err(e) => {
-                        return Err(anyhow::Error::new(e).context(format!(
-                            "attaching to {id} (every one of the run's {} observer slots taken?)",
-                            att.observers
-                        )));
-                    }
-                };
-                eprintln!("observe: attached to {id}");
-                *port = Some(opened);
-            }
-            if let (Some(port), false) = (port.as_ref(), args.idle) {
-                port.drain(|m| {
-                    let _ = writeln!(out, "{}", row(id, m));
-                })?;
+    while run.ns.root().is_dir() && limit.is_none_or(|l| began.elapsed() < l) {
+        for i in ports.attach(&node)? {
+            eprintln!("observe: attached to {}", ports.id(i));
+        }
+        if !args.idle {
+            for i in 0..ports.len() {
+                let id = ports.id(i).to_string();
+                ports.drain(i, |m| {
+                    let _ = writeln!(out, "{}", row(&id, m));
+                });
             }
         }
         out.flush()?;
@@ -120,17 +77,20 @@ pub fn run(args: &ObserveArgs) -> anyhow::Result<Exit> {
     }
     if args.idle {
         // What the queues hold now: their last samples, if they filled up.
-        for (id, port) in wanted.iter().zip(&ports) {
-            let Some(port) = port else { continue };
+        for i in 0..ports.len() {
             let (mut states, mut last) = (0, None);
-            let samples = port.drain(|m| {
+            let samples = ports.drain(i, |m| {
                 states += 1;
                 last = Some(m.step);
-            })?;
+            });
             let last = last.map_or("-".to_string(), |s| s.to_string());
-            eprintln!("observe: {id} queued {samples} samples, {states} states, last step {last}");
+            eprintln!(
+                "observe: {} queued {samples} samples, {states} states, last step {last}",
+                ports.id(i)
+            );
         }
     }
+    ports.close();
     Ok(Exit::Passed)
 }
 

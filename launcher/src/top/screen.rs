@@ -1,0 +1,201 @@
+//! The screen of `formation top`: the run and its progress, a row per agent, the
+//! latest faults and the keys, drawn with ratatui from a [`Snapshot`]; also as plain
+//! text (`--once` without `--json`).
+
+use super::snapshot::{AgentView, SortBy, Snapshot};
+use crate::attach::PortState;
+use formation_agents::Role;
+use ratatui::Frame;
+use ratatui::backend::TestBackend;
+use ratatui::buffer::Buffer;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Modifier, Style};
+use ratatui::text::Line;
+use ratatui::widgets::{Cell, LineGauge, Paragraph, Row, Table};
+
+/// Faults shown (the latest).
+const FAULTS_SHOWN: usize = 5;
+/// Width of the text screen of `--once`.
+pub const TEXT_WIDTH: u16 = 118;
+
+/// Draws `snap` with its agents in the order of `sort`.
+pub fn draw(frame: &mut Frame, snap: &Snapshot, sort: SortBy) {
+    let faults = snap.faults.len().min(FAULTS_SHOWN) as u16;
+    let [head, to_tf, to_end, table, fault_area, keys] = Layout::vertical([
+        Constraint::Length(1),
+        Constraint::Length(1),
+        Constraint::Length(1),
+        Constraint::Min(3),
+        Constraint::Length(faults + 1),
+        Constraint::Length(1),
+    ])
+    .areas(frame.area());
+    frame.render_widget(Paragraph::new(title(snap)), head);
+    let p = &snap.progress;
+    let t = p.t.map_or("-".to_string(), |t| format!("{t:.2}"));
+    // Filled and unfilled apart in plain text too (`--once`, a captured screen).
+    let gauge = |ratio: f64, label: String| {
+        LineGauge::default()
+            .ratio(ratio)
+            .label(format!("{label} {:>3.0} %", ratio * 100.0))
+            .filled_symbol("=")
+            .unfilled_symbol("-")
+            .filled_style(Style::new().add_modifier(Modifier::BOLD))
+    };
+    frame.render_widget(gauge(p.to_tf, format!("t {t} of tf    {:<5}", p.tf)), to_tf);
+    frame.render_widget(
+        gauge(p.to_t_end, format!("t {t} of t_end {:<5}", p.t_end)),
+        to_end,
+    );
+    frame.render_widget(agent_table(snap, sort), table);
+    frame.render_widget(Paragraph::new(fault_lines(snap)), fault_area);
+    frame.render_widget(
+        Paragraph::new(format!(
+            "sorted by {}   keys: e error  a age  t tree  q/Esc quit",
+            sort.name()
+        )),
+        keys,
+    );
+}
+
+fn title(snap: &Snapshot) -> String {
+    let mode = match (snap.mode, snap.speed) {
+        (Some(m), Some(speed)) => format!("{}, speed {speed}", m.name()),
+        (Some(m), None) => m.name().to_string(),
+        (None, _) => "mode unknown".to_string(),
+    };
+    let state = if snap.ended {
+        "ended"
+    } else if snap.complete {
+        "live"
+    } else {
+        "attaching"
+    };
+    format!(
+        "formation top: {} ({mode}), run {} [{state}]  {}",
+        snap.scenario, snap.run_id, snap.run_dir
+    )
+}
+
+const HEADER: [&str; 13] = [
+    "agent", "parent", "state", "step", "error", "vx", "vy", "omega", "age p50", "age p99",
+    "misses", "restarts", "stalls",
+];
+
+fn agent_table(snap: &Snapshot, sort: SortBy) -> Table<'static> {
+    let rows: Vec<Row> = snap
+        .sorted(sort)
+        .into_iter()
+        .map(row)
+        .collect();
+    let widths = [
+        Constraint::Length(10),
+        Constraint::Length(10),
+        Constraint::Length(8),
+        Constraint::Length(6),
+        Constraint::Length(9),
+        Constraint::Length(8),
+        Constraint::Length(8),
+        Constraint::Length(8),
+        Constraint::Length(9),
+        Constraint::Length(9),
+        Constraint::Length(6),
+        Constraint::Length(8),
+        Constraint::Length(6),
+    ];
+    let header = Row::new(HEADER.map(Cell::from)).style(Style::new().add_modifier(Modifier::BOLD));
+    Table::new(rows, widths).header(header).column_spacing(1)
+}
+
+fn row(a: &AgentView) -> Row<'static> {
+    let opt = |v: Option<String>| v.unwrap_or_else(|| "-".to_string());
+    let state = match (a.port, a.step) {
+        (PortState::Waiting, _) => "waiting",
+        (PortState::Down, _) => "down",
+        (PortState::Up, None) => "up",
+        (PortState::Up, Some(_)) => "running",
+    };
+    let vehicle = a.role == Role::Vehicle;
+    let twist = |f: fn(&formation_runtime::lie::Twist) -> f64| {
+        opt(a.twist.as_ref().map(|w| format!("{:.3}", f(w))))
+    };
+    let dash_unless = |yes: bool, text: String| if yes { text } else { "-".to_string() };
+    let cells = [
+        a.id.clone(),
+        opt(a.parent.clone()),
+        state.to_string(),
+        opt(a.step.map(|s| s.to_string())),
+        opt(a.error.map(|e| format!("{e:.2e}"))),
+        twist(|w| w.vx),
+        twist(|w| w.vy),
+        twist(|w| w.omega),
+        opt(a.input_age_p50_ns.map(age)),
+        opt(a.input_age_p99_ns.map(age)),
+        dash_unless(vehicle, a.deadline_misses.to_string()),
+        a.restarts.to_string(),
+        a.stalls.to_string(),
+    ];
+    let style = match a.port {
+        PortState::Down | PortState::Waiting => Style::new().add_modifier(Modifier::DIM),
+        PortState::Up => Style::new(),
+    };
+    Row::new(cells.map(Cell::from)).style(style)
+}
+
+/// An age in ns as µs or ms.
+fn age(ns: u64) -> String {
+    if ns < 1_000_000 {
+        format!("{:.1} us", ns as f64 * 1e-3)
+    } else {
+        format!("{:.2} ms", ns as f64 * 1e-6)
+    }
+}
+
+fn fault_lines(snap: &Snapshot) -> Vec<Line<'static>> {
+    let mut lines = vec![Line::from(format!("faults: {}", snap.faults.len()))];
+    let skip = snap.faults.len().saturating_sub(FAULTS_SHOWN);
+    for f in &snap.faults[skip..] {
+        let at = f.at.map_or(String::new(), |t| format!(" at t = {t}"));
+        let ms = |v: Option<f64>, what: &str| v.map_or(String::new(), |v| format!(", {what} {v:.1} ms"));
+        lines.push(Line::from(format!(
+            "  {} {}{at}, pid {}: {}{}{}",
+            f.kind,
+            f.agent,
+            f.pid,
+            f.outcome,
+            ms(f.detected_after_ms, "detected in"),
+            ms(f.recovered_after_ms, "publishing again after")
+        )));
+    }
+    lines
+}
+
+/// The screen as text, `TEXT_WIDTH` wide and as tall as it needs.
+pub fn text(snap: &Snapshot, sort: SortBy) -> String {
+    let height = (snap.agents.len() + snap.faults.len().min(FAULTS_SHOWN) + 8) as u16;
+    let mut terminal = match ratatui::Terminal::new(TestBackend::new(TEXT_WIDTH, height)) {
+        Ok(t) => t,
+        Err(never) => match never {},
+    };
+    let drawn = terminal.draw(|f| draw(f, snap, sort));
+    if drawn.is_err() {
+        return String::new();
+    }
+    lines(terminal.backend().buffer())
+}
+
+fn lines(buffer: &Buffer) -> String {
+    let Rect { width, height, .. } = buffer.area;
+    let mut out = String::new();
+    for y in 0..height {
+        let mut line = String::new();
+        for x in 0..width {
+            if let Some(cell) = buffer.cell((x, y)) {
+                line.push_str(cell.symbol());
+            }
+        }
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    out
+}

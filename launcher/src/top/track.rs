@@ -1,0 +1,117 @@
+//! What `formation top` keeps of one agent from the states it reads: its newest
+//! state, a window of recent poses (to judge a vehicle against its parent at the same
+//! step), its input's message ages, its deadline misses and its stalls.
+
+use formation_agents::monitor::stalls::StallClock;
+use formation_runtime::lie::{Se2, Twist};
+use formation_runtime::record::percentile;
+use formation_runtime::transport::StateMsg;
+use std::collections::VecDeque;
+use std::time::{Duration, Instant};
+
+/// Poses kept per agent: enough for a vehicle's state to find its parent's of the
+/// same step in either mode (a deterministic sample holds up to 512 states).
+const POSES_KEPT: usize = 1024;
+/// Input ages kept per vehicle for its percentiles (the newest ones).
+const AGES_KEPT: usize = 1000;
+
+/// One agent as seen through its observer port.
+#[derive(Debug)]
+pub struct Track {
+    /// The newest state read (by step).
+    pub newest: Option<StateMsg>,
+    /// (step, pose) of the recent states, ascending by step.
+    poses: VecDeque<(u64, Se2)>,
+    /// The newest input ages (ns), oldest first.
+    ages: VecDeque<u64>,
+    /// States read (valid, newer than the newest before).
+    pub states: u64,
+    /// Samples that failed the layout, finiteness or rigidity check.
+    pub rejected: u64,
+    /// Among the states read: computed from a parent state more than 2 steps old, or
+    /// from none (realtime, as the monitor counts them per edge).
+    pub deadline_misses: u64,
+    pub stalls: StallClock,
+}
+
+impl Default for Track {
+    fn default() -> Self {
+        Track {
+            newest: None,
+            poses: VecDeque::with_capacity(POSES_KEPT),
+            ages: VecDeque::with_capacity(AGES_KEPT),
+            states: 0,
+            rejected: 0,
+            deadline_misses: 0,
+            stalls: StallClock::default(),
+        }
+    }
+}
+
+impl Track {
+    /// Takes state `m` of this agent; `vehicle`: whether it has an input to judge.
+    /// A state not newer than the newest is ignored. Returns whether it was taken.
+    pub fn take(&mut self, m: &StateMsg, vehicle: bool) -> bool {
+        if m.check().is_err() {
+            self.rejected += 1;
+            return false;
+        }
+        if self.newest.is_some_and(|n| m.step <= n.step) {
+            return false;
+        }
+        self.newest = Some(*m);
+        if self.poses.len() == POSES_KEPT {
+            self.poses.pop_front();
+        }
+        self.poses.push_back((m.step, m.pose()));
+        self.states += 1;
+        if vehicle {
+            if m.input_step == u64::MAX || m.step.saturating_sub(m.input_step) > 2 {
+                self.deadline_misses += 1;
+            }
+            if m.input_step != u64::MAX {
+                if self.ages.len() == AGES_KEPT {
+                    self.ages.pop_front();
+                }
+                self.ages.push_back(m.input_age_ns);
+            }
+        }
+        true
+    }
+
+    /// The pose this agent held at `step`, if it is among the recent ones.
+    pub fn pose_at(&self, step: u64) -> Option<Se2> {
+        let i = self.poses.binary_search_by_key(&step, |&(s, _)| s).ok()?;
+        Some(self.poses[i].1)
+    }
+
+    /// The recent steps, newest first.
+    pub fn steps_newest_first(&self) -> impl Iterator<Item = (u64, Se2)> + '_ {
+        self.poses.iter().rev().copied()
+    }
+
+    pub fn twist(&self) -> Option<Twist> {
+        self.newest.map(|m| m.twist())
+    }
+
+    /// p50 and p99 of the kept input ages (ns), if any.
+    pub fn age_percentiles(&self) -> Option<(u64, u64)> {
+        if self.ages.is_empty() {
+            return None;
+        }
+        let mut ages: Vec<u64> = self.ages.iter().copied().collect();
+        let p50 = percentile(&mut ages, 0.50);
+        let p99 = percentile(&mut ages, 0.99);
+        Some((p50, p99))
+    }
+
+    /// After a read: the agent progressed (`took` some states), or could have and did
+    /// not (`due`), against the stall `limit`.
+    pub fn clock(&mut self, took: bool, due: bool, now: Instant, limit: Duration) {
+        if took {
+            self.stalls.progressed(now);
+        } else if due {
+            self.stalls.idle(now, limit);
+        }
+    }
+}
