@@ -53,7 +53,10 @@ pub fn run(args: &ObserveArgs) -> anyhow::Result<Exit> {
     // The run's files are removed at its end, possibly before this reader lets go of
     // them; iceoryx2 would warn about each one it finds gone.
     iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
-    let node = run.ns.attach_node("observe").context("attaching to the run")?;
+    let node = run
+        .ns
+        .attach_node("observe")
+        .context("attaching to the run")?;
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     if !args.idle {
         writeln!(out, "{HEADER}")?;

@@ -63,3 +63,42 @@ impl LiveRecord {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::launch::records::AgentRecord;
+
+    fn record(restarts: u32) -> SupervisionRecord {
+        SupervisionRecord {
+            on_crash: "restart",
+            max_restarts: 5,
+            faults: Vec::new(),
+            agents: vec![AgentRecord {
+                id: "v1".into(),
+                restarts,
+                ..AgentRecord::default()
+            }],
+            aborted: None,
+        }
+    }
+
+    #[test]
+    fn the_record_is_written_when_it_changes_only() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join(FILE_NAME);
+        let mut live = LiveRecord::new(dir.path());
+        assert!(live.due());
+        live.update(&record(0));
+        assert!(!live.due(), "looked at just now");
+        let text = std::fs::read_to_string(&path).expect("written");
+        assert!(text.contains("\"restarts\":0"), "{text}");
+        // The same record again is not rewritten.
+        std::fs::remove_file(&path).expect("remove");
+        live.update(&record(0));
+        assert!(!path.exists());
+        live.update(&record(1));
+        let text = std::fs::read_to_string(&path).expect("rewritten");
+        assert!(text.contains("\"restarts\":1"), "{text}");
+    }
+}

@@ -8,13 +8,13 @@ use super::children::{Children, Ended};
 use super::coordinator::Coordinator;
 use super::events::{Event, forward_lines};
 use super::injector::{Injector, Plant};
+use super::live_record::LiveRecord;
 use super::policy::{Decision, History, decide};
 use super::progress::Progress;
 use super::records::{
     AgentRecord, FaultKind, FaultRecord, Outcome as FaultOutcome, Phase, Skip, SupervisionRecord,
 };
 use super::spawn::{AgentSpec, RunSpec, spawn};
-use super::live_record::LiveRecord;
 use super::{agents_file, interrupt};
 use anyhow::{Context, anyhow};
 use formation_agents::Role;

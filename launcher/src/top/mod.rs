@@ -21,7 +21,7 @@ use crate::attach::{LiveRun, newest_live_run};
 use crate::exit::{BadInput, Exit};
 use crate::launch::interrupt;
 use clap::Args;
-use snapshot::{SortBy, Snapshot};
+use snapshot::{Snapshot, SortBy};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -36,8 +36,8 @@ const REFRESH: Duration = Duration::from_millis(100);
 pub struct TopArgs {
     /// The launch's output folder (default: this user's newest live launch).
     pub run_dir: Option<PathBuf>,
-    /// Print one snapshot and exit: once every agent has been seen, or after
-    /// --timeout (exit 3 then, naming the agents not seen).
+    /// Print one snapshot and exit: once every agent has been seen and every vehicle
+    /// judged (an error), or after --timeout (exit 3 then, naming the agents missing).
     #[arg(long)]
     pub once: bool,
     /// Print snapshots as JSON: one with --once, else one line per refresh (10 Hz)
@@ -120,7 +120,9 @@ fn once(watch: &mut Watch, args: &TopArgs) -> anyhow::Result<Exit> {
     let unseen: Vec<&str> = snap
         .agents
         .iter()
-        .filter(|a| a.states == 0)
+        .filter(|a| {
+            a.states == 0 || (a.role == formation_agents::Role::Vehicle && a.error.is_none())
+        })
         .map(|a| a.id.as_str())
         .collect();
     let why = if snap.ended {
@@ -129,7 +131,7 @@ fn once(watch: &mut Watch, args: &TopArgs) -> anyhow::Result<Exit> {
         format!("within {} s", args.timeout)
     };
     eprintln!(
-        "formation top: no state of {} read ({why})",
+        "formation top: no state (or no error) of {} ({why})",
         unseen.join(", ")
     );
     Ok(Exit::RuntimeFailure)

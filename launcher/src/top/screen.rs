@@ -2,9 +2,9 @@
 //! latest faults and the keys, drawn with ratatui from a [`Snapshot`]; also as plain
 //! text (`--once` without `--json`).
 
-use super::snapshot::{AgentView, SortBy, Snapshot};
+use super::snapshot::{AgentView, Snapshot, SortBy};
 use crate::attach::PortState;
-use formation_agents::Role;
+use formation_agents::{Mode, Role};
 use ratatui::Frame;
 use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
@@ -86,7 +86,7 @@ fn agent_table(snap: &Snapshot, sort: SortBy) -> Table<'static> {
     let rows: Vec<Row> = snap
         .sorted(sort)
         .into_iter()
-        .map(row)
+        .map(|a| row(a, snap.mode != Some(Mode::Deterministic)))
         .collect();
     let widths = [
         Constraint::Length(10),
@@ -107,7 +107,7 @@ fn agent_table(snap: &Snapshot, sort: SortBy) -> Table<'static> {
     Table::new(rows, widths).header(header).column_spacing(1)
 }
 
-fn row(a: &AgentView) -> Row<'static> {
+fn row(a: &AgentView, realtime: bool) -> Row<'static> {
     let opt = |v: Option<String>| v.unwrap_or_else(|| "-".to_string());
     let state = match (a.port, a.step) {
         (PortState::Waiting, _) => "waiting",
@@ -115,7 +115,8 @@ fn row(a: &AgentView) -> Row<'static> {
         (PortState::Up, None) => "up",
         (PortState::Up, Some(_)) => "running",
     };
-    let vehicle = a.role == Role::Vehicle;
+    // Deadline misses count for the vehicles of a realtime run.
+    let paced = realtime && a.role == Role::Vehicle;
     let twist = |f: fn(&formation_runtime::lie::Twist) -> f64| {
         opt(a.twist.as_ref().map(|w| format!("{:.3}", f(w))))
     };
@@ -131,7 +132,7 @@ fn row(a: &AgentView) -> Row<'static> {
         twist(|w| w.omega),
         opt(a.input_age_p50_ns.map(age)),
         opt(a.input_age_p99_ns.map(age)),
-        dash_unless(vehicle, a.deadline_misses.to_string()),
+        dash_unless(paced, a.deadline_misses.to_string()),
         a.restarts.to_string(),
         a.stalls.to_string(),
     ];
@@ -156,7 +157,8 @@ fn fault_lines(snap: &Snapshot) -> Vec<Line<'static>> {
     let skip = snap.faults.len().saturating_sub(FAULTS_SHOWN);
     for f in &snap.faults[skip..] {
         let at = f.at.map_or(String::new(), |t| format!(" at t = {t}"));
-        let ms = |v: Option<f64>, what: &str| v.map_or(String::new(), |v| format!(", {what} {v:.1} ms"));
+        let ms =
+            |v: Option<f64>, what: &str| v.map_or(String::new(), |v| format!(", {what} {v:.1} ms"));
         lines.push(Line::from(format!(
             "  {} {}{at}, pid {}: {}{}{}",
             f.kind,

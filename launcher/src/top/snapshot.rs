@@ -14,7 +14,7 @@ pub struct Snapshot {
     /// None for a run.json of a launch that did not say.
     pub mode: Option<Mode>,
     pub speed: Option<f64>,
-    /// Every agent has been seen at least once.
+    /// Every agent has been seen at least once, and every vehicle has an error.
     pub complete: bool,
     /// The run has ended (its launcher let go of it).
     pub ended: bool,
@@ -119,5 +119,67 @@ impl Snapshot {
             });
         }
         rows
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn agent(id: &str, error: Option<f64>, p99: Option<u64>) -> AgentView {
+        AgentView {
+            id: id.into(),
+            role: Role::Vehicle,
+            parent: Some("reference".into()),
+            port: PortState::Up,
+            step: Some(1),
+            t: Some(0.01),
+            twist: None,
+            error,
+            error_step: error.map(|_| 1),
+            input_age_p50_ns: p99,
+            input_age_p99_ns: p99,
+            deadline_misses: 0,
+            states: 1,
+            rejected: 0,
+            restarts: 0,
+            stalls: 0,
+            publisher_returns: 0,
+        }
+    }
+
+    #[test]
+    fn rows_sort_largest_first_with_unknowns_last_in_tree_order() {
+        let snap = Snapshot {
+            run_dir: "d".into(),
+            run_id: "r".into(),
+            scenario: "s".into(),
+            mode: Some(Mode::Realtime),
+            speed: Some(1.0),
+            complete: false,
+            ended: false,
+            tolerance: 1e-3,
+            progress: Progress {
+                step: None,
+                t: None,
+                t0: 0.0,
+                tf: 1.0,
+                t_end: 2.0,
+                steps_total: 200,
+                to_tf: 0.0,
+                to_t_end: 0.0,
+            },
+            agents: vec![
+                agent("reference", None, None),
+                agent("v1", Some(0.5), Some(300)),
+                agent("v2", None, Some(100)),
+                agent("v3", Some(2.0), None),
+            ],
+            faults: Vec::new(),
+        };
+        let ids = |by| -> Vec<&str> { snap.sorted(by).iter().map(|a| a.id.as_str()).collect() };
+        assert_eq!(ids(SortBy::Tree), ["reference", "v1", "v2", "v3"]);
+        assert_eq!(ids(SortBy::Error), ["v3", "v1", "reference", "v2"]);
+        assert_eq!(ids(SortBy::Age), ["v1", "v2", "reference", "v3"]);
     }
 }

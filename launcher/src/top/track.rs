@@ -49,9 +49,10 @@ impl Default for Track {
 }
 
 impl Track {
-    /// Takes state `m` of this agent; `vehicle`: whether it has an input to judge.
-    /// A state not newer than the newest is ignored. Returns whether it was taken.
-    pub fn take(&mut self, m: &StateMsg, vehicle: bool) -> bool {
+    /// Takes state `m` of this agent; `paced`: whether its input's age and deadline
+    /// count (a vehicle of a realtime run). A state not newer than the newest is
+    /// ignored. Returns whether it was taken.
+    pub fn take(&mut self, m: &StateMsg, paced: bool) -> bool {
         if m.check().is_err() {
             self.rejected += 1;
             return false;
@@ -65,7 +66,7 @@ impl Track {
         }
         self.poses.push_back((m.step, m.pose()));
         self.states += 1;
-        if vehicle {
+        if paced {
             if m.input_step == u64::MAX || m.step.saturating_sub(m.input_step) > 2 {
                 self.deadline_misses += 1;
             }
@@ -113,5 +114,62 @@ impl Track {
         } else if due {
             self.stalls.idle(now, limit);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(step: u64, input_step: u64, age: u64) -> StateMsg {
+        let mut m = StateMsg::new(
+            step,
+            step as f64 * 0.01,
+            Se2::new(1.0, 2.0, 0.5),
+            Twist::default(),
+        );
+        m.input_step = input_step;
+        m.input_age_ns = age;
+        m
+    }
+
+    #[test]
+    fn newer_states_are_taken_and_their_inputs_judged() {
+        let mut t = Track::default();
+        assert!(t.take(&state(10, 10, 100), true));
+        assert!(!t.take(&state(10, 10, 100), true), "the same step twice");
+        assert!(!t.take(&state(9, 9, 100), true), "an older step");
+        assert!(
+            t.take(&state(11, 8, 300), true),
+            "three steps behind: a miss"
+        );
+        assert!(
+            t.take(&state(12, u64::MAX, 0), true),
+            "no input: a miss, no age"
+        );
+        let mut bad = state(13, 13, 200);
+        bad.layout = 0;
+        assert!(!t.take(&bad, true));
+        assert_eq!((t.states, t.deadline_misses, t.rejected), (3, 2, 1));
+        assert_eq!(t.age_percentiles(), Some((100, 300)));
+        assert_eq!(t.newest.map(|m| m.step), Some(12));
+        assert!(t.pose_at(11).is_some() && t.pose_at(9).is_none());
+        // Not paced (deterministic): no ages, no misses.
+        let mut d = Track::default();
+        d.take(&state(5, u64::MAX, 7), false);
+        assert_eq!((d.deadline_misses, d.age_percentiles()), (0, None));
+    }
+
+    #[test]
+    fn only_the_newest_poses_are_kept() {
+        let mut t = Track::default();
+        for step in 0..(POSES_KEPT as u64 + 10) {
+            t.take(&state(step, step, 1), true);
+        }
+        assert!(t.pose_at(9).is_none() && t.pose_at(10).is_some());
+        assert_eq!(
+            t.steps_newest_first().next().map(|(s, _)| s),
+            Some(POSES_KEPT as u64 + 9)
+        );
     }
 }

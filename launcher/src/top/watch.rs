@@ -137,14 +137,15 @@ impl Watch {
         self.ports.attach(&self.node)?;
         let now = Instant::now();
         let mut took = vec![false; self.agents.len()];
+        // Input ages and deadline misses mean something in realtime only.
+        let realtime = self.run.mode != Some(Mode::Deterministic);
         for (i, a) in self.agents.iter_mut().enumerate() {
-            let vehicle = a.role == Role::Vehicle;
+            let paced = realtime && a.role == Role::Vehicle;
             let track = &mut a.track;
-            self.ports.drain(i, |m| took[i] |= track.take(m, vehicle));
+            self.ports.drain(i, |m| took[i] |= track.take(m, paced));
         }
         let newest = |a: &Watched| a.track.newest.map(|m| m.step);
         let furthest = self.agents.iter().filter_map(newest).max();
-        let realtime = self.run.mode != Some(Mode::Deterministic);
         for i in 0..self.agents.len() {
             let own = newest(&self.agents[i]);
             let ahead = if realtime {
@@ -183,9 +184,12 @@ impl Watch {
         self.ended
     }
 
-    /// Whether every agent has been seen at least once.
+    /// Whether every agent has been seen at least once, and every vehicle judged
+    /// (its state and its parent's of one step read: it has an error).
     pub fn complete(&self) -> bool {
-        self.agents.iter().all(|a| a.track.states > 0)
+        self.agents
+            .iter()
+            .all(|a| a.track.states > 0 && (a.judged.is_none() || a.error.is_some()))
     }
 
     /// Looks whether the run is still live and reads the supervisor's record again.

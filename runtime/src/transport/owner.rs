@@ -191,10 +191,7 @@ impl RunNamespace {
             ensure_base_dir()?;
             match attempt() {
                 Ok(file) => {
-                    return Ok(OwnerLock {
-                        file,
-                        path: owner,
-                    });
+                    return Ok(OwnerLock { file, path: owner });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => last = Some(e),
                 Err(e) => {

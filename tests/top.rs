@@ -1,0 +1,461 @@
+//! `formation top` (issue 12, "A live view") against real realtime launches: its
+//! snapshots name every agent with its scenario parent, steps advance, each vehicle's
+//! formation error is the one of trajectory.csv at the same step and falls within the
+//! tolerance after tf as report.json says; it follows an agent across its kill and
+//! restart and exits 0 when the run ends; without a live run it exits 2; the
+//! interactive screen is read through tmux where tmux is installed.
+
+mod common;
+mod privileged;
+
+use common::observe::*;
+use common::*;
+use formation_runtime::control::kinematics::formation_error;
+use formation_runtime::lie::Se2;
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const LONG: Duration = Duration::from_secs(120);
+
+/// Example 3 (reference -> v1 -> {v2, v3}, v3 -> v4) and its parents.
+const PARENTS: [(&str, Option<&str>); 5] = [
+    ("reference", None),
+    ("v1", Some("reference")),
+    ("v2", Some("v1")),
+    ("v3", Some("v1")),
+    ("v4", Some("v3")),
+];
+
+/// A realtime launch of example 3 into `out` at `speed`, with `extra` arguments,
+/// once its run.json is there.
+fn realtime_launch(out: &Path, speed: &str, extra: &[&str]) -> Background {
+    let example = scenario("paper-example-3.toml");
+    let args = [
+        &[
+            "launch",
+            example.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--mode",
+            "realtime",
+            "--speed",
+            speed,
+        ][..],
+        extra,
+    ]
+    .concat();
+    let launch = Background::formation("launch", &args);
+    await_file(&out.join("run.json"), LONG);
+    launch
+}
+
+/// `formation top DIR --once --json`: its snapshot (exit 0 expected).
+fn snapshot(out: &Path) -> Value {
+    let r = formation(&["top", out.to_str().unwrap(), "--once", "--json"]);
+    assert_eq!(code(&r), 0, "{}", stderr(&r));
+    serde_json::from_str(&stdout(&r)).unwrap_or_else(|e| panic!("{e}: {}", stdout(&r)))
+}
+
+fn agent<'a>(snap: &'a Value, id: &str) -> &'a Value {
+    snap["agents"]
+        .as_array()
+        .expect("agents")
+        .iter()
+        .find(|a| a["id"] == id)
+        .unwrap_or_else(|| panic!("no {id} in {snap}"))
+}
+
+/// Every agent of example 3 is there, with its scenario parent and a state.
+fn assert_every_agent(snap: &Value) {
+    let ids: Vec<&str> = snap["agents"]
+        .as_array()
+        .expect("agents")
+        .iter()
+        .map(|a| a["id"].as_str().expect("id"))
+        .collect();
+    assert_eq!(ids, PARENTS.map(|(id, _)| id), "{snap}");
+    for (id, parent) in PARENTS {
+        let a = agent(snap, id);
+        assert_eq!(a["parent"].as_str(), parent, "{id}: {a}");
+        assert!(a["states"].as_u64().expect("states") > 0, "{id}: {a}");
+        assert!(a["step"].is_u64(), "{id}: {a}");
+    }
+    assert_eq!(snap["complete"], true, "{snap}");
+}
+
+/// Per (step, agent): the pose of trajectory.csv's row.
+fn poses(trajectory: &Path) -> BTreeMap<(u64, String), Se2> {
+    let text = std::fs::read_to_string(trajectory).expect("trajectory.csv");
+    rows(&text)
+        .into_iter()
+        .map(|(key, bits)| {
+            let [_, x, y, theta, ..] = bits.map(f64::from_bits);
+            (key, Se2::new(x, y, theta))
+        })
+        .collect()
+}
+
+/// Vehicle `id`'s formation error at `step` from trajectory.csv (e* is the identity
+/// in example 3).
+fn recorded_error(poses: &BTreeMap<(u64, String), Se2>, id: &str, step: u64) -> f64 {
+    let parent = PARENTS
+        .iter()
+        .find(|(v, _)| *v == id)
+        .and_then(|(_, p)| *p)
+        .expect("a vehicle");
+    let at = |who: &str| poses[&(step, who.to_string())];
+    formation_error(&Se2::new(0.0, 0.0, 0.0), &at(parent), &at(id))
+}
+
+/// Checks every vehicle's (error_step, error) of `snap` against trajectory.csv.
+fn assert_errors_are_the_runs(snap: &Value, poses: &BTreeMap<(u64, String), Se2>) {
+    for (id, parent) in PARENTS {
+        let a = agent(snap, id);
+        if parent.is_none() {
+            assert!(a["error"].is_null(), "{a}");
+            continue;
+        }
+        let (Some(step), Some(error)) = (a["error_step"].as_u64(), a["error"].as_f64()) else {
+            continue;
+        };
+        assert!(error.is_finite(), "{id}: {a}");
+        let want = recorded_error(poses, id, step);
+        assert!(
+            (error - want).abs() <= 1e-9 * want.max(1.0),
+            "{id} at step {step}: top says {error}, trajectory.csv gives {want}"
+        );
+    }
+}
+
+#[test]
+fn snapshots_name_every_agent_and_follow_the_run_to_its_tolerance() {
+    let dir = TestDir::new("top-snap");
+    let out = dir.path("run");
+    let launch = realtime_launch(&out, "2", &[]);
+    let first = snapshot(&out);
+    assert_every_agent(&first);
+    assert_eq!(first["mode"], "realtime");
+    assert_eq!(first["speed"], 2.0);
+    assert_eq!(first["ended"], false);
+    assert_eq!(
+        first["run_dir"].as_str(),
+        out.to_str(),
+        "the folder it was given"
+    );
+    std::thread::sleep(Duration::from_millis(500));
+    let second = snapshot(&out);
+    assert_every_agent(&second);
+    for (id, _) in PARENTS {
+        let (a, b) = (agent(&first, id), agent(&second, id));
+        assert!(
+            b["step"].as_u64() > a["step"].as_u64(),
+            "{id} did not advance: {a} then {b}"
+        );
+    }
+    // After tf (t = 5 of 10, at speed 2 from 2.5 s on): within the tolerance.
+    let tf = first["progress"]["tf"].as_f64().expect("tf");
+    let began = Instant::now();
+    let late = loop {
+        let snap = snapshot(&out);
+        let t = snap["progress"]["t"].as_f64().expect("t");
+        let judged = snap["agents"].as_array().unwrap().iter().skip(1).all(|a| {
+            a["error_step"]
+                .as_u64()
+                .is_some_and(|s| s as f64 * 0.01 > tf)
+        });
+        if t > tf + 0.5 && judged {
+            break snap;
+        }
+        assert!(began.elapsed() < LONG, "never past tf: {snap}");
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let (status, _, err) = launch.finish(LONG);
+    assert!(status.success(), "launch: {err}");
+    let report = json(&out.join("report.json"));
+    let tolerance = report["tolerance"].as_f64().expect("tolerance");
+    let poses = poses(&out.join("trajectory.csv"));
+    for snap in [&first, &second, &late] {
+        assert_errors_are_the_runs(snap, &poses);
+    }
+    for (id, _) in &PARENTS[1..] {
+        let early = agent(&first, id)["error"]
+            .as_f64()
+            .expect("an error early on");
+        let after_tf = agent(&late, id)["error"]
+            .as_f64()
+            .expect("an error after tf");
+        let terminal = vehicle(&report, id)["terminal_error"]
+            .as_f64()
+            .expect("terminal_error");
+        assert!(
+            after_tf < early && after_tf <= tolerance,
+            "{id}: error {early} early, {after_tf} after tf (tolerance {tolerance})"
+        );
+        assert!(
+            terminal <= tolerance && early > terminal,
+            "{id}: report's terminal error {terminal}, top's early {early}"
+        );
+    }
+    assert_nothing_left(&out);
+}
+
+/// `top --json` follows the run: an agent killed under it is shown again after its
+/// restart (its step goes on, the restart and the fault are there), and it exits 0
+/// with a last line saying the run ended.
+#[test]
+fn top_follows_an_agent_across_its_kill_and_exits_when_the_run_ends() {
+    let dir = TestDir::new("top-kill");
+    let out = dir.path("run");
+    let launch = realtime_launch(&out, "2", &["--kill", "v3@2"]);
+    let top = Background::formation("top", &["top", out.to_str().unwrap(), "--json"]);
+    let (status, _, err) = launch.finish(LONG);
+    assert!(status.success(), "launch: {err}");
+    let (top_status, lines, top_err) = top.finish(Duration::from_secs(10));
+    assert_eq!(top_status.code(), Some(0), "top: {top_err}");
+    let snaps: Vec<Value> = lines
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{e}: {l}")))
+        .collect();
+    let last = snaps.last().expect("at least one snapshot");
+    assert_eq!(last["ended"], true, "{last}");
+    assert!(
+        snaps[..snaps.len() - 1].iter().all(|s| s["ended"] == false),
+        "ended before the last line"
+    );
+    assert_every_agent(last);
+    // Steps that top saw of v3 before and after the kill at t = 2 (step 200).
+    let v3_steps: Vec<u64> = snaps
+        .iter()
+        .filter_map(|s| agent(s, "v3")["step"].as_u64())
+        .collect();
+    assert!(
+        v3_steps.iter().any(|&s| s < 200) && v3_steps.iter().any(|&s| s > 600),
+        "v3 not seen on both sides of its kill: {v3_steps:?}"
+    );
+    assert_eq!(agent(last, "v3")["restarts"], 1, "{last}");
+    let faults = last["faults"].as_array().expect("faults");
+    assert!(
+        faults
+            .iter()
+            .any(|f| f["kind"] == "kill" && f["agent"] == "v3" && f["outcome"] == "restarted"),
+        "{faults:?}"
+    );
+    // The last states of the run: the report's final errors, from the same bits.
+    let report = json(&out.join("report.json"));
+    assert_eq!(vehicle(&report, "v3")["restarts"], 1);
+    let poses = poses(&out.join("trajectory.csv"));
+    for s in &snaps {
+        assert_errors_are_the_runs(s, &poses);
+    }
+    for (id, _) in &PARENTS[1..] {
+        let a = agent(last, id);
+        assert_eq!(a["error_step"], 1000, "{a}");
+        let final_error = vehicle(&report, id)["final_error"].as_f64().unwrap();
+        let seen = a["error"].as_f64().expect("error");
+        assert!(
+            (seen - final_error).abs() <= 1e-12,
+            "{id}: top {seen}, report {final_error}"
+        );
+    }
+    assert_nothing_left(&out);
+}
+
+#[test]
+fn without_a_live_run_top_exits_2_naming_why() {
+    let dir = TestDir::new("top-none");
+    let missing = dir.path("nothing-here");
+    let r = formation(&["top", missing.to_str().unwrap(), "--once", "--json"]);
+    assert_eq!(code(&r), 2, "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("run.json") && stderr(&r).contains("nothing-here"),
+        "{}",
+        stderr(&r)
+    );
+    // A launch that has ended.
+    let out = dir.path("ended");
+    let example = scenario("paper-example-3.toml");
+    let r = formation(&[
+        "launch",
+        example.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&r), 0, "{}", stderr(&r));
+    let r = formation(&["top", out.to_str().unwrap(), "--once"]);
+    assert_eq!(code(&r), 2, "{}", stderr(&r));
+    assert!(stderr(&r).contains("not live"), "{}", stderr(&r));
+    // The screen needs a terminal; output to a pipe is refused before anything.
+    let r = formation(&["top", out.to_str().unwrap()]);
+    assert_eq!(code(&r), 2, "{}", stderr(&r));
+    assert!(stderr(&r).contains("terminal"), "{}", stderr(&r));
+    assert_nothing_left(&out);
+}
+
+/// In a /dev/shm of its own (no other run of the machine is seen): no run at all is
+/// exit 2, and without RUN_DIR top takes the newest live launch.
+#[test]
+fn without_run_dir_top_takes_the_newest_live_run() {
+    if !privileged::isolated("without_run_dir_top_takes_the_newest_live_run") {
+        return;
+    }
+    let r = formation(&["top", "--once", "--json"]);
+    assert_eq!(code(&r), 2, "{}", stderr(&r));
+    assert!(stderr(&r).contains("no live run"), "{}", stderr(&r));
+    let dir = TestDir::new("top-newest");
+    let (older, newer) = (dir.path("older"), dir.path("newer"));
+    let first = realtime_launch(&older, "1", &[]);
+    std::thread::sleep(Duration::from_millis(50));
+    let second = realtime_launch(&newer, "1", &[]);
+    let r = formation(&["top", "--once", "--json"]);
+    assert_eq!(code(&r), 0, "{}", stderr(&r));
+    let snap: Value = serde_json::from_str(&stdout(&r)).expect("json");
+    let want = newer.canonicalize().expect("the folder");
+    assert_eq!(snap["run_dir"].as_str(), want.to_str(), "{snap}");
+    assert_every_agent(&snap);
+    for launch in [first, second] {
+        let (status, _, err) = launch.finish(LONG);
+        assert!(status.success(), "{err}");
+    }
+    assert_nothing_left(&older);
+    assert_nothing_left(&newer);
+}
+
+/// A tmux server of its own (its own socket), killed on drop.
+struct Tmux {
+    socket: String,
+}
+
+impl Tmux {
+    fn command(&self) -> Command {
+        let mut c = Command::new("tmux");
+        c.args(["-L", &self.socket]);
+        c
+    }
+
+    fn run(&self, args: &[&str]) -> String {
+        let out = self.command().args(args).output().expect("running tmux");
+        assert!(
+            out.status.success(),
+            "tmux {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    }
+
+    fn screen(&self) -> String {
+        self.run(&["capture-pane", "-p", "-t", "top"])
+    }
+
+    /// Waits for the screen to satisfy `ok`.
+    fn await_screen(&self, what: &str, ok: impl Fn(&str) -> bool) -> String {
+        let began = Instant::now();
+        loop {
+            let screen = self.screen();
+            if ok(&screen) {
+                return screen;
+            }
+            assert!(
+                began.elapsed() < Duration::from_secs(20),
+                "the screen never showed {what}:\n{screen}"
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        let _ = self.command().arg("kill-server").output();
+    }
+}
+
+/// The rows of the agent table on a captured screen, in screen order: (id, error).
+fn table(screen: &str) -> Vec<(String, Option<f64>)> {
+    screen
+        .lines()
+        .skip_while(|l| !l.starts_with("agent "))
+        .skip(1)
+        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+        .take_while(|w| w.len() >= 13)
+        .map(|w| (w[0].to_string(), w[4].parse().ok()))
+        .collect()
+}
+
+#[test]
+fn the_screen_in_tmux_sorts_by_error_and_age_and_quits() {
+    if Command::new("tmux").arg("-V").output().is_err() {
+        eprintln!(
+            "the_screen_in_tmux_sorts_by_error_and_age_and_quits: skipped: tmux is not on PATH"
+        );
+        return;
+    }
+    let dir = TestDir::new("top-tmux");
+    let out = dir.path("run");
+    let launch = realtime_launch(&out, "1", &[]);
+    let tmux = Tmux {
+        socket: format!("formation-top-test-{}", std::process::id()),
+    };
+    let status: PathBuf = dir.path("top-exit");
+    let shell = format!(
+        "{FORMATION} top {}; echo $? > {}",
+        out.display(),
+        status.display()
+    );
+    tmux.run(&[
+        "new-session",
+        "-d",
+        "-s",
+        "top",
+        "-x",
+        "140",
+        "-y",
+        "30",
+        &shell,
+    ]);
+    let screen = tmux.await_screen("every agent running", |s| {
+        let rows = table(s);
+        rows.len() == 5 && s.matches("running").count() == 5
+    });
+    assert!(
+        screen.contains("formation top: paper-example-3"),
+        "{screen}"
+    );
+    assert!(screen.contains("sorted by tree"), "{screen}");
+    let ids: Vec<String> = table(&screen).into_iter().map(|(id, _)| id).collect();
+    assert_eq!(ids, PARENTS.map(|(id, _)| id.to_string()), "{screen}");
+
+    tmux.run(&["send-keys", "-t", "top", "e"]);
+    let screen = tmux.await_screen("the error order", |s| s.contains("sorted by error"));
+    let errors: Vec<f64> = table(&screen).into_iter().filter_map(|(_, e)| e).collect();
+    assert_eq!(errors.len(), 4, "{screen}");
+    assert!(
+        errors.windows(2).all(|w| w[0] >= w[1]),
+        "not largest error first:\n{screen}"
+    );
+    assert_eq!(
+        table(&screen).last().map(|(id, _)| id.as_str()),
+        Some("reference")
+    );
+
+    tmux.run(&["send-keys", "-t", "top", "a"]);
+    tmux.await_screen("the age order", |s| s.contains("sorted by age"));
+
+    tmux.run(&["send-keys", "-t", "top", "q"]);
+    let began = Instant::now();
+    while !status.exists() {
+        assert!(
+            began.elapsed() < Duration::from_secs(10),
+            "top did not quit"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    std::thread::sleep(Duration::from_millis(50));
+    assert_eq!(std::fs::read_to_string(&status).unwrap().trim(), "0");
+    let (ok, _, err) = launch.finish(LONG);
+    assert!(ok.success(), "{err}");
+    drop(tmux);
+    assert_nothing_left(&out);
+}
