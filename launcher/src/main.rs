@@ -57,6 +57,7 @@ fn main() -> ExitCode {
         Command::Top(args) => formation_launcher::top::run(args),
         Command::Generate(args) => commands::generate::run(args),
         Command::Export(args) => commands::export::run(args),
+        Command::Replay(args) => commands::replay::run(args),
         Command::Bench(BenchCommand::Latency(args)) => bench::latency::run(args),
         Command::Bench(BenchCommand::Throughput(args)) => bench::throughput::run(args),
         Command::Bench(BenchCommand::Tree(args)) => bench::tree::run(args),
