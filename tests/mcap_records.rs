@@ -185,6 +185,7 @@ fn assert_poses_and_states(r: &Record, dir: &Path, scenario_file: &Path) {
     let report = json(&dir.join("report.json"));
     let steps = rows["reference"].len();
     assert_eq!(steps as u64, s.steps_total + 1);
+    let received = received_times(dir);
     for (agent, id) in ids.iter().enumerate() {
         let agent_rows = &rows[id];
         let transforms = &r.messages[&format!("/formation/{id}/transform")];
@@ -203,6 +204,8 @@ fn assert_poses_and_states(r: &Record, dir: &Path, scenario_file: &Path) {
         let mut sum = 0.0;
         for (step, row) in agent_rows.iter().enumerate() {
             let ns = nanos(row.t);
+            // Realtime: logged when the monitor took the state (inputs.csv's received_ns).
+            let logged = received.get(&(id.clone(), step)).copied().unwrap_or(ns);
             for (what, m) in [
                 ("transform", &transforms[step]),
                 ("pose", &poses[step]),
@@ -210,7 +213,7 @@ fn assert_poses_and_states(r: &Record, dir: &Path, scenario_file: &Path) {
             ] {
                 assert_eq!(
                     (m.0 as usize, m.1, m.2),
-                    (step, ns, ns),
+                    (step, logged, ns),
                     "{id} {what} step {step}: sequence, log and publish time"
                 );
             }
@@ -533,11 +536,29 @@ fn a_realtime_record_holds_the_csvs_bits_at_scenario_times() {
     );
 }
 
+/// `inputs.csv`'s `received_ns` by (agent, step), where it has one (none without the file).
+fn received_times(dir: &Path) -> BTreeMap<(String, usize), u64> {
+    let Ok(text) = std::fs::read_to_string(dir.join("inputs.csv")) else {
+        return BTreeMap::new();
+    };
+    text.lines()
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let t: u64 = f[5].parse().ok()?;
+            Some(((f[1].to_string(), f[0].parse().ok()?), t))
+        })
+        .collect()
+}
+
 /// Every state message says what `inputs.csv` says its state was computed from.
 fn assert_inputs(r: &Record, inputs: &Path) {
     let text = std::fs::read_to_string(inputs).expect("inputs.csv");
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("step,id,input,input_step,input_age_ns"));
+    assert_eq!(
+        lines.next(),
+        Some("step,id,input,input_step,input_age_ns,received_ns")
+    );
     let mut parents = 0;
     let mut rows = 0;
     for line in lines {
@@ -564,6 +585,10 @@ fn assert_inputs(r: &Record, inputs: &Path) {
         .sum();
     assert_eq!(rows, states, "one row of inputs.csv per state message");
     assert!(parents > 0, "no state computed from a parent sample");
+    assert!(
+        !received_times(inputs.parent().expect("folder")).is_empty(),
+        "no state taken from a stream"
+    );
 }
 
 /// The names in a folder, sorted.

@@ -234,7 +234,7 @@ fn a_malformed_or_tampered_record_is_refused_or_named_where_it_differs() {
     let bad = rec.copy("malformed");
     edit_line(&bad.join("inputs.csv"), 9, |l| {
         let f: Vec<&str> = l.split(',').collect();
-        format!("{},{},parent,seven,{}", f[0], f[1], 5)
+        format!("{},{},parent,seven,5,{}", f[0], f[1], f[5])
     });
     let r = replay(&[bad.to_str().unwrap()]);
     assert_eq!(code(&r), 2, "{}", stderr(&r));

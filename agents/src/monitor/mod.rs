@@ -68,7 +68,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             )
         })
         .collect();
-    let mut recorder = Recorder::new(scenario)?;
+    let mut recorder = Recorder::new(scenario, config.mode == Mode::Realtime)?;
     let mut clocks = vec![StallClock::default(); subs.len()];
     let pacer = Pacer::new(config, scenario, start_ns, scenario.depth());
     let end_ns = pacer.tick_ns(scenario.steps_total) + REALTIME_GRACE_NS;
@@ -101,6 +101,11 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             }
         };
         let now = Instant::now();
+        // Realtime: when the states of this drain were taken, on the scenario's
+        // timeline in ns (t0 >= 0 whenever a record is written).
+        let taken_ns = (scenario.t0.max(0.0) * 1e9
+            + monotonic_ns().saturating_sub(start_ns) as f64 * config.speed)
+            .round() as u64;
         for (a, sub) in subs.iter().enumerate() {
             let before = recorder.counts[a];
             let mut failure = None;
@@ -110,7 +115,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
                         failure = inboxes[a].accept(msg, &mut buffer).err();
                     }
                 }
-                Mode::Realtime => recorder.record(a, msg),
+                Mode::Realtime => recorder.record_received(a, msg, taken_ns),
             })?;
             if let Some(e) = failure {
                 return Err(e);

@@ -1,7 +1,7 @@
 //! Puts every agent's received states into the run's trajectory, step by step.
 
 use formation_runtime::record::memory::{MemoryError, try_filled};
-use formation_runtime::record::{Input, InputSource, State, Trajectory};
+use formation_runtime::record::{Input, InputSource, NOT_RECEIVED, State, Trajectory};
 use formation_runtime::scenario::Scenario;
 use formation_runtime::transport::StateMsg;
 
@@ -14,6 +14,9 @@ pub struct Recorder {
     /// Per agent and step: the vehicle-side input (parent step used, its age), as
     /// the state message stated it (see [`Input::of_vehicle_message`]).
     pub inputs: Vec<Vec<(u64, u64)>>,
+    /// Realtime: per agent and step, when the monitor took the state from the stream
+    /// (scenario timeline, ns; [`NOT_RECEIVED`] for none). Empty in deterministic mode.
+    received_ns: Vec<Vec<u64>>,
     pub rejected: Vec<u64>,
     /// Per agent: the newest step received (realtime stall detection).
     pub newest: Vec<Option<u64>>,
@@ -23,8 +26,9 @@ pub struct Recorder {
 
 impl Recorder {
     /// Sized for the whole run, allocated fallibly (the big arrays grow as agents x
-    /// steps; see `formation_runtime::record::memory`).
-    pub fn new(scenario: &Scenario) -> Result<Recorder, MemoryError> {
+    /// steps; see `formation_runtime::record::memory`); `realtime` also keeps when
+    /// each state was taken.
+    pub fn new(scenario: &Scenario, realtime: bool) -> Result<Recorder, MemoryError> {
         let trajectory = Trajectory::try_new(scenario)?;
         let agents = trajectory.ids.len();
         let steps = trajectory.len();
@@ -38,6 +42,11 @@ impl Recorder {
                 (formation_runtime::record::NO_PARENT_SAMPLE, 0),
                 "the monitor's input records",
             )?,
+            received_ns: if realtime {
+                per_agent(agents, steps, NOT_RECEIVED, "the monitor's receive times")?
+            } else {
+                Vec::new()
+            },
             rejected: vec![0; agents],
             newest: vec![None; agents],
             dt: scenario.dt,
@@ -67,6 +76,18 @@ impl Recorder {
         self.counts[a] += 1;
         self.inputs[a][step] = (msg.input_step, msg.input_age_ns);
         self.newest[a] = self.newest[a].max(Some(msg.step));
+    }
+
+    /// As [`Recorder::record`], for a state taken from the agent's stream at
+    /// `taken_ns` on the scenario's timeline (realtime).
+    pub fn record_received(&mut self, a: usize, msg: &StateMsg, taken_ns: u64) {
+        let before = self.counts[a];
+        self.record(a, msg);
+        if self.counts[a] > before {
+            if let Some(at) = self.received_ns.get_mut(a) {
+                at[msg.step as usize] = taken_ns;
+            }
+        }
     }
 
     pub fn complete(&self, a: usize) -> bool {
@@ -115,6 +136,11 @@ impl InputSource for Recorder {
         } else {
             Input::of_vehicle_message(input_step, age_ns)
         }
+    }
+
+    fn received_ns(&self, a: usize, step: usize) -> Option<u64> {
+        let t = *self.received_ns.get(a)?.get(step)?;
+        (t != NOT_RECEIVED).then_some(t)
     }
 }
 

@@ -22,7 +22,7 @@ pub use csv_compare::{Difference, first_difference};
 pub use csv_read::{CsvError, read_csv};
 pub use inputs::{
     COASTED_WHILE_DOWN, INPUTS_FILE, INPUTS_HEADER, Input, InputSource, Inputs, InputsError,
-    NO_PARENT_SAMPLE, read_inputs, write_inputs,
+    NO_PARENT_SAMPLE, NOT_RECEIVED, read_inputs, write_inputs,
 };
 pub use outputs::{OUTPUT_FILES, write_outputs, write_realtime_outputs};
 pub use percentile::{nearest_rank, percentile};

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 /// The file's name in a run folder.
 pub const INPUTS_FILE: &str = "inputs.csv";
 
-pub const INPUTS_HEADER: &str = "step,id,input,input_step,input_age_ns";
+pub const INPUTS_HEADER: &str = "step,id,input,input_step,input_age_ns,received_ns";
 
 /// `StateMsg::input_step` of a vehicle that had no parent sample yet.
 pub const NO_PARENT_SAMPLE: u64 = u64::MAX;
@@ -68,6 +68,10 @@ impl Input {
 pub trait InputSource {
     /// Agent `agent` (0 the reference, `k + 1` vehicle k) at step `step`.
     fn input(&self, agent: usize, step: usize) -> Input;
+    /// When the monitor took that state from the agent's stream, on the scenario's
+    /// timeline in nanoseconds (`t0 + (taken - start) * speed`); `None` for a state it
+    /// read from the agent's journal or never had.
+    fn received_ns(&self, agent: usize, step: usize) -> Option<u64>;
 }
 
 /// Writes `inputs.csv` for agents `ids` (trajectory order) over `steps` steps.
@@ -84,9 +88,13 @@ pub fn write_inputs(
             let name = input.name();
             match input {
                 Input::Parent { step: j, age_ns } => {
-                    writeln!(out, "{step},{id},{name},{j},{age_ns}")?
+                    write!(out, "{step},{id},{name},{j},{age_ns},")?
                 }
-                _ => writeln!(out, "{step},{id},{name},,")?,
+                _ => write!(out, "{step},{id},{name},,,")?,
+            }
+            match source.received_ns(agent, step) {
+                Some(t) => writeln!(out, "{t}")?,
+                None => writeln!(out)?,
             }
         }
     }
@@ -118,15 +126,25 @@ impl InputsError {
     }
 }
 
-/// A run's inputs read back: `per_agent[agent][step]`.
+/// A run's inputs read back: `per_agent[agent][step]`, and `received[agent][step]`
+/// the `received_ns` ([`NOT_RECEIVED`] where the file has none).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Inputs {
     pub per_agent: Vec<Vec<Input>>,
+    pub received: Vec<Vec<u64>>,
 }
+
+/// [`Inputs::received`] of a state the monitor did not take from a stream.
+pub const NOT_RECEIVED: u64 = u64::MAX;
 
 impl InputSource for Inputs {
     fn input(&self, agent: usize, step: usize) -> Input {
         self.per_agent[agent][step]
+    }
+
+    fn received_ns(&self, agent: usize, step: usize) -> Option<u64> {
+        let t = self.received[agent][step];
+        (t != NOT_RECEIVED).then_some(t)
     }
 }
 
@@ -159,6 +177,10 @@ pub fn read_inputs(path: &Path, scenario: &Scenario) -> Result<Inputs, InputsErr
     for agent in &mut per_agent {
         *agent = try_filled(steps, Input::Missing, "the run's inputs")?;
     }
+    let mut received = try_filled(ids.len(), Vec::new(), "the run's inputs")?;
+    for agent in &mut received {
+        *agent = try_filled(steps, NOT_RECEIVED, "the run's inputs")?;
+    }
     let mut lines = BufReader::new(file).lines();
     match lines.next().transpose().map_err(unreadable)? {
         Some(h) if h == INPUTS_HEADER => {}
@@ -185,8 +207,10 @@ pub fn read_inputs(path: &Path, scenario: &Scenario) -> Result<Inputs, InputsErr
             ));
         }
         let (step, agent) = (row / ids.len(), row % ids.len());
-        per_agent[agent][step] = parse_row(&text, step, ids[agent], agent == 0, scenario)
+        let (input, at) = parse_row(&text, step, ids[agent], agent == 0, scenario)
             .map_err(|problem| invalid(line, problem))?;
+        per_agent[agent][step] = input;
+        received[agent][step] = at.unwrap_or(NOT_RECEIVED);
         row += 1;
     }
     if row < rows {
@@ -199,21 +223,52 @@ pub fn read_inputs(path: &Path, scenario: &Scenario) -> Result<Inputs, InputsErr
             ),
         ));
     }
-    Ok(Inputs { per_agent })
+    Ok(Inputs {
+        per_agent,
+        received,
+    })
 }
 
-/// One row, which must be agent `id` at `step`.
+/// One row, which must be agent `id` at `step`: its input and its `received_ns`.
 fn parse_row(
     text: &str,
     step: usize,
     id: &str,
     reference: bool,
     scenario: &Scenario,
-) -> Result<Input, String> {
+) -> Result<(Input, Option<u64>), String> {
     let fields: Vec<&str> = text.split(',').collect();
-    let [s, got_id, kind, input_step, age] = fields[..] else {
-        return Err(format!("expected 5 fields, found {}", fields.len()));
+    let [s, got_id, kind, input_step, age, received] = fields[..] else {
+        return Err(format!("expected 6 fields, found {}", fields.len()));
     };
+    let at = match received {
+        "" => None,
+        v => match v.parse::<u64>() {
+            Ok(t) if t != NOT_RECEIVED => Some(t),
+            _ => return Err(format!("received_ns = {v:?} is not a whole number")),
+        },
+    };
+    if at.is_some() && kind == "missing" {
+        return Err("a missing state has no received_ns".to_string());
+    }
+    let input = parse_input(
+        [s, got_id, kind, input_step, age],
+        step,
+        id,
+        reference,
+        scenario,
+    )?;
+    Ok((input, at))
+}
+
+/// The input columns of a row (see [`parse_row`]).
+fn parse_input(
+    [s, got_id, kind, input_step, age]: [&str; 5],
+    step: usize,
+    id: &str,
+    reference: bool,
+    scenario: &Scenario,
+) -> Result<Input, String> {
     if s != step.to_string() || got_id != id {
         return Err(format!(
             "expected step {step} of {id:?}, found step {s:?} of {got_id:?}"

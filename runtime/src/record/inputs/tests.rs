@@ -36,6 +36,12 @@ fn sample() -> Inputs {
                 Input::CoastedWhileDown,
             ],
         ],
+        // Taken from the stream at these scenario times (ns); the missing state and one
+        // read from a journal have none.
+        received: vec![
+            vec![2_500_000, 12_500_000, NOT_RECEIVED],
+            vec![NOT_RECEIVED, 17_500_000, 31_000_000],
+        ],
     }
 }
 
@@ -54,8 +60,9 @@ fn a_written_record_reads_back_as_written() {
     let (path, text) = written(dir.path(), &sample());
     assert_eq!(
         text,
-        "step,id,input,input_step,input_age_ns\n0,reference,clock,,\n0,v1,initial,,\n\
-         1,reference,clock,,\n1,v1,parent,2,123456\n2,reference,missing,,\n2,v1,coasted,,\n"
+        "step,id,input,input_step,input_age_ns,received_ns\n0,reference,clock,,,2500000\n\
+         0,v1,initial,,,\n1,reference,clock,,,12500000\n1,v1,parent,2,123456,17500000\n\
+         2,reference,missing,,,\n2,v1,coasted,,,31000000\n"
     );
     assert_eq!(
         read_inputs(&path, &scenario()).expect("read back"),
@@ -93,41 +100,57 @@ fn error_with(line: usize, with: &str) -> InputsError {
 fn every_malformed_row_names_its_line_and_the_problem() {
     let cases = [
         (1, "step,id,input", ":1: expected the header"),
-        (3, "0,v1,parent,1", ":3: expected 5 fields, found 4"),
-        (3, "0,v2,initial,,", ":3: expected step 0 of \"v1\""),
-        (3, "1,v1,initial,,", ":3: expected step 0 of \"v1\""),
-        (3, "0,v1,late,,", ":3: input = \"late\" is none of"),
+        (3, "0,v1,parent,1", ":3: expected 6 fields, found 4"),
+        (3, "0,v1,parent,1,2", ":3: expected 6 fields, found 5"),
+        (3, "0,v2,initial,,,", ":3: expected step 0 of \"v1\""),
+        (3, "1,v1,initial,,,", ":3: expected step 0 of \"v1\""),
+        (3, "0,v1,late,,,", ":3: input = \"late\" is none of"),
         (
             3,
-            "0,v1,parent,x,1",
+            "0,v1,parent,x,1,",
             ":3: input_step = \"x\" is not a whole number",
         ),
         (
             3,
-            "0,v1,parent,1,-5",
+            "0,v1,parent,1,-5,",
             ":3: input_age_ns = \"-5\" is not a whole number",
         ),
         (
             3,
-            "0,v1,parent,3,1",
+            "0,v1,parent,3,1,",
             ":3: input_step = 3 is beyond the run's last step 2",
         ),
         (
             3,
-            "0,v1,initial,1,",
+            "0,v1,initial,1,,",
             ":3: input_step and input_age_ns are only for",
         ),
-        (3, "0,v1,clock,,", ":3: v1 is a vehicle"),
-        (3, "0,v1,coasted,,", ":3: a vehicle cannot coast at step 0"),
+        (3, "0,v1,clock,,,", ":3: v1 is a vehicle"),
+        (3, "0,v1,coasted,,,", ":3: a vehicle cannot coast at step 0"),
         (
             2,
-            "0,reference,parent,0,1",
+            "0,reference,parent,0,1,",
             ":2: the reference has no parent",
         ),
         (
             2,
-            "0,reference,coasted,,",
+            "0,reference,coasted,,,",
             ":2: the reference has no parent",
+        ),
+        (
+            3,
+            "0,v1,initial,,,soon",
+            ":3: received_ns = \"soon\" is not a whole number",
+        ),
+        (
+            3,
+            "0,v1,initial,,,-1",
+            ":3: received_ns = \"-1\" is not a whole number",
+        ),
+        (
+            2,
+            "0,reference,missing,,,5",
+            ":2: a missing state has no received_ns",
         ),
     ];
     for (line, with, expected) in cases {
@@ -152,7 +175,7 @@ fn a_short_or_long_file_names_the_line() {
         e.to_string().contains(":5: the file ends after 3 rows"),
         "{e}"
     );
-    std::fs::write(&path, format!("{text}3,reference,clock,,\n")).expect("long");
+    std::fs::write(&path, format!("{text}3,reference,clock,,,\n")).expect("long");
     let e = read_inputs(&path, &s).expect_err("long");
     assert!(e.to_string().contains(":8: more rows than"), "{e}");
     std::fs::write(&path, "").expect("empty");

@@ -24,11 +24,12 @@
 //!   `min(i, tf)`, `1/2 dt sum |xi_e|^2`, both with the poses `Se2::new(x, y, theta)`
 //!   of the rows: the report's numbers to rounding (the report uses the rotation
 //!   the run held, not the one recomputed from the printed heading).
-//! - Times: message publish time, log time and the messages' timestamps are the
-//!   step's scenario time `t0 + i dt` in nanoseconds ([`time`]); the monitor's
-//!   receive time of a realtime run is not among the run's outputs, so realtime
-//!   records use scenario time too. A realtime run's `inputs.csv` gives each state
-//!   message what it was computed from (a parent's step and that sample's age).
+//! - Times: message publish time and the messages' timestamps are the step's
+//!   scenario time `t0 + i dt` in nanoseconds ([`time`]), and so is the log time,
+//!   except in a realtime run, where it is when the monitor took the state
+//!   (`inputs.csv`'s `received_ns`) if it took it from the stream. A realtime run's
+//!   `inputs.csv` also gives each state message what it was computed from (a
+//!   parent's step and that sample's age).
 //! - The scenario file is the attachment `scenario.toml` (`application/toml`); the
 //!   report is the metadata `report` (key `report.json`: the file's text; and its
 //!   `scenario, mode, law, discretization, passed, tolerance`).

@@ -96,10 +96,14 @@ pub fn encode<W: Write + Seek>(run: &RunRecord<'_>, out: W) -> Result<(), McapEr
     for step in 0..run.rows.len() {
         let t = run.rows.time(step);
         let (ns, stamp) = (nanos(t), timestamp(nanos(t)));
-        let header = |channel_id| MessageHeader {
+        // Log time: when the monitor took the state (realtime runs), else the step's time.
+        let header = |channel_id, agent: usize| MessageHeader {
             channel_id,
             sequence: u32::try_from(step).unwrap_or(u32::MAX),
-            log_time: ns,
+            log_time: run
+                .inputs
+                .and_then(|i| i.received_ns(agent, step))
+                .unwrap_or(ns),
             publish_time: ns,
         };
         for track in &mut tracks {
@@ -108,12 +112,12 @@ pub fn encode<W: Write + Seek>(run: &RunRecord<'_>, out: W) -> Result<(), McapEr
         for (agent, id) in ids.iter().enumerate() {
             let row = run.rows.row(agent, step);
             messages::encode(&messages::transform(id, &row, stamp), &mut buf)?;
-            w.write_to_known_channel(&header(channels.transform[agent]), &buf)?;
+            w.write_to_known_channel(&header(channels.transform[agent], agent), &buf)?;
             messages::encode(&messages::pose(&row, stamp), &mut buf)?;
-            w.write_to_known_channel(&header(channels.pose[agent]), &buf)?;
+            w.write_to_known_channel(&header(channels.pose[agent], agent), &buf)?;
             let input = run.inputs.map(|i| i.input(agent, step));
             messages::state(&mut buf, step, t, &row, judged[agent], input)?;
-            w.write_to_known_channel(&header(channels.state[agent]), &buf)?;
+            w.write_to_known_channel(&header(channels.state[agent], agent), &buf)?;
         }
         // Events up to this step's time, after the step's states.
         while let Some((n, e)) = events.next_if(|(_, e)| nanos(e.t) <= ns) {

@@ -19,11 +19,15 @@ pub const TRAJECTORY_BYTES_PER_AGENT_STEP: u64 = size_of::<State>() as u64;
 pub const MONITOR_BYTES_PER_AGENT_STEP: u64 =
     TRAJECTORY_BYTES_PER_AGENT_STEP + size_of::<bool>() as u64 + size_of::<(u64, u64)>() as u64;
 /// Bytes per agent and step `formation replay` holds: the trajectory it computes and
-/// the run's inputs read back.
+/// the run's inputs read back (with their receive times).
 pub const REPLAY_BYTES_PER_AGENT_STEP: u64 =
-    TRAJECTORY_BYTES_PER_AGENT_STEP + size_of::<super::Input>() as u64;
+    TRAJECTORY_BYTES_PER_AGENT_STEP + size_of::<super::Input>() as u64 + size_of::<u64>() as u64;
 /// Bytes per step the realtime monitor needs at the end for one edge's message ages.
 pub const REALTIME_BYTES_PER_STEP: u64 = size_of::<u64>() as u64;
+/// Bytes per agent and step the realtime monitor holds beside
+/// [`MONITOR_BYTES_PER_AGENT_STEP`]: when it took each state (`inputs.csv`'s
+/// `received_ns`).
+pub const REALTIME_BYTES_PER_AGENT_STEP: u64 = size_of::<u64>() as u64;
 /// What `simulate` needs whatever the run's size: the program, the plots (decimated
 /// to a fixed number of points), write buffers. Measured: 14 MiB peak resident and
 /// under 20 MB of address space for a small run.
@@ -69,7 +73,12 @@ impl Estimate {
             Holder::Simulate => (TRAJECTORY_BYTES_PER_AGENT_STEP, 0, FIXED_BYTES),
             Holder::Replay => (REPLAY_BYTES_PER_AGENT_STEP, 0, FIXED_BYTES),
             Holder::Monitor { realtime } => (
-                MONITOR_BYTES_PER_AGENT_STEP,
+                MONITOR_BYTES_PER_AGENT_STEP
+                    + if realtime {
+                        REALTIME_BYTES_PER_AGENT_STEP
+                    } else {
+                        0
+                    },
                 if realtime { REALTIME_BYTES_PER_STEP } else { 0 },
                 MONITOR_FIXED_BYTES.saturating_add(agents.saturating_mul(MONITOR_BYTES_PER_AGENT)),
             ),

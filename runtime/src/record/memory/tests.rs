@@ -29,8 +29,10 @@ fn the_estimate_is_bytes_per_agent_step_times_agents_and_steps() {
         MONITOR_FIXED_BYTES + 5 * MONITOR_BYTES_PER_AGENT
     );
     assert_eq!(m.bytes, 5 * 10_000_001 * 73 + m.fixed_bytes);
+    // Realtime: the receive times (8 bytes per agent-step) and one edge's ages.
     let r = Estimate::of(&s, Holder::Monitor { realtime: true });
-    assert_eq!(r.bytes, m.bytes + 10_000_001 * 8);
+    assert_eq!(REALTIME_BYTES_PER_AGENT_STEP, 8);
+    assert_eq!(r.bytes, m.bytes + 5 * 10_000_001 * 8 + 10_000_001 * 8);
 }
 
 #[test]
