@@ -124,7 +124,7 @@ fn parse_refuses_an_se3_file_at_its_group_key() {
     assert_eq!(
         e,
         format!(
-            "{}: group = \"SE3\": SE(3) runs are not yet supported by simulate and launch (formation check validates the file)",
+            "{}: group = \"SE3\": this command runs SE(2) scenarios only so far (formation check and formation simulate take SE(3) files)",
             at(BASE, "\"SE3\"")
         )
     );

@@ -18,7 +18,9 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<Exit> {
         AnyScenario::Se2(s) => s,
         AnyScenario::Se3(s) => {
             summary(&args.scenario, "SE3, ", &s);
-            println!("  SE(3): simulate and launch do not run SE(3) scenarios yet");
+            let simulate = Estimate::of(&s, Holder::Simulate);
+            println!("  memory: about {} for simulate", human(simulate.bytes));
+            println!("  SE(3): simulate runs it; launch does not run SE(3) scenarios yet");
             return Ok(Exit::Passed);
         }
     };

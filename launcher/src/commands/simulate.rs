@@ -1,15 +1,16 @@
 //! `formation simulate SCENARIO [--out DIR] [--mcap]`: run every vehicle in this one
-//! process.
+//! process, on the group the file names.
 
-use crate::exit::Exit;
+use crate::exit::{BadInput, Exit};
 use crate::out_dir::{self, OutDir};
 use crate::summary;
 use clap::Args;
 use formation_runtime::record::mcap;
 use formation_runtime::record::memory::{self, Holder};
-use formation_runtime::record::{Report, write_outputs};
+use formation_runtime::record::{RecordGroup, Report, Trajectory, write_outputs};
+use formation_runtime::scenario::{AnyScenario, Scenario};
 use formation_runtime::{scenario, sim};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -19,7 +20,7 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Also write run.mcap (poses, states, events for Foxglove, Lichtblick, Rerun),
-    /// with the scenario file embedded.
+    /// with the scenario file embedded (SE(2) runs only).
     #[arg(long)]
     pub mcap: bool,
 }
@@ -27,19 +28,49 @@ pub struct SimulateArgs {
 pub fn run(args: &SimulateArgs) -> anyhow::Result<Exit> {
     // The text is kept for the record's attachment.
     let text = scenario::read_text(&args.scenario)?;
-    let s = scenario::parse(&text, &args.scenario)?;
-    if args.mcap {
-        mcap::check_span(s.t0, s.time(s.steps_total))?;
+    match scenario::parse_any(&text, &args.scenario)? {
+        AnyScenario::Se2(s) => {
+            if args.mcap {
+                mcap::check_span(s.t0, s.time(s.steps_total))?;
+            }
+            let (out, trajectory, report) = simulate(args, &s)?;
+            if args.mcap {
+                super::export::after_simulate(out.path(), &s, &text, &trajectory, &report)?;
+            }
+            finish(&report, out.path())
+        }
+        AnyScenario::Se3(s) => {
+            if args.mcap {
+                return Err(BadInput(format!(
+                    "{}: --mcap records SE(2) runs only; simulate this SE(3) scenario without it",
+                    args.scenario.display()
+                ))
+                .into());
+            }
+            let (out, _, report) = simulate(args, &s)?;
+            eprintln!(
+                "SE(3) run: trajectory.csv, error.svg and report.json written (plane.svg and states.svg are drawn for SE(2) runs only)"
+            );
+            finish(&report, out.path())
+        }
     }
-    memory::ensure_fits(&s, Holder::Simulate)?;
-    // Held (locked) until the outputs are written.
+}
+
+/// The claimed folder (still locked), the trajectory and its report.
+type Run<G> = (OutDir, Trajectory<G>, Report);
+
+/// Runs `s` and writes its outputs into the folder of `args` (claimed and held,
+/// locked, until the outputs are written).
+fn simulate<G: RecordGroup>(args: &SimulateArgs, s: &Scenario<G>) -> anyhow::Result<Run<G>> {
+    memory::ensure_fits(s, Holder::Simulate)?;
     let out = OutDir::claim(&out_dir::resolve(args.out.as_deref(), &s.name))?;
-    let trajectory = sim::try_simulate(&s)?;
-    let report = Report::evaluate(&s, &trajectory, "simulate");
-    write_outputs(out.path(), &s, &trajectory, &report)?;
-    if args.mcap {
-        super::export::after_simulate(out.path(), &s, &text, &trajectory, &report)?;
-    }
-    println!("{}", summary::render(&report, out.path()));
+    let trajectory = sim::try_simulate(s)?;
+    let report = Report::evaluate(s, &trajectory, "simulate");
+    write_outputs(out.path(), s, &trajectory, &report)?;
+    Ok((out, trajectory, report))
+}
+
+fn finish(report: &Report, out: &Path) -> anyhow::Result<Exit> {
+    println!("{}", summary::render(report, out));
     Ok(Exit::from_passed(report.passed))
 }

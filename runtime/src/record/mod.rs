@@ -5,6 +5,7 @@ pub mod atomic;
 mod csv;
 mod csv_compare;
 mod csv_read;
+mod group;
 mod inputs;
 pub mod mcap;
 pub mod memory;
@@ -20,13 +21,14 @@ pub use atomic::{OutputWriteError, write_atomic};
 pub use csv::{HEADER, write_csv};
 pub use csv_compare::{Difference, first_difference};
 pub use csv_read::{CsvError, read_csv};
+pub use group::{Group, RecordGroup, written_quaternion};
 pub use inputs::{
     COASTED_WHILE_DOWN, INPUTS_FILE, INPUTS_HEADER, Input, InputSource, Inputs, InputsError,
     NO_PARENT_SAMPLE, read_inputs, write_inputs,
 };
 pub use outputs::{OUTPUT_FILES, write_outputs, write_realtime_outputs};
 pub use percentile::{nearest_rank, percentile};
-pub use report::{Desired, Report, VehicleReport};
+pub use report::{Desired, Desired3, DesiredPose, Report, VehicleReport};
 pub use rows::{Row, Rows, Table};
 pub use runtime_stats::{EdgeLatency, RuntimeStats};
 pub use trajectory::{State, Trajectory};

@@ -1,15 +1,17 @@
-//! Writes a run's outputs into its (existing) folder: trajectory.csv, the three plots,
+//! Writes a run's outputs into its (existing) folder: trajectory.csv, the group's plots,
 //! a realtime run's inputs.csv and report.json, staged together and committed report
 //! last, so that a failure leaves none of them (see [`atomic`](super::atomic)).
 
 use super::atomic::{OutputWriteError, commit_all, stage};
+use super::group::RecordGroup;
 use super::inputs::{INPUTS_FILE, InputSource, write_inputs};
-use super::{Report, Trajectory, plot, write_csv};
+use super::{Report, Trajectory, write_csv};
 use crate::scenario::Scenario;
 use std::io::{self, Write};
 use std::path::Path;
 
-/// The files [`write_outputs`] writes, in the order they are committed.
+/// The files [`write_outputs`] writes for an SE(2) run, in the order they are
+/// committed (an SE(3) run has error.svg as its only figure).
 pub const OUTPUT_FILES: [&str; 5] = [
     "trajectory.csv",
     "plane.svg",
@@ -20,10 +22,10 @@ pub const OUTPUT_FILES: [&str; 5] = [
 
 /// Writes every output of a run into `dir`, which must exist: a folder that
 /// disappeared during the run is an error saying so, not silently made again.
-pub fn write_outputs(
+pub fn write_outputs<G: RecordGroup>(
     dir: &Path,
-    scenario: &Scenario,
-    trajectory: &Trajectory,
+    scenario: &Scenario<G>,
+    trajectory: &Trajectory<G>,
     report: &Report,
 ) -> Result<(), OutputWriteError> {
     write_all(dir, scenario, trajectory, None, report)
@@ -31,35 +33,27 @@ pub fn write_outputs(
 
 /// [`write_outputs`] and, committed with them before the report, the run's
 /// [`INPUTS_FILE`] (what each recorded state was computed from).
-pub fn write_realtime_outputs(
+pub fn write_realtime_outputs<G: RecordGroup>(
     dir: &Path,
-    scenario: &Scenario,
-    trajectory: &Trajectory,
+    scenario: &Scenario<G>,
+    trajectory: &Trajectory<G>,
     inputs: &dyn InputSource,
     report: &Report,
 ) -> Result<(), OutputWriteError> {
     write_all(dir, scenario, trajectory, Some(inputs), report)
 }
 
-fn write_all(
+fn write_all<G: RecordGroup>(
     dir: &Path,
-    scenario: &Scenario,
-    trajectory: &Trajectory,
+    scenario: &Scenario<G>,
+    trajectory: &Trajectory<G>,
     inputs: Option<&dyn InputSource>,
     report: &Report,
 ) -> Result<(), OutputWriteError> {
     let mut staged = vec![stage(&dir.join("trajectory.csv"), |w| {
         write_csv(trajectory, w)
     })?];
-    for (name, render) in [
-        (
-            "plane.svg",
-            plot::plane as fn(&Scenario, &Trajectory) -> String,
-        ),
-        ("states.svg", plot::states),
-        ("error.svg", plot::error),
-    ] {
-        let svg = render(scenario, trajectory);
+    for (name, svg) in G::figures(scenario, trajectory) {
         staged.push(stage(&dir.join(name), |w| w.write_all(svg.as_bytes()))?);
     }
     if let Some(inputs) = inputs {

@@ -1,12 +1,14 @@
 //! `report.json`: per-vehicle terminal error at tf, final error, cost (9) and
 //! lateral velocity, judged against the scenario's tolerance.
 
+use super::group::{Group, RecordGroup};
 use super::{RuntimeStats, Trajectory};
 use crate::control::cost::{cost, cost_rate};
 use crate::control::kinematics::formation_error;
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 
+/// e* on SE(2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Desired {
     pub x: f64,
@@ -14,19 +16,40 @@ pub struct Desired {
     pub theta: f64,
 }
 
+/// e* on SE(3): the position and the unit quaternion (Hamilton, scalar first) with
+/// `qw >= 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Desired3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub qw: f64,
+    pub qx: f64,
+    pub qy: f64,
+    pub qz: f64,
+}
+
+/// e* with the fields of the run's group (written as the bare object).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum DesiredPose {
+    Se2(Desired),
+    Se3(Desired3),
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct VehicleReport {
     pub id: String,
     pub parent: String,
     /// e* with its heading resolved (eq. 30/31 where asked for).
-    pub desired: Desired,
+    pub desired: DesiredPose,
     /// |log(e*^-1 g_j^-1 g_k)| at tf.
     pub terminal_error: f64,
     /// The same at t_end.
     pub final_error: f64,
     /// J_k = 1/2 sum_{t_i < tf} |xi_e(t_i)|^2 dt, the discrete cost (9).
     pub cost: f64,
-    /// max |vy| of the vehicle's own twist for t >= tf.
+    /// max |vy| (SE(3): max |(vy, vz)|) of the vehicle's own twist for t >= tf.
     pub max_lateral_after_tf: f64,
     /// Times the vehicle's process was restarted.
     pub restarts: u32,
@@ -48,6 +71,10 @@ pub struct VehicleReport {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
+    /// The run's group; written for SE(3) only, so that SE(2) reports are as they
+    /// always were (a report without it is SE(2)).
+    #[serde(skip_serializing_if = "Group::is_se2", default)]
+    pub group: Group,
     pub scenario: String,
     /// "simulate", "deterministic" or "realtime".
     pub mode: String,
@@ -79,7 +106,14 @@ impl Report {
     }
 
     /// Evaluates a recorded run of `scenario`.
-    pub fn evaluate(scenario: &Scenario, trajectory: &Trajectory, mode: &str) -> Report {
+    ///
+    /// Written once over the group: the formation error is the group's `|log|`, the
+    /// cost the group's squared norm of the relative twist.
+    pub fn evaluate<G: RecordGroup>(
+        scenario: &Scenario<G>,
+        trajectory: &Trajectory<G>,
+        mode: &str,
+    ) -> Report {
         let tf_step = scenario.steps_to_tf as usize;
         let last = scenario.steps_total as usize;
         let vehicles: Vec<_> = scenario
@@ -99,16 +133,12 @@ impl Report {
                 );
                 let max_lateral_after_tf = own[tf_step..=last]
                     .iter()
-                    .map(|s| s.twist.vy.abs())
+                    .map(|s| G::lateral_speed(s.twist))
                     .fold(0.0, f64::max);
                 VehicleReport {
                     id: v.id.clone(),
                     parent: scenario.parent_id(v.parent).to_string(),
-                    desired: Desired {
-                        x: v.desired.x,
-                        y: v.desired.y,
-                        theta: v.desired.theta(),
-                    },
+                    desired: G::desired(&v.desired),
                     terminal_error: error_at(tf_step),
                     final_error: error_at(last),
                     cost,
@@ -126,6 +156,7 @@ impl Report {
             .iter()
             .all(|v| v.terminal_error <= scenario.tolerance);
         Report {
+            group: G::GROUP,
             scenario: scenario.name.clone(),
             mode: mode.to_string(),
             law: scenario.law.kind.name().to_string(),

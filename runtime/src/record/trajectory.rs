@@ -2,21 +2,38 @@
 
 use super::memory::{MemoryError, try_filled};
 use crate::control::kinematics::propagate;
-use crate::lie::{Se2, Twist};
+use crate::lie::{LieGroup, Se2};
 use crate::scenario::{Parent, Scenario};
 
 /// One agent at one step: its pose at t_i and the twist it holds over [t_i, t_i + dt).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct State {
-    pub pose: Se2,
-    pub twist: Twist,
+///
+/// Written once over the group; `State` alone is the SE(2) state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State<G: LieGroup = Se2> {
+    pub pose: G,
+    pub twist: G::Tangent,
 }
 
-impl State {
+/// [`State::empty`] on SE(2).
+impl Default for State {
+    fn default() -> Self {
+        State::empty()
+    }
+}
+
+impl<G: LieGroup> State<G> {
+    /// The identity pose with zero twist (the record's empty state).
+    pub fn empty() -> Self {
+        State {
+            pose: G::identity(),
+            twist: G::Tangent::default(),
+        }
+    }
+
     /// The state one step after `self` when nothing was recorded for that step:
     /// moved on with its twist over `dt`, the twist held (what a vehicle does with no
     /// new command; how the monitor fills a step that never reached it).
-    pub fn coasted(&self, dt: f64) -> State {
+    pub fn coasted(&self, dt: f64) -> State<G> {
         State {
             pose: propagate(&self.pose, self.twist, dt),
             twist: self.twist,
@@ -25,20 +42,22 @@ impl State {
 }
 
 /// The whole run. Agent 0 is the reference; agent `k + 1` is `scenario.vehicles[k]`.
+///
+/// Written once over the group; `Trajectory` alone is an SE(2) run.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Trajectory {
+pub struct Trajectory<G: LieGroup = Se2> {
     /// Ids in agent order: "reference", then the vehicles in file order.
     pub ids: Vec<String>,
     /// `states[agent][step]`, steps 0 ..= steps_total.
-    pub states: Vec<Vec<State>>,
+    pub states: Vec<Vec<State<G>>>,
     pub t0: f64,
     pub dt: f64,
 }
 
-impl Trajectory {
+impl<G: LieGroup> Trajectory<G> {
     /// An empty record sized for the scenario (every state the identity with zero
     /// twist), or [`MemoryError::OutOfMemory`] if the memory cannot be had.
-    pub fn try_new(scenario: &Scenario) -> Result<Self, MemoryError> {
+    pub fn try_new(scenario: &Scenario<G>) -> Result<Self, MemoryError> {
         let steps = usize::try_from(scenario.steps_total)
             .ok()
             .and_then(|s| s.checked_add(1))
@@ -50,7 +69,7 @@ impl Trajectory {
         ids.extend(scenario.vehicles.iter().map(|v| v.id.clone()));
         let mut states = try_filled(ids.len(), Vec::new(), "the trajectory")?;
         for agent in &mut states {
-            *agent = try_filled(steps, State::default(), "the trajectory")?;
+            *agent = try_filled(steps, State::empty(), "the trajectory")?;
         }
         Ok(Trajectory {
             states,
@@ -62,12 +81,12 @@ impl Trajectory {
 
     /// [`try_new`](Self::try_new) for records known to be small (tests, benchmarks):
     /// like any `Vec`, it aborts the process if the memory cannot be had.
-    pub fn new(scenario: &Scenario) -> Self {
+    pub fn new(scenario: &Scenario<G>) -> Self {
         let steps = scenario.steps_total as usize + 1;
         let mut ids = vec!["reference".to_string()];
         ids.extend(scenario.vehicles.iter().map(|v| v.id.clone()));
         Trajectory {
-            states: vec![vec![State::default(); steps]; ids.len()],
+            states: vec![vec![State::empty(); steps]; ids.len()],
             ids,
             t0: scenario.t0,
             dt: scenario.dt,
@@ -87,8 +106,10 @@ impl Trajectory {
     pub fn time(&self, step: usize) -> f64 {
         self.t0 + step as f64 * self.dt
     }
+}
 
-    /// The agent index of a vehicle's parent.
+impl Trajectory {
+    /// The agent index of a vehicle's parent (the same on every group).
     pub fn parent_agent(parent: Parent) -> usize {
         match parent {
             Parent::Reference => 0,

@@ -17,6 +17,7 @@ pub use replay::{ReplayError, replay};
 pub use stepper::{Stepped, Stepper};
 
 use crate::control::kinematics::propagate;
+use crate::lie::LieGroup;
 use crate::record::memory::MemoryError;
 use crate::record::{State, Trajectory};
 use crate::scenario::Scenario;
@@ -27,19 +28,21 @@ use crate::scenario::Scenario;
 /// evaluates its law on its own pose and its parent's pose and twist of step i;
 /// then every pose is propagated over dt with the held twist.
 ///
+/// Written once over the group: SE(2) and SE(3) scenarios run through the same loop.
+///
 /// The record is allocated as [`Trajectory::new`] does (aborting if memory runs
 /// out); runs of any size use [`try_simulate`].
-pub fn simulate(scenario: &Scenario) -> Trajectory {
+pub fn simulate<G: LieGroup>(scenario: &Scenario<G>) -> Trajectory<G> {
     run(scenario, Trajectory::new(scenario))
 }
 
 /// [`simulate`], with the record allocated fallibly: [`MemoryError::OutOfMemory`]
 /// instead of an abort when it does not fit.
-pub fn try_simulate(scenario: &Scenario) -> Result<Trajectory, MemoryError> {
+pub fn try_simulate<G: LieGroup>(scenario: &Scenario<G>) -> Result<Trajectory<G>, MemoryError> {
     Ok(run(scenario, Trajectory::try_new(scenario)?))
 }
 
-fn run(scenario: &Scenario, mut trajectory: Trajectory) -> Trajectory {
+fn run<G: LieGroup>(scenario: &Scenario<G>, mut trajectory: Trajectory<G>) -> Trajectory<G> {
     let controllers: Vec<_> = (0..scenario.vehicles.len())
         .map(|k| scenario.controller(k))
         .collect();

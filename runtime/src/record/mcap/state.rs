@@ -5,8 +5,8 @@
 use crate::control::cost::cost_rate;
 use crate::control::kinematics::formation_error;
 use crate::lie::Se2;
-use crate::record::Report;
 use crate::record::rows::Rows;
+use crate::record::{DesiredPose, Report};
 use crate::scenario::Scenario;
 
 /// Per vehicle: whom it is judged against, and its running cost.
@@ -45,7 +45,10 @@ pub fn tracks(scenario: &Scenario, report: &Report, ids: &[String]) -> Vec<Vehic
                 .find(|r| r.id == v.id && r.parent != scenario.parent_id(v.parent))
                 .and_then(|r| {
                     let p = ids.iter().position(|id| *id == r.parent)?;
-                    Some((p, Se2::new(r.desired.x, r.desired.y, r.desired.theta)))
+                    match r.desired {
+                        DesiredPose::Se2(d) => Some((p, Se2::new(d.x, d.y, d.theta))),
+                        DesiredPose::Se3(_) => None,
+                    }
                 });
             let (parent, desired) = moved.unwrap_or((own, v.desired));
             VehicleTrack {

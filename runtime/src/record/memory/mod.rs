@@ -9,10 +9,12 @@
 mod limits;
 
 use super::State;
+use crate::lie::LieGroup;
 use crate::scenario::Scenario;
 pub use limits::{Limit, limits};
 
-/// Bytes per agent and step of the trajectory: one [`State`] (pose and twist).
+/// Bytes per agent and step of an SE(2) trajectory: one [`State`] (pose and twist);
+/// a run on another group holds its own `State<G>` instead.
 pub const TRAJECTORY_BYTES_PER_AGENT_STEP: u64 = size_of::<State>() as u64;
 /// Bytes per agent and step the monitor of `launch` holds: the trajectory, a
 /// received flag and the vehicle's input record (parent step used, its age).
@@ -62,7 +64,7 @@ pub struct Estimate {
 }
 
 impl Estimate {
-    pub fn of(scenario: &Scenario, holder: Holder) -> Estimate {
+    pub fn of<G: LieGroup>(scenario: &Scenario<G>, holder: Holder) -> Estimate {
         let agents = scenario.vehicles.len() as u64 + 1;
         let steps = scenario.steps_total.saturating_add(1);
         let (per, per_step, fixed) = match holder {
@@ -74,6 +76,8 @@ impl Estimate {
                 MONITOR_FIXED_BYTES.saturating_add(agents.saturating_mul(MONITOR_BYTES_PER_AGENT)),
             ),
         };
+        // The group's state in place of the SE(2) one the constants count.
+        let per = per - TRAJECTORY_BYTES_PER_AGENT_STEP + size_of::<State<G>>() as u64;
         let bytes = agents
             .saturating_mul(steps)
             .saturating_mul(per)
@@ -124,12 +128,15 @@ impl MemoryError {
 
 /// The estimate of `scenario` run by `holder`, if it fits under every limit of
 /// [`limits`]; else [`MemoryError::TooLarge`] naming the tightest.
-pub fn ensure_fits(scenario: &Scenario, holder: Holder) -> Result<Estimate, MemoryError> {
+pub fn ensure_fits<G: LieGroup>(
+    scenario: &Scenario<G>,
+    holder: Holder,
+) -> Result<Estimate, MemoryError> {
     check(scenario, Estimate::of(scenario, holder), &limits())
 }
 
-fn check(
-    scenario: &Scenario,
+fn check<G: LieGroup>(
+    scenario: &Scenario<G>,
     estimate: Estimate,
     limits: &[Limit],
 ) -> Result<Estimate, MemoryError> {

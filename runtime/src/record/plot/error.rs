@@ -10,6 +10,7 @@ use super::scale::{self, LOG_FLOOR, Span};
 use super::signals::{self, terminal_error, tf_step};
 use super::svg::{Style, Svg};
 use super::ticks::short;
+use crate::lie::LieGroup;
 use crate::record::Trajectory;
 use crate::scenario::Scenario;
 
@@ -23,7 +24,7 @@ const GAP: f64 = 26.0;
 const MARGIN: f64 = 20.0;
 const TOLERANCE_DASH: &str = "8 4";
 
-pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
+pub fn render<G: LieGroup>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -> String {
     let n = scenario.vehicles.len();
     let len = trajectory.len();
     let tf = tf_step(scenario, trajectory);

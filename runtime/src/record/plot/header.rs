@@ -2,6 +2,7 @@
 
 use super::svg::{Svg, TextStyle, text_width};
 use super::ticks::short;
+use crate::lie::LieGroup;
 use crate::scenario::Scenario;
 
 /// Height of the title block (px).
@@ -10,7 +11,7 @@ const TITLE: f64 = 18.0;
 const SUBTITLE: f64 = 12.5;
 
 /// "law switching (zoh), alpha = 0.6, t_f = 5, dt = 0.01, 2 vehicles", then `what`.
-pub fn summary(scenario: &Scenario, what: &str) -> String {
+pub fn summary<G: LieGroup>(scenario: &Scenario<G>, what: &str) -> String {
     let law = scenario.law;
     let n = scenario.vehicles.len();
     let plural = if n == 1 { "" } else { "s" };

@@ -2,6 +2,7 @@
 
 use super::palette;
 use super::svg::{Style, Svg, TextStyle, text_width, truncate};
+use crate::lie::LieGroup;
 use crate::scenario::Scenario;
 
 /// Agents (reference and vehicles) listed by name before the rest are summarised.
@@ -48,7 +49,7 @@ pub struct Legend {
 impl Legend {
     /// The reference (if `reference`) and the vehicles, each in its color, at most
     /// [`MAX_AGENTS`] of them, then "... and N more".
-    pub fn agents(scenario: &Scenario, reference: bool) -> Self {
+    pub fn agents<G: LieGroup>(scenario: &Scenario<G>, reference: bool) -> Self {
         let mut legend = Legend::default();
         let n = scenario.vehicles.len() + usize::from(reference);
         let shown = if n > MAX_AGENTS { MAX_AGENTS - 1 } else { n };

@@ -39,6 +39,7 @@ mod xml_check;
 
 pub use chart::{Chart, Corner, Series};
 
+use crate::lie::LieGroup;
 use crate::record::Trajectory;
 use crate::scenario::Scenario;
 
@@ -52,7 +53,8 @@ pub fn states(scenario: &Scenario, trajectory: &Trajectory) -> String {
     states::render(scenario, trajectory)
 }
 
-/// error.svg: the terminal-error norm of every vehicle against t, log scale.
-pub fn error(scenario: &Scenario, trajectory: &Trajectory) -> String {
+/// error.svg: the terminal-error norm of every vehicle against t, log scale (on
+/// either group; plane.svg and states.svg are SE(2) figures).
+pub fn error<G: LieGroup>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -> String {
     error::render(scenario, trajectory)
 }

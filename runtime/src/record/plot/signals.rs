@@ -2,7 +2,7 @@
 //! configuration relative to the reference, the terminal error, and angles unwrapped
 //! over time. Missing or non-finite samples come back as `None` and are skipped.
 
-use crate::lie::{Se2, Twist, wrap_angle};
+use crate::lie::{LieGroup, Se2, Twist, wrap_angle};
 use crate::record::Trajectory;
 use crate::scenario::{Parent, Scenario};
 
@@ -10,7 +10,7 @@ use crate::scenario::{Parent, Scenario};
 pub type Point = (f64, f64);
 
 /// The pose of `agent` at `step`, if recorded and finite.
-pub fn pose(trajectory: &Trajectory, agent: usize, step: usize) -> Option<Se2> {
+pub fn pose<G: LieGroup>(trajectory: &Trajectory<G>, agent: usize, step: usize) -> Option<G> {
     let p = trajectory.states.get(agent)?.get(step)?.pose;
     p.is_finite().then_some(p)
 }
@@ -22,7 +22,7 @@ pub fn twist(trajectory: &Trajectory, agent: usize, step: usize) -> Option<Twist
 }
 
 /// The step of tf, clamped to the recorded steps (`None` for an empty trajectory).
-pub fn tf_step(scenario: &Scenario, trajectory: &Trajectory) -> Option<usize> {
+pub fn tf_step<G: LieGroup>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -> Option<usize> {
     let last = trajectory.len().checked_sub(1)?;
     Some(
         usize::try_from(scenario.steps_to_tf)
@@ -38,9 +38,9 @@ pub fn relative_to_reference(trajectory: &Trajectory, agent: usize, step: usize)
 }
 
 /// `|log(e*^-1 g_j^-1 g_k)|` for vehicle `k` (its parent `j`) at `step`.
-pub fn terminal_error(
-    scenario: &Scenario,
-    trajectory: &Trajectory,
+pub fn terminal_error<G: LieGroup>(
+    scenario: &Scenario<G>,
+    trajectory: &Trajectory<G>,
     k: usize,
     step: usize,
 ) -> Option<f64> {
@@ -48,7 +48,7 @@ pub fn terminal_error(
     let parent = pose(trajectory, Trajectory::parent_agent(vehicle.parent), step)?;
     let own = pose(trajectory, k + 1, step)?;
     let offset = vehicle.desired.inverse().compose(&parent.between(&own));
-    let norm = offset.log().norm();
+    let norm = G::norm(offset.log());
     norm.is_finite().then_some(norm)
 }
 
@@ -73,8 +73,8 @@ pub fn desired_relative_to_reference(scenario: &Scenario) -> Vec<Option<Se2>> {
 }
 
 /// `value(step)` at each of `steps` (increasing), with the time of the step.
-pub fn sample(
-    trajectory: &Trajectory,
+pub fn sample<G: LieGroup>(
+    trajectory: &Trajectory<G>,
     steps: &[usize],
     value: impl Fn(usize) -> Option<f64>,
 ) -> Vec<Point> {
