@@ -1,0 +1,118 @@
+//! `formation simulate` on SE(3) scenario files, as a user runs it: the outputs it
+//! writes (trajectory.csv with the SE(3) columns, report.json with its group, error.svg),
+//! `--mcap` refused, and `launch` still refusing SE(3) files with its message.
+
+mod common;
+
+use common::*;
+
+const HEADER: &str = "step,t,id,x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz";
+
+#[test]
+fn simulate_runs_se3_helix_4_and_writes_the_se3_record() {
+    let dir = TestDir::new("se3-simulate");
+    let out_dir = dir.path("helix");
+    let file = scenario("se3-helix-4.toml");
+    let out = formation(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 0, "{}\n{}", stdout(&out), stderr(&out));
+    assert!(
+        stdout(&out).contains("4 of 4 vehicles within tolerance"),
+        "{}",
+        stdout(&out)
+    );
+    assert!(
+        stderr(&out).contains("plane.svg and states.svg are drawn for SE(2) runs only"),
+        "{}",
+        stderr(&out)
+    );
+    let csv = std::fs::read_to_string(out_dir.join("trajectory.csv")).expect("trajectory.csv");
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some(HEADER));
+    // t0 = 0 to t_end = 10 by 0.01: 1001 steps of the reference and four vehicles.
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 1001 * 5);
+    for row in &rows {
+        let fields: Vec<&str> = row.split(',').collect();
+        assert_eq!(fields.len(), 16, "{row}");
+        let qw: f64 = fields[6].parse().expect("qw");
+        assert!(qw >= 0.0 && !fields[6].starts_with('-'), "{row}");
+    }
+    assert!(rows[0].starts_with("0,0,reference,0,0,0,"), "{}", rows[0]);
+    let report = json(&out_dir.join("report.json"));
+    assert_eq!(report["group"], "SE3");
+    assert_eq!(report["passed"], true);
+    let v4 = vehicle(&report, "v4");
+    assert_eq!(v4["parent"], "v3");
+    assert_eq!(v4["desired"]["z"], 0.0);
+    assert_eq!(v4["desired"]["qw"], 1.0);
+    assert!(v4["terminal_error"].as_f64().unwrap() < 1e-3);
+    let text = std::fs::read_to_string(out_dir.join("report.json")).unwrap();
+    assert!(text.starts_with("{\n  \"group\": \"SE3\",\n"), "{text}");
+    assert!(out_dir.join("error.svg").is_file());
+    assert!(!out_dir.join("plane.svg").exists());
+    assert!(!out_dir.join("states.svg").exists());
+}
+
+#[test]
+fn an_se2_report_has_no_group_key_as_before() {
+    let dir = TestDir::new("se2-no-group");
+    let out_dir = simulated(&scenario("paper-example-1.toml"), &dir);
+    let text = std::fs::read_to_string(out_dir.join("report.json")).unwrap();
+    assert!(!text.contains("\"group\""), "{text}");
+    let csv = std::fs::read_to_string(out_dir.join("trajectory.csv")).unwrap();
+    assert_eq!(csv.lines().next(), Some("step,t,id,x,y,theta,vx,vy,omega"));
+}
+
+#[test]
+fn simulate_mcap_and_launch_refuse_se3_files_with_exit_2() {
+    let dir = TestDir::new("se3-refused");
+    let file = scenario("se3-helix-4.toml");
+    let mcap_dir = dir.path("mcap");
+    let out = formation(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--mcap",
+        "--out",
+        mcap_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 2, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("--mcap records SE(2) runs only")
+            && stderr(&out).contains("se3-helix-4.toml"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!mcap_dir.exists(), "refused before any output");
+    let launch_dir = dir.path("launch");
+    let out = formation(&[
+        "launch",
+        file.to_str().unwrap(),
+        "--out",
+        launch_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 2, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains(
+            "group = \"SE3\": this command runs SE(2) scenarios only so far (formation check and formation simulate take SE(3) files)"
+        ) && stderr(&out).contains("se3-helix-4.toml:"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!launch_dir.exists(), "refused before any output");
+}
+
+#[test]
+fn check_says_simulate_runs_an_se3_file() {
+    let out = formation(&["check", scenario("se3-geodesic.toml").to_str().unwrap()]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(
+        stdout(&out).contains("simulate runs it; launch does not run SE(3) scenarios yet"),
+        "{}",
+        stdout(&out)
+    );
+}
