@@ -561,7 +561,7 @@ fn the_generic_loop_on_se2_is_the_simulator() {
         let path = entry.unwrap().path();
         let s = match load_any(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())) {
             AnyScenario::Se2(s) => s,
-            // The simulator compared against runs SE(2) scenarios only so far.
+            // Compared here on SE(2); SE(3) files are run by runtime/tests/sim_se3.rs.
             AnyScenario::Se3(_) => continue,
         };
         let vehicles: Vec<Vehicle<Se2>> = s
