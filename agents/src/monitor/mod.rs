@@ -157,7 +157,24 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
         }
         let all_in = (0..subs.len()).all(|a| lost[a] || recorder.complete(a));
         match config.mode {
-            Mode::Deterministic if all_in => break,
+            Mode::Deterministic if all_in => {
+                // The record may have come from the journals before the live queues
+                // were read: a late live copy is still checked against the state
+                // taken (a sample that went backwards is counted).
+                for (a, sub) in subs.iter().enumerate() {
+                    let mut failure = None;
+                    sub.drain(|msg| {
+                        if failure.is_none() {
+                            failure = inboxes[a].accept(msg, &mut buffer).err();
+                        }
+                    })?;
+                    if let Some(e) = failure {
+                        return Err(e);
+                    }
+                    buffer.clear();
+                }
+                break;
+            }
             Mode::Realtime if all_in || monotonic_ns() > end_ns => break,
             Mode::Deterministic if last_progress.elapsed() > NO_PROGRESS_TIMEOUT => {
                 return Err(AgentError::Stalled(format!(
