@@ -111,19 +111,11 @@ fn from_folder(
     text: &str,
     scenario_path: Option<&Path>,
 ) -> anyhow::Result<PathBuf> {
-    let report_path = dir.join("report.json");
-    let json = std::fs::read_to_string(&report_path).map_err(|e| {
-        BadInput(format!(
-            "{}: cannot read the run's report: {e}",
-            report_path.display()
-        ))
-    })?;
-    let report: Report = serde_json::from_str(&json).map_err(|e| {
-        BadInput(format!(
-            "{}: not a run's report: {e}",
-            report_path.display()
-        ))
-    })?;
+    let super::run_report::RunReport {
+        path: report_path,
+        json,
+        report,
+    } = super::run_report::read(dir)?;
     if report.scenario != s.name {
         let named = scenario_path.map_or(String::new(), |p| format!(" ({})", p.display()));
         return Err(BadInput(format!(

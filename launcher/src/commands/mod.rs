@@ -8,4 +8,5 @@ pub mod generate;
 pub mod launch;
 pub mod observe;
 pub mod replay;
+mod run_report;
 pub mod simulate;

@@ -96,19 +96,11 @@ struct Run {
 /// run, none of whose vehicles was reparented (the record does not say at which step
 /// a child took its new parent).
 fn load_run(dir: &Path) -> anyhow::Result<Run> {
-    let report_path = dir.join("report.json");
-    let json = std::fs::read_to_string(&report_path).map_err(|e| {
-        BadInput(format!(
-            "{}: cannot read the run's report: {e}",
-            report_path.display()
-        ))
-    })?;
-    let report: Report = serde_json::from_str(&json).map_err(|e| {
-        BadInput(format!(
-            "{}: not a run's report: {e}",
-            report_path.display()
-        ))
-    })?;
+    let super::run_report::RunReport {
+        path: report_path,
+        report,
+        ..
+    } = super::run_report::read(dir)?;
     if report.mode != "realtime" {
         return Err(BadInput(format!(
             "{}: a {} run, not a realtime one: only a realtime run has a record to replay \
