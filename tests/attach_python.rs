@@ -55,20 +55,7 @@ fn attach_py_reads_the_states_of_a_live_realtime_run_bit_for_bit() {
     let dir = TestDir::new("attach-py");
     let example = scenario("paper-example-1.toml");
     let out = dir.path("run");
-    let launch = Background::formation(
-        "launch",
-        &[
-            "launch",
-            example.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--mode",
-            "realtime",
-            "--speed",
-            "4",
-        ],
-    );
-    await_file(&out.join("run.json"), LONG);
+    let launch = realtime_run(&example, &out, "4", &[], LONG);
     let mut attach = Background::start(
         "attach.py",
         Command::new(&python)

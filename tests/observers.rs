@@ -212,22 +212,7 @@ fn two_readers_of_a_realtime_run_with_a_restart_get_the_states_of_trajectory_csv
     let dir = TestDir::new("obs-rt");
     let example = scenario("paper-example-1.toml");
     let out = dir.path("run");
-    let launch = Background::formation(
-        "launch",
-        &[
-            "launch",
-            example.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--mode",
-            "realtime",
-            "--speed",
-            "4",
-            "--kill",
-            "v1@4.0",
-        ],
-    );
-    await_file(&out.join("run.json"), LONG);
+    let launch = realtime_run(&example, &out, "4", &["--kill", "v1@4.0"], LONG);
     let mut readers: Vec<Background> = (0..2)
         .map(|i| {
             Background::formation(&format!("observe {i}"), &["observe", out.to_str().unwrap()])

@@ -32,24 +32,7 @@ const PARENTS: [(&str, Option<&str>); 5] = [
 /// A realtime launch of example 3 into `out` at `speed`, with `extra` arguments,
 /// once its run.json is there.
 fn realtime_launch(out: &Path, speed: &str, extra: &[&str]) -> Background {
-    let example = scenario("paper-example-3.toml");
-    let args = [
-        &[
-            "launch",
-            example.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--mode",
-            "realtime",
-            "--speed",
-            speed,
-        ][..],
-        extra,
-    ]
-    .concat();
-    let launch = Background::formation("launch", &args);
-    await_file(&out.join("run.json"), LONG);
-    launch
+    realtime_run(&scenario("paper-example-3.toml"), out, speed, extra, LONG)
 }
 
 /// `formation top DIR --once --json`: its snapshot (exit 0 expected).

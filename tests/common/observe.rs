@@ -109,6 +109,34 @@ impl Drop for Background {
     }
 }
 
+/// `formation launch FILE --out OUT --mode realtime --speed SPEED EXTRA...` in the
+/// background, handed back once its run.json is there (a panic after `timeout`).
+pub fn realtime_run(
+    file: &Path,
+    out: &Path,
+    speed: &str,
+    extra: &[&str],
+    timeout: Duration,
+) -> Background {
+    let args = [
+        &[
+            "launch",
+            file.to_str().expect("a UTF-8 path"),
+            "--out",
+            out.to_str().expect("a UTF-8 path"),
+            "--mode",
+            "realtime",
+            "--speed",
+            speed,
+        ][..],
+        extra,
+    ]
+    .concat();
+    let launch = Background::formation("launch", &args);
+    await_file(&out.join("run.json"), timeout);
+    launch
+}
+
 /// Waits until `path` exists (a launch's run.json).
 pub fn await_file(path: &Path, timeout: Duration) {
     let began = Instant::now();

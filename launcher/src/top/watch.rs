@@ -196,6 +196,9 @@ impl Watch {
     pub fn refresh(&mut self) {
         self.supervision.refresh();
         if !self.run.is_live() {
+            // What the queues still hold was sent before the end (the last steps):
+            // read it before the ports go. A failure here only loses those states.
+            let _ = self.poll();
             self.end();
         }
     }
