@@ -1,9 +1,9 @@
 //! The documented exit codes of `formation`, and which error maps to which.
 
 use crate::out_dir::OutDirError;
+use formation_runtime::record::RunFileError;
 use formation_runtime::record::mcap::McapError;
 use formation_runtime::record::memory::MemoryError;
-use formation_runtime::record::{CsvError, InputsError};
 use formation_runtime::scenario::ScenarioError;
 use formation_runtime::sim::ReplayError;
 
@@ -52,11 +52,8 @@ impl Exit {
                     .downcast_ref::<MemoryError>()
                     .is_some_and(MemoryError::is_bad_input)
                 || cause
-                    .downcast_ref::<CsvError>()
-                    .is_some_and(CsvError::is_bad_input)
-                || cause
-                    .downcast_ref::<InputsError>()
-                    .is_some_and(InputsError::is_bad_input)
+                    .downcast_ref::<RunFileError>()
+                    .is_some_and(RunFileError::is_bad_input)
                 || cause
                     .downcast_ref::<ReplayError>()
                     .is_some_and(|e| match e {

@@ -5,42 +5,20 @@
 //! written with.
 
 use super::csv::HEADER;
-use super::memory::MemoryError;
 use super::rows::{Row, Rows, Table};
 use crate::lie::Twist;
 use crate::scenario::Scenario;
-use std::io::{self, BufRead, BufReader};
-use std::path::{Path, PathBuf};
+use std::io::{BufRead, BufReader};
+use std::path::Path;
 
 /// Why a trajectory file cannot be read back.
-#[derive(Debug, thiserror::Error)]
-pub enum CsvError {
-    #[error("{}: cannot read the trajectory: {source}", path.display())]
-    Unreadable { path: PathBuf, source: io::Error },
-    #[error("{}:{line}: {problem}", path.display())]
-    Invalid {
-        path: PathBuf,
-        line: u64,
-        problem: String,
-    },
-    #[error(transparent)]
-    Memory(#[from] MemoryError),
-}
-
-impl CsvError {
-    /// Whether the file is at fault (exit code 2) rather than the machine (3).
-    pub fn is_bad_input(&self) -> bool {
-        match self {
-            CsvError::Unreadable { .. } | CsvError::Invalid { .. } => true,
-            CsvError::Memory(e) => e.is_bad_input(),
-        }
-    }
-}
+pub type CsvError = super::file_error::RunFileError;
 
 /// Reads the trajectory file at `path` of a run of `scenario`.
 pub fn read_csv(path: &Path, scenario: &Scenario) -> Result<Table, CsvError> {
     let unreadable = |source| CsvError::Unreadable {
         path: path.to_path_buf(),
+        what: "the trajectory",
         source,
     };
     let file = std::fs::File::open(path).map_err(unreadable)?;
@@ -131,6 +109,7 @@ fn parse_row(text: &str, step: usize, id: &str, t: f64) -> Result<Row, String> {
 mod tests {
     use super::*;
     use crate::record::{Trajectory, write_csv};
+    use std::path::PathBuf;
 
     const SCENARIO: &str = r#"
 name = "csv-read"

@@ -5,6 +5,7 @@ pub mod atomic;
 mod csv;
 mod csv_compare;
 mod csv_read;
+mod file_error;
 mod group;
 mod inputs;
 pub mod mcap;
@@ -21,6 +22,7 @@ pub use atomic::{OutputWriteError, write_atomic};
 pub use csv::{HEADER, write_csv};
 pub use csv_compare::{Difference, first_difference};
 pub use csv_read::{CsvError, read_csv};
+pub use file_error::RunFileError;
 pub use group::{Group, RecordGroup, written_quaternion};
 pub use inputs::{
     COASTED_WHILE_DOWN, INPUTS_FILE, INPUTS_HEADER, Input, InputSource, Inputs, InputsError,

@@ -6,7 +6,7 @@
 use super::memory::{MemoryError, try_filled};
 use crate::scenario::Scenario;
 use std::io::{self, BufRead, BufReader, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The file's name in a run folder.
 pub const INPUTS_FILE: &str = "inputs.csv";
@@ -102,29 +102,7 @@ pub fn write_inputs(
 }
 
 /// Why an `inputs.csv` cannot be used.
-#[derive(Debug, thiserror::Error)]
-pub enum InputsError {
-    #[error("{}: cannot read the run's inputs: {source}", path.display())]
-    Unreadable { path: PathBuf, source: io::Error },
-    #[error("{}:{line}: {problem}", path.display())]
-    Invalid {
-        path: PathBuf,
-        line: u64,
-        problem: String,
-    },
-    #[error(transparent)]
-    Memory(#[from] MemoryError),
-}
-
-impl InputsError {
-    /// Whether the file is at fault (exit code 2) rather than the machine (3).
-    pub fn is_bad_input(&self) -> bool {
-        match self {
-            InputsError::Unreadable { .. } | InputsError::Invalid { .. } => true,
-            InputsError::Memory(e) => e.is_bad_input(),
-        }
-    }
-}
+pub type InputsError = super::file_error::RunFileError;
 
 /// A run's inputs read back: `per_agent[agent][step]`, and `received[agent][step]`
 /// the `received_ns` ([`NOT_RECEIVED`] where the file has none).
@@ -155,6 +133,7 @@ impl InputSource for Inputs {
 pub fn read_inputs(path: &Path, scenario: &Scenario) -> Result<Inputs, InputsError> {
     let unreadable = |source| InputsError::Unreadable {
         path: path.to_path_buf(),
+        what: "the run's inputs",
         source,
     };
     let invalid = |line: u64, problem: String| InputsError::Invalid {

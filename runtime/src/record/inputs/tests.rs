@@ -1,5 +1,5 @@
 use super::*;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 const SCENARIO: &str = r#"
 name = "inputs-read"
