@@ -9,7 +9,7 @@
 
 use crate::AgentError;
 use formation_runtime::control::kinematics::propagate;
-use formation_runtime::transport::{JournalReader, StateMsg, journal_path};
+use formation_runtime::transport::{JournalReader, StateMsg, StateSample, journal_path};
 use std::path::Path;
 
 /// Most states read from a journal at once.
@@ -19,24 +19,24 @@ const CATCH_UP: usize = 4096;
 const REMEMBERED: usize = 4096;
 
 /// Where an inbox fills a gap in the live stream: the sender's journal.
-pub trait GapSource {
+pub trait GapSource<M: StateSample = StateMsg> {
     /// Up to `max` states from step `from` on (fewer, or none, if not recorded yet).
-    fn read(&mut self, from: u64, max: usize) -> Result<Vec<StateMsg>, AgentError>;
+    fn read(&mut self, from: u64, max: usize) -> Result<Vec<M>, AgentError>;
 }
 
-impl GapSource for JournalReader {
-    fn read(&mut self, from: u64, max: usize) -> Result<Vec<StateMsg>, AgentError> {
+impl<M: StateSample> GapSource<M> for JournalReader<M> {
+    fn read(&mut self, from: u64, max: usize) -> Result<Vec<M>, AgentError> {
         Ok(JournalReader::read(self, from, max)?)
     }
 }
 
-pub struct Inbox {
+pub struct Inbox<M: StateSample = StateMsg> {
     pub source: String,
     /// The next step expected.
     pub next: u64,
-    journal: Box<dyn GapSource + Send>,
+    journal: Box<dyn GapSource<M> + Send>,
     dt: f64,
-    last_good: StateMsg,
+    last_good: M,
     last_live: Option<u64>,
     /// Contents hash of each recent state taken, at `step % REMEMBERED`.
     recent: Vec<u64>,
@@ -44,22 +44,22 @@ pub struct Inbox {
     pub rejected: u64,
 }
 
-impl Inbox {
+impl<M: StateSample> Inbox<M> {
     /// Receives `source`'s states from step `next` on; `fallback` stands in for the
     /// last good state until one arrives (the sender's initial state).
-    pub fn new(source: &str, journal_dir: &Path, next: u64, dt: f64, fallback: StateMsg) -> Inbox {
-        let journal = JournalReader::new(&journal_path(journal_dir, source));
+    pub fn new(source: &str, journal_dir: &Path, next: u64, dt: f64, fallback: M) -> Inbox<M> {
+        let journal = JournalReader::<M>::new(&journal_path(journal_dir, source));
         Inbox::with_source(source, Box::new(journal), next, dt, fallback)
     }
 
     /// As [`Inbox::new`], filling gaps from `journal`.
     pub fn with_source(
         source: &str,
-        journal: Box<dyn GapSource + Send>,
+        journal: Box<dyn GapSource<M> + Send>,
         next: u64,
         dt: f64,
-        fallback: StateMsg,
-    ) -> Inbox {
+        fallback: M,
+    ) -> Inbox<M> {
         Inbox {
             source: source.to_string(),
             next,
@@ -74,30 +74,30 @@ impl Inbox {
 
     /// Takes one live sample; appends to `out` the states it completes, in order
     /// (filling any gap before it from the journal).
-    pub fn accept(&mut self, msg: &StateMsg, out: &mut Vec<StateMsg>) -> Result<(), AgentError> {
+    pub fn accept(&mut self, msg: &M, out: &mut Vec<M>) -> Result<(), AgentError> {
         // A malformed sample is dropped here; its step is then filled from the
         // journal, and validated again there.
-        if msg.check().is_err() || self.last_live.is_some_and(|last| msg.step <= last) {
+        if msg.check().is_err() || self.last_live.is_some_and(|last| msg.step() <= last) {
             self.rejected += 1;
             return Ok(());
         }
-        self.last_live = Some(msg.step);
-        if msg.step < self.next {
+        self.last_live = Some(msg.step());
+        if msg.step() < self.next {
             // Already had it from the journal: a live copy must say the same (a
             // sample that repeats an old step with other contents went backwards).
-            let recent = self.next - msg.step <= REMEMBERED as u64;
-            if recent && self.recent[msg.step as usize % REMEMBERED] != contents(msg) {
+            let recent = self.next - msg.step() <= REMEMBERED as u64;
+            if recent && self.recent[msg.step() as usize % REMEMBERED] != contents(msg) {
                 self.rejected += 1;
             }
             return Ok(());
         }
-        if msg.step > self.next {
-            self.catch_up_to(msg.step, out)?;
-            if msg.step > self.next {
+        if msg.step() > self.next {
+            self.catch_up_to(msg.step(), out)?;
+            if msg.step() > self.next {
                 return Err(AgentError::LostSample {
                     agent: self.source.clone(),
                     expected: self.next,
-                    got: msg.step,
+                    got: msg.step(),
                 });
             }
         }
@@ -106,11 +106,11 @@ impl Inbox {
     }
 
     /// Appends whatever the journal holds beyond what was received.
-    pub fn catch_up(&mut self, out: &mut Vec<StateMsg>) -> Result<(), AgentError> {
+    pub fn catch_up(&mut self, out: &mut Vec<M>) -> Result<(), AgentError> {
         self.catch_up_to(u64::MAX, out)
     }
 
-    fn catch_up_to(&mut self, until: u64, out: &mut Vec<StateMsg>) -> Result<(), AgentError> {
+    fn catch_up_to(&mut self, until: u64, out: &mut Vec<M>) -> Result<(), AgentError> {
         while self.next < until {
             let want = (until - self.next).min(CATCH_UP as u64) as usize;
             let states = self.journal.read(self.next, want)?;
@@ -125,17 +125,17 @@ impl Inbox {
     }
 
     /// Validates the state of step `self.next` and hands it (or its stand-in) on.
-    fn take(&mut self, msg: StateMsg, out: &mut Vec<StateMsg>) {
-        let good = msg.check().is_ok() && msg.step == self.next;
+    fn take(&mut self, msg: M, out: &mut Vec<M>) {
+        let good = msg.check().is_ok() && msg.step() == self.next;
         let state = if good {
             msg
         } else {
             self.rejected += 1;
             let l = self.last_good;
-            let age = (self.next as f64 - l.step as f64) * self.dt;
-            StateMsg::new(
+            let age = (self.next as f64 - l.step() as f64) * self.dt;
+            M::new(
                 self.next,
-                l.t + age,
+                l.t() + age,
                 propagate(&l.pose(), l.twist(), age),
                 l.twist(),
             )
@@ -143,7 +143,7 @@ impl Inbox {
         if good {
             self.last_good = msg;
         }
-        self.recent[state.step as usize % REMEMBERED] = contents(&state);
+        self.recent[state.step() as usize % REMEMBERED] = contents(&state);
         out.push(state);
         self.next += 1;
     }
@@ -151,12 +151,14 @@ impl Inbox {
 
 /// A hash of a state's contents, its send stamp excepted (the journal's copy is
 /// written before the stamp).
-fn contents(m: &StateMsg) -> u64 {
-    let mut w = m.words();
-    w[10] = 0;
-    w.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &x| {
-        (h.rotate_left(5) ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15)
-    })
+fn contents<M: StateSample>(m: &M) -> u64 {
+    m.stamped(0)
+        .words()
+        .as_ref()
+        .iter()
+        .fold(0xcbf2_9ce4_8422_2325_u64, |h, &x| {
+            (h.rotate_left(5) ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+        })
 }
 
 #[cfg(test)]

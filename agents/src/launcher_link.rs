@@ -4,26 +4,28 @@
 
 use crate::AgentError;
 pub use crate::protocol::{AgentLine, Order};
+use formation_runtime::lie::Se2;
+use formation_runtime::transport::WireGroup;
 use std::io::{BufRead, Write};
 use std::sync::mpsc::{self, Receiver};
 
 /// Exit code of an agent whose launcher vanished.
 pub const ORPHANED: i32 = 4;
 
-pub struct LauncherLink {
-    orders: Receiver<Order>,
+pub struct LauncherLink<G: WireGroup = Se2> {
+    orders: Receiver<Order<G>>,
 }
 
-impl LauncherLink {
+impl<G: WireGroup> LauncherLink<G> {
     /// Starts reading orders from stdin in a thread of their own.
-    pub fn connect() -> Result<LauncherLink, AgentError> {
+    pub fn connect() -> Result<LauncherLink<G>, AgentError> {
         let (tx, orders) = mpsc::channel();
         std::thread::Builder::new()
             .name("launcher-link".into())
             .spawn(move || {
                 for line in std::io::stdin().lock().lines() {
                     let Ok(line) = line else { break };
-                    if let Ok(order) = line.parse::<Order>() {
+                    if let Ok(order) = line.parse::<Order<G>>() {
                         if tx.send(order).is_err() {
                             return;
                         }
@@ -37,7 +39,10 @@ impl LauncherLink {
     }
 
     /// Tells the launcher this agent is connected and waits for the common start instant.
-    pub fn ready_then_wait_for_start(&self, pending: &mut Vec<Order>) -> Result<u64, AgentError> {
+    pub fn ready_then_wait_for_start(
+        &self,
+        pending: &mut Vec<Order<G>>,
+    ) -> Result<u64, AgentError> {
         say(AgentLine::Ready)?;
         loop {
             match self.orders.recv() {
@@ -56,7 +61,7 @@ impl LauncherLink {
     }
 
     /// Orders received since the last call.
-    pub fn poll(&self) -> Vec<Order> {
+    pub fn poll(&self) -> Vec<Order<G>> {
         self.orders.try_iter().collect()
     }
 
@@ -73,7 +78,7 @@ impl LauncherLink {
     }
 
     /// Waits up to `timeout` for the next order.
-    pub fn next(&self, timeout: std::time::Duration) -> Option<Order> {
+    pub fn next(&self, timeout: std::time::Duration) -> Option<Order<G>> {
         self.orders.recv_timeout(timeout).ok()
     }
 }

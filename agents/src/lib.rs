@@ -31,7 +31,12 @@ pub mod vehicle;
 pub use config::{AgentConfig, BadSample, Misbehave, Mode, NetConfig, Role};
 pub use error::AgentError;
 
-use formation_runtime::scenario;
+use formation_runtime::lie::Se2;
+use formation_runtime::scenario::{self, AnyScenario, Scenario};
+use formation_runtime::transport::WireGroup;
+
+/// The state sample of group `G` (SE(2): `StateMsg`, SE(3): `StateMsg3`).
+pub type Msg<G> = <G as WireGroup>::Msg;
 
 /// How long an agent that has published its last state waits for the launcher's
 /// `finish` (sent once the monitor has everything) before it exits anyway.
@@ -42,14 +47,30 @@ pub fn run(config: &AgentConfig) -> Result<(), AgentError> {
     lifecycle::die_with_launcher(config.launcher_pid)?;
     std::thread::sleep(config.startup_delay);
     let scenario = match &config.plan {
-        Some(plan) => scenario::load_plan(plan)?,
-        None => scenario::load(&config.scenario)?,
+        Some(plan) => scenario::load_plan_any(plan)?,
+        None => scenario::load_any(&config.scenario)?,
     };
+    match scenario {
+        AnyScenario::Se2(s) => run_on(config, &s),
+        AnyScenario::Se3(s) => run_on(config, &s),
+    }
+}
+
+/// One agent of a run on the group `G`: every process of the run is written once,
+/// generic over the group, and chosen here.
+fn run_on<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
     match config.role {
-        Role::Reference => reference::run(config, &scenario),
-        Role::Vehicle => vehicle::run(config, &scenario),
-        Role::Monitor => monitor::run(config, &scenario),
-        Role::Gateway => gateway::run(config, &scenario),
+        Role::Reference => reference::run(config, scenario),
+        Role::Vehicle => vehicle::run(config, scenario),
+        Role::Monitor => monitor::run(config, scenario),
+        // The gateway carries SE(2) states only (the launcher refuses an SE(3)
+        // scenario with hosts before anything starts).
+        Role::Gateway => match (scenario as &dyn std::any::Any).downcast_ref::<Scenario<Se2>>() {
+            Some(s) => gateway::run(config, s),
+            None => Err(AgentError::Setup(
+                "multi-host runs carry SE(2) states only: this scenario is SE(3)".into(),
+            )),
+        },
     }?;
     cpu::write_record(&config.out, &config.id, config.role.name())
 }

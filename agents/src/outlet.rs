@@ -1,23 +1,28 @@
 //! Where an agent's states leave it: first its journal, then shared memory.
 
 use crate::AgentError;
-use formation_runtime::transport::{JournalWriter, StateMsg, StatePublisher, journal_path};
+use crate::Msg;
+use formation_runtime::lie::Se2;
+use formation_runtime::transport::{
+    JournalWriter, StatePublisher, StateSample, WireGroup, journal_path,
+};
 use iceoryx2::prelude::{Service, ipc};
 use std::path::Path;
 use std::sync::Arc;
 
-/// `S` is the publisher's iceoryx2 service type (see [`StatePublisher`]).
-pub struct Outlet<S: Service = ipc::Service> {
-    journal: JournalWriter,
-    publisher: Arc<StatePublisher<S>>,
+/// `G` is the run's group, `S` the publisher's iceoryx2 service type (see
+/// [`StatePublisher`]).
+pub struct Outlet<G: WireGroup = Se2, S: Service = ipc::Service> {
+    journal: JournalWriter<Msg<G>>,
+    publisher: Arc<StatePublisher<Msg<G>, S>>,
 }
 
-impl<S: Service> Outlet<S> {
+impl<G: WireGroup, S: Service> Outlet<G, S> {
     pub fn new(
         journal_dir: &Path,
         agent: &str,
-        publisher: StatePublisher<S>,
-    ) -> Result<Outlet<S>, AgentError> {
+        publisher: StatePublisher<Msg<G>, S>,
+    ) -> Result<Outlet<G, S>, AgentError> {
         Ok(Outlet {
             journal: JournalWriter::open(&journal_path(journal_dir, agent))?,
             publisher: Arc::new(publisher),
@@ -26,7 +31,7 @@ impl<S: Service> Outlet<S> {
 
     /// The publisher, for a thread that publishes without journaling (a realtime
     /// gateway's receive callback; journaled later with [`Outlet::record`]).
-    pub fn live(&self) -> Arc<StatePublisher<S>> {
+    pub fn live(&self) -> Arc<StatePublisher<Msg<G>, S>> {
         self.publisher.clone()
     }
 
@@ -36,11 +41,11 @@ impl<S: Service> Outlet<S> {
     }
 
     /// The last state this agent published before it was restarted.
-    pub fn last(&self) -> Result<Option<StateMsg>, AgentError> {
+    pub fn last(&self) -> Result<Option<Msg<G>>, AgentError> {
         Ok(self.journal.last()?)
     }
 
-    pub fn publisher(&self) -> &StatePublisher<S> {
+    pub fn publisher(&self) -> &StatePublisher<Msg<G>, S> {
         &self.publisher
     }
 
@@ -49,14 +54,14 @@ impl<S: Service> Outlet<S> {
     }
 
     /// Publishes without journaling (only for deliberately bad test samples).
-    pub fn publish_only(&mut self, msg: &StateMsg) -> Result<(), AgentError> {
+    pub fn publish_only(&mut self, msg: &Msg<G>) -> Result<(), AgentError> {
         self.publisher.publish(std::slice::from_ref(msg))?;
         Ok(())
     }
 
     /// Journals then publishes `batch` (write-ahead: whatever a receiver could have
     /// seen is in the journal).
-    pub fn send(&mut self, batch: &[StateMsg]) -> Result<(), AgentError> {
+    pub fn send(&mut self, batch: &[Msg<G>]) -> Result<(), AgentError> {
         for chunk in batch.chunks(self.publisher.max_batch()) {
             self.journal.append(chunk)?;
             self.publisher.publish(chunk)?;
@@ -67,7 +72,7 @@ impl<S: Service> Outlet<S> {
 
     /// As [`Outlet::send`], keeping each state's own send stamp (a gateway's mirror
     /// of another host's agent).
-    pub fn forward(&mut self, batch: &[StateMsg]) -> Result<(), AgentError> {
+    pub fn forward(&mut self, batch: &[Msg<G>]) -> Result<(), AgentError> {
         for chunk in batch.chunks(self.publisher.max_batch()) {
             self.journal.append(chunk)?;
             self.publisher.forward(chunk)?;
@@ -77,14 +82,14 @@ impl<S: Service> Outlet<S> {
     }
 
     /// Journals `batch` without publishing it (it must continue the journal).
-    pub fn record(&mut self, batch: &[StateMsg]) -> Result<(), AgentError> {
+    pub fn record(&mut self, batch: &[Msg<G>]) -> Result<(), AgentError> {
         Ok(self.journal.append(batch)?)
     }
 }
 
 /// The observers' path never stops the run; when it breaks, the agent's log says why
 /// (once) and the run goes on without it.
-pub(crate) fn report_observer_fault<S: Service>(publisher: &StatePublisher<S>) {
+pub(crate) fn report_observer_fault<M: StateSample, S: Service>(publisher: &StatePublisher<M, S>) {
     if let Some(e) = publisher.take_observer_fault() {
         eprintln!("{}: observers switched off: {e}", publisher.service_name());
     }

@@ -5,6 +5,7 @@
 //! children evaluate step i, so that in the usual case no extrapolation is needed.
 
 use formation_runtime::scenario::Scenario;
+use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::monotonic_ns;
 use rustix::io::Errno;
 use rustix::thread::{ClockId, clock_nanosleep_absolute};
@@ -23,7 +24,12 @@ pub struct Pacer {
 }
 
 impl Pacer {
-    pub fn new(config: &AgentConfig, scenario: &Scenario, start_ns: u64, depth: usize) -> Pacer {
+    pub fn new<G: WireGroup>(
+        config: &AgentConfig,
+        scenario: &Scenario<G>,
+        start_ns: u64,
+        depth: usize,
+    ) -> Pacer {
         let period_ns = scenario.dt / config.speed * 1e9;
         // Keep the whole tree's phases within half a period.
         let levels = (scenario.depth() + 1) as f64;

@@ -1,11 +1,14 @@
 //! Opening an agent's iceoryx2 ports and the start-up handshake: where a process
 //! joins the run's shared memory.
 
-use crate::AgentError;
 use crate::config::{AgentConfig, Mode};
 use crate::topology::{limits_of, subscribers_of};
+use crate::{AgentError, Msg};
 use formation_runtime::scenario::{Parent, Scenario};
-use formation_runtime::transport::{RunNamespace, ServiceLimits, StatePublisher, StateSubscriber};
+use formation_runtime::transport::WireGroup;
+use formation_runtime::transport::{
+    RunNamespace, ServiceLimits, StatePublisher, StateSample, StateSubscriber,
+};
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
 
@@ -33,12 +36,12 @@ impl Endpoint {
 
     /// The publisher of `agent`'s state (and of its observer service, with the run's
     /// observer slots).
-    pub fn publisher(
+    pub fn publisher<G: WireGroup>(
         &self,
-        scenario: &Scenario,
+        scenario: &Scenario<G>,
         agent: Parent,
         mode: Mode,
-    ) -> Result<StatePublisher, AgentError> {
+    ) -> Result<StatePublisher<Msg<G>>, AgentError> {
         let name = scenario.parent_id(agent);
         let limits = ServiceLimits {
             observers: self.observers,
@@ -48,12 +51,12 @@ impl Endpoint {
     }
 
     /// A subscriber to `agent`'s state.
-    pub fn subscriber(
+    pub fn subscriber<G: WireGroup>(
         &self,
-        scenario: &Scenario,
+        scenario: &Scenario<G>,
         agent: Parent,
         mode: Mode,
-    ) -> Result<StateSubscriber, AgentError> {
+    ) -> Result<StateSubscriber<Msg<G>>, AgentError> {
         let name = scenario.parent_id(agent);
         Ok(StateSubscriber::open(
             &self.node,
@@ -69,10 +72,10 @@ impl Endpoint {
 /// lazily) and, if it publishes, until every expected subscriber (children and
 /// monitor) is connected, since samples sent before a subscriber connects never
 /// reach it.
-pub fn handshake(
-    scenario: &Scenario,
-    own: Option<(&StatePublisher, Parent)>,
-    subscriptions: &[&StateSubscriber],
+pub fn handshake<G: WireGroup, M: StateSample>(
+    scenario: &Scenario<G>,
+    own: Option<(&StatePublisher<M>, Parent)>,
+    subscriptions: &[&StateSubscriber<M>],
 ) -> Result<(), AgentError> {
     // Counted once: it scans the tree (at 1024 agents, every poll of every agent
     // scanning it was a tenth of the start-up's CPU).
@@ -120,9 +123,9 @@ pub fn poll_until(
 /// the agent's ports now rather than in the first step, so that step 0 of a realtime
 /// run costs what every other step does (iceoryx2 maps the peers' shared memory in the
 /// first send or receive otherwise).
-pub fn warm_up(
-    own: Option<&StatePublisher>,
-    subscriptions: &[&StateSubscriber],
+pub fn warm_up<M: StateSample>(
+    own: Option<&StatePublisher<M>>,
+    subscriptions: &[&StateSubscriber<M>],
 ) -> Result<(), AgentError> {
     if let Some(publisher) = own {
         publisher.warm_up()?;

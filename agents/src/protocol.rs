@@ -4,6 +4,7 @@
 //! with `FromStr`; floats round-trip bit for bit.
 
 use formation_runtime::lie::Se2;
+use formation_runtime::transport::WireGroup;
 use std::fmt;
 use std::str::FromStr;
 
@@ -23,14 +24,14 @@ pub enum AgentLine {
 
 /// Launcher to agent.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Order {
+pub enum Order<G: WireGroup = Se2> {
     /// The common CLOCK_MONOTONIC start instant.
     Start(u64),
     /// `vehicle` now follows `parent` with desired configuration `desired`.
     Reparent {
         vehicle: String,
         parent: String,
-        desired: Se2,
+        desired: G,
     },
     /// `id` died for good (reparent policy).
     Lost(String),
@@ -81,7 +82,7 @@ impl FromStr for AgentLine {
     }
 }
 
-impl fmt::Display for Order {
+impl<G: WireGroup> fmt::Display for Order<G> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Order::Start(ns) => write!(f, "start {ns}"),
@@ -89,11 +90,13 @@ impl fmt::Display for Order {
                 vehicle,
                 parent,
                 desired,
-            } => write!(
-                f,
-                "reparent {vehicle} {parent} {} {} {} {}",
-                desired.x, desired.y, desired.cos, desired.sin
-            ),
+            } => {
+                write!(f, "reparent {vehicle} {parent}")?;
+                desired
+                    .pose_fields()
+                    .iter()
+                    .try_for_each(|c| write!(f, " {c}"))
+            }
             Order::Lost(id) => write!(f, "lost {id}"),
             Order::Allow(step) => write!(f, "allow {step}"),
             Order::Finish => write!(f, "finish"),
@@ -102,7 +105,7 @@ impl fmt::Display for Order {
     }
 }
 
-impl FromStr for Order {
+impl<G: WireGroup> FromStr for Order<G> {
     type Err = BadLine;
 
     fn from_str(line: &str) -> Result<Self, BadLine> {
@@ -117,12 +120,11 @@ impl FromStr for Order {
             Some("reparent") => (|| {
                 let vehicle = words.next()?.to_string();
                 let parent = words.next()?.to_string();
-                let mut n = || words.next().and_then(|w| w.parse::<f64>().ok());
-                let (x, y, cos, sin) = (n()?, n()?, n()?, n()?);
+                let fields: Option<Vec<f64>> = words.map(|w| w.parse::<f64>().ok()).collect();
                 Some(Order::Reparent {
                     vehicle,
                     parent,
-                    desired: Se2 { cos, sin, x, y },
+                    desired: G::from_pose_fields(&fields?)?,
                 })
             })(),
             _ => None,

@@ -10,21 +10,24 @@ use crate::ports::{Endpoint, handshake, warm_up};
 use crate::{AgentError, launcher_link};
 use formation_runtime::control::kinematics::propagate;
 use formation_runtime::scenario::{Parent, Scenario};
-use formation_runtime::transport::{StateMsg, monotonic_ns};
+use formation_runtime::transport::WireGroup;
+use formation_runtime::transport::{StateSample, monotonic_ns};
 
-pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
-    let link = LauncherLink::connect()?;
+pub fn run<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
+    let link = LauncherLink::<G>::connect()?;
     let endpoint = Endpoint::join(config)?;
     let publisher = endpoint.publisher(scenario, Parent::Reference, config.mode)?;
     if !config.resume {
         handshake(scenario, Some((&publisher, Parent::Reference)), &[])?;
     }
     warm_up(Some(&publisher), &[])?;
-    let mut outlet = Outlet::new(&config.journal_dir(), &config.id, publisher)?;
+    let mut outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;
     let start_ns = link.ready_then_wait_for_start(&mut Vec::new())?;
     let twist = scenario.reference.twist;
     let (mut pose, first) = match outlet.last()? {
-        Some(last) if config.resume => (propagate(&last.pose(), twist, scenario.dt), last.step + 1),
+        Some(last) if config.resume => {
+            (propagate(&last.pose(), twist, scenario.dt), last.step() + 1)
+        }
         _ => (scenario.reference.pose, 0),
     };
     let batch_len = outlet.max_batch();
@@ -47,7 +50,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
         if config.mode == Mode::Realtime {
             pacer.sleep_until_tick(step);
         }
-        batch.push(StateMsg::new(step, scenario.time(step), pose, twist));
+        batch.push(crate::Msg::<G>::new(step, scenario.time(step), pose, twist));
         pose = propagate(&pose, twist, scenario.dt);
         if batch.len() == batch_len || step == scenario.steps_total || config.mode == Mode::Realtime
         {

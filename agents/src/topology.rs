@@ -3,7 +3,8 @@
 
 use crate::config::Mode;
 use formation_runtime::scenario::{Agent, Parent, Scenario};
-use formation_runtime::transport::{Delivery, ServiceLimits};
+use formation_runtime::transport::WireGroup;
+use formation_runtime::transport::{Delivery, ServiceLimits, StateSample};
 use std::time::Duration;
 
 /// Deterministic mode: states per sample (batches travel down the tree whole).
@@ -15,14 +16,14 @@ pub const REALTIME_BUFFER: usize = 64;
 
 /// Number of subscribers of an agent's state service on its own host: its children
 /// and the monitor there, and the host's gateway if any of them lives elsewhere.
-pub fn subscribers_of(scenario: &Scenario, agent: Parent) -> usize {
+pub fn subscribers_of<G: WireGroup>(scenario: &Scenario<G>, agent: Parent) -> usize {
     let home = scenario.placement.host_index(agent.into());
     subscribers_on(scenario, agent, home)
 }
 
 /// Number of subscribers of `agent`'s state service in host `host`'s namespace (a
 /// gateway republishes a remote agent's states for the subscribers of its host).
-pub fn subscribers_on(scenario: &Scenario, agent: Parent, host: usize) -> usize {
+pub fn subscribers_on<G: WireGroup>(scenario: &Scenario<G>, agent: Parent, host: usize) -> usize {
     let p = &scenario.placement;
     let on = |a: Agent| p.host_index(a) == host;
     let children = scenario
@@ -38,7 +39,7 @@ pub fn subscribers_on(scenario: &Scenario, agent: Parent, host: usize) -> usize 
 /// The agents whose state services exist in host `host`'s namespace, in agent order:
 /// those that live there, and those whose states its gateway republishes there (a
 /// child or the monitor lives there). A single-host run: every agent.
-pub fn published_on(scenario: &Scenario, host: usize) -> Vec<Parent> {
+pub fn published_on<G: WireGroup>(scenario: &Scenario<G>, host: usize) -> Vec<Parent> {
     let p = &scenario.placement;
     agents(scenario)
         .filter(|&a| p.host_index(a.into()) == host || subscribers_on(scenario, a, host) > 0)
@@ -46,7 +47,7 @@ pub fn published_on(scenario: &Scenario, host: usize) -> Vec<Parent> {
 }
 
 /// The limits of the state service of `agent`, the same in every process of a run.
-pub fn limits_of(scenario: &Scenario, agent: Parent, mode: Mode) -> ServiceLimits {
+pub fn limits_of<G: WireGroup>(scenario: &Scenario<G>, agent: Parent, mode: Mode) -> ServiceLimits {
     let delivery = match mode {
         Mode::Deterministic => Delivery::Lossless,
         Mode::Realtime => Delivery::Latest,
@@ -73,7 +74,7 @@ pub fn limits_of(scenario: &Scenario, agent: Parent, mode: Mode) -> ServiceLimit
 }
 
 /// The vehicle index of an agent id, or `Parent::Reference` for "reference".
-pub fn agent_of(scenario: &Scenario, id: &str) -> Option<Parent> {
+pub fn agent_of<G: WireGroup>(scenario: &Scenario<G>, id: &str) -> Option<Parent> {
     if id == formation_runtime::scenario::REFERENCE {
         return Some(Parent::Reference);
     }
@@ -85,21 +86,21 @@ pub fn agent_of(scenario: &Scenario, id: &str) -> Option<Parent> {
 }
 
 /// Every agent of the run: the reference, then the vehicles in file order.
-pub fn agents(scenario: &Scenario) -> impl Iterator<Item = Parent> + '_ {
+pub fn agents<G: WireGroup>(scenario: &Scenario<G>) -> impl Iterator<Item = Parent> + '_ {
     std::iter::once(Parent::Reference).chain((0..scenario.vehicles.len()).map(Parent::Vehicle))
 }
 
 /// The state of `agent` at t0 (for receivers that have heard nothing yet).
-pub fn initial_state(scenario: &Scenario, agent: Parent) -> formation_runtime::transport::StateMsg {
+pub fn initial_state<G: WireGroup>(scenario: &Scenario<G>, agent: Parent) -> crate::Msg<G> {
     let s = formation_runtime::sim::initial_state(scenario, agent);
-    formation_runtime::transport::StateMsg::new(0, scenario.t0, s.pose, s.twist)
+    StateSample::new(0, scenario.t0, s.pose, s.twist)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn ids(s: &Scenario, agents: &[Parent]) -> Vec<String> {
+    fn ids<G: WireGroup>(s: &Scenario<G>, agents: &[Parent]) -> Vec<String> {
         agents.iter().map(|&a| s.parent_id(a).to_string()).collect()
     }
 

@@ -16,6 +16,7 @@ use crate::inbox::Inbox;
 use crate::launcher_link::{AgentLine, LauncherLink, Order};
 use crate::outlet::Outlet;
 use crate::{AgentError, launcher_link};
+use formation_runtime::lie::Se2;
 use formation_runtime::transport::{StateMsg, decode, monotonic_ns, realtime_minus_monotonic_ns};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -29,7 +30,7 @@ const JOURNAL_TICK: Duration = Duration::from_millis(20);
 
 /// One remote agent's stream into this host.
 pub struct Stream {
-    pub outlet: Outlet<MirrorService>,
+    pub outlet: Outlet<Se2, MirrorService>,
     /// Deterministic: in order and gap-free, gaps filled from the remote journal.
     pub inbox: Inbox,
     /// CLOCK_REALTIME of the sender's host minus this host's (ns).

@@ -49,7 +49,7 @@ pub fn serve(
             let Some((from, max)) = query.payload().and_then(|p| parse_query(&p.to_bytes())) else {
                 return;
             };
-            let states = JournalReader::new(&path)
+            let states = JournalReader::<StateMsg>::new(&path)
                 .read(from, max)
                 .unwrap_or_default();
             let _ = query

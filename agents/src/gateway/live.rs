@@ -16,7 +16,7 @@ pub type MirrorService = ipc_threadsafe::Service;
 
 /// One remote agent's live stream, owned by its Zenoh subscriber's callback.
 pub struct Live {
-    pub publisher: Arc<StatePublisher<MirrorService>>,
+    pub publisher: Arc<StatePublisher<StateMsg, MirrorService>>,
     /// The newest step forwarded (only newer states go on).
     pub newest: Option<u64>,
     /// CLOCK_REALTIME of the sender's host minus this host's (ns).
@@ -36,7 +36,7 @@ pub struct Live {
 
 impl Live {
     pub fn new(
-        publisher: Arc<StatePublisher<MirrorService>>,
+        publisher: Arc<StatePublisher<StateMsg, MirrorService>>,
         newest: Option<u64>,
         offset_ns: i64,
         tag: u64,

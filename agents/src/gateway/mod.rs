@@ -282,7 +282,7 @@ fn await_local_subscribers(
     scenario: &Scenario,
     host: usize,
     agents: &[formation_runtime::scenario::Parent],
-    publishers: &[StatePublisher<MirrorService>],
+    publishers: &[StatePublisher<formation_runtime::transport::StateMsg, MirrorService>],
 ) -> Result<(), AgentError> {
     let wanted: Vec<usize> = agents
         .iter()

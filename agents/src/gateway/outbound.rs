@@ -105,7 +105,7 @@ fn run(
     for (sub, publisher) in subs.iter().zip(&pubs) {
         sub.warm_up()?;
         publisher
-            .put(encode(tag, &[]))
+            .put(encode::<StateMsg>(tag, &[]))
             .wait()
             .map_err(|e| AgentError::Network(format!("put on {}: {e}", publisher.key_expr())))?;
     }

@@ -3,6 +3,7 @@
 //! agents that this host needs.
 
 use formation_runtime::scenario::{Agent, Parent, Scenario};
+use formation_runtime::transport::WireGroup;
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Crossings {
@@ -13,7 +14,7 @@ pub struct Crossings {
 }
 
 /// The crossings of host `host` (an index into the scenario's hosts).
-pub fn crossings(scenario: &Scenario, host: usize) -> Crossings {
+pub fn crossings<G: WireGroup>(scenario: &Scenario<G>, host: usize) -> Crossings {
     let p = &scenario.placement;
     let mut c = Crossings::default();
     for e in scenario.cross_host_edges() {

@@ -4,11 +4,12 @@
 use formation_runtime::record::memory::{MemoryError, try_with_capacity};
 use formation_runtime::record::{EdgeLatency, Input, percentile};
 use formation_runtime::scenario::{Agent, Scenario};
+use formation_runtime::transport::WireGroup;
 
 /// `inputs[k + 1]` holds vehicle k's (parent step used, age on arrival) per step, in
 /// step order.
-pub fn edges(
-    scenario: &Scenario,
+pub fn edges<G: WireGroup>(
+    scenario: &Scenario<G>,
     inputs: &[Vec<(u64, u64)>],
 ) -> Result<Vec<EdgeLatency>, MemoryError> {
     scenario

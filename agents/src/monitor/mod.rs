@@ -16,13 +16,14 @@ use crate::launcher_link::{AgentLine, LauncherLink, Order};
 use crate::pacing::Pacer;
 use crate::ports::{Endpoint, handshake, warm_up};
 use crate::topology::{agent_of, agents, initial_state};
-use crate::{AgentError, launcher_link};
+use crate::{AgentError, Msg, launcher_link};
 use formation_runtime::record::{
     Report, RuntimeStats, Trajectory, write_outputs, write_realtime_outputs,
 };
 use formation_runtime::scenario::{Parent, Scenario};
+use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::{
-    JournalReader, StateMsg, StateSubscriber, Waiter, journal_path, monotonic_ns, raise_fd_limit,
+    JournalReader, StateSubscriber, Waiter, journal_path, monotonic_ns, raise_fd_limit,
 };
 use recorder::Recorder;
 use stalls::StallClock;
@@ -39,14 +40,14 @@ const POLL: Duration = Duration::from_millis(50);
 /// Realtime: progress lines to the launcher at most this often.
 const PROGRESS_EVERY: Duration = Duration::from_millis(100);
 
-pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
+pub fn run<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
     let _ = raise_fd_limit();
-    let link = LauncherLink::connect()?;
+    let link = LauncherLink::<G>::connect()?;
     let endpoint = Endpoint::join(config)?;
     let subs = agents(scenario)
         .map(|a| endpoint.subscriber(scenario, a, config.mode))
-        .collect::<Result<Vec<StateSubscriber>, _>>()?;
-    let refs: Vec<&StateSubscriber> = subs.iter().collect();
+        .collect::<Result<Vec<StateSubscriber<Msg<G>>>, _>>()?;
+    let refs: Vec<&StateSubscriber<Msg<G>>> = subs.iter().collect();
     let waiter = Waiter::new()?;
     if !config.resume {
         handshake(scenario, None, &refs)?;
@@ -57,7 +58,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     let mut judged = scenario.clone();
     let mut lost = vec![false; subs.len()];
     let journals = config.journal_dir();
-    let mut inboxes: Vec<Inbox> = agents(scenario)
+    let mut inboxes: Vec<Inbox<Msg<G>>> = agents(scenario)
         .map(|a| {
             Inbox::new(
                 scenario.parent_id(a),
@@ -68,7 +69,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             )
         })
         .collect();
-    let mut recorder = Recorder::new(scenario, config.mode == Mode::Realtime)?;
+    let mut recorder = Recorder::<G>::new(scenario, config.mode == Mode::Realtime)?;
     let mut clocks = vec![StallClock::default(); subs.len()];
     let pacer = Pacer::new(config, scenario, start_ns, scenario.depth());
     let end_ns = pacer.tick_ns(scenario.steps_total) + REALTIME_GRACE_NS;
@@ -78,7 +79,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     };
     let mut reported = 0;
     let mut last_progress = Instant::now();
-    let mut buffer: Vec<StateMsg> = Vec::new();
+    let mut buffer: Vec<Msg<G>> = Vec::new();
     let tick = Waiter::new()?;
     let mut last_said = Instant::now();
     let drain_every = (pacer.period_ns() as u64).max(1);
@@ -95,7 +96,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
             Mode::Realtime => {
                 let now = monotonic_ns();
                 next_drain = next_drain.max(now);
-                tick.wait_until(&[], next_drain)?;
+                tick.wait_until::<Msg<G>>(&[], next_drain)?;
                 next_drain += drain_every;
                 waiter.wait(&refs, Duration::ZERO)?
             }
@@ -228,7 +229,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
 }
 
 /// Samples of agent `a` rejected by the monitor.
-fn rejected_from(inboxes: &[Inbox], recorder: &Recorder, a: usize) -> u64 {
+fn rejected_from<G: WireGroup>(inboxes: &[Inbox<Msg<G>>], recorder: &Recorder<G>, a: usize) -> u64 {
     inboxes[a].rejected + recorder.rejected[a]
 }
 
@@ -236,7 +237,13 @@ fn rejected_from(inboxes: &[Inbox], recorder: &Recorder, a: usize) -> u64 {
 /// a newer step has passed. Deterministic: its parent is ahead of it, and none of its
 /// subscribers lags behind it (which would mean it is blocked by back-pressure, not
 /// stalled itself).
-fn could_publish(s: &Scenario, r: &Recorder, a: usize, mode: Mode, pacer: &Pacer) -> bool {
+fn could_publish<G: WireGroup>(
+    s: &Scenario<G>,
+    r: &Recorder<G>,
+    a: usize,
+    mode: Mode,
+    pacer: &Pacer,
+) -> bool {
     if mode == Mode::Realtime {
         // Its clock says it should have published a newer step than it has.
         let due = pacer.due_step(monotonic_ns()).map(|d| d.min(s.steps_total));
@@ -258,7 +265,7 @@ fn could_publish(s: &Scenario, r: &Recorder, a: usize, mode: Mode, pacer: &Pacer
 }
 
 /// Applies a supervisor's order to the tree the monitor judges.
-fn apply(order: &Order, judged: &mut Scenario, lost: &mut [bool]) {
+fn apply<G: WireGroup>(order: &Order<G>, judged: &mut Scenario<G>, lost: &mut [bool]) {
     match order {
         Order::Lost(id) => {
             if let Some(Parent::Vehicle(k)) = agent_of(judged, id) {
@@ -282,13 +289,13 @@ fn apply(order: &Order, judged: &mut Scenario, lost: &mut [bool]) {
 }
 
 /// Records from agent `a`'s journal every step the monitor has not received.
-fn fill_from_journal(
-    r: &mut Recorder,
+fn fill_from_journal<G: WireGroup>(
+    r: &mut Recorder<G>,
     a: usize,
     dir: &std::path::Path,
     id: &str,
 ) -> Result<(), AgentError> {
-    let mut journal = JournalReader::new(&journal_path(dir, id));
+    let mut journal = JournalReader::<Msg<G>>::new(&journal_path(dir, id));
     let missing: Vec<u64> = r.missing(a).collect();
     for step in missing {
         if let Some(msg) = journal.read(step, 1)?.first() {

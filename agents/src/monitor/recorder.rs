@@ -1,13 +1,15 @@
 //! Puts every agent's received states into the run's trajectory, step by step.
 
+use formation_runtime::lie::Se2;
 use formation_runtime::record::memory::{MemoryError, try_filled};
 use formation_runtime::record::{Input, InputSource, NOT_RECEIVED, State, Trajectory};
 use formation_runtime::scenario::Scenario;
-use formation_runtime::transport::StateMsg;
+use formation_runtime::transport::StateSample;
+use formation_runtime::transport::WireGroup;
 
 /// Per-agent receive bookkeeping around the trajectory being recorded.
-pub struct Recorder {
-    pub trajectory: Trajectory,
+pub struct Recorder<G: WireGroup = Se2> {
+    pub trajectory: Trajectory<G>,
     received: Vec<Vec<bool>>,
     /// Per agent: number of distinct steps recorded so far.
     pub counts: Vec<u64>,
@@ -24,11 +26,11 @@ pub struct Recorder {
     total: u64,
 }
 
-impl Recorder {
+impl<G: WireGroup> Recorder<G> {
     /// Sized for the whole run, allocated fallibly (the big arrays grow as agents x
     /// steps; see `formation_runtime::record::memory`); `realtime` also keeps when
     /// each state was taken.
-    pub fn new(scenario: &Scenario, realtime: bool) -> Result<Recorder, MemoryError> {
+    pub fn new(scenario: &Scenario<G>, realtime: bool) -> Result<Recorder<G>, MemoryError> {
         let trajectory = Trajectory::try_new(scenario)?;
         let agents = trajectory.ids.len();
         let steps = trajectory.len();
@@ -55,15 +57,15 @@ impl Recorder {
     }
 
     /// Records one state of agent `a` (malformed ones are counted and dropped).
-    pub fn record(&mut self, a: usize, msg: &StateMsg) {
-        if msg.check().is_err() || msg.step >= self.total {
+    pub fn record(&mut self, a: usize, msg: &G::Msg) {
+        if msg.check().is_err() || msg.step() >= self.total {
             self.rejected[a] += 1;
             return;
         }
-        let step = msg.step as usize;
+        let step = msg.step() as usize;
         if self.received[a][step] {
             // A stream going back to a step it already sent is out of order.
-            if self.newest[a].is_some_and(|n| msg.step < n) {
+            if self.newest[a].is_some_and(|n| msg.step() < n) {
                 self.rejected[a] += 1;
             }
             return;
@@ -74,18 +76,18 @@ impl Recorder {
         };
         self.received[a][step] = true;
         self.counts[a] += 1;
-        self.inputs[a][step] = (msg.input_step, msg.input_age_ns);
-        self.newest[a] = self.newest[a].max(Some(msg.step));
+        self.inputs[a][step] = (msg.input_step(), msg.input_age_ns());
+        self.newest[a] = self.newest[a].max(Some(msg.step()));
     }
 
     /// As [`Recorder::record`], for a state taken from the agent's stream at
     /// `taken_ns` on the scenario's timeline (realtime).
-    pub fn record_received(&mut self, a: usize, msg: &StateMsg, taken_ns: u64) {
+    pub fn record_received(&mut self, a: usize, msg: &G::Msg, taken_ns: u64) {
         let before = self.counts[a];
         self.record(a, msg);
         if self.counts[a] > before {
             if let Some(at) = self.received_ns.get_mut(a) {
-                at[msg.step as usize] = taken_ns;
+                at[msg.step() as usize] = taken_ns;
             }
         }
     }
@@ -125,7 +127,7 @@ impl Recorder {
     }
 }
 
-impl InputSource for Recorder {
+impl<G: WireGroup> InputSource for Recorder<G> {
     /// What the record says agent `a`'s state of `step` came from (`inputs.csv`).
     fn input(&self, a: usize, step: usize) -> Input {
         let (input_step, age_ns) = self.inputs[a][step];

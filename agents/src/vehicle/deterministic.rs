@@ -7,9 +7,9 @@ use super::{Vehicle, misbehave};
 use crate::inbox::Inbox;
 use crate::launcher_link::AgentLine;
 use crate::topology::initial_state;
-use crate::{AgentError, launcher_link};
+use crate::{AgentError, Msg, launcher_link};
 use formation_runtime::sim::Stepper;
-use formation_runtime::transport::{StateMsg, monotonic_ns};
+use formation_runtime::transport::{StateSample, WireGroup, monotonic_ns};
 use std::time::{Duration, Instant};
 
 /// How long a stage waits for its parent's next state before declaring it stalled.
@@ -17,11 +17,11 @@ pub const STALL_TIMEOUT: Duration = Duration::from_secs(120);
 /// Between wake-ups by the parent, look at its journal this often.
 const IDLE_POLL: Duration = Duration::from_millis(100);
 
-pub fn run(v: &mut Vehicle, mut stepper: Stepper) -> Result<(), AgentError> {
+pub fn run<G: WireGroup>(v: &mut Vehicle<G>, mut stepper: Stepper<G>) -> Result<(), AgentError> {
     let total = v.scenario.steps_total;
     let mut inbox = parent_inbox(v, stepper.next);
-    let mut batch: Vec<StateMsg> = Vec::with_capacity(v.outlet.max_batch());
-    let mut inputs: Vec<StateMsg> = Vec::new();
+    let mut batch: Vec<Msg<G>> = Vec::with_capacity(v.outlet.max_batch());
+    let mut inputs: Vec<Msg<G>> = Vec::new();
     let mut last_progress = Instant::now();
     let resumed = v.config.resume;
     let mut announced = false;
@@ -48,7 +48,9 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper) -> Result<(), AgentError> {
             if stepper.next > total {
                 break;
             }
-            batch.push(stepper.step(&input.pose(), input.twist()).into());
+            batch.push(Msg::<G>::from_stepped(
+                stepper.step(&input.pose(), input.twist()),
+            ));
         }
         if !batch.is_empty() {
             let stale = misbehave::apply(v.config.misbehave, &mut batch);
@@ -75,7 +77,7 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper) -> Result<(), AgentError> {
     Ok(())
 }
 
-fn parent_inbox(v: &Vehicle, next: u64) -> Inbox {
+fn parent_inbox<G: WireGroup>(v: &Vehicle<G>, next: u64) -> Inbox<Msg<G>> {
     let name = v.scenario.parent_id(v.parent);
     let fallback = initial_state(v.scenario, v.parent);
     Inbox::new(name, &v.config.journal_dir(), next, v.scenario.dt, fallback)

@@ -2,23 +2,23 @@
 //! can prove receivers reject it (tests/bad_samples.rs).
 
 use crate::config::{BadSample, Misbehave};
-use formation_runtime::transport::StateMsg;
+use formation_runtime::transport::{Spoil, StateSample};
 
 /// Corrupts the state of the planned step if `batch` holds it (journal and shared
 /// memory then both carry the bad sample), or returns a stale sample to publish
 /// after the batch (shared memory only) for [`BadSample::Backwards`].
-pub fn apply(plan: Option<Misbehave>, batch: &mut [StateMsg]) -> Option<StateMsg> {
+pub fn apply<M: StateSample>(plan: Option<Misbehave>, batch: &mut [M]) -> Option<M> {
     let plan = plan?;
-    let i = batch.iter().position(|m| m.step == plan.step)?;
-    match plan.kind {
-        BadSample::NonFinite => batch[i].x = f64::NAN,
-        BadSample::NotRigid => batch[i].cos = 2.0,
-        BadSample::WrongLayout => batch[i].layout ^= 0xdead,
+    let i = batch.iter().position(|m| m.step() == plan.step)?;
+    let spoil = match plan.kind {
+        BadSample::NonFinite => Spoil::NonFinite,
+        BadSample::NotRigid => Spoil::NotRigid,
+        BadSample::WrongLayout => Spoil::WrongLayout,
         BadSample::Backwards => {
-            let mut stale = batch[i];
-            stale.step = stale.step.saturating_sub(5);
-            return Some(stale);
+            let stale = batch[i];
+            return Some(stale.with_step(stale.step().saturating_sub(5)));
         }
-    }
+    };
+    batch[i] = batch[i].spoiled(spoil);
     None
 }

@@ -6,37 +6,41 @@ mod deterministic;
 mod misbehave;
 mod realtime;
 
-use crate::AgentError;
 use crate::config::{AgentConfig, Mode};
 use crate::launcher_link::{LauncherLink, Order};
 use crate::outlet::Outlet;
 use crate::ports::{Endpoint, handshake, warm_up};
 use crate::topology::agent_of;
+use crate::{AgentError, Msg};
 use formation_runtime::control::Controller;
-use formation_runtime::lie::Se2;
 use formation_runtime::record::State;
 use formation_runtime::scenario::{Parent, Scenario};
 use formation_runtime::sim::Stepper;
-use formation_runtime::transport::{StateSubscriber, Waiter};
+use formation_runtime::transport::WireGroup;
+use formation_runtime::transport::{StateSample, StateSubscriber, Waiter};
 
 /// What a vehicle process works with.
-pub struct Vehicle<'a> {
+pub struct Vehicle<'a, G: WireGroup> {
     pub config: &'a AgentConfig,
-    pub scenario: &'a Scenario,
+    pub scenario: &'a Scenario<G>,
     pub k: usize,
     pub endpoint: Endpoint,
     /// Its current parent (changes when the supervisor reparents it).
     pub parent: Parent,
-    pub subscription: StateSubscriber,
-    pub outlet: Outlet,
+    pub subscription: StateSubscriber<Msg<G>>,
+    pub outlet: Outlet<G>,
     pub waiter: Waiter,
-    pub link: LauncherLink,
+    pub link: LauncherLink<G>,
 }
 
-impl Vehicle<'_> {
+impl<G: WireGroup> Vehicle<'_, G> {
     /// Applies a `reparent` order for this vehicle: subscribe to the new parent and
     /// aim at the composed desired configuration. Returns whether it applied.
-    pub fn reparent(&mut self, order: &Order, stepper: &mut Stepper) -> Result<bool, AgentError> {
+    pub fn reparent(
+        &mut self,
+        order: &Order<G>,
+        stepper: &mut Stepper<G>,
+    ) -> Result<bool, AgentError> {
         let Order::Reparent {
             vehicle,
             parent,
@@ -67,13 +71,13 @@ impl Vehicle<'_> {
     }
 }
 
-pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
+pub fn run<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
     let Some(Parent::Vehicle(k)) = agent_of(scenario, &config.id) else {
         return Err(AgentError::UnknownAgent {
             id: config.id.clone(),
         });
     };
-    let link = LauncherLink::connect()?;
+    let link = LauncherLink::<G>::connect()?;
     let parent = scenario.vehicles[k].parent;
     let endpoint = Endpoint::join(config)?;
     let subscription = endpoint.subscriber(scenario, parent, config.mode)?;
@@ -87,7 +91,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
         )?;
     }
     warm_up(Some(&publisher), &[&subscription])?;
-    let outlet = Outlet::new(&config.journal_dir(), &config.id, publisher)?;
+    let outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;
     let mut orders = Vec::new();
     let start_ns = link.ready_then_wait_for_start(&mut orders)?;
     let mut stepper = Stepper::new(scenario, k);
@@ -97,7 +101,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
                 pose: last.pose(),
                 twist: last.twist(),
             };
-            stepper.resume_after(last.step, &state);
+            stepper.resume_after(last.step(), &state);
         }
     }
     let mut vehicle = Vehicle {
@@ -128,6 +132,6 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
 }
 
 /// The composed desired configuration of reparenting (`e*_{k,p} = e*_{j,p} e*_{k,j}`).
-pub fn composed(parent_desired: &Se2, own_desired: &Se2) -> Se2 {
+pub fn composed<G: WireGroup>(parent_desired: &G, own_desired: &G) -> G {
     parent_desired.compose(own_desired)
 }

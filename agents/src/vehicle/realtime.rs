@@ -16,22 +16,26 @@
 use super::{Vehicle, misbehave};
 use crate::launcher_link::AgentLine;
 use crate::pacing::Pacer;
-use crate::{AgentError, launcher_link};
+use crate::{AgentError, Msg, launcher_link};
 use formation_runtime::record::{COASTED_WHILE_DOWN, NO_PARENT_SAMPLE, State};
 use formation_runtime::sim::{Stepper, parent_input};
-use formation_runtime::transport::{StateMsg, StateSubscriber, monotonic_ns};
+use formation_runtime::transport::{StateSample, StateSubscriber, WireGroup, monotonic_ns};
 
 /// How long past its tick a vehicle waits for its parent's state of the same step,
 /// as a fraction of the period.
 const PATIENCE: f64 = 0.25;
 
 /// The parent's newest valid sample and how old it was on arrival.
-struct Latest {
-    msg: StateMsg,
+struct Latest<M> {
+    msg: M,
     age_ns: u64,
 }
 
-pub fn run(v: &mut Vehicle, mut stepper: Stepper, pacer: Pacer) -> Result<(), AgentError> {
+pub fn run<G: WireGroup>(
+    v: &mut Vehicle<G>,
+    mut stepper: Stepper<G>,
+    pacer: Pacer,
+) -> Result<(), AgentError> {
     let total = v.scenario.steps_total;
     if v.config.resume && stepper.next > 0 {
         coast_through_downtime(v, &mut stepper, &pacer)?;
@@ -40,7 +44,7 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper, pacer: Pacer) -> Result<(), Ag
             at_ns: monotonic_ns(),
         })?;
     }
-    let mut latest: Option<Latest> = None;
+    let mut latest: Option<Latest<Msg<G>>> = None;
     while stepper.next <= total {
         let step = stepper.next;
         for order in v.link.poll() {
@@ -54,7 +58,7 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper, pacer: Pacer) -> Result<(), Ag
         let deadline = pacer.tick_ns(step) + (pacer.period_ns() * PATIENCE) as u64;
         loop {
             receive(&v.subscription, &mut latest)?;
-            let current = latest.as_ref().is_some_and(|l| l.msg.step >= step);
+            let current = latest.as_ref().is_some_and(|l| l.msg.step() >= step);
             if current || monotonic_ns() >= deadline {
                 break;
             }
@@ -67,7 +71,7 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper, pacer: Pacer) -> Result<(), Ag
                 pose: l.msg.pose(),
                 twist: l.msg.twist(),
             };
-            (l.msg.step, state, l.age_ns)
+            (l.msg.step(), state, l.age_ns)
         });
         let used = parent_input(
             v.scenario,
@@ -77,10 +81,8 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper, pacer: Pacer) -> Result<(), Ag
         );
         let (input_step, input_age_ns) =
             heard.map_or((NO_PARENT_SAMPLE, 0), |(j, _, age)| (j, age));
-        let mut msg: StateMsg = stepper.step(&used.pose, used.twist).into();
-        msg.input_step = input_step;
-        msg.input_age_ns = input_age_ns;
-        let mut batch = [msg];
+        let msg = Msg::<G>::from_stepped(stepper.step(&used.pose, used.twist));
+        let mut batch = [msg.with_input(input_step, input_age_ns)];
         let stale = misbehave::apply(v.config.misbehave, &mut batch);
         v.outlet.send(&batch)?;
         if let Some(stale) = stale {
@@ -92,9 +94,9 @@ pub fn run(v: &mut Vehicle, mut stepper: Stepper, pacer: Pacer) -> Result<(), Ag
 
 /// Publishes the steps between the last state before the crash and now, holding
 /// the last twist, so that the record and the children see where the vehicle went.
-fn coast_through_downtime(
-    v: &mut Vehicle,
-    stepper: &mut Stepper,
+fn coast_through_downtime<G: WireGroup>(
+    v: &mut Vehicle<G>,
+    stepper: &mut Stepper<G>,
     pacer: &Pacer,
 ) -> Result<(), AgentError> {
     let Some(last) = v.outlet.last()? else {
@@ -103,22 +105,24 @@ fn coast_through_downtime(
     let now = monotonic_ns();
     let mut batch = Vec::new();
     while stepper.next <= v.scenario.steps_total && pacer.tick_ns(stepper.next) < now {
-        let mut msg: StateMsg = stepper.hold(last.twist()).into();
-        msg.input_step = COASTED_WHILE_DOWN;
-        batch.push(msg);
+        let msg = Msg::<G>::from_stepped(stepper.hold(last.twist()));
+        batch.push(msg.with_input(COASTED_WHILE_DOWN, msg.input_age_ns()));
     }
     v.outlet.send(&batch)
 }
 
 /// Takes every queued sample, keeping the newest valid one.
-fn receive(parent: &StateSubscriber, latest: &mut Option<Latest>) -> Result<(), AgentError> {
+fn receive<M: StateSample>(
+    parent: &StateSubscriber<M>,
+    latest: &mut Option<Latest<M>>,
+) -> Result<(), AgentError> {
     parent.drain(|msg| {
         let now = monotonic_ns();
-        let newer = latest.as_ref().is_none_or(|l| msg.step > l.msg.step);
+        let newer = latest.as_ref().is_none_or(|l| msg.step() > l.msg.step());
         if newer && msg.check().is_ok() {
             *latest = Some(Latest {
                 msg: *msg,
-                age_ns: now.saturating_sub(msg.sent_ns),
+                age_ns: now.saturating_sub(msg.sent_ns()),
             });
         }
     })?;

@@ -17,7 +17,8 @@ use clap::Args;
 use formation_agents::Role;
 use formation_runtime::record::memory::{self, Holder};
 use formation_runtime::record::{Report, write_atomic};
-use formation_runtime::scenario::{self, Fault, Scenario};
+use formation_runtime::scenario::{self, AnyScenario, Fault, Scenario};
+use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::{MAX_OBSERVERS, OwnerLock, RunNamespace};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -133,8 +134,38 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     }
     // The text is kept: the agents read the copy of exactly what was validated.
     let text = scenario::read_text(&args.scenario)?;
-    let s = scenario::parse(&text, &args.scenario)?;
-    super::export::check_launch(args, &s)?;
+    match scenario::parse_any(&text, &args.scenario)? {
+        AnyScenario::Se2(s) => launch_se2(args, &s, &text),
+        AnyScenario::Se3(s) => {
+            let file = args.scenario.display();
+            if s.is_multi_host() {
+                return Err(BadInput(format!(
+                    "{file}: group = \"SE3\": multi-host runs carry SE(2) states only; \
+                     run this scenario on one host (no `host` keys)"
+                ))
+                .into());
+            }
+            if args.mcap {
+                return Err(BadInput(format!(
+                    "{file}: group = \"SE3\": --mcap records SE(2) launches only"
+                ))
+                .into());
+            }
+            if args.net_flags() {
+                return Err(BadInput(format!(
+                    "{file}: --host, --listen, --connect, --zenoh-config and --run are for \
+                     scenarios whose agents name more than one host"
+                ))
+                .into());
+            }
+            launch_here(args, &s, &text, None)
+        }
+    }
+}
+
+/// An SE(2) scenario: on this host, or across hosts.
+fn launch_se2(args: &LaunchArgs, s: &Scenario, text: &str) -> anyhow::Result<Exit> {
+    super::export::check_launch(args, s)?;
     let file = args.scenario.display();
     if !s.is_multi_host() {
         if args.net_flags() {
@@ -144,7 +175,7 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
             ))
             .into());
         }
-        return launch_here(args, &s, &text, None);
+        return launch_here(args, s, text, None);
     }
     if s.supervision.on_crash == scenario::OnCrash::Reparent {
         return Err(BadInput(format!(
@@ -154,26 +185,26 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
         .into());
     }
     // Bad faults are refused before any host starts.
-    faults::CliFaults::of(args).parse(&s)?;
+    faults::CliFaults::of(args).parse(s)?;
     match &args.host {
         None if args.net_flags() => Err(BadInput(format!(
             "{file}: --listen, --connect, --zenoh-config and --run need --host NAME \
              (without --host, every host runs on this machine)"
         ))
         .into()),
-        None => crate::hosts::local::run(args, &s),
+        None => crate::hosts::local::run(args, s),
         Some(host) => {
-            let here = crate::hosts::per_host::join(args, &s, &text, host)?;
-            launch_here(args, &s, &text, Some(here))
+            let here = crate::hosts::per_host::join(args, s, text, host)?;
+            launch_here(args, s, text, Some(here))
         }
     }
 }
 
 /// Runs the agents of this machine: every agent of a single-host scenario, or one
 /// host's (with its gateway) of a multi-host one.
-fn launch_here(
+fn launch_here<G: WireGroup>(
     args: &LaunchArgs,
-    s: &Scenario,
+    s: &Scenario<G>,
     text: &str,
     mut here: Option<crate::hosts::per_host::HostRun>,
 ) -> anyhow::Result<Exit> {
@@ -360,12 +391,19 @@ fn launch_here(
         h.close();
     }
     interrupted()?;
-    super::export::after_launch(args.mcap, &dir, s, text)?;
+    // MCAP records of launches are written for SE(2) runs (`--mcap` on an SE(3)
+    // scenario is refused before the launch).
+    if let Some(s) = (s as &dyn std::any::Any).downcast_ref::<Scenario>() {
+        super::export::after_launch(args.mcap, &dir, s, text)?;
+    }
     Ok(exit)
 }
 
 /// The reference, every vehicle in file order, and the monitor.
-fn agent_specs(s: &Scenario, misbehave: &[String]) -> anyhow::Result<Vec<AgentSpec>> {
+fn agent_specs<G: WireGroup>(
+    s: &Scenario<G>,
+    misbehave: &[String],
+) -> anyhow::Result<Vec<AgentSpec>> {
     let spec = |id: &str, role, parent| AgentSpec {
         id: id.to_string(),
         role,

@@ -14,6 +14,7 @@ use super::records::{FaultKind, FaultRecord, Outcome, Phase, Skip};
 use super::spawn::RunSpec;
 use crate::commands::agent::ModeArg;
 use formation_runtime::scenario::{Fault, FaultAction, Scenario};
+use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::monotonic_ns;
 use rustix::process::Signal;
 use std::collections::VecDeque;
@@ -70,7 +71,12 @@ pub struct Injector {
 }
 
 impl Injector {
-    pub fn new(s: &Scenario, run: &RunSpec, faults: Vec<Fault>, start_ns: u64) -> Injector {
+    pub fn new<G: WireGroup>(
+        s: &Scenario<G>,
+        run: &RunSpec,
+        faults: Vec<Fault>,
+        start_ns: u64,
+    ) -> Injector {
         let ahead = Duration::from_nanos(start_ns.saturating_sub(monotonic_ns()));
         Injector {
             pending: faults.into_iter().enumerate().collect(),

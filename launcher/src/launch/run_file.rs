@@ -7,6 +7,7 @@ use crate::hosts::per_host::HostRun;
 use formation_agents::Mode;
 use formation_agents::topology::published_on;
 use formation_runtime::scenario::Scenario;
+use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::{Attachment, RunNamespace, SHM_DIR};
 use std::path::{Path, PathBuf};
 
@@ -35,8 +36,8 @@ impl<'a> RunFile<'a> {
     /// The run file of this launch: run `ns` of scenario `s` in `mode` (at `speed`,
     /// realtime) with `observers` slots per observer service, one host's part of it
     /// if `here`.
-    pub fn new(
-        s: &'a Scenario,
+    pub fn new<G: WireGroup>(
+        s: &'a Scenario<G>,
         ns: &'a RunNamespace,
         (mode, speed): (Mode, f64),
         observers: usize,
@@ -65,7 +66,7 @@ impl<'a> RunFile<'a> {
             launcher_pid: std::process::id(),
             mode,
             speed: (mode == Mode::Realtime).then_some(speed),
-            iceoryx2: Attachment::new(ns, observers, agents),
+            iceoryx2: Attachment::new::<G::Msg>(ns, observers, agents),
             host: here.map(|h| h.host.as_str()),
             network_run: here.map(|h| h.net_run.as_str()),
             clocks: here.map(|h| h.control.clocks.as_slice()),

@@ -19,8 +19,8 @@ use super::{agents_file, interrupt};
 use anyhow::{Context, anyhow};
 use formation_agents::Role;
 use formation_agents::launcher_link::{AgentLine, Order};
-use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{MONITOR, Parent, Scenario};
+use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::{JournalReader, RunNamespace, journal_path, monotonic_ns};
 use rustix::process::Signal;
 use std::io::Write;
@@ -102,9 +102,9 @@ impl Agent {
     }
 }
 
-pub(super) struct Supervisor<'a> {
+pub(super) struct Supervisor<'a, G: WireGroup> {
     run: &'a RunSpec,
-    scenario: &'a Scenario,
+    scenario: &'a Scenario<G>,
     ns: &'a RunNamespace,
     exe: PathBuf,
     children: Children,
@@ -113,7 +113,7 @@ pub(super) struct Supervisor<'a> {
     agents: Vec<Agent>,
     faults: Vec<FaultRecord>,
     /// The tree as it now is: each vehicle's parent and desired configuration.
-    tree: Vec<(Parent, Se2)>,
+    tree: Vec<(Parent, G)>,
     start_ns: Option<u64>,
     /// Deterministic fault injection holds the reference at this step.
     gate: Option<u64>,
@@ -133,9 +133,9 @@ pub(super) struct Supervisor<'a> {
 
 /// Runs the agents of `specs` (reference first, monitor last) to completion; also
 /// returns what the supervisor did, whether the run succeeded or not.
-pub fn supervise(
+pub fn supervise<G: WireGroup>(
     run: &RunSpec,
-    scenario: &Scenario,
+    scenario: &Scenario<G>,
     ns: &RunNamespace,
     specs: &[AgentSpec],
     faults: Vec<formation_runtime::scenario::Fault>,
@@ -189,7 +189,7 @@ pub fn supervise(
     (result, record)
 }
 
-impl Supervisor<'_> {
+impl<G: WireGroup> Supervisor<'_, G> {
     fn run_all(
         &mut self,
         specs: &[AgentSpec],
@@ -402,7 +402,7 @@ impl Supervisor<'_> {
     }
 
     /// Writes one order to an agent (a dead one simply misses it).
-    fn send(&mut self, index: usize, order: &Order) {
+    fn send(&mut self, index: usize, order: &Order<G>) {
         if let Life::Up { stdin, .. } = &mut self.agents[index].life {
             let _ = writeln!(stdin, "{order}");
         }
@@ -478,7 +478,7 @@ impl Supervisor<'_> {
     /// After a restart of a vehicle or the monitor, repeats the reparenting orders.
     fn resend_tree(&mut self, index: usize) {
         let id = self.agents[index].spec.id.clone();
-        let mut orders: Vec<Order> = self
+        let mut orders: Vec<Order<G>> = self
             .scenario
             .vehicles
             .iter()
@@ -733,7 +733,7 @@ impl Supervisor<'_> {
 }
 
 /// What the fault injector may do to the run, and nothing more.
-impl Plant for Supervisor<'_> {
+impl<G: WireGroup> Plant for Supervisor<'_, G> {
     fn signal(&mut self, id: &str, signal: Signal) -> Result<u32, Skip> {
         let Some(agent) = self.agents.iter_mut().find(|a| a.spec.id == id) else {
             return Err(Skip::Lost);
@@ -772,11 +772,11 @@ impl Plant for Supervisor<'_> {
             return self
                 .gateway_streams()
                 .iter()
-                .map(|s| JournalReader::new(&journal_path(&self.journals, s)).records())
+                .map(|s| JournalReader::<G::Msg>::new(&journal_path(&self.journals, s)).records())
                 .max()
                 .unwrap_or(0);
         }
-        JournalReader::new(&journal_path(&self.journals, id)).records()
+        JournalReader::<G::Msg>::new(&journal_path(&self.journals, id)).records()
     }
 
     fn is_local(&self, id: &str) -> bool {
@@ -845,7 +845,7 @@ impl Plant for Supervisor<'_> {
     }
 }
 
-impl Supervisor<'_> {
+impl<G: WireGroup> Supervisor<'_, G> {
     /// The agents whose states this host's gateway carries (in or out).
     fn gateway_streams(&self) -> Vec<String> {
         let Some(net) = &self.run.net else {

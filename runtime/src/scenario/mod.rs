@@ -24,7 +24,7 @@ pub use location::Position;
 pub use model::{AnyScenario, Model, Parent, Reference, Scenario, Vehicle};
 pub use parse::{load, load_any, parse, parse_any, read_text};
 pub use placement::{Agent, DEFAULT_HOST, Edge, Placement};
-pub use plan::{PlanError, load_plan, plan_text, write_plan};
+pub use plan::{PlanError, PlanGroup, load_plan, load_plan_any, plan_text, write_plan};
 pub use read::MAX_SCENARIO_BYTES;
 pub use supervision::{Fault, FaultAction, MONITOR, OnCrash, Supervision};
 pub use validate::{

@@ -4,7 +4,7 @@
 //! its initial twist. The vehicle process and `formation replay` both use these.
 
 use crate::control::kinematics::propagate;
-use crate::lie::Twist;
+use crate::lie::LieGroup;
 use crate::record::State;
 use crate::scenario::{Parent, Scenario};
 
@@ -14,12 +14,12 @@ use crate::scenario::{Parent, Scenario};
 ///
 /// The extrapolation span is `(step - heard) dt`: a function of the steps, never of
 /// measured time.
-pub fn parent_input(
-    scenario: &Scenario,
+pub fn parent_input<G: LieGroup>(
+    scenario: &Scenario<G>,
     parent: Parent,
     step: u64,
-    newest: Option<(u64, &State)>,
-) -> State {
+    newest: Option<(u64, &State<G>)>,
+) -> State<G> {
     match newest {
         Some((heard, s)) => {
             let age = (step as f64 - heard as f64) * scenario.dt;
@@ -45,10 +45,10 @@ pub fn parent_input(
 
 /// The state of `agent` at t0: its initial pose, the reference's twist for the
 /// reference and zero for a vehicle.
-pub fn initial_state(scenario: &Scenario, agent: Parent) -> State {
+pub fn initial_state<G: LieGroup>(scenario: &Scenario<G>, agent: Parent) -> State<G> {
     let twist = match agent {
         Parent::Reference => scenario.reference.twist,
-        Parent::Vehicle(_) => Twist::ZERO,
+        Parent::Vehicle(_) => G::Tangent::default(),
     };
     State {
         pose: scenario.initial_pose(agent),

@@ -8,7 +8,7 @@
 use super::parent_input::parent_input;
 use super::stepper::Stepper;
 use crate::control::kinematics::propagate;
-use crate::lie::Twist;
+use crate::lie::LieGroup;
 use crate::record::memory::MemoryError;
 use crate::record::{Input, InputSource, State, Trajectory};
 use crate::scenario::Scenario;
@@ -29,7 +29,10 @@ pub enum ReplayError {
 
 /// The trajectory of `scenario` (whose law may differ from the run's) driven by
 /// `inputs`, the record of a realtime run of it.
-pub fn replay(scenario: &Scenario, inputs: &dyn InputSource) -> Result<Trajectory, ReplayError> {
+pub fn replay<G: LieGroup>(
+    scenario: &Scenario<G>,
+    inputs: &dyn InputSource,
+) -> Result<Trajectory<G>, ReplayError> {
     let mut trajectory = Trajectory::try_new(scenario)?;
     replay_reference(scenario, inputs, &mut trajectory)?;
     for &k in &scenario.order {
@@ -40,10 +43,10 @@ pub fn replay(scenario: &Scenario, inputs: &dyn InputSource) -> Result<Trajector
 
 /// The reference moves with its constant twist from its initial pose, whatever
 /// happened to its process (a restarted reference resumes after its journal).
-fn replay_reference(
-    scenario: &Scenario,
+fn replay_reference<G: LieGroup>(
+    scenario: &Scenario<G>,
     inputs: &dyn InputSource,
-    trajectory: &mut Trajectory,
+    trajectory: &mut Trajectory<G>,
 ) -> Result<(), ReplayError> {
     let twist = scenario.reference.twist;
     let mut pose = scenario.reference.pose;
@@ -59,11 +62,11 @@ fn replay_reference(
     Ok(())
 }
 
-fn replay_vehicle(
-    scenario: &Scenario,
+fn replay_vehicle<G: LieGroup>(
+    scenario: &Scenario<G>,
     k: usize,
     inputs: &dyn InputSource,
-    trajectory: &mut Trajectory,
+    trajectory: &mut Trajectory<G>,
 ) -> Result<(), ReplayError> {
     let a = k + 1;
     let parent = scenario.vehicles[k].parent;
@@ -84,7 +87,7 @@ fn replay_vehicle(
             Input::CoastedWhileDown => {
                 let last = i
                     .checked_sub(1)
-                    .map_or(Twist::ZERO, |h| trajectory.states[a][h].twist);
+                    .map_or(G::Tangent::default(), |h| trajectory.states[a][h].twist);
                 stepper.hold(last).state
             }
             Input::Missing => {
@@ -101,13 +104,13 @@ fn replay_vehicle(
 
 /// A step missing from the record, as the monitor fills it: the previous step's
 /// state coasted (step 0: the record's empty state).
-fn filled(states: &[State], i: usize, dt: f64) -> State {
+fn filled<G: LieGroup>(states: &[State<G>], i: usize, dt: f64) -> State<G> {
     i.checked_sub(1)
-        .map_or(State::default(), |h| states[h].coasted(dt))
+        .map_or(State::empty(), |h| states[h].coasted(dt))
 }
 
-fn impossible(
-    trajectory: &Trajectory,
+fn impossible<G: LieGroup>(
+    trajectory: &Trajectory<G>,
     agent: usize,
     step: usize,
     role: &'static str,

@@ -2,7 +2,7 @@
 //! the run's iceoryx2 config values, the message type, and the services of each agent.
 //! The launcher writes it into `run.json` as `iceoryx2`.
 
-use super::{LAYOUT, OBSERVER_BORROWS, RunNamespace, ServiceNames, StateMsg, TYPE_NAME};
+use super::{OBSERVER_BORROWS, RunNamespace, ServiceNames, StateMsg, StateSample};
 
 /// How to attach to one run.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -20,7 +20,8 @@ pub struct Attachment {
     pub agents: Vec<AttachedAgent>,
 }
 
-/// The payload of every state and observer service: a slice of [`StateMsg`].
+/// The payload of every state and observer service: a slice of the run's state
+/// sample ([`StateMsg`] on SE(2), [`StateMsg3`](super::StateMsg3) on SE(3)).
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct MessageType {
     /// The element's iceoryx2 type name.
@@ -28,19 +29,25 @@ pub struct MessageType {
     /// Bytes per state.
     pub size: usize,
     pub alignment: usize,
-    /// The first field of every state ([`LAYOUT`]).
+    /// The first field of every state (its layout word, which names the group).
     pub layout: u64,
     /// The user header's iceoryx2 type name (the unit type: no header).
     pub user_header: String,
 }
 
 impl MessageType {
+    /// The SE(2) state sample.
     pub fn of_state() -> MessageType {
+        MessageType::of::<StateMsg>()
+    }
+
+    /// The state sample `M`.
+    pub fn of<M: StateSample>() -> MessageType {
         MessageType {
-            type_name: TYPE_NAME.to_string(),
-            size: core::mem::size_of::<StateMsg>(),
-            alignment: core::mem::align_of::<StateMsg>(),
-            layout: LAYOUT,
+            type_name: M::TYPE_NAME.to_string(),
+            size: core::mem::size_of::<M>(),
+            alignment: core::mem::align_of::<M>(),
+            layout: M::LAYOUT,
             user_header: "()".to_string(),
         }
     }
@@ -57,8 +64,8 @@ pub struct AttachedAgent {
 
 impl Attachment {
     /// The attachment of run `ns` with `observers` slots per observer service, for
-    /// `(id, parent)` of each agent that publishes in it.
-    pub fn new<'a>(
+    /// `(id, parent)` of each agent that publishes in it, whose states are `M`s.
+    pub fn new<'a, M: StateSample>(
         ns: &RunNamespace,
         observers: usize,
         agents: impl IntoIterator<Item = (&'a str, Option<&'a str>)>,
@@ -68,7 +75,7 @@ impl Attachment {
             root_path: ns.root_path(),
             observers,
             observer_borrows: OBSERVER_BORROWS,
-            message: MessageType::of_state(),
+            message: MessageType::of::<M>(),
             agents: agents
                 .into_iter()
                 .map(|(id, parent)| AttachedAgent {

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-/// Why a received [`StateMsg`](super::StateMsg) is not usable.
+/// Why a received state sample ([`StateSample::check`](super::StateSample::check)) is not usable.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum SampleFault {
     /// The `layout` word is not [`LAYOUT`](super::LAYOUT): the sender uses another message layout.
@@ -14,6 +14,9 @@ pub enum SampleFault {
     /// `|cos^2 + sin^2 - 1|` exceeds the tolerance.
     #[error("rotation is not rigid: cos^2 + sin^2 - 1 = {residual:e}")]
     NotRigid { residual: f64 },
+    /// SE(3): `| |q|^2 - 1 |` exceeds the tolerance.
+    #[error("rotation is not rigid: |q|^2 - 1 = {residual:e}")]
+    NotUnit { residual: f64 },
 }
 
 /// Failures of the iceoryx2 transport. Each variant names the operation; `detail`

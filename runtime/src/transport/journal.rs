@@ -1,17 +1,21 @@
 //! Each agent's states, appended to a file of its run before they are published:
 //! the record a restarted agent resumes from and a receiver fills gaps from.
 //!
-//! Records are the [`StateMsg`] bytes, fixed size, step `i` at offset `i * size`, so
+//! Records are the state samples' bytes ([`StateSample`]), fixed size, step `i` at offset `i * size`, so
 //! any step is one `pread` away. Write-ahead (journal first, then shared memory)
 //! means every state a receiver could have seen is in the journal.
 
-use super::{StateMsg, TransportError};
+use super::{StateMsg, StateSample, TransportError};
 use std::fs::{File, OpenOptions};
 use std::io::Write;
+use std::marker::PhantomData;
 use std::os::unix::fs::{FileExt, OpenOptionsExt};
 use std::path::{Path, PathBuf};
 
-const RECORD: u64 = std::mem::size_of::<StateMsg>() as u64;
+/// Bytes of one record.
+const fn record<M: StateSample>() -> u64 {
+    std::mem::size_of::<M>() as u64
+}
 
 fn io_error(path: &Path, what: &str, e: std::io::Error) -> TransportError {
     TransportError::Journal {
@@ -25,23 +29,24 @@ pub fn journal_path(dir: &Path, agent: &str) -> PathBuf {
     dir.join(format!("{agent}.states"))
 }
 
-fn as_bytes(batch: &[StateMsg]) -> &[u8] {
+fn as_bytes<M: StateSample>(batch: &[M]) -> &[u8] {
     // SAFETY: the pointer and length describe exactly the memory of `batch` (valid,
-    // initialised, borrowed for the returned lifetime); u8 has alignment 1. StateMsg
-    // is #[repr(C)] with 13 u64/f64 fields and size 104 = 13 * 8 (asserted in
-    // message.rs), so it has no padding and every byte is initialised.
+    // initialised, borrowed for the returned lifetime); u8 has alignment 1. A
+    // StateSample is #[repr(C)] with only u64/f64 fields and no padding (the trait's
+    // contract), so every byte is initialised.
     unsafe { std::slice::from_raw_parts(batch.as_ptr().cast::<u8>(), std::mem::size_of_val(batch)) }
 }
 
 /// Appends an agent's states, in step order from step 0.
 #[derive(Debug)]
-pub struct JournalWriter {
+pub struct JournalWriter<M: StateSample = StateMsg> {
     path: PathBuf,
     file: File,
     len: u64,
+    _states: PhantomData<M>,
 }
 
-impl JournalWriter {
+impl<M: StateSample> JournalWriter<M> {
     /// Opens (creating, owner-only) the journal, dropping a torn last record.
     pub fn open(path: &Path) -> Result<Self, TransportError> {
         let file = OpenOptions::new()
@@ -55,15 +60,17 @@ impl JournalWriter {
             .metadata()
             .map_err(|e| io_error(path, "stat", e))?
             .len();
-        let len = bytes / RECORD;
-        if bytes % RECORD != 0 {
-            file.set_len(len * RECORD)
+        let size = record::<M>();
+        let len = bytes / size;
+        if bytes % size != 0 {
+            file.set_len(len * size)
                 .map_err(|e| io_error(path, "truncate", e))?;
         }
         Ok(JournalWriter {
             path: path.to_path_buf(),
             file,
             len,
+            _states: PhantomData,
         })
     }
 
@@ -77,7 +84,7 @@ impl JournalWriter {
     }
 
     /// The last state recorded.
-    pub fn last(&self) -> Result<Option<StateMsg>, TransportError> {
+    pub fn last(&self) -> Result<Option<M>, TransportError> {
         if self.len == 0 {
             return Ok(None);
         }
@@ -85,12 +92,12 @@ impl JournalWriter {
     }
 
     /// Appends `batch`, which must continue the journal's steps, in one write.
-    pub fn append(&mut self, batch: &[StateMsg]) -> Result<(), TransportError> {
+    pub fn append(&mut self, batch: &[M]) -> Result<(), TransportError> {
         if let Some(first) = batch.first() {
-            if first.step != self.len {
+            if first.step() != self.len {
                 return Err(TransportError::Journal {
                     path: self.path.clone(),
-                    detail: format!("append of step {} after {} records", first.step, self.len),
+                    detail: format!("append of step {} after {} records", first.step(), self.len),
                 });
             }
         }
@@ -104,16 +111,18 @@ impl JournalWriter {
 
 /// Reads another agent's journal, which may not exist yet and may grow meanwhile.
 #[derive(Debug)]
-pub struct JournalReader {
+pub struct JournalReader<M: StateSample = StateMsg> {
     path: PathBuf,
     file: Option<File>,
+    _states: PhantomData<M>,
 }
 
-impl JournalReader {
+impl<M: StateSample> JournalReader<M> {
     pub fn new(path: &Path) -> Self {
         JournalReader {
             path: path.to_path_buf(),
             file: None,
+            _states: PhantomData,
         }
     }
 
@@ -128,11 +137,11 @@ impl JournalReader {
     pub fn records(&mut self) -> u64 {
         self.file()
             .and_then(|f| f.metadata().ok())
-            .map_or(0, |m| m.len() / RECORD)
+            .map_or(0, |m| m.len() / record::<M>())
     }
 
     /// Up to `max` states from step `from` (fewer if the journal is shorter).
-    pub fn read(&mut self, from: u64, max: usize) -> Result<Vec<StateMsg>, TransportError> {
+    pub fn read(&mut self, from: u64, max: usize) -> Result<Vec<M>, TransportError> {
         let available = self.records().saturating_sub(from).min(max as u64);
         let path = self.path.clone();
         match self.file() {
@@ -142,21 +151,23 @@ impl JournalReader {
     }
 }
 
-fn read_records(
+fn read_records<M: StateSample>(
     file: &File,
     path: &Path,
     from: u64,
     count: usize,
-) -> Result<Vec<StateMsg>, TransportError> {
-    let mut out = vec![StateMsg::default(); count];
-    // SAFETY: `out` holds `count` initialised StateMsgs, that is `count * RECORD`
-    // bytes, borrowed mutably only through `bytes` until it is dropped below; u8 has
-    // alignment 1. StateMsg has no padding (see `as_bytes`) and only u64/f64 fields,
-    // for which every bit pattern is valid, so any bytes written keep it valid.
+) -> Result<Vec<M>, TransportError> {
+    let mut out = vec![M::default(); count];
+    let size = record::<M>();
+    // SAFETY: `out` holds `count` initialised samples, that is `count * size` bytes,
+    // borrowed mutably only through `bytes` until it is dropped below; u8 has
+    // alignment 1. A StateSample has no padding and only u64/f64 fields (the trait's
+    // contract), for which every bit pattern is valid, so any bytes written keep it
+    // valid.
     let bytes = unsafe {
-        std::slice::from_raw_parts_mut(out.as_mut_ptr().cast::<u8>(), count * RECORD as usize)
+        std::slice::from_raw_parts_mut(out.as_mut_ptr().cast::<u8>(), count * size as usize)
     };
-    file.read_exact_at(bytes, from * RECORD)
+    file.read_exact_at(bytes, from * size)
         .map_err(|e| io_error(path, "read", e))?;
     Ok(out)
 }

@@ -1,13 +1,17 @@
-//! The state sample: one agent's pose and held twist at one control step, as 104 plain bytes.
+//! The SE(2) state sample: one agent's pose and held twist at one control step, as 104
+//! plain bytes. (The SE(3) sample is [`StateMsg3`](super::StateMsg3).)
 
 use iceoryx2::prelude::ZeroCopySend;
 
 use super::SampleFault;
+use super::sample::{Spoil, StateSample, WireGroup};
 use crate::lie::{Se2, Twist};
 use crate::sim::Stepped;
 
-/// Magic and version of the [`StateMsg`] layout: "FMST", layout version 2, size 104 bytes.
-/// A receiver that finds another value in [`StateMsg::layout`] talks to an incompatible sender.
+/// Magic, group and version of the [`StateMsg`] layout: "FMST", group byte 0 (SE(2)),
+/// layout version 2, size 104 bytes (`0x68`). A receiver that finds another value in
+/// [`StateMsg::layout`] talks to an incompatible sender (or one of the other group:
+/// the SE(3) word has group byte 3).
 pub const LAYOUT: u64 = 0x464D_5354_0002_0068;
 
 /// The iceoryx2 type name of [`StateMsg`] (its `#[type_name]` below), which a
@@ -55,6 +59,91 @@ impl Default for StateMsg {
     /// Step 0 at t = 0, identity pose, zero twist, with the right layout word.
     fn default() -> Self {
         StateMsg::new(0, 0.0, Se2::IDENTITY, Twist::ZERO)
+    }
+}
+
+impl WireGroup for Se2 {
+    type Msg = StateMsg;
+
+    fn pose_fields(&self) -> Vec<f64> {
+        vec![self.x, self.y, self.cos, self.sin]
+    }
+
+    fn from_pose_fields(fields: &[f64]) -> Option<Se2> {
+        match *fields {
+            [x, y, cos, sin] => Some(Se2 { cos, sin, x, y }),
+            _ => None,
+        }
+    }
+}
+
+// SAFETY: #[repr(C)], 13 u64/f64 fields, size 104 = 13 * 8 and alignment 8 (asserted
+// above): no padding.
+unsafe impl StateSample for StateMsg {
+    type Group = Se2;
+    type Words = [u64; 13];
+    const LAYOUT: u64 = LAYOUT;
+    const TYPE_NAME: &'static str = TYPE_NAME;
+    const WORDS: usize = 13;
+
+    fn new(step: u64, t: f64, pose: Se2, twist: Twist) -> Self {
+        StateMsg::new(step, t, pose, twist)
+    }
+    fn pose(&self) -> Se2 {
+        StateMsg::pose(self)
+    }
+    fn twist(&self) -> Twist {
+        StateMsg::twist(self)
+    }
+    fn step(&self) -> u64 {
+        self.step
+    }
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn sent_ns(&self) -> u64 {
+        self.sent_ns
+    }
+    fn input_step(&self) -> u64 {
+        self.input_step
+    }
+    fn input_age_ns(&self) -> u64 {
+        self.input_age_ns
+    }
+    fn stamped(self, sent_ns: u64) -> Self {
+        StateMsg { sent_ns, ..self }
+    }
+    fn with_input(self, input_step: u64, input_age_ns: u64) -> Self {
+        StateMsg {
+            input_step,
+            input_age_ns,
+            ..self
+        }
+    }
+    fn with_step(self, step: u64) -> Self {
+        StateMsg { step, ..self }
+    }
+    fn spoiled(self, how: Spoil) -> Self {
+        match how {
+            Spoil::NonFinite => StateMsg {
+                x: f64::NAN,
+                ..self
+            },
+            Spoil::NotRigid => StateMsg { cos: 2.0, ..self },
+            Spoil::WrongLayout => StateMsg {
+                layout: self.layout ^ 0xdead,
+                ..self
+            },
+        }
+    }
+    fn check(&self) -> Result<(), SampleFault> {
+        StateMsg::check(self)
+    }
+    fn words(&self) -> [u64; 13] {
+        StateMsg::words(self)
+    }
+    fn from_words(w: [u64; 13]) -> Self {
+        StateMsg::from_words(w)
     }
 }
 

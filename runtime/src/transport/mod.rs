@@ -23,10 +23,12 @@ mod journal;
 mod keys;
 mod limits;
 mod message;
+mod message3;
 mod namespace;
 mod observer;
 mod owner;
 mod publisher;
+mod sample;
 mod services;
 mod subscriber;
 mod waiter;
@@ -41,12 +43,14 @@ pub use journal::{JournalReader, JournalWriter, journal_path};
 pub use keys::{MAX_RUN_NAME_LEN, RunKeys, RunNameError, Token, check_run_name};
 pub use limits::{Delivery, ServiceLimits};
 pub use message::{LAYOUT, RIGID_TOL, StateMsg, TYPE_NAME};
+pub use message3::{LAYOUT3, StateMsg3, TYPE_NAME3};
 pub use namespace::{MAX_RUN_ID_LEN, RunNamespace, SHM_DIR, base_dir};
 pub use observer::{MAX_OBSERVERS, OBSERVER_BORROWS, ObserverSubscriber};
 pub use owner::{
     Candidate, Liveness, Oddity, OwnerLock, base_dir_problem, ensure_base_dir, runs_of_this_user,
 };
 pub use publisher::StatePublisher;
+pub use sample::{Spoil, StateSample, WireGroup};
 pub use services::{
     ServiceNames, event_ids, event_service_name, observer_service_name, state_service_name,
 };

@@ -14,7 +14,7 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
 use super::services::{self, ObserverService};
-use super::{ServiceLimits, StateMsg, TransportError};
+use super::{ServiceLimits, StateMsg, StateSample, TransportError};
 
 /// Most observer slots a run may ask for per agent.
 pub const MAX_OBSERVERS: usize = 16;
@@ -25,20 +25,20 @@ pub const OBSERVER_BORROWS: usize = 2;
 /// The publishing end of `observe/<agent>`, owned by the agent's
 /// [`StatePublisher`](super::StatePublisher).
 #[derive(Debug)]
-pub(crate) struct ObserverOutlet<S: Service = ipc::Service> {
+pub(crate) struct ObserverOutlet<M: StateSample = StateMsg, S: Service = ipc::Service> {
     name: String,
     // The port before its service: fields drop in declaration order.
-    publisher: Publisher<S, [StateMsg], ()>,
-    service: ObserverService<S>,
+    publisher: Publisher<S, [M], ()>,
+    service: ObserverService<M, S>,
 }
 
-impl<S: Service> ObserverOutlet<S> {
+impl<M: StateSample, S: Service> ObserverOutlet<M, S> {
     /// Opens (or creates) the observer service of `agent` and a publisher on it.
     pub(crate) fn create(
         node: &Node<S>,
         agent: &str,
         limits: &ServiceLimits,
-    ) -> Result<ObserverOutlet<S>, TransportError> {
+    ) -> Result<ObserverOutlet<M, S>, TransportError> {
         let (name, service) = services::open_observer(node, agent, limits)?;
         let publisher = service
             .publisher_builder()
@@ -64,7 +64,7 @@ impl<S: Service> ObserverOutlet<S> {
     pub(crate) fn offer(
         &self,
         len: usize,
-        state: impl FnMut(usize) -> StateMsg,
+        state: impl FnMut(usize) -> M,
     ) -> Result<usize, TransportError> {
         // An observer's port is connected to this publisher before it is counted (and
         // `send` completes the connection), so none misses a sample by this shortcut.
@@ -91,14 +91,14 @@ impl<S: Service> ObserverOutlet<S> {
 /// A reader of `observe/<agent>`: what a tool outside the run holds (it never creates
 /// the service, and it may fall behind: its queue then loses the oldest samples).
 #[derive(Debug)]
-pub struct ObserverSubscriber {
+pub struct ObserverSubscriber<M: StateSample = StateMsg> {
     name: String,
     // The port before its service: fields drop in declaration order.
-    subscriber: Subscriber<ipc::Service, [StateMsg], ()>,
-    service: ObserverService,
+    subscriber: Subscriber<ipc::Service, [M], ()>,
+    service: ObserverService<M>,
 }
 
-impl ObserverSubscriber {
+impl<M: StateSample> ObserverSubscriber<M> {
     /// Opens the observer service of `agent` in the namespace `node` was created in
     /// (fails while the agent has not created it yet) and subscribes with the
     /// service's largest queue.
@@ -110,7 +110,7 @@ impl ObserverSubscriber {
         })?;
         let service = node
             .service_builder(&service_name)
-            .publish_subscribe::<[StateMsg]>()
+            .publish_subscribe::<[M]>()
             .open()
             .map_err(|e| TransportError::OpenService {
                 service: name.clone(),
@@ -131,7 +131,7 @@ impl ObserverSubscriber {
 
     /// Consumes every queued sample, calling `f` on each state in order. Returns the
     /// number of samples.
-    pub fn drain(&self, mut f: impl FnMut(&StateMsg)) -> Result<usize, TransportError> {
+    pub fn drain(&self, mut f: impl FnMut(&M)) -> Result<usize, TransportError> {
         let mut samples = 0;
         while let Some(sample) = self
             .subscriber

@@ -13,7 +13,9 @@ use iceoryx2::prelude::*;
 
 use super::observer::ObserverOutlet;
 use super::services::{self, EventService, StateService, event_ids};
-use super::{Delivery, ServiceLimits, StateMsg, StateSubscriber, TransportError, monotonic_ns};
+use super::{
+    Delivery, ServiceLimits, StateMsg, StateSample, StateSubscriber, TransportError, monotonic_ns,
+};
 
 /// Publishes one agent's states on `state/<agent>` and notifies `state/<agent>/ev` after each send.
 ///
@@ -27,17 +29,17 @@ use super::{Delivery, ServiceLimits, StateMsg, StateSubscriber, TransportError, 
 /// cannot be created or a sample cannot be offered, it is switched off for this
 /// publisher and the reason is kept for [`StatePublisher::take_observer_fault`].
 #[derive(Debug)]
-pub struct StatePublisher<S: Service = ipc::Service> {
+pub struct StatePublisher<M: StateSample = StateMsg, S: Service = ipc::Service> {
     name: String,
     ev_name: String,
     max_batch: usize,
     // Ports before their services: fields drop in declaration order.
-    observers: Option<ObserverOutlet<S>>,
+    observers: Option<ObserverOutlet<M, S>>,
     observers_off: AtomicBool,
     observer_fault: Mutex<Option<TransportError>>,
-    publisher: Publisher<S, [StateMsg], ()>,
+    publisher: Publisher<S, [M], ()>,
     notifier: Notifier<S>,
-    service: StateService<S>,
+    service: StateService<M, S>,
     _events: EventService<S>,
 }
 
@@ -46,7 +48,7 @@ const BACKPRESSURE_SPINS: u64 = 64;
 /// Sleep between retries of a blocked lossless send.
 const BACKPRESSURE_NAP: std::time::Duration = std::time::Duration::from_micros(50);
 
-impl<S: Service> StatePublisher<S> {
+impl<M: StateSample, S: Service> StatePublisher<M, S> {
     /// Opens the agent's services (creating them if this is the first process) and its ports,
     /// in the namespace `node` was created in.
     pub fn create(
@@ -120,18 +122,18 @@ impl<S: Service> StatePublisher<S> {
     /// `sent_ns`, then notifies the listeners once. With [`Delivery::Lossless`] this blocks while
     /// a subscriber's queue is full (failing after `stall_timeout`). Returns the number of
     /// subscribers the sample was delivered to.
-    pub fn publish(&self, batch: &[StateMsg]) -> Result<usize, TransportError> {
+    pub fn publish(&self, batch: &[M]) -> Result<usize, TransportError> {
         self.send(batch, false)
     }
 
     /// Like [`StatePublisher::publish`], but keeps each state's own `sent_ns`: a
     /// gateway republishing states that came from another host keeps their send time,
     /// so that receivers measure the age of the whole path.
-    pub fn forward(&self, batch: &[StateMsg]) -> Result<usize, TransportError> {
+    pub fn forward(&self, batch: &[M]) -> Result<usize, TransportError> {
         self.send(batch, true)
     }
 
-    fn send(&self, batch: &[StateMsg], keep_stamps: bool) -> Result<usize, TransportError> {
+    fn send(&self, batch: &[M], keep_stamps: bool) -> Result<usize, TransportError> {
         if batch.is_empty() || batch.len() > self.max_batch {
             return Err(TransportError::BatchSize {
                 len: batch.len(),
@@ -146,13 +148,12 @@ impl<S: Service> StatePublisher<S> {
                     detail: format!("{e:?}"),
                 })?;
         let sent_ns = monotonic_ns();
-        let stamped = |i: usize| StateMsg {
-            sent_ns: if keep_stamps {
-                batch[i].sent_ns
+        let stamped = |i: usize| {
+            if keep_stamps {
+                batch[i]
             } else {
-                sent_ns
-            },
-            ..batch[i]
+                batch[i].stamped(sent_ns)
+            }
         };
         let sample = sample.write_from_fn(stamped);
         let delivered = sample.send().map_err(|e| TransportError::Send {
@@ -190,12 +191,12 @@ impl<S: Service> StatePublisher<S> {
                 service: self.name.clone(),
                 detail: format!("{e:?}"),
             })?;
-        drop(sample.write_from_fn(|_| StateMsg::default()));
+        drop(sample.write_from_fn(|_| M::default()));
         Ok(())
     }
 
     /// The same states to the observers, unless their path is off.
-    fn offer_observers(&self, len: usize, stamped: impl FnMut(usize) -> StateMsg) {
+    fn offer_observers(&self, len: usize, stamped: impl FnMut(usize) -> M) {
         if self.observers_off.load(Ordering::Relaxed) {
             return;
         }
@@ -228,7 +229,7 @@ impl<S: Service> StatePublisher<S> {
     pub fn await_subscribers(
         &self,
         expected: usize,
-        own: &[&StateSubscriber],
+        own: &[&StateSubscriber<M>],
         timeout: Duration,
     ) -> Result<(), TransportError> {
         let start = Instant::now();

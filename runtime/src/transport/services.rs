@@ -3,14 +3,15 @@
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
 
-use super::{Delivery, ServiceLimits, StateMsg, TransportError};
+use super::{Delivery, ServiceLimits, StateMsg, StateSample, TransportError};
 
 /// A sample: a batch of consecutive states of one agent.
-pub(crate) type StateService<S = ipc::Service> = publish_subscribe::PortFactory<S, [StateMsg], ()>;
+pub(crate) type StateService<M = StateMsg, S = ipc::Service> =
+    publish_subscribe::PortFactory<S, [M], ()>;
 pub(crate) type EventService<S = ipc::Service> = event::PortFactory<S>;
 /// The observers' lossy copy of `state/<agent>` (see [`super::observer`]).
-pub(crate) type ObserverService<S = ipc::Service> =
-    publish_subscribe::PortFactory<S, [StateMsg], ()>;
+pub(crate) type ObserverService<M = StateMsg, S = ipc::Service> =
+    publish_subscribe::PortFactory<S, [M], ()>;
 
 /// Event ids on `state/<agent>/ev`.
 pub mod event_ids {
@@ -95,16 +96,16 @@ struct Room {
 }
 
 /// Opens (or creates) the publish-subscribe service `name` of the run's states.
-fn open_states<S: Service>(
+fn open_states<M: StateSample, S: Service>(
     node: &Node<S>,
     name: String,
     limits: &ServiceLimits,
     room: Room,
-) -> Result<(String, StateService<S>), TransportError> {
+) -> Result<(String, StateService<M, S>), TransportError> {
     limits.validate()?;
     let service = node
         .service_builder(&service_name(&name)?)
-        .publish_subscribe::<[StateMsg]>()
+        .publish_subscribe::<[M]>()
         .max_publishers(limits.max_publishers)
         .max_subscribers(room.subscribers)
         .max_nodes(room.nodes)
@@ -121,11 +122,11 @@ fn open_states<S: Service>(
 }
 
 /// Opens (or creates) `state/<agent>` with exactly the run's limits.
-pub(crate) fn open_state<S: Service>(
+pub(crate) fn open_state<M: StateSample, S: Service>(
     node: &Node<S>,
     agent: &str,
     limits: &ServiceLimits,
-) -> Result<(String, StateService<S>), TransportError> {
+) -> Result<(String, StateService<M, S>), TransportError> {
     check_agent(agent)?;
     let room = Room {
         subscribers: limits.max_subscribers,
@@ -139,11 +140,11 @@ pub(crate) fn open_state<S: Service>(
 /// Opens (or creates) `observe/<agent>` with room for `limits.observers` subscribers:
 /// safe overflow (a full queue loses its oldest sample, the publisher never waits),
 /// no history, queues of `limits.buffer` samples of up to `limits.max_batch` states.
-pub(crate) fn open_observer<S: Service>(
+pub(crate) fn open_observer<M: StateSample, S: Service>(
     node: &Node<S>,
     agent: &str,
     limits: &ServiceLimits,
-) -> Result<(String, ObserverService<S>), TransportError> {
+) -> Result<(String, ObserverService<M, S>), TransportError> {
     check_agent(agent)?;
     let room = Room {
         subscribers: limits.observers,

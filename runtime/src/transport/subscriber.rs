@@ -8,7 +8,7 @@ use iceoryx2::port::update_connections::UpdateConnections as _;
 use iceoryx2::prelude::*;
 
 use super::services::{self, EventService, StateService};
-use super::{ServiceLimits, StateMsg, TransportError};
+use super::{ServiceLimits, StateMsg, StateSample, TransportError};
 
 /// Subscribes to `state/<agent>` and listens on `state/<agent>/ev`.
 ///
@@ -20,20 +20,20 @@ use super::{ServiceLimits, StateMsg, TransportError};
 /// created before its publisher is only connected at its next receive; samples beyond the
 /// queue sent in between would be silently discarded.)
 #[derive(Debug)]
-pub struct StateSubscriber {
+pub struct StateSubscriber<M: StateSample = StateMsg> {
     name: String,
     ev_name: String,
     buffer: usize,
     /// Whether the listener may hold events to consume (see `drain`).
     events_pending: Cell<bool>,
     // Ports before their services: fields drop in declaration order.
-    subscriber: OnceCell<Subscriber<ipc::Service, [StateMsg], ()>>,
+    subscriber: OnceCell<Subscriber<ipc::Service, [M], ()>>,
     pub(crate) listener: Listener<ipc::Service>,
-    service: StateService,
+    service: StateService<M>,
     _events: EventService,
 }
 
-impl StateSubscriber {
+impl<M: StateSample> StateSubscriber<M> {
     /// Opens the agent's services (creating them if this process is first) and its ports,
     /// in the namespace `node` was created in.
     pub fn open(
@@ -119,7 +119,7 @@ impl StateSubscriber {
     /// publisher no syscall, so busy polling with `drain` alone stays cheap on both sides.
     /// Consuming before receiving means a sample arriving during the drain leaves its event
     /// pending: no lost wake-up.
-    pub fn drain(&self, mut f: impl FnMut(&StateMsg)) -> Result<usize, TransportError> {
+    pub fn drain(&self, mut f: impl FnMut(&M)) -> Result<usize, TransportError> {
         if self.events_pending.replace(false) {
             self.consume_events()?;
         }
@@ -144,8 +144,8 @@ impl StateSubscriber {
 
     fn receive_all(
         &self,
-        subscriber: &Subscriber<ipc::Service, [StateMsg], ()>,
-        f: &mut impl FnMut(&StateMsg),
+        subscriber: &Subscriber<ipc::Service, [M], ()>,
+        f: &mut impl FnMut(&M),
     ) -> Result<usize, TransportError> {
         let mut states = 0;
         loop {

@@ -13,7 +13,7 @@ use rustix::time::{
     timerfd_settime,
 };
 
-use super::{StateSubscriber, TransportError, monotonic_ns};
+use super::{StateSample, StateSubscriber, TransportError, monotonic_ns};
 
 /// Waits on the listeners of a set of [`StateSubscriber`]s.
 ///
@@ -90,9 +90,9 @@ impl Waiter {
     /// Blocks until one of `subs` has a pending event (`Ok(true)`) or `timeout` passed
     /// (`Ok(false)`). `Duration::ZERO` polls. Returns at once if a subscriber was not drained.
     /// Also calls [`StateSubscriber::connect`] on each (see there).
-    pub fn wait(
+    pub fn wait<M: StateSample>(
         &self,
-        subs: &[&StateSubscriber],
+        subs: &[&StateSubscriber<M>],
         timeout: Duration,
     ) -> Result<bool, TransportError> {
         let now = monotonic_ns();
@@ -104,17 +104,17 @@ impl Waiter {
 
     /// Like [`Waiter::wait`] with an absolute `CLOCK_MONOTONIC` deadline in ns (see
     /// [`monotonic_ns`]): a periodic loop `deadline += dt` does not drift.
-    pub fn wait_until(
+    pub fn wait_until<M: StateSample>(
         &self,
-        subs: &[&StateSubscriber],
+        subs: &[&StateSubscriber<M>],
         deadline_ns: u64,
     ) -> Result<bool, TransportError> {
         self.wait_impl(subs, Some(deadline_ns))
     }
 
-    fn wait_impl(
+    fn wait_impl<M: StateSample>(
         &self,
-        subs: &[&StateSubscriber],
+        subs: &[&StateSubscriber<M>],
         deadline_ns: Option<u64>,
     ) -> Result<bool, TransportError> {
         // A subscriber created before its publisher gets its port now (cheap when connected).
@@ -191,10 +191,10 @@ impl Waiter {
 
 impl Inner {
     /// Makes the epoll set hold exactly the listeners of `subs` (rebuilt when it changed).
-    fn register(
+    fn register<M: StateSample>(
         &mut self,
         timer: BorrowedFd<'_>,
-        subs: &[&StateSubscriber],
+        subs: &[&StateSubscriber<M>],
     ) -> Result<(), TransportError> {
         let unchanged = self.registered.len() == subs.len()
             && subs.iter().zip(&self.registered).all(|(s, &r)| key(s) == r);
@@ -220,12 +220,12 @@ impl Inner {
 }
 
 /// What identifies a registration: the listener's descriptor and id.
-fn key(sub: &StateSubscriber) -> (RawFd, u128) {
+fn key<M: StateSample>(sub: &StateSubscriber<M>) -> (RawFd, u128) {
     (listener_fd(sub).as_raw_fd(), sub.listener.id().value())
 }
 
 /// The descriptor of `sub`'s listener, borrowed for as long as `sub` is.
-fn listener_fd(sub: &StateSubscriber) -> BorrowedFd<'_> {
+fn listener_fd<M: StateSample>(sub: &StateSubscriber<M>) -> BorrowedFd<'_> {
     // SAFETY: `native_handle` is the descriptor the listener owns and keeps open for
     // its whole life (iceoryx2 never swaps it); the listener lives in `sub`, so the
     // returned borrow, tied to `sub`'s lifetime, cannot outlive it. The descriptor is

@@ -1,19 +1,19 @@
 //! States as they cross the network (between hosts, over Zenoh): a batch of
-//! [`StateMsg`]s behind a header that names the run, in little-endian 64-bit words.
+//! state samples ([`StateSample`]) behind a header that names the run, in little-endian 64-bit words.
 //!
 //! Shared memory needs no encoding (the struct is the sample); a network does: the
 //! receiver may be another machine, and any process that can reach the network can
 //! send anything. So a batch carries the run's tag (a hash of the run's name and
 //! scenario, [`run_tag`]) and its length, and [`decode`] rejects whatever is not
 //! exactly a batch of this run. Each state is still checked by its receiver
-//! ([`StateMsg::check`], step order) as a local one is.
+//! ([`StateSample::check`], step order) as a local one is. The states' own layout
+//! word names their group: a batch of the other group fails the count (another
+//! size) or that check.
 
-use super::StateMsg;
+use super::StateSample;
 
 /// "FMNB" and wire version 1.
 pub const WIRE_MAGIC: u64 = 0x464D_4E42_0000_0001;
-/// Words of a state on the wire (every field of [`StateMsg`], in declaration order).
-pub const STATE_WORDS: usize = 13;
 /// Words of the header: magic, run tag, number of states.
 const HEADER_WORDS: usize = 3;
 /// Most states in one network batch (as in one deterministic shared-memory sample, with room).
@@ -68,13 +68,13 @@ impl Fnv {
 }
 
 /// Encodes `states` (at most [`MAX_WIRE_BATCH`]) for the network.
-pub fn encode(tag: u64, states: &[StateMsg]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(8 * (HEADER_WORDS + STATE_WORDS * states.len()));
+pub fn encode<M: StateSample>(tag: u64, states: &[M]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(8 * (HEADER_WORDS + M::WORDS * states.len()));
     for w in [WIRE_MAGIC, tag, states.len() as u64] {
         out.extend_from_slice(&w.to_le_bytes());
     }
     for s in states {
-        for w in s.words() {
+        for w in s.words().as_ref() {
             out.extend_from_slice(&w.to_le_bytes());
         }
     }
@@ -83,7 +83,7 @@ pub fn encode(tag: u64, states: &[StateMsg]) -> Vec<u8> {
 
 /// Decodes a batch of the run tagged `tag`, appending its states to `out`. The states
 /// are not checked here (the receiver checks each as it would a local one).
-pub fn decode(tag: u64, bytes: &[u8], out: &mut Vec<StateMsg>) -> Result<(), WireFault> {
+pub fn decode<M: StateSample>(tag: u64, bytes: &[u8], out: &mut Vec<M>) -> Result<(), WireFault> {
     if bytes.len() % 8 != 0 || bytes.len() < 8 * HEADER_WORDS {
         return Err(WireFault::Length { len: bytes.len() });
     }
@@ -104,16 +104,16 @@ pub fn decode(tag: u64, bytes: &[u8], out: &mut Vec<StateMsg>) -> Result<(), Wir
     }
     let said = next();
     let body = bytes.len() / 8 - HEADER_WORDS;
-    let held = body / STATE_WORDS;
-    if body % STATE_WORDS != 0 || said != held as u64 || held > MAX_WIRE_BATCH {
+    let held = body / M::WORDS;
+    if body % M::WORDS != 0 || said != held as u64 || held > MAX_WIRE_BATCH {
         return Err(WireFault::Count { said, held });
     }
     for _ in 0..held {
-        let mut w = [0u64; STATE_WORDS];
-        for slot in &mut w {
+        let mut w = M::Words::default();
+        for slot in w.as_mut() {
             *slot = next();
         }
-        out.push(StateMsg::from_words(w));
+        out.push(M::from_words(w));
     }
     Ok(())
 }

@@ -176,7 +176,7 @@ pub fn relay(ns: &RunNamespace) -> anyhow::Result<()> {
 
     // Zenoh -> iceoryx2, from Zenoh's receive callback.
     let mirror_node = ns.create_node_of::<MirrorService>("relay-in")?;
-    let mirror = StatePublisher::<MirrorService>::create(
+    let mirror = StatePublisher::<StateMsg, MirrorService>::create(
         &mirror_node,
         &spec.inward,
         &limits(&s, &spec.inward),
@@ -217,7 +217,7 @@ pub fn relay(ns: &RunNamespace) -> anyhow::Result<()> {
 
     // iceoryx2 -> Zenoh, from this thread, woken by the local publisher's event.
     let node = ns.create_node("relay-out")?;
-    let sub = StateSubscriber::open(&node, &spec.outward, &limits(&s, &spec.outward))?;
+    let sub = StateSubscriber::<StateMsg>::open(&node, &spec.outward, &limits(&s, &spec.outward))?;
     sub.warm_up()?;
     let outward_key = format!("{}/{}", spec.key, spec.outward);
     let publisher = session
