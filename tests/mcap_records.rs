@@ -1,7 +1,8 @@
 //! MCAP records (`--mcap`, `formation export`), read back with the `mcap` crate: the
 //! channels and schemas, one transform, pose and state per agent per step holding
-//! `trajectory.csv`'s bits, the events of `supervision.json`, the scenario as the
-//! attachment and the report as metadata; and bad exports refused, changing nothing.
+//! `trajectory.csv`'s bits (SE(2) runs, and SE(3) runs with z and the full
+//! quaternion), the events of `supervision.json`, the scenario as the attachment and
+//! the report as metadata; and bad exports refused, changing nothing.
 
 mod common;
 
@@ -701,4 +702,261 @@ fn a_scenario_before_time_zero_is_refused_before_anything_runs() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(code(&r), 0, "{}", stderr(&r));
+}
+
+/// The SE(3) columns after `step,t,id`.
+const SE3_COLUMNS: [&str; 13] = [
+    "x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz",
+];
+
+/// An SE(3) trajectory.csv: `rows[id][step]` = (t, the 13 columns).
+type Se3Rows = BTreeMap<String, Vec<(f64, [f64; 13])>>;
+
+/// An SE(3) trajectory.csv as [`Se3Rows`], and the ids in file order.
+fn read_se3_csv(path: &Path) -> (Vec<String>, Se3Rows) {
+    let text = std::fs::read_to_string(path).expect("trajectory.csv");
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some(format!("step,t,id,{}", SE3_COLUMNS.join(",")).as_str())
+    );
+    let mut ids = Vec::new();
+    let mut rows = Se3Rows::new();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f.len(), 16, "{line}");
+        let step: usize = f[0].parse().expect("step");
+        let id = f[2].to_string();
+        if step == 0 {
+            ids.push(id.clone());
+        }
+        let values: [f64; 13] = std::array::from_fn(|i| f[3 + i].parse::<f64>().expect("a float"));
+        let agent = rows.entry(id).or_default();
+        assert_eq!(agent.len(), step, "rows in step order");
+        agent.push((f[1].parse().expect("t"), values));
+    }
+    (ids, rows)
+}
+
+#[test]
+fn an_se3_simulation_records_z_and_the_full_quaternion_row_for_row_and_export_rewrites_it() {
+    use formation_runtime::lie::{Se3, Twist3};
+    use formation_runtime::scenario::AnyScenario;
+    let dir = TestDir::new("mcap-se3");
+    let out = dir.path("run");
+    let file = scenario("se3-helix-4.toml");
+    let r = formation(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--mcap",
+    ]);
+    assert_eq!(code(&r), 0, "{}{}", stdout(&r), stderr(&r));
+    let record = read_record(&out.join("run.mcap"));
+    assert_attachment_and_metadata(&record, &out, &file);
+    assert!(events(&record).is_empty(), "a simulation has no faults");
+    let Ok(AnyScenario::Se3(s)) = formation_runtime::scenario::load_any(&file) else {
+        panic!("se3-helix-4 is an SE(3) scenario");
+    };
+    let report = json(&out.join("report.json"));
+    assert_eq!(report["group"], "SE3");
+    let (ids, rows) = read_se3_csv(&out.join("trajectory.csv"));
+    assert_eq!(ids, ["reference", "v1", "v2", "v3", "v4"]);
+
+    // The channels: Foxglove's schemas for the poses, the SE(3) state schema.
+    let ft_schema = FrameTransform::get_schema().expect("schema");
+    let mut topics = BTreeSet::from(["/formation/events".to_string()]);
+    for id in &ids {
+        for what in ["transform", "pose", "state"] {
+            topics.insert(format!("/formation/{id}/{what}"));
+        }
+        let (n, e, d, m) = &channel(&record, &format!("/formation/{id}/transform"));
+        assert_eq!(
+            (n.as_str(), e.as_str(), d, m.as_str()),
+            (
+                "foxglove.FrameTransform",
+                "protobuf",
+                &ft_schema.data.to_vec(),
+                "protobuf"
+            )
+        );
+        let (n, e, d, m) = &channel(&record, &format!("/formation/{id}/state"));
+        assert_eq!(
+            (n.as_str(), e.as_str(), m.as_str()),
+            ("formation.AgentStateSE3", "jsonschema", "json")
+        );
+        let schema: serde_json::Value = serde_json::from_slice(d).expect("a JSON schema");
+        let required: Vec<&str> = schema["required"]
+            .as_array()
+            .expect("required")
+            .iter()
+            .map(|k| k.as_str().expect("key"))
+            .collect();
+        assert_eq!(
+            required[2..],
+            SE3_COLUMNS,
+            "the schema names the SE(3) fields"
+        );
+    }
+    assert_eq!(
+        record.channels.keys().cloned().collect::<BTreeSet<_>>(),
+        topics
+    );
+
+    let steps = rows["reference"].len();
+    assert_eq!(steps as u64, s.steps_total + 1);
+    let (mut z_moves, mut tilted) = (false, false);
+    for (agent, id) in ids.iter().enumerate() {
+        let transforms = &record.messages[&format!("/formation/{id}/transform")];
+        let poses = &record.messages[&format!("/formation/{id}/pose")];
+        let states = &record.messages[&format!("/formation/{id}/state")];
+        assert_eq!(
+            (transforms.len(), poses.len(), states.len()),
+            (steps, steps, steps),
+            "{id}: one message of each per step"
+        );
+        let judged = (agent > 0).then(|| {
+            let v = &s.vehicles[agent - 1];
+            (&rows[s.parent_id(v.parent)], v.desired)
+        });
+        let mut sum = 0.0;
+        for (step, (t, c)) in rows[id].iter().enumerate() {
+            let ns = nanos(*t);
+            let [x, y, z, qw, qx, qy, qz] = [c[0], c[1], c[2], c[3], c[4], c[5], c[6]];
+            z_moves |= z != 0.0;
+            tilted |= qx.abs() > 0.01 || qy.abs() > 0.01;
+            let position = [stored(x), stored(y), stored(z)];
+            let ft = FrameTransform::decode(&transforms[step].3[..]).expect("FrameTransform");
+            assert_eq!(
+                (transforms[step].0 as usize, transforms[step].2),
+                (step, ns)
+            );
+            assert_eq!(
+                (ft.parent_frame_id.as_str(), ft.child_frame_id.as_str()),
+                ("world", id.as_str())
+            );
+            assert_eq!(ft.timestamp.expect("timestamp").total_nanos(), ns);
+            let tr = ft.translation.expect("translation");
+            assert_eq!(
+                [tr.x, tr.y, tr.z].map(f64::to_bits),
+                position,
+                "{id} {step}"
+            );
+            let q = ft.rotation.expect("rotation");
+            for (got, want) in [q.w, q.x, q.y, q.z].into_iter().zip([qw, qx, qy, qz]) {
+                assert!((got - want).abs() <= 1e-12, "{id} step {step}: {q:?}");
+            }
+            let p = PoseInFrame::decode(&poses[step].3[..]).expect("PoseInFrame");
+            let pose = p.pose.expect("pose");
+            assert_eq!(pose.position, ft.translation, "{id} step {step}");
+            assert_eq!(pose.orientation, ft.rotation, "{id} step {step}");
+
+            // The state: the whole row with every bit, then error and cost.
+            let st: serde_json::Value = serde_json::from_slice(&states[step].3).expect("JSON");
+            let f = |k: &str| st[k].as_f64().unwrap_or_else(|| panic!("{id} {step}: {k}"));
+            assert_eq!(st["step"].as_u64(), Some(step as u64));
+            assert_eq!(f("t").to_bits(), t.to_bits());
+            for (k, v) in SE3_COLUMNS.iter().zip(c) {
+                assert_eq!(f(k).to_bits(), v.to_bits(), "{id} step {step}: {k}");
+            }
+            let Some((parent, desired)) = judged else {
+                assert!(st.get("error").is_none() && st.get("cost").is_none());
+                continue;
+            };
+            let pc = parent[step].1;
+            let pose_of = |c: &[f64; 13]| Se3 {
+                q: [c[3], c[4], c[5], c[6]],
+                p: [c[0], c[1], c[2]],
+            };
+            let (g, gp) = (pose_of(c), pose_of(&pc));
+            let error = formation_error(&desired, &gp, &g);
+            assert_eq!(f("error").to_bits(), error.to_bits(), "{id} step {step}");
+            assert_eq!(
+                f("cost").to_bits(),
+                (0.5 * s.dt * sum).to_bits(),
+                "{id} {step}"
+            );
+            if step < s.steps_to_tf as usize {
+                let twist = |c: &[f64; 13]| Twist3::new([c[7], c[8], c[9]], [c[10], c[11], c[12]]);
+                sum += relative_twist(&gp.between(&g), twist(c), twist(&pc)).norm_squared();
+            }
+            let reported = common::vehicle(&report, id);
+            if step == s.steps_to_tf as usize {
+                let terminal = reported["terminal_error"].as_f64().expect("error");
+                assert!(
+                    (f("error") - terminal).abs() < 1e-12,
+                    "{id}: {} vs {terminal}",
+                    f("error")
+                );
+            }
+            if step == steps - 1 {
+                let cost = reported["cost"].as_f64().expect("cost");
+                assert!(
+                    (f("cost") - cost).abs() <= 1e-12 * cost,
+                    "{id}: {} vs {cost}",
+                    f("cost")
+                );
+            }
+        }
+    }
+    assert!(z_moves && tilted, "the helix run climbs and tilts");
+
+    // The record is a function of the run's files: export rewrites the same bytes.
+    let first = std::fs::read(out.join("run.mcap")).expect("record");
+    let r = formation(&[
+        "export",
+        out.to_str().unwrap(),
+        "--mcap",
+        "--scenario",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&r), 0, "{}{}", stdout(&r), stderr(&r));
+    assert!(
+        std::fs::read(out.join("run.mcap")).expect("record") == first,
+        "export differs from simulate --mcap"
+    );
+}
+
+/// A channel's (schema name, schema encoding, schema data, message encoding).
+fn channel(r: &Record, topic: &str) -> (String, String, Vec<u8>, String) {
+    r.channels
+        .get(topic)
+        .unwrap_or_else(|| panic!("no channel {topic}"))
+        .clone()
+}
+
+#[test]
+fn export_refuses_a_scenario_on_another_group_than_the_reports() {
+    let dir = TestDir::new("mcap-export-group");
+    let out = dir.path("run");
+    let se2 = scenario("paper-example-1.toml");
+    let r = formation(&[
+        "simulate",
+        se2.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&r), 0, "{}", stderr(&r));
+    let before = listing(&out);
+    // An SE(3) scenario of the same name.
+    let text = std::fs::read_to_string(scenario("se3-helix-4.toml")).expect("scenario");
+    assert!(text.contains("name = \"se3-helix-4\""));
+    let se3 = dir.path("se3-named-like-example-1.toml");
+    std::fs::write(&se3, text.replace("se3-helix-4", "paper-example-1")).expect("write");
+    let r = formation(&[
+        "export",
+        out.to_str().unwrap(),
+        "--mcap",
+        "--scenario",
+        se3.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&r), 2, "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("report.json: a report of an SE(2) run; the scenario (")
+            && stderr(&r).contains("se3-named-like-example-1.toml) is on SE(3)"),
+        "{}",
+        stderr(&r)
+    );
+    assert_eq!(listing(&out), before, "a refused export changes nothing");
 }

@@ -1,6 +1,7 @@
 //! `formation simulate` on SE(3) scenario files, as a user runs it: the outputs it
-//! writes (trajectory.csv with the SE(3) columns, report.json with its group, error.svg),
-//! `--mcap` refused, and `launch` still refusing SE(3) files with its message.
+//! writes (trajectory.csv with the SE(3) columns, report.json with its group, error.svg;
+//! run.mcap with `--mcap`: tests/mcap_records.rs), and `launch` still refusing SE(3)
+//! files with its message.
 
 mod common;
 
@@ -69,25 +70,9 @@ fn an_se2_report_has_no_group_key_as_before() {
 }
 
 #[test]
-fn simulate_mcap_and_launch_refuse_se3_files_with_exit_2() {
+fn launch_refuses_se3_files_with_exit_2() {
     let dir = TestDir::new("se3-refused");
     let file = scenario("se3-helix-4.toml");
-    let mcap_dir = dir.path("mcap");
-    let out = formation(&[
-        "simulate",
-        file.to_str().unwrap(),
-        "--mcap",
-        "--out",
-        mcap_dir.to_str().unwrap(),
-    ]);
-    assert_eq!(code(&out), 2, "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("--mcap records SE(2) runs only")
-            && stderr(&out).contains("se3-helix-4.toml"),
-        "{}",
-        stderr(&out)
-    );
-    assert!(!mcap_dir.exists(), "refused before any output");
     let launch_dir = dir.path("launch");
     let out = formation(&[
         "launch",

@@ -1,15 +1,19 @@
 //! `formation export RUN_DIR --mcap [--scenario FILE]`: writes `RUN_DIR/run.mcap` from
-//! a run folder's outputs; and the `--mcap` of `simulate` and `launch`, which write
-//! the same record at the end of their run.
+//! a run folder's outputs, on the group the scenario file names (which must be the
+//! report's); and the `--mcap` of `simulate` and `launch`, which write the same
+//! record at the end of their run.
 
 use super::launch::LaunchArgs;
 use crate::exit::{BadInput, Exit};
 use crate::out_dir::ReadLock;
 use clap::Args;
+use formation_runtime::lie::LieGroup;
 use formation_runtime::record::mcap::{self, RunRecord};
 use formation_runtime::record::memory::{self, Holder};
-use formation_runtime::record::{INPUTS_FILE, InputSource, Report, Rows, read_csv, read_inputs};
-use formation_runtime::scenario::{self, Scenario};
+use formation_runtime::record::{
+    INPUTS_FILE, InputSource, RecordGroup, Report, Rows, read_csv, read_inputs,
+};
+use formation_runtime::scenario::{self, AnyScenario, Scenario};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
@@ -57,11 +61,23 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<Exit> {
         }
     };
     let text = scenario::read_text(&scenario_path)?;
-    let s = scenario::parse(&text, &scenario_path)?;
+    match scenario::parse_any(&text, &scenario_path)? {
+        AnyScenario::Se2(s) => export(dir, &s, &text, &scenario_path),
+        AnyScenario::Se3(s) => export(dir, &s, &text, &scenario_path),
+    }
+}
+
+/// `export` of a run of `s`, whose file `scenario_path` holds `text`.
+fn export<G: RecordGroup>(
+    dir: &Path,
+    s: &Scenario<G>,
+    text: &str,
+    scenario_path: &Path,
+) -> anyhow::Result<Exit> {
     mcap::check_span(s.t0, s.time(s.steps_total))?;
-    // The trajectory read back takes less than simulate's record of it.
-    memory::ensure_fits(&s, Holder::Simulate)?;
-    let path = from_folder(dir, &s, &text, Some(&scenario_path))?;
+    // The trajectory read back takes no more than simulate's record of it.
+    memory::ensure_fits(s, Holder::Simulate)?;
+    let path = from_folder(dir, s, text, Some(scenario_path))?;
     println!("{}: written", path.display());
     Ok(Exit::Passed)
 }
@@ -69,7 +85,7 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<Exit> {
 /// `launch --mcap`: refuses up front what the record could not hold, and the run of
 /// every host on this machine (whose folders the host launchers write: export its
 /// folder afterwards).
-pub fn check_launch(args: &LaunchArgs, s: &Scenario) -> anyhow::Result<()> {
+pub fn check_launch<G: LieGroup>(args: &LaunchArgs, s: &Scenario<G>) -> anyhow::Result<()> {
     if !args.mcap {
         return Ok(());
     }
@@ -85,7 +101,12 @@ pub fn check_launch(args: &LaunchArgs, s: &Scenario) -> anyhow::Result<()> {
 }
 
 /// `launch --mcap`: the record of the run whose outputs the monitor wrote into `dir`.
-pub fn after_launch(mcap: bool, dir: &Path, s: &Scenario, text: &str) -> anyhow::Result<()> {
+pub fn after_launch<G: RecordGroup>(
+    mcap: bool,
+    dir: &Path,
+    s: &Scenario<G>,
+    text: &str,
+) -> anyhow::Result<()> {
     if mcap {
         from_folder(dir, s, text, None)?;
     }
@@ -93,11 +114,11 @@ pub fn after_launch(mcap: bool, dir: &Path, s: &Scenario, text: &str) -> anyhow:
 }
 
 /// `simulate --mcap`: the record of the run in memory (the same bytes as its export).
-pub fn after_simulate(
+pub fn after_simulate<G: RecordGroup>(
     dir: &Path,
-    s: &Scenario,
+    s: &Scenario<G>,
     text: &str,
-    rows: &dyn Rows,
+    rows: &dyn Rows<G>,
     report: &Report,
 ) -> anyhow::Result<()> {
     let json = serde_json::to_string_pretty(report)?;
@@ -105,9 +126,9 @@ pub fn after_simulate(
 }
 
 /// Writes `dir/run.mcap` from `dir`'s trajectory.csv and report.json; returns its path.
-fn from_folder(
+fn from_folder<G: RecordGroup>(
     dir: &Path,
-    s: &Scenario,
+    s: &Scenario<G>,
     text: &str,
     scenario_path: Option<&Path>,
 ) -> anyhow::Result<PathBuf> {
@@ -123,6 +144,16 @@ fn from_folder(
             report_path.display(),
             report.scenario,
             s.name
+        ))
+        .into());
+    }
+    if report.group != G::GROUP {
+        let named = scenario_path.map_or(String::new(), |p| format!(" ({})", p.display()));
+        return Err(BadInput(format!(
+            "{}: a report of an {} run; the scenario{named} is on {}",
+            report_path.display(),
+            report.group.label(),
+            G::GROUP.label()
         ))
         .into());
     }
@@ -145,11 +176,11 @@ fn from_folder(
     Ok(dir.join(mcap::FILE_NAME))
 }
 
-fn write(
+fn write<G: RecordGroup>(
     dir: &Path,
-    s: &Scenario,
+    s: &Scenario<G>,
     text: &str,
-    rows: &dyn Rows,
+    rows: &dyn Rows<G>,
     report: &Report,
     report_json: &str,
     inputs: Option<&dyn InputSource>,

@@ -1,7 +1,7 @@
 //! `formation simulate SCENARIO [--out DIR] [--mcap]`: run every vehicle in this one
 //! process, on the group the file names.
 
-use crate::exit::{BadInput, Exit};
+use crate::exit::Exit;
 use crate::out_dir::{self, OutDir};
 use crate::summary;
 use clap::Args;
@@ -20,7 +20,7 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Also write run.mcap (poses, states, events for Foxglove, Lichtblick, Rerun),
-    /// with the scenario file embedded (SE(2) runs only).
+    /// with the scenario file embedded.
     #[arg(long)]
     pub mcap: bool,
 }
@@ -41,13 +41,12 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Exit> {
         }
         AnyScenario::Se3(s) => {
             if args.mcap {
-                return Err(BadInput(format!(
-                    "{}: --mcap records SE(2) runs only; simulate this SE(3) scenario without it",
-                    args.scenario.display()
-                ))
-                .into());
+                mcap::check_span(s.t0, s.time(s.steps_total))?;
             }
-            let (out, _, report) = simulate(args, &s)?;
+            let (out, trajectory, report) = simulate(args, &s)?;
+            if args.mcap {
+                super::export::after_simulate(out.path(), &s, &text, &trajectory, &report)?;
+            }
             eprintln!(
                 "SE(3) run: trajectory.csv, error.svg and report.json written (plane.svg and states.svg are drawn for SE(2) runs only)"
             );

@@ -1,12 +1,12 @@
-//! Reading `trajectory.csv` back into a [`Table`] of its [`Row`]s, checked against
-//! the scenario it is a run of: the header, every agent in order at every step, the
-//! time of each step bit for bit, and finite numbers. The numbers are Rust's
+//! Reading `trajectory.csv` back into a [`Table`] of its rows, on the scenario's
+//! group, checked against the scenario it is a run of: the header, every agent in
+//! order at every step, the time of each step bit for bit, and finite numbers (and
+//! what the group asks of them: a unit quaternion on SE(3)). The numbers are Rust's
 //! shortest round-trip form, so every value reads back with the bits it was
 //! written with.
 
-use super::csv::HEADER;
-use super::rows::{Row, Rows, Table};
-use crate::lie::Twist;
+use super::group::RecordGroup;
+use super::rows::{Rows, Table};
 use crate::scenario::Scenario;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
@@ -15,7 +15,7 @@ use std::path::Path;
 pub type CsvError = super::file_error::RunFileError;
 
 /// Reads the trajectory file at `path` of a run of `scenario`.
-pub fn read_csv(path: &Path, scenario: &Scenario) -> Result<Table, CsvError> {
+pub fn read_csv<G: RecordGroup>(path: &Path, scenario: &Scenario<G>) -> Result<Table<G>, CsvError> {
     let unreadable = |source| CsvError::Unreadable {
         path: path.to_path_buf(),
         what: "the trajectory",
@@ -33,11 +33,11 @@ pub fn read_csv(path: &Path, scenario: &Scenario) -> Result<Table, CsvError> {
     let rows = steps * agents;
     let mut lines = BufReader::new(file).lines();
     match lines.next().transpose().map_err(unreadable)? {
-        Some(h) if h == HEADER => {}
+        Some(h) if h == G::CSV_HEADER => {}
         Some(h) => {
             return Err(invalid(
                 1,
-                format!("expected the header {HEADER:?}, found {h:?}"),
+                format!("expected the header {:?}, found {h:?}", G::CSV_HEADER),
             ));
         }
         None => return Err(invalid(1, "the file is empty".to_string())),
@@ -53,7 +53,7 @@ pub fn read_csv(path: &Path, scenario: &Scenario) -> Result<Table, CsvError> {
             ));
         }
         let (step, agent) = (row / agents, row % agents);
-        let parsed = parse_row(&text, step, &table.ids[agent], table.time(step))
+        let parsed = parse_row::<G>(&text, step, &table.ids[agent], table.time(step))
             .map_err(|problem| invalid(line, problem))?;
         table.rows[agent][step] = parsed;
         row += 1;
@@ -71,11 +71,16 @@ pub fn read_csv(path: &Path, scenario: &Scenario) -> Result<Table, CsvError> {
 }
 
 /// One row, which must be agent `id` at `step` and time `t`.
-fn parse_row(text: &str, step: usize, id: &str, t: f64) -> Result<Row, String> {
+fn parse_row<G: RecordGroup>(text: &str, step: usize, id: &str, t: f64) -> Result<G::Row, String> {
     let fields: Vec<&str> = text.split(',').collect();
-    let [s, time, got_id, x, y, theta, vx, vy, omega] = fields[..] else {
-        return Err(format!("expected 9 fields, found {}", fields.len()));
-    };
+    let expected = 3 + G::COLUMNS.len();
+    if fields.len() != expected {
+        return Err(format!(
+            "expected {expected} fields, found {}",
+            fields.len()
+        ));
+    }
+    let (s, time, got_id, values) = (fields[0], fields[1], fields[2], &fields[3..]);
     if s != step.to_string() || got_id != id {
         return Err(format!(
             "expected step {step} of {id:?}, found step {s:?} of {got_id:?}"
@@ -93,22 +98,18 @@ fn parse_row(text: &str, step: usize, id: &str, t: f64) -> Result<Row, String> {
             "t = {time} is not the scenario's time of step {step} ({t})"
         ));
     }
-    Ok(Row {
-        x: number("x", x)?,
-        y: number("y", y)?,
-        theta: number("theta", theta)?,
-        twist: Twist::new(
-            number("vx", vx)?,
-            number("vy", vy)?,
-            number("omega", omega)?,
-        ),
-    })
+    let values = G::COLUMNS
+        .iter()
+        .zip(values)
+        .map(|(name, v)| number(name, v))
+        .collect::<Result<Vec<f64>, String>>()?;
+    G::parse_row(&values)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::record::{Trajectory, write_csv};
+    use crate::record::{Row, Trajectory, write_csv};
     use std::path::PathBuf;
 
     const SCENARIO: &str = r#"
@@ -185,5 +186,64 @@ desired = { x = -1.0, y = 2.0, theta = 0.0 }
             "{e}"
         );
         assert!(e.is_bad_input());
+    }
+
+    #[test]
+    fn an_se3_trajectory_reads_back_with_every_bit_and_its_quaternions_checked() {
+        use crate::lie::Se3;
+        use crate::scenario::AnyScenario;
+        let dir = tempfile::tempdir().expect("dir");
+        let file = Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../scenarios/se3-helix-4.toml"
+        ));
+        let Ok(AnyScenario::Se3(s)) = crate::scenario::load_any(file) else {
+            panic!("an SE(3) scenario");
+        };
+        let trajectory: Trajectory<Se3> = crate::sim::simulate(&s);
+        let path = dir.path().join("trajectory.csv");
+        let mut bytes = Vec::new();
+        write_csv(&trajectory, &mut bytes).expect("csv");
+        std::fs::write(&path, &bytes).expect("write");
+        let back = read_csv(&path, &s).expect("read back");
+        let bits = |r: crate::record::Row3| {
+            let mut b = Vec::new();
+            b.extend(r.p.map(f64::to_bits));
+            b.extend(r.q.map(f64::to_bits));
+            b.extend(r.twist.v.map(f64::to_bits));
+            b.extend(r.twist.w.map(f64::to_bits));
+            b
+        };
+        for agent in 0..back.ids.len() {
+            for step in 0..Rows::len(&trajectory) {
+                assert_eq!(
+                    bits(back.row(agent, step)),
+                    bits(trajectory.row(agent, step)),
+                    "agent {agent} step {step}"
+                );
+            }
+        }
+        // v1's qw at step 0 (line 3) scaled off the unit sphere.
+        let text = String::from_utf8(bytes).expect("utf-8");
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let mut fields: Vec<String> = lines[2].split(',').map(str::to_string).collect();
+        fields[6] = (fields[6].parse::<f64>().expect("qw") * 1.01).to_string();
+        lines[2] = fields.join(",");
+        std::fs::write(&path, lines.join("\n")).expect("write");
+        let e = read_csv(&path, &s).expect_err("not a unit quaternion");
+        assert!(
+            e.to_string()
+                .contains("trajectory.csv:3: the quaternion (qw, qx, qy, qz) has norm"),
+            "{e}"
+        );
+        // An SE(2) file is not an SE(3) trajectory.
+        let se2 = scenario();
+        let (se2_path, _) = written(dir.path(), &se2);
+        let e = read_csv(&se2_path, &s).expect_err("SE(2) header");
+        assert!(
+            e.to_string()
+                .contains("expected the header \"step,t,id,x,y,z,"),
+            "{e}"
+        );
     }
 }

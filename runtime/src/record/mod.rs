@@ -31,6 +31,6 @@ pub use inputs::{
 pub use outputs::{OUTPUT_FILES, write_outputs, write_realtime_outputs};
 pub use percentile::{nearest_rank, percentile};
 pub use report::{Desired, Desired3, DesiredPose, Report, VehicleReport};
-pub use rows::{Row, Rows, Table};
+pub use rows::{PoseRow, Row, Row3, Rows, Table};
 pub use runtime_stats::{EdgeLatency, RuntimeStats};
 pub use trajectory::{State, Trajectory};

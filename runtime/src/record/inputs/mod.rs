@@ -4,6 +4,7 @@
 //! again in one process. Rows are in `trajectory.csv`'s order, one per agent per step.
 
 use super::memory::{MemoryError, try_filled};
+use crate::lie::LieGroup;
 use crate::scenario::Scenario;
 use std::io::{self, BufRead, BufReader, Write};
 use std::path::Path;
@@ -130,7 +131,10 @@ impl InputSource for Inputs {
 /// agent in trajectory order at every step, inputs that the agent's role can have
 /// (the reference: `clock` or `missing`), parent steps within the run, no coasting at
 /// step 0.
-pub fn read_inputs(path: &Path, scenario: &Scenario) -> Result<Inputs, InputsError> {
+pub fn read_inputs<G: LieGroup>(
+    path: &Path,
+    scenario: &Scenario<G>,
+) -> Result<Inputs, InputsError> {
     let unreadable = |source| InputsError::Unreadable {
         path: path.to_path_buf(),
         what: "the run's inputs",
@@ -209,12 +213,12 @@ pub fn read_inputs(path: &Path, scenario: &Scenario) -> Result<Inputs, InputsErr
 }
 
 /// One row, which must be agent `id` at `step`: its input and its `received_ns`.
-fn parse_row(
+fn parse_row<G: LieGroup>(
     text: &str,
     step: usize,
     id: &str,
     reference: bool,
-    scenario: &Scenario,
+    scenario: &Scenario<G>,
 ) -> Result<(Input, Option<u64>), String> {
     let fields: Vec<&str> = text.split(',').collect();
     let [s, got_id, kind, input_step, age, received] = fields[..] else {
@@ -241,12 +245,12 @@ fn parse_row(
 }
 
 /// The input columns of a row (see [`parse_row`]).
-fn parse_input(
+fn parse_input<G: LieGroup>(
     [s, got_id, kind, input_step, age]: [&str; 5],
     step: usize,
     id: &str,
     reference: bool,
-    scenario: &Scenario,
+    scenario: &Scenario<G>,
 ) -> Result<Input, String> {
     if s != step.to_string() || got_id != id {
         return Err(format!(

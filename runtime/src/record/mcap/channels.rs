@@ -1,8 +1,9 @@
 //! The channels of a record and their topics: per agent `/formation/<id>/transform`
 //! (`foxglove.FrameTransform`, world -> agent), `/formation/<id>/pose`
-//! (`foxglove.PoseInFrame` in `world`) and `/formation/<id>/state` (JSON,
-//! [`STATE_SCHEMA`](super::schemas::STATE_SCHEMA)); and one `/formation/events`
-//! (`foxglove.Log`).
+//! (`foxglove.PoseInFrame` in `world`) and `/formation/<id>/state` (JSON, the
+//! group's schema: [`STATE_SCHEMA`](super::schemas::STATE_SCHEMA) on SE(2),
+//! [`STATE3_SCHEMA`](super::schemas::STATE3_SCHEMA) on SE(3)); and one
+//! `/formation/events` (`foxglove.Log`).
 
 use super::{McapError, schemas};
 use std::collections::BTreeMap;
@@ -36,16 +37,18 @@ pub struct Channels {
 }
 
 impl Channels {
-    /// Adds the schemas and every channel of a run of agents `ids` to `w`.
+    /// Adds the schemas and every channel of a run of agents `ids` to `w`, the
+    /// states with the schema `state`.
     pub fn add<W: Write + Seek>(
         w: &mut ::mcap::Writer<W>,
         ids: &[String],
+        state: schemas::SchemaDef,
     ) -> Result<Channels, McapError> {
         let mut schema = |s: schemas::SchemaDef| w.add_schema(&s.name, &s.encoding, &s.data);
         let transform_schema = schema(schemas::frame_transform()?)?;
         let pose_schema = schema(schemas::pose_in_frame()?)?;
         let log_schema = schema(schemas::log()?)?;
-        let state_schema = schema(schemas::state())?;
+        let state_schema = schema(state)?;
         let none = BTreeMap::new();
         let mut channels = Channels {
             transform: Vec::with_capacity(ids.len()),

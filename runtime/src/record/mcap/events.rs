@@ -5,6 +5,7 @@
 //! are counted in the report without a time, and are shown at the end of the run.
 
 use super::McapError;
+use crate::lie::LieGroup;
 use crate::record::Report;
 use crate::scenario::Scenario;
 use serde::Deserialize;
@@ -69,7 +70,10 @@ struct Fault {
 
 /// The events of a run of `scenario` that `report` describes, in time order (events
 /// of the same time in the order of the record).
-pub fn events(scenario: &Scenario, report: &Report) -> Result<Vec<Event>, McapError> {
+pub fn events<G: LieGroup>(
+    scenario: &Scenario<G>,
+    report: &Report,
+) -> Result<Vec<Event>, McapError> {
     let t_end = scenario.time(scenario.steps_total);
     let at_step = |step: u64| scenario.time(step.min(scenario.steps_total));
     let mut out = Vec::new();

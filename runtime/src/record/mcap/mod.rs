@@ -5,25 +5,32 @@
 //! `report.json`, the scenario file), so the record written at the end of a run and
 //! the one `formation export` makes from its folder are the same bytes.
 //!
+//! The writer is written once over the group ([`RunRecord`]`<G>`, SE(2) unless said);
+//! what differs per group is the row of `trajectory.csv` and what it gives
+//! ([`RecordGroup::Row`](crate::record::RecordGroup::Row): its position and quaternion,
+//! its pose and twist, and its fields of the state message, [`StateRow`]).
+//!
 //! What is stored, per agent (`reference` and every vehicle) and step `i`, from the
-//! row of `trajectory.csv` (`x, y, theta, vx, vy, omega`, read with the bits they
-//! were written with):
+//! row of `trajectory.csv` (SE(2) `x, y, theta, vx, vy, omega`; SE(3) `x, y, z, qw, qx,
+//! qy, qz, vx, vy, vz, wx, wy, wz`; read with the bits they were written with):
 //!
 //! | topic | schema | content |
 //! |---|---|---|
-//! | `/formation/<id>/transform` | `foxglove.FrameTransform` (protobuf) | `world` -> `<id>`: translation `(x, y, 0)`, rotation `(0, 0, sin(theta/2), cos(theta/2))` |
+//! | `/formation/<id>/transform` | `foxglove.FrameTransform` (protobuf) | `world` -> `<id>`: SE(2) translation `(x, y, 0)`, rotation `(0, 0, sin(theta/2), cos(theta/2))`; SE(3) translation `(x, y, z)`, rotation `(qx, qy, qz, qw)` as written |
 //! | `/formation/<id>/pose` | `foxglove.PoseInFrame` (protobuf) | frame `world`, the same position and orientation |
-//! | `/formation/<id>/state` | `formation.AgentState` (JSON schema, JSON) | `step, t, vx, vy, omega` exactly; vehicles add `error` and `cost`; realtime runs add `input`, `input_step`, `input_age_ns` (`inputs.csv`) |
+//! | `/formation/<id>/state` | SE(2) `formation.AgentState`, SE(3) `formation.AgentStateSE3` (JSON schema, JSON) | `step, t`, then SE(2) `vx, vy, omega`, SE(3) the whole row, exactly; vehicles add `error` and `cost`; realtime runs add `input`, `input_step`, `input_age_ns` (`inputs.csv`) |
 //! | `/formation/events` | `foxglove.Log` (protobuf) | faults, restarts, an abort, stalls and rejections ([`events`]) |
 //!
-//! - The quaternion is computed from `theta` as written, `(theta / 2.0).sin_cos()`;
-//!   a `-0.0` in a protobuf field is stored as `0.0` (proto3 leaves zero fields out,
-//!   so it would read back as `0.0` anyway). The JSON keeps every bit, `-0.0`
-//!   included.
+//! - SE(2): the quaternion is computed from `theta` as written,
+//!   `(theta / 2.0).sin_cos()`; SE(3): it is the one written (`qw >= 0`). A `-0.0` in
+//!   a protobuf field is stored as `0.0` (proto3 leaves zero fields out, so it would
+//!   read back as `0.0` anyway). The JSON keeps every bit, `-0.0` included.
 //! - `error` is `|log(e*^-1 g_j^-1 g_k)|` and `cost` the cost of the steps before
-//!   `min(i, tf)`, `1/2 dt sum |xi_e|^2`, both with the poses `Se2::new(x, y, theta)`
-//!   of the rows: the report's numbers to rounding (the report uses the rotation
-//!   the run held, not the one recomputed from the printed heading).
+//!   `min(i, tf)`, `1/2 dt sum |xi_e|^2`, both by the report's functions with the
+//!   poses of the rows (SE(2) `Se2::new(x, y, theta)`, SE(3) the position and the
+//!   quaternion as written): the report's numbers to rounding (the report uses the
+//!   rotation the run held, not the one recomputed from the printed heading or
+//!   brought to `qw >= 0`).
 //! - Times: message publish time and the messages' timestamps are the step's
 //!   scenario time `t0 + i dt` in nanoseconds ([`time`]), and so is the log time,
 //!   except in a realtime run, where it is when the monitor took the state
@@ -37,6 +44,7 @@
 
 mod channels;
 mod events;
+mod fields;
 mod messages;
 mod schemas;
 mod state;
@@ -45,8 +53,9 @@ mod writer;
 
 pub use channels::{EVENTS_TOPIC, pose_topic, state_topic, transform_topic};
 pub use events::{Event, Level, events};
+pub use fields::{Se2StateFields, Se3StateFields, StateRow};
 pub use messages::WORLD;
-pub use schemas::{STATE_JSON_SCHEMA, STATE_SCHEMA};
+pub use schemas::{STATE_JSON_SCHEMA, STATE_SCHEMA, STATE3_JSON_SCHEMA, STATE3_SCHEMA};
 pub use time::check_span;
 pub use writer::{RunRecord, encode, write_mcap};
 

@@ -4,12 +4,14 @@
 
 use super::channels::Channels;
 use super::events::Event;
+use super::fields::StateRow;
 use super::state::{self, Judged};
 use super::time::{check_span, nanos, timestamp};
 use super::{ATTACHMENT, METADATA, McapError, messages};
+use crate::lie::Se2;
 use crate::record::atomic::write_atomic;
 use crate::record::rows::Rows;
-use crate::record::{InputSource, Report};
+use crate::record::{InputSource, RecordGroup, Report};
 use crate::scenario::Scenario;
 use ::mcap::records::{MessageHeader, Metadata};
 use ::mcap::{Attachment, WriteOptions, Writer};
@@ -18,13 +20,13 @@ use std::collections::BTreeMap;
 use std::io::{self, Seek, Write};
 use std::path::Path;
 
-/// Everything a record is made of.
-pub struct RunRecord<'a> {
+/// Everything a record is made of, on the run's group (SE(2) unless said).
+pub struct RunRecord<'a, G: RecordGroup = Se2> {
     /// The validated scenario of the run.
-    pub scenario: &'a Scenario,
+    pub scenario: &'a Scenario<G>,
     /// The trajectory as `trajectory.csv` holds it (a [`Trajectory`](crate::record::Trajectory)
     /// in memory, or a [`Table`](crate::record::Table) read back).
-    pub rows: &'a dyn Rows,
+    pub rows: &'a dyn Rows<G>,
     pub report: &'a Report,
     /// `report.json` exactly as written.
     pub report_json: &'a str,
@@ -41,14 +43,14 @@ pub struct RunRecord<'a> {
 /// place once complete; a failure leaves nothing). A run that cannot be recorded
 /// (times outside MCAP's range, a trajectory of other agents or steps than the
 /// scenario's) is refused before anything is written.
-pub fn write_mcap(path: &Path, run: &RunRecord<'_>) -> Result<(), McapError> {
+pub fn write_mcap<G: RecordGroup>(path: &Path, run: &RunRecord<'_, G>) -> Result<(), McapError> {
     check(run)?;
     write_atomic(path, |w| encode(run, w).map_err(io::Error::other))?;
     Ok(())
 }
 
 /// Refuses a run that [`encode`] cannot record.
-fn check(run: &RunRecord<'_>) -> Result<(), McapError> {
+fn check<G: RecordGroup>(run: &RunRecord<'_, G>) -> Result<(), McapError> {
     let s = run.scenario;
     check_span(s.t0, s.time(s.steps_total))?;
     let expected = std::iter::once("reference").chain(s.vehicles.iter().map(|v| v.id.as_str()));
@@ -68,7 +70,10 @@ fn check(run: &RunRecord<'_>) -> Result<(), McapError> {
 }
 
 /// Writes the record of `run` to `out` (see [`write_mcap`], which checks it first).
-pub fn encode<W: Write + Seek>(run: &RunRecord<'_>, out: W) -> Result<(), McapError> {
+pub fn encode<G: RecordGroup, W: Write + Seek>(
+    run: &RunRecord<'_, G>,
+    out: W,
+) -> Result<(), McapError> {
     let s = run.scenario;
     let options = WriteOptions::new()
         .compression(None)
@@ -87,7 +92,7 @@ pub fn encode<W: Write + Seek>(run: &RunRecord<'_>, out: W) -> Result<(), McapEr
         metadata: report_metadata(run.report, run.report_json),
     })?;
     let ids = run.rows.ids();
-    let channels = Channels::add(&mut w, ids)?;
+    let channels = Channels::add(&mut w, ids, G::Row::schema())?;
     let mut tracks = state::tracks(s, run.report, ids);
     let tf_step = s.steps_to_tf as usize;
     let mut judged: Vec<Option<Judged>> = vec![None; ids.len()];
