@@ -2,7 +2,8 @@
 //! memory carrying 152-byte SE(3) samples. Deterministic launches give exactly what
 //! `simulate` gives, also across kills of vehicles, the reference and the monitor;
 //! realtime launches with kills reach the tolerance; the reparent policy composes
-//! e* on SE(3); multi-host and --mcap are refused before anything starts.
+//! e* on SE(3); `--mcap` records the run; multi-host is refused before anything
+//! starts.
 
 mod common;
 
@@ -186,7 +187,7 @@ fn the_reparent_policy_composes_e_star_on_se3() {
 }
 
 #[test]
-fn multi_host_and_mcap_launches_of_se3_scenarios_exit_2() {
+fn a_multi_host_se3_launch_exits_2_before_anything_starts() {
     let dir = TestDir::new("se3-refusals");
     let hosts = dir.path("hosts.toml");
     let out = formation(&[
@@ -208,9 +209,25 @@ fn multi_host_and_mcap_launches_of_se3_scenarios_exit_2() {
         "{}",
         stderr(&r)
     );
-    let r = launch(&scenario("se3-helix-4.toml"), &dir.path("b"), &["--mcap"]);
-    assert_eq!(code(&r), 2, "{}", stderr(&r));
-    assert!(stderr(&r).contains("--mcap"), "{}", stderr(&r));
     // Nothing was started: no output folder was claimed.
-    assert!(!dir.path("a").exists() && !dir.path("b").exists());
+    assert!(!dir.path("a").exists());
+}
+
+#[test]
+fn launch_mcap_records_an_se3_run_as_export_does() {
+    let dir = TestDir::new("se3-launch-mcap");
+    let out = dir.path("run");
+    let r = launch(&scenario("se3-geodesic.toml"), &out, &["--mcap"]);
+    assert_eq!(code(&r), 0, "{}{}", stdout(&r), stderr(&r));
+    let recorded = bytes(&out.join("run.mcap"));
+    assert!(recorded.starts_with(b"\x89MCAP0\r\n"), "an MCAP file");
+    // The record is a function of the run's folder: export rewrites the same bytes.
+    std::fs::remove_file(out.join("run.mcap")).unwrap();
+    let e = formation(&["export", out.to_str().unwrap(), "--mcap"]);
+    assert_eq!(code(&e), 0, "{}", stderr(&e));
+    assert!(
+        recorded == bytes(&out.join("run.mcap")),
+        "launch --mcap and export differ"
+    );
+    assert_nothing_left(&out);
 }

@@ -1,7 +1,7 @@
 //! `formation simulate` on SE(3) scenario files, as a user runs it: the outputs it
 //! writes (trajectory.csv with the SE(3) columns, report.json with its group, error.svg;
-//! run.mcap with `--mcap`: tests/mcap_records.rs), and `launch` still refusing SE(3)
-//! files with its message.
+//! run.mcap with `--mcap`: tests/mcap_records.rs) and what `check` says of an SE(3)
+//! file. Launches of SE(3) files: tests/launch_se3.rs.
 
 mod common;
 
@@ -70,34 +70,17 @@ fn an_se2_report_has_no_group_key_as_before() {
 }
 
 #[test]
-fn launch_refuses_se3_files_with_exit_2() {
-    let dir = TestDir::new("se3-refused");
-    let file = scenario("se3-helix-4.toml");
-    let launch_dir = dir.path("launch");
-    let out = formation(&[
-        "launch",
-        file.to_str().unwrap(),
-        "--out",
-        launch_dir.to_str().unwrap(),
-    ]);
-    assert_eq!(code(&out), 2, "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains(
-            "group = \"SE3\": this command runs SE(2) scenarios only so far (formation check and formation simulate take SE(3) files)"
-        ) && stderr(&out).contains("se3-helix-4.toml:"),
-        "{}",
-        stderr(&out)
-    );
-    assert!(!launch_dir.exists(), "refused before any output");
-}
-
-#[test]
-fn check_says_simulate_runs_an_se3_file() {
+fn check_describes_an_se3_file_and_its_memory() {
     let out = formation(&["check", scenario("se3-geodesic.toml").to_str().unwrap()]);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let text = stdout(&out);
     assert!(
-        stdout(&out).contains("simulate runs it; launch does not run SE(3) scenarios yet"),
-        "{}",
-        stdout(&out)
+        text.contains(": ok: SE3, 2 vehicles, depth 1, geodesic law (exact)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("for simulate,")
+            && text.contains("for the monitor of a deterministic launch"),
+        "{text}"
     );
 }

@@ -18,21 +18,13 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<Exit> {
         AnyScenario::Se2(s) => s,
         AnyScenario::Se3(s) => {
             summary(&args.scenario, "SE3, ", &s);
-            let simulate = Estimate::of(&s, Holder::Simulate);
-            println!("  memory: about {} for simulate", human(simulate.bytes));
-            println!("  SE(3): simulate runs it; launch does not run SE(3) scenarios yet");
+            memory(&s);
+            placement(&s);
             return Ok(Exit::Passed);
         }
     };
     summary(&args.scenario, "", &s);
-    // What `simulate` and `launch` will compare with this machine's limits.
-    let simulate = Estimate::of(&s, Holder::Simulate);
-    let monitor = Estimate::of(&s, Holder::Monitor { realtime: false });
-    println!(
-        "  memory: about {} for simulate, {} for the monitor of a deterministic launch",
-        human(simulate.bytes),
-        human(monitor.bytes)
-    );
+    memory(&s);
     for v in s.vehicles.iter().filter(|v| v.nonholonomic_heading) {
         println!(
             "  {}: non-holonomic heading (eq. 30) resolved to {:.4} rad",
@@ -40,10 +32,25 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<Exit> {
             v.desired.theta()
         );
     }
+    placement(&s);
+    Ok(Exit::Passed)
+}
+
+/// What `simulate` and `launch` will compare with this machine's limits.
+fn memory<G: LieGroup>(s: &Scenario<G>) {
+    let simulate = Estimate::of(s, Holder::Simulate);
+    let monitor = Estimate::of(s, Holder::Monitor { realtime: false });
+    println!(
+        "  memory: about {} for simulate, {} for the monitor of a deterministic launch",
+        human(simulate.bytes),
+        human(monitor.bytes)
+    );
+}
+
+fn placement<G: LieGroup>(s: &Scenario<G>) {
     if s.placement.is_explicit() {
         println!("  {}", s.describe_placement());
     }
-    Ok(Exit::Passed)
 }
 
 /// The first line: what the file asks for (`group` is `"SE3, "` or empty for SE(2),

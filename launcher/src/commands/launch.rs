@@ -145,12 +145,7 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
                 ))
                 .into());
             }
-            if args.mcap {
-                return Err(BadInput(format!(
-                    "{file}: group = \"SE3\": --mcap records SE(2) launches only"
-                ))
-                .into());
-            }
+            super::export::check_launch(args, &s)?;
             if args.net_flags() {
                 return Err(BadInput(format!(
                     "{file}: --host, --listen, --connect, --zenoh-config and --run are for \
@@ -391,11 +386,7 @@ fn launch_here<G: WireGroup>(
         h.close();
     }
     interrupted()?;
-    // MCAP records of launches are written for SE(2) runs (`--mcap` on an SE(3)
-    // scenario is refused before the launch).
-    if let Some(s) = (s as &dyn std::any::Any).downcast_ref::<Scenario>() {
-        super::export::after_launch(args.mcap, &dir, s, text)?;
-    }
+    super::export::after_launch(args.mcap, &dir, s, text)?;
     Ok(exit)
 }
 

@@ -8,11 +8,12 @@ use crate::out_dir::{OutDir, ReadLock};
 use crate::summary;
 use anyhow::Context;
 use clap::Args;
+use formation_runtime::lie::LieGroup;
 use formation_runtime::record::memory::{self, Holder};
 use formation_runtime::record::{
-    INPUTS_FILE, Report, first_difference, read_inputs, write_outputs,
+    INPUTS_FILE, RecordGroup, Report, first_difference, read_inputs, write_outputs,
 };
-use formation_runtime::scenario::{self, LawKind, Scenario};
+use formation_runtime::scenario::{self, AnyScenario, LawKind, Scenario};
 use formation_runtime::sim;
 use std::path::{Path, PathBuf};
 
@@ -41,8 +42,15 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<Exit> {
     }
     // No run may start in the folder (and clear it) while its record is read.
     let _reading = ReadLock::hold(dir)?;
-    let run = load_run(dir)?;
-    let mut s = run.scenario.clone();
+    match load_run(dir)? {
+        AnyScenario::Se2(s) => replay_on(args, s),
+        AnyScenario::Se3(s) => replay_on(args, s),
+    }
+}
+
+/// The replay of the run in `args.run_dir`, whose scenario is `s`, on its group.
+fn replay_on<G: RecordGroup>(args: &ReplayArgs, mut s: Scenario<G>) -> anyhow::Result<Exit> {
+    let dir = &args.run_dir;
     if let Some(name) = &args.law {
         s.law.kind = other_law(name, &s, &dir.join("scenario.toml"))?;
     }
@@ -87,15 +95,10 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<Exit> {
     }
 }
 
-/// A realtime run's scenario, as its folder holds them.
-struct Run {
-    scenario: Scenario,
-}
-
 /// The run's scenario (its `scenario.toml`), checked against its report: a realtime
 /// run, none of whose vehicles was reparented (the record does not say at which step
 /// a child took its new parent).
-fn load_run(dir: &Path) -> anyhow::Result<Run> {
+fn load_run(dir: &Path) -> anyhow::Result<AnyScenario> {
     let super::run_report::RunReport {
         path: report_path,
         report,
@@ -118,7 +121,31 @@ fn load_run(dir: &Path) -> anyhow::Result<Run> {
         ))
         .into());
     }
-    let s = scenario::load(&scenario_path)?;
+    let any = scenario::load_any(&scenario_path)?;
+    match &any {
+        AnyScenario::Se2(s) => check_run(s, &report, &report_path, &scenario_path)?,
+        AnyScenario::Se3(s) => check_run(s, &report, &report_path, &scenario_path)?,
+    }
+    Ok(any)
+}
+
+/// The report is of this scenario, on its group, and no vehicle was reparented.
+fn check_run<G: RecordGroup>(
+    s: &Scenario<G>,
+    report: &Report,
+    report_path: &Path,
+    scenario_path: &Path,
+) -> anyhow::Result<()> {
+    if report.group != G::GROUP {
+        return Err(BadInput(format!(
+            "{}: a report of an {} run; the scenario ({}) is on {}",
+            report_path.display(),
+            report.group.label(),
+            scenario_path.display(),
+            G::GROUP.label()
+        ))
+        .into());
+    }
     if report.scenario != s.name {
         return Err(BadInput(format!(
             "{}: a report of scenario {:?}, not of {:?} ({})",
@@ -142,11 +169,15 @@ fn load_run(dir: &Path) -> anyhow::Result<Run> {
             .into());
         }
     }
-    Ok(Run { scenario: s })
+    Ok(())
 }
 
 /// The law `--law` names, usable with the scenario's parameters.
-fn other_law(name: &str, s: &Scenario, scenario_path: &Path) -> anyhow::Result<LawKind> {
+fn other_law<G: LieGroup>(
+    name: &str,
+    s: &Scenario<G>,
+    scenario_path: &Path,
+) -> anyhow::Result<LawKind> {
     let Some(kind) = LawKind::from_name(name) else {
         let names: Vec<&str> = LawKind::ALL.iter().map(|k| k.name()).collect();
         return Err(BadInput(format!(
