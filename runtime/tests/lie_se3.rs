@@ -267,6 +267,31 @@ fn from_rpy_is_rz_ry_rx_and_a_hamilton_quaternion() {
 }
 
 #[test]
+fn rpy_inverts_from_rpy_away_from_gimbal_lock() {
+    let mut rng = SplitMix64::new(12);
+    for _ in 0..500 {
+        let angles = [
+            rng.uniform(-PI, PI),
+            rng.uniform(-FRAC_PI_2 + 1e-3, FRAC_PI_2 - 1e-3),
+            rng.uniform(-PI, PI),
+        ];
+        let back = Se3::from_rpy(angles[0], angles[1], angles[2]).rpy();
+        for (a, b) in angles.iter().zip(back) {
+            assert!((a - b).abs() < 1e-9, "{angles:?} -> {back:?}");
+        }
+    }
+    // At gimbal lock the angles read back still give the same rotation.
+    for pitch in [FRAC_PI_2, -FRAC_PI_2] {
+        let g = Se3::from_rpy(0.4, pitch, -0.7);
+        let [r, p, y] = g.rpy();
+        assert_eq!(y, 0.0);
+        let again = Se3::from_rpy(r, p, y);
+        let diff = max_diff3(mat3(g.rotation_matrix()), mat3(again.rotation_matrix()));
+        assert!(diff < 1e-7, "pitch {pitch}: {diff}");
+    }
+}
+
+#[test]
 fn from_quaternion_normalises_and_renormalized_restores_rigidity() {
     let g = Se3::from_quaternion(1.0, 2.0, -3.0, 4.0);
     assert!(g.is_rigid(1e-15));

@@ -107,6 +107,21 @@ impl Se3 {
         }
     }
 
+    /// The roll, pitch and yaw of the rotation, `[roll, pitch, yaw]` with
+    /// `R = Rz(yaw) Ry(pitch) Rx(roll)`: the inverse of [`Se3::from_rpy`] for pitch in
+    /// `(-pi/2, pi/2)`, roll and yaw in `(-pi, pi]`. At a pitch of `+-pi/2` (gimbal
+    /// lock) only `roll -+ yaw` is determined, and it is given as the roll with a
+    /// yaw of 0.
+    pub fn rpy(&self) -> [f64; 3] {
+        let r = self.rotation_matrix();
+        let cos_pitch = r[0][0].hypot(r[1][0]);
+        let pitch = (-r[2][0]).atan2(cos_pitch);
+        if cos_pitch < 1e-12 {
+            return [(-r[1][2]).atan2(r[1][1]), pitch, 0.0];
+        }
+        [r[2][1].atan2(r[2][2]), pitch, r[1][0].atan2(r[0][0])]
+    }
+
     /// The pure rotation by the quaternion `w + x i + y j + z k`, scaled to unit length
     /// (it must not be zero).
     pub fn from_quaternion(w: f64, x: f64, y: f64, z: f64) -> Self {
