@@ -1,6 +1,7 @@
 //! `formation simulate` on SE(3) scenario files, as a user runs it: the outputs it
-//! writes (trajectory.csv with the SE(3) columns, report.json with its group, error.svg),
-//! `--mcap` refused, and `launch` still refusing SE(3) files with its message.
+//! writes (trajectory.csv with the SE(3) columns, report.json with its group, plane.svg
+//! with its top and side views, states.svg, error.svg; the README's figures are this
+//! run's), `--mcap` refused, and `launch` still refusing SE(3) files with its message.
 
 mod common;
 
@@ -26,7 +27,7 @@ fn simulate_runs_se3_helix_4_and_writes_the_se3_record() {
         stdout(&out)
     );
     assert!(
-        stderr(&out).contains("plane.svg and states.svg are drawn for SE(2) runs only"),
+        !stderr(&out).contains("SE(2) runs only"),
         "{}",
         stderr(&out)
     );
@@ -54,8 +55,27 @@ fn simulate_runs_se3_helix_4_and_writes_the_se3_record() {
     let text = std::fs::read_to_string(out_dir.join("report.json")).unwrap();
     assert!(text.starts_with("{\n  \"group\": \"SE3\",\n"), "{text}");
     assert!(out_dir.join("error.svg").is_file());
-    assert!(!out_dir.join("plane.svg").exists());
-    assert!(!out_dir.join("states.svg").exists());
+    let plane = std::fs::read_to_string(out_dir.join("plane.svg")).expect("plane.svg");
+    assert!(
+        plane.contains(">Top view (x-y)</text>") && plane.contains(">Side view (x-z)</text>"),
+        "both views"
+    );
+    // Every agent's path in each view: the reference and four vehicles, twice.
+    assert_eq!(plane.matches("class=\"traj\"").count(), 2 * 5);
+    let states = std::fs::read_to_string(out_dir.join("states.svg")).expect("states.svg");
+    assert!(states.contains(">yaw \u{3c8}</text>") && states.contains(">v<tspan"));
+    // Six panels per row: 5 lines in the input and configuration rows, 4 relative.
+    assert_eq!(states.matches("class=\"series\"").count(), 6 * (5 + 5 + 4));
+    // The README shows this run's figures (docs/, copied from such a run).
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (name, text) in [("plane", &plane), ("states", &states)] {
+        let shown = root.join(format!("docs/se3-helix-4-{name}.svg"));
+        let shown = std::fs::read_to_string(&shown).expect("the README's figure");
+        assert!(
+            &shown == text,
+            "docs/se3-helix-4-{name}.svg is not this run's {name}.svg: copy it again"
+        );
+    }
 }
 
 #[test]

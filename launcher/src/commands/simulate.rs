@@ -48,9 +48,6 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Exit> {
                 .into());
             }
             let (out, _, report) = simulate(args, &s)?;
-            eprintln!(
-                "SE(3) run: trajectory.csv, error.svg and report.json written (plane.svg and states.svg are drawn for SE(2) runs only)"
-            );
             finish(&report, out.path())
         }
     }

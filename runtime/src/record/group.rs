@@ -48,8 +48,8 @@ pub trait RecordGroup: LieGroup {
     fn lateral_speed(twist: Self::Tangent) -> f64;
 
     /// The figures of a run, `(file name, SVG)`, in the order they are written:
-    /// SE(2) plane.svg, states.svg and error.svg; SE(3) error.svg only (the plane and
-    /// state figures are drawn for SE(2)).
+    /// plane.svg, states.svg and error.svg (on SE(3) plane.svg holds a top and a side
+    /// view, states.svg six components per row).
     fn figures(
         scenario: &Scenario<Self>,
         trajectory: &Trajectory<Self>,
@@ -141,6 +141,10 @@ impl RecordGroup for Se3 {
         scenario: &Scenario<Se3>,
         trajectory: &Trajectory<Se3>,
     ) -> Vec<(&'static str, String)> {
-        vec![("error.svg", plot::error(scenario, trajectory))]
+        vec![
+            ("plane.svg", plot::plane(scenario, trajectory)),
+            ("states.svg", plot::states(scenario, trajectory)),
+            ("error.svg", plot::error(scenario, trajectory)),
+        ]
     }
 }

@@ -10,8 +10,8 @@ use crate::scenario::Scenario;
 use std::io::{self, Write};
 use std::path::Path;
 
-/// The files [`write_outputs`] writes for an SE(2) run, in the order they are
-/// committed (an SE(3) run has error.svg as its only figure).
+/// The files [`write_outputs`] writes for a run on either group, in the order they
+/// are committed.
 pub const OUTPUT_FILES: [&str; 5] = [
     "trajectory.csv",
     "plane.svg",

@@ -1,9 +1,10 @@
 //! Test fixture: a small scenario built by hand (the paper's Example 1 for the first two
 //! vehicles, a binary tree beyond) and a run of the switching law (eq. 23) under a
-//! zero-order hold, propagated with `Se2::exp`.
+//! zero-order hold, propagated with the group's `exp` (the run is written once for
+//! both groups; `fixture_se3` builds the SE(3) scenario).
 
 use crate::control::{Discretization, Law, LawKind};
-use crate::lie::{Se2, Twist};
+use crate::lie::{LieGroup, Se2, Twist};
 use crate::record::{State, Trajectory};
 use crate::scenario::{Model, Parent, Reference, Scenario, Vehicle};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_3};
@@ -80,13 +81,13 @@ pub fn scenario(n: usize, steps_to_tf: u64, steps_total: u64) -> Scenario {
 }
 
 /// The run: eq. 23 with gain 1/(tf - t) before tf and alpha after, every twist held over dt.
-pub fn trajectory(s: &Scenario) -> Trajectory {
+pub fn trajectory<G: LieGroup>(s: &Scenario<G>) -> Trajectory<G> {
     let mut t = Trajectory::new(s);
     let steps = t.len();
-    let mut poses: Vec<Se2> = std::iter::once(s.reference.pose)
+    let mut poses: Vec<G> = std::iter::once(s.reference.pose)
         .chain(s.vehicles.iter().map(|v| v.pose))
         .collect();
-    let mut twists = vec![Twist::ZERO; poses.len()];
+    let mut twists = vec![G::Tangent::default(); poses.len()];
     for step in 0..steps {
         let time = s.time(step as u64);
         let gain = if (step as u64) < s.steps_to_tf {
@@ -108,7 +109,7 @@ pub fn trajectory(s: &Scenario) -> Trajectory {
                 twist: twists[agent],
             };
             poses[agent] = poses[agent]
-                .compose(&Se2::exp(twists[agent] * s.dt))
+                .compose(&G::exp(twists[agent] * s.dt))
                 .renormalized();
         }
     }

@@ -1,16 +1,18 @@
-//! plane.svg (the paper's Figs. 1, 3, 6): x-y trajectories with heading markers, the
-//! formation tree at t0 and at tf, at equal aspect ratio.
+//! plane.svg (the paper's Figs. 1, 3, 6): trajectories with heading markers, the
+//! formation tree at t0 and at tf, at equal aspect ratio, in every view of the group
+//! (see `projection`): SE(2) the x-y plane; SE(3) a top view (x-y) and a side view
+//! (x-z) side by side, each with its own equal axes, under one legend.
 
 use super::axes::{self, Axes, Rect};
 use super::decimate;
 use super::header;
 use super::legend::{Legend, Swatch};
 use super::palette;
+use super::projection::{Placed, PlaneViews, Projection};
 use super::scale::{self, Scale, Span};
 use super::signals::{pose, tf_step};
-use super::svg::{Style, Svg};
+use super::svg::{Style, Svg, TextStyle};
 use super::ticks;
-use crate::lie::Se2;
 use crate::record::Trajectory;
 use crate::scenario::Scenario;
 
@@ -20,61 +22,168 @@ const LEFT: f64 = 76.0;
 const BOTTOM: f64 = 58.0;
 const GAP: f64 = 26.0;
 const MARGIN: f64 = 20.0;
+/// Room above a titled view for its title.
+const VIEW_HEAD: f64 = 30.0;
 
-pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
+/// The limits a view's rectangle is shaped within (px).
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    /// Width of a view wider than tall, and the most height it may have.
+    wide: f64,
+    min_h: f64,
+    /// Height of a view taller than wide, and the least width it may have.
+    tall: f64,
+    min_w: f64,
+}
+
+/// A figure of one view.
+const SINGLE: Frame = Frame {
+    wide: 680.0,
+    min_h: 400.0,
+    tall: 620.0,
+    min_w: 420.0,
+};
+/// Each of several views side by side.
+const SEVERAL: Frame = Frame {
+    wide: 520.0,
+    min_h: 260.0,
+    tall: 480.0,
+    min_w: 300.0,
+};
+
+/// One view laid out: its projection, every agent's drawn path and its axes.
+struct View<G> {
+    projection: Projection<G>,
+    paths: Vec<Vec<(usize, Placed)>>,
+    axes: Axes,
+}
+
+pub fn render<G: PlaneViews>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -> String {
+    let projections = G::views();
     let n = scenario.vehicles.len();
     let agents = n + 1;
     let len = trajectory.len();
     let tf = tf_step(scenario, trajectory);
     let keep: Vec<usize> = tf.into_iter().collect();
-    let steps = decimate::steps(len, decimate::budget(agents, PANEL_POINTS), &keep);
-    let paths: Vec<Vec<(usize, Se2)>> = (0..agents)
-        .map(|a| {
-            steps
-                .iter()
-                .filter_map(|&s| pose(trajectory, a, s).map(|g| (s, g)))
-                .collect()
-        })
-        .collect();
+    let lines = agents * projections.len();
+    let steps = decimate::steps(len, decimate::budget(lines, PANEL_POINTS), &keep);
     let style = MarkerStyle::for_agents(agents);
     let heading_steps = decimate::marker_steps(len, style.count);
     let formation_steps: Vec<usize> = std::iter::once(0).chain(tf).filter(|&s| s < len).collect();
 
-    let (x_span, y_span) = data_spans(&paths);
-    let (rect, x_span, y_span) = layout(x_span, y_span);
-    let axes = equal_axes(rect, x_span, y_span);
+    let frame = if projections.len() > 1 {
+        SEVERAL
+    } else {
+        SINGLE
+    };
+    let mut left = MARGIN + LEFT;
+    let mut views = Vec::with_capacity(projections.len());
+    for projection in projections {
+        let paths: Vec<Vec<(usize, Placed)>> = (0..agents)
+            .map(|a| {
+                steps
+                    .iter()
+                    .filter_map(|&s| pose(trajectory, a, s).map(|g| (s, projection.place(&g))))
+                    .collect()
+            })
+            .collect();
+        let (x_span, y_span) = data_spans(&paths);
+        let head = if projection.title.is_some() {
+            VIEW_HEAD
+        } else {
+            10.0
+        };
+        let (rect, x_span, y_span) = layout(frame, left, header::HEIGHT + head, x_span, y_span);
+        left = rect.right() + GAP + LEFT;
+        let axes = equal_axes(rect, x_span, y_span);
+        views.push(View {
+            projection,
+            paths,
+            axes,
+        });
+    }
 
     let mut legend = Legend::agents(scenario, true);
     legend.push("formation at t_{0}", Swatch::Formation { filled: false });
     legend.push("formation at t_{f}", Swatch::Formation { filled: true });
     let (legend_w, legend_h) = legend.size();
-    let subtitle = header::summary(scenario, "x-y trajectories and headings");
-    let width =
-        (rect.right() + GAP + legend_w + MARGIN).max(header::width(&scenario.name, &subtitle));
-    let height = (rect.bottom() + BOTTOM).max(header::HEIGHT + legend_h + MARGIN);
+    let subtitle = header::summary(scenario, G::CAPTION);
+    let right = views.last().map_or(MARGIN, |v| v.axes.rect.right());
+    let bottom = views
+        .iter()
+        .map(|v| v.axes.rect.bottom())
+        .fold(header::HEIGHT, f64::max);
+    let legend_top = views.first().map_or(header::HEIGHT, |v| v.axes.rect.y);
+    let width = (right + GAP + legend_w + MARGIN).max(header::width(&scenario.name, &subtitle));
+    let height = (bottom + BOTTOM).max(legend_top + legend_h + MARGIN);
 
     let mut svg = Svg::new(width, height, &scenario.name);
     header::draw(&mut svg, MARGIN, &scenario.name, &subtitle);
-    axes.grid(&mut svg);
+    for view in &views {
+        draw_view(
+            &mut svg,
+            view,
+            scenario,
+            trajectory,
+            &style,
+            &heading_steps,
+            &formation_steps,
+            tf,
+        );
+    }
+    legend.draw(&mut svg, right + GAP, legend_top);
+    svg.finish()
+}
+
+/// One view: grid, tree edges at t0, paths, heading markers, edges and formation
+/// markers at tf, frame.
+#[allow(clippy::too_many_arguments)]
+fn draw_view<G: PlaneViews>(
+    svg: &mut Svg,
+    view: &View<G>,
+    scenario: &Scenario<G>,
+    trajectory: &Trajectory<G>,
+    style: &MarkerStyle,
+    heading_steps: &[usize],
+    formation_steps: &[usize],
+    tf: Option<usize>,
+) {
+    let (axes, projection) = (&view.axes, &view.projection);
+    let rect = axes.rect;
+    let agents = scenario.vehicles.len() + 1;
+    if let Some(title) = projection.title {
+        svg.group(Style::default().class(projection.class));
+        svg.text(
+            rect.x,
+            rect.y - 10.0,
+            title,
+            TextStyle::new(14.0).bold().color("#333"),
+        );
+    }
+    axes.grid(svg);
     svg.clipped(rect.x, rect.y, rect.w, rect.h);
-    draw_edges(
-        &mut svg,
-        &axes,
-        scenario,
-        trajectory,
-        formation_steps.first().copied(),
-        false,
-    );
+    let edges_at = |svg: &mut Svg, step: Option<usize>, final_edges: bool| {
+        draw_edges(
+            svg,
+            axes,
+            projection,
+            scenario,
+            trajectory,
+            step,
+            final_edges,
+        )
+    };
+    edges_at(svg, formation_steps.first().copied(), false);
     let width_line = palette::line_width(agents);
     let opacity = palette::line_opacity(agents);
-    for (k, path) in paths.iter().enumerate().skip(1) {
+    for (k, path) in view.paths.iter().enumerate().skip(1) {
         let color = palette::vehicle(k - 1);
-        let pts = trace(&axes, path, tf);
+        let pts = trace(axes, path, tf);
         let s = Style::stroke(&color, width_line).class("traj");
         svg.polyline(&pts, if opacity < 1.0 { s.opacity(opacity) } else { s });
     }
-    if let Some(path) = paths.first() {
-        let pts = trace(&axes, path, tf);
+    if let Some(path) = view.paths.first() {
+        let pts = trace(axes, path, tf);
         let s = Style::stroke(palette::REFERENCE, 1.6)
             .dash(palette::REFERENCE_DASH)
             .class("traj");
@@ -83,21 +192,15 @@ pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
     for agent in 0..agents {
         let color = palette::agent(agent);
         svg.group(Style::fill(&color));
-        for &s in &heading_steps {
+        for &s in heading_steps {
             if let Some(g) = pose(trajectory, agent, s) {
-                svg.polygon(&triangle(&axes, &g, style.heading), Style::default());
+                let placed = projection.place(&g);
+                svg.polygon(&triangle(axes, &placed, style.heading), Style::default());
             }
         }
         svg.end();
     }
-    draw_edges(
-        &mut svg,
-        &axes,
-        scenario,
-        trajectory,
-        formation_steps.get(1).copied(),
-        true,
-    );
+    edges_at(svg, formation_steps.get(1).copied(), true);
     for (i, &s) in formation_steps.iter().enumerate() {
         let filled = i == 1;
         for agent in 0..agents {
@@ -110,13 +213,20 @@ pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
             } else {
                 Style::stroke(&color, 1.3).with_fill("#fff")
             };
-            svg.polygon(&triangle(&axes, &g, style.formation), marker);
+            let placed = projection.place(&g);
+            svg.polygon(&triangle(axes, &placed, style.formation), marker);
         }
     }
     svg.end();
-    axes.frame(&mut svg, Some("x"), Some("y"), true);
-    legend.draw(&mut svg, rect.right() + GAP, rect.y);
-    svg.finish()
+    axes.frame(
+        svg,
+        Some(projection.x_label),
+        Some(projection.y_label),
+        true,
+    );
+    if projection.title.is_some() {
+        svg.end();
+    }
 }
 
 /// Sizes (px) and count of the markers, smaller and fewer with many agents.
@@ -142,19 +252,19 @@ impl MarkerStyle {
 }
 
 /// The finite extent of every path.
-fn data_spans(paths: &[Vec<(usize, Se2)>]) -> (Span, Span) {
+fn data_spans(paths: &[Vec<(usize, Placed)>]) -> (Span, Span) {
     let (mut xs, mut ys) = (None, None);
-    for (_, g) in paths.iter().flatten() {
-        scale::include(&mut xs, g.x);
-        scale::include(&mut ys, g.y);
+    for (_, p) in paths.iter().flatten() {
+        scale::include(&mut xs, p.at.0);
+        scale::include(&mut ys, p.at.1);
     }
     let fallback = Span::new(-1.0, 1.0);
     (xs.unwrap_or(fallback), ys.unwrap_or(fallback))
 }
 
-/// The plot rectangle, shaped after the data within limits, and the spans widened to
-/// fill it at one scale for both axes.
-fn layout(x: Span, y: Span) -> (Rect, Span, Span) {
+/// The plot rectangle at (`left`, `top`), shaped after the data within the frame's
+/// limits, and the spans widened to fill it at one scale for both axes.
+fn layout(frame: Frame, left: f64, top: f64, x: Span, y: Span) -> (Rect, Span, Span) {
     let (x, y) = (x.padded(0.05), y.padded(0.05));
     let (x, y) = (
         x.widened_to(y.width() * 1e-3),
@@ -162,14 +272,20 @@ fn layout(x: Span, y: Span) -> (Rect, Span, Span) {
     );
     let aspect = y.width() / x.width();
     let (w, h) = if aspect <= 1.0 {
-        (680.0, (680.0 * aspect).clamp(400.0, 680.0))
+        (
+            frame.wide,
+            (frame.wide * aspect).clamp(frame.min_h, frame.wide),
+        )
     } else {
-        ((620.0 / aspect).clamp(420.0, 620.0), 620.0)
+        (
+            (frame.tall / aspect).clamp(frame.min_w, frame.tall),
+            frame.tall,
+        )
     };
     let px_per_unit = (w / x.width()).min(h / y.width());
     let rect = Rect {
-        x: MARGIN + LEFT,
-        y: header::HEIGHT + 10.0,
+        x: left,
+        y: top,
         w,
         h,
     };
@@ -209,8 +325,8 @@ fn equal_axes(rect: Rect, x: Span, y: Span) -> Axes {
 }
 
 /// A path in pixels, simplified but through its tf point.
-fn trace(axes: &Axes, path: &[(usize, Se2)], tf: Option<usize>) -> Vec<(f64, f64)> {
-    let points: Vec<(f64, f64)> = path.iter().map(|(_, g)| (g.x, g.y)).collect();
+fn trace(axes: &Axes, path: &[(usize, Placed)], tf: Option<usize>) -> Vec<(f64, f64)> {
+    let points: Vec<(f64, f64)> = path.iter().map(|(_, p)| p.at).collect();
     let keep: Vec<usize> = path
         .iter()
         .position(|(s, _)| Some(*s) == tf)
@@ -219,12 +335,14 @@ fn trace(axes: &Axes, path: &[(usize, Se2)], tf: Option<usize>) -> Vec<(f64, f64
     axes.trace(&points, &keep)
 }
 
-/// A triangle pointing along the heading of `g`: (length, half width) in px. Equal
-/// aspect keeps angles, and the screen's y points down, hence `-sin`.
-fn triangle(axes: &Axes, g: &Se2, (length, half): (f64, f64)) -> [(f64, f64); 3] {
-    let (cx, cy) = axes.px(g.x, g.y);
-    let (dx, dy) = (g.cos, -g.sin);
+/// A triangle pointing along the heading of `p`: (length, half width) in px, the
+/// length shortened as the view foreshortens the body x axis. Equal aspect keeps
+/// angles, and the screen's y points down, hence the negated vertical component.
+fn triangle(axes: &Axes, p: &Placed, (length, half): (f64, f64)) -> [(f64, f64); 3] {
+    let (cx, cy) = axes.px(p.at.0, p.at.1);
+    let (dx, dy) = (p.heading.0, -p.heading.1);
     let (nx, ny) = (-dy, dx);
+    let length = length * p.length;
     let (bx, by) = (cx - 0.4 * length * dx, cy - 0.4 * length * dy);
     [
         (cx + 0.6 * length * dx, cy + 0.6 * length * dy),
@@ -234,11 +352,12 @@ fn triangle(axes: &Axes, g: &Se2, (length, half): (f64, f64)) -> [(f64, f64); 3]
 }
 
 /// The tree edges (vehicle to parent) at `step`: dashed grey at t0, solid dark at tf.
-fn draw_edges(
+fn draw_edges<G: PlaneViews>(
     svg: &mut Svg,
     axes: &Axes,
-    scenario: &Scenario,
-    trajectory: &Trajectory,
+    projection: &Projection<G>,
+    scenario: &Scenario<G>,
+    trajectory: &Trajectory<G>,
     step: Option<usize>,
     final_edges: bool,
 ) {
@@ -252,8 +371,9 @@ fn draw_edges(
     for (k, v) in scenario.vehicles.iter().enumerate() {
         let parent = pose(trajectory, Trajectory::parent_agent(v.parent), step);
         if let (Some(a), Some(b)) = (parent, pose(trajectory, k + 1, step)) {
-            let (x1, y1) = axes.px(a.x, a.y);
-            let (x2, y2) = axes.px(b.x, b.y);
+            let (a, b) = (projection.place(&a).at, projection.place(&b).at);
+            let (x1, y1) = axes.px(a.0, a.1);
+            let (x2, y2) = axes.px(b.0, b.1);
             svg.line(x1, y1, x2, y2, Style::default());
         }
     }

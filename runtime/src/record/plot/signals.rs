@@ -2,7 +2,8 @@
 //! configuration relative to the reference, the terminal error, and angles unwrapped
 //! over time. Missing or non-finite samples come back as `None` and are skipped.
 
-use crate::lie::{LieGroup, Se2, Twist, wrap_angle};
+use super::components::StateComponents;
+use crate::lie::{LieGroup, wrap_angle};
 use crate::record::Trajectory;
 use crate::scenario::{Parent, Scenario};
 
@@ -16,9 +17,13 @@ pub fn pose<G: LieGroup>(trajectory: &Trajectory<G>, agent: usize, step: usize) 
 }
 
 /// The twist of `agent` at `step`, if recorded and finite.
-pub fn twist(trajectory: &Trajectory, agent: usize, step: usize) -> Option<Twist> {
+pub fn twist<G: StateComponents>(
+    trajectory: &Trajectory<G>,
+    agent: usize,
+    step: usize,
+) -> Option<G::Tangent> {
     let t = trajectory.states.get(agent)?.get(step)?.twist;
-    t.is_finite().then_some(t)
+    G::twist_is_finite(&t).then_some(t)
 }
 
 /// The step of tf, clamped to the recorded steps (`None` for an empty trajectory).
@@ -32,7 +37,11 @@ pub fn tf_step<G: LieGroup>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) 
 }
 
 /// `e = g_ref^-1 g_agent`, the configuration relative to the reference.
-pub fn relative_to_reference(trajectory: &Trajectory, agent: usize, step: usize) -> Option<Se2> {
+pub fn relative_to_reference<G: LieGroup>(
+    trajectory: &Trajectory<G>,
+    agent: usize,
+    step: usize,
+) -> Option<G> {
     let e = pose(trajectory, 0, step)?.between(&pose(trajectory, agent, step)?);
     e.is_finite().then_some(e)
 }
@@ -55,14 +64,14 @@ pub fn terminal_error<G: LieGroup>(
 /// Every vehicle's desired configuration relative to the reference at tf: the
 /// product of the desired offsets along its branch of the tree (`None` where a
 /// parent is missing or comes later in `scenario.order`).
-pub fn desired_relative_to_reference(scenario: &Scenario) -> Vec<Option<Se2>> {
-    let mut out: Vec<Option<Se2>> = vec![None; scenario.vehicles.len()];
+pub fn desired_relative_to_reference<G: LieGroup>(scenario: &Scenario<G>) -> Vec<Option<G>> {
+    let mut out: Vec<Option<G>> = vec![None; scenario.vehicles.len()];
     for &k in &scenario.order {
         let Some(v) = scenario.vehicles.get(k) else {
             continue;
         };
         let base = match v.parent {
-            Parent::Reference => Some(Se2::IDENTITY),
+            Parent::Reference => Some(G::identity()),
             Parent::Vehicle(j) => out.get(j).copied().flatten(),
         };
         if let Some(slot) = out.get_mut(k) {
@@ -88,34 +97,61 @@ pub fn sample<G: LieGroup>(
         .collect()
 }
 
-/// An angle sampled at `steps` (increasing) but unwrapped through every step up to
-/// the last of them, so that a line never jumps at +-pi however coarse the sampling.
-pub fn sample_angle(
-    trajectory: &Trajectory,
+/// The first `columns` components of `value(step)` sampled at `steps` (increasing),
+/// one line per component, from one evaluation of `value` per step. The components
+/// for which `angle(c)` holds are unwrapped through every step up to the last of
+/// `steps`, so that a line never jumps at +-pi however coarse the sampling; without
+/// angles only `steps` are evaluated. A non-finite component is skipped in its own
+/// line (a missing value in every line).
+pub fn sample_components<G: LieGroup, const N: usize>(
+    trajectory: &Trajectory<G>,
     steps: &[usize],
-    angle: impl Fn(usize) -> Option<f64>,
-) -> Vec<Point> {
-    let mut out = Vec::with_capacity(steps.len());
+    columns: usize,
+    angle: impl Fn(usize) -> bool,
+    value: impl Fn(usize) -> Option<[f64; N]>,
+) -> Vec<Vec<Point>> {
+    let columns = columns.min(N);
+    let mut out = vec![Vec::with_capacity(steps.len()); columns];
     let Some(&last) = steps.last() else {
         return out;
     };
+    let is_angle: Vec<bool> = (0..columns).map(angle).collect();
+    let visit: Box<dyn Iterator<Item = usize>> = if is_angle.contains(&true) {
+        Box::new(0..=last)
+    } else {
+        Box::new(steps.iter().copied())
+    };
+    let finite = |raw: Option<[f64; N]>, c: usize| raw.map(|r| r[c]).filter(|v| v.is_finite());
+    let mut unwrapped: [Option<f64>; N] = [None; N];
     let mut wanted = steps.iter().peekable();
-    let mut unwrapped: Option<f64> = None;
-    for step in 0..=last {
-        let raw = angle(step).filter(|a| a.is_finite());
-        if let Some(raw) = raw {
-            unwrapped = Some(match unwrapped {
-                None => raw,
-                Some(previous) => unwrap(previous, raw),
-            });
+    for step in visit {
+        let raw = value(step);
+        for c in (0..columns).filter(|&c| is_angle[c]) {
+            if let Some(v) = finite(raw, c) {
+                unwrapped[c] = Some(match unwrapped[c] {
+                    None => v,
+                    Some(previous) => unwrap(previous, v),
+                });
+            }
         }
         while wanted.peek().is_some_and(|&&s| s < step) {
             wanted.next();
         }
-        if wanted.peek() == Some(&&step) {
-            wanted.next();
-            if let (Some(_), Some(u)) = (raw, unwrapped) {
-                out.push((trajectory.time(step), u));
+        if wanted.peek() != Some(&&step) {
+            continue;
+        }
+        wanted.next();
+        let time = trajectory.time(step);
+        for (c, line) in out.iter_mut().enumerate() {
+            if let Some(v) = finite(raw, c) {
+                line.push((
+                    time,
+                    if is_angle[c] {
+                        unwrapped[c].unwrap_or(v)
+                    } else {
+                        v
+                    },
+                ));
             }
         }
     }
@@ -130,8 +166,20 @@ pub fn unwrap(previous: f64, raw: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lie::{Se2, Twist};
     use crate::record::State;
     use std::f64::consts::PI;
+
+    /// One angle through [`sample_components`].
+    fn sample_angle(
+        trajectory: &Trajectory,
+        steps: &[usize],
+        angle: impl Fn(usize) -> Option<f64>,
+    ) -> Vec<Point> {
+        let mut lines =
+            sample_components(trajectory, steps, 1, |_| true, |s| angle(s).map(|a| [a]));
+        lines.pop().unwrap_or_default()
+    }
 
     fn spinning(steps: usize, omega_dt: f64) -> Trajectory {
         let mut pose = Se2::IDENTITY;
@@ -191,6 +239,40 @@ mod tests {
             "unwrapping continues past the gap"
         );
         assert_eq!(sample(&t, &[42], |s| pose(&t, 0, s).map(|p| p.x)), vec![]);
+    }
+
+    #[test]
+    fn components_are_sampled_together_and_only_angles_unwrapped() {
+        let t = spinning(1001, 0.05);
+        let steps: Vec<usize> = (0..=1000).step_by(100).collect();
+        let poses = |s| pose(&t, 0, s).map(|p| [p.x, p.theta(), p.theta()]);
+        let lines = sample_components(&t, &steps, 3, |c| c == 2, poses);
+        assert_eq!(lines.len(), 3);
+        assert_eq!(
+            lines[0],
+            sample(&t, &steps, |s| pose(&t, 0, s).map(|p| p.x))
+        );
+        assert_eq!(
+            lines[1],
+            sample(&t, &steps, |s| pose(&t, 0, s).map(|p| p.theta()))
+        );
+        assert_eq!(
+            lines[2],
+            sample_angle(&t, &steps, |s| pose(&t, 0, s).map(|p| p.theta()))
+        );
+        assert_ne!(
+            lines[1], lines[2],
+            "the raw angle wraps, the unwrapped one does not"
+        );
+        // A non-finite component leaves a gap in its own line only.
+        let gap = sample_components(
+            &t,
+            &steps,
+            2,
+            |_| false,
+            |s| Some([if s == 300 { f64::NAN } else { 1.0 }, 2.0]),
+        );
+        assert_eq!((gap[0].len(), gap[1].len()), (steps.len() - 1, steps.len()));
     }
 
     #[test]

@@ -1,7 +1,11 @@
-//! states.svg (the paper's Figs. 2, 4, 7): a 3x3 grid of time series. Rows: control
-//! input, configuration, configuration relative to the reference; columns: x, y, theta.
+//! states.svg (the paper's Figs. 2, 4, 7): a grid of time series. Rows: control
+//! input, configuration, configuration relative to the reference; one panel per
+//! component of the group (see `components`): on SE(2) a 3x3 grid (x, y, theta), on
+//! SE(3) 3 rows of six panels (x, y, z, then roll, pitch, yaw of
+//! `R = Rz(yaw) Ry(pitch) Rx(roll)`, each angle unwrapped over time).
 
 use super::axes::{Axes, Rect};
+use super::components::StateComponents;
 use super::decimate;
 use super::header;
 use super::legend::{Legend, Swatch};
@@ -16,25 +20,11 @@ use crate::scenario::Scenario;
 
 /// Points allowed over all lines of one panel.
 const PANEL_POINTS: usize = 60_000;
-const PANEL_W: f64 = 290.0;
 const PANEL_H: f64 = 150.0;
-/// Room left of each panel for tick labels and the axis label.
-const LEFT: f64 = 80.0;
 const COL_GAP: f64 = 14.0;
 const ROW_HEAD: f64 = 30.0;
 const ROW_PITCH: f64 = ROW_HEAD + PANEL_H + 28.0;
 const MARGIN: f64 = 20.0;
-
-const ROWS: [&str; 3] = [
-    "Control input \u{3be} = (v_{x}, v_{y}, \u{3c9})",
-    "Configuration g = (x, y, \u{3b8})",
-    "Relative configuration to the reference e = g_{ref}^{-1} g",
-];
-const LABELS: [[&str; 3]; 3] = [
-    ["v_{x}", "v_{y}", "\u{3c9}"],
-    ["x", "y", "\u{3b8}"],
-    ["e_{x}", "e_{y}", "e_{\u{3b8}}"],
-];
 
 /// One panel's lines: (agent, points), plus target dots.
 struct Panel {
@@ -42,7 +32,7 @@ struct Panel {
     targets: Vec<(usize, Point)>,
 }
 
-pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
+pub fn render<G: StateComponents>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -> String {
     let n = scenario.vehicles.len();
     let agents = n + 1;
     let len = trajectory.len();
@@ -50,11 +40,7 @@ pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
     let keep: Vec<usize> = tf.into_iter().collect();
     let steps = decimate::steps(len, decimate::budget(agents, PANEL_POINTS), &keep);
     let panels: Vec<Vec<Panel>> = (0..3)
-        .map(|r| {
-            (0..3)
-                .map(|c| panel(scenario, trajectory, &steps, tf, r, c))
-                .collect()
-        })
+        .map(|r| row_panels(scenario, trajectory, &steps, tf, r))
         .collect();
 
     let last_time = len
@@ -66,7 +52,9 @@ pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
     legend.push("desired e at t_{f}", Swatch::Dot);
     legend.push("t_{f}", Swatch::Marker);
     let (legend_w, legend_h) = legend.size();
-    let grid_right = MARGIN + 3.0 * (LEFT + PANEL_W + COL_GAP);
+    let columns = G::LABELS.iter().map(|r| r.len()).max().unwrap_or(0);
+    let (left, panel_w) = (G::LEFT, G::PANEL_W);
+    let grid_right = MARGIN + columns as f64 * (left + panel_w + COL_GAP);
     let subtitle = header::summary(scenario, "inputs and configurations against t");
     let width =
         (grid_right + 12.0 + legend_w + MARGIN).max(header::width(&scenario.name, &subtitle));
@@ -83,14 +71,14 @@ pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
         svg.text(
             MARGIN,
             top + 18.0,
-            ROWS[r],
+            G::ROWS[r],
             TextStyle::new(14.0).bold().color("#333"),
         );
         for (c, p) in row.iter().enumerate() {
             let rect = Rect {
-                x: MARGIN + LEFT + c as f64 * (LEFT + PANEL_W + COL_GAP),
+                x: MARGIN + left + c as f64 * (left + panel_w + COL_GAP),
                 y: top + ROW_HEAD,
-                w: PANEL_W,
+                w: panel_w,
                 h: PANEL_H,
             };
             let mut values = None;
@@ -137,48 +125,52 @@ pub fn render(scenario: &Scenario, trajectory: &Trajectory) -> String {
             }
             svg.end();
             let x_label = (r == 2).then_some("t");
-            axes.frame(&mut svg, x_label, Some(LABELS[r][c]), true);
+            axes.frame(&mut svg, x_label, Some(G::LABELS[r][c]), true);
         }
     }
     legend.draw(&mut svg, grid_right + 12.0, header::HEIGHT + ROW_HEAD);
     svg.finish()
 }
 
-/// The lines of panel (row, col): every vehicle, then the reference on top (rows 0 and 1).
-fn panel(
-    scenario: &Scenario,
-    trajectory: &Trajectory,
+/// The panels of `row`, one per component: every vehicle's line, then the
+/// reference's on top (rows 0 and 1), and in row 2 the desired values at tf. Each
+/// agent's components come from one pass over the run.
+fn row_panels<G: StateComponents>(
+    scenario: &Scenario<G>,
+    trajectory: &Trajectory<G>,
     steps: &[usize],
     tf: Option<usize>,
     row: usize,
-    col: usize,
-) -> Panel {
+) -> Vec<Panel> {
     let agents = scenario.vehicles.len() + 1;
+    let columns = G::LABELS[row].len();
     let reference = (row < 2).then_some(0);
-    let mut lines = Vec::with_capacity(agents);
+    let mut panels: Vec<Panel> = (0..columns)
+        .map(|_| Panel {
+            lines: Vec::with_capacity(agents),
+            targets: Vec::new(),
+        })
+        .collect();
     for a in (1..agents).chain(reference) {
-        let pts = match (row, col) {
-            (0, c) => signals::sample(trajectory, steps, |s| {
-                twist(trajectory, a, s).map(|t| t.to_array()[c])
+        let lines = match row {
+            0 => signals::sample_components(
+                trajectory,
+                steps,
+                columns,
+                |_| false,
+                |s| twist(trajectory, a, s).map(|t| G::inputs(&t)),
+            ),
+            1 => signals::sample_components(trajectory, steps, columns, G::is_angle, |s| {
+                pose(trajectory, a, s).map(|g| g.coordinates())
             }),
-            (1, 0) => signals::sample(trajectory, steps, |s| pose(trajectory, a, s).map(|g| g.x)),
-            (1, 1) => signals::sample(trajectory, steps, |s| pose(trajectory, a, s).map(|g| g.y)),
-            (1, _) => signals::sample_angle(trajectory, steps, |s| {
-                pose(trajectory, a, s).map(|g| g.theta())
-            }),
-            (_, 0) => signals::sample(trajectory, steps, |s| {
-                relative_to_reference(trajectory, a, s).map(|e| e.x)
-            }),
-            (_, 1) => signals::sample(trajectory, steps, |s| {
-                relative_to_reference(trajectory, a, s).map(|e| e.y)
-            }),
-            _ => signals::sample_angle(trajectory, steps, |s| {
-                relative_to_reference(trajectory, a, s).map(|e| e.theta())
+            _ => signals::sample_components(trajectory, steps, columns, G::is_angle, |s| {
+                relative_to_reference(trajectory, a, s).map(|e| e.coordinates())
             }),
         };
-        lines.push((a, pts));
+        for (panel, pts) in panels.iter_mut().zip(lines) {
+            panel.lines.push((a, pts));
+        }
     }
-    let mut targets = Vec::new();
     if let (2, Some(tf)) = (row, tf) {
         let t = trajectory.time(tf);
         for (k, desired) in desired_relative_to_reference(scenario)
@@ -186,21 +178,24 @@ fn panel(
             .enumerate()
         {
             let Some(d) = desired else { continue };
-            let value = match col {
-                0 => d.x,
-                1 => d.y,
-                _ => {
+            let values = d.coordinates();
+            for (col, panel) in panels.iter_mut().enumerate() {
+                let raw = values[col];
+                let value = if G::is_angle(col) {
                     // Put the desired angle on the same turn as the drawn line at tf.
-                    let drawn = lines
+                    let drawn = panel
+                        .lines
                         .get(k)
                         .filter(|(a, _)| *a == k + 1)
                         .and_then(|(_, pts)| pts.iter().find(|p| p.0 == t))
                         .map(|p| p.1);
-                    drawn.map_or(d.theta(), |u| signals::unwrap(u, d.theta()))
-                }
-            };
-            targets.push((k + 1, (t, value)));
+                    drawn.map_or(raw, |u| signals::unwrap(u, raw))
+                } else {
+                    raw
+                };
+                panel.targets.push((k + 1, (t, value)));
+            }
         }
     }
-    Panel { lines, targets }
+    panels
 }

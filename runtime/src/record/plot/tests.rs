@@ -16,7 +16,7 @@ fn all(s: &Scenario, t: &Trajectory) -> [(&'static str, String); 3] {
 }
 
 /// Well formed, rooted at `<svg>`, and free of numbers that would not parse.
-fn assert_clean(name: &str, doc: &str) {
+pub(super) fn assert_clean(name: &str, doc: &str) {
     let elements = check(doc).unwrap_or_else(|e| panic!("{name}: {e}"));
     assert_eq!(elements.first().map(String::as_str), Some("svg"), "{name}");
     for bad in ["NaN", "inf", "=\"-0\""] {
