@@ -29,30 +29,21 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Exit> {
     // The text is kept for the record's attachment.
     let text = scenario::read_text(&args.scenario)?;
     match scenario::parse_any(&text, &args.scenario)? {
-        AnyScenario::Se2(s) => {
-            if args.mcap {
-                mcap::check_span(s.t0, s.time(s.steps_total))?;
-            }
-            let (out, trajectory, report) = simulate(args, &s)?;
-            if args.mcap {
-                super::export::after_simulate(out.path(), &s, &text, &trajectory, &report)?;
-            }
-            finish(&report, out.path())
-        }
-        AnyScenario::Se3(s) => {
-            if args.mcap {
-                mcap::check_span(s.t0, s.time(s.steps_total))?;
-            }
-            let (out, trajectory, report) = simulate(args, &s)?;
-            if args.mcap {
-                super::export::after_simulate(out.path(), &s, &text, &trajectory, &report)?;
-            }
-            eprintln!(
-                "SE(3) run: trajectory.csv, error.svg and report.json written (plane.svg and states.svg are drawn for SE(2) runs only)"
-            );
-            finish(&report, out.path())
-        }
+        AnyScenario::Se2(s) => run_on(args, &s, &text),
+        AnyScenario::Se3(s) => run_on(args, &s, &text),
     }
+}
+
+/// Simulates `s` on its group and writes its outputs (and its record with `--mcap`).
+fn run_on<G: RecordGroup>(args: &SimulateArgs, s: &Scenario<G>, text: &str) -> anyhow::Result<Exit> {
+    if args.mcap {
+        mcap::check_span(s.t0, s.time(s.steps_total))?;
+    }
+    let (out, trajectory, report) = simulate(args, s)?;
+    if args.mcap {
+        super::export::after_simulate(out.path(), s, text, &trajectory, &report)?;
+    }
+    finish(&report, out.path())
 }
 
 /// The claimed folder (still locked), the trajectory and its report.
