@@ -27,8 +27,10 @@ fn quick_bench_writes_every_row() {
         ("shm-floor", "busy"),
         ("iceoryx2-raw", "busy"),
         ("formation", "busy"),
+        ("formation-se3", "busy"),
         ("iceoryx2-raw", "event"),
         ("formation", "event"),
+        ("formation-se3", "event"),
         ("iceoryx2-raw", "spin-then-block"),
         ("formation", "spin-then-block"),
         ("uds", "busy"),
@@ -120,6 +122,21 @@ fn quick_bench_writes_every_row() {
         stdout.contains("bound zenoh-raw + 2 x formation event"),
         "{stdout}"
     );
+    // The SE(3) sample's rows: their size against the SE(2) one's, and the line
+    // comparing them.
+    for (transport, bytes) in [("formation", 104), ("formation-se3", 152)] {
+        for row in rows.iter().filter(|r| r["transport"] == transport) {
+            assert_eq!(row["sample_bytes"], bytes, "{row}");
+        }
+    }
+    for wait in ["busy", "event"] {
+        assert!(
+            stdout.contains(&format!(
+                "formation-se3/{wait}: 152-byte SE(3) samples against 104-byte SE(2)"
+            )),
+            "{stdout}"
+        );
+    }
     // One progress line per row (start and result) on stderr.
     assert!(
         stderr.matches("bench latency [").count() >= 2 * expected.len(),

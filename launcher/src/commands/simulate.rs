@@ -35,7 +35,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Exit> {
 }
 
 /// Simulates `s` on its group and writes its outputs (and its record with `--mcap`).
-fn run_on<G: RecordGroup>(args: &SimulateArgs, s: &Scenario<G>, text: &str) -> anyhow::Result<Exit> {
+fn run_on<G: RecordGroup>(
+    args: &SimulateArgs,
+    s: &Scenario<G>,
+    text: &str,
+) -> anyhow::Result<Exit> {
     if args.mcap {
         mcap::check_span(s.t0, s.time(s.steps_total))?;
     }

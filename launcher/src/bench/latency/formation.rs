@@ -1,11 +1,12 @@
-//! Ping-pong over this project's transport: StatePublisher / StateSubscriber / Waiter.
+//! Ping-pong over this project's transport: StatePublisher / StateSubscriber / Waiter,
+//! with the SE(2) sample (`formation` rows) or the SE(3) one (`formation-se3`).
 
 use std::time::{Duration, Instant};
 
 use anyhow::bail;
-use formation_runtime::lie::{Se2, Twist};
+use formation_runtime::lie::LieGroup;
 use formation_runtime::transport::{
-    Delivery, RunNamespace, ServiceLimits, StateMsg, StatePublisher, StateSubscriber, Waiter,
+    Delivery, RunNamespace, ServiceLimits, StatePublisher, StateSample, StateSubscriber, Waiter,
     monotonic_ns,
 };
 
@@ -28,12 +29,12 @@ fn limits() -> ServiceLimits {
     }
 }
 
-pub(super) fn recv(
-    rx: &StateSubscriber,
+pub(super) fn recv<M: StateSample>(
+    rx: &StateSubscriber<M>,
     waiter: &Waiter,
     wait: Wait,
     spin: Duration,
-) -> anyhow::Result<StateMsg> {
+) -> anyhow::Result<M> {
     let mut deadline = Deadline::after(ROUND_TRIP_TIMEOUT);
     let mut got = None;
     let start = Instant::now();
@@ -61,28 +62,35 @@ pub(super) fn recv(
     }
 }
 
-pub fn ping(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<u64>> {
+/// The pinging end; `transport` names the peer's row (`Formation` or `FormationSe3`,
+/// whose samples are `M`).
+pub fn ping<M: StateSample>(
+    ns: &RunNamespace,
+    transport: Transport,
+    wait: Wait,
+    plan: &Plan,
+) -> anyhow::Result<Vec<u64>> {
     if wait == Wait::Blocking {
         bail!("formation has no blocking-read strategy");
     }
     let lim = limits();
     let node = ns.create_node("ping")?;
-    let tx = StatePublisher::create(&node, "ping", &lim)?;
-    let rx = StateSubscriber::open(&node, "pong", &lim)?;
-    let mut peer = Peer::spawn(ns, Transport::Formation, wait, plan)?;
+    let tx = StatePublisher::<M>::create(&node, "ping", &lim)?;
+    let rx = StateSubscriber::<M>::open(&node, "pong", &lim)?;
+    let mut peer = Peer::spawn(ns, transport, wait, plan)?;
     wait_ready(&mut peer, SETUP_TIMEOUT, "the peer's ports", || {
         Ok(rx.connect()? && tx.subscribers() >= 1)
     })?;
     let waiter = Waiter::new()?;
     let mut one_way = Vec::with_capacity(plan.samples);
     for i in 0..plan.count() as u64 {
-        let msg = StateMsg::new(i, i as f64, Se2::IDENTITY, Twist::ZERO);
+        let msg = M::new(i, i as f64, M::Group::identity(), Default::default());
         let t0 = monotonic_ns();
         tx.publish(&[msg])?;
         let back = recv(&rx, &waiter, wait, plan.spin)?;
         let t1 = monotonic_ns();
-        if back.step != i {
-            bail!("expected echo of {i}, got {}", back.step);
+        if back.step() != i {
+            bail!("expected echo of {i}, got {}", back.step());
         }
         if i as usize >= plan.warmup {
             one_way.push((t1 - t0) / 2);
@@ -95,11 +103,11 @@ pub fn ping(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<Vec<u6
     Ok(one_way)
 }
 
-pub fn pong(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<()> {
+pub fn pong<M: StateSample>(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<()> {
     let lim = limits();
     let node = ns.create_node("pong")?;
-    let rx = StateSubscriber::open(&node, "ping", &lim)?;
-    let tx = StatePublisher::create(&node, "pong", &lim)?;
+    let rx = StateSubscriber::<M>::open(&node, "ping", &lim)?;
+    let tx = StatePublisher::<M>::create(&node, "pong", &lim)?;
     tx.await_subscribers(1, &[&rx], SETUP_TIMEOUT)?;
     let waiter = Waiter::new()?;
     for _ in 0..plan.count() {

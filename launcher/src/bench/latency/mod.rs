@@ -21,7 +21,7 @@ use std::time::Duration;
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
-use formation_runtime::transport::RunNamespace;
+use formation_runtime::transport::{RunNamespace, StateMsg, StateMsg3};
 
 use crate::exit::{BadInput, Exit};
 pub use cpu::ProcessCpu;
@@ -70,8 +70,11 @@ pub struct PeerArgs {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Transport {
-    /// This project's StatePublisher / StateSubscriber / Waiter.
+    /// This project's StatePublisher / StateSubscriber / Waiter (SE(2) samples).
     Formation,
+    /// The same with SE(3) samples (152 bytes against 104).
+    #[value(name = "formation-se3")]
+    FormationSe3,
     /// iceoryx2 publisher/subscriber (+ notifier/listener/WaitSet) without the wrapper.
     #[value(name = "iceoryx2-raw")]
     Iceoryx2Raw,
@@ -108,6 +111,7 @@ impl Transport {
     pub fn label(self) -> &'static str {
         match self {
             Transport::Formation => "formation",
+            Transport::FormationSe3 => "formation-se3",
             Transport::Iceoryx2Raw => "iceoryx2-raw",
             Transport::Uds => "uds",
             Transport::ShmFloor => "shm-floor",
@@ -145,6 +149,9 @@ pub struct Row {
     /// CPU per round trip of each process of the row (zenoh-raw, formation-zenoh).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub cpu: Vec<ProcessCpu>,
+    /// formation and formation-se3: bytes of one state sample.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sample_bytes: Option<usize>,
     /// formation-zenoh: its p50 against the bound of the same run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cross_host: Option<CrossHost>,
@@ -219,8 +226,10 @@ pub const ROWS: &[(Transport, Wait)] = &[
     (Transport::ShmFloor, Wait::Busy),
     (Transport::Iceoryx2Raw, Wait::Busy),
     (Transport::Formation, Wait::Busy),
+    (Transport::FormationSe3, Wait::Busy),
     (Transport::Iceoryx2Raw, Wait::Event),
     (Transport::Formation, Wait::Event),
+    (Transport::FormationSe3, Wait::Event),
     (Transport::Iceoryx2Raw, Wait::SpinThenBlock),
     (Transport::Formation, Wait::SpinThenBlock),
     (Transport::Uds, Wait::Busy),
@@ -302,6 +311,11 @@ pub fn run(args: &LatencyArgs) -> anyhow::Result<Exit> {
             max_ns: p.max,
             mean_ns,
             cpu: measured.cpu,
+            sample_bytes: match transport {
+                Transport::Formation => Some(std::mem::size_of::<StateMsg>()),
+                Transport::FormationSe3 => Some(std::mem::size_of::<StateMsg3>()),
+                _ => None,
+            },
             cross_host: None,
         });
     }
@@ -329,7 +343,12 @@ fn measure(transport: Transport, wait: Wait, plan: &Plan) -> anyhow::Result<Meas
         return Err(e.into());
     }
     let result = match transport {
-        Transport::Formation => formation::ping(&ns, wait, plan).map(Measured::from),
+        Transport::Formation => {
+            formation::ping::<StateMsg>(&ns, transport, wait, plan).map(Measured::from)
+        }
+        Transport::FormationSe3 => {
+            formation::ping::<StateMsg3>(&ns, transport, wait, plan).map(Measured::from)
+        }
         Transport::Iceoryx2Raw => raw_iceoryx2::ping(&ns, wait, plan).map(Measured::from),
         Transport::Uds => uds::ping(&ns, wait, plan).map(Measured::from),
         Transport::ShmFloor => floor::ping(&ns, wait, plan).map(Measured::from),
@@ -356,7 +375,8 @@ pub fn run_peer(args: &PeerArgs) -> anyhow::Result<Exit> {
         spin: Duration::from_micros(args.spin_us),
     };
     match args.transport {
-        Transport::Formation => formation::pong(&ns, args.wait, &plan)?,
+        Transport::Formation => formation::pong::<StateMsg>(&ns, args.wait, &plan)?,
+        Transport::FormationSe3 => formation::pong::<StateMsg3>(&ns, args.wait, &plan)?,
         Transport::Iceoryx2Raw => raw_iceoryx2::pong(&ns, args.wait, &plan)?,
         Transport::Uds => uds::pong(&ns, args.wait, &plan)?,
         Transport::ShmFloor => floor::pong(&ns, args.wait, &plan)?,

@@ -59,6 +59,7 @@ pub fn render(rows: &[Row]) -> String {
         out,
         "p50/raw: against iceoryx2-raw with the same wait (uds and zenoh-raw blocking against iceoryx2-raw event; formation-zenoh and gateway-floor against zenoh-raw)"
     );
+    render_se3(&mut out, rows);
     for r in rows.iter().filter(|r| r.cross_host.is_some()) {
         render_cross_host(&mut out, r);
     }
@@ -66,6 +67,32 @@ pub fn render(rows: &[Row]) -> String {
         render_cpu(&mut out, r);
     }
     out
+}
+
+/// The SE(3) sample against the SE(2) one, per wait strategy measured for both.
+fn render_se3(out: &mut String, rows: &[Row]) {
+    for se3 in rows.iter().filter(|r| r.transport == "formation-se3") {
+        let Some(se2) = rows
+            .iter()
+            .find(|r| r.transport == "formation" && r.wait == se3.wait)
+        else {
+            continue;
+        };
+        let bytes = |r: &Row| r.sample_bytes.map_or("-".into(), |b| b.to_string());
+        let _ = writeln!(
+            out,
+            "formation-se3/{}: {}-byte SE(3) samples against {}-byte SE(2): p50 {} vs {} ns ({}), p99 {} vs {} ns ({})",
+            se3.wait,
+            bytes(se3),
+            bytes(se2),
+            se3.p50_ns,
+            se2.p50_ns,
+            ratio(se3.p50_ns, Some(se2.p50_ns)),
+            se3.p99_ns,
+            se2.p99_ns,
+            ratio(se3.p99_ns, Some(se2.p99_ns)),
+        );
+    }
 }
 
 fn render_cross_host(out: &mut String, r: &Row) {
