@@ -22,7 +22,7 @@ fn lossless_blocks_publisher_thread() {
     };
     {
         let node = ns.create_node("sub").expect("node");
-        let sub = StateSubscriber::open(&node, "a", &lim).expect("sub");
+        let sub = StateSubscriber::<StateMsg>::open(&node, "a", &lim).expect("sub");
         let ns2 = ns.clone();
         let t = std::thread::spawn(move || {
             let node = ns2.create_node("pub").expect("node");
@@ -69,7 +69,7 @@ fn waiter_deadlines_survive_early_wakes_and_stale_expiries() {
     {
         let node = ns.create_node("both").expect("node");
         let p = StatePublisher::create(&node, "a", &lim).expect("pub");
-        let sub = StateSubscriber::open(&node, "a", &lim).expect("sub");
+        let sub = StateSubscriber::<StateMsg>::open(&node, "a", &lim).expect("sub");
         while !sub.connect().expect("connect") || p.subscribers() == 0 {
             std::thread::sleep(Duration::from_millis(1));
         }

@@ -80,7 +80,7 @@ fn stuck_subscriber() {
     let ns = RunNamespace::new(&env("FT_RUN")).expect("namespace");
     let lim = limits("lossless", env_usize("FT_BUFFER"), env_usize("FT_BATCH"));
     let node = ns.create_node("stuck").expect("node");
-    let sub = StateSubscriber::open(&node, &env("FT_AGENT"), &lim).expect("subscriber");
+    let sub = StateSubscriber::<StateMsg>::open(&node, &env("FT_AGENT"), &lim).expect("subscriber");
     assert!(wait_for(Duration::from_secs(20), || sub
         .connect()
         .expect("connect")));
@@ -351,7 +351,7 @@ fn services_left_half_created_by_a_dead_process_are_removed() {
     let hashes = {
         let scratch = WipeOnDrop(RunNamespace::fresh());
         let node = scratch.0.create_node("probe").expect("node");
-        let _sub = StateSubscriber::open(&node, "a0", &lim).expect("subscriber");
+        let _sub = StateSubscriber::<StateMsg>::open(&node, "a0", &lim).expect("subscriber");
         service_hashes(&scratch.0)
     };
     assert!(!hashes.is_empty());
@@ -373,7 +373,7 @@ fn services_left_half_created_by_a_dead_process_are_removed() {
         assert_eq!(service_hashes(ns), hashes);
         creator.kill();
         let node = ns.create_node("sub").expect("node");
-        match StateSubscriber::open(&node, "a0", &lim) {
+        match StateSubscriber::<StateMsg>::open(&node, "a0", &lim) {
             Err(e) => assert!(
                 format!("{e}").contains("HangsInCreation"),
                 "expected the open to hang in creation, got: {e}"

@@ -47,7 +47,7 @@ fn an_observer_that_never_reads_never_holds_a_lossless_publisher_back() {
     let lim = lossless_with_observers(1);
     {
         let node = ns.create_node("readers").expect("node");
-        let sub = StateSubscriber::open(&node, "a", &lim).expect("sub");
+        let sub = StateSubscriber::<StateMsg>::open(&node, "a", &lim).expect("sub");
         let (go_tx, go_rx) = mpsc::channel::<()>();
         let ns2 = ns.clone();
         let publisher = std::thread::spawn(move || {
@@ -64,7 +64,7 @@ fn an_observer_that_never_reads_never_holds_a_lossless_publisher_back() {
             }
             assert!(p.take_observer_fault().is_none());
         });
-        let observer = opened(|| ObserverSubscriber::open(&node, "a").ok());
+        let observer = opened(|| ObserverSubscriber::<StateMsg>::open(&node, "a").ok());
         assert_eq!(observer.service_name(), "observe/a");
         go_tx.send(()).expect("go");
         let mut got = Vec::new();
@@ -101,9 +101,9 @@ fn observers_get_the_published_states_bit_for_bit_and_only_their_own_slots() {
     {
         let node = ns.create_node("both").expect("node");
         let p = StatePublisher::create(&node, "a", &lim).expect("pub");
-        let first = ObserverSubscriber::open(&node, "a").expect("first observer");
+        let first = ObserverSubscriber::<StateMsg>::open(&node, "a").expect("first observer");
         let second = ObserverSubscriber::open(&node, "a").expect("second observer");
-        let third = ObserverSubscriber::open(&node, "a");
+        let third = ObserverSubscriber::<StateMsg>::open(&node, "a");
         assert!(third.is_err(), "a third observer found a slot of two");
         // No observer counts as one of the run's subscribers.
         assert_eq!(p.subscribers(), 0);
@@ -141,7 +141,7 @@ fn the_services_carry_the_documented_message_type() {
     let lim = lossless_with_observers(1);
     {
         let node = ns.create_node("pub").expect("node");
-        let _p = StatePublisher::create(&node, "a", &lim).expect("pub");
+        let _p = StatePublisher::<StateMsg>::create(&node, "a", &lim).expect("pub");
         for name in ["state/a", "observe/a"] {
             let service = node
                 .service_builder(&ServiceName::new(name).expect("name"))

@@ -122,6 +122,7 @@ pub fn decode<M: StateSample>(tag: u64, bytes: &[u8], out: &mut Vec<M>) -> Resul
 mod tests {
     use super::*;
     use crate::lie::{Se2, Twist};
+    use crate::transport::StateMsg;
 
     fn states() -> Vec<StateMsg> {
         (0..3)
@@ -143,7 +144,7 @@ mod tests {
     fn a_batch_comes_back_bit_for_bit() {
         let tag = run_tag("two-hosts", content_hash(b"name = \"x\""));
         let sent = states();
-        let mut got = Vec::new();
+        let mut got: Vec<StateMsg> = Vec::new();
         assert_eq!(decode(tag, &encode(tag, &sent), &mut got), Ok(()));
         assert_eq!(got.len(), sent.len());
         assert!(got.iter().zip(&sent).all(|(a, b)| a.bit_eq(b)));
@@ -153,7 +154,7 @@ mod tests {
     fn another_runs_or_a_malformed_batch_is_refused() {
         let tag = run_tag("a", 1);
         let bytes = encode(tag, &states());
-        let mut out = Vec::new();
+        let mut out: Vec<StateMsg> = Vec::new();
         assert!(matches!(
             decode(run_tag("b", 1), &bytes, &mut out),
             Err(WireFault::OtherRun { .. })
