@@ -45,8 +45,9 @@ fn publish(c: &mut Criterion) {
                 let agent = format!("{mode}-{case}");
                 let lim = limits(batch, buffer, delivery, observers);
                 let p = StatePublisher::create(&node, &agent, &lim).expect("publisher");
-                let observer =
-                    attached.then(|| ObserverSubscriber::open(&node, &agent).expect("observer"));
+                let observer = attached.then(|| {
+                    ObserverSubscriber::<StateMsg>::open(&node, &agent).expect("observer")
+                });
                 g.bench_function(case, |b| b.iter(|| p.publish(black_box(&states))));
                 assert!(p.take_observer_fault().is_none());
                 drop(observer);
