@@ -12,7 +12,8 @@
 # For each pair and each tree (binary 64 and 256, 600 steps), `bench throughput` runs
 # once with each binary (the order alternating between pairs) -> the deterministic
 # vehicle-steps/s of the launch and of `simulate`; printed per run in
-# benches/results/ab-throughput.txt, then the median of each and the ratios new/old.
+# benches/results/ab-throughput.txt, then the median of each and the ratios new/old
+# (also in benches/results/ab-throughput-summary.txt).
 # Run it in a private /dev/shm, as BENCHMARKS.md says, or as is.
 set -eu
 [ $# -ge 2 ] || { echo "usage: $0 OLD_BINARY NEW_BINARY [PAIRS]" >&2; exit 2; }
@@ -42,7 +43,7 @@ while [ "$i" -le "$pairs" ]; do
     i=$((i + 1))
 done
 echo "load after: $(cat /proc/loadavg)" >> "$out"
-python3 - "$out" <<'EOF'
+python3 - "$out" <<'EOF' | tee benches/results/ab-throughput-summary.txt
 import statistics, sys
 rows = [l.split() for l in open(sys.argv[1]) if not l.startswith("load")]
 print("binary  agents  median launch vehicle-steps/s (old, new, new/old)  median simulate (old, new, new/old)")
