@@ -2,8 +2,8 @@
 //! memory carrying 152-byte SE(3) samples. Deterministic launches give exactly what
 //! `simulate` gives, also across kills of vehicles, the reference and the monitor;
 //! realtime launches with kills reach the tolerance; the reparent policy composes
-//! e* on SE(3); `--mcap` records the run; multi-host is refused before anything
-//! starts.
+//! e* on SE(3); `--mcap` records the run; a tree split over two hosts carries its
+//! SE(3) states over Zenoh, byte-identical to `simulate` in deterministic mode.
 
 mod common;
 
@@ -186,31 +186,114 @@ fn the_reparent_policy_composes_e_star_on_se3() {
     assert_nothing_left(&out);
 }
 
-#[test]
-fn a_multi_host_se3_launch_exits_2_before_anything_starts() {
-    let dir = TestDir::new("se3-refusals");
-    let hosts = dir.path("hosts.toml");
+/// A generated SE(3) tree split over two hosts (`generate --hosts 2`): the reference
+/// and the monitor on h0, whole subtrees on h0 and h1, states between them over Zenoh.
+fn two_hosts(dir: &TestDir) -> std::path::PathBuf {
+    let file = dir.path("hosts.toml");
     let out = formation(&[
         "generate",
         "--group",
         "SE3",
         "--vehicles",
-        "6",
+        "8",
         "--hosts",
         "2",
+        "--seed",
+        "2",
         "--out",
-        hosts.to_str().unwrap(),
+        file.to_str().unwrap(),
     ]);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
-    let r = launch(&hosts, &dir.path("a"), &[]);
-    assert_eq!(code(&r), 2, "{}", stderr(&r));
-    assert!(
-        stderr(&r).contains("hosts.toml") && stderr(&r).contains("multi-host runs carry SE(2)"),
-        "{}",
-        stderr(&r)
+    file
+}
+
+/// Every host's part of a one-command run in `dir` is gone.
+fn assert_hosts_left_nothing(dir: &std::path::Path) {
+    for h in ["h0", "h1"] {
+        let part = dir.join("hosts").join(h);
+        assert!(
+            part.join("supervision.json").is_file(),
+            "{}",
+            part.display()
+        );
+        assert_nothing_left(&part);
+    }
+}
+
+#[test]
+fn an_se3_tree_on_two_hosts_launches_as_it_simulates_also_with_a_gateway_killed() {
+    let dir = TestDir::new("se3-two-hosts");
+    let file = two_hosts(&dir);
+    let sim = dir.path("simulate");
+    let r = formation(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    let simulate_code = code(&r);
+    assert!(simulate_code == 0 || simulate_code == 1, "{}", stderr(&r));
+    for (name, extra) in [
+        ("plain", &[][..]),
+        (
+            "gateway-kill",
+            &["--kill", "gateway-h1@1.0", "--kill", "v2@2.0"][..],
+        ),
+    ] {
+        let out = dir.path(name);
+        let r = launch(&file, &out, extra);
+        assert_eq!(
+            code(&r),
+            simulate_code,
+            "{name}: {}{}",
+            stdout(&r),
+            stderr(&r)
+        );
+        assert!(
+            bytes(&sim.join("trajectory.csv")) == bytes(&out.join("trajectory.csv")),
+            "{name}: the two-host launch and simulate differ"
+        );
+        assert_eq!(json(&out.join("report.json"))["group"], "SE3");
+        if name == "gateway-kill" {
+            let record = json(&out.join("hosts").join("h1").join("supervision.json"));
+            let faults = record["faults"].as_array().expect("faults");
+            assert!(
+                faults.iter().any(|f| f["agent"] == "gateway-h1"
+                    && f["kind"] == "kill"
+                    && f["outcome"] == "restarted"),
+                "{record}"
+            );
+        }
+        assert_hosts_left_nothing(&out);
+    }
+}
+
+#[test]
+fn an_se3_tree_on_two_hosts_in_realtime_reaches_the_tolerance() {
+    let dir = TestDir::new("se3-two-hosts-realtime");
+    let file = two_hosts(&dir);
+    let sim = dir.path("simulate");
+    let r = formation(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        code(&r),
+        0,
+        "the generated tree reaches the tolerance: {}",
+        stdout(&r)
     );
-    // Nothing was started: no output folder was claimed.
-    assert!(!dir.path("a").exists());
+    let out = dir.path("run");
+    let r = launch(&file, &out, &["--mode", "realtime", "--speed", "2"]);
+    assert_eq!(code(&r), 0, "{}{}", stdout(&r), stderr(&r));
+    let report = json(&out.join("report.json"));
+    assert_eq!(
+        (&report["group"], &report["passed"]),
+        (&"SE3".into(), &true.into())
+    );
+    assert_hosts_left_nothing(&out);
 }
 
 #[test]

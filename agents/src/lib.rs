@@ -31,7 +31,6 @@ pub mod vehicle;
 pub use config::{AgentConfig, BadSample, Misbehave, Mode, NetConfig, Role};
 pub use error::AgentError;
 
-use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{self, AnyScenario, Scenario};
 use formation_runtime::transport::WireGroup;
 
@@ -63,14 +62,7 @@ fn run_on<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         Role::Reference => reference::run(config, scenario),
         Role::Vehicle => vehicle::run(config, scenario),
         Role::Monitor => monitor::run(config, scenario),
-        // The gateway carries SE(2) states only (the launcher refuses an SE(3)
-        // scenario with hosts before anything starts).
-        Role::Gateway => match (scenario as &dyn std::any::Any).downcast_ref::<Scenario<Se2>>() {
-            Some(s) => gateway::run(config, s),
-            None => Err(AgentError::Setup(
-                "multi-host runs carry SE(2) states only: this scenario is SE(3)".into(),
-            )),
-        },
+        Role::Gateway => gateway::run(config, scenario),
     }?;
     cpu::write_record(&config.out, &config.id, config.role.name())
 }

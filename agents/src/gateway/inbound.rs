@@ -15,9 +15,10 @@ use crate::config::Mode;
 use crate::inbox::Inbox;
 use crate::launcher_link::{AgentLine, LauncherLink, Order};
 use crate::outlet::Outlet;
-use crate::{AgentError, launcher_link};
-use formation_runtime::lie::Se2;
-use formation_runtime::transport::{StateMsg, decode, monotonic_ns, realtime_minus_monotonic_ns};
+use crate::{AgentError, Msg, launcher_link};
+use formation_runtime::transport::{
+    StateSample, WireGroup, decode, monotonic_ns, realtime_minus_monotonic_ns,
+};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
@@ -29,18 +30,18 @@ const IDLE_QUERY: Duration = Duration::from_millis(200);
 const JOURNAL_TICK: Duration = Duration::from_millis(20);
 
 /// One remote agent's stream into this host.
-pub struct Stream {
-    pub outlet: Outlet<Se2, MirrorService>,
+pub struct Stream<G: WireGroup> {
+    pub outlet: Outlet<G, MirrorService>,
     /// Deterministic: in order and gap-free, gaps filled from the remote journal.
-    pub inbox: Inbox,
+    pub inbox: Inbox<Msg<G>>,
     /// CLOCK_REALTIME of the sender's host minus this host's (ns).
     pub offset_ns: i64,
     /// Realtime: states forwarded but not journaled yet (a gap before them).
-    pub unrecorded: Vec<StateMsg>,
+    pub unrecorded: Vec<Msg<G>>,
     /// Realtime: what was last taken from the callback's side (emptied after use).
-    pub taken: Vec<StateMsg>,
+    pub taken: Vec<Msg<G>>,
     /// Realtime: the sender's journal, to fill the mirror journal's gaps.
-    pub remote: Box<RemoteJournal>,
+    pub remote: Box<RemoteJournal<Msg<G>>>,
     /// The last step of the run has come in.
     pub complete: bool,
 }
@@ -49,12 +50,12 @@ pub struct Stream {
 /// stream `.0`, as it came.
 pub type Arrival = (usize, Vec<u8>);
 
-pub struct Inbound<'a> {
-    pub streams: Vec<Stream>,
+pub struct Inbound<'a, G: WireGroup> {
+    pub streams: Vec<Stream<G>>,
     /// Realtime: the callbacks' side of each stream, in the same order.
-    pub lives: &'a [SharedLive],
+    pub lives: &'a [SharedLive<Msg<G>>],
     pub arrivals: Receiver<Arrival>,
-    pub link: &'a LauncherLink,
+    pub link: &'a LauncherLink<G>,
     pub mode: Mode,
     pub tag: u64,
     pub total: u64,
@@ -66,7 +67,7 @@ pub struct Inbound<'a> {
     pub forwarded: u64,
 }
 
-impl Inbound<'_> {
+impl<G: WireGroup> Inbound<'_, G> {
     /// Forwards until the launcher says `finish`.
     pub fn run(&mut self) -> Result<(), AgentError> {
         let mut states = Vec::new();
@@ -140,15 +141,15 @@ impl Inbound<'_> {
     fn take(
         &mut self,
         i: usize,
-        states: &mut [StateMsg],
-        out: &mut Vec<StateMsg>,
+        states: &mut [Msg<G>],
+        out: &mut Vec<Msg<G>>,
     ) -> Result<(), AgentError> {
         let stream = &mut self.streams[i];
         // The sender's realtime stamp, on this host's monotonic clock.
         let shift = realtime_minus_monotonic_ns() + stream.offset_ns;
         out.clear();
         for m in states.iter_mut() {
-            m.sent_ns = (m.sent_ns as i64 - shift).max(0) as u64;
+            *m = m.stamped((m.sent_ns() as i64 - shift).max(0) as u64);
             stream.inbox.accept(m, out)?;
         }
         self.forwarded += out.len() as u64;
@@ -180,7 +181,7 @@ impl Inbound<'_> {
 
     /// Deterministic: asks the journal of every stream not complete for what it has
     /// beyond what came in (a sender that restarted, a cut that healed, a lost start).
-    fn catch_up(&mut self, out: &mut Vec<StateMsg>) -> Result<(), AgentError> {
+    fn catch_up(&mut self, out: &mut Vec<Msg<G>>) -> Result<(), AgentError> {
         for stream in self.streams.iter_mut().filter(|s| !s.complete) {
             out.clear();
             stream.inbox.catch_up(out)?;
@@ -191,12 +192,16 @@ impl Inbound<'_> {
     }
 }
 
-fn forward(stream: &mut Stream, out: &[StateMsg], total: u64) -> Result<(), AgentError> {
+fn forward<G: WireGroup>(
+    stream: &mut Stream<G>,
+    out: &[Msg<G>],
+    total: u64,
+) -> Result<(), AgentError> {
     if out.is_empty() {
         return Ok(());
     }
     stream.outlet.forward(out)?;
-    if out.last().is_some_and(|m| m.step >= total) {
+    if out.last().is_some_and(|m| m.step() >= total) {
         stream.complete = true;
     }
     Ok(())
@@ -204,12 +209,12 @@ fn forward(stream: &mut Stream, out: &[StateMsg], total: u64) -> Result<(), Agen
 
 /// Realtime: journals the forwarded states that continue the mirror journal; with
 /// `fill`, first asks the sender's journal for the states the stream lost.
-fn record_realtime(stream: &mut Stream, fill: bool) -> Result<(), AgentError> {
+fn record_realtime<G: WireGroup>(stream: &mut Stream<G>, fill: bool) -> Result<(), AgentError> {
     use crate::inbox::GapSource as _;
     loop {
         let len = stream.outlet.recorded();
-        stream.unrecorded.retain(|m| m.step >= len);
-        let Some(first) = stream.unrecorded.first().map(|m| m.step) else {
+        stream.unrecorded.retain(|m| m.step() >= len);
+        let Some(first) = stream.unrecorded.first().map(|m| m.step()) else {
             return Ok(());
         };
         if first == len {
@@ -217,9 +222,9 @@ fn record_realtime(stream: &mut Stream, fill: bool) -> Result<(), AgentError> {
                 .unrecorded
                 .iter()
                 .enumerate()
-                .take_while(|(i, m)| m.step == len + *i as u64)
+                .take_while(|(i, m)| m.step() == len + *i as u64)
                 .count();
-            let batch: Vec<StateMsg> = stream.unrecorded.drain(..run).collect();
+            let batch: Vec<Msg<G>> = stream.unrecorded.drain(..run).collect();
             stream.outlet.record(&batch)?;
             continue;
         }
@@ -230,7 +235,7 @@ fn record_realtime(stream: &mut Stream, fill: bool) -> Result<(), AgentError> {
         let usable = missing
             .iter()
             .enumerate()
-            .take_while(|(i, m)| m.step == len + *i as u64 && m.step < first)
+            .take_while(|(i, m)| m.step() == len + *i as u64 && m.step() < first)
             .count();
         if usable == 0 {
             return Ok(()); // not there yet: later
@@ -240,17 +245,18 @@ fn record_realtime(stream: &mut Stream, fill: bool) -> Result<(), AgentError> {
 }
 
 /// The journal of a remote agent, for its [`Inbox`].
-pub fn remote_journal(
+pub fn remote_journal<M: StateSample>(
     session: &zenoh::Session,
     key: String,
     tag: u64,
     cut: Arc<AtomicBool>,
-) -> Box<RemoteJournal> {
+) -> Box<RemoteJournal<M>> {
     Box::new(RemoteJournal {
         session: session.clone(),
         key,
         tag,
         cut,
         rejected: 0,
+        _states: std::marker::PhantomData,
     })
 }

@@ -6,7 +6,7 @@
 use crate::AgentError;
 use crate::inbox::GapSource;
 use formation_runtime::transport::{
-    JournalReader, MAX_WIRE_BATCH, StateMsg, decode, encode, journal_path,
+    JournalReader, MAX_WIRE_BATCH, StateMsg, StateSample, decode, encode, journal_path,
 };
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -31,7 +31,7 @@ fn parse_query(bytes: &[u8]) -> Option<(u64, usize)> {
 }
 
 /// Answers journal queries for `agent`'s journal in `dir`; none while `cut`.
-pub fn serve(
+pub fn serve<M: StateSample>(
     session: &zenoh::Session,
     key: String,
     dir: PathBuf,
@@ -49,7 +49,7 @@ pub fn serve(
             let Some((from, max)) = query.payload().and_then(|p| parse_query(&p.to_bytes())) else {
                 return;
             };
-            let states = JournalReader::<StateMsg>::new(&path)
+            let states = JournalReader::<M>::new(&path)
                 .read(from, max)
                 .unwrap_or_default();
             let _ = query
@@ -61,17 +61,18 @@ pub fn serve(
 }
 
 /// A remote agent's journal, read through its host's gateway.
-pub struct RemoteJournal {
+pub struct RemoteJournal<M: StateSample = StateMsg> {
     pub session: zenoh::Session,
     pub key: String,
     pub tag: u64,
     pub cut: Arc<AtomicBool>,
     /// Answers that were not a batch of this run.
     pub rejected: u64,
+    pub _states: std::marker::PhantomData<M>,
 }
 
-impl GapSource for RemoteJournal {
-    fn read(&mut self, from: u64, max: usize) -> Result<Vec<StateMsg>, AgentError> {
+impl<M: StateSample> GapSource<M> for RemoteJournal<M> {
+    fn read(&mut self, from: u64, max: usize) -> Result<Vec<M>, AgentError> {
         if self.cut.load(Ordering::Relaxed) {
             return Ok(Vec::new());
         }

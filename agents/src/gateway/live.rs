@@ -6,7 +6,9 @@
 //! The mirror publishers are of iceoryx2's `ipc_threadsafe` service type, which shares
 //! `ipc`'s shared memory with the vehicles' ports and may be used from any thread.
 
-use formation_runtime::transport::{StateMsg, StatePublisher, decode, realtime_minus_monotonic_ns};
+use formation_runtime::transport::{
+    StateMsg, StatePublisher, StateSample, decode, realtime_minus_monotonic_ns,
+};
 use iceoryx2::prelude::ipc_threadsafe;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -15,8 +17,8 @@ use std::sync::{Arc, Mutex};
 pub type MirrorService = ipc_threadsafe::Service;
 
 /// One remote agent's live stream, owned by its Zenoh subscriber's callback.
-pub struct Live {
-    pub publisher: Arc<StatePublisher<StateMsg, MirrorService>>,
+pub struct Live<M: StateSample = StateMsg> {
+    pub publisher: Arc<StatePublisher<M, MirrorService>>,
     /// The newest step forwarded (only newer states go on).
     pub newest: Option<u64>,
     /// CLOCK_REALTIME of the sender's host minus this host's (ns).
@@ -24,24 +26,24 @@ pub struct Live {
     pub tag: u64,
     pub cut: Arc<AtomicBool>,
     /// Forwarded, not yet taken by the main loop to be journaled.
-    pub pending: Vec<StateMsg>,
+    pub pending: Vec<M>,
     /// Why the callback could not publish (the gateway then fails).
     pub failed: Option<String>,
     /// Batches that were not this run's, or malformed.
     pub batches_rejected: u64,
     /// States that failed the checks or were not newer.
     pub states_rejected: u64,
-    states: Vec<StateMsg>,
+    states: Vec<M>,
 }
 
-impl Live {
+impl<M: StateSample> Live<M> {
     pub fn new(
-        publisher: Arc<StatePublisher<StateMsg, MirrorService>>,
+        publisher: Arc<StatePublisher<M, MirrorService>>,
         newest: Option<u64>,
         offset_ns: i64,
         tag: u64,
         cut: Arc<AtomicBool>,
-    ) -> Live {
+    ) -> Live<M> {
         Live {
             publisher,
             newest,
@@ -72,13 +74,11 @@ impl Live {
         let shift = realtime_minus_monotonic_ns() + self.offset_ns;
         let first = self.pending.len();
         for m in &self.states {
-            let newer = self.newest.is_none_or(|n| m.step > n);
+            let newer = self.newest.is_none_or(|n| m.step() > n);
             if newer && m.check().is_ok() {
-                self.newest = Some(m.step);
-                self.pending.push(StateMsg {
-                    sent_ns: (m.sent_ns as i64 - shift).max(0) as u64,
-                    ..*m
-                });
+                self.newest = Some(m.step());
+                self.pending
+                    .push(m.stamped((m.sent_ns() as i64 - shift).max(0) as u64));
             } else {
                 self.states_rejected += 1;
             }
@@ -95,11 +95,11 @@ impl Live {
 
 /// A live stream shared between its callback and the gateway (which reads its counts
 /// at the end).
-pub type SharedLive = Arc<Mutex<Live>>;
+pub type SharedLive<M = StateMsg> = Arc<Mutex<Live<M>>>;
 
 /// The callback's side: delivers under the stream's lock (Zenoh may call a
 /// subscriber's callback from more than one thread).
-pub fn deliver(live: &SharedLive, bytes: &[u8]) {
+pub fn deliver<M: StateSample>(live: &SharedLive<M>, bytes: &[u8]) {
     // A poisoned lock means a callback panicked: nothing more is delivered.
     if let Ok(mut live) = live.lock() {
         live.deliver(bytes);

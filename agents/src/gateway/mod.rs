@@ -27,7 +27,9 @@ use crate::outlet::Outlet;
 use crate::ports::{HANDSHAKE_TIMEOUT, poll_until};
 use crate::topology::{initial_state, limits_of, subscribers_on};
 use formation_runtime::scenario::Scenario;
-use formation_runtime::transport::{RunKeys, RunNamespace, StatePublisher, content_hash, run_tag};
+use formation_runtime::transport::{
+    RunKeys, RunNamespace, StatePublisher, WireGroup, content_hash, run_tag,
+};
 use inbound::{Arrival, Inbound, Stream};
 use live::{Live, SharedLive};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -36,7 +38,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 use zenoh::Wait as _;
 
-pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> {
+pub fn run<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
     let Some(net) = &config.net else {
         return Err(AgentError::Setup(
             "a gateway needs its host and the network".into(),
@@ -75,7 +77,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     let mut queryables = Vec::new();
     for &agent in &crossings.outbound {
         let id = scenario.parent_id(agent);
-        queryables.push(journals::serve(
+        queryables.push(journals::serve::<crate::Msg<G>>(
             &session,
             keys.journal(id),
             config.journal_dir(),
@@ -124,7 +126,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     let mut streams = Vec::new();
     for (&agent, publisher) in crossings.inbound.iter().zip(publishers) {
         let id = scenario.parent_id(agent).to_string();
-        let outlet = Outlet::new(&config.journal_dir(), &id, publisher)?;
+        let outlet = Outlet::<G, MirrorService>::new(&config.journal_dir(), &id, publisher)?;
         let from = scenario.host_of(agent.into()).to_string();
         let offset_ns = net
             .clock_offsets
@@ -154,7 +156,7 @@ pub fn run(config: &AgentConfig, scenario: &Scenario) -> Result<(), AgentError> 
     // In, from the network: deterministic batches go to the main loop on a channel;
     // realtime states are published from the callback (see `live`).
     let (tx, arrivals) = mpsc::channel::<Arrival>();
-    let mut lives: Vec<SharedLive> = Vec::new();
+    let mut lives: Vec<SharedLive<crate::Msg<G>>> = Vec::new();
     let mut subscribers = Vec::new();
     for (i, (&agent, stream)) in crossings.inbound.iter().zip(&streams).enumerate() {
         let key = keys.state(scenario.parent_id(agent));
@@ -278,11 +280,11 @@ impl GatewayStats {
 }
 
 /// Until every copy of a remote agent's service has its subscribers on this host.
-fn await_local_subscribers(
-    scenario: &Scenario,
+fn await_local_subscribers<G: WireGroup>(
+    scenario: &Scenario<G>,
     host: usize,
     agents: &[formation_runtime::scenario::Parent],
-    publishers: &[StatePublisher<formation_runtime::transport::StateMsg, MirrorService>],
+    publishers: &[StatePublisher<crate::Msg<G>, MirrorService>],
 ) -> Result<(), AgentError> {
     let wanted: Vec<usize> = agents
         .iter()

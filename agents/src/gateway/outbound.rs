@@ -9,7 +9,7 @@ use crate::ports::poll_until;
 use crate::topology::limits_of;
 use formation_runtime::scenario::{Parent, Scenario};
 use formation_runtime::transport::{
-    MAX_WIRE_BATCH, RunKeys, RunNamespace, StateMsg, StateSubscriber, Waiter, encode,
+    MAX_WIRE_BATCH, RunKeys, RunNamespace, StateSample, StateSubscriber, Waiter, WireGroup, encode,
     realtime_minus_monotonic_ns,
 };
 use std::sync::Arc;
@@ -41,9 +41,9 @@ pub struct Net {
 
 /// Starts the out thread; it reports on `ready` once its subscriptions are connected
 /// and every stream has a subscriber on the network (or with the error that stopped it).
-pub fn spawn(
+pub fn spawn<G: WireGroup>(
     config: &AgentConfig,
-    scenario: &Scenario,
+    scenario: &Scenario<G>,
     net: Net,
     agents: Vec<Parent>,
     shared: Shared,
@@ -62,9 +62,9 @@ pub fn spawn(
         .map_err(|e| AgentError::Setup(format!("cannot start the gateway's out thread: {e}")))
 }
 
-fn run(
+fn run<G: WireGroup>(
     config: &AgentConfig,
-    scenario: &Scenario,
+    scenario: &Scenario<G>,
     net: &Net,
     agents: &[Parent],
     shared: &Shared,
@@ -82,7 +82,7 @@ fn run(
     };
     for &agent in agents {
         let id = scenario.parent_id(agent);
-        subs.push(StateSubscriber::open(
+        subs.push(StateSubscriber::<crate::Msg<G>>::open(
             &node,
             id,
             &limits_of(scenario, agent, config.mode),
@@ -105,14 +105,14 @@ fn run(
     for (sub, publisher) in subs.iter().zip(&pubs) {
         sub.warm_up()?;
         publisher
-            .put(encode::<StateMsg>(tag, &[]))
+            .put(encode::<crate::Msg<G>>(tag, &[]))
             .wait()
             .map_err(|e| AgentError::Network(format!("put on {}: {e}", publisher.key_expr())))?;
     }
     let _ = ready.send(Ok(()));
     let waiter = Waiter::new()?;
-    let refs: Vec<&StateSubscriber> = subs.iter().collect();
-    let mut batch: Vec<StateMsg> = Vec::new();
+    let refs: Vec<&StateSubscriber<crate::Msg<G>>> = subs.iter().collect();
+    let mut batch: Vec<crate::Msg<G>> = Vec::new();
     while !shared.stop.load(Ordering::Relaxed) {
         waiter.wait(&refs, POLL)?;
         for (sub, publisher) in subs.iter().zip(&pubs) {
@@ -125,7 +125,7 @@ fn run(
             }
             let shift = realtime_minus_monotonic_ns();
             for m in &mut batch {
-                m.sent_ns = (m.sent_ns as i64 + shift).max(0) as u64;
+                *m = m.stamped((m.sent_ns() as i64 + shift).max(0) as u64);
             }
             for chunk in batch.chunks(MAX_WIRE_BATCH) {
                 publisher.put(encode(tag, chunk)).wait().map_err(|e| {
@@ -141,8 +141,8 @@ fn run(
 /// Until every local stream is subscribed and every network stream has a
 /// subscriber (states put before would be lost, and then fetched again from the
 /// journal: correct, but slow).
-fn handshake(
-    subs: &[StateSubscriber],
+fn handshake<M: StateSample>(
+    subs: &[StateSubscriber<M>],
     pubs: &[zenoh::pubsub::Publisher<'static>],
 ) -> Result<(), AgentError> {
     poll_until("gateway start-up", || {

@@ -135,31 +135,13 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     // The text is kept: the agents read the copy of exactly what was validated.
     let text = scenario::read_text(&args.scenario)?;
     match scenario::parse_any(&text, &args.scenario)? {
-        AnyScenario::Se2(s) => launch_se2(args, &s, &text),
-        AnyScenario::Se3(s) => {
-            let file = args.scenario.display();
-            if s.is_multi_host() {
-                return Err(BadInput(format!(
-                    "{file}: group = \"SE3\": multi-host runs carry SE(2) states only; \
-                     run this scenario on one host (no `host` keys)"
-                ))
-                .into());
-            }
-            super::export::check_launch(args, &s)?;
-            if args.net_flags() {
-                return Err(BadInput(format!(
-                    "{file}: --host, --listen, --connect, --zenoh-config and --run are for \
-                     scenarios whose agents name more than one host"
-                ))
-                .into());
-            }
-            launch_here(args, &s, &text, None)
-        }
+        AnyScenario::Se2(s) => launch_on(args, &s, &text),
+        AnyScenario::Se3(s) => launch_on(args, &s, &text),
     }
 }
 
-/// An SE(2) scenario: on this host, or across hosts.
-fn launch_se2(args: &LaunchArgs, s: &Scenario, text: &str) -> anyhow::Result<Exit> {
+/// The scenario `s`, on its group: on this host, or across hosts.
+fn launch_on<G: WireGroup>(args: &LaunchArgs, s: &Scenario<G>, text: &str) -> anyhow::Result<Exit> {
     super::export::check_launch(args, s)?;
     let file = args.scenario.display();
     if !s.is_multi_host() {

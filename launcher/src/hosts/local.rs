@@ -10,6 +10,7 @@ use crate::launch::interrupt;
 use crate::out_dir::{self, OutDir};
 use anyhow::Context;
 use formation_runtime::scenario::{Agent, Scenario};
+use formation_runtime::transport::WireGroup;
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::process::CommandExt;
 
@@ -26,7 +27,7 @@ const OUTPUTS: [&str; 6] = [
     "scenario.toml",
 ];
 
-pub fn run(args: &LaunchArgs, s: &Scenario) -> anyhow::Result<Exit> {
+pub fn run<G: WireGroup>(args: &LaunchArgs, s: &Scenario<G>) -> anyhow::Result<Exit> {
     let dir = out_dir::resolve(args.out.as_deref(), &s.name);
     let out = OutDir::claim(&dir)?;
     let hosts = s.placement.hosts().to_vec();

@@ -97,7 +97,7 @@ pub unsafe trait StateSample:
 
 /// A group whose states the runtime carries between processes: its sample type, and
 /// what the record writes of it.
-pub trait WireGroup: RecordGroup + PlanGroup + Send + Sync + 'static {
+pub trait WireGroup: RecordGroup<Tangent: Send + Sync> + PlanGroup + Send + Sync + 'static {
     type Msg: StateSample<Group = Self>;
 
     /// The stored components of a pose, in the order a protocol line writes them
