@@ -206,6 +206,37 @@ impl RunNamespace {
         if !self.root.exists() {
             return Ok(0);
         }
+        let (mut cleaned, mut failure) = self.remove_dead_node_resources()?;
+        // A creator killed inside service creation leaves a service no one can open or
+        // create again, which iceoryx2's cleanup above does not remove (see half_created).
+        let half = half_created::remove_half_created(&self.config, || self.ids_not_dead())?;
+        cleaned += half.removed.len();
+        if failure.is_some() && !half.removed.is_empty() {
+            // iceoryx2 may fail to take a dead node out of a service it left
+            // half-created (an internal error, now and then): with those services
+            // gone, its cleanup has nothing left to trip on.
+            let (again, still) = self.remove_dead_node_resources()?;
+            cleaned += again;
+            failure = still;
+        }
+        if let (None, Some((path, reason))) = (&failure, half.failed.first()) {
+            failure = Some(format!(
+                "service {} left half-created by a dead process: {reason}",
+                path.display()
+            ));
+        }
+        match failure {
+            Some(detail) => Err(TransportError::RemoveDeadNodes {
+                run: self.id.clone(),
+                detail,
+            }),
+            None => Ok(cleaned),
+        }
+    }
+
+    /// iceoryx2's cleanup of every dead node of the run: how many were cleaned, and the
+    /// last failure.
+    fn remove_dead_node_resources(&self) -> Result<(usize, Option<String>), TransportError> {
         let mut cleaned = 0;
         let mut failure = None;
         Node::<ipc::Service>::list(&self.config, |state| {
@@ -222,23 +253,7 @@ impl RunNamespace {
             run: self.id.clone(),
             detail: format!("{e:?}"),
         })?;
-        // A creator killed inside service creation leaves a service no one can open or
-        // create again, which iceoryx2's cleanup above does not remove (see half_created).
-        let half = half_created::remove_half_created(&self.config, || self.ids_not_dead())?;
-        cleaned += half.removed.len();
-        if let (None, Some((path, reason))) = (&failure, half.failed.first()) {
-            failure = Some(format!(
-                "service {} left half-created by a dead process: {reason}",
-                path.display()
-            ));
-        }
-        match failure {
-            Some(detail) => Err(TransportError::RemoveDeadNodes {
-                run: self.id.clone(),
-                detail,
-            }),
-            None => Ok(cleaned),
-        }
+        Ok((cleaned, failure))
     }
 
     /// The ids of this run's nodes not known to be dead (alive, or of a state this process
