@@ -2,8 +2,9 @@
 //! snapshots name every agent with its scenario parent, steps advance, each vehicle's
 //! formation error is the one of trajectory.csv at the same step and falls within the
 //! tolerance after tf as report.json says; it follows an agent across its kill and
-//! restart and exits 0 when the run ends; without a live run it exits 2; the
-//! interactive screen is read through tmux where tmux is installed.
+//! restart and exits 0 when the run ends; an SE(3) run is watched alike, its twists
+//! in SE(3)'s six fields; without a live run it exits 2; the interactive screen is
+//! read through tmux where tmux is installed.
 
 mod common;
 mod privileged;
@@ -11,7 +12,8 @@ mod privileged;
 use common::observe::*;
 use common::*;
 use formation_runtime::control::kinematics::formation_error;
-use formation_runtime::lie::Se2;
+use formation_runtime::lie::{LieGroup, Se2, Se3};
+use formation_runtime::transport::WireGroup;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -82,19 +84,19 @@ fn poses(trajectory: &Path) -> BTreeMap<(u64, String), Se2> {
 }
 
 /// Vehicle `id`'s formation error at `step` from trajectory.csv (e* is the identity
-/// in example 3).
-fn recorded_error(poses: &BTreeMap<(u64, String), Se2>, id: &str, step: u64) -> f64 {
+/// in example 3 and in se3-helix-4, its tree in space).
+fn recorded_error<G: LieGroup>(poses: &BTreeMap<(u64, String), G>, id: &str, step: u64) -> f64 {
     let parent = PARENTS
         .iter()
         .find(|(v, _)| *v == id)
         .and_then(|(_, p)| *p)
         .expect("a vehicle");
     let at = |who: &str| poses[&(step, who.to_string())];
-    formation_error(&Se2::new(0.0, 0.0, 0.0), &at(parent), &at(id))
+    formation_error(&G::identity(), &at(parent), &at(id))
 }
 
 /// Checks every vehicle's (error_step, error) of `snap` against trajectory.csv.
-fn assert_errors_are_the_runs(snap: &Value, poses: &BTreeMap<(u64, String), Se2>) {
+fn assert_errors_are_the_runs<G: LieGroup>(snap: &Value, poses: &BTreeMap<(u64, String), G>) {
     for (id, parent) in PARENTS {
         let a = agent(snap, id);
         if parent.is_none() {
@@ -234,6 +236,169 @@ fn top_follows_an_agent_across_its_kill_and_exits_when_the_run_ends() {
         assert_errors_are_the_runs(s, &poses);
     }
     for (id, _) in &PARENTS[1..] {
+        let a = agent(last, id);
+        assert_eq!(a["error_step"], 1000, "{a}");
+        let final_error = vehicle(&report, id)["final_error"].as_f64().unwrap();
+        let seen = a["error"].as_f64().expect("error");
+        assert!(
+            (seen - final_error).abs() <= 1e-12,
+            "{id}: top {seen}, report {final_error}"
+        );
+    }
+    assert_nothing_left(&out);
+}
+
+/// The columns of an SE(3) trajectory.csv.
+const SE3_HEADER: &str = "step,t,id,x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz";
+/// SE(3)'s twist fields, as trajectory.csv and `top --json` name them.
+const SE3_TWIST: [&str; 6] = ["vx", "vy", "vz", "wx", "wy", "wz"];
+
+/// Per (step, agent) of an SE(3) trajectory.csv: the pose and the twist's six values.
+fn se3_rows(trajectory: &Path) -> BTreeMap<(u64, String), (Se3, [f64; 6])> {
+    let text = std::fs::read_to_string(trajectory).expect("trajectory.csv");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(SE3_HEADER));
+    lines
+        .map(|line| {
+            let f: Vec<&str> = line.split(',').collect();
+            assert_eq!(f.len(), 16, "row {line:?}");
+            let v: Vec<f64> = f[3..]
+                .iter()
+                .map(|s| {
+                    s.parse()
+                        .unwrap_or_else(|e| panic!("{s:?} in {line:?}: {e}"))
+                })
+                .collect();
+            let pose = Se3::from_pose_fields(&v[..7]).expect("a pose");
+            let twist: [f64; 6] = v[7..].try_into().expect("six twist values");
+            let step = f[0].parse().expect("a step");
+            ((step, f[2].to_string()), (pose, twist))
+        })
+        .collect()
+}
+
+/// Every agent's twist in `snap` is its row's of trajectory.csv at its step, in
+/// SE(3)'s six fields and no other.
+fn assert_twists_are_the_runs(snap: &Value, rows: &BTreeMap<(u64, String), (Se3, [f64; 6])>) {
+    for (id, _) in PARENTS {
+        let a = agent(snap, id);
+        let twist = a["twist"].as_object().expect("a twist");
+        let names: Vec<&str> = twist.keys().map(String::as_str).collect();
+        assert_eq!(names.len(), 6, "{id}: {a}");
+        let step = a["step"].as_u64().expect("step");
+        let (_, want) = rows[&(step, id.to_string())];
+        for (name, want) in SE3_TWIST.iter().zip(want) {
+            assert_eq!(
+                twist[*name].as_f64(),
+                Some(want),
+                "{id} {name} at {step}: {a}"
+            );
+        }
+    }
+}
+
+/// An SE(3) launch (se3-helix-4, example 3's tree in space) watched as an SE(2) one
+/// is: `--once --json` names every agent with its parent and its twist in SE(3)'s
+/// fields, the errors are those of trajectory.csv and within the tolerance after tf;
+/// `--json` follows v3 across its kill and ends with the report's final errors.
+#[test]
+fn an_se3_run_is_watched_with_its_errors_twists_and_restarts() {
+    let dir = TestDir::new("top-se3");
+    let out = dir.path("run");
+    let launch = realtime_run(
+        &scenario("se3-helix-4.toml"),
+        &out,
+        "2",
+        &["--kill", "v3@2"],
+        LONG,
+    );
+    let top = Background::formation("top", &["top", out.to_str().unwrap(), "--json"]);
+    let first = snapshot(&out);
+    assert_every_agent(&first);
+    assert_eq!(first["scenario"], "se3-helix-4");
+    assert_eq!(first["mode"], "realtime");
+    std::thread::sleep(Duration::from_millis(500));
+    let second = snapshot(&out);
+    assert_every_agent(&second);
+    for (id, _) in PARENTS {
+        let (a, b) = (agent(&first, id), agent(&second, id));
+        assert!(
+            b["step"].as_u64() > a["step"].as_u64(),
+            "{id} did not advance: {a} then {b}"
+        );
+    }
+    let tf = first["progress"]["tf"].as_f64().expect("tf");
+    let began = Instant::now();
+    let late = loop {
+        let snap = snapshot(&out);
+        let t = snap["progress"]["t"].as_f64().expect("t");
+        let judged = snap["agents"].as_array().unwrap().iter().skip(1).all(|a| {
+            a["error_step"]
+                .as_u64()
+                .is_some_and(|s| s as f64 * 0.01 > tf)
+        });
+        if t > tf + 0.5 && judged {
+            break snap;
+        }
+        assert!(began.elapsed() < LONG, "never past tf: {snap}");
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let (status, _, err) = launch.finish(LONG);
+    assert!(status.success(), "launch: {err}");
+    let (top_status, lines, top_err) = top.finish(Duration::from_secs(10));
+    assert_eq!(top_status.code(), Some(0), "top: {top_err}");
+    let streamed: Vec<Value> = lines
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{e}: {l}")))
+        .collect();
+    let last = streamed.last().expect("at least one snapshot");
+    assert_eq!(last["ended"], true, "{last}");
+    assert_every_agent(last);
+
+    let report = json(&out.join("report.json"));
+    assert_eq!(report["group"], "SE3");
+    let tolerance = report["tolerance"].as_f64().expect("tolerance");
+    let rows = se3_rows(&out.join("trajectory.csv"));
+    let poses: BTreeMap<(u64, String), Se3> = rows
+        .iter()
+        .map(|(k, (pose, _))| (k.clone(), *pose))
+        .collect();
+    for snap in [&first, &second, &late, last] {
+        assert_errors_are_the_runs(snap, &poses);
+        assert_twists_are_the_runs(snap, &rows);
+    }
+    for snap in &streamed {
+        assert_errors_are_the_runs(snap, &poses);
+    }
+    // v3 seen on both sides of its kill at t = 2 (step 200), restarted once.
+    let v3_steps: Vec<u64> = streamed
+        .iter()
+        .filter_map(|s| agent(s, "v3")["step"].as_u64())
+        .collect();
+    assert!(
+        v3_steps.iter().any(|&s| s < 200) && v3_steps.iter().any(|&s| s > 600),
+        "v3 not seen on both sides of its kill: {v3_steps:?}"
+    );
+    assert_eq!(agent(last, "v3")["restarts"], 1, "{last}");
+    assert!(
+        last["faults"]
+            .as_array()
+            .expect("faults")
+            .iter()
+            .any(|f| f["kind"] == "kill" && f["agent"] == "v3" && f["outcome"] == "restarted"),
+        "{last}"
+    );
+    for (id, _) in &PARENTS[1..] {
+        let early = agent(&first, id)["error"]
+            .as_f64()
+            .expect("an error early on");
+        let after_tf = agent(&late, id)["error"]
+            .as_f64()
+            .expect("an error after tf");
+        assert!(
+            after_tf < early && after_tf <= tolerance,
+            "{id}: error {early} early, {after_tf} after tf (tolerance {tolerance})"
+        );
         let a = agent(last, id);
         assert_eq!(a["error_step"], 1000, "{a}");
         let final_error = vehicle(&report, id)["final_error"].as_f64().unwrap();

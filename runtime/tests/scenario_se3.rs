@@ -124,7 +124,7 @@ fn parse_refuses_an_se3_file_at_its_group_key() {
     assert_eq!(
         e,
         format!(
-            "{}: group = \"SE3\": this command runs SE(2) scenarios only (formation check, simulate, launch, export and replay take SE(3) files)",
+            "{}: group = \"SE3\": this command runs SE(2) scenarios only (formation check, simulate, launch, export, replay and top take SE(3) files)",
             at(BASE, "\"SE3\"")
         )
     );

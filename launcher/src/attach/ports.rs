@@ -1,9 +1,12 @@
 //! One observer port per agent (`observe/<agent>`, one of its observer slots each),
 //! opened as the agents create their services and kept across their restarts: a
 //! port whose agent has had no publisher for a while, or whose receive failed, is
-//! dropped and opened again (still one slot: the old port goes first).
+//! dropped and opened again (still one slot: the old port goes first). Generic over
+//! the state sample: SE(2) [`StateMsg`] or SE(3) `StateMsg3`.
 
-use formation_runtime::transport::{ObserverSubscriber, StateMsg, TransportError, iceoryx2};
+use formation_runtime::transport::{
+    ObserverSubscriber, StateMsg, StateSample, TransportError, iceoryx2,
+};
 use iceoryx2::prelude::{Node, ipc};
 use std::time::{Duration, Instant};
 
@@ -24,9 +27,9 @@ pub enum PortState {
 }
 
 #[derive(Debug)]
-struct Port {
+struct Port<M: StateSample> {
     id: String,
-    port: Option<ObserverSubscriber>,
+    port: Option<ObserverSubscriber<M>>,
     state: PortState,
     /// Since when the agent has had no publisher (kept across a reopening).
     down_since: Option<Instant>,
@@ -36,7 +39,7 @@ struct Port {
     was_up: bool,
 }
 
-impl Port {
+impl<M: StateSample> Port<M> {
     /// Notes whether the agent publishes now.
     fn publishing(&mut self, yes: bool, now: Instant) {
         if yes {
@@ -54,15 +57,15 @@ impl Port {
 
 /// The observer ports of the agents a reader follows.
 #[derive(Debug)]
-pub struct ObserverPorts {
-    ports: Vec<Port>,
+pub struct ObserverPorts<M: StateSample = StateMsg> {
+    ports: Vec<Port<M>>,
     /// Observer slots per agent of the run (for the message when none is free).
     slots: usize,
 }
 
-impl ObserverPorts {
+impl<M: StateSample> ObserverPorts<M> {
     /// Ports for `agents` (none opened yet), in a run with `slots` observer slots.
-    pub fn new<'a>(agents: impl IntoIterator<Item = &'a str>, slots: usize) -> ObserverPorts {
+    pub fn new<'a>(agents: impl IntoIterator<Item = &'a str>, slots: usize) -> Self {
         ObserverPorts {
             ports: agents
                 .into_iter()
@@ -131,7 +134,7 @@ impl ObserverPorts {
     /// Consumes every sample queued for agent `i`, calling `f` on each state in order;
     /// notes whether the agent publishes. Returns the number of samples. A receive
     /// that fails drops the port (opened again by the next [`ObserverPorts::attach`]).
-    pub fn drain(&mut self, i: usize, f: impl FnMut(&StateMsg)) -> usize {
+    pub fn drain(&mut self, i: usize, f: impl FnMut(&M)) -> usize {
         let p = &mut self.ports[i];
         let Some(port) = &p.port else { return 0 };
         let samples = match port.drain(f) {

@@ -41,7 +41,7 @@ pub fn run(args: &ObserveArgs) -> anyhow::Result<Exit> {
         .filter(|a| a.services.observer.is_some())
         .map(|a| a.id.as_str())
         .filter(|id| args.agent.is_empty() || args.agent.iter().any(|w| w == id));
-    let mut ports = ObserverPorts::new(wanted, att.observers);
+    let mut ports = ObserverPorts::<StateMsg>::new(wanted, att.observers);
     if ports.is_empty() {
         return Err(BadInput(format!(
             "{}: no observer service to attach to (launch --observers 0, or no such agent)",

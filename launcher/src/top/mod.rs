@@ -5,12 +5,19 @@
 //! formation error, twist, input ages, deadline misses, restarts and stalls, the run's
 //! progress and its latest faults. It exits 0 when the run ends.
 //!
+//! SE(2) and SE(3) runs alike: the run's scenario.toml names the group, dispatched on
+//! once ([`view`] and what it calls are generic over [`TopGroup`]). The table's twist
+//! columns are `vx, vy, omega` on SE(2) and the speeds `|v|, |w|` on SE(3); `--json`
+//! prints the group's twist fields.
+//!
 //! - [`watch`]: the attached run; [`track`]: what is kept of one agent;
+//!   [`group`]: what a group's twist shows;
 //!   [`faults`]: the supervisor's live record.
 //! - [`snapshot`]: what is known at one moment (the `--json` output).
 //! - [`screen`]: the screen drawn from a snapshot; [`terminal`]: the interactive loop.
 
 mod faults;
+mod group;
 mod screen;
 mod snapshot;
 mod terminal;
@@ -21,6 +28,8 @@ use crate::attach::{LiveRun, newest_live_run};
 use crate::exit::{BadInput, Exit};
 use crate::launch::interrupt;
 use clap::Args;
+use formation_runtime::scenario::{self, AnyScenario};
+use group::TopGroup;
 use snapshot::{Snapshot, SortBy};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -77,7 +86,15 @@ pub fn run(args: &TopArgs) -> anyhow::Result<Exit> {
             ))
         })?,
     };
-    let mut watch = Watch::attach(LiveRun::read(&dir)?)?;
+    let run = LiveRun::read(&dir)?;
+    match scenario::load_any(&run.dir.join("scenario.toml"))? {
+        AnyScenario::Se2(s) => view(Watch::attach(run, s)?, args),
+        AnyScenario::Se3(s) => view(Watch::attach(run, s)?, args),
+    }
+}
+
+/// Watches the attached run as `args` say, on its group.
+fn view<G: TopGroup>(mut watch: Watch<G>, args: &TopArgs) -> anyhow::Result<Exit> {
     // A signal ends the view cleanly (its ports let go): exit 3, naming it.
     interrupt::install();
     let exit = if args.once {
@@ -98,7 +115,7 @@ pub fn run(args: &TopArgs) -> anyhow::Result<Exit> {
 }
 
 /// One snapshot: once every agent has been seen, the run ended, or the timeout.
-fn once(watch: &mut Watch, args: &TopArgs) -> anyhow::Result<Exit> {
+fn once<G: TopGroup>(watch: &mut Watch<G>, args: &TopArgs) -> anyhow::Result<Exit> {
     let limit = Duration::from_secs_f64(args.timeout);
     let began = Instant::now();
     while watch.poll()? && !watch.complete() && began.elapsed() < limit {
@@ -138,7 +155,7 @@ fn once(watch: &mut Watch, args: &TopArgs) -> anyhow::Result<Exit> {
 }
 
 /// A JSON line per refresh until the run ends (the last one says `"ended": true`).
-fn stream(watch: &mut Watch) -> anyhow::Result<Exit> {
+fn stream<G: TopGroup>(watch: &mut Watch<G>) -> anyhow::Result<Exit> {
     let mut out = std::io::stdout().lock();
     let mut last: Option<Instant> = None;
     loop {

@@ -1,6 +1,7 @@
 //! The screen of `formation top`: the run and its progress, a row per agent, the
 //! latest faults and the keys, drawn with ratatui from a [`Snapshot`]; also as plain
-//! text (`--once` without `--json`).
+//! text (`--once` without `--json`). The twist columns are the group's
+//! (`vx, vy, omega` on SE(2), `|v|, |w|` on SE(3)).
 
 use super::snapshot::{AgentView, Snapshot, SortBy};
 use crate::attach::PortState;
@@ -77,37 +78,41 @@ fn title(snap: &Snapshot) -> String {
     )
 }
 
-const HEADER: [&str; 13] = [
-    "agent", "parent", "state", "step", "error", "vx", "vy", "omega", "age p50", "age p99",
-    "misses", "restarts", "stalls",
+/// The columns before the twist's, and their widths.
+const BEFORE: [(&str, u16); 5] = [
+    ("agent", 10),
+    ("parent", 10),
+    ("state", 8),
+    ("step", 6),
+    ("error", 9),
+];
+/// The width of each twist column (the group's: vx, vy, omega or |v|, |w|).
+const TWIST_WIDTH: u16 = 8;
+/// The columns after the twist's, and their widths.
+const AFTER: [(&str, u16); 5] = [
+    ("age p50", 9),
+    ("age p99", 9),
+    ("misses", 6),
+    ("restarts", 8),
+    ("stalls", 6),
 ];
 
 fn agent_table(snap: &Snapshot, sort: SortBy) -> Table<'static> {
+    let twist_columns = snap.twist_columns.len();
     let rows: Vec<Row> = snap
         .sorted(sort)
         .into_iter()
-        .map(|a| row(a, snap.mode != Some(Mode::Deterministic)))
+        .map(|a| row(a, snap.mode != Some(Mode::Deterministic), twist_columns))
         .collect();
-    let widths = [
-        Constraint::Length(10),
-        Constraint::Length(10),
-        Constraint::Length(8),
-        Constraint::Length(6),
-        Constraint::Length(9),
-        Constraint::Length(8),
-        Constraint::Length(8),
-        Constraint::Length(8),
-        Constraint::Length(9),
-        Constraint::Length(9),
-        Constraint::Length(6),
-        Constraint::Length(8),
-        Constraint::Length(6),
-    ];
-    let header = Row::new(HEADER.map(Cell::from)).style(Style::new().add_modifier(Modifier::BOLD));
+    let twist = snap.twist_columns.iter().map(|&name| (name, TWIST_WIDTH));
+    let columns: Vec<(&str, u16)> = BEFORE.into_iter().chain(twist).chain(AFTER).collect();
+    let widths = columns.iter().map(|&(_, w)| Constraint::Length(w));
+    let header = Row::new(columns.iter().map(|&(name, _)| Cell::from(name)))
+        .style(Style::new().add_modifier(Modifier::BOLD));
     Table::new(rows, widths).header(header).column_spacing(1)
 }
 
-fn row(a: &AgentView, realtime: bool) -> Row<'static> {
+fn row(a: &AgentView, realtime: bool, twist_columns: usize) -> Row<'static> {
     let opt = |v: Option<String>| v.unwrap_or_else(|| "-".to_string());
     let state = match (a.port, a.step) {
         (PortState::Waiting, _) => "waiting",
@@ -117,25 +122,26 @@ fn row(a: &AgentView, realtime: bool) -> Row<'static> {
     };
     // Deadline misses count for the vehicles of a realtime run.
     let paced = realtime && a.role == Role::Vehicle;
-    let twist = |f: fn(&formation_runtime::lie::Twist) -> f64| {
-        opt(a.twist.as_ref().map(|w| format!("{:.3}", f(w))))
+    let twist: Vec<String> = match &a.twist {
+        Some(w) => w.cells().iter().map(|v| format!("{v:.3}")).collect(),
+        None => vec!["-".to_string(); twist_columns],
     };
     let dash_unless = |yes: bool, text: String| if yes { text } else { "-".to_string() };
-    let cells = [
+    let before = [
         a.id.clone(),
         opt(a.parent.clone()),
         state.to_string(),
         opt(a.step.map(|s| s.to_string())),
         opt(a.error.map(|e| format!("{e:.2e}"))),
-        twist(|w| w.vx),
-        twist(|w| w.vy),
-        twist(|w| w.omega),
+    ];
+    let after = [
         opt(a.input_age_p50_ns.map(age)),
         opt(a.input_age_p99_ns.map(age)),
         dash_unless(paced, a.deadline_misses.to_string()),
         a.restarts.to_string(),
         a.stalls.to_string(),
     ];
+    let cells = before.into_iter().chain(twist).chain(after);
     let style = match a.port {
         PortState::Down | PortState::Waiting => Style::new().add_modifier(Modifier::DIM),
         PortState::Up => Style::new(),

@@ -2,9 +2,9 @@
 //! (the fields are documented in README, "formation top").
 
 use super::faults::Fault;
+use super::group::BodyTwist;
 use crate::attach::PortState;
 use formation_agents::{Mode, Role};
-use formation_runtime::lie::Twist;
 
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Snapshot {
@@ -19,6 +19,9 @@ pub struct Snapshot {
     /// The run has ended (its launcher let go of it).
     pub ended: bool,
     pub tolerance: f64,
+    /// The headers of the table's twist columns (the group's; not printed).
+    #[serde(skip)]
+    pub twist_columns: &'static [&'static str],
     pub progress: Progress,
     /// In run.json's order (reference first, then the vehicles in file order).
     pub agents: Vec<AgentView>,
@@ -51,8 +54,8 @@ pub struct AgentView {
     /// Its newest state's step and time.
     pub step: Option<u64>,
     pub t: Option<f64>,
-    /// The twist it holds over its newest step.
-    pub twist: Option<Twist>,
+    /// The body twist it holds over its newest step, in the group's fields.
+    pub twist: Option<BodyTwist>,
     /// Vehicles: |log(e*^-1 g_parent^-1 g)| at `error_step`, the newest step of which
     /// both its state and its parent's were read.
     pub error: Option<f64>,
@@ -159,6 +162,7 @@ mod tests {
             complete: false,
             ended: false,
             tolerance: 1e-3,
+            twist_columns: &["vx", "vy", "omega"],
             progress: Progress {
                 step: None,
                 t: None,

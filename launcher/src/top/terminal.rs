@@ -1,6 +1,7 @@
 //! The interactive screen: redrawn at 10 Hz until the run ends or a key quits
 //! (`q` or Esc; `e`, `a`, `t` sort by error, by age, in tree order).
 
+use super::group::TopGroup;
 use super::screen;
 use super::snapshot::SortBy;
 use super::watch::Watch;
@@ -19,7 +20,7 @@ pub enum Ended {
 
 /// Runs the screen on the terminal (raw mode, alternate screen; restored whatever
 /// happens).
-pub fn run(watch: &mut Watch, mut sort: SortBy) -> anyhow::Result<Ended> {
+pub fn run<G: TopGroup>(watch: &mut Watch<G>, mut sort: SortBy) -> anyhow::Result<Ended> {
     let mut terminal = ratatui::try_init()?;
     let result = (|| -> anyhow::Result<Ended> {
         let mut drawn: Option<Instant> = None;

@@ -1,8 +1,10 @@
 //! A live run as `formation top` follows it: one observer port per agent, what each
 //! agent's states say ([`Track`]), each vehicle's formation error against its
-//! parent at the same step, and the supervisor's live record.
+//! parent at the same step, and the supervisor's live record. Written once over the
+//! group ([`TopGroup`]): SE(2) and SE(3) runs are watched alike.
 
 use super::faults::Supervision;
+use super::group::TopGroup;
 use super::snapshot::{AgentView, Progress, Snapshot};
 use super::track::Track;
 use crate::attach::{LiveRun, ObserverPorts};
@@ -10,9 +12,8 @@ use crate::exit::BadInput;
 use anyhow::Context;
 use formation_agents::{Mode, Role};
 use formation_runtime::control::kinematics::formation_error;
-use formation_runtime::lie::Se2;
-use formation_runtime::scenario::{self, Scenario};
-use formation_runtime::transport::iceoryx2;
+use formation_runtime::scenario::Scenario;
+use formation_runtime::transport::{StateSample, iceoryx2};
 use iceoryx2::prelude::{Node, ipc};
 use std::time::{Duration, Instant};
 
@@ -25,39 +26,39 @@ const ERROR_SEARCH: usize = 64;
 
 /// One agent of the run.
 #[derive(Debug)]
-struct Watched {
+struct Watched<G: TopGroup> {
     id: String,
     role: Role,
     /// Its parent's index among the watched agents (a vehicle whose parent is
     /// watched), and e*.
-    judged: Option<(usize, Se2)>,
+    judged: Option<(usize, G)>,
     parent: Option<String>,
-    track: Track,
+    track: Track<G>,
     /// (step, |log(e*^-1 g_parent^-1 g)|) at the newest step both states are known.
     error: Option<(u64, f64)>,
 }
 
 /// Everything `top` holds of one run.
-pub struct Watch {
+pub struct Watch<G: TopGroup> {
     pub run: LiveRun,
-    scenario: Scenario,
-    agents: Vec<Watched>,
+    scenario: Scenario<G>,
+    agents: Vec<Watched<G>>,
     // The ports before the node they were opened in: fields drop in declaration order.
-    ports: ObserverPorts,
+    ports: ObserverPorts<G::Msg>,
     node: Node<ipc::Service>,
     supervision: Supervision,
     stall_limit: Duration,
     ended: bool,
 }
 
-impl Watch {
-    /// Attaches to the live run in `run`'s folder (its scenario.toml gives the tree
-    /// and e*). Nothing is opened yet: [`Watch::poll`] opens the ports.
-    pub fn attach(run: LiveRun) -> anyhow::Result<Watch> {
-        let file = run.dir.join("scenario.toml");
-        let scenario = scenario::load(&file)?;
+impl<G: TopGroup> Watch<G> {
+    /// Attaches to the live run in `run`'s folder, whose scenario.toml, read as
+    /// `scenario`, gives the tree and e*. Nothing is opened yet: [`Watch::poll`] opens
+    /// the ports.
+    pub fn attach(run: LiveRun, scenario: Scenario<G>) -> anyhow::Result<Watch<G>> {
+        let file = scenario.source.clone();
         let att = &run.attachment;
-        let mut agents: Vec<Watched> = Vec::new();
+        let mut agents: Vec<Watched<G>> = Vec::new();
         for a in att.agents.iter().filter(|a| a.services.observer.is_some()) {
             let role = if a.parent.is_none() {
                 Role::Reference
@@ -144,7 +145,7 @@ impl Watch {
             let track = &mut a.track;
             self.ports.drain(i, |m| took[i] |= track.take(m, paced));
         }
-        let newest = |a: &Watched| a.track.newest.map(|m| m.step);
+        let newest = |a: &Watched<G>| a.track.newest.map(|m| m.step());
         let furthest = self.agents.iter().filter_map(newest).max();
         for i in 0..self.agents.len() {
             let own = newest(&self.agents[i]);
@@ -216,7 +217,7 @@ impl Watch {
         let step = self
             .agents
             .iter()
-            .filter_map(|a| a.track.newest.map(|m| m.step))
+            .filter_map(|a| a.track.newest.map(|m| m.step()))
             .max();
         let t = step.map(|i| s.time(i));
         let share = |until: f64| t.map_or(0.0, |t| ((t - s.t0) / (until - s.t0)).clamp(0.0, 1.0));
@@ -231,9 +232,9 @@ impl Watch {
                     role: a.role,
                     parent: a.parent.clone(),
                     port: self.ports.state(i),
-                    step: a.track.newest.map(|m| m.step),
-                    t: a.track.newest.map(|m| m.t),
-                    twist: a.track.twist(),
+                    step: a.track.newest.map(|m| m.step()),
+                    t: a.track.newest.map(|m| m.t()),
+                    twist: a.track.twist().map(G::body_twist),
                     error: a.error.map(|(_, e)| e),
                     error_step: a.error.map(|(step, _)| step),
                     input_age_p50_ns: ages.map(|(p50, _)| p50),
@@ -256,6 +257,7 @@ impl Watch {
             complete: self.complete(),
             ended: self.ended,
             tolerance: s.tolerance,
+            twist_columns: G::TWIST_COLUMNS,
             progress: Progress {
                 step,
                 t,
@@ -272,7 +274,7 @@ impl Watch {
     }
 }
 
-impl Drop for Watch {
+impl<G: TopGroup> Drop for Watch<G> {
     fn drop(&mut self) {
         self.ports.close();
     }

@@ -55,8 +55,8 @@ pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
 /// in [`Scenario::source`].
 ///
 /// A valid `group = "SE3"` file is an error at its `group` key, for the commands
-/// that take SE(2) scenarios only (`top`, the benchmarks); use [`parse_any`] for
-/// either group, as `check`, `simulate`, `launch`, `export` and `replay` do.
+/// that take SE(2) scenarios only (the benchmarks); use [`parse_any`] for
+/// either group, as `check`, `simulate`, `launch`, `export`, `replay` and `top` do.
 pub fn parse(text: &str, source: &Path) -> Result<Scenario, ScenarioError> {
     let raw = parse_raw(text, source)?;
     let group = raw.group.as_ref().map(|g| g.span());
@@ -64,7 +64,7 @@ pub fn parse(text: &str, source: &Path) -> Result<Scenario, ScenarioError> {
         AnyScenario::Se2(s) => Ok(s),
         AnyScenario::Se3(_) => {
             let mut d = Diagnostics::new(text);
-            let message = "group = \"SE3\": this command runs SE(2) scenarios only (formation check, simulate, launch, export and replay take SE(3) files)";
+            let message = "group = \"SE3\": this command runs SE(2) scenarios only (formation check, simulate, launch, export, replay and top take SE(3) files)";
             match group {
                 Some(span) => d.at(span, message),
                 None => d.general(message),
