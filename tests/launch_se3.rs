@@ -21,9 +21,9 @@ fn launch(file: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> std:
     formation(&args)
 }
 
-/// Simulates `file`, launches it with `extra`, and asserts byte-identical trajectories,
-/// equal report numbers and equal exit codes.
-fn assert_launch_equals_simulate(file: &std::path::Path, dir: &TestDir, extra: &[&str]) {
+/// Simulates `file` into `dir`'s `simulate` folder: the folder and the exit code (0 or
+/// 1; anything else fails the test).
+fn simulate(file: &std::path::Path, dir: &TestDir) -> (std::path::PathBuf, i32) {
     let sim = dir.path("simulate");
     let s = file.to_str().expect("utf-8 path");
     let r = formation(&["simulate", s, "--out", sim.to_str().unwrap()]);
@@ -33,6 +33,13 @@ fn assert_launch_equals_simulate(file: &std::path::Path, dir: &TestDir, extra: &
         "simulate failed: {}",
         stderr(&r)
     );
+    (sim, simulate_code)
+}
+
+/// Simulates `file`, launches it with `extra`, and asserts byte-identical trajectories,
+/// equal report numbers and equal exit codes.
+fn assert_launch_equals_simulate(file: &std::path::Path, dir: &TestDir, extra: &[&str]) {
+    let (sim, simulate_code) = simulate(file, dir);
     let out = dir.path("launch");
     let r = launch(file, &out, extra);
     assert_eq!(code(&r), simulate_code, "{}{}", stdout(&r), stderr(&r));
@@ -224,15 +231,7 @@ fn assert_hosts_left_nothing(dir: &std::path::Path) {
 fn an_se3_tree_on_two_hosts_launches_as_it_simulates_also_with_a_gateway_killed() {
     let dir = TestDir::new("se3-two-hosts");
     let file = two_hosts(&dir);
-    let sim = dir.path("simulate");
-    let r = formation(&[
-        "simulate",
-        file.to_str().unwrap(),
-        "--out",
-        sim.to_str().unwrap(),
-    ]);
-    let simulate_code = code(&r);
-    assert!(simulate_code == 0 || simulate_code == 1, "{}", stderr(&r));
+    let (sim, simulate_code) = simulate(&file, &dir);
     for (name, extra) in [
         ("plain", &[][..]),
         (
@@ -272,18 +271,10 @@ fn an_se3_tree_on_two_hosts_launches_as_it_simulates_also_with_a_gateway_killed(
 fn an_se3_tree_on_two_hosts_in_realtime_reaches_the_tolerance() {
     let dir = TestDir::new("se3-two-hosts-realtime");
     let file = two_hosts(&dir);
-    let sim = dir.path("simulate");
-    let r = formation(&[
-        "simulate",
-        file.to_str().unwrap(),
-        "--out",
-        sim.to_str().unwrap(),
-    ]);
     assert_eq!(
-        code(&r),
+        simulate(&file, &dir).1,
         0,
-        "the generated tree reaches the tolerance: {}",
-        stdout(&r)
+        "the generated tree reaches the tolerance"
     );
     let out = dir.path("run");
     let r = launch(&file, &out, &["--mode", "realtime", "--speed", "2"]);

@@ -4,7 +4,7 @@
 use iceoryx2::prelude::ZeroCopySend;
 
 use super::SampleFault;
-use super::sample::{Spoil, StateSample, WireGroup};
+use super::sample::{Spoil, StateSample, WireGroup, common_fields};
 use crate::lie::{Se2, Twist};
 use crate::sim::Stepped;
 
@@ -95,34 +95,7 @@ unsafe impl StateSample for StateMsg {
     fn twist(&self) -> Twist {
         StateMsg::twist(self)
     }
-    fn step(&self) -> u64 {
-        self.step
-    }
-    fn t(&self) -> f64 {
-        self.t
-    }
-    fn sent_ns(&self) -> u64 {
-        self.sent_ns
-    }
-    fn input_step(&self) -> u64 {
-        self.input_step
-    }
-    fn input_age_ns(&self) -> u64 {
-        self.input_age_ns
-    }
-    fn stamped(self, sent_ns: u64) -> Self {
-        StateMsg { sent_ns, ..self }
-    }
-    fn with_input(self, input_step: u64, input_age_ns: u64) -> Self {
-        StateMsg {
-            input_step,
-            input_age_ns,
-            ..self
-        }
-    }
-    fn with_step(self, step: u64) -> Self {
-        StateMsg { step, ..self }
-    }
+    common_fields!();
     fn spoiled(self, how: Spoil) -> Self {
         match how {
             Spoil::NonFinite => StateMsg {

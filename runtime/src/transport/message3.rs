@@ -5,7 +5,7 @@ use iceoryx2::prelude::ZeroCopySend;
 
 use super::SampleFault;
 use super::message::RIGID_TOL;
-use super::sample::{Spoil, StateSample, WireGroup};
+use super::sample::{Spoil, StateSample, WireGroup, common_fields};
 use crate::lie::{Se3, Twist3};
 
 /// Magic, group and version of the [`StateMsg3`] layout: "FMST", group byte 3 (SE(3)),
@@ -122,34 +122,7 @@ unsafe impl StateSample for StateMsg3 {
             w: [self.wx, self.wy, self.wz],
         }
     }
-    fn step(&self) -> u64 {
-        self.step
-    }
-    fn t(&self) -> f64 {
-        self.t
-    }
-    fn sent_ns(&self) -> u64 {
-        self.sent_ns
-    }
-    fn input_step(&self) -> u64 {
-        self.input_step
-    }
-    fn input_age_ns(&self) -> u64 {
-        self.input_age_ns
-    }
-    fn stamped(self, sent_ns: u64) -> Self {
-        StateMsg3 { sent_ns, ..self }
-    }
-    fn with_input(self, input_step: u64, input_age_ns: u64) -> Self {
-        StateMsg3 {
-            input_step,
-            input_age_ns,
-            ..self
-        }
-    }
-    fn with_step(self, step: u64) -> Self {
-        StateMsg3 { step, ..self }
-    }
+    common_fields!();
     fn spoiled(self, how: Spoil) -> Self {
         match how {
             Spoil::NonFinite => StateMsg3 {

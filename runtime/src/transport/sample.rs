@@ -95,6 +95,42 @@ pub unsafe trait StateSample:
     }
 }
 
+/// The accessors of the fields every sample has, in the same names (`step`, `t`,
+/// `sent_ns`, `input_step`, `input_age_ns`), for the body of an `impl StateSample`.
+macro_rules! common_fields {
+    () => {
+        fn step(&self) -> u64 {
+            self.step
+        }
+        fn t(&self) -> f64 {
+            self.t
+        }
+        fn sent_ns(&self) -> u64 {
+            self.sent_ns
+        }
+        fn input_step(&self) -> u64 {
+            self.input_step
+        }
+        fn input_age_ns(&self) -> u64 {
+            self.input_age_ns
+        }
+        fn stamped(self, sent_ns: u64) -> Self {
+            Self { sent_ns, ..self }
+        }
+        fn with_input(self, input_step: u64, input_age_ns: u64) -> Self {
+            Self {
+                input_step,
+                input_age_ns,
+                ..self
+            }
+        }
+        fn with_step(self, step: u64) -> Self {
+            Self { step, ..self }
+        }
+    };
+}
+pub(super) use common_fields;
+
 /// A group whose states the runtime carries between processes: its sample type, and
 /// what the record writes of it.
 pub trait WireGroup: RecordGroup<Tangent: Send + Sync> + PlanGroup + Send + Sync + 'static {
