@@ -115,6 +115,42 @@ fn assert_errors_are_the_runs<G: LieGroup>(snap: &Value, poses: &BTreeMap<(u64, 
     }
 }
 
+/// The snapshot half a second after `first`, in which every agent is there and has
+/// moved on a step or more.
+fn advanced_from(out: &Path, first: &Value) -> Value {
+    std::thread::sleep(Duration::from_millis(500));
+    let second = snapshot(out);
+    assert_every_agent(&second);
+    for (id, _) in PARENTS {
+        let (a, b) = (agent(first, id), agent(&second, id));
+        assert!(
+            b["step"].as_u64() > a["step"].as_u64(),
+            "{id} did not advance: {a} then {b}"
+        );
+    }
+    second
+}
+
+/// The first snapshot more than half a second of scenario time past `tf` in which
+/// every vehicle's error is of a step after `tf` (the test fails after [`LONG`]).
+fn snapshot_past(out: &Path, tf: f64) -> Value {
+    let began = Instant::now();
+    loop {
+        let snap = snapshot(out);
+        let t = snap["progress"]["t"].as_f64().expect("t");
+        let judged = snap["agents"].as_array().unwrap().iter().skip(1).all(|a| {
+            a["error_step"]
+                .as_u64()
+                .is_some_and(|s| s as f64 * 0.01 > tf)
+        });
+        if t > tf + 0.5 && judged {
+            return snap;
+        }
+        assert!(began.elapsed() < LONG, "never past tf: {snap}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
 #[test]
 fn snapshots_name_every_agent_and_follow_the_run_to_its_tolerance() {
     let dir = TestDir::new("top-snap");
@@ -130,33 +166,10 @@ fn snapshots_name_every_agent_and_follow_the_run_to_its_tolerance() {
         out.to_str(),
         "the folder it was given"
     );
-    std::thread::sleep(Duration::from_millis(500));
-    let second = snapshot(&out);
-    assert_every_agent(&second);
-    for (id, _) in PARENTS {
-        let (a, b) = (agent(&first, id), agent(&second, id));
-        assert!(
-            b["step"].as_u64() > a["step"].as_u64(),
-            "{id} did not advance: {a} then {b}"
-        );
-    }
+    let second = advanced_from(&out, &first);
     // After tf (t = 5 of 10, at speed 2 from 2.5 s on): within the tolerance.
     let tf = first["progress"]["tf"].as_f64().expect("tf");
-    let began = Instant::now();
-    let late = loop {
-        let snap = snapshot(&out);
-        let t = snap["progress"]["t"].as_f64().expect("t");
-        let judged = snap["agents"].as_array().unwrap().iter().skip(1).all(|a| {
-            a["error_step"]
-                .as_u64()
-                .is_some_and(|s| s as f64 * 0.01 > tf)
-        });
-        if t > tf + 0.5 && judged {
-            break snap;
-        }
-        assert!(began.elapsed() < LONG, "never past tf: {snap}");
-        std::thread::sleep(Duration::from_millis(100));
-    };
+    let late = snapshot_past(&out, tf);
     let (status, _, err) = launch.finish(LONG);
     assert!(status.success(), "launch: {err}");
     let report = json(&out.join("report.json"));
@@ -317,32 +330,9 @@ fn an_se3_run_is_watched_with_its_errors_twists_and_restarts() {
     assert_every_agent(&first);
     assert_eq!(first["scenario"], "se3-helix-4");
     assert_eq!(first["mode"], "realtime");
-    std::thread::sleep(Duration::from_millis(500));
-    let second = snapshot(&out);
-    assert_every_agent(&second);
-    for (id, _) in PARENTS {
-        let (a, b) = (agent(&first, id), agent(&second, id));
-        assert!(
-            b["step"].as_u64() > a["step"].as_u64(),
-            "{id} did not advance: {a} then {b}"
-        );
-    }
+    let second = advanced_from(&out, &first);
     let tf = first["progress"]["tf"].as_f64().expect("tf");
-    let began = Instant::now();
-    let late = loop {
-        let snap = snapshot(&out);
-        let t = snap["progress"]["t"].as_f64().expect("t");
-        let judged = snap["agents"].as_array().unwrap().iter().skip(1).all(|a| {
-            a["error_step"]
-                .as_u64()
-                .is_some_and(|s| s as f64 * 0.01 > tf)
-        });
-        if t > tf + 0.5 && judged {
-            break snap;
-        }
-        assert!(began.elapsed() < LONG, "never past tf: {snap}");
-        std::thread::sleep(Duration::from_millis(100));
-    };
+    let late = snapshot_past(&out, tf);
     let (status, _, err) = launch.finish(LONG);
     assert!(status.success(), "launch: {err}");
     let (top_status, lines, top_err) = top.finish(Duration::from_secs(10));
