@@ -129,13 +129,23 @@ impl<G: TopGroup> Watch<G> {
     }
 
     /// Opens the ports not open yet and reads every queue. Returns whether the run
-    /// goes on (once it has ended, nothing more is read).
+    /// goes on (once it has ended, what the open ports still held has been read and
+    /// nothing more is).
     pub fn poll(&mut self) -> anyhow::Result<bool> {
-        if self.ended || !self.run.ns.root().is_dir() {
-            self.end();
+        if self.ended {
             return Ok(false);
         }
-        self.ports.attach(&self.node)?;
+        // Once the launcher has removed the run's folder no port is opened, but the
+        // ports already open are read once more: their queues hold the run's last
+        // steps, sent before the end (the mapped memory outlives the files).
+        let live = self.run.ns.root().is_dir();
+        if live {
+            if let Err(e) = self.ports.attach(&self.node) {
+                if self.run.ns.root().is_dir() {
+                    return Err(e);
+                }
+            }
+        }
         let now = Instant::now();
         let mut took = vec![false; self.agents.len()];
         // Input ages and deadline misses mean something in realtime only.
@@ -163,7 +173,10 @@ impl<G: TopGroup> Watch<G> {
                 self.agents[i].error = self.error_of(i).or(self.agents[i].error);
             }
         }
-        Ok(true)
+        if !live {
+            self.end();
+        }
+        Ok(live)
     }
 
     /// Vehicle `i`'s error at the newest of its recent steps whose parent state is kept.
