@@ -66,6 +66,13 @@ fn an_observer_that_never_reads_never_holds_a_lossless_publisher_back() {
         });
         let observer = opened(|| ObserverSubscriber::<StateMsg>::open(&node, "a").ok());
         assert_eq!(observer.service_name(), "observe/a");
+        // A reader connects to a publisher when it reads: once the publisher's port is
+        // there, read once (nothing yet) so that the observer holds its end of the
+        // connection before the publisher comes and goes (as `top`, reading every
+        // 20 ms, does); a reader that never read while the publisher lived has no
+        // connection to keep its last samples in.
+        opened(|| (observer.publishers() > 0).then_some(()));
+        assert_eq!(observer.drain(|_| {}).expect("drain"), 0);
         go_tx.send(()).expect("go");
         let mut got = Vec::new();
         while got.len() < 2 * SAMPLES as usize {
