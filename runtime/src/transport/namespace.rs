@@ -30,6 +30,12 @@ pub const SHM_DIR: &str = "/dev/shm";
 /// 29 + 1 + 12 + 1 + 15 + 39 + 6 = 103.
 pub const MAX_RUN_ID_LEN: usize = 12;
 
+/// Departed publishers' connections a subscriber keeps until it has read what they
+/// left (iceoryx2's `subscriber_expired_connection_buffer`; at least the most samples
+/// any of the run's subscribers borrows, [`super::OBSERVER_BORROWS`]).
+pub const EXPIRED_CONNECTIONS: usize = 4;
+const _: () = assert!(EXPIRED_CONNECTIONS >= super::OBSERVER_BORROWS);
+
 /// Everything one run creates carries its prefix `fm<id>_` (in `/dev/shm`) or lives under its
 /// own root path `base_dir()/<id>/`, so parallel runs never interfere and a finished or dead run
 /// can be wiped completely. All processes of a run build the namespace from the same id.
@@ -84,6 +90,13 @@ impl RunNamespace {
         config.global.node.cleanup_dead_nodes_on_creation = false;
         config.global.node.cleanup_dead_nodes_on_destruction = false;
         config.global.service.cleanup_dead_nodes_on_open = false;
+        // Every subscriber allocates and initialises room for this many departed
+        // publishers' connections beside its live ones (3.6 kB each): iceoryx2's default
+        // of 128 is 475 kB per subscriber, 0.5 GB for the monitor of 1024 vehicles, all
+        // of it zeroed at start-up. A run's service has at most two publishers (one and
+        // its restart), so a few suffice.
+        config.defaults.publish_subscribe.subscriber_expired_connection_buffer =
+            EXPIRED_CONNECTIONS;
 
         Ok(RunNamespace {
             id: run_id.to_string(),
