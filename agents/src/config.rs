@@ -100,6 +100,9 @@ pub struct AgentConfig {
     pub observers: usize,
     /// A multi-host run: this agent's host and, for the gateway, how to reach the others.
     pub net: Option<NetConfig>,
+    /// Realtime reference and vehicles: run the loop under `SCHED_FIFO` at this
+    /// priority (`launch --rt-priority`; see [`crate::scheduling`]).
+    pub rt_priority: Option<u8>,
 }
 
 /// What an agent of a multi-host run knows of the network.

@@ -32,6 +32,14 @@ pub enum AgentError {
         path: std::path::PathBuf,
         detail: String,
     },
+    #[error(
+        "cannot run under SCHED_FIFO at priority {priority} (root, CAP_SYS_NICE or an \
+         RLIMIT_RTPRIO of at least {priority} is needed): {source}"
+    )]
+    Scheduling {
+        priority: u8,
+        source: std::io::Error,
+    },
     #[error("network: {0}")]
     Network(String),
     #[error(

@@ -8,6 +8,7 @@
 //! - [`gateway`]: one per host of a multi-host run, carries the edges between hosts (Zenoh).
 //! - [`ports`]: where a process opens its ports and waits for its subscribers.
 //! - [`launcher_link`] and [`protocol`]: the one-line protocol on stdin/stdout with the launcher.
+//! - [`scheduling`]: `SCHED_FIFO` for the realtime loops of the control path.
 //! - [`cpu`]: the CPU time and wake-ups each process writes at its exit (`<out>/cpu/<id>.json`).
 
 #![warn(clippy::undocumented_unsafe_blocks)]
@@ -25,6 +26,7 @@ pub mod pacing;
 pub mod ports;
 pub mod protocol;
 pub mod reference;
+pub mod scheduling;
 pub mod topology;
 pub mod vehicle;
 

@@ -23,6 +23,7 @@ pub fn run<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result
     warm_up(Some(&publisher), &[])?;
     let mut outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;
     let start_ns = link.ready_then_wait_for_start(&mut Vec::new())?;
+    crate::scheduling::enter_for_loop(config)?;
     let twist = scenario.reference.twist;
     let (mut pose, first) = match outlet.last()? {
         Some(last) if config.resume => {

@@ -94,6 +94,7 @@ pub fn run<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result
     let outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;
     let mut orders = Vec::new();
     let start_ns = link.ready_then_wait_for_start(&mut orders)?;
+    crate::scheduling::enter_for_loop(config)?;
     let mut stepper = Stepper::new(scenario, k);
     if config.resume {
         if let Some(last) = outlet.last()? {

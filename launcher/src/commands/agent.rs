@@ -67,6 +67,9 @@ pub struct AgentArgs {
     /// --observers; 0: no observer service).
     #[arg(long, default_value_t = 0)]
     pub observers: usize,
+    /// Realtime reference and vehicles: run the loop under SCHED_FIFO at this priority.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=99))]
+    pub rt_priority: Option<u8>,
     /// Multi-host: this agent's host.
     #[arg(long)]
     pub host: Option<String>,
@@ -135,6 +138,7 @@ pub fn run(args: &AgentArgs) -> anyhow::Result<Exit> {
             zenoh_config: args.zenoh_config.clone(),
             clock_offsets: args.clock_offset.clone(),
         }),
+        rt_priority: args.rt_priority,
     };
     formation_agents::run(&config)
         .map_err(|e| anyhow::anyhow!("{} {}: {e}", config.role.name(), config.id))?;

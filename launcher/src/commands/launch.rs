@@ -86,6 +86,12 @@ pub struct LaunchArgs {
     /// a service that drops for a reader that falls behind instead of waiting.
     #[arg(long, value_name = "N", default_value_t = DEFAULT_OBSERVERS)]
     pub observers: usize,
+    /// Realtime: run the reference's and every vehicle's loop under SCHED_FIFO at
+    /// this priority (1 ..= 99), so that a step going down the tree takes a core at
+    /// once from ordinary processes (the monitor and the launcher stay ordinary).
+    /// Needs root, CAP_SYS_NICE or an RLIMIT_RTPRIO of at least N.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u8).range(1..=99))]
+    pub rt_priority: Option<u8>,
     /// Internal: the one-command multi-host launcher that started this host's; this
     /// launcher ends its part of the run (SIGTERM) if that one dies.
     #[arg(long, hide = true, value_name = "PID")]
@@ -131,6 +137,21 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
             args.observers
         ))
         .into());
+    }
+    if let Some(p) = args.rt_priority {
+        if args.mode.mode() != formation_agents::Mode::Realtime {
+            return Err(BadInput(
+                "--rt-priority schedules the realtime loops: it needs --mode realtime".into(),
+            )
+            .into());
+        }
+        if let Err(e) = formation_agents::scheduling::may_use_fifo(p) {
+            return Err(BadInput(format!(
+                "--rt-priority {p}: this process may not use SCHED_FIFO at priority {p} \
+                 (root, CAP_SYS_NICE or an RLIMIT_RTPRIO of at least {p} is needed): {e}"
+            ))
+            .into());
+        }
     }
     // The text is kept: the agents read the copy of exactly what was validated.
     let text = scenario::read_text(&args.scenario)?;
@@ -265,6 +286,7 @@ fn launch_here<G: WireGroup>(
         net: here
             .as_ref()
             .map(crate::hosts::per_host::HostRun::gateway_net),
+        rt_priority: args.rt_priority,
     };
     let mut progress = Progress::new();
     if !plan.is_empty() {

@@ -52,6 +52,9 @@ pub fn run<G: WireGroup>(args: &LaunchArgs, s: &Scenario<G>) -> anyhow::Result<E
             .args(["--observers", &args.observers.to_string()])
             .args(["--join-timeout", &args.join_timeout.to_string()])
             .args(["--with-parent", &std::process::id().to_string()]);
+        if let Some(p) = args.rt_priority {
+            c.args(["--rt-priority", &p.to_string()]);
+        }
         // Each host reaches the hosts before it; gossip does the rest.
         for &p in &ports[..i] {
             c.args(["--connect", &endpoint(p)]);

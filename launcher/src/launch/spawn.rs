@@ -39,6 +39,9 @@ pub struct RunSpec {
     pub observers: usize,
     /// A multi-host run: what the host's gateway is told of the network.
     pub net: Option<formation_agents::NetConfig>,
+    /// Realtime: the `SCHED_FIFO` priority of the reference's and the vehicles' loops
+    /// (`launch --rt-priority`).
+    pub rt_priority: Option<u8>,
 }
 
 /// A started agent: its pid and its ends of the control pipes.
@@ -79,6 +82,9 @@ pub fn spawn(
     }
     if let Some(m) = &agent.misbehave {
         command.args(["--misbehave", m]);
+    }
+    if let (Some(p), Role::Reference | Role::Vehicle) = (run.rt_priority, agent.role) {
+        command.args(["--rt-priority", &p.to_string()]);
     }
     if agent.startup_delay_ms > 0 {
         command.args(["--startup-delay-ms", &agent.startup_delay_ms.to_string()]);
