@@ -197,7 +197,15 @@ fn measure_all(
         for shape in TREE_SHAPES {
             let what = format!("tree {shape} {n} vehicles, {} s realtime", plan.seconds);
             let go = step(what, failures, &mut || {
-                let t = tree::measure(exe, shape, n, plan.seconds, 1.0, SEED)?;
+                let run = tree::TreeRun {
+                    shape,
+                    agents: n,
+                    seconds: plan.seconds,
+                    speed: 1.0,
+                    seed: SEED,
+                    rt_priority: None,
+                };
+                let t = tree::measure(exe, &run)?;
                 let line = format!(
                     "edge p99 {:.1} us, path p99 {:.1} us, misses {:.3}%, start-up {:.2} s",
                     t.worst_edge_p99_ns as f64 / 1e3,

@@ -49,6 +49,7 @@ fn tree(shape: &'static str, agents: usize, levels: Vec<Level>) -> Tree {
         steps: 100,
         depth: levels.len(),
         period_ns: 1e7,
+        rt_priority: None,
         startup_s: 0.05 * agents as f64,
         wall_s: 1.0,
         missing_states: 0,

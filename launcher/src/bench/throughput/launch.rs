@@ -22,9 +22,10 @@ use crate::launch::interrupt;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Mode {
     Deterministic,
-    /// Scenario seconds per wall-clock second.
+    /// Scenario seconds per wall-clock second, and `launch --rt-priority`.
     Realtime {
         speed: f64,
+        rt_priority: Option<u8>,
     },
 }
 
@@ -75,7 +76,13 @@ pub fn launch(exe: &Path, label: &str, text: &str, mode: Mode) -> anyhow::Result
     cmd.arg("launch").arg(&file).arg("--out").arg(&out);
     match mode {
         Mode::Deterministic => cmd.args(["--mode", "deterministic"]),
-        Mode::Realtime { speed } => cmd.args(["--mode", "realtime", "--speed", &speed.to_string()]),
+        Mode::Realtime { speed, rt_priority } => {
+            cmd.args(["--mode", "realtime", "--speed", &speed.to_string()]);
+            if let Some(p) = rt_priority {
+                cmd.args(["--rt-priority", &p.to_string()]);
+            }
+            &mut cmd
+        }
     };
     let (status, stdout, stderr) = run_captured(cmd)?;
     if !matches!(status.code(), Some(0 | 1)) {

@@ -62,6 +62,10 @@ pub struct TreeArgs {
     /// the single-host launch of the same tree as the baseline.
     #[arg(long, default_value_t = 1)]
     pub hosts: usize,
+    /// Run the launch's reference and vehicles (`launch --rt-priority`) and the floor's
+    /// processes but its monitor under SCHED_FIFO at this priority.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u8).range(1..=99))]
+    pub rt_priority: Option<u8>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -94,6 +98,9 @@ pub struct Tree {
     pub depth: usize,
     /// The control period on the wall clock, dt / speed.
     pub period_ns: f64,
+    /// `launch --rt-priority` of the run (and the floor's processes but its monitor).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rt_priority: Option<u8>,
     pub startup_s: f64,
     pub wall_s: f64,
     /// States the monitor never received.
@@ -160,21 +167,42 @@ fn scenario(
     sizing::sized_on_hosts(shape, agents, seed, steps, hosts)
 }
 
-pub fn measure(
-    exe: &Path,
-    shape: Shape,
-    agents: usize,
-    seconds: f64,
-    speed: f64,
-    seed: u64,
-) -> anyhow::Result<Tree> {
+/// One realtime tree to measure.
+#[derive(Debug, Clone, Copy)]
+pub struct TreeRun {
+    pub shape: Shape,
+    pub agents: usize,
+    /// Scenario time to run, in seconds.
+    pub seconds: f64,
+    pub speed: f64,
+    pub seed: u64,
+    /// `launch --rt-priority`, and the floor's processes but its monitor likewise.
+    pub rt_priority: Option<u8>,
+}
+
+pub fn measure(exe: &Path, plan: &TreeRun) -> anyhow::Result<Tree> {
+    let TreeRun {
+        shape,
+        agents,
+        seconds,
+        speed,
+        seed,
+        rt_priority,
+    } = *plan;
     let sized = scenario(shape, agents, seconds, speed, seed, 1)?;
     let s = &sized.scenario;
     let label = format!("tree-{shape}-{agents}");
-    let run = launch::launch(exe, &label, &sized.text, Mode::Realtime { speed })?;
+    let run = launch::launch(
+        exe,
+        &label,
+        &sized.text,
+        Mode::Realtime { speed, rt_priority },
+    )?;
     let mut tree = of_run(shape, seed, seconds, speed, s, &run, agents + 2)?;
+    tree.rt_priority = rt_priority;
     launch::check_interrupt()?;
-    let (floor_records, floor_ages) = floor::measure(exe, &label, s, &sized.text, tree.period_ns)?;
+    let (floor_records, floor_ages) =
+        floor::measure(exe, &label, s, &sized.text, tree.period_ns, rt_priority)?;
     tree.floor_worst_edge_p99_ns = floor_ages
         .iter()
         .filter(|a| a.role == "vehicle")
@@ -190,19 +218,24 @@ pub fn measure(
 
 /// The single-host launch of the tree, then the tree split over `hosts` hosts; the
 /// result is the split launch's, with the baseline in `across_hosts`.
-pub fn measure_across_hosts(
-    exe: &Path,
-    shape: Shape,
-    agents: usize,
-    seconds: f64,
-    speed: f64,
-    seed: u64,
-    hosts: usize,
-) -> anyhow::Result<Tree> {
+pub fn measure_across_hosts(exe: &Path, plan: &TreeRun, hosts: usize) -> anyhow::Result<Tree> {
+    let TreeRun {
+        shape,
+        agents,
+        seconds,
+        speed,
+        seed,
+        rt_priority,
+    } = *plan;
     let single = scenario(shape, agents, seconds, speed, seed, 1)?;
     let split = scenario(shape, agents, seconds, speed, seed, hosts)?;
     let label = format!("tree-{shape}-{agents}");
-    let run = launch::launch(exe, &label, &single.text, Mode::Realtime { speed })?;
+    let run = launch::launch(
+        exe,
+        &label,
+        &single.text,
+        Mode::Realtime { speed, rt_priority },
+    )?;
     let baseline = of_run(
         shape,
         seed,
@@ -215,10 +248,16 @@ pub fn measure_across_hosts(
     launch::check_interrupt()?;
     eprintln!("bench tree: launching the same tree on {hosts} hosts ...");
     let label = format!("tree-{shape}-{agents}-hosts-{hosts}");
-    let run = launch::launch(exe, &label, &split.text, Mode::Realtime { speed })?;
+    let run = launch::launch(
+        exe,
+        &label,
+        &split.text,
+        Mode::Realtime { speed, rt_priority },
+    )?;
     let s = &split.scenario;
     // Every host runs a gateway: agent processes too.
     let mut tree = of_run(shape, seed, seconds, speed, s, &run, agents + 2 + hosts)?;
+    tree.rt_priority = rt_priority;
     hosts::mark_edges(s, &run, &mut tree.edges);
     tree.across_hosts = Some(hosts::summarise(s, &run, &tree, &baseline));
     Ok(tree)
@@ -254,6 +293,7 @@ fn of_run(
         steps,
         depth: s.depth(),
         period_ns,
+        rt_priority: None,
         startup_s: run.startup_s,
         wall_s: run.runtime.wall_s,
         missing_states: run.runtime.missing_states,
@@ -301,25 +341,18 @@ pub fn run(args: &TreeArgs) -> anyhow::Result<Exit> {
         args.agents, args.seconds, args.speed
     );
     let exe = Exe::pinned()?;
+    let plan = TreeRun {
+        shape,
+        agents: args.agents,
+        seconds: args.seconds,
+        speed: args.speed,
+        seed: args.seed,
+        rt_priority: args.rt_priority,
+    };
     let result = if args.hosts > 1 {
-        measure_across_hosts(
-            exe.path(),
-            shape,
-            args.agents,
-            args.seconds,
-            args.speed,
-            args.seed,
-            args.hosts,
-        )?
+        measure_across_hosts(exe.path(), &plan, args.hosts)?
     } else {
-        measure(
-            exe.path(),
-            shape,
-            args.agents,
-            args.seconds,
-            args.speed,
-            args.seed,
-        )?
+        measure(exe.path(), &plan)?
     };
     print!("{}", table::render(&result));
     if let Some(path) = &args.json {

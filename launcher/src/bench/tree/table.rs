@@ -30,6 +30,12 @@ pub fn render(t: &Tree) -> String {
         t.steps,
         t.seed
     );
+    if let Some(p) = t.rt_priority {
+        let _ = writeln!(
+            out,
+            "reference and vehicles (and the floor's processes but its monitor) under SCHED_FIFO, priority {p}"
+        );
+    }
     let _ = writeln!(
         out,
         "start-up {:.3} s, wall {:.3} s, missing states {}, rejected {}",

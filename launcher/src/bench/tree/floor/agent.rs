@@ -57,6 +57,9 @@ pub struct FloorAgentArgs {
     /// The bench's pid: this process dies with it.
     #[arg(long)]
     pub bench_pid: u32,
+    /// Run the loop under SCHED_FIFO at this priority (as a launch's agents).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=99))]
+    pub rt_priority: Option<u8>,
 }
 
 /// This process's place in the tree.
@@ -123,6 +126,10 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
     };
     connect(&publisher, place.subscribers, parent.as_ref())?;
     let start_ns = ready_then_start()?;
+    if let Some(p) = args.rt_priority {
+        formation_agents::scheduling::enter_fifo(p)
+            .with_context(|| format!("SCHED_FIFO at priority {p}"))?;
+    }
     cpu::mark_start();
     let period = args.period_ns as f64;
     let tick = |step: u64| start_ns + (step as f64 * period) as u64;

@@ -52,6 +52,7 @@ pub fn measure(
     s: &Scenario,
     text: &str,
     period_ns: f64,
+    rt_priority: Option<u8>,
 ) -> anyhow::Result<(Vec<CpuRecord>, Vec<agent::FloorAges>)> {
     let tmp = tempdir::new(&format!("floor-{label}"))?;
     let file = tmp.path().join("scenario.toml");
@@ -62,7 +63,7 @@ pub fn measure(
     let result = ns
         .secure_shared_memory()
         .map_err(anyhow::Error::from)
-        .and_then(|()| run(exe, &ns, s, &file, &out, period_ns));
+        .and_then(|()| run(exe, &ns, s, &file, &out, period_ns, rt_priority));
     // Every process is gone here (exited, or killed by the guard): clean up after them.
     let cleanup = ns
         .remove_dead_nodes()
@@ -81,6 +82,7 @@ fn run(
     file: &Path,
     out: &Path,
     period_ns: f64,
+    rt_priority: Option<u8>,
 ) -> anyhow::Result<()> {
     let ids: Vec<&str> = agents(s)
         .map(|a| s.parent_id(a))
@@ -91,8 +93,13 @@ fn run(
     };
     let mut pipes: Vec<(ChildStdin, BufReader<ChildStdout>)> = Vec::new();
     for id in &ids {
-        let mut child = Command::new(exe)
-            .arg("bench-floor-agent")
+        let mut command = Command::new(exe);
+        command.arg("bench-floor-agent");
+        // As in the launch: the monitor stays an ordinary process.
+        if let (Some(p), false) = (rt_priority, *id == MONITOR) {
+            command.args(["--rt-priority", &p.to_string()]);
+        }
+        let mut child = command
             .args(["--run", ns.id(), "--id", id])
             .arg("--scenario")
             .arg(file)
