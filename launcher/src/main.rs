@@ -68,9 +68,26 @@ fn main() -> ExitCode {
     let exit = match result {
         Ok(exit) => exit,
         Err(e) => {
-            eprintln!("formation: {e:#}");
+            eprintln!("formation: {}", causes(&e));
             Exit::for_error(&e)
         }
     };
     ExitCode::from(exit as u8)
+}
+
+/// The error and its causes, `effect: cause: ...`, leaving out a cause that the
+/// message before it already ends with (an error that quotes its source).
+fn causes(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let said = cause.to_string();
+        if text.ends_with(&said) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&said);
+    }
+    text
 }
