@@ -95,8 +95,10 @@ impl RunNamespace {
         // of 128 is 475 kB per subscriber, 0.5 GB for the monitor of 1024 vehicles, all
         // of it zeroed at start-up. A run's service has at most two publishers (one and
         // its restart), so a few suffice.
-        config.defaults.publish_subscribe.subscriber_expired_connection_buffer =
-            EXPIRED_CONNECTIONS;
+        config
+            .defaults
+            .publish_subscribe
+            .subscriber_expired_connection_buffer = EXPIRED_CONNECTIONS;
 
         Ok(RunNamespace {
             id: run_id.to_string(),
