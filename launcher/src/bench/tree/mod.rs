@@ -180,35 +180,56 @@ pub struct TreeRun {
     pub rt_priority: Option<u8>,
 }
 
+impl TreeRun {
+    /// The generated scenario of this tree, split over `hosts` hosts (1: one host).
+    fn sized(&self, hosts: usize) -> anyhow::Result<sizing::Sized> {
+        let TreeRun {
+            shape,
+            agents,
+            seconds,
+            speed,
+            seed,
+            ..
+        } = *self;
+        scenario(shape, agents, seconds, speed, seed, hosts)
+    }
+
+    /// Launches `text`, a scenario of this tree, in realtime as this tree says.
+    fn launch(&self, exe: &Path, label: &str, text: &str) -> anyhow::Result<launch::Launched> {
+        let mode = Mode::Realtime {
+            speed: self.speed,
+            rt_priority: self.rt_priority,
+        };
+        launch::launch(exe, label, text, mode)
+    }
+
+    fn label(&self) -> String {
+        format!("tree-{}-{}", self.shape, self.agents)
+    }
+}
+
 pub fn measure(exe: &Path, plan: &TreeRun) -> anyhow::Result<Tree> {
-    let TreeRun {
-        shape,
-        agents,
-        seconds,
-        speed,
-        seed,
-        rt_priority,
-    } = *plan;
-    let sized = scenario(shape, agents, seconds, speed, seed, 1)?;
+    let sized = plan.sized(1)?;
     let s = &sized.scenario;
-    let label = format!("tree-{shape}-{agents}");
-    let run = launch::launch(
+    let label = plan.label();
+    let run = plan.launch(exe, &label, &sized.text)?;
+    let processes = plan.agents + 2;
+    let mut tree = of_run(plan, s, &run, processes)?;
+    launch::check_interrupt()?;
+    let (floor_records, floor_ages) = floor::measure(
         exe,
         &label,
+        s,
         &sized.text,
-        Mode::Realtime { speed, rt_priority },
+        tree.period_ns,
+        plan.rt_priority,
     )?;
-    let mut tree = of_run(shape, seed, seconds, speed, s, &run, agents + 2)?;
-    tree.rt_priority = rt_priority;
-    launch::check_interrupt()?;
-    let (floor_records, floor_ages) =
-        floor::measure(exe, &label, s, &sized.text, tree.period_ns, rt_priority)?;
     tree.floor_worst_edge_p99_ns = floor_ages
         .iter()
         .filter(|a| a.role == "vehicle")
         .map(|a| a.p99_ns)
         .max();
-    let floor_cpu = cpu::summarise(&floor_records, agents + 2, tree.steps + 1)?;
+    let floor_cpu = cpu::summarise(&floor_records, processes, tree.steps + 1)?;
     tree.floor_cpu_per_process_tick_ns = Some(floor_cpu.per_process_tick_ns);
     tree.cpu_ratio_to_floor = Some(tree.cpu.per_process_tick_ns / floor_cpu.per_process_tick_ns);
     tree.floor_wakeups_per_process_tick = Some(floor_cpu.wakeups_per_process_tick);
@@ -219,45 +240,17 @@ pub fn measure(exe: &Path, plan: &TreeRun) -> anyhow::Result<Tree> {
 /// The single-host launch of the tree, then the tree split over `hosts` hosts; the
 /// result is the split launch's, with the baseline in `across_hosts`.
 pub fn measure_across_hosts(exe: &Path, plan: &TreeRun, hosts: usize) -> anyhow::Result<Tree> {
-    let TreeRun {
-        shape,
-        agents,
-        seconds,
-        speed,
-        seed,
-        rt_priority,
-    } = *plan;
-    let single = scenario(shape, agents, seconds, speed, seed, 1)?;
-    let split = scenario(shape, agents, seconds, speed, seed, hosts)?;
-    let label = format!("tree-{shape}-{agents}");
-    let run = launch::launch(
-        exe,
-        &label,
-        &single.text,
-        Mode::Realtime { speed, rt_priority },
-    )?;
-    let baseline = of_run(
-        shape,
-        seed,
-        seconds,
-        speed,
-        &single.scenario,
-        &run,
-        agents + 2,
-    )?;
+    let single = plan.sized(1)?;
+    let split = plan.sized(hosts)?;
+    let run = plan.launch(exe, &plan.label(), &single.text)?;
+    let baseline = of_run(plan, &single.scenario, &run, plan.agents + 2)?;
     launch::check_interrupt()?;
     eprintln!("bench tree: launching the same tree on {hosts} hosts ...");
-    let label = format!("tree-{shape}-{agents}-hosts-{hosts}");
-    let run = launch::launch(
-        exe,
-        &label,
-        &split.text,
-        Mode::Realtime { speed, rt_priority },
-    )?;
+    let label = format!("{}-hosts-{hosts}", plan.label());
+    let run = plan.launch(exe, &label, &split.text)?;
     let s = &split.scenario;
     // Every host runs a gateway: agent processes too.
-    let mut tree = of_run(shape, seed, seconds, speed, s, &run, agents + 2 + hosts)?;
-    tree.rt_priority = rt_priority;
+    let mut tree = of_run(plan, s, &run, plan.agents + 2 + hosts)?;
     hosts::mark_edges(s, &run, &mut tree.edges);
     tree.across_hosts = Some(hosts::summarise(s, &run, &tree, &baseline));
     Ok(tree)
@@ -266,10 +259,7 @@ pub fn measure_across_hosts(exe: &Path, plan: &TreeRun, hosts: usize) -> anyhow:
 /// A tree measurement from a finished launch of `s` (`processes` agent processes,
 /// gateways included), without the floor.
 fn of_run(
-    shape: Shape,
-    seed: u64,
-    seconds: f64,
-    speed: f64,
+    plan: &TreeRun,
     s: &formation_runtime::scenario::Scenario,
     run: &launch::Launched,
     processes: usize,
@@ -277,7 +267,7 @@ fn of_run(
     let steps = s.steps_total;
     let agents = s.vehicles.len();
     let cpu = cpu::summarise(&run.cpu, processes, steps + 1)?;
-    let period_ns = s.dt / speed * 1e9;
+    let period_ns = s.dt / plan.speed * 1e9;
     let edges = depth::edges(s, &run.runtime.edges)?;
     let levels = depth::levels(s, &edges);
     let edge_steps = agents as u64 * (steps + 1);
@@ -285,15 +275,15 @@ fn of_run(
     let mut p50s: Vec<u64> = edges.iter().map(|e| e.p50_ns).collect();
     p50s.sort_unstable();
     Ok(Tree {
-        shape: shape.name(),
+        shape: plan.shape.name(),
         agents,
-        seed,
-        seconds,
-        speed,
+        seed: plan.seed,
+        seconds: plan.seconds,
+        speed: plan.speed,
         steps,
         depth: s.depth(),
         period_ns,
-        rt_priority: None,
+        rt_priority: plan.rt_priority,
         startup_s: run.startup_s,
         wall_s: run.runtime.wall_s,
         missing_states: run.runtime.missing_states,
