@@ -120,6 +120,7 @@ fn the_control_path_runs_under_sched_fifo_and_the_monitor_does_not() {
     assert_eq!(result.status.code(), Some(0), "launch: {err}");
     let report = json(&out.join("report.json"));
     assert_eq!(report["passed"], true, "{report}");
+    assert_eq!(json(&out.join("run.json"))["rt_priority"], 7);
     // The reference and the four vehicles were each seen under SCHED_FIFO 7.
     let expected: Vec<String> = ["reference", "v1", "v2", "v3", "v4"]
         .map(String::from)

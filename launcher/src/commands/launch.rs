@@ -263,13 +263,14 @@ fn launch_here<G: WireGroup>(
         let _ = cleanup(&ns, claim);
         return Err(e);
     }
-    let run_file = RunFile::new(
+    let mut run_file = RunFile::new(
         s,
         &ns,
         (args.mode.mode(), args.speed),
         args.observers,
         here.as_ref(),
     );
+    run_file.rt_priority = args.rt_priority;
     if let Err(e) = write_run_file(&dir, &run_file) {
         let _ = cleanup(&ns, claim);
         return Err(e);

@@ -23,6 +23,10 @@ pub struct RunFile<'a> {
     /// Realtime: scenario seconds per wall-clock second (`launch --speed`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub speed: Option<f64>,
+    /// Realtime: the SCHED_FIFO priority of the reference's and the vehicles' loops
+    /// (`launch --rt-priority`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rt_priority: Option<u8>,
     pub iceoryx2: Attachment,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub host: Option<&'a str>,
@@ -66,6 +70,7 @@ impl<'a> RunFile<'a> {
             launcher_pid: std::process::id(),
             mode,
             speed: (mode == Mode::Realtime).then_some(speed),
+            rt_priority: None,
             iceoryx2: Attachment::new::<G::Msg>(ns, observers, agents),
             host: here.map(|h| h.host.as_str()),
             network_run: here.map(|h| h.net_run.as_str()),
