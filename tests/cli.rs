@@ -82,6 +82,13 @@ fn unreadable_file_and_bad_usage_exit_2() {
         "{}",
         stderr(&out)
     );
+    // The cause is said once, not once by the message and again as its source.
+    assert_eq!(
+        stderr(&out).matches("No such file or directory").count(),
+        1,
+        "{}",
+        stderr(&out)
+    );
     assert_eq!(code(&formation(&["simulate"])), 2);
     assert_eq!(code(&formation(&["no-such-command"])), 2);
     let example = scenario("paper-example-1.toml");

@@ -14,9 +14,6 @@ use std::io;
 
 use crate::{AgentConfig, AgentError, Mode};
 
-/// Highest `SCHED_FIFO` priority on Linux.
-pub const MAX_PRIORITY: u8 = 99;
-
 /// What the kernel says the calling thread now runs under.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Fifo {
@@ -68,7 +65,7 @@ pub fn may_use_fifo(priority: u8) -> io::Result<()> {
         .unwrap_or_else(|_| Err(io::Error::other("the probing thread panicked")))
 }
 
-/// The log line an agent writes once in its loop's policy.
+/// The log line an agent writes once its loop runs under `fifo`.
 pub fn describe(fifo: Fifo) -> String {
     format!("scheduling: SCHED_FIFO priority {}", fifo.priority)
 }
