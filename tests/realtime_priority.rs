@@ -1,7 +1,7 @@
 //! `launch --rt-priority N`: the reference's and the vehicles' realtime loops run
 //! under SCHED_FIFO at priority N (read from the kernel, /proc/<pid>/stat, while the
-//! run goes on), the monitor stays an ordinary process, and the run meets its
-//! tolerance. A priority out of range, a deterministic run, and a process that may
+//! run goes on), a restarted vehicle's too, the monitor stays an ordinary process,
+//! and the run meets its tolerance. A priority out of range, a deterministic run, and a process that may
 //! not use SCHED_FIFO are refused with exit 2 before anything is written.
 //!
 //! The run itself needs root or CAP_SYS_NICE (CI runs as root): without it the first
@@ -10,7 +10,7 @@
 mod common;
 
 use common::*;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -21,6 +21,7 @@ const SCHED_FIFO: u32 = 1;
 /// One agent process seen under /proc.
 #[derive(Debug, Clone, PartialEq, Eq)]
 struct Seen {
+    pid: u32,
     role: String,
     policy: u32,
     rt_priority: u32,
@@ -68,6 +69,7 @@ fn agents_of(launcher: u32) -> BTreeMap<String, Seen> {
             found.insert(
                 id,
                 Seen {
+                    pid,
                     role,
                     policy,
                     rt_priority,
@@ -85,7 +87,15 @@ fn the_control_path_runs_under_sched_fifo_and_the_monitor_does_not() {
     let file = scenario("paper-example-3.toml");
     let mut launch = Command::new(FORMATION)
         .args(["launch", file.to_str().unwrap(), "--mode", "realtime"])
-        .args(["--speed", "2", "--rt-priority", "7", "--out"])
+        .args([
+            "--speed",
+            "2",
+            "--rt-priority",
+            "7",
+            "--kill",
+            "v3@2",
+            "--out",
+        ])
         .arg(&out)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -93,6 +103,7 @@ fn the_control_path_runs_under_sched_fifo_and_the_monitor_does_not() {
         .expect("spawn the launcher");
     // What the kernel said of each agent, every 20 ms until the launcher is done.
     let mut fifo: BTreeMap<String, Seen> = BTreeMap::new();
+    let mut fifo_pids: BTreeMap<String, BTreeSet<u32>> = BTreeMap::new();
     let mut ordinary: BTreeMap<String, Seen> = BTreeMap::new();
     let began = Instant::now();
     while launch.try_wait().expect("try_wait").is_none() {
@@ -102,6 +113,7 @@ fn the_control_path_runs_under_sched_fifo_and_the_monitor_does_not() {
         );
         for (id, seen) in agents_of(launch.id()) {
             if seen.policy == SCHED_FIFO {
+                fifo_pids.entry(id.clone()).or_default().insert(seen.pid);
                 fifo.insert(id, seen);
             } else {
                 ordinary.insert(id, seen);
@@ -134,6 +146,13 @@ fn the_control_path_runs_under_sched_fifo_and_the_monitor_does_not() {
         assert_eq!(seen.rt_priority, 7, "{id}: {seen:?}");
         assert_ne!(seen.role, "monitor");
     }
+    // v3, killed at t = 2 and restarted, ran under SCHED_FIFO 7 in both its processes.
+    assert_eq!(vehicle(&report, "v3")["restarts"], 1, "{report}");
+    assert_eq!(
+        fifo_pids["v3"].len(),
+        2,
+        "v3's processes under FIFO: {fifo_pids:?}"
+    );
     // The monitor was seen, and only ever as an ordinary process.
     let monitor = ordinary.get("monitor").expect("the monitor was seen");
     assert_eq!((monitor.policy, monitor.rt_priority), (SCHED_OTHER, 0));
