@@ -7,8 +7,8 @@
 
 use super::group::RecordGroup;
 use super::rows::{Rows, Table};
+use super::step_rows::StepRows;
 use crate::scenario::Scenario;
-use std::io::{BufRead, BufReader};
 use std::path::Path;
 
 /// Why a trajectory file cannot be read back.
@@ -16,57 +16,14 @@ pub type CsvError = super::file_error::RunFileError;
 
 /// Reads the trajectory file at `path` of a run of `scenario`.
 pub fn read_csv<G: RecordGroup>(path: &Path, scenario: &Scenario<G>) -> Result<Table<G>, CsvError> {
-    let unreadable = |source| CsvError::Unreadable {
-        path: path.to_path_buf(),
-        what: "the trajectory",
-        source,
-    };
-    let file = std::fs::File::open(path).map_err(unreadable)?;
+    let rows = StepRows::open(path, "the trajectory", G::CSV_HEADER)?;
     let mut table = Table::try_new(scenario)?;
-    let invalid = |line: u64, problem: String| CsvError::Invalid {
-        path: path.to_path_buf(),
-        line,
-        problem,
-    };
-    let agents = table.ids.len();
-    let steps = table.len();
-    let rows = steps * agents;
-    let mut lines = BufReader::new(file).lines();
-    match lines.next().transpose().map_err(unreadable)? {
-        Some(h) if h == G::CSV_HEADER => {}
-        Some(h) => {
-            return Err(invalid(
-                1,
-                format!("expected the header {:?}, found {h:?}", G::CSV_HEADER),
-            ));
-        }
-        None => return Err(invalid(1, "the file is empty".to_string())),
-    }
-    let mut row = 0;
-    for (n, text) in lines.enumerate() {
-        let text = text.map_err(unreadable)?;
-        let line = n as u64 + 2;
-        if row == rows {
-            return Err(invalid(
-                line,
-                format!("more rows than the scenario's {steps} steps of {agents} agents"),
-            ));
-        }
-        let (step, agent) = (row / agents, row % agents);
-        let parsed = parse_row::<G>(&text, step, &table.ids[agent], table.time(step))
-            .map_err(|problem| invalid(line, problem))?;
+    let (steps, agents) = (table.len(), table.ids.len());
+    rows.read(steps, agents, |step, agent, text| {
+        let parsed = parse_row::<G>(text, step, &table.ids[agent], table.time(step))?;
         table.rows[agent][step] = parsed;
-        row += 1;
-    }
-    if row < rows {
-        return Err(invalid(
-            row as u64 + 2,
-            format!(
-                "the file ends after {row} rows; a run of the scenario has {rows} \
-                 ({steps} steps of {agents} agents)"
-            ),
-        ));
-    }
+        Ok(())
+    })?;
     Ok(table)
 }
 

@@ -16,6 +16,7 @@ pub mod plot;
 mod report;
 mod rows;
 mod runtime_stats;
+mod step_rows;
 mod trajectory;
 
 pub use atomic::{OutputWriteError, write_atomic};

@@ -4,9 +4,10 @@
 //! again in one process. Rows are in `trajectory.csv`'s order, one per agent per step.
 
 use super::memory::{MemoryError, try_filled};
+use super::step_rows::StepRows;
 use crate::lie::LieGroup;
 use crate::scenario::Scenario;
-use std::io::{self, BufRead, BufReader, Write};
+use std::io::{self, Write};
 use std::path::Path;
 
 /// The file's name in a run folder.
@@ -135,17 +136,7 @@ pub fn read_inputs<G: LieGroup>(
     path: &Path,
     scenario: &Scenario<G>,
 ) -> Result<Inputs, InputsError> {
-    let unreadable = |source| InputsError::Unreadable {
-        path: path.to_path_buf(),
-        what: "the run's inputs",
-        source,
-    };
-    let invalid = |line: u64, problem: String| InputsError::Invalid {
-        path: path.to_path_buf(),
-        line,
-        problem,
-    };
-    let file = std::fs::File::open(path).map_err(unreadable)?;
+    let rows = StepRows::open(path, "the run's inputs", INPUTS_HEADER)?;
     let ids: Vec<&str> = std::iter::once(crate::scenario::REFERENCE)
         .chain(scenario.vehicles.iter().map(|v| v.id.as_str()))
         .collect();
@@ -164,48 +155,12 @@ pub fn read_inputs<G: LieGroup>(
     for agent in &mut received {
         *agent = try_filled(steps, NOT_RECEIVED, "the run's inputs")?;
     }
-    let mut lines = BufReader::new(file).lines();
-    match lines.next().transpose().map_err(unreadable)? {
-        Some(h) if h == INPUTS_HEADER => {}
-        Some(h) => {
-            return Err(invalid(
-                1,
-                format!("expected the header {INPUTS_HEADER:?}, found {h:?}"),
-            ));
-        }
-        None => return Err(invalid(1, "the file is empty".to_string())),
-    }
-    let rows = steps * ids.len();
-    let mut row = 0;
-    for (n, text) in lines.enumerate() {
-        let text = text.map_err(unreadable)?;
-        let line = n as u64 + 2;
-        if row == rows {
-            return Err(invalid(
-                line,
-                format!(
-                    "more rows than the scenario's {steps} steps of {} agents",
-                    ids.len()
-                ),
-            ));
-        }
-        let (step, agent) = (row / ids.len(), row % ids.len());
-        let (input, at) = parse_row(&text, step, ids[agent], agent == 0, scenario)
-            .map_err(|problem| invalid(line, problem))?;
+    rows.read(steps, ids.len(), |step, agent, text| {
+        let (input, at) = parse_row(text, step, ids[agent], agent == 0, scenario)?;
         per_agent[agent][step] = input;
         received[agent][step] = at.unwrap_or(NOT_RECEIVED);
-        row += 1;
-    }
-    if row < rows {
-        return Err(invalid(
-            row as u64 + 2,
-            format!(
-                "the file ends after {row} rows; a run of the scenario has {rows} \
-                 ({steps} steps of {} agents)",
-                ids.len()
-            ),
-        ));
-    }
+        Ok(())
+    })?;
     Ok(Inputs {
         per_agent,
         received,
