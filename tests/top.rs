@@ -461,15 +461,16 @@ fn without_run_dir_top_takes_the_newest_live_run() {
     assert_nothing_left(&newer);
 }
 
-/// A tmux server of its own (its own socket), killed on drop.
+/// A tmux server of its own, its socket in the test's folder (not in /tmp/tmux-<uid>,
+/// where tmux would leave it), killed and its socket removed on drop.
 struct Tmux {
-    socket: String,
+    socket: PathBuf,
 }
 
 impl Tmux {
     fn command(&self) -> Command {
         let mut c = Command::new("tmux");
-        c.args(["-L", &self.socket]);
+        c.arg("-S").arg(&self.socket);
         c
     }
 
@@ -507,6 +508,7 @@ impl Tmux {
 impl Drop for Tmux {
     fn drop(&mut self) {
         let _ = self.command().arg("kill-server").output();
+        let _ = std::fs::remove_file(&self.socket);
     }
 }
 
@@ -533,8 +535,9 @@ fn the_screen_in_tmux_sorts_by_error_and_age_and_quits() {
     let dir = TestDir::new("top-tmux");
     let out = dir.path("run");
     let launch = realtime_launch(&out, "1", &[]);
+    let socket = dir.path("tmux.sock");
     let tmux = Tmux {
-        socket: format!("formation-top-test-{}", std::process::id()),
+        socket: socket.clone(),
     };
     let status: PathBuf = dir.path("top-exit");
     let shell = format!(
@@ -595,5 +598,6 @@ fn the_screen_in_tmux_sorts_by_error_and_age_and_quits() {
     let (ok, _, err) = launch.finish(LONG);
     assert!(ok.success(), "{err}");
     drop(tmux);
+    assert!(!socket.exists(), "tmux's socket was left behind");
     assert_nothing_left(&out);
 }
