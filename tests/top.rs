@@ -200,15 +200,9 @@ fn snapshots_name_every_agent_and_follow_the_run_to_its_tolerance() {
     assert_nothing_left(&out);
 }
 
-/// `top --json` follows the run: an agent killed under it is shown again after its
-/// restart (its step goes on, the restart and the fault are there), and it exits 0
-/// with a last line saying the run ended.
-#[test]
-fn top_follows_an_agent_across_its_kill_and_exits_when_the_run_ends() {
-    let dir = TestDir::new("top-kill");
-    let out = dir.path("run");
-    let launch = realtime_launch(&out, "2", &["--kill", "v3@2"]);
-    let top = Background::formation("top", &["top", out.to_str().unwrap(), "--json"]);
+/// Waits for `launch` to pass and for `top --json` beside it to exit 0; returns top's
+/// snapshots, the last of which says the run ended.
+fn streamed_to_the_end(launch: Background, top: Background) -> Vec<Value> {
     let (status, _, err) = launch.finish(LONG);
     assert!(status.success(), "launch: {err}");
     let (top_status, lines, top_err) = top.finish(Duration::from_secs(10));
@@ -219,6 +213,20 @@ fn top_follows_an_agent_across_its_kill_and_exits_when_the_run_ends() {
         .collect();
     let last = snaps.last().expect("at least one snapshot");
     assert_eq!(last["ended"], true, "{last}");
+    snaps
+}
+
+/// `top --json` follows the run: an agent killed under it is shown again after its
+/// restart (its step goes on, the restart and the fault are there), and it exits 0
+/// with a last line saying the run ended.
+#[test]
+fn top_follows_an_agent_across_its_kill_and_exits_when_the_run_ends() {
+    let dir = TestDir::new("top-kill");
+    let out = dir.path("run");
+    let launch = realtime_launch(&out, "2", &["--kill", "v3@2"]);
+    let top = Background::formation("top", &["top", out.to_str().unwrap(), "--json"]);
+    let snaps = streamed_to_the_end(launch, top);
+    let last = snaps.last().expect("at least one snapshot");
     assert!(
         snaps[..snaps.len() - 1].iter().all(|s| s["ended"] == false),
         "ended before the last line"
@@ -333,16 +341,8 @@ fn an_se3_run_is_watched_with_its_errors_twists_and_restarts() {
     let second = advanced_from(&out, &first);
     let tf = first["progress"]["tf"].as_f64().expect("tf");
     let late = snapshot_past(&out, tf);
-    let (status, _, err) = launch.finish(LONG);
-    assert!(status.success(), "launch: {err}");
-    let (top_status, lines, top_err) = top.finish(Duration::from_secs(10));
-    assert_eq!(top_status.code(), Some(0), "top: {top_err}");
-    let streamed: Vec<Value> = lines
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{e}: {l}")))
-        .collect();
+    let streamed = streamed_to_the_end(launch, top);
     let last = streamed.last().expect("at least one snapshot");
-    assert_eq!(last["ended"], true, "{last}");
     assert_every_agent(last);
 
     let report = json(&out.join("report.json"));
