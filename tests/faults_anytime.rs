@@ -5,6 +5,7 @@
 
 mod common;
 
+use common::progress::await_every_agent_at;
 use common::*;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -45,6 +46,25 @@ fn agents_json(out: &Path) -> Vec<serde_json::Value> {
         }
         assert!(began.elapsed() < Duration::from_secs(20), "no agents.json");
         std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// Waits until process `pid` is stopped (state `T` in /proc/<pid>/stat).
+fn await_stopped(pid: i32) {
+    let began = Instant::now();
+    loop {
+        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+        if stat
+            .rsplit_once(") ")
+            .is_some_and(|(_, rest)| rest.starts_with('T'))
+        {
+            return;
+        }
+        assert!(
+            began.elapsed() < Duration::from_secs(10),
+            "{pid} never stopped: {stat}"
+        );
+        std::thread::sleep(Duration::from_millis(5));
     }
 }
 
@@ -186,11 +206,12 @@ fn downtime_counts_from_the_death_not_from_when_the_launcher_saw_it() {
         &["--mode", "realtime", "--speed", "1"],
     );
     let agents = agents_json(&out);
-    std::thread::sleep(Duration::from_millis(1000));
+    await_every_agent_at(&out, 50, Duration::from_secs(30));
     let launcher = child.id() as i32;
     kill(launcher, libc::SIGSTOP);
-    std::thread::sleep(Duration::from_millis(200));
+    await_stopped(launcher);
     kill(pid_of(&agents, "v2"), libc::SIGKILL);
+    // The fault under test: v2 stays dead for 1.8 s while nobody can restart it.
     std::thread::sleep(Duration::from_millis(1800));
     kill(launcher, libc::SIGCONT);
     passed(child, "the launch");

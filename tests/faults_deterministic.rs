@@ -70,7 +70,12 @@ fn killing_each_role_keeps_the_trajectory_bit_identical() {
             "{target}: the kill must have hit a live process: {f:?}"
         );
         assert_eq!(f[0]["outcome"], "restarted");
-        assert!(f[0]["detected_after_ms"].as_f64().unwrap() < 1000.0);
+        // How soon: benches/detection.sh (a benchmark, not a test).
+        let detected = f[0]["detected_after_ms"].as_f64();
+        assert!(
+            detected.is_some_and(|ms| ms.is_finite() && ms >= 0.0),
+            "{target}: the death was detected, after a time: {f:?}"
+        );
         let agent = target.split('@').next().unwrap();
         let restarts: u64 = report["supervision"]["agents"]
             .as_array()

@@ -9,6 +9,8 @@
 
 mod common;
 
+use common::observe::Background;
+use common::progress::await_every_agent_at;
 use common::*;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -322,6 +324,29 @@ fn host_launch(file: &Path, host: &str, out: &Path, extra: &[&str]) -> Child {
         .expect("starting a host launcher")
 }
 
+/// [`host_launch`] in the background, its stderr lines read as they come.
+fn host_launch_watched(file: &Path, host: &str, out: &Path, extra: &[&str]) -> Background {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_formation"));
+    command
+        .arg("launch")
+        .arg(file)
+        .args(["--host", host, "--out"])
+        .arg(out)
+        .args(extra);
+    Background::start(host, &mut command)
+}
+
+/// Waits until the host launcher waits for the others to join (it has opened its
+/// session and declared its host token).
+fn await_waiting(launch: &mut Background) {
+    launch.await_line("to join", Duration::from_secs(60));
+}
+
+fn finish_watched(launch: Background) -> (i32, String) {
+    let (status, _, err) = launch.finish(Duration::from_secs(300));
+    (status.code().unwrap_or(-1), err)
+}
+
 fn finish(child: Child) -> (i32, String) {
     let out = child
         .wait_with_output()
@@ -338,20 +363,20 @@ fn per_host_launches_agree_on_the_verdict_started_in_any_order() {
     let listen = format!("tcp/127.0.0.1:{port}");
     let (a, b) = (dir.path("alpha"), dir.path("bravo"));
     // bravo first: it waits for alpha to join.
-    let bravo = host_launch(
+    let mut bravo = host_launch_watched(
         &file,
         "bravo",
         &b,
         &["--connect", &listen, "--run", "deploy-1"],
     );
-    std::thread::sleep(Duration::from_millis(300));
+    await_waiting(&mut bravo);
     let alpha = host_launch(
         &file,
         "alpha",
         &a,
         &["--listen", &listen, "--run", "deploy-1"],
     );
-    let ((ca, ea), (cb, eb)) = (finish(alpha), finish(bravo));
+    let ((ca, ea), (cb, eb)) = (finish(alpha), finish_watched(bravo));
     assert_eq!((ca, cb), (0, 0), "alpha: {ea}\nbravo: {eb}");
     // The monitor's host writes the outputs into its own folder.
     assert_eq!(
@@ -377,7 +402,7 @@ fn a_host_with_another_scenario_exits_2_and_a_missing_host_is_named() {
     let text = std::fs::read_to_string(&file).unwrap();
     std::fs::write(&other, text.replace("tolerance = 1e-3", "tolerance = 2e-3")).unwrap();
     let listen = format!("tcp/127.0.0.1:{}", free_port());
-    let alpha = host_launch(
+    let mut alpha = host_launch_watched(
         &file,
         "alpha",
         &dir.path("alpha"),
@@ -390,7 +415,7 @@ fn a_host_with_another_scenario_exits_2_and_a_missing_host_is_named() {
             "4",
         ],
     );
-    std::thread::sleep(Duration::from_millis(300));
+    await_waiting(&mut alpha);
     let bravo = host_launch(
         &other,
         "bravo",
@@ -409,7 +434,7 @@ fn a_host_with_another_scenario_exits_2_and_a_missing_host_is_named() {
     assert!(eb.contains("runs another scenario"), "{eb}");
     // Alpha either saw bravo's token (with the other hash) before bravo left, and
     // refuses the run as bravo did, or never did, and bravo did not join in time.
-    let (ca, ea) = finish(alpha);
+    let (ca, ea) = finish_watched(alpha);
     match ca {
         2 => assert!(ea.contains("host bravo runs another scenario"), "{ea}"),
         _ => {
@@ -445,7 +470,7 @@ fn a_host_whose_launcher_is_killed_ends_the_run_everywhere() {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-    std::thread::sleep(Duration::from_millis(1500));
+    await_every_agent_at(&b, 50, Duration::from_secs(30));
     bravo.kill().expect("SIGKILL to bravo's launcher");
     let killed = Instant::now();
     let _ = bravo.wait();

@@ -107,11 +107,31 @@ fn observers_out_of_range_are_refused_as_bad_input() {
     }
 }
 
+#[test]
+fn observe_refuses_bad_seconds_and_an_idle_wait_for_a_step() {
+    let dir = TestDir::new("obs-args");
+    let run = dir.path("no-run");
+    let run = run.to_str().unwrap();
+    for s in ["-1", "0", "NaN", "inf", "1e300"] {
+        let r = formation(&["observe", run, &format!("--seconds={s}")]);
+        assert_eq!(code(&r), 2, "--seconds {s}: {}", stderr(&r));
+        assert!(
+            stderr(&r).contains("--seconds"),
+            "--seconds {s}: {}",
+            stderr(&r)
+        );
+    }
+    let r = formation(&["observe", run, "--idle", "--until-step", "5"]);
+    assert_eq!(code(&r), 2, "{}", stderr(&r));
+    assert!(stderr(&r).contains("--until-step"), "{}", stderr(&r));
+}
+
 /// The slow reader: attached to every agent's observer service before the first
 /// state is sent, it never reads. The run's publishers are lossless towards their
 /// children and the monitor; had the reader been one of their subscribers, the
 /// first publisher would have waited for it after 4 batches (of 40) and failed
-/// after its 30 s stall timeout.
+/// after its 30 s stall timeout (exit 3). What the reader costs the run's time is
+/// measured in benches/observers.sh.
 #[test]
 fn a_reader_that_never_reads_holds_no_deterministic_run_back() {
     let dir = TestDir::new("obs-idle");
@@ -152,9 +172,10 @@ fn a_reader_that_never_reads_holds_no_deterministic_run_back() {
         bytes(&out.join("trajectory.csv")) == bytes(&simulated.join("trajectory.csv")),
         "trajectory.csv differs from simulate's"
     );
-    let timing = json(&out.join("launch.json"));
-    let run_s = timing["run_s"].as_f64().expect("run_s");
-    assert!(run_s < 10.0, "the run took {run_s} s");
+    // No publisher stalled and failed meanwhile: no agent was restarted.
+    let report = json(&out.join("report.json"));
+    let faults = report["supervision"]["faults"].as_array().expect("faults");
+    assert!(faults.is_empty(), "{faults:?}");
 
     // The reader's queues filled up with the newest batches: it was attached all along.
     let (status, _, idle_err) = idle.finish(LONG);

@@ -4,6 +4,7 @@
 
 mod common;
 
+use common::progress::await_every_agent_at;
 use common::*;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -96,7 +97,8 @@ fn kill_9_of_an_agent_from_outside_is_survived() {
     let out = dir.path("run");
     let run = start_realtime(&out, "2");
     let agents = agents_of(&out);
-    std::thread::sleep(Duration::from_millis(1500));
+    // Killed while the run is under way, not in its start-up.
+    await_every_agent_at(&out, 50, Duration::from_secs(30));
     let victim = pid_of(&agents, "v3");
     assert!(alive(victim));
     // SAFETY: kill(2) of a pid this test read from the run's agents.json, still alive.
@@ -131,7 +133,9 @@ fn agents_follow_a_killed_launcher_and_clean_removes_only_the_dead_run() {
     let survivor = start_realtime(&live_out, "2");
     let agents = agents_of(&dead_out);
     agents_of(&live_out);
-    std::thread::sleep(Duration::from_millis(800));
+    for out in [&dead_out, &live_out] {
+        await_every_agent_at(out, 10, Duration::from_secs(30));
+    }
     let pids: Vec<i32> = agents
         .iter()
         .map(|a| a["pid"].as_i64().unwrap() as i32)
@@ -199,7 +203,8 @@ fn shared_memory_is_owner_only() {
     let out = dir.path("run");
     let run = start_realtime(&out, "4");
     agents_of(&out);
-    std::thread::sleep(Duration::from_millis(500));
+    // Every agent has published: every segment of the run exists.
+    await_every_agent_at(&out, 10, Duration::from_secs(30));
     let info = json(&out.join("run.json"));
     let prefix = std::path::Path::new(info["shm_prefix"].as_str().unwrap())
         .file_name()

@@ -115,20 +115,27 @@ fn assert_errors_are_the_runs<G: LieGroup>(snap: &Value, poses: &BTreeMap<(u64, 
     }
 }
 
-/// The snapshot half a second after `first`, in which every agent is there and has
-/// moved on a step or more.
+/// The first snapshot after `first` in which every agent is there and has moved on
+/// a step or more (the test fails after [`LONG`]).
 fn advanced_from(out: &Path, first: &Value) -> Value {
-    std::thread::sleep(Duration::from_millis(500));
-    let second = snapshot(out);
-    assert_every_agent(&second);
-    for (id, _) in PARENTS {
-        let (a, b) = (agent(first, id), agent(&second, id));
+    let began = Instant::now();
+    loop {
+        let second = snapshot(out);
+        assert_every_agent(&second);
+        let behind: Vec<&str> = PARENTS
+            .iter()
+            .map(|(id, _)| *id)
+            .filter(|id| agent(&second, id)["step"].as_u64() <= agent(first, id)["step"].as_u64())
+            .collect();
+        if behind.is_empty() {
+            return second;
+        }
         assert!(
-            b["step"].as_u64() > a["step"].as_u64(),
-            "{id} did not advance: {a} then {b}"
+            began.elapsed() < LONG,
+            "{behind:?} did not advance: {first} then {second}"
         );
+        std::thread::sleep(Duration::from_millis(50));
     }
-    second
 }
 
 /// The first snapshot more than half a second of scenario time past `tf` in which
@@ -445,7 +452,6 @@ fn without_run_dir_top_takes_the_newest_live_run() {
     let dir = TestDir::new("top-newest");
     let (older, newer) = (dir.path("older"), dir.path("newer"));
     let first = realtime_launch(&older, "1", &[]);
-    std::thread::sleep(Duration::from_millis(50));
     let second = realtime_launch(&newer, "1", &[]);
     let r = formation(&["top", "--once", "--json"]);
     assert_eq!(code(&r), 0, "{}", stderr(&r));
@@ -586,15 +592,16 @@ fn the_screen_in_tmux_sorts_by_error_and_age_and_quits() {
 
     tmux.run(&["send-keys", "-t", "top", "q"]);
     let began = Instant::now();
-    while !status.exists() {
+    // The shell writes top's exit status and a newline once top has quit.
+    let written = || std::fs::read_to_string(&status).unwrap_or_default();
+    while !written().ends_with('\n') {
         assert!(
             began.elapsed() < Duration::from_secs(10),
             "top did not quit"
         );
         std::thread::sleep(Duration::from_millis(50));
     }
-    std::thread::sleep(Duration::from_millis(50));
-    assert_eq!(std::fs::read_to_string(&status).unwrap().trim(), "0");
+    assert_eq!(written().trim(), "0");
     let (ok, _, err) = launch.finish(LONG);
     assert!(ok.success(), "{err}");
     drop(tmux);

@@ -188,31 +188,80 @@ pub fn read_records(out: &Path) -> Result<Vec<CpuRecord>, AgentError> {
 mod tests {
     use super::*;
 
+    /// This process's CPU time by the clock the kernel keeps per process.
+    fn process_cpu_ns() -> u64 {
+        let t = rustix::time::clock_gettime(rustix::time::ClockId::ProcessCPUTime);
+        t.tv_sec as u64 * 1_000_000_000 + t.tv_nsec as u64
+    }
+
     #[test]
-    fn usage_grows_with_work_and_subtracts() {
+    fn usage_counts_the_cpu_spent_and_the_sleeps_that_ended() {
+        const SPIN_NS: u64 = 30_000_000;
+        // getrusage reads the same runtime as the process clock, its user and system
+        // parts each truncated to microseconds.
+        const ROUNDING_NS: u64 = 4_000;
+        let clock_a = process_cpu_ns();
         let a = Usage::now();
+        let spun_from = process_cpu_ns();
         let mut x = 0u64;
-        for i in 0..2_000_000u64 {
-            x = x.wrapping_mul(31).wrapping_add(i);
+        while process_cpu_ns() - spun_from < SPIN_NS {
+            for i in 0..10_000u64 {
+                x = x.wrapping_mul(31).wrapping_add(i);
+            }
         }
         std::hint::black_box(x);
+        std::thread::sleep(std::time::Duration::from_millis(2));
         let b = Usage::now();
-        assert!(b.cpu_ns() >= a.cpu_ns());
-        assert_eq!(b.since(&a).plus(&a), b);
+        let clock_b = process_cpu_ns();
+        let used = b.since(&a).cpu_ns();
+        assert!(
+            used + ROUNDING_NS >= SPIN_NS,
+            "30 ms of CPU spun, getrusage says {used} ns"
+        );
+        assert!(
+            used <= clock_b - clock_a + ROUNDING_NS,
+            "getrusage says {used} ns, the process clock around it {} ns",
+            clock_b - clock_a
+        );
+        assert!(
+            b.voluntary_switches > a.voluntary_switches,
+            "a sleep that ended is a voluntary switch: {a:?} then {b:?}"
+        );
+    }
+
+    #[test]
+    fn since_saturates_and_plus_adds_it_back() {
+        let a = Usage {
+            user_ns: 5,
+            system_ns: 7,
+            voluntary_switches: 1,
+            involuntary_switches: 9,
+        };
+        let b = Usage {
+            user_ns: 15,
+            system_ns: 8,
+            voluntary_switches: 4,
+            involuntary_switches: 9,
+        };
+        let d = b.since(&a);
+        assert_eq!((d.user_ns, d.system_ns, d.cpu_ns()), (10, 1, 11));
+        assert_eq!((d.voluntary_switches, d.involuntary_switches), (3, 0));
+        assert_eq!(d.plus(&a), b);
+        assert_eq!(a.since(&b), Usage::default());
     }
 
     #[test]
     fn a_record_round_trips() {
-        let dir = tempfile_dir();
+        let dir = tempfile::tempdir().unwrap();
         mark_start();
         mark_loop_end();
-        write_record(&dir, "v1", "vehicle").unwrap();
-        let records = read_records(&dir).unwrap();
+        write_record(dir.path(), "v1", "vehicle").unwrap();
+        let records = read_records(dir.path()).unwrap();
         assert_eq!(records.len(), 1);
         assert_eq!(records[0].id, "v1");
         assert_eq!(records[0].role, "vehicle");
+        assert_eq!(records[0].pid, std::process::id());
         assert!(records[0].run().is_some());
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
@@ -222,11 +271,5 @@ mod tests {
                 .unwrap()
                 .is_empty()
         );
-    }
-
-    fn tempfile_dir() -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("formation-cpu-test-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
     }
 }

@@ -30,7 +30,8 @@ fn parse_query(bytes: &[u8]) -> Option<(u64, usize)> {
     Some((from, (max as usize).min(MAX_WIRE_BATCH)))
 }
 
-/// Answers journal queries for `agent`'s journal in `dir`; none while `cut`.
+/// Answers journal queries for `agent`'s journal in `dir` (an error reply when the
+/// journal cannot be read); none while `cut`.
 pub fn serve<M: StateSample>(
     session: &zenoh::Session,
     key: String,
@@ -49,12 +50,14 @@ pub fn serve<M: StateSample>(
             let Some((from, max)) = query.payload().and_then(|p| parse_query(&p.to_bytes())) else {
                 return;
             };
-            let states = JournalReader::<M>::new(&path)
-                .read(from, max)
-                .unwrap_or_default();
-            let _ = query
-                .reply(query.key_expr().clone(), encode(tag, &states))
-                .wait();
+            // A journal that cannot be read is said so: the asker cannot fill its gap
+            // from here, and must not take the silence for "nothing yet".
+            let _ = match JournalReader::<M>::new(&path).read(from, max) {
+                Ok(states) => query
+                    .reply(query.key_expr().clone(), encode(tag, &states))
+                    .wait(),
+                Err(e) => query.reply_err(e.to_string()).wait(),
+            };
         })
         .wait()
         .map_err(|e| AgentError::Network(format!("declaring the queryable {key}: {e}")))
@@ -86,12 +89,24 @@ impl<M: StateSample> GapSource<M> for RemoteJournal<M> {
         let mut states = Vec::new();
         // No answer (the sender's gateway is restarting, or unreachable): nothing yet.
         while let Ok(reply) = replies.recv() {
-            if let Ok(sample) = reply.result() {
-                let mut batch = Vec::new();
-                match decode(self.tag, &sample.payload().to_bytes(), &mut batch) {
-                    Ok(()) if batch.len() > states.len() => states = batch,
-                    Ok(()) => {}
-                    Err(_) => self.rejected += 1,
+            match reply.result() {
+                Ok(sample) => {
+                    let mut batch = Vec::new();
+                    match decode(self.tag, &sample.payload().to_bytes(), &mut batch) {
+                        Ok(()) if batch.len() > states.len() => states = batch,
+                        Ok(()) => {}
+                        Err(_) => self.rejected += 1,
+                    }
+                }
+                Err(e) => {
+                    let why = e.payload().try_to_string().map_or_else(
+                        |_| "an answer that is not text".to_string(),
+                        |t| t.into_owned(),
+                    );
+                    return Err(AgentError::Network(format!(
+                        "{}: the sender's gateway cannot read its journal: {why}",
+                        self.key
+                    )));
                 }
             }
         }
@@ -111,5 +126,75 @@ mod tests {
             Some((0, MAX_WIRE_BATCH))
         );
         assert_eq!(parse_query(&[1, 2, 3]), None);
+    }
+
+    /// A Zenoh session of this process alone (loopback, no scouting): a query of it
+    /// reaches its own queryables.
+    fn session() -> zenoh::Session {
+        let listen = ["tcp/127.0.0.1:0".to_string()];
+        let spec = super::super::session::SessionSpec {
+            listen: &listen,
+            connect: &[],
+            config_file: None,
+        };
+        super::super::session::open(&spec).expect("a zenoh session")
+    }
+
+    fn remote(session: &zenoh::Session, key: &str, tag: u64) -> RemoteJournal<StateMsg> {
+        RemoteJournal {
+            session: session.clone(),
+            key: key.to_string(),
+            tag,
+            cut: Arc::new(AtomicBool::new(false)),
+            rejected: 0,
+            _states: std::marker::PhantomData,
+        }
+    }
+
+    #[test]
+    fn a_journal_is_answered_from_a_step_and_an_unreadable_one_with_its_error() {
+        use formation_runtime::lie::{Se2, Twist};
+        use formation_runtime::transport::JournalWriter;
+        let dir = tempfile::tempdir().unwrap();
+        let session = session();
+        let tag = 7;
+        let serve_one = |agent: &str| {
+            let key = format!("test/journal/{agent}");
+            let cut = Arc::new(AtomicBool::new(false));
+            let q = serve::<StateMsg>(&session, key.clone(), dir.path().into(), agent, tag, cut);
+            (q.expect("a queryable"), key)
+        };
+
+        // v1 journaled steps 0..5; asked from step 2, it answers 2, 3, 4.
+        let states: Vec<StateMsg> = (0..5)
+            .map(|i| StateMsg::new(i, i as f64, Se2::new(i as f64, 0.0, 0.0), Twist::ZERO))
+            .collect();
+        let mut w = JournalWriter::<StateMsg>::open(&journal_path(dir.path(), "v1")).unwrap();
+        w.append(&states).unwrap();
+        let (_q1, key) = serve_one("v1");
+        let got = remote(&session, &key, tag).read(2, 10).expect("an answer");
+        assert_eq!(got, states[2..]);
+
+        // v2 has journaled nothing yet: an empty answer, not an error.
+        let (_q2, key) = serve_one("v2");
+        assert!(remote(&session, &key, tag).read(0, 10).unwrap().is_empty());
+
+        // v3's journal cannot be read (a folder where the file should be): the asker
+        // is told why, instead of taking it for nothing journaled yet.
+        let folder = journal_path(dir.path(), "v3");
+        std::fs::create_dir(&folder).unwrap();
+        let size = std::fs::metadata(&folder).unwrap().len();
+        assert!(
+            size >= std::mem::size_of::<StateMsg>() as u64,
+            "a folder of {size} bytes here looks like an empty journal, not an unreadable one"
+        );
+        let (_q3, key) = serve_one("v3");
+        let err = remote(&session, &key, tag)
+            .read(0, 10)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("cannot read its journal"), "{err}");
+        assert!(err.contains("v3"), "{err}");
+        session.close().wait().unwrap();
     }
 }

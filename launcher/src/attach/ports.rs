@@ -37,9 +37,19 @@ struct Port<M: StateSample> {
     returns: u32,
     /// The agent has published while attached (a first publisher is no return).
     was_up: bool,
+    /// The port has made its end of the connection to a publisher of the agent's:
+    /// from then on it gets every sample sent (its queue keeping the newest).
+    connected: bool,
 }
 
 impl<M: StateSample> Port<M> {
+    /// Lets go of the port, to be opened (and attached) again.
+    fn drop_port(&mut self) {
+        self.port = None;
+        self.connected = false;
+        self.state = PortState::Waiting;
+    }
+
     /// Notes whether the agent publishes now.
     fn publishing(&mut self, yes: bool, now: Instant) {
         if yes {
@@ -76,6 +86,7 @@ impl<M: StateSample> ObserverPorts<M> {
                     down_since: None,
                     returns: 0,
                     was_up: false,
+                    connected: false,
                 })
                 .collect(),
             slots,
@@ -104,28 +115,40 @@ impl<M: StateSample> ObserverPorts<M> {
         self.ports[i].returns
     }
 
-    /// Opens every port whose service exists now; returns the agents newly attached.
-    /// Every observer slot of a service taken is an error (exit 3).
+    /// Opens every port whose service exists now and connects every open port to
+    /// the agent's publishers, without reading; returns the agents newly attached: a
+    /// port counts as attached once it is connected to a publisher, so that it gets
+    /// every sample sent from then on. Every observer slot of a service taken is an
+    /// error (exit 3).
     pub fn attach(&mut self, node: &Node<ipc::Service>) -> anyhow::Result<Vec<usize>> {
         let mut attached = Vec::new();
         for (i, p) in self.ports.iter_mut().enumerate() {
-            if p.port.is_some() {
-                continue;
+            if p.port.is_none() {
+                match ObserverSubscriber::open(node, &p.id) {
+                    Ok(opened) => {
+                        p.publishing(opened.publishers() > 0, Instant::now());
+                        p.port = Some(opened);
+                    }
+                    // An agent creates its observer service when it starts.
+                    Err(TransportError::OpenService { .. }) => continue,
+                    Err(e) => {
+                        return Err(anyhow::Error::new(e).context(format!(
+                            "attaching to {} (every one of the run's {} observer slots taken?)",
+                            p.id, self.slots
+                        )));
+                    }
+                }
             }
-            match ObserverSubscriber::open(node, &p.id) {
-                Ok(opened) => {
-                    p.publishing(opened.publishers() > 0, Instant::now());
-                    p.port = Some(opened);
-                    attached.push(i);
+            let Some(port) = &p.port else { continue };
+            match port.connect() {
+                Ok(0) => {}
+                Ok(_) => {
+                    if !std::mem::replace(&mut p.connected, true) {
+                        attached.push(i);
+                    }
                 }
-                // An agent creates its observer service when it starts.
-                Err(TransportError::OpenService { .. }) => {}
-                Err(e) => {
-                    return Err(anyhow::Error::new(e).context(format!(
-                        "attaching to {} (every one of the run's {} observer slots taken?)",
-                        p.id, self.slots
-                    )));
-                }
+                // Dropped, and opened again at the next call.
+                Err(_) => p.drop_port(),
             }
         }
         Ok(attached)
@@ -140,8 +163,7 @@ impl<M: StateSample> ObserverPorts<M> {
         let samples = match port.drain(f) {
             Ok(n) => n,
             Err(_) => {
-                p.port = None;
-                p.state = PortState::Waiting;
+                p.drop_port();
                 return 0;
             }
         };
@@ -149,9 +171,8 @@ impl<M: StateSample> ObserverPorts<M> {
         p.publishing(port.publishers() > 0, now);
         if p.down_since.is_some_and(|t| now - t > REOPEN_AFTER) {
             // Opened again at the next attach; the downtime goes on.
-            p.port = None;
+            p.drop_port();
             p.down_since = Some(now);
-            p.state = PortState::Waiting;
         }
         samples
     }

@@ -2,7 +2,9 @@
 //! through its `run.json` to the agents' observer services like any iceoryx2 client
 //! (`examples/attach.py` in Rust). It prints the states it reads as trajectory.csv
 //! rows, or with `--idle` attaches and never reads (the slow reader of
-//! tests/observers.rs, which must not hold the run back).
+//! tests/observers.rs, which must not hold the run back). With `--until-step N` it
+//! ends once every agent it follows has published step N (a test's or a script's
+//! wait for a run to get there).
 
 use crate::attach::{LiveRun, ObserverPorts};
 use crate::exit::{BadInput, Exit};
@@ -27,12 +29,25 @@ pub struct ObserveArgs {
     /// Only this agent (repeatable).
     #[arg(long, value_name = "ID")]
     pub agent: Vec<String>,
+    /// Stop once every agent followed has published this step or a later one (what a
+    /// script waits for instead of sleeping).
+    #[arg(long, value_name = "STEP", conflicts_with = "idle")]
+    pub until_step: Option<u64>,
 }
 
 /// How often the observer looks at its queues and for services not yet there.
 const POLL: Duration = Duration::from_millis(1);
 
 pub fn run(args: &ObserveArgs) -> anyhow::Result<Exit> {
+    if let Some(s) = args.seconds {
+        // Duration::from_secs_f64 takes no more than about 1.8e19 s.
+        if !(s.is_finite() && s > 0.0 && s < 1e15) {
+            return Err(BadInput(format!(
+                "--seconds {s}: expected a positive number of seconds"
+            ))
+            .into());
+        }
+    }
     let run = LiveRun::read(&args.run_dir)?;
     let att = &run.attachment;
     let wanted = att
@@ -63,19 +78,28 @@ pub fn run(args: &ObserveArgs) -> anyhow::Result<Exit> {
     }
     let began = Instant::now();
     let limit = args.seconds.map(Duration::from_secs_f64);
+    let mut newest: Vec<Option<u64>> = vec![None; ports.len()];
+    let reached = |newest: &[Option<u64>]| {
+        args.until_step
+            .is_some_and(|n| newest.iter().all(|s| s.is_some_and(|s| s >= n)))
+    };
     while run.ns.root().is_dir() && limit.is_none_or(|l| began.elapsed() < l) {
         for i in ports.attach(&node)? {
             eprintln!("observe: attached to {}", ports.id(i));
         }
         if !args.idle {
-            for i in 0..ports.len() {
+            for (i, newest) in newest.iter_mut().enumerate() {
                 let id = ports.id(i).to_string();
                 ports.drain(i, |m| {
+                    *newest = (*newest).max(Some(m.step));
                     let _ = writeln!(out, "{}", row(&id, m));
                 });
             }
         }
         out.flush()?;
+        if reached(&newest) {
+            break;
+        }
         std::thread::sleep(POLL);
     }
     if args.idle {

@@ -11,6 +11,7 @@
 
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections as _;
 use iceoryx2::prelude::*;
 
 use super::services::{self, ObserverService};
@@ -145,6 +146,25 @@ impl<M: StateSample> ObserverSubscriber<M> {
             samples += 1;
         }
         Ok(samples)
+    }
+
+    /// Makes this reader's end of the connection to every publisher on the service
+    /// now, without reading. Returns the number of publishers connected to (0 while
+    /// the agent has none). iceoryx2 connects a subscriber when it reads; a reader
+    /// that has not connected when a publisher sends and goes keeps nothing of it, so
+    /// a reader is attached to an agent only once this returned at least 1.
+    pub fn connect(&self) -> Result<usize, TransportError> {
+        let publishers = self.publishers();
+        if publishers == 0 {
+            return Ok(0);
+        }
+        self.subscriber
+            .update_connections()
+            .map_err(|e| TransportError::Receive {
+                service: self.name.clone(),
+                detail: format!("{e:?}"),
+            })?;
+        Ok(publishers)
     }
 
     /// Publisher ports on the service (0 between an agent's death and its restart).
