@@ -27,6 +27,6 @@ median() { sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
             "$bin" launch scenarios/paper-example-3.toml --out "$tmp/run" --kill "$target" > /dev/null 2>&1
             sed -n 's/.*"detected_after_ms": *\([0-9.e+-]*\).*/\1/p' "$tmp/run/report.json" | head -1 >> "$tmp/ms"
         done
-        printf '%-14s %10s %10s\n' "$target" "$(median < "$tmp/ms")" "$(sort -g "$tmp/ms" | tail -1)"
+        printf '%-14s %10.3f %10.3f\n' "$target" "$(median < "$tmp/ms")" "$(sort -g "$tmp/ms" | tail -1)"
     done
 } | tee "$out/detection.txt"

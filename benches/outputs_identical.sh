@@ -1,0 +1,58 @@
+#!/bin/sh
+# Every output of every scenario in scenarios/, written by two `formation` binaries,
+# compared byte for byte: what a refactoring must leave as it was.
+#  - `simulate --mcap` of each file: trajectory.csv, report.json, every SVG, run.mcap;
+#  - a deterministic `launch` of each file (multi-host files too, on this machine):
+#    trajectory.csv, and report.json without the fields that measure this launch
+#    (wall times, pids, latencies: "runtime" and "supervision", and each host's
+#    supervision and clock measurements in "hosts").
+# Prints one line per file compared and exits 1 at the first difference.
+#
+#   benches/outputs_identical.sh BEFORE_BIN AFTER_BIN
+set -eu
+cd "$(dirname "$0")/.."
+before=$1
+after=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+# report.json without what differs from one launch to the next.
+stable_report() {
+    python3 -c 'import json, sys
+r = json.load(open(sys.argv[1]))
+for k in ("runtime", "supervision"):
+    r.pop(k, None)
+for h in r.get("hosts") or []:
+    for k in ("supervision", "clock_offset_ns", "round_trip_ns"):
+        h.pop(k, None)
+print(json.dumps(r, sort_keys=True))' "$1"
+}
+
+compared=0
+for file in scenarios/*.toml; do
+    name=$(basename "$file" .toml)
+    for b in before after; do
+        eval bin=\$$b
+        "$bin" simulate "$file" --out "$tmp/$b/sim/$name" --mcap > /dev/null 2>&1 || true
+        "$bin" launch "$file" --out "$tmp/$b/launch/$name" > /dev/null 2>&1 || true
+    done
+    for out in $(cd "$tmp/before/sim/$name" && ls trajectory.csv report.json ./*.svg run.mcap 2>/dev/null); do
+        if ! cmp -s "$tmp/before/sim/$name/$out" "$tmp/after/sim/$name/$out"; then
+            echo "DIFFERENT: simulate $file: $out" >&2
+            exit 1
+        fi
+        compared=$((compared + 1))
+        echo "same: simulate $name/$out"
+    done
+    if ! cmp -s "$tmp/before/launch/$name/trajectory.csv" "$tmp/after/launch/$name/trajectory.csv"; then
+        echo "DIFFERENT: launch $file: trajectory.csv" >&2
+        exit 1
+    fi
+    if [ "$(stable_report "$tmp/before/launch/$name/report.json")" != "$(stable_report "$tmp/after/launch/$name/report.json")" ]; then
+        echo "DIFFERENT: launch $file: report.json" >&2
+        exit 1
+    fi
+    compared=$((compared + 2))
+    echo "same: launch $name/trajectory.csv, report.json"
+done
+echo "$compared files the same"
