@@ -1,6 +1,6 @@
 //! `formation simulate` on SE(3) scenario files, as a user runs it: the outputs it
 //! writes (trajectory.csv with the SE(3) columns, report.json with its group, plane.svg
-//! with its top and side views, states.svg, error.svg; the README's figures are this
+//! with its top and side views, states.svg, error.svg; the figures of docs/ are this
 //! run's; run.mcap with `--mcap`: tests/mcap_records.rs) and what `check` says of an
 //! SE(3) file. Launches of SE(3) files: tests/launch_se3.rs.
 
@@ -67,11 +67,11 @@ fn simulate_runs_se3_helix_4_and_writes_the_se3_record() {
     assert!(states.contains(">yaw \u{3c8}</text>") && states.contains(">v<tspan"));
     // Six panels per row: 5 lines in the input and configuration rows, 4 relative.
     assert_eq!(states.matches("class=\"series\"").count(), 6 * (5 + 5 + 4));
-    // The README shows this run's figures (docs/, copied from such a run).
+    // docs/ shows this run's figures (copied from such a run).
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     for (name, text) in [("plane", &plane), ("states", &states)] {
         let shown = root.join(format!("docs/se3-helix-4-{name}.svg"));
-        let shown = std::fs::read_to_string(&shown).expect("the README's figure");
+        let shown = std::fs::read_to_string(&shown).expect("the figure in docs/");
         assert!(
             &shown == text,
             "docs/se3-helix-4-{name}.svg is not this run's {name}.svg: copy it again"

@@ -4,19 +4,19 @@
 
 use crate::AgentError;
 pub use crate::protocol::{AgentLine, Order};
+use formation_runtime::RunGroup;
 use formation_runtime::lie::Se2;
-use formation_runtime::transport::WireGroup;
 use std::io::{BufRead, Write};
 use std::sync::mpsc::{self, Receiver};
 
 /// Exit code of an agent whose launcher vanished.
 pub const ORPHANED: i32 = 4;
 
-pub struct LauncherLink<G: WireGroup = Se2> {
+pub struct LauncherLink<G: RunGroup = Se2> {
     orders: Receiver<Order<G>>,
 }
 
-impl<G: WireGroup> LauncherLink<G> {
+impl<G: RunGroup> LauncherLink<G> {
     /// Starts reading orders from stdin in a thread of their own.
     pub fn connect() -> Result<LauncherLink<G>, AgentError> {
         let (tx, orders) = mpsc::channel();

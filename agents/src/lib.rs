@@ -33,11 +33,17 @@ pub mod vehicle;
 pub use config::{AgentConfig, BadSample, Misbehave, Mode, NetConfig, Role};
 pub use error::AgentError;
 
+use formation_runtime::RunGroup;
 use formation_runtime::scenario::{self, AnyScenario, Scenario};
-use formation_runtime::transport::WireGroup;
 
 /// The state sample of group `G` (SE(2): `StateMsg`, SE(3): `StateMsg3`).
-pub type Msg<G> = <G as WireGroup>::Msg;
+pub type Msg<G> = <G as formation_runtime::transport::WireGroup>::Msg;
+
+/// A vehicle's step as its state message (not yet stamped).
+pub fn stepped_msg<G: RunGroup>(s: formation_runtime::sim::Stepped<G>) -> Msg<G> {
+    use formation_runtime::transport::StateSample as _;
+    Msg::<G>::new(s.step, s.t, s.state.pose, s.state.twist)
+}
 
 /// How long an agent that has published its last state waits for the launcher's
 /// `finish` (sent once the monitor has everything) before it exits anyway.
@@ -59,7 +65,7 @@ pub fn run(config: &AgentConfig) -> Result<(), AgentError> {
 
 /// One agent of a run on the group `G`: every process of the run is written once,
 /// generic over the group, and chosen here.
-fn run_on<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
+fn run_on<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
     match config.role {
         Role::Reference => reference::run(config, scenario),
         Role::Vehicle => vehicle::run(config, scenario),

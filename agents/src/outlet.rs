@@ -2,22 +2,21 @@
 
 use crate::AgentError;
 use crate::Msg;
+use formation_runtime::RunGroup;
 use formation_runtime::lie::Se2;
-use formation_runtime::transport::{
-    JournalWriter, StatePublisher, StateSample, WireGroup, journal_path,
-};
+use formation_runtime::transport::{JournalWriter, StatePublisher, StateSample, journal_path};
 use iceoryx2::prelude::{Service, ipc};
 use std::path::Path;
 use std::sync::Arc;
 
 /// `G` is the run's group, `S` the publisher's iceoryx2 service type (see
 /// [`StatePublisher`]).
-pub struct Outlet<G: WireGroup = Se2, S: Service = ipc::Service> {
+pub struct Outlet<G: RunGroup = Se2, S: Service = ipc::Service> {
     journal: JournalWriter<Msg<G>>,
     publisher: Arc<StatePublisher<Msg<G>, S>>,
 }
 
-impl<G: WireGroup, S: Service> Outlet<G, S> {
+impl<G: RunGroup, S: Service> Outlet<G, S> {
     pub fn new(
         journal_dir: &Path,
         agent: &str,

@@ -4,8 +4,8 @@
 //! The small per-depth phase lets a parent's sample of step i arrive before its
 //! children evaluate step i, so that in the usual case no extrapolation is needed.
 
+use formation_runtime::RunGroup;
 use formation_runtime::scenario::Scenario;
-use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::monotonic_ns;
 use rustix::io::Errno;
 use rustix::thread::{ClockId, clock_nanosleep_absolute};
@@ -24,7 +24,7 @@ pub struct Pacer {
 }
 
 impl Pacer {
-    pub fn new<G: WireGroup>(
+    pub fn new<G: RunGroup>(
         config: &AgentConfig,
         scenario: &Scenario<G>,
         start_ns: u64,

@@ -4,8 +4,8 @@
 use crate::config::{AgentConfig, Mode};
 use crate::topology::{limits_of, subscribers_of};
 use crate::{AgentError, Msg};
+use formation_runtime::RunGroup;
 use formation_runtime::scenario::{Parent, Scenario};
-use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::{
     RunNamespace, ServiceLimits, StatePublisher, StateSample, StateSubscriber,
 };
@@ -36,7 +36,7 @@ impl Endpoint {
 
     /// The publisher of `agent`'s state (and of its observer service, with the run's
     /// observer slots).
-    pub fn publisher<G: WireGroup>(
+    pub fn publisher<G: RunGroup>(
         &self,
         scenario: &Scenario<G>,
         agent: Parent,
@@ -51,7 +51,7 @@ impl Endpoint {
     }
 
     /// A subscriber to `agent`'s state.
-    pub fn subscriber<G: WireGroup>(
+    pub fn subscriber<G: RunGroup>(
         &self,
         scenario: &Scenario<G>,
         agent: Parent,
@@ -72,7 +72,7 @@ impl Endpoint {
 /// lazily) and, if it publishes, until every expected subscriber (children and
 /// monitor) is connected, since samples sent before a subscriber connects never
 /// reach it.
-pub fn handshake<G: WireGroup, M: StateSample>(
+pub fn handshake<G: RunGroup, M: StateSample>(
     scenario: &Scenario<G>,
     own: Option<(&StatePublisher<M>, Parent)>,
     subscriptions: &[&StateSubscriber<M>],

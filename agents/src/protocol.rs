@@ -3,8 +3,8 @@
 //! orders on the agent's stdin ([`Order`]). Each is written with `Display` and read
 //! with `FromStr`; floats round-trip bit for bit.
 
+use formation_runtime::RunGroup;
 use formation_runtime::lie::Se2;
-use formation_runtime::transport::WireGroup;
 use std::fmt;
 use std::str::FromStr;
 
@@ -24,7 +24,7 @@ pub enum AgentLine {
 
 /// Launcher to agent.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Order<G: WireGroup = Se2> {
+pub enum Order<G: RunGroup = Se2> {
     /// The common CLOCK_MONOTONIC start instant.
     Start(u64),
     /// `vehicle` now follows `parent` with desired configuration `desired`.
@@ -82,7 +82,7 @@ impl FromStr for AgentLine {
     }
 }
 
-impl<G: WireGroup> fmt::Display for Order<G> {
+impl<G: RunGroup> fmt::Display for Order<G> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Order::Start(ns) => write!(f, "start {ns}"),
@@ -105,7 +105,7 @@ impl<G: WireGroup> fmt::Display for Order<G> {
     }
 }
 
-impl<G: WireGroup> FromStr for Order<G> {
+impl<G: RunGroup> FromStr for Order<G> {
     type Err = BadLine;
 
     fn from_str(line: &str) -> Result<Self, BadLine> {

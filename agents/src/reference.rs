@@ -8,12 +8,12 @@ use crate::outlet::Outlet;
 use crate::pacing::Pacer;
 use crate::ports::{Endpoint, handshake, warm_up};
 use crate::{AgentError, launcher_link};
+use formation_runtime::RunGroup;
 use formation_runtime::control::kinematics::propagate;
 use formation_runtime::scenario::{Parent, Scenario};
-use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::{StateSample, monotonic_ns};
 
-pub fn run<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
+pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
     let link = LauncherLink::<G>::connect()?;
     let endpoint = Endpoint::join(config)?;
     let publisher = endpoint.publisher(scenario, Parent::Reference, config.mode)?;

@@ -2,8 +2,8 @@
 //! must see before it publishes, and the limits every process opens it with.
 
 use crate::config::Mode;
+use formation_runtime::RunGroup;
 use formation_runtime::scenario::{Agent, Parent, Scenario};
-use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::{Delivery, ServiceLimits, StateSample};
 use std::time::Duration;
 
@@ -16,14 +16,14 @@ pub const REALTIME_BUFFER: usize = 64;
 
 /// Number of subscribers of an agent's state service on its own host: its children
 /// and the monitor there, and the host's gateway if any of them lives elsewhere.
-pub fn subscribers_of<G: WireGroup>(scenario: &Scenario<G>, agent: Parent) -> usize {
+pub fn subscribers_of<G: RunGroup>(scenario: &Scenario<G>, agent: Parent) -> usize {
     let home = scenario.placement.host_index(agent.into());
     subscribers_on(scenario, agent, home)
 }
 
 /// Number of subscribers of `agent`'s state service in host `host`'s namespace (a
 /// gateway republishes a remote agent's states for the subscribers of its host).
-pub fn subscribers_on<G: WireGroup>(scenario: &Scenario<G>, agent: Parent, host: usize) -> usize {
+pub fn subscribers_on<G: RunGroup>(scenario: &Scenario<G>, agent: Parent, host: usize) -> usize {
     let p = &scenario.placement;
     let on = |a: Agent| p.host_index(a) == host;
     let children = scenario
@@ -39,7 +39,7 @@ pub fn subscribers_on<G: WireGroup>(scenario: &Scenario<G>, agent: Parent, host:
 /// The agents whose state services exist in host `host`'s namespace, in agent order:
 /// those that live there, and those whose states its gateway republishes there (a
 /// child or the monitor lives there). A single-host run: every agent.
-pub fn published_on<G: WireGroup>(scenario: &Scenario<G>, host: usize) -> Vec<Parent> {
+pub fn published_on<G: RunGroup>(scenario: &Scenario<G>, host: usize) -> Vec<Parent> {
     let p = &scenario.placement;
     agents(scenario)
         .filter(|&a| p.host_index(a.into()) == host || subscribers_on(scenario, a, host) > 0)
@@ -47,7 +47,7 @@ pub fn published_on<G: WireGroup>(scenario: &Scenario<G>, host: usize) -> Vec<Pa
 }
 
 /// The limits of the state service of `agent`, the same in every process of a run.
-pub fn limits_of<G: WireGroup>(scenario: &Scenario<G>, agent: Parent, mode: Mode) -> ServiceLimits {
+pub fn limits_of<G: RunGroup>(scenario: &Scenario<G>, agent: Parent, mode: Mode) -> ServiceLimits {
     let delivery = match mode {
         Mode::Deterministic => Delivery::Lossless,
         Mode::Realtime => Delivery::Latest,
@@ -74,7 +74,7 @@ pub fn limits_of<G: WireGroup>(scenario: &Scenario<G>, agent: Parent, mode: Mode
 }
 
 /// The vehicle index of an agent id, or `Parent::Reference` for "reference".
-pub fn agent_of<G: WireGroup>(scenario: &Scenario<G>, id: &str) -> Option<Parent> {
+pub fn agent_of<G: RunGroup>(scenario: &Scenario<G>, id: &str) -> Option<Parent> {
     if id == formation_runtime::scenario::REFERENCE {
         return Some(Parent::Reference);
     }
@@ -86,12 +86,12 @@ pub fn agent_of<G: WireGroup>(scenario: &Scenario<G>, id: &str) -> Option<Parent
 }
 
 /// Every agent of the run: the reference, then the vehicles in file order.
-pub fn agents<G: WireGroup>(scenario: &Scenario<G>) -> impl Iterator<Item = Parent> + '_ {
+pub fn agents<G: RunGroup>(scenario: &Scenario<G>) -> impl Iterator<Item = Parent> + '_ {
     std::iter::once(Parent::Reference).chain((0..scenario.vehicles.len()).map(Parent::Vehicle))
 }
 
 /// The state of `agent` at t0 (for receivers that have heard nothing yet).
-pub fn initial_state<G: WireGroup>(scenario: &Scenario<G>, agent: Parent) -> crate::Msg<G> {
+pub fn initial_state<G: RunGroup>(scenario: &Scenario<G>, agent: Parent) -> crate::Msg<G> {
     let s = formation_runtime::sim::initial_state(scenario, agent);
     StateSample::new(0, scenario.t0, s.pose, s.twist)
 }
@@ -100,7 +100,7 @@ pub fn initial_state<G: WireGroup>(scenario: &Scenario<G>, agent: Parent) -> cra
 mod tests {
     use super::*;
 
-    fn ids<G: WireGroup>(s: &Scenario<G>, agents: &[Parent]) -> Vec<String> {
+    fn ids<G: RunGroup>(s: &Scenario<G>, agents: &[Parent]) -> Vec<String> {
         agents.iter().map(|&a| s.parent_id(a).to_string()).collect()
     }
 

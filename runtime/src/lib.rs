@@ -1,20 +1,34 @@
-//! `formation-runtime`: the library behind the `formation` command.
+//! `formation-runtime`: the layers of the runtime under one name, for the agents and
+//! the command. Each layer is a crate of its own, so that Cargo, not prose, keeps the
+//! arrows one way:
 //!
-//! Layers, each depending only on those before it:
-//! - [`lie`]: SE(2) and SE(3) poses and twists (exp, log, Ad), and the `LieGroup` trait.
-//! - [`control`]: the paper's formation laws, and where each is evaluated per step.
-//! - [`scenario`]: the TOML scenario file, its validation and the formation tree.
-//! - [`sim`]: the single-process simulator (the reference result).
-//! - [`record`]: trajectories, reports and plots.
-//! - [`transport`]: the iceoryx2 shared-memory messages and services (no maths).
-//! - [`rng`]: the seedable generator of generated scenarios and drawn faults.
+//! ```text
+//! formation-lie ──> formation-core ──> formation-plot ──> formation-record
+//!       └──────────────────────────────> formation-transport
+//! ```
+//!
+//! - [`lie`] (`formation-lie`): SE(2) and SE(3) poses and twists (exp, log, Ad), the
+//!   `LieGroup` trait, and [`rng`], the seedable generator.
+//! - [`control`], [`scenario`], [`sim`], [`trajectory`] (`formation-core`): the
+//!   paper's laws, the scenario file and its formation tree, the single-process
+//!   simulator and the recorded run.
+//! - [`plot`] (`formation-plot`): the figures of a run, as SVG.
+//! - [`record`] (`formation-record`): what a run writes and reads back (CSV, JSON,
+//!   the figures, MCAP).
+//! - [`transport`] (`formation-transport`): the iceoryx2 messages and services; it
+//!   knows the groups' poses, nothing of laws, scenarios or records.
+//!
+//! [`RunGroup`] is the one place the layers' group traits meet.
 
-#![warn(clippy::undocumented_unsafe_blocks)]
+pub use formation_core::{control, scenario, sim, trajectory};
+pub use formation_lie as lie;
+pub use formation_lie::rng;
+pub use formation_plot as plot;
+pub use formation_record as record;
+pub use formation_transport as transport;
 
-pub mod control;
-pub mod lie;
-pub mod record;
-pub mod rng;
-pub mod scenario;
-pub mod sim;
-pub mod transport;
+/// A group a whole run can be made of: what each layer needs of it (the plan a
+/// scenario is handed on in, the record it is written to, the sample it travels as).
+pub trait RunGroup: scenario::PlanGroup + record::RecordGroup + transport::WireGroup {}
+
+impl<G: scenario::PlanGroup + record::RecordGroup + transport::WireGroup> RunGroup for G {}

@@ -16,8 +16,9 @@ use crate::inbox::Inbox;
 use crate::launcher_link::{AgentLine, LauncherLink, Order};
 use crate::outlet::Outlet;
 use crate::{AgentError, Msg, launcher_link};
+use formation_runtime::RunGroup;
 use formation_runtime::transport::{
-    StateSample, WireGroup, decode, monotonic_ns, realtime_minus_monotonic_ns,
+    StateSample, decode, monotonic_ns, realtime_minus_monotonic_ns,
 };
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -30,7 +31,7 @@ const IDLE_QUERY: Duration = Duration::from_millis(200);
 const JOURNAL_TICK: Duration = Duration::from_millis(20);
 
 /// One remote agent's stream into this host.
-pub struct Stream<G: WireGroup> {
+pub struct Stream<G: RunGroup> {
     pub outlet: Outlet<G, MirrorService>,
     /// Deterministic: in order and gap-free, gaps filled from the remote journal.
     pub inbox: Inbox<Msg<G>>,
@@ -50,7 +51,7 @@ pub struct Stream<G: WireGroup> {
 /// stream `.0`, as it came.
 pub type Arrival = (usize, Vec<u8>);
 
-pub struct Inbound<'a, G: WireGroup> {
+pub struct Inbound<'a, G: RunGroup> {
     pub streams: Vec<Stream<G>>,
     /// Realtime: the callbacks' side of each stream, in the same order.
     pub lives: &'a [SharedLive<Msg<G>>],
@@ -67,7 +68,7 @@ pub struct Inbound<'a, G: WireGroup> {
     pub forwarded: u64,
 }
 
-impl<G: WireGroup> Inbound<'_, G> {
+impl<G: RunGroup> Inbound<'_, G> {
     /// Forwards until the launcher says `finish`.
     pub fn run(&mut self) -> Result<(), AgentError> {
         let mut states = Vec::new();
@@ -192,7 +193,7 @@ impl<G: WireGroup> Inbound<'_, G> {
     }
 }
 
-fn forward<G: WireGroup>(
+fn forward<G: RunGroup>(
     stream: &mut Stream<G>,
     out: &[Msg<G>],
     total: u64,
@@ -209,7 +210,7 @@ fn forward<G: WireGroup>(
 
 /// Realtime: journals the forwarded states that continue the mirror journal; with
 /// `fill`, first asks the sender's journal for the states the stream lost.
-fn record_realtime<G: WireGroup>(stream: &mut Stream<G>, fill: bool) -> Result<(), AgentError> {
+fn record_realtime<G: RunGroup>(stream: &mut Stream<G>, fill: bool) -> Result<(), AgentError> {
     use crate::inbox::GapSource as _;
     loop {
         let len = stream.outlet.recorded();

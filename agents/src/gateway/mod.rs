@@ -26,10 +26,9 @@ use crate::launcher_link::LauncherLink;
 use crate::outlet::Outlet;
 use crate::ports::{HANDSHAKE_TIMEOUT, poll_until};
 use crate::topology::{initial_state, limits_of, subscribers_on};
+use formation_runtime::RunGroup;
 use formation_runtime::scenario::Scenario;
-use formation_runtime::transport::{
-    RunKeys, RunNamespace, StatePublisher, WireGroup, content_hash, run_tag,
-};
+use formation_runtime::transport::{RunKeys, RunNamespace, StatePublisher, content_hash, run_tag};
 use inbound::{Arrival, Inbound, Stream};
 use live::{Live, SharedLive};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -38,7 +37,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 use zenoh::Wait as _;
 
-pub fn run<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
+pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
     let Some(net) = &config.net else {
         return Err(AgentError::Setup(
             "a gateway needs its host and the network".into(),
@@ -280,7 +279,7 @@ impl GatewayStats {
 }
 
 /// Until every copy of a remote agent's service has its subscribers on this host.
-fn await_local_subscribers<G: WireGroup>(
+fn await_local_subscribers<G: RunGroup>(
     scenario: &Scenario<G>,
     host: usize,
     agents: &[formation_runtime::scenario::Parent],

@@ -7,9 +7,10 @@ use crate::AgentError;
 use crate::config::{AgentConfig, Mode};
 use crate::ports::poll_until;
 use crate::topology::limits_of;
+use formation_runtime::RunGroup;
 use formation_runtime::scenario::{Parent, Scenario};
 use formation_runtime::transport::{
-    MAX_WIRE_BATCH, RunKeys, RunNamespace, StateSample, StateSubscriber, Waiter, WireGroup, encode,
+    MAX_WIRE_BATCH, RunKeys, RunNamespace, StateSample, StateSubscriber, Waiter, encode,
     realtime_minus_monotonic_ns,
 };
 use std::sync::Arc;
@@ -41,7 +42,7 @@ pub struct Net {
 
 /// Starts the out thread; it reports on `ready` once its subscriptions are connected
 /// and every stream has a subscriber on the network (or with the error that stopped it).
-pub fn spawn<G: WireGroup>(
+pub fn spawn<G: RunGroup>(
     config: &AgentConfig,
     scenario: &Scenario<G>,
     net: Net,
@@ -62,7 +63,7 @@ pub fn spawn<G: WireGroup>(
         .map_err(|e| AgentError::Setup(format!("cannot start the gateway's out thread: {e}")))
 }
 
-fn run<G: WireGroup>(
+fn run<G: RunGroup>(
     config: &AgentConfig,
     scenario: &Scenario<G>,
     net: &Net,

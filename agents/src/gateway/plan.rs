@@ -2,8 +2,8 @@
 //! another host needs (a child or the monitor there); in, the states of other hosts'
 //! agents that this host needs.
 
+use formation_runtime::RunGroup;
 use formation_runtime::scenario::{Agent, Parent, Scenario};
-use formation_runtime::transport::WireGroup;
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Crossings {
@@ -14,7 +14,7 @@ pub struct Crossings {
 }
 
 /// The crossings of host `host` (an index into the scenario's hosts).
-pub fn crossings<G: WireGroup>(scenario: &Scenario<G>, host: usize) -> Crossings {
+pub fn crossings<G: RunGroup>(scenario: &Scenario<G>, host: usize) -> Crossings {
     let p = &scenario.placement;
     let mut c = Crossings::default();
     for e in scenario.cross_host_edges() {

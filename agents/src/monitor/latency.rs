@@ -1,14 +1,14 @@
 //! Per-edge message age and deadline misses, from what each vehicle reported about
 //! the parent sample it used at every step.
 
+use formation_runtime::RunGroup;
 use formation_runtime::record::memory::{MemoryError, try_with_capacity};
 use formation_runtime::record::{EdgeLatency, Input, percentile};
 use formation_runtime::scenario::{Agent, Scenario};
-use formation_runtime::transport::WireGroup;
 
 /// `inputs[k + 1]` holds vehicle k's (parent step used, age on arrival) per step, in
 /// step order.
-pub fn edges<G: WireGroup>(
+pub fn edges<G: RunGroup>(
     scenario: &Scenario<G>,
     inputs: &[Vec<(u64, u64)>],
 ) -> Result<Vec<EdgeLatency>, MemoryError> {

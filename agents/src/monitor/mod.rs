@@ -17,11 +17,11 @@ use crate::pacing::Pacer;
 use crate::ports::{Endpoint, handshake, warm_up};
 use crate::topology::{agent_of, agents, initial_state};
 use crate::{AgentError, Msg, launcher_link};
+use formation_runtime::RunGroup;
 use formation_runtime::record::{
     Report, RuntimeStats, Trajectory, write_outputs, write_realtime_outputs,
 };
 use formation_runtime::scenario::{Parent, Scenario};
-use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::{
     JournalReader, StateSubscriber, Waiter, journal_path, monotonic_ns, raise_fd_limit,
 };
@@ -40,7 +40,7 @@ const POLL: Duration = Duration::from_millis(50);
 /// Realtime: progress lines to the launcher at most this often.
 const PROGRESS_EVERY: Duration = Duration::from_millis(100);
 
-pub fn run<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
+pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
     let _ = raise_fd_limit();
     let link = LauncherLink::<G>::connect()?;
     let endpoint = Endpoint::join(config)?;
@@ -229,7 +229,7 @@ pub fn run<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result
 }
 
 /// Samples of agent `a` rejected by the monitor.
-fn rejected_from<G: WireGroup>(inboxes: &[Inbox<Msg<G>>], recorder: &Recorder<G>, a: usize) -> u64 {
+fn rejected_from<G: RunGroup>(inboxes: &[Inbox<Msg<G>>], recorder: &Recorder<G>, a: usize) -> u64 {
     inboxes[a].rejected + recorder.rejected[a]
 }
 
@@ -237,7 +237,7 @@ fn rejected_from<G: WireGroup>(inboxes: &[Inbox<Msg<G>>], recorder: &Recorder<G>
 /// a newer step has passed. Deterministic: its parent is ahead of it, and none of its
 /// subscribers lags behind it (which would mean it is blocked by back-pressure, not
 /// stalled itself).
-fn could_publish<G: WireGroup>(
+fn could_publish<G: RunGroup>(
     s: &Scenario<G>,
     r: &Recorder<G>,
     a: usize,
@@ -265,7 +265,7 @@ fn could_publish<G: WireGroup>(
 }
 
 /// Applies a supervisor's order to the tree the monitor judges.
-fn apply<G: WireGroup>(order: &Order<G>, judged: &mut Scenario<G>, lost: &mut [bool]) {
+fn apply<G: RunGroup>(order: &Order<G>, judged: &mut Scenario<G>, lost: &mut [bool]) {
     match order {
         Order::Lost(id) => {
             if let Some(Parent::Vehicle(k)) = agent_of(judged, id) {
@@ -289,7 +289,7 @@ fn apply<G: WireGroup>(order: &Order<G>, judged: &mut Scenario<G>, lost: &mut [b
 }
 
 /// Records from agent `a`'s journal every step the monitor has not received.
-fn fill_from_journal<G: WireGroup>(
+fn fill_from_journal<G: RunGroup>(
     r: &mut Recorder<G>,
     a: usize,
     dir: &std::path::Path,

@@ -1,14 +1,14 @@
 //! Puts every agent's received states into the run's trajectory, step by step.
 
+use formation_runtime::RunGroup;
 use formation_runtime::lie::Se2;
 use formation_runtime::record::memory::{MemoryError, try_filled};
 use formation_runtime::record::{Input, InputSource, NOT_RECEIVED, State, Trajectory};
 use formation_runtime::scenario::Scenario;
 use formation_runtime::transport::StateSample;
-use formation_runtime::transport::WireGroup;
 
 /// Per-agent receive bookkeeping around the trajectory being recorded.
-pub struct Recorder<G: WireGroup = Se2> {
+pub struct Recorder<G: RunGroup = Se2> {
     pub trajectory: Trajectory<G>,
     received: Vec<Vec<bool>>,
     /// Per agent: number of distinct steps recorded so far.
@@ -26,7 +26,7 @@ pub struct Recorder<G: WireGroup = Se2> {
     total: u64,
 }
 
-impl<G: WireGroup> Recorder<G> {
+impl<G: RunGroup> Recorder<G> {
     /// Sized for the whole run, allocated fallibly (the big arrays grow as agents x
     /// steps; see `formation_runtime::record::memory`); `realtime` also keeps when
     /// each state was taken.
@@ -127,7 +127,7 @@ impl<G: WireGroup> Recorder<G> {
     }
 }
 
-impl<G: WireGroup> InputSource for Recorder<G> {
+impl<G: RunGroup> InputSource for Recorder<G> {
     /// What the record says agent `a`'s state of `step` came from (`inputs.csv`).
     fn input(&self, a: usize, step: usize) -> Input {
         let (input_step, age_ns) = self.inputs[a][step];

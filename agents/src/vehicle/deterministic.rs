@@ -8,8 +8,9 @@ use crate::inbox::Inbox;
 use crate::launcher_link::AgentLine;
 use crate::topology::initial_state;
 use crate::{AgentError, Msg, launcher_link};
+use formation_runtime::RunGroup;
 use formation_runtime::sim::Stepper;
-use formation_runtime::transport::{StateSample, WireGroup, monotonic_ns};
+use formation_runtime::transport::{StateSample, monotonic_ns};
 use std::time::{Duration, Instant};
 
 /// How long a stage waits for its parent's next state before declaring it stalled.
@@ -17,7 +18,7 @@ pub const STALL_TIMEOUT: Duration = Duration::from_secs(120);
 /// Between wake-ups by the parent, look at its journal this often.
 const IDLE_POLL: Duration = Duration::from_millis(100);
 
-pub fn run<G: WireGroup>(v: &mut Vehicle<G>, mut stepper: Stepper<G>) -> Result<(), AgentError> {
+pub fn run<G: RunGroup>(v: &mut Vehicle<G>, mut stepper: Stepper<G>) -> Result<(), AgentError> {
     let total = v.scenario.steps_total;
     let mut inbox = parent_inbox(v, stepper.next);
     let mut batch: Vec<Msg<G>> = Vec::with_capacity(v.outlet.max_batch());
@@ -48,7 +49,7 @@ pub fn run<G: WireGroup>(v: &mut Vehicle<G>, mut stepper: Stepper<G>) -> Result<
             if stepper.next > total {
                 break;
             }
-            batch.push(Msg::<G>::from_stepped(
+            batch.push(crate::stepped_msg(
                 stepper.step(&input.pose(), input.twist()),
             ));
         }
@@ -77,7 +78,7 @@ pub fn run<G: WireGroup>(v: &mut Vehicle<G>, mut stepper: Stepper<G>) -> Result<
     Ok(())
 }
 
-fn parent_inbox<G: WireGroup>(v: &Vehicle<G>, next: u64) -> Inbox<Msg<G>> {
+fn parent_inbox<G: RunGroup>(v: &Vehicle<G>, next: u64) -> Inbox<Msg<G>> {
     let name = v.scenario.parent_id(v.parent);
     let fallback = initial_state(v.scenario, v.parent);
     Inbox::new(name, &v.config.journal_dir(), next, v.scenario.dt, fallback)

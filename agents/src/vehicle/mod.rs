@@ -12,15 +12,15 @@ use crate::outlet::Outlet;
 use crate::ports::{Endpoint, handshake, warm_up};
 use crate::topology::agent_of;
 use crate::{AgentError, Msg};
+use formation_runtime::RunGroup;
 use formation_runtime::control::Controller;
 use formation_runtime::record::State;
 use formation_runtime::scenario::{Parent, Scenario};
 use formation_runtime::sim::Stepper;
-use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::{StateSample, StateSubscriber, Waiter};
 
 /// What a vehicle process works with.
-pub struct Vehicle<'a, G: WireGroup> {
+pub struct Vehicle<'a, G: RunGroup> {
     pub config: &'a AgentConfig,
     pub scenario: &'a Scenario<G>,
     pub k: usize,
@@ -33,7 +33,7 @@ pub struct Vehicle<'a, G: WireGroup> {
     pub link: LauncherLink<G>,
 }
 
-impl<G: WireGroup> Vehicle<'_, G> {
+impl<G: RunGroup> Vehicle<'_, G> {
     /// Applies a `reparent` order for this vehicle: subscribe to the new parent and
     /// aim at the composed desired configuration. Returns whether it applied.
     pub fn reparent(
@@ -71,7 +71,7 @@ impl<G: WireGroup> Vehicle<'_, G> {
     }
 }
 
-pub fn run<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
+pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
     let Some(Parent::Vehicle(k)) = agent_of(scenario, &config.id) else {
         return Err(AgentError::UnknownAgent {
             id: config.id.clone(),
@@ -133,6 +133,6 @@ pub fn run<G: WireGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result
 }
 
 /// The composed desired configuration of reparenting (`e*_{k,p} = e*_{j,p} e*_{k,j}`).
-pub fn composed<G: WireGroup>(parent_desired: &G, own_desired: &G) -> G {
+pub fn composed<G: RunGroup>(parent_desired: &G, own_desired: &G) -> G {
     parent_desired.compose(own_desired)
 }

@@ -17,9 +17,10 @@ use super::{Vehicle, misbehave};
 use crate::launcher_link::AgentLine;
 use crate::pacing::Pacer;
 use crate::{AgentError, Msg, launcher_link};
+use formation_runtime::RunGroup;
 use formation_runtime::record::{COASTED_WHILE_DOWN, NO_PARENT_SAMPLE, State};
 use formation_runtime::sim::{Stepper, parent_input};
-use formation_runtime::transport::{StateSample, StateSubscriber, WireGroup, monotonic_ns};
+use formation_runtime::transport::{StateSample, StateSubscriber, monotonic_ns};
 
 /// How long past its tick a vehicle waits for its parent's state of the same step,
 /// as a fraction of the period.
@@ -31,7 +32,7 @@ struct Latest<M> {
     age_ns: u64,
 }
 
-pub fn run<G: WireGroup>(
+pub fn run<G: RunGroup>(
     v: &mut Vehicle<G>,
     mut stepper: Stepper<G>,
     pacer: Pacer,
@@ -81,7 +82,7 @@ pub fn run<G: WireGroup>(
         );
         let (input_step, input_age_ns) =
             heard.map_or((NO_PARENT_SAMPLE, 0), |(j, _, age)| (j, age));
-        let msg = Msg::<G>::from_stepped(stepper.step(&used.pose, used.twist));
+        let msg = crate::stepped_msg(stepper.step(&used.pose, used.twist));
         let mut batch = [msg.with_input(input_step, input_age_ns)];
         let stale = misbehave::apply(v.config.misbehave, &mut batch);
         v.outlet.send(&batch)?;
@@ -94,7 +95,7 @@ pub fn run<G: WireGroup>(
 
 /// Publishes the steps between the last state before the crash and now, holding
 /// the last twist, so that the record and the children see where the vehicle went.
-fn coast_through_downtime<G: WireGroup>(
+fn coast_through_downtime<G: RunGroup>(
     v: &mut Vehicle<G>,
     stepper: &mut Stepper<G>,
     pacer: &Pacer,
@@ -105,7 +106,7 @@ fn coast_through_downtime<G: WireGroup>(
     let now = monotonic_ns();
     let mut batch = Vec::new();
     while stepper.next <= v.scenario.steps_total && pacer.tick_ns(stepper.next) < now {
-        let msg = Msg::<G>::from_stepped(stepper.hold(last.twist()));
+        let msg = crate::stepped_msg(stepper.hold(last.twist()));
         batch.push(msg.with_input(COASTED_WHILE_DOWN, msg.input_age_ns()));
     }
     v.outlet.send(&batch)

@@ -15,10 +15,10 @@ use crate::summary;
 use anyhow::Context;
 use clap::Args;
 use formation_agents::Role;
+use formation_runtime::RunGroup;
 use formation_runtime::record::memory::{self, Holder};
 use formation_runtime::record::{Report, write_atomic};
 use formation_runtime::scenario::{self, AnyScenario, Fault, Scenario};
-use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::{MAX_OBSERVERS, OwnerLock, RunNamespace};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -162,7 +162,7 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
 }
 
 /// The scenario `s`, on its group: on this host, or across hosts.
-fn launch_on<G: WireGroup>(args: &LaunchArgs, s: &Scenario<G>, text: &str) -> anyhow::Result<Exit> {
+fn launch_on<G: RunGroup>(args: &LaunchArgs, s: &Scenario<G>, text: &str) -> anyhow::Result<Exit> {
     super::export::check_launch(args, s)?;
     let file = args.scenario.display();
     if !s.is_multi_host() {
@@ -200,7 +200,7 @@ fn launch_on<G: WireGroup>(args: &LaunchArgs, s: &Scenario<G>, text: &str) -> an
 
 /// Runs the agents of this machine: every agent of a single-host scenario, or one
 /// host's (with its gateway) of a multi-host one.
-fn launch_here<G: WireGroup>(
+fn launch_here<G: RunGroup>(
     args: &LaunchArgs,
     s: &Scenario<G>,
     text: &str,
@@ -396,7 +396,7 @@ fn launch_here<G: WireGroup>(
 }
 
 /// The reference, every vehicle in file order, and the monitor.
-fn agent_specs<G: WireGroup>(
+fn agent_specs<G: RunGroup>(
     s: &Scenario<G>,
     misbehave: &[String],
 ) -> anyhow::Result<Vec<AgentSpec>> {

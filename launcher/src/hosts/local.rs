@@ -9,8 +9,8 @@ use crate::exit::Exit;
 use crate::launch::interrupt;
 use crate::out_dir::{self, OutDir};
 use anyhow::Context;
+use formation_runtime::RunGroup;
 use formation_runtime::scenario::{Agent, Scenario};
-use formation_runtime::transport::WireGroup;
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::process::CommandExt;
 
@@ -27,7 +27,7 @@ const OUTPUTS: [&str; 6] = [
     "scenario.toml",
 ];
 
-pub fn run<G: WireGroup>(args: &LaunchArgs, s: &Scenario<G>) -> anyhow::Result<Exit> {
+pub fn run<G: RunGroup>(args: &LaunchArgs, s: &Scenario<G>) -> anyhow::Result<Exit> {
     let dir = out_dir::resolve(args.out.as_deref(), &s.name);
     let out = OutDir::claim(&dir)?;
     let hosts = s.placement.hosts().to_vec();

@@ -9,8 +9,8 @@ use crate::launch::records::{AgentRecord, SupervisionRecord};
 use crate::launch::spawn::AgentSpec;
 use formation_agents::Role;
 use formation_agents::gateway::session::{SessionSpec, open};
+use formation_runtime::RunGroup;
 use formation_runtime::scenario::{GATEWAY_PREFIX, Scenario};
-use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::{RunKeys, content_hash};
 use std::path::Path;
 use std::time::Duration;
@@ -34,7 +34,7 @@ pub struct HostRun {
 
 /// Joins the run as host `host`: checks the name, opens the control plane, waits for
 /// every host of the scenario, and measures their clocks.
-pub fn join<G: WireGroup>(
+pub fn join<G: RunGroup>(
     args: &LaunchArgs,
     s: &Scenario<G>,
     text: &str,
@@ -134,7 +134,7 @@ fn join_error(e: JoinError) -> anyhow::Error {
 
 impl HostRun {
     /// Whether agent `id` (reference, monitor, a vehicle) lives on this host.
-    pub fn hosts_agent<G: WireGroup>(&self, s: &Scenario<G>, id: &str) -> bool {
+    pub fn hosts_agent<G: RunGroup>(&self, s: &Scenario<G>, id: &str) -> bool {
         s.agents()
             .find(|&a| s.agent_id(a) == id)
             .is_some_and(|a| s.placement.host_index(a) == self.host_index)
@@ -188,7 +188,7 @@ impl HostRun {
     /// The monitor's host: the report's `hosts` (each host, its agents, its clock
     /// against the reference's host's, its supervision record) and the other hosts'
     /// per-agent records.
-    pub fn hosts_report<G: WireGroup>(
+    pub fn hosts_report<G: RunGroup>(
         &self,
         s: &Scenario<G>,
         own: &SupervisionRecord,

@@ -2,12 +2,12 @@
 //! `--stop`, and from `--chaos N --seed S` (reproducible random kills).
 
 use crate::exit::BadInput;
+use formation_runtime::RunGroup;
 use formation_runtime::rng::SplitMix64;
 use formation_runtime::scenario::{Fault, FaultAction, GATEWAY_PREFIX, MONITOR, Scenario};
-use formation_runtime::transport::WireGroup;
 
 /// `v3@2.0` (kill at t = 2.0).
-pub fn parse_kill<G: WireGroup>(spec: &str, s: &Scenario<G>) -> Result<Fault, BadInput> {
+pub fn parse_kill<G: RunGroup>(spec: &str, s: &Scenario<G>) -> Result<Fault, BadInput> {
     let (target, at) = split_at_sign(spec, "--kill", "AGENT@TIME")?;
     let at = number(at, spec, "--kill")?;
     checked(
@@ -22,7 +22,7 @@ pub fn parse_kill<G: WireGroup>(spec: &str, s: &Scenario<G>) -> Result<Fault, Ba
 }
 
 /// `v2@1.0+0.5` (stop at t = 1.0 for 0.5 s).
-pub fn parse_stop<G: WireGroup>(spec: &str, s: &Scenario<G>) -> Result<Fault, BadInput> {
+pub fn parse_stop<G: RunGroup>(spec: &str, s: &Scenario<G>) -> Result<Fault, BadInput> {
     let (target, rest) = split_at_sign(spec, "--stop", "AGENT@TIME+DURATION")?;
     let (at, duration) = rest
         .split_once('+')
@@ -63,7 +63,7 @@ fn number(text: &str, spec: &str, flag: &str) -> Result<f64, BadInput> {
     }
 }
 
-fn checked<G: WireGroup>(f: Fault, s: &Scenario<G>, spec: &str) -> Result<Fault, BadInput> {
+fn checked<G: RunGroup>(f: Fault, s: &Scenario<G>, spec: &str) -> Result<Fault, BadInput> {
     let gateway = f
         .target
         .strip_prefix(GATEWAY_PREFIX)
@@ -94,7 +94,7 @@ fn checked<G: WireGroup>(f: Fault, s: &Scenario<G>, spec: &str) -> Result<Fault,
 
 /// `n` kills of agents drawn at random (reference, vehicles and monitor alike) at
 /// random steps strictly inside the run, reproducible from `seed`.
-pub fn chaos<G: WireGroup>(n: usize, seed: u64, s: &Scenario<G>) -> Vec<Fault> {
+pub fn chaos<G: RunGroup>(n: usize, seed: u64, s: &Scenario<G>) -> Vec<Fault> {
     let mut rng = SplitMix64::new(seed);
     let mut agents = vec!["reference".to_string()];
     agents.extend(s.vehicles.iter().map(|v| v.id.clone()));
@@ -115,7 +115,7 @@ pub fn chaos<G: WireGroup>(n: usize, seed: u64, s: &Scenario<G>) -> Vec<Fault> {
 }
 
 /// Every fault of the launch, sorted by time.
-pub fn plan<G: WireGroup>(s: &Scenario<G>, cli: Vec<Fault>) -> Vec<Fault> {
+pub fn plan<G: RunGroup>(s: &Scenario<G>, cli: Vec<Fault>) -> Vec<Fault> {
     let mut all: Vec<Fault> = s.faults.iter().cloned().chain(cli).collect();
     all.sort_by(|a, b| a.at.total_cmp(&b.at));
     all
@@ -141,7 +141,7 @@ impl CliFaults {
     }
 
     /// The faults, checked against the scenario (`--kill`s, then `--stop`s, then chaos).
-    pub fn parse<G: WireGroup>(&self, s: &Scenario<G>) -> Result<Vec<Fault>, BadInput> {
+    pub fn parse<G: RunGroup>(&self, s: &Scenario<G>) -> Result<Vec<Fault>, BadInput> {
         let mut all = Vec::new();
         for spec in &self.kill {
             all.push(parse_kill(spec, s)?);

@@ -13,8 +13,8 @@
 use super::records::{FaultKind, FaultRecord, Outcome, Phase, Skip};
 use super::spawn::RunSpec;
 use crate::commands::agent::ModeArg;
+use formation_runtime::RunGroup;
 use formation_runtime::scenario::{Fault, FaultAction, Scenario};
-use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::monotonic_ns;
 use rustix::process::Signal;
 use std::collections::VecDeque;
@@ -71,7 +71,7 @@ pub struct Injector {
 }
 
 impl Injector {
-    pub fn new<G: WireGroup>(
+    pub fn new<G: RunGroup>(
         s: &Scenario<G>,
         run: &RunSpec,
         faults: Vec<Fault>,

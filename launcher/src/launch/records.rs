@@ -1,7 +1,7 @@
 //! What the supervisor did, as it goes into report.json (`supervision`): every fault
 //! with a real outcome, and per-agent totals.
 
-use formation_runtime::transport::WireGroup;
+use formation_runtime::RunGroup;
 use serde::{Serialize, Serializer};
 use std::fmt;
 
@@ -158,7 +158,7 @@ pub struct SupervisionRecord {
 
 impl SupervisionRecord {
     /// Nothing happened (the run did not get as far as starting).
-    pub fn empty<G: WireGroup>(s: &formation_runtime::scenario::Scenario<G>) -> Self {
+    pub fn empty<G: RunGroup>(s: &formation_runtime::scenario::Scenario<G>) -> Self {
         SupervisionRecord {
             on_crash: s.supervision.on_crash.name(),
             max_restarts: s.supervision.max_restarts,

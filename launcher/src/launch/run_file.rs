@@ -6,8 +6,8 @@ use crate::hosts::control::ClockSample;
 use crate::hosts::per_host::HostRun;
 use formation_agents::Mode;
 use formation_agents::topology::published_on;
+use formation_runtime::RunGroup;
 use formation_runtime::scenario::Scenario;
-use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::{Attachment, RunNamespace, SHM_DIR};
 use std::path::{Path, PathBuf};
 
@@ -40,7 +40,7 @@ impl<'a> RunFile<'a> {
     /// The run file of this launch: run `ns` of scenario `s` in `mode` (at `speed`,
     /// realtime) with `observers` slots per observer service, one host's part of it
     /// if `here`.
-    pub fn new<G: WireGroup>(
+    pub fn new<G: RunGroup>(
         s: &'a Scenario<G>,
         ns: &'a RunNamespace,
         (mode, speed): (Mode, f64),

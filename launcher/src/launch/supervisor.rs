@@ -19,8 +19,8 @@ use super::{agents_file, interrupt};
 use anyhow::{Context, anyhow};
 use formation_agents::Role;
 use formation_agents::launcher_link::{AgentLine, Order};
+use formation_runtime::RunGroup;
 use formation_runtime::scenario::{MONITOR, Parent, Scenario};
-use formation_runtime::transport::WireGroup;
 use formation_runtime::transport::{JournalReader, RunNamespace, journal_path, monotonic_ns};
 use rustix::process::Signal;
 use std::io::Write;
@@ -102,7 +102,7 @@ impl Agent {
     }
 }
 
-pub(super) struct Supervisor<'a, G: WireGroup> {
+pub(super) struct Supervisor<'a, G: RunGroup> {
     run: &'a RunSpec,
     scenario: &'a Scenario<G>,
     ns: &'a RunNamespace,
@@ -133,7 +133,7 @@ pub(super) struct Supervisor<'a, G: WireGroup> {
 
 /// Runs the agents of `specs` (reference first, monitor last) to completion; also
 /// returns what the supervisor did, whether the run succeeded or not.
-pub fn supervise<G: WireGroup>(
+pub fn supervise<G: RunGroup>(
     run: &RunSpec,
     scenario: &Scenario<G>,
     ns: &RunNamespace,
@@ -189,7 +189,7 @@ pub fn supervise<G: WireGroup>(
     (result, record)
 }
 
-impl<G: WireGroup> Supervisor<'_, G> {
+impl<G: RunGroup> Supervisor<'_, G> {
     fn run_all(
         &mut self,
         specs: &[AgentSpec],
@@ -733,7 +733,7 @@ impl<G: WireGroup> Supervisor<'_, G> {
 }
 
 /// What the fault injector may do to the run, and nothing more.
-impl<G: WireGroup> Plant for Supervisor<'_, G> {
+impl<G: RunGroup> Plant for Supervisor<'_, G> {
     fn signal(&mut self, id: &str, signal: Signal) -> Result<u32, Skip> {
         let Some(agent) = self.agents.iter_mut().find(|a| a.spec.id == id) else {
             return Err(Skip::Lost);
@@ -845,7 +845,7 @@ impl<G: WireGroup> Plant for Supervisor<'_, G> {
     }
 }
 
-impl<G: WireGroup> Supervisor<'_, G> {
+impl<G: RunGroup> Supervisor<'_, G> {
     /// The agents whose states this host's gateway carries (in or out).
     fn gateway_streams(&self) -> Vec<String> {
         let Some(net) = &self.run.net else {

@@ -1,14 +1,14 @@
-//! What `formation top` needs of a group beyond the transport's [`WireGroup`]: how its
+//! What `formation top` needs of a group beyond the transport's [`RunGroup`]: how its
 //! body twist is shown. SE(2) shows `vx, vy, omega` and prints the [`Twist`] as it
 //! always has; SE(3) shows the speeds `|v|` and `|w|` (the norms of the linear and the
 //! angular velocity, to keep the table narrow) and prints all six coordinates
 //! `vx, vy, vz, wx, wy, wz`.
 
+use formation_runtime::RunGroup;
 use formation_runtime::lie::{LieGroup, Se2, Se3, Twist, Twist3};
-use formation_runtime::transport::WireGroup;
 
 /// A group `top` watches.
-pub trait TopGroup: WireGroup {
+pub trait TopGroup: RunGroup {
     /// The headers of the table's twist columns.
     const TWIST_COLUMNS: &'static [&'static str];
 

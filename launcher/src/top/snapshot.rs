@@ -1,5 +1,5 @@
 //! One snapshot of a live run, as `formation top` shows it and as `--json` prints it
-//! (the fields are documented in README, "formation top").
+//! (the fields are documented in docs/records-and-live-view.md, "formation top").
 
 use super::faults::Fault;
 use super::group::BodyTwist;

@@ -1,12 +1,13 @@
 //! What `formation top` keeps of one agent from the states it reads: its newest
 //! state, a window of recent poses (to judge a vehicle against its parent at the same
 //! step), its input's message ages, its deadline misses and its stalls. Written once
-//! over the group: the states are its [`WireGroup::Msg`].
+//! over the group: the states are its [`RunGroup::Msg`].
 
 use formation_agents::monitor::stalls::StallClock;
+use formation_runtime::RunGroup;
 use formation_runtime::lie::LieGroup;
 use formation_runtime::record::percentile;
-use formation_runtime::transport::{StateSample, WireGroup};
+use formation_runtime::transport::StateSample;
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
@@ -18,7 +19,7 @@ const AGES_KEPT: usize = 1000;
 
 /// One agent as seen through its observer port.
 #[derive(Debug)]
-pub struct Track<G: WireGroup> {
+pub struct Track<G: RunGroup> {
     /// The newest state read (by step).
     pub newest: Option<G::Msg>,
     /// (step, pose) of the recent states, ascending by step.
@@ -35,7 +36,7 @@ pub struct Track<G: WireGroup> {
     pub stalls: StallClock,
 }
 
-impl<G: WireGroup> Default for Track<G> {
+impl<G: RunGroup> Default for Track<G> {
     fn default() -> Self {
         Track {
             newest: None,
@@ -49,7 +50,7 @@ impl<G: WireGroup> Default for Track<G> {
     }
 }
 
-impl<G: WireGroup> Track<G> {
+impl<G: RunGroup> Track<G> {
     /// Takes state `m` of this agent; `paced`: whether its input's age and deadline
     /// count (a vehicle of a realtime run). A state not newer than the newest is
     /// ignored. Returns whether it was taken.

@@ -1,0 +1,16 @@
+//! `formation-core`: the paper's laws over the groups of `formation-lie`, the scenario
+//! file and its formation tree, the single-process simulator, and the recorded run it
+//! fills. No transport and no file format but the scenario's TOML.
+//!
+//! Modules, each depending only on those before it:
+//! - [`control`]: the paper's formation laws, and where each is evaluated per step.
+//! - [`scenario`]: the TOML scenario file, its validation and the formation tree.
+//! - [`trajectory`]: every agent's state at every step (and what each was computed
+//!   from), and the memory a run needs.
+//! - [`sim`]: the single-process simulator (the reference result) and the replay of a
+//!   realtime run's recorded inputs.
+
+pub mod control;
+pub mod scenario;
+pub mod sim;
+pub mod trajectory;

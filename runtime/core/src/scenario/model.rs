@@ -1,0 +1,167 @@
+//! The validated scenario: what every layer above `scenario` works from.
+//!
+//! The model is generic over the group of the file's `group` key, `Scenario<G>`, with
+//! SE(2) as the default type so that `Scenario` keeps naming the planar model every
+//! SE(2)-only layer (simulator, record, transport, agents) works with.
+
+use super::placement::Placement;
+use super::supervision::{Fault, Supervision};
+use crate::control::{Controller, Law, Timing};
+use formation_lie::{LieGroup, Se2, Se3};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// Holonomic (eq. 5) or unicycle (eq. 6, no lateral velocity once in formation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Model {
+    Holonomic,
+    Unicycle,
+}
+
+impl Model {
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::Holonomic => "holonomic",
+            Model::Unicycle => "unicycle",
+        }
+    }
+}
+
+/// The root of the tree: a trajectory with a constant body twist (eq. 7).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "G: Serialize, G::Tangent: Serialize",
+    deserialize = "G: Deserialize<'de>, G::Tangent: Deserialize<'de>"
+))]
+pub struct Reference<G: LieGroup = Se2> {
+    pub pose: G,
+    pub twist: G::Tangent,
+}
+
+/// A vehicle's parent in the directed tree (eq. 25).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Parent {
+    Reference,
+    /// Index into [`Scenario::vehicles`].
+    Vehicle(usize),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound(serialize = "G: Serialize", deserialize = "G: Deserialize<'de>"))]
+pub struct Vehicle<G: LieGroup = Se2> {
+    pub id: String,
+    pub parent: Parent,
+    pub pose: G,
+    /// e*: the desired configuration relative to the parent, heading resolved.
+    pub desired: G,
+    /// Whether the desired heading came from the non-holonomic condition (eq. 30/31;
+    /// SE(2) only, always false on SE(3)).
+    pub nonholonomic_heading: bool,
+    pub model: Model,
+    /// Number of edges to the reference (children of the reference have depth 1).
+    pub depth: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "G: Serialize, G::Tangent: Serialize",
+    deserialize = "G: Deserialize<'de>, G::Tangent: Deserialize<'de>"
+))]
+pub struct Scenario<G: LieGroup = Se2> {
+    pub name: String,
+    /// The file it was read from (for messages and reports).
+    pub source: PathBuf,
+    pub t0: f64,
+    pub tf: f64,
+    pub t_end: f64,
+    pub dt: f64,
+    /// (tf - t0) / dt, a whole number.
+    pub steps_to_tf: u64,
+    /// (t_end - t0) / dt, a whole number.
+    pub steps_total: u64,
+    pub law: Law,
+    pub reference: Reference<G>,
+    /// In file order.
+    pub vehicles: Vec<Vehicle<G>>,
+    /// Vehicle indices with every parent before its children.
+    pub order: Vec<usize>,
+    pub tolerance: f64,
+    /// Faults to inject, sorted by time.
+    pub faults: Vec<Fault>,
+    pub supervision: Supervision,
+    /// Which host each agent runs on ([`Placement::default`] without `host` keys).
+    pub placement: Placement,
+}
+
+impl<G: LieGroup> Scenario<G> {
+    /// Time of step `i`: `t0 + i dt` (computed, never accumulated).
+    pub fn time(&self, step: u64) -> f64 {
+        self.t0 + step as f64 * self.dt
+    }
+
+    /// The id of a parent as written in the file.
+    pub fn parent_id(&self, parent: Parent) -> &str {
+        match parent {
+            Parent::Reference => "reference",
+            Parent::Vehicle(j) => &self.vehicles[j].id,
+        }
+    }
+
+    /// Indices of the vehicles whose parent is `parent`.
+    pub fn children(&self, parent: Parent) -> impl Iterator<Item = usize> + '_ {
+        self.vehicles
+            .iter()
+            .enumerate()
+            .filter(move |(_, v)| v.parent == parent)
+            .map(|(k, _)| k)
+    }
+
+    /// The deepest vehicle's depth (0 with no vehicles).
+    pub fn depth(&self) -> usize {
+        self.vehicles.iter().map(|v| v.depth).max().unwrap_or(0)
+    }
+}
+
+impl<G: LieGroup> Scenario<G> {
+    /// The run's discrete clock.
+    pub fn timing(&self) -> Timing {
+        Timing {
+            t0: self.t0,
+            tf: self.tf,
+            dt: self.dt,
+            steps_to_tf: self.steps_to_tf,
+        }
+    }
+
+    /// The initial pose of a vehicle's parent.
+    pub fn initial_pose(&self, parent: Parent) -> G {
+        match parent {
+            Parent::Reference => self.reference.pose,
+            Parent::Vehicle(j) => self.vehicles[j].pose,
+        }
+    }
+
+    /// Vehicle `k`'s law, with e(t0) from the initial poses.
+    pub fn controller(&self, k: usize) -> Controller<G> {
+        let v = &self.vehicles[k];
+        let initial = self.initial_pose(v.parent).between(&v.pose);
+        Controller::new(self.law, self.timing(), v.desired, initial)
+    }
+}
+
+/// A validated scenario on the group its file names (`group = "SE2" | "SE3"`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnyScenario {
+    Se2(Scenario<Se2>),
+    Se3(Scenario<Se3>),
+}
+
+impl AnyScenario {
+    /// The value of the file's `group` key: `"SE2"` or `"SE3"`.
+    pub fn group(&self) -> &'static str {
+        match self {
+            AnyScenario::Se2(_) => "SE2",
+            AnyScenario::Se3(_) => "SE3",
+        }
+    }
+}

@@ -1,0 +1,311 @@
+//! What the record writes for each group, written once for the rest of the record:
+//! the group's name in `report.json`, the columns of `trajectory.csv`, how a pose
+//! and a twist fill them and how they read back, e* as the report gives it (and
+//! back), the velocity across the vehicle's heading, and the figures drawn of a run.
+//!
+//! SE(2): `x,y,theta,vx,vy,omega`. SE(3): `x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz`, the
+//! rotation as the unit quaternion (Hamilton, scalar first) with `qw >= 0` (see
+//! [`written_quaternion`]).
+
+use super::mcap::StateRow;
+use super::report::{Desired, Desired3, DesiredPose};
+use super::rows::{Row, Row3};
+use super::{State, Trajectory, plot};
+use formation_core::scenario::{QUATERNION_TOLERANCE, Scenario};
+use formation_lie::{LieGroup, Se2, Se3, Twist, Twist3};
+use serde::{Deserialize, Serialize};
+use std::io::{self, Write};
+
+/// The group a run is on, as `report.json` names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Group {
+    #[default]
+    #[serde(rename = "SE2")]
+    Se2,
+    #[serde(rename = "SE3")]
+    Se3,
+}
+
+impl Group {
+    /// Whether this is SE(2) (whose reports do not write the key, as before SE(3)).
+    pub fn is_se2(&self) -> bool {
+        *self == Group::Se2
+    }
+
+    /// `SE(2)` or `SE(3)`, for messages.
+    pub fn label(self) -> &'static str {
+        match self {
+            Group::Se2 => "SE(2)",
+            Group::Se3 => "SE(3)",
+        }
+    }
+}
+
+/// A group the record can be written for.
+pub trait RecordGroup: LieGroup {
+    const GROUP: Group;
+    /// The first line of `trajectory.csv`.
+    const CSV_HEADER: &'static str;
+    /// The columns of `trajectory.csv` after `step,t,id`.
+    const COLUMNS: &'static [&'static str];
+    /// One row of `trajectory.csv` as numbers (and as an MCAP record's state
+    /// message holds it).
+    type Row: StateRow<Group = Self>;
+
+    /// The pose and twist columns of one row, each preceded by a comma, in Rust's
+    /// shortest round-trip form.
+    fn write_fields<W: Write>(out: &mut W, pose: &Self, twist: Self::Tangent) -> io::Result<()>;
+
+    /// The row [`write_fields`](Self::write_fields) writes of `state`, as the numbers
+    /// that read back from it.
+    fn file_row(state: &State<Self>) -> Self::Row;
+
+    /// The row of the numbers of [`COLUMNS`](Self::COLUMNS), in order (finite), or
+    /// what is wrong with them.
+    fn parse_row(values: &[f64]) -> Result<Self::Row, String>;
+
+    /// e* as `report.json` gives it.
+    fn desired(e: &Self) -> DesiredPose;
+
+    /// e* read back from `report.json`; `None` for e* of another group.
+    fn from_desired(d: &DesiredPose) -> Option<Self>;
+
+    /// The speed across the body's x axis: `|vy|` on SE(2), `|(vy, vz)|` on SE(3).
+    fn lateral_speed(twist: Self::Tangent) -> f64;
+
+    /// The figures of a run, `(file name, SVG)`, in the order they are written:
+    /// plane.svg, states.svg and error.svg (on SE(3) plane.svg holds a top and a side
+    /// view, states.svg six components per row).
+    fn figures(
+        scenario: &Scenario<Self>,
+        trajectory: &Trajectory<Self>,
+    ) -> Vec<(&'static str, String)>;
+}
+
+/// `q` with its sign chosen so that `qw >= 0` (`q` and `-q` are the same rotation):
+/// negated when `qw` has its sign bit set, `-0.0` included.
+pub fn written_quaternion(q: [f64; 4]) -> [f64; 4] {
+    if q[0].is_sign_negative() {
+        q.map(|c| -c)
+    } else {
+        q
+    }
+}
+
+impl RecordGroup for Se2 {
+    const GROUP: Group = Group::Se2;
+    const CSV_HEADER: &'static str = "step,t,id,x,y,theta,vx,vy,omega";
+    const COLUMNS: &'static [&'static str] = &["x", "y", "theta", "vx", "vy", "omega"];
+    type Row = Row;
+
+    fn write_fields<W: Write>(out: &mut W, p: &Se2, w: formation_lie::Twist) -> io::Result<()> {
+        writeln!(
+            out,
+            ",{},{},{},{},{},{}",
+            p.x,
+            p.y,
+            p.theta(),
+            w.vx,
+            w.vy,
+            w.omega
+        )
+    }
+
+    /// `theta()` of the pose.
+    fn file_row(s: &State<Se2>) -> Row {
+        Row {
+            x: s.pose.x,
+            y: s.pose.y,
+            theta: s.pose.theta(),
+            twist: s.twist,
+        }
+    }
+
+    fn parse_row(v: &[f64]) -> Result<Row, String> {
+        let &[x, y, theta, vx, vy, omega] = v else {
+            return Err(format!("expected 6 numbers, found {}", v.len()));
+        };
+        Ok(Row {
+            x,
+            y,
+            theta,
+            twist: Twist::new(vx, vy, omega),
+        })
+    }
+
+    fn desired(e: &Se2) -> DesiredPose {
+        DesiredPose::Se2(Desired {
+            x: e.x,
+            y: e.y,
+            theta: e.theta(),
+        })
+    }
+
+    fn from_desired(d: &DesiredPose) -> Option<Se2> {
+        match d {
+            DesiredPose::Se2(d) => Some(Se2::new(d.x, d.y, d.theta)),
+            DesiredPose::Se3(_) => None,
+        }
+    }
+
+    fn lateral_speed(twist: formation_lie::Twist) -> f64 {
+        twist.vy.abs()
+    }
+
+    fn figures(
+        scenario: &Scenario<Se2>,
+        trajectory: &Trajectory<Se2>,
+    ) -> Vec<(&'static str, String)> {
+        plot::figures(scenario, trajectory)
+    }
+}
+
+impl RecordGroup for Se3 {
+    const GROUP: Group = Group::Se3;
+    const CSV_HEADER: &'static str = "step,t,id,x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz";
+    const COLUMNS: &'static [&'static str] = &[
+        "x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz",
+    ];
+    type Row = Row3;
+
+    fn write_fields<W: Write>(out: &mut W, g: &Se3, xi: formation_lie::Twist3) -> io::Result<()> {
+        let ([x, y, z], [qw, qx, qy, qz]) = (g.p, written_quaternion(g.q));
+        let ([vx, vy, vz], [wx, wy, wz]) = (xi.v, xi.w);
+        writeln!(
+            out,
+            ",{x},{y},{z},{qw},{qx},{qy},{qz},{vx},{vy},{vz},{wx},{wy},{wz}"
+        )
+    }
+
+    /// The quaternion with `qw >= 0` ([`written_quaternion`]).
+    fn file_row(s: &State<Se3>) -> Row3 {
+        Row3 {
+            p: s.pose.p,
+            q: written_quaternion(s.pose.q),
+            twist: s.twist,
+        }
+    }
+
+    /// Refuses a quaternion whose norm is not 1 within the scenario files'
+    /// [`QUATERNION_TOLERANCE`].
+    fn parse_row(v: &[f64]) -> Result<Row3, String> {
+        let &[x, y, z, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz] = v else {
+            return Err(format!("expected 13 numbers, found {}", v.len()));
+        };
+        let norm = (qw * qw + qx * qx + qy * qy + qz * qz).sqrt();
+        if (norm - 1.0).abs() > QUATERNION_TOLERANCE {
+            return Err(format!(
+                "the quaternion (qw, qx, qy, qz) has norm {norm:?}; it must be 1 within \
+                 {QUATERNION_TOLERANCE:e}"
+            ));
+        }
+        Ok(Row3 {
+            p: [x, y, z],
+            q: [qw, qx, qy, qz],
+            twist: Twist3::new([vx, vy, vz], [wx, wy, wz]),
+        })
+    }
+
+    fn desired(e: &Se3) -> DesiredPose {
+        let ([x, y, z], [qw, qx, qy, qz]) = (e.p, written_quaternion(e.q));
+        DesiredPose::Se3(Desired3 {
+            x,
+            y,
+            z,
+            qw,
+            qx,
+            qy,
+            qz,
+        })
+    }
+
+    fn from_desired(d: &DesiredPose) -> Option<Se3> {
+        match d {
+            DesiredPose::Se3(d) => {
+                Some(Se3::from_quaternion(d.qw, d.qx, d.qy, d.qz).with_translation([d.x, d.y, d.z]))
+            }
+            DesiredPose::Se2(_) => None,
+        }
+    }
+
+    fn lateral_speed(twist: formation_lie::Twist3) -> f64 {
+        twist.v[1].hypot(twist.v[2])
+    }
+
+    fn figures(
+        scenario: &Scenario<Se3>,
+        trajectory: &Trajectory<Se3>,
+    ) -> Vec<(&'static str, String)> {
+        plot::figures(scenario, trajectory)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_header_is_step_t_id_then_the_columns_a_row_is_read_from() {
+        for (header, columns) in [
+            (Se2::CSV_HEADER, Se2::COLUMNS),
+            (Se3::CSV_HEADER, Se3::COLUMNS),
+        ] {
+            assert_eq!(header, format!("step,t,id,{}", columns.join(",")));
+        }
+        let ones = |n: usize| vec![0.5; n];
+        assert!(Se2::parse_row(&ones(6)).is_ok());
+        assert!(Se2::parse_row(&ones(5)).is_err());
+        // (0.5, 0.5, 0.5, 0.5) is a unit quaternion.
+        assert!(Se3::parse_row(&ones(13)).is_ok());
+        assert!(Se3::parse_row(&ones(12)).is_err());
+    }
+
+    #[test]
+    fn a_row_read_back_is_the_row_written_and_an_se3_one_needs_a_unit_quaternion() {
+        let g = Se3::new([1.0, -2.0, 0.5], 0.3, -1.2, 2.9);
+        let xi = formation_lie::Twist3::new([1.0, 0.0, 0.2], [0.0, -0.1, 0.15]);
+        // Held with qw < 0: written (and read back) with qw >= 0.
+        let state = State {
+            pose: Se3 {
+                q: written_quaternion(g.q).map(|c| -c),
+                p: g.p,
+            },
+            twist: xi,
+        };
+        let row = Se3::file_row(&state);
+        assert!(row.q[0] >= 0.0);
+        let mut line = Vec::new();
+        Se3::write_fields(&mut line, &state.pose, state.twist).expect("write");
+        let line = String::from_utf8(line).expect("utf-8");
+        let values: Vec<f64> = line
+            .trim_end()
+            .split(',')
+            .skip(1)
+            .map(|v| v.parse().expect("a number"))
+            .collect();
+        assert_eq!(Se3::parse_row(&values), Ok(row));
+        let mut bad = values.clone();
+        bad[3] *= 1.001;
+        let e = Se3::parse_row(&bad).expect_err("not a unit quaternion");
+        assert!(
+            e.contains("the quaternion (qw, qx, qy, qz) has norm"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn e_star_reads_back_from_the_report_on_its_own_group_only() {
+        let e3 = Se3::new([0.5, -1.0, 2.0], -0.4, 0.25, 3.0);
+        let back = Se3::from_desired(&Se3::desired(&e3)).expect("SE(3)");
+        let (a, b) = (back.matrix(), e3.matrix());
+        for (ra, rb) in a.iter().zip(&b) {
+            for (x, y) in ra.iter().zip(rb) {
+                assert!((x - y).abs() < 1e-15, "{a:?} vs {b:?}");
+            }
+        }
+        let e2 = Se2::new(1.0, -2.0, 0.75);
+        assert_eq!(Se2::from_desired(&Se2::desired(&e2)), Some(e2));
+        assert_eq!(Se2::from_desired(&Se3::desired(&e3)), None);
+        assert_eq!(Se3::from_desired(&Se2::desired(&e2)), None);
+    }
+}

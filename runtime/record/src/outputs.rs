@@ -1,0 +1,69 @@
+//! Writes a run's outputs into its (existing) folder: trajectory.csv, the group's plots,
+//! a realtime run's inputs.csv and report.json, staged together and committed report
+//! last, so that a failure leaves none of them (see [`atomic`](super::atomic)).
+
+use super::atomic::{OutputWriteError, commit_all, stage};
+use super::group::RecordGroup;
+use super::inputs::{INPUTS_FILE, InputSource, write_inputs};
+use super::{Report, Trajectory, write_csv};
+use formation_core::scenario::Scenario;
+use std::io::{self, Write};
+use std::path::Path;
+
+/// The files [`write_outputs`] writes for a run on either group, in the order they
+/// are committed.
+pub const OUTPUT_FILES: [&str; 5] = [
+    "trajectory.csv",
+    "plane.svg",
+    "states.svg",
+    "error.svg",
+    "report.json",
+];
+
+/// Writes every output of a run into `dir`, which must exist: a folder that
+/// disappeared during the run is an error saying so, not silently made again.
+pub fn write_outputs<G: RecordGroup>(
+    dir: &Path,
+    scenario: &Scenario<G>,
+    trajectory: &Trajectory<G>,
+    report: &Report,
+) -> Result<(), OutputWriteError> {
+    write_all(dir, scenario, trajectory, None, report)
+}
+
+/// [`write_outputs`] and, committed with them before the report, the run's
+/// [`INPUTS_FILE`] (what each recorded state was computed from).
+pub fn write_realtime_outputs<G: RecordGroup>(
+    dir: &Path,
+    scenario: &Scenario<G>,
+    trajectory: &Trajectory<G>,
+    inputs: &dyn InputSource,
+    report: &Report,
+) -> Result<(), OutputWriteError> {
+    write_all(dir, scenario, trajectory, Some(inputs), report)
+}
+
+fn write_all<G: RecordGroup>(
+    dir: &Path,
+    scenario: &Scenario<G>,
+    trajectory: &Trajectory<G>,
+    inputs: Option<&dyn InputSource>,
+    report: &Report,
+) -> Result<(), OutputWriteError> {
+    let mut staged = vec![stage(&dir.join("trajectory.csv"), |w| {
+        write_csv(trajectory, w)
+    })?];
+    for (name, svg) in G::figures(scenario, trajectory) {
+        staged.push(stage(&dir.join(name), |w| w.write_all(svg.as_bytes()))?);
+    }
+    if let Some(inputs) = inputs {
+        staged.push(stage(&dir.join(INPUTS_FILE), |w| {
+            write_inputs(&trajectory.ids, trajectory.len(), inputs, w)
+        })?);
+    }
+    let json = serde_json::to_string_pretty(report).map_err(io::Error::other);
+    staged.push(stage(&dir.join("report.json"), |w| {
+        w.write_all(json?.as_bytes())
+    })?);
+    commit_all(staged)
+}

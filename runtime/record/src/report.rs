@@ -1,0 +1,160 @@
+//! `report.json`: per-vehicle terminal error at tf, final error, cost (9) and
+//! lateral velocity, judged against the scenario's tolerance.
+
+use super::group::{Group, RecordGroup};
+use super::{RuntimeStats, Trajectory};
+use formation_core::scenario::Scenario;
+use serde::{Deserialize, Serialize};
+
+/// e* on SE(2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Desired {
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+}
+
+/// e* on SE(3): the position and the unit quaternion (Hamilton, scalar first) with
+/// `qw >= 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Desired3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub qw: f64,
+    pub qx: f64,
+    pub qy: f64,
+    pub qz: f64,
+}
+
+/// e* with the fields of the run's group (written as the bare object).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum DesiredPose {
+    Se2(Desired),
+    Se3(Desired3),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VehicleReport {
+    pub id: String,
+    pub parent: String,
+    /// e* with its heading resolved (eq. 30/31 where asked for).
+    pub desired: DesiredPose,
+    /// |log(e*^-1 g_j^-1 g_k)| at tf.
+    pub terminal_error: f64,
+    /// The same at t_end.
+    pub final_error: f64,
+    /// J_k = 1/2 sum_{t_i < tf} |xi_e(t_i)|^2 dt, the discrete cost (9).
+    pub cost: f64,
+    /// max |vy| (SE(3): max |(vy, vz)|) of the vehicle's own twist for t >= tf.
+    pub max_lateral_after_tf: f64,
+    /// Times the vehicle's process was restarted.
+    pub restarts: u32,
+    /// Times its stream stalled (a stopped or hung process), and for how long in all.
+    #[serde(default)]
+    pub stalls: u32,
+    #[serde(default)]
+    pub stall_s: f64,
+    /// Wall time its process was down (death to publishing again), over all restarts.
+    #[serde(default)]
+    pub downtime_s: f64,
+    /// Dead for good (reparent policy): not judged.
+    #[serde(default)]
+    pub lost: bool,
+    /// Samples from it that receivers rejected (malformed or out of order).
+    #[serde(default)]
+    pub rejected: u64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// The run's group; written for SE(3) only, so that SE(2) reports are as they
+    /// always were (a report without it is SE(2)).
+    #[serde(skip_serializing_if = "Group::is_se2", default)]
+    pub group: Group,
+    pub scenario: String,
+    /// "simulate", "deterministic" or "realtime".
+    pub mode: String,
+    pub law: String,
+    pub discretization: String,
+    pub passed: bool,
+    pub tolerance: f64,
+    pub vehicles: Vec<VehicleReport>,
+    /// What the supervisor did (faults injected or seen, restarts); filled by the launcher.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub supervision: Option<serde_json::Value>,
+    /// Filled by the multi-process runtime's monitor.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub runtime: Option<RuntimeStats>,
+    /// A multi-host run: each host, its agents, and its clock against the reference's
+    /// host's; filled by the monitor's host's launcher.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub hosts: Option<serde_json::Value>,
+}
+
+impl Report {
+    /// Judges the run again: every vehicle not lost within the tolerance.
+    pub fn rejudge(&mut self) {
+        self.passed = self
+            .vehicles
+            .iter()
+            .filter(|v| !v.lost)
+            .all(|v| v.terminal_error <= self.tolerance);
+    }
+
+    /// Evaluates a recorded run of `scenario` (its errors are the trajectory's
+    /// [`vehicle_errors`](Trajectory::vehicle_errors)).
+    pub fn evaluate<G: RecordGroup>(
+        scenario: &Scenario<G>,
+        trajectory: &Trajectory<G>,
+        mode: &str,
+    ) -> Report {
+        let tf_step = scenario.steps_to_tf as usize;
+        let last = scenario.steps_total as usize;
+        let vehicles: Vec<_> = scenario
+            .vehicles
+            .iter()
+            .zip(trajectory.vehicle_errors(scenario))
+            .enumerate()
+            .map(|(k, (v, errors))| {
+                let own = &trajectory.states[k + 1];
+                let max_lateral_after_tf = own[tf_step..=last]
+                    .iter()
+                    .map(|s| G::lateral_speed(s.twist))
+                    .fold(0.0, f64::max);
+                VehicleReport {
+                    id: v.id.clone(),
+                    parent: scenario.parent_id(v.parent).to_string(),
+                    desired: G::desired(&v.desired),
+                    terminal_error: errors.terminal_error,
+                    final_error: errors.final_error,
+                    cost: errors.cost,
+                    max_lateral_after_tf,
+                    restarts: 0,
+                    stalls: 0,
+                    stall_s: 0.0,
+                    downtime_s: 0.0,
+                    lost: false,
+                    rejected: 0,
+                }
+            })
+            .collect();
+        let passed = vehicles
+            .iter()
+            .all(|v| v.terminal_error <= scenario.tolerance);
+        Report {
+            group: G::GROUP,
+            scenario: scenario.name.clone(),
+            mode: mode.to_string(),
+            law: scenario.law.kind.name().to_string(),
+            discretization: scenario.law.discretization.name().to_string(),
+            passed,
+            tolerance: scenario.tolerance,
+            vehicles,
+            runtime: None,
+            hosts: None,
+            supervision: None,
+        }
+    }
+}

@@ -1,0 +1,187 @@
+//! A run as `trajectory.csv` holds it: per agent per step the group's columns as
+//! numbers (SE(2): position, the heading `theta` and the twist; SE(3): position, the
+//! quaternion as written and the twist). A [`Trajectory`] in memory holds an SE(2)
+//! rotation as `(cos, sin)`, and the file its angle `theta()`; reading the file back
+//! gives the angle, from which `(cos, sin)` cannot be had bit for bit. Whatever is
+//! derived from a run's file (an MCAP record) is derived from these [`Rows`], so that
+//! it is the same whether it was made from the run in memory or from its files.
+
+use super::Trajectory;
+use super::group::RecordGroup;
+use super::memory::{MemoryError, try_filled};
+use formation_core::scenario::Scenario;
+use formation_lie::{LieGroup, Se2, Se3, Twist, Twist3};
+use std::fmt::Debug;
+
+/// One row of an SE(2) `trajectory.csv` without its step, time and id.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Row {
+    pub x: f64,
+    pub y: f64,
+    /// The heading exactly as written (radians, in `(-pi, pi]`).
+    pub theta: f64,
+    pub twist: Twist,
+}
+
+/// One row of an SE(3) `trajectory.csv` without its step, time and id.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Row3 {
+    /// `(x, y, z)`.
+    pub p: [f64; 3],
+    /// `(qw, qx, qy, qz)` exactly as written: a unit quaternion with `qw >= 0`.
+    pub q: [f64; 4],
+    pub twist: Twist3,
+}
+
+/// What a row of any group gives: the pose it describes, its twist, and its pose in
+/// space as a position and a unit quaternion.
+pub trait PoseRow: Copy + Default + Debug + PartialEq {
+    type Group: LieGroup;
+    /// The pose of the row's numbers.
+    fn pose(&self) -> Self::Group;
+    /// The twist held over the step.
+    fn twist(&self) -> <Self::Group as LieGroup>::Tangent;
+    /// The position in space, `(x, y, z)`.
+    fn position(&self) -> [f64; 3];
+    /// The rotation as the unit quaternion `(w, x, y, z)` (Hamilton, scalar first).
+    fn quaternion(&self) -> [f64; 4];
+}
+
+impl PoseRow for Row {
+    type Group = Se2;
+
+    /// `Se2::new(x, y, theta)`: the rotation recomputed from the heading.
+    fn pose(&self) -> Se2 {
+        Se2::new(self.x, self.y, self.theta)
+    }
+
+    fn twist(&self) -> Twist {
+        self.twist
+    }
+
+    /// `(x, y, 0)`: the plane is `z = 0`.
+    fn position(&self) -> [f64; 3] {
+        [self.x, self.y, 0.0]
+    }
+
+    /// The rotation by `theta` about z, `(cos(theta / 2), 0, 0, sin(theta / 2))`,
+    /// from the heading as written.
+    fn quaternion(&self) -> [f64; 4] {
+        let (sin, cos) = (self.theta / 2.0).sin_cos();
+        [cos, 0.0, 0.0, sin]
+    }
+}
+
+impl PoseRow for Row3 {
+    type Group = Se3;
+
+    /// The position and the quaternion as written.
+    fn pose(&self) -> Se3 {
+        Se3 {
+            q: self.q,
+            p: self.p,
+        }
+    }
+
+    fn twist(&self) -> Twist3 {
+        self.twist
+    }
+
+    fn position(&self) -> [f64; 3] {
+        self.p
+    }
+
+    fn quaternion(&self) -> [f64; 4] {
+        self.q
+    }
+}
+
+/// A run, agent by agent and step by step, as its trajectory file holds it.
+pub trait Rows<G: RecordGroup = Se2> {
+    /// Ids in agent order: "reference", then the vehicles in file order.
+    fn ids(&self) -> &[String];
+    /// Number of recorded steps (steps_total + 1).
+    fn len(&self) -> usize;
+    /// Time of step `i`, as in the file's `t` column.
+    fn time(&self, step: usize) -> f64;
+    /// Agent `agent` at step `step`.
+    fn row(&self, agent: usize, step: usize) -> G::Row;
+
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+impl<G: RecordGroup> Rows<G> for Trajectory<G> {
+    fn ids(&self) -> &[String] {
+        &self.ids
+    }
+
+    fn len(&self) -> usize {
+        Trajectory::len(self)
+    }
+
+    fn time(&self, step: usize) -> f64 {
+        Trajectory::time(self, step)
+    }
+
+    /// What [`write_csv`](super::write_csv) writes ([`RecordGroup::file_row`]).
+    fn row(&self, agent: usize, step: usize) -> G::Row {
+        G::file_row(&self.states[agent][step])
+    }
+}
+
+/// Rows read back from a trajectory file ([`read_csv`](super::read_csv)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table<G: RecordGroup = Se2> {
+    pub ids: Vec<String>,
+    /// `rows[agent][step]`, steps 0 ..= steps_total.
+    pub rows: Vec<Vec<G::Row>>,
+    pub t0: f64,
+    pub dt: f64,
+}
+
+impl<G: RecordGroup> Table<G> {
+    /// A table sized for the scenario, every row zero, or
+    /// [`MemoryError::OutOfMemory`] if the memory cannot be had.
+    pub fn try_new(scenario: &Scenario<G>) -> Result<Self, MemoryError> {
+        let steps = usize::try_from(scenario.steps_total)
+            .ok()
+            .and_then(|s| s.checked_add(1))
+            .ok_or(MemoryError::OutOfMemory {
+                what: "the trajectory",
+                bytes: u64::MAX,
+            })?;
+        let mut ids = vec!["reference".to_string()];
+        ids.extend(scenario.vehicles.iter().map(|v| v.id.clone()));
+        let mut rows = try_filled(ids.len(), Vec::new(), "the trajectory")?;
+        for agent in &mut rows {
+            *agent = try_filled(steps, G::Row::default(), "the trajectory")?;
+        }
+        Ok(Table {
+            ids,
+            rows,
+            t0: scenario.t0,
+            dt: scenario.dt,
+        })
+    }
+}
+
+impl<G: RecordGroup> Rows<G> for Table<G> {
+    fn ids(&self) -> &[String] {
+        &self.ids
+    }
+
+    fn len(&self) -> usize {
+        self.rows.first().map_or(0, Vec::len)
+    }
+
+    /// `t0 + i dt`, computed as the simulator does.
+    fn time(&self, step: usize) -> f64 {
+        self.t0 + step as f64 * self.dt
+    }
+
+    fn row(&self, agent: usize, step: usize) -> G::Row {
+        self.rows[agent][step]
+    }
+}
