@@ -34,7 +34,7 @@ pub use config::{AgentConfig, BadSample, Misbehave, Mode, NetConfig, Role};
 pub use error::AgentError;
 
 use formation_runtime::RunGroup;
-use formation_runtime::scenario::{self, AnyScenario, Scenario};
+use formation_runtime::scenario::{self, Scenario};
 
 /// The state sample of group `G` (SE(2): `StateMsg`, SE(3): `StateMsg3`).
 pub type Msg<G> = <G as formation_runtime::transport::WireGroup>::Msg;
@@ -57,10 +57,7 @@ pub fn run(config: &AgentConfig) -> Result<(), AgentError> {
         Some(plan) => scenario::load_plan_any(plan)?,
         None => scenario::load_any(&config.scenario)?,
     };
-    match scenario {
-        AnyScenario::Se2(s) => run_on(config, &s),
-        AnyScenario::Se3(s) => run_on(config, &s),
-    }
+    formation_runtime::on_group!(scenario, s => run_on(config, &s))
 }
 
 /// One agent of a run on the group `G`: every process of the run is written once,

@@ -13,7 +13,7 @@ use formation_runtime::record::memory::{self, Holder};
 use formation_runtime::record::{
     INPUTS_FILE, InputSource, RecordGroup, Report, Rows, read_csv, read_inputs,
 };
-use formation_runtime::scenario::{self, AnyScenario, Scenario};
+use formation_runtime::scenario::{self, Scenario};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
@@ -61,10 +61,8 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<Exit> {
         }
     };
     let text = scenario::read_text(&scenario_path)?;
-    match scenario::parse_any(&text, &scenario_path)? {
-        AnyScenario::Se2(s) => export(dir, &s, &text, &scenario_path),
-        AnyScenario::Se3(s) => export(dir, &s, &text, &scenario_path),
-    }
+    let any = scenario::parse_any(&text, &scenario_path)?;
+    formation_runtime::on_group!(any, s => export(dir, &s, &text, &scenario_path))
 }
 
 /// `export` of a run of `s`, whose file `scenario_path` holds `text`.
@@ -147,13 +145,13 @@ fn from_folder<G: RecordGroup>(
         ))
         .into());
     }
-    if report.group != G::GROUP {
+    if report.group != G::KIND {
         let named = scenario_path.map_or(String::new(), |p| format!(" ({})", p.display()));
         return Err(BadInput(format!(
             "{}: a report of an {} run; the scenario{named} is on {}",
             report_path.display(),
             report.group.label(),
-            G::GROUP.label()
+            G::KIND.label()
         ))
         .into());
     }

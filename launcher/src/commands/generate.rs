@@ -3,8 +3,9 @@
 
 use crate::exit::{BadInput, Exit};
 use clap::Args;
+use formation_runtime::lie::GroupKind;
 use formation_runtime::scenario::Shape;
-use formation_runtime::scenario::generate::{GeneratedGroup, generate_in};
+use formation_runtime::scenario::generate::generate_in;
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -24,7 +25,7 @@ pub struct GenerateArgs {
     /// SE2 or SE3: the group the poses are written in (SE3: the reference on a
     /// climbing helix, vehicles with heights, roll and pitch).
     #[arg(long, default_value = "SE2")]
-    pub group: GeneratedGroup,
+    pub group: GroupKind,
     /// Write here instead of standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -62,7 +63,7 @@ mod tests {
                 vehicles: 2,
                 seed: 1,
                 hosts,
-                group: GeneratedGroup::Se2,
+                group: GroupKind::Se2,
                 out: None,
             };
             assert!(run(&args).unwrap_err().is::<BadInput>(), "--hosts {hosts}");

@@ -18,7 +18,7 @@ use formation_agents::Role;
 use formation_runtime::RunGroup;
 use formation_runtime::record::memory::{self, Holder};
 use formation_runtime::record::{Report, write_atomic};
-use formation_runtime::scenario::{self, AnyScenario, Fault, Scenario};
+use formation_runtime::scenario::{self, Fault, Scenario};
 use formation_runtime::transport::{MAX_OBSERVERS, OwnerLock, RunNamespace};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -155,10 +155,8 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     }
     // The text is kept: the agents read the copy of exactly what was validated.
     let text = scenario::read_text(&args.scenario)?;
-    match scenario::parse_any(&text, &args.scenario)? {
-        AnyScenario::Se2(s) => launch_on(args, &s, &text),
-        AnyScenario::Se3(s) => launch_on(args, &s, &text),
-    }
+    let any = scenario::parse_any(&text, &args.scenario)?;
+    formation_runtime::on_group!(any, s => launch_on(args, &s, &text))
 }
 
 /// The scenario `s`, on its group: on this host, or across hosts.

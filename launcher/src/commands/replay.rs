@@ -42,10 +42,8 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<Exit> {
     }
     // No run may start in the folder (and clear it) while its record is read.
     let _reading = ReadLock::hold(dir)?;
-    match load_run(dir)? {
-        AnyScenario::Se2(s) => replay_on(args, s),
-        AnyScenario::Se3(s) => replay_on(args, s),
-    }
+    let any = load_run(dir)?;
+    formation_runtime::on_group!(any, s => replay_on(args, s))
 }
 
 /// The replay of the run in `args.run_dir`, whose scenario is `s`, on its group.
@@ -122,10 +120,7 @@ fn load_run(dir: &Path) -> anyhow::Result<AnyScenario> {
         .into());
     }
     let any = scenario::load_any(&scenario_path)?;
-    match &any {
-        AnyScenario::Se2(s) => check_run(s, &report, &report_path, &scenario_path)?,
-        AnyScenario::Se3(s) => check_run(s, &report, &report_path, &scenario_path)?,
-    }
+    formation_runtime::on_group!(&any, s => check_run(s, &report, &report_path, &scenario_path)?);
     Ok(any)
 }
 
@@ -136,13 +131,13 @@ fn check_run<G: RecordGroup>(
     report_path: &Path,
     scenario_path: &Path,
 ) -> anyhow::Result<()> {
-    if report.group != G::GROUP {
+    if report.group != G::KIND {
         return Err(BadInput(format!(
             "{}: a report of an {} run; the scenario ({}) is on {}",
             report_path.display(),
             report.group.label(),
             scenario_path.display(),
-            G::GROUP.label()
+            G::KIND.label()
         ))
         .into());
     }

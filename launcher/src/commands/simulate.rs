@@ -8,7 +8,7 @@ use clap::Args;
 use formation_runtime::record::mcap;
 use formation_runtime::record::memory::{self, Holder};
 use formation_runtime::record::{RecordGroup, Report, Trajectory, write_outputs};
-use formation_runtime::scenario::{AnyScenario, Scenario};
+use formation_runtime::scenario::Scenario;
 use formation_runtime::{scenario, sim};
 use std::path::{Path, PathBuf};
 
@@ -28,10 +28,8 @@ pub struct SimulateArgs {
 pub fn run(args: &SimulateArgs) -> anyhow::Result<Exit> {
     // The text is kept for the record's attachment.
     let text = scenario::read_text(&args.scenario)?;
-    match scenario::parse_any(&text, &args.scenario)? {
-        AnyScenario::Se2(s) => run_on(args, &s, &text),
-        AnyScenario::Se3(s) => run_on(args, &s, &text),
-    }
+    let any = scenario::parse_any(&text, &args.scenario)?;
+    formation_runtime::on_group!(any, s => run_on(args, &s, &text))
 }
 
 /// Simulates `s` on its group and writes its outputs (and its record with `--mcap`).

@@ -28,7 +28,7 @@ use crate::attach::{LiveRun, newest_live_run};
 use crate::exit::{BadInput, Exit};
 use crate::launch::interrupt;
 use clap::Args;
-use formation_runtime::scenario::{self, AnyScenario};
+use formation_runtime::scenario;
 use group::TopGroup;
 use snapshot::{Snapshot, SortBy};
 use std::io::{IsTerminal, Write};
@@ -87,10 +87,8 @@ pub fn run(args: &TopArgs) -> anyhow::Result<Exit> {
         })?,
     };
     let run = LiveRun::read(&dir)?;
-    match scenario::load_any(&run.dir.join("scenario.toml"))? {
-        AnyScenario::Se2(s) => view(Watch::attach(run, s)?, args),
-        AnyScenario::Se3(s) => view(Watch::attach(run, s)?, args),
-    }
+    let any = scenario::load_any(&run.dir.join("scenario.toml"))?;
+    formation_runtime::on_group!(any, s => view(Watch::attach(run, s)?, args))
 }
 
 /// Watches the attached run as `args` say, on its group.

@@ -8,7 +8,7 @@
 //! allocation free. Tangent vectors are the groups' own twist types, whose
 //! coordinates are ordered linear part first.
 
-use super::{Se2, Se3, Twist, Twist3};
+use super::{GroupKind, Se2, Se3, Twist, Twist3};
 use std::fmt::Debug;
 use std::ops::{Add, Mul, Neg, Sub};
 
@@ -33,6 +33,9 @@ pub trait LieGroup: Copy + Debug + PartialEq {
 
     /// The dimension of the group, that is of [`LieGroup::Tangent`].
     const DIM: usize;
+
+    /// Which group this is, by the name every layer uses.
+    const KIND: GroupKind;
 
     /// The identity element.
     fn identity() -> Self;
@@ -103,6 +106,7 @@ impl LieGroup for Se2 {
     type Tangent = Twist;
     type Matrix = [[f64; 3]; 3];
     const DIM: usize = 3;
+    const KIND: GroupKind = GroupKind::Se2;
 
     #[inline]
     fn identity() -> Self {
@@ -178,6 +182,7 @@ impl LieGroup for Se3 {
     type Tangent = Twist3;
     type Matrix = [[f64; 4]; 4];
     const DIM: usize = 6;
+    const KIND: GroupKind = GroupKind::Se3;
 
     #[inline]
     fn identity() -> Self {

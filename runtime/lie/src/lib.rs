@@ -19,6 +19,7 @@
 
 mod geodesic;
 mod group;
+mod kind;
 pub mod rng;
 mod se2;
 mod se3;
@@ -27,6 +28,7 @@ mod twist;
 mod twist3;
 
 pub use group::LieGroup;
+pub use kind::{GroupKind, UnknownGroup};
 pub use se2::Se2;
 pub use se3::Se3;
 pub use twist::Twist;

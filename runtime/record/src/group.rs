@@ -13,37 +13,10 @@ use super::rows::{Row, Row3};
 use super::{State, Trajectory, plot};
 use formation_core::scenario::{QUATERNION_TOLERANCE, Scenario};
 use formation_lie::{LieGroup, Se2, Se3, Twist, Twist3};
-use serde::{Deserialize, Serialize};
 use std::io::{self, Write};
-
-/// The group a run is on, as `report.json` names it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum Group {
-    #[default]
-    #[serde(rename = "SE2")]
-    Se2,
-    #[serde(rename = "SE3")]
-    Se3,
-}
-
-impl Group {
-    /// Whether this is SE(2) (whose reports do not write the key, as before SE(3)).
-    pub fn is_se2(&self) -> bool {
-        *self == Group::Se2
-    }
-
-    /// `SE(2)` or `SE(3)`, for messages.
-    pub fn label(self) -> &'static str {
-        match self {
-            Group::Se2 => "SE(2)",
-            Group::Se3 => "SE(3)",
-        }
-    }
-}
 
 /// A group the record can be written for.
 pub trait RecordGroup: LieGroup {
-    const GROUP: Group;
     /// The first line of `trajectory.csv`.
     const CSV_HEADER: &'static str;
     /// The columns of `trajectory.csv` after `step,t,id`.
@@ -93,7 +66,6 @@ pub fn written_quaternion(q: [f64; 4]) -> [f64; 4] {
 }
 
 impl RecordGroup for Se2 {
-    const GROUP: Group = Group::Se2;
     const CSV_HEADER: &'static str = "step,t,id,x,y,theta,vx,vy,omega";
     const COLUMNS: &'static [&'static str] = &["x", "y", "theta", "vx", "vy", "omega"];
     type Row = Row;
@@ -161,7 +133,6 @@ impl RecordGroup for Se2 {
 }
 
 impl RecordGroup for Se3 {
-    const GROUP: Group = Group::Se3;
     const CSV_HEADER: &'static str = "step,t,id,x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz";
     const COLUMNS: &'static [&'static str] = &[
         "x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz",

@@ -22,7 +22,7 @@ pub use csv::{HEADER, write_csv};
 pub use csv_compare::{Difference, first_difference};
 pub use csv_read::{CsvError, read_csv};
 pub use file_error::RunFileError;
-pub use group::{Group, RecordGroup, written_quaternion};
+pub use group::{RecordGroup, written_quaternion};
 pub use inputs::{
     COASTED_WHILE_DOWN, INPUTS_FILE, INPUTS_HEADER, Input, InputSource, Inputs, InputsError,
     NO_PARENT_SAMPLE, NOT_RECEIVED, read_inputs, write_inputs,

@@ -1,9 +1,10 @@
 //! `report.json`: per-vehicle terminal error at tf, final error, cost (9) and
 //! lateral velocity, judged against the scenario's tolerance.
 
-use super::group::{Group, RecordGroup};
+use super::group::RecordGroup;
 use super::{RuntimeStats, Trajectory};
 use formation_core::scenario::Scenario;
+use formation_lie::GroupKind;
 use serde::{Deserialize, Serialize};
 
 /// e* on SE(2).
@@ -71,8 +72,8 @@ pub struct VehicleReport {
 pub struct Report {
     /// The run's group; written for SE(3) only, so that SE(2) reports are as they
     /// always were (a report without it is SE(2)).
-    #[serde(skip_serializing_if = "Group::is_se2", default)]
-    pub group: Group,
+    #[serde(skip_serializing_if = "GroupKind::is_se2", default)]
+    pub group: GroupKind,
     pub scenario: String,
     /// "simulate", "deterministic" or "realtime".
     pub mode: String,
@@ -144,7 +145,7 @@ impl Report {
             .iter()
             .all(|v| v.terminal_error <= scenario.tolerance);
         Report {
-            group: G::GROUP,
+            group: G::KIND,
             scenario: scenario.name.clone(),
             mode: mode.to_string(),
             law: scenario.law.kind.name().to_string(),

@@ -6,9 +6,9 @@
 use formation_core::control::{Discretization, LawKind};
 use formation_core::scenario::{AnyScenario, Scenario, parse_any};
 use formation_core::sim::simulate;
-use formation_lie::Se3;
+use formation_lie::{GroupKind, Se3};
 use formation_record::{
-    DesiredPose, Group, RecordGroup, Report, Trajectory, write_csv, written_quaternion,
+    DesiredPose, RecordGroup, Report, Trajectory, write_csv, written_quaternion,
 };
 use std::path::{Path, PathBuf};
 
@@ -92,7 +92,7 @@ fn every_law_and_discretization_reaches_e_star_at_tf_on_the_helix() {
             let s = helix(kind, discretization);
             let trajectory = simulate(&s);
             let report = Report::evaluate(&s, &trajectory, "simulate");
-            assert_eq!(report.group, Group::Se3);
+            assert_eq!(report.group, GroupKind::Se3);
             assert_eq!(report.vehicles.len(), 4);
             for (k, v) in report.vehicles.iter().enumerate() {
                 let e = v.terminal_error;

@@ -17,6 +17,8 @@ use std::fmt;
 use std::fmt::Write as _;
 use std::str::FromStr;
 
+use formation_lie::GroupKind;
+pub use formation_lie::UnknownGroup;
 use formation_lie::rng::SplitMix64;
 
 /// The shape of a generated formation tree.
@@ -67,40 +69,6 @@ impl FromStr for Shape {
     }
 }
 
-/// The group a generated scenario is written in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub enum GeneratedGroup {
-    #[default]
-    Se2,
-    Se3,
-}
-
-impl GeneratedGroup {
-    /// The value of the file's `group` key.
-    pub fn name(self) -> &'static str {
-        match self {
-            GeneratedGroup::Se2 => "SE2",
-            GeneratedGroup::Se3 => "SE3",
-        }
-    }
-}
-
-/// A group name that is not `SE2` or `SE3`.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown group {0:?}: expected SE2 or SE3")]
-pub struct UnknownGroup(pub String);
-
-impl FromStr for GeneratedGroup {
-    type Err = UnknownGroup;
-
-    fn from_str(s: &str) -> Result<GeneratedGroup, UnknownGroup> {
-        [GeneratedGroup::Se2, GeneratedGroup::Se3]
-            .into_iter()
-            .find(|g| g.name() == s)
-            .ok_or_else(|| UnknownGroup(s.to_owned()))
-    }
-}
-
 /// How many of the latest vehicles a new one may follow in a [`Shape::Random`] tree:
 /// small, so that the tree grows deep (about `n / 2.5` levels) rather than bushy.
 const RANDOM_WINDOW: usize = 4;
@@ -125,19 +93,19 @@ pub fn host_name(index: usize) -> String {
 /// arguments (the same draws); only the name and the `host` keys differ. With
 /// `hosts <= 1` the text is exactly [`generate`]'s.
 pub fn generate_on_hosts(shape: Shape, vehicles: usize, seed: u64, hosts: usize) -> String {
-    generate_in(GeneratedGroup::Se2, shape, vehicles, seed, hosts)
+    generate_in(GroupKind::Se2, shape, vehicles, seed, hosts)
 }
 
 /// [`generate_on_hosts`] in `group`. On SE(2) the text is exactly
 /// [`generate_on_hosts`]'s; on SE(3) see the module's documentation.
 pub fn generate_in(
-    group: GeneratedGroup,
+    group: GroupKind,
     shape: Shape,
     vehicles: usize,
     seed: u64,
     hosts: usize,
 ) -> String {
-    let spatial = group == GeneratedGroup::Se3;
+    let spatial = group == GroupKind::Se3;
     let mut rng = SplitMix64::new(seed);
     let parents = parents(shape, vehicles, &mut rng);
     let placed = hosts > 1;
@@ -386,12 +354,12 @@ mod tests {
         use crate::scenario::{AnyScenario, parse, parse_any};
         use std::path::Path;
         assert_eq!(
-            generate_in(GeneratedGroup::Se2, Shape::Random, 9, 2, 3),
+            generate_in(GroupKind::Se2, Shape::Random, 9, 2, 3),
             generate_on_hosts(Shape::Random, 9, 2, 3)
         );
         for shape in Shape::ALL {
             for (n, seed, hosts) in [(1, 0, 1), (4, 1, 1), (64, 7, 1), (64, 3, 2)] {
-                let text = generate_in(GeneratedGroup::Se3, shape, n, seed, hosts);
+                let text = generate_in(GroupKind::Se3, shape, n, seed, hosts);
                 let planar = parse(
                     &generate_on_hosts(shape, n, seed, hosts),
                     Path::new("gen.toml"),
@@ -416,11 +384,8 @@ mod tests {
                 assert!(text.contains("-se3\""));
             }
         }
-        assert_eq!("SE3".parse(), Ok(GeneratedGroup::Se3));
-        assert_eq!(
-            "se3".parse::<GeneratedGroup>(),
-            Err(UnknownGroup("se3".into()))
-        );
+        assert_eq!("SE3".parse(), Ok(GroupKind::Se3));
+        assert_eq!("se3".parse::<GroupKind>(), Err(UnknownGroup("se3".into())));
     }
 
     fn hosts_of(shape: Shape, n: usize, hosts: usize) -> Vec<usize> {

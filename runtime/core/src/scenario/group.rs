@@ -36,8 +36,6 @@ pub(crate) enum Desired<G> {
 
 /// A group a scenario file can be written in.
 pub(crate) trait FileGroup: LieGroup {
-    /// The value of the file's `group` key.
-    const NAME: &'static str;
     /// Whether the non-holonomic rules (eq. 6, Theorem 3), which are planar, apply.
     const PLANAR: bool;
 
@@ -127,7 +125,6 @@ const SE3_POSE: &str =
 const SE3_TWIST: &str = "with group = \"SE3\" a twist is { vx, vy, vz, wx, wy, wz }";
 
 impl FileGroup for Se2 {
-    const NAME: &'static str = "SE2";
     const PLANAR: bool = true;
 
     fn pose(d: &mut Diagnostics, what: &str, pose: &Spanned<RawPose>) -> Option<Se2> {
@@ -301,7 +298,6 @@ fn attitude(d: &mut Diagnostics, what: &str, table: Range<usize>, a: &Attitude) 
 }
 
 impl FileGroup for Se3 {
-    const NAME: &'static str = "SE3";
     const PLANAR: bool = false;
 
     fn pose(d: &mut Diagnostics, what: &str, pose: &Spanned<RawPose>) -> Option<Se3> {

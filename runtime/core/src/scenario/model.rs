@@ -7,7 +7,7 @@
 use super::placement::Placement;
 use super::supervision::{Fault, Supervision};
 use crate::control::{Controller, Law, Timing};
-use formation_lie::{LieGroup, Se2, Se3};
+use formation_lie::{GroupKind, LieGroup, Se2, Se3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -141,6 +141,11 @@ impl<G: LieGroup> Scenario<G> {
         }
     }
 
+    /// The group the scenario is on.
+    pub fn group(&self) -> GroupKind {
+        G::KIND
+    }
+
     /// Vehicle `k`'s law, with e(t0) from the initial poses.
     pub fn controller(&self, k: usize) -> Controller<G> {
         let v = &self.vehicles[k];
@@ -156,12 +161,23 @@ pub enum AnyScenario {
     Se3(Scenario<Se3>),
 }
 
-impl AnyScenario {
-    /// The value of the file's `group` key: `"SE2"` or `"SE3"`.
-    pub fn group(&self) -> &'static str {
-        match self {
-            AnyScenario::Se2(_) => "SE2",
-            AnyScenario::Se3(_) => "SE3",
+/// Evaluates `$body` with `$s` bound to the scenario of whichever group `$any`
+/// holds: the one dispatch on a scenario's group (a new group is one more arm here,
+/// beside its variant of [`AnyScenario`]). `$body` is compiled once per group, so it
+/// may call code generic over any group trait the caller's layer needs.
+#[macro_export]
+macro_rules! on_group {
+    ($any:expr, $s:pat => $body:expr) => {
+        match $any {
+            $crate::scenario::AnyScenario::Se2($s) => $body,
+            $crate::scenario::AnyScenario::Se3($s) => $body,
         }
+    };
+}
+
+impl AnyScenario {
+    /// The group the file names (its `group` key).
+    pub fn group(&self) -> GroupKind {
+        crate::on_group!(self, s => s.group())
     }
 }

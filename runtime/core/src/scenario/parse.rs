@@ -3,9 +3,10 @@
 use super::error::{Diagnostic, Diagnostics, ScenarioError};
 use super::location::Position;
 use super::model::{AnyScenario, Scenario};
-use super::raw::{RawGroup, RawScenario};
+use super::raw::RawScenario;
 use super::read::read_bounded;
 use super::validate::validate;
+use formation_lie::GroupKind;
 use std::ops::Range;
 use std::path::Path;
 
@@ -83,8 +84,8 @@ pub fn parse_any(text: &str, source: &Path) -> Result<AnyScenario, ScenarioError
 
 fn validate_any(raw: RawScenario, text: &str, source: &Path) -> Result<AnyScenario, ScenarioError> {
     match raw.group.as_ref().map(|g| *g.get_ref()) {
-        None | Some(RawGroup::Se2) => validate(raw, text, source).map(AnyScenario::Se2),
-        Some(RawGroup::Se3) => validate(raw, text, source).map(AnyScenario::Se3),
+        None | Some(GroupKind::Se2) => validate(raw, text, source).map(AnyScenario::Se2),
+        Some(GroupKind::Se3) => validate(raw, text, source).map(AnyScenario::Se3),
     }
 }
 

@@ -8,6 +8,7 @@
 //! keys a table needs, and which belong to the other group, depends on the file's
 //! `group`, and `keys` says so with the position of the key.
 
+use formation_lie::GroupKind;
 use serde::Deserialize;
 use serde::de::{self, Deserializer, Visitor};
 use std::fmt;
@@ -17,7 +18,8 @@ use toml::Spanned;
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawScenario {
     /// Defaults to SE(2).
-    pub group: Option<Spanned<RawGroup>>,
+    /// The Lie group the vehicles' poses live in.
+    pub group: Option<Spanned<GroupKind>>,
     pub name: Spanned<String>,
     pub t0: Spanned<f64>,
     pub tf: Spanned<f64>,
@@ -100,15 +102,6 @@ pub(crate) struct RawReference {
     pub twist: Spanned<RawTwist>,
     /// Defaults to `placement::DEFAULT_HOST`.
     pub host: Option<Spanned<String>>,
-}
-
-/// The top-level `group`: the Lie group the vehicles' poses live in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-pub(crate) enum RawGroup {
-    #[serde(rename = "SE2")]
-    Se2,
-    #[serde(rename = "SE3")]
-    Se3,
 }
 
 /// A pose: `{ x, y, theta }` on SE(2); `{ x, y, z, roll, pitch, yaw }` or

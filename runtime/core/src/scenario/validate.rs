@@ -566,7 +566,7 @@ fn check_vehicle<G: FileGroup>(
                     m.span(),
                     format!(
                         "{label}: model = \"unicycle\" is planar (eq. 6, Theorem 3) and not available with group = \"{}\"; use model = \"holonomic\"",
-                        G::NAME
+                        G::KIND.key()
                     ),
                 );
                 Model::Holonomic
