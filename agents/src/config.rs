@@ -1,9 +1,15 @@
-//! What one agent process is told by the launcher on its command line.
+//! What one agent process is told by the launcher: one [`AgentConfig`], encoded on
+//! the agent's command line by [`AgentConfig::encode`] and read back by
+//! [`AgentConfig::decode`], the only two places it is written and read.
 
+use crate::AgentError;
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
-/// The three kinds of process of a run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The kinds of process of a run (in files and on command lines: `reference`,
+/// `vehicle`, `monitor`, `gateway`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Role {
     /// Publishes the reference trajectory (the root of the tree, eq. 7).
     Reference,
@@ -43,12 +49,6 @@ impl std::str::FromStr for Role {
     }
 }
 
-impl serde::Serialize for Role {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(self.name())
-    }
-}
-
 /// Deterministic dataflow, or paced by CLOCK_MONOTONIC (in run.json as
 /// `"deterministic"` or `"realtime"`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -67,7 +67,8 @@ impl Mode {
     }
 }
 
-#[derive(Debug, Clone)]
+/// Everything one agent process is told by the launcher.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AgentConfig {
     pub role: Role,
     /// Vehicle id ("reference" and "monitor" for those roles).
@@ -106,7 +107,7 @@ pub struct AgentConfig {
 }
 
 /// What an agent of a multi-host run knows of the network.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct NetConfig {
     /// This agent's host (as named in the scenario).
     pub host: String,
@@ -124,6 +125,18 @@ pub struct NetConfig {
 }
 
 impl AgentConfig {
+    /// The configuration as the one argument of `formation agent --config` (JSON;
+    /// floats in their shortest round-trip form, so they read back bit for bit).
+    pub fn encode(&self) -> String {
+        serde_json::to_string(self).expect("an agent configuration is always JSON")
+    }
+
+    /// The configuration [`AgentConfig::encode`] wrote.
+    pub fn decode(text: &str) -> Result<AgentConfig, AgentError> {
+        serde_json::from_str(text)
+            .map_err(|e| AgentError::Config(format!("not an agent configuration: {e}")))
+    }
+
     /// Where every agent of the run journals its states.
     pub fn journal_dir(&self) -> PathBuf {
         self.out.join("journal")
@@ -132,13 +145,13 @@ impl AgentConfig {
 
 /// A deliberately malformed sample that a test vehicle publishes at `step`, to prove
 /// that receivers reject it (tests/bad_samples.rs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Misbehave {
     pub kind: BadSample,
     pub step: u64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum BadSample {
     /// x = NaN.
     NonFinite,
@@ -148,4 +161,100 @@ pub enum BadSample {
     WrongLayout,
     /// After step s, the state of step s - 5 again.
     Backwards,
+}
+
+impl BadSample {
+    /// Every kind, with its name in `--misbehave ID=KIND@STEP`.
+    pub const NAMED: [(BadSample, &'static str); 4] = [
+        (BadSample::NonFinite, "nan"),
+        (BadSample::NotRigid, "non-rigid"),
+        (BadSample::WrongLayout, "layout"),
+        (BadSample::Backwards, "backwards"),
+    ];
+}
+
+impl std::str::FromStr for Misbehave {
+    type Err = String;
+
+    /// `KIND@STEP`, KIND one of `nan`, `non-rigid`, `layout`, `backwards`.
+    fn from_str(s: &str) -> Result<Misbehave, String> {
+        let (kind, step) = s.split_once('@').ok_or("expected KIND@STEP")?;
+        let kind = BadSample::NAMED
+            .iter()
+            .find(|(_, name)| *name == kind)
+            .map(|(k, _)| *k)
+            .ok_or_else(|| {
+                format!("unknown bad sample {kind:?} (nan, non-rigid, layout, backwards)")
+            })?;
+        let step = step.parse().map_err(|e| format!("step {step:?}: {e}"))?;
+        Ok(Misbehave { kind, step })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config() -> AgentConfig {
+        AgentConfig {
+            role: Role::Gateway,
+            id: "gateway-alpha".into(),
+            run: "r1".into(),
+            scenario: "/out/scenario.toml".into(),
+            plan: Some("/out/plan.json".into()),
+            mode: Mode::Realtime,
+            speed: 0.1 + 0.2,
+            out: "/out".into(),
+            launcher_pid: 42,
+            resume: true,
+            misbehave: Some(Misbehave {
+                kind: BadSample::Backwards,
+                step: 7,
+            }),
+            gated: false,
+            startup_delay: std::time::Duration::from_millis(1500),
+            observers: 2,
+            net: Some(NetConfig {
+                host: "alpha".into(),
+                run: "deploy".into(),
+                connect: vec!["tcp/127.0.0.1:7447".into()],
+                listen: vec![],
+                zenoh_config: None,
+                clock_offsets: vec![("bravo".into(), -12)],
+            }),
+            rt_priority: Some(5),
+        }
+    }
+
+    #[test]
+    fn a_configuration_reads_back_as_it_was_written() {
+        let c = config();
+        let back = AgentConfig::decode(&c.encode()).expect("decodes");
+        assert_eq!(back, c);
+        assert_eq!(back.speed.to_bits(), (0.1f64 + 0.2).to_bits());
+        let err = AgentConfig::decode("{\"role\": \"pilot\"}")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("not an agent configuration"), "{err}");
+    }
+
+    #[test]
+    fn misbehaviours_parse_by_name_and_step() {
+        for (kind, name) in BadSample::NAMED {
+            assert_eq!(format!("{name}@3").parse(), Ok(Misbehave { kind, step: 3 }));
+        }
+        assert!(
+            "nan"
+                .parse::<Misbehave>()
+                .unwrap_err()
+                .contains("KIND@STEP")
+        );
+        assert!(
+            "inf@3"
+                .parse::<Misbehave>()
+                .unwrap_err()
+                .contains("unknown bad sample")
+        );
+        assert!("nan@x".parse::<Misbehave>().unwrap_err().contains("step"));
+    }
 }

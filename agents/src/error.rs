@@ -19,6 +19,8 @@ pub enum AgentError {
     Memory(#[from] MemoryError),
     #[error("setup: {0}")]
     Setup(String),
+    #[error("agent configuration: {0}")]
+    Config(String),
     #[error("launcher pipe: {0}")]
     LauncherLink(std::io::Error),
     #[error("launcher protocol: {0}")]

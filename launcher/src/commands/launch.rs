@@ -1,7 +1,6 @@
 //! `formation launch SCENARIO`: one process per vehicle, plus the reference and the
 //! monitor, over iceoryx2 shared memory, supervised, with optional fault injection.
 
-use super::agent::ModeArg;
 use super::clean::clean_dead_runs;
 use crate::exit::{BadInput, Exit};
 use crate::launch::faults;
@@ -29,6 +28,22 @@ macro_rules! say {
         use std::io::Write as _;
         let _ = writeln!(std::io::stdout(), $($arg)*);
     }};
+}
+
+/// `--mode`: the run's [`Mode`](formation_agents::Mode) on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModeArg {
+    Deterministic,
+    Realtime,
+}
+
+impl ModeArg {
+    pub fn mode(self) -> formation_agents::Mode {
+        match self {
+            ModeArg::Deterministic => formation_agents::Mode::Deterministic,
+            ModeArg::Realtime => formation_agents::Mode::Realtime,
+        }
+    }
 }
 
 #[derive(Debug, Args)]
@@ -277,7 +292,7 @@ fn launch_here<G: RunGroup>(
         run_id: ns.id().to_string(),
         scenario: copy,
         plan: plan_file,
-        mode: args.mode,
+        mode: args.mode.mode(),
         speed: args.speed,
         out: dir.clone(),
         logs,
@@ -434,7 +449,10 @@ fn agent_specs<G: RunGroup>(
             .iter_mut()
             .find(|a| a.id == id && a.role == Role::Vehicle)
             .ok_or_else(|| BadInput(format!("--misbehave {m}: {id:?} is not a vehicle")))?;
-        agent.misbehave = Some(what.to_string());
+        let bad = what
+            .parse()
+            .map_err(|e| BadInput(format!("--misbehave {m}: {e}")))?;
+        agent.misbehave = Some(bad);
     }
     Ok(agents)
 }

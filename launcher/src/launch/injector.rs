@@ -12,7 +12,6 @@
 
 use super::records::{FaultKind, FaultRecord, Outcome, Phase, Skip};
 use super::spawn::RunSpec;
-use crate::commands::agent::ModeArg;
 use formation_runtime::RunGroup;
 use formation_runtime::scenario::{Fault, FaultAction, Scenario};
 use formation_runtime::transport::monotonic_ns;
@@ -81,7 +80,7 @@ impl Injector {
         Injector {
             pending: faults.into_iter().enumerate().collect(),
             current: None,
-            realtime: run.mode == ModeArg::Realtime,
+            realtime: run.mode == formation_agents::Mode::Realtime,
             t0: s.t0,
             dt: s.dt,
             speed: run.speed,

@@ -1,14 +1,16 @@
-//! Where the agent processes are spawned: `formation agent ...` re-executed from this
-//! binary, each in its own process group (so a Ctrl-C reaches the launcher, which
-//! then stops them), stdin/stdout piped for the control protocol, stderr to a log.
+//! Where the agent processes are spawned: `formation agent --role R --id ID --config
+//! JSON` re-executed from this binary, the JSON the agent's one configuration
+//! ([`AgentConfig::encode`]), each in its own process group (so a Ctrl-C reaches the
+//! launcher, which then stops them), stdin/stdout piped for the control protocol,
+//! stderr to a log.
 
-use crate::commands::agent::ModeArg;
 use anyhow::Context;
-use formation_agents::Role;
+use formation_agents::{AgentConfig, Misbehave, Mode, Role};
 use std::fs::File;
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{ChildStdin, ChildStdout, Command, Stdio};
+use std::time::Duration;
 
 /// One agent as the launcher knows it.
 #[derive(Debug, Clone)]
@@ -17,8 +19,8 @@ pub struct AgentSpec {
     pub role: Role,
     /// The parent's id for vehicles.
     pub parent: Option<String>,
-    /// Test only: `--misbehave KIND@STEP` for this agent.
-    pub misbehave: Option<String>,
+    /// Test only: the malformed sample this vehicle publishes (`--misbehave`).
+    pub misbehave: Option<Misbehave>,
     /// Test only: the agent sleeps this long before it connects (a long start-up,
     /// so that a test surely kills it before the run is ready).
     pub startup_delay_ms: u64,
@@ -31,7 +33,7 @@ pub struct RunSpec {
     pub scenario: PathBuf,
     /// The run plan of `scenario` that the agents read (`scenario::write_plan`).
     pub plan: PathBuf,
-    pub mode: ModeArg,
+    pub mode: Mode,
     pub speed: f64,
     pub out: PathBuf,
     pub logs: PathBuf,
@@ -68,62 +70,32 @@ pub fn spawn(
         .append(true)
         .open(&log)
         .with_context(|| format!("cannot create {}", log.display()))?;
-    let mode = match run.mode {
-        ModeArg::Deterministic => "deterministic",
-        ModeArg::Realtime => "realtime",
+    let config = AgentConfig {
+        role: agent.role,
+        id: agent.id.clone(),
+        run: run.run_id.clone(),
+        scenario: run.scenario.clone(),
+        plan: Some(run.plan.clone()),
+        mode: run.mode,
+        speed: run.speed,
+        out: run.out.clone(),
+        launcher_pid: std::process::id(),
+        resume,
+        misbehave: agent.misbehave,
+        gated,
+        startup_delay: Duration::from_millis(agent.startup_delay_ms),
+        observers: run.observers,
+        // The network is the gateway's business.
+        net: run.net.clone().filter(|_| agent.role == Role::Gateway),
+        // The realtime loops of the reference and the vehicles; the monitor and the
+        // gateway stay ordinary.
+        rt_priority: run
+            .rt_priority
+            .filter(|_| matches!(agent.role, Role::Reference | Role::Vehicle)),
     };
-    let mut command = Command::new(exe);
-    command.arg("agent");
-    if resume {
-        command.arg("--resume");
-    }
-    if gated {
-        command.arg("--gated");
-    }
-    if let Some(m) = &agent.misbehave {
-        command.args(["--misbehave", m]);
-    }
-    if let (Some(p), Role::Reference | Role::Vehicle) = (run.rt_priority, agent.role) {
-        command.args(["--rt-priority", &p.to_string()]);
-    }
-    if agent.startup_delay_ms > 0 {
-        command.args(["--startup-delay-ms", &agent.startup_delay_ms.to_string()]);
-    }
-    if let (Some(net), Role::Gateway) = (&run.net, agent.role) {
-        command.args(["--host", &net.host, "--net-run", &net.run]);
-        for e in &net.connect {
-            command.args(["--zenoh-connect", e]);
-        }
-        for e in &net.listen {
-            command.args(["--zenoh-listen", e]);
-        }
-        if let Some(file) = &net.zenoh_config {
-            command.arg("--zenoh-config").arg(file);
-        }
-        for (host, ns) in &net.clock_offsets {
-            command.args(["--clock-offset", &format!("{host}={ns}")]);
-        }
-    }
-    let mut child = command
-        .args([
-            "--role",
-            agent.role.name(),
-            "--id",
-            &agent.id,
-            "--run",
-            &run.run_id,
-            "--mode",
-            mode,
-        ])
-        .arg("--scenario")
-        .arg(&run.scenario)
-        .arg("--plan")
-        .arg(&run.plan)
-        .arg("--out")
-        .arg(&run.out)
-        .args(["--speed", &run.speed.to_string()])
-        .args(["--observers", &run.observers.to_string()])
-        .args(["--launcher-pid", &std::process::id().to_string()])
+    let mut child = Command::new(exe)
+        .args(["agent", "--role", agent.role.name(), "--id", &agent.id])
+        .args(["--config", &config.encode()])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(stderr)

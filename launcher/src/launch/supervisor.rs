@@ -145,7 +145,7 @@ pub fn supervise<G: RunGroup>(
     let (tx, rx) = mpsc::channel();
     let reference = specs.iter().position(|a| a.role == Role::Reference);
     // Deterministic faults hold the reference at a gate (on the reference's host).
-    let gated = run.mode == crate::commands::agent::ModeArg::Deterministic
+    let gated = run.mode == formation_agents::Mode::Deterministic
         && !faults.is_empty()
         && reference.is_some();
     let exe = match std::env::current_exe().context("cannot find the formation executable") {
@@ -207,7 +207,7 @@ impl<G: RunGroup> Supervisor<'_, G> {
         let spawned = launched.elapsed();
         // Realtime processes need a moment to receive the start before it comes;
         // the deterministic dataflow starts at once.
-        let margin = if self.run.mode == crate::commands::agent::ModeArg::Realtime {
+        let margin = if self.run.mode == formation_agents::Mode::Realtime {
             START_MARGIN
         } else {
             Duration::ZERO
