@@ -173,6 +173,17 @@ impl BadSample {
     ];
 }
 
+impl std::fmt::Display for Misbehave {
+    /// `KIND@STEP`, as [`Misbehave::from_str`](std::str::FromStr) reads it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let name = BadSample::NAMED
+            .iter()
+            .find(|(k, _)| *k == self.kind)
+            .map_or("?", |(_, name)| name);
+        write!(f, "{name}@{}", self.step)
+    }
+}
+
 impl std::str::FromStr for Misbehave {
     type Err = String;
 

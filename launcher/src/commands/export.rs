@@ -3,8 +3,8 @@
 //! report's); and the `--mcap` of `simulate` and `launch`, which write the same
 //! record at the end of their run.
 
-use super::launch::LaunchArgs;
 use crate::exit::{BadInput, Exit};
+use crate::launch::plan::LaunchPlan;
 use crate::out_dir::ReadLock;
 use clap::Args;
 use formation_runtime::lie::LieGroup;
@@ -83,15 +83,15 @@ fn export<G: RecordGroup>(
 /// `launch --mcap`: refuses up front what the record could not hold, and the run of
 /// every host on this machine (whose folders the host launchers write: export its
 /// folder afterwards).
-pub fn check_launch<G: LieGroup>(args: &LaunchArgs, s: &Scenario<G>) -> anyhow::Result<()> {
-    if !args.mcap {
+pub fn check_launch<G: LieGroup>(plan: &LaunchPlan, s: &Scenario<G>) -> anyhow::Result<()> {
+    if !plan.mcap {
         return Ok(());
     }
-    if s.is_multi_host() && args.host.is_none() {
+    if s.is_multi_host() && plan.net.host.is_none() {
         return Err(BadInput(format!(
             "{}: --mcap is not available when every host runs on this machine: run \
              `formation export DIR --mcap` on the run's folder afterwards",
-            args.scenario.display()
+            plan.scenario.display()
         ))
         .into());
     }

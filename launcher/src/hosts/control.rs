@@ -9,6 +9,7 @@
 //! `start/<CLOCK_REALTIME ns>`. End: the monitor's host declares `released` when the
 //! record is complete and `verdict/<exit code>` when the report is judged.
 
+use crate::exit::Exit;
 use crate::launch::coordinator::Coordinator;
 use formation_runtime::transport::{RunKeys, Token, realtime_minus_monotonic_ns, realtime_ns};
 use std::collections::{BTreeMap, BTreeSet};
@@ -16,6 +17,18 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 use zenoh::Wait as _;
 use zenoh::sample::SampleKind;
+
+/// Why a host has no verdict of the monitor's host.
+#[derive(Debug, thiserror::Error)]
+pub enum VerdictError {
+    /// Another host gave up, left, or was lost.
+    #[error("{0}")]
+    Trouble(String),
+    #[error("no verdict from host {host} within {timeout:?}")]
+    Silent { host: String, timeout: Duration },
+    #[error("interrupted by {0}")]
+    Interrupted(String),
+}
 
 /// Realtime across hosts: how far ahead of "all ready" the start instant is set.
 pub const NET_START_MARGIN: Duration = Duration::from_millis(300);
@@ -256,26 +269,25 @@ impl Control {
     }
 
     /// Waits for the verdict of the monitor's host (or trouble, or `timeout`).
-    pub fn await_verdict(&self, timeout: Duration) -> Result<i32, String> {
+    pub fn await_verdict(&self, timeout: Duration) -> Result<Exit, VerdictError> {
         let began = Instant::now();
         loop {
             if let Some(code) = self.seen().verdict {
-                return Ok(code);
+                return Ok(Exit::from_code(code));
             }
             if let Some(why) = self.trouble() {
-                return Err(why);
+                return Err(VerdictError::Trouble(why));
             }
             if began.elapsed() >= timeout {
-                return Err(format!(
-                    "no verdict from host {} within {timeout:?}",
-                    self.monitor_host
-                ));
+                return Err(VerdictError::Silent {
+                    host: self.monitor_host.clone(),
+                    timeout,
+                });
             }
             if let Some(signal) = crate::launch::interrupt::received() {
-                return Err(format!(
-                    "interrupted by {}",
-                    crate::launch::interrupt::name(signal)
-                ));
+                return Err(VerdictError::Interrupted(crate::launch::interrupt::name(
+                    signal,
+                )));
             }
             std::thread::sleep(Duration::from_millis(10));
         }

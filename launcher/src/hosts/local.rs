@@ -4,9 +4,9 @@
 //! explicit endpoints and multicast scouting off. The monitor's host's outputs are
 //! moved to `DIR`; each host's own files stay in `DIR/hosts/<name>/`.
 
-use crate::commands::launch::LaunchArgs;
 use crate::exit::Exit;
 use crate::launch::interrupt;
+use crate::launch::plan::LaunchPlan;
 use crate::out_dir::{self, OutDir};
 use anyhow::Context;
 use formation_runtime::RunGroup;
@@ -27,8 +27,8 @@ const OUTPUTS: [&str; 6] = [
     "scenario.toml",
 ];
 
-pub fn run<G: RunGroup>(args: &LaunchArgs, s: &Scenario<G>) -> anyhow::Result<Exit> {
-    let dir = out_dir::resolve(args.out.as_deref(), &s.name);
+pub fn run<G: RunGroup>(plan: &LaunchPlan, s: &Scenario<G>) -> anyhow::Result<Exit> {
+    let dir = out_dir::resolve(plan.out.as_deref(), &s.name);
     let out = OutDir::claim(&dir)?;
     let hosts = s.placement.hosts().to_vec();
     let ports = free_ports(hosts.len())?;
@@ -42,17 +42,17 @@ pub fn run<G: RunGroup>(args: &LaunchArgs, s: &Scenario<G>) -> anyhow::Result<Ex
         let host_dir = dir.join("hosts").join(host);
         let mut c = Command::new(&exe);
         c.arg("launch")
-            .arg(&args.scenario)
+            .arg(&plan.scenario)
             .args(["--host", host, "--run", &run_name])
             .args(["--listen", &endpoint(ports[i])])
             .arg("--out")
             .arg(&host_dir)
-            .args(["--mode", args.mode.mode().name()])
-            .args(["--speed", &args.speed.to_string()])
-            .args(["--observers", &args.observers.to_string()])
-            .args(["--join-timeout", &args.join_timeout.to_string()])
+            .args(["--mode", plan.mode.name()])
+            .args(["--speed", &plan.speed.to_string()])
+            .args(["--observers", &plan.observers.to_string()])
+            .args(["--join-timeout", &plan.net.join_timeout.to_string()])
             .args(["--with-parent", &std::process::id().to_string()]);
-        if let Some(p) = args.rt_priority {
+        if let Some(p) = plan.rt_priority {
             c.args(["--rt-priority", &p.to_string()]);
         }
         // Each host reaches the hosts before it; gossip does the rest.
@@ -61,18 +61,18 @@ pub fn run<G: RunGroup>(args: &LaunchArgs, s: &Scenario<G>) -> anyhow::Result<Ex
         }
         // The command line's faults go to one host, which hands them to the others.
         if i == 0 {
-            for k in &args.kill {
+            for k in &plan.faults.kill {
                 c.args(["--kill", k]);
             }
-            for st in &args.stop {
+            for st in &plan.faults.stop {
                 c.args(["--stop", st]);
             }
-            if let Some(n) = args.chaos {
-                c.args(["--chaos", &n.to_string(), "--seed", &args.seed.to_string()]);
+            if let Some((n, seed)) = plan.faults.chaos {
+                c.args(["--chaos", &n.to_string(), "--seed", &seed.to_string()]);
             }
         }
-        for m in &args.misbehave {
-            c.args(["--misbehave", m]);
+        for q in &plan.quirks {
+            c.args(["--misbehave", &q.to_string()]);
         }
         let mut child = c
             .stdout(Stdio::piped())

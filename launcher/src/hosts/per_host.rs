@@ -2,9 +2,9 @@
 //! runs this host's agents and its gateway under this launcher's supervisor.
 
 use super::control::{Control, JoinError};
-use crate::commands::launch::LaunchArgs;
 use crate::exit::BadInput;
 use crate::launch::faults::CliFaults;
+use crate::launch::plan::LaunchPlan;
 use crate::launch::records::{AgentRecord, SupervisionRecord};
 use crate::launch::spawn::AgentSpec;
 use formation_agents::Role;
@@ -35,12 +35,12 @@ pub struct HostRun {
 /// Joins the run as host `host`: checks the name, opens the control plane, waits for
 /// every host of the scenario, and measures their clocks.
 pub fn join<G: RunGroup>(
-    args: &LaunchArgs,
+    plan: &LaunchPlan,
     s: &Scenario<G>,
     text: &str,
     host: &str,
 ) -> anyhow::Result<HostRun> {
-    let file = args.scenario.display();
+    let file = plan.scenario.display();
     let Some(host_index) = s.placement.hosts().iter().position(|h| h == host) else {
         return Err(BadInput(format!(
             "--host {host}: {file} has no such host (its hosts: {})",
@@ -48,20 +48,20 @@ pub fn join<G: RunGroup>(
         ))
         .into());
     };
-    let net_run = args.run.clone().unwrap_or_else(|| s.name.clone());
+    let net_run = plan.net.run.clone().unwrap_or_else(|| s.name.clone());
     let keys = RunKeys::new(&net_run).map_err(|e| {
         BadInput(format!(
             "run name {net_run:?} (--run, or the scenario's name): {e}"
         ))
     })?;
-    if !(args.join_timeout.is_finite() && args.join_timeout > 0.0) {
+    if !(plan.net.join_timeout.is_finite() && plan.net.join_timeout > 0.0) {
         return Err(BadInput(format!(
             "--join-timeout must be a positive number of seconds, got {}",
-            args.join_timeout
+            plan.net.join_timeout
         ))
         .into());
     }
-    if let Some(path) = &args.zenoh_config {
+    if let Some(path) = &plan.net.zenoh_config {
         if !path.is_file() {
             return Err(
                 BadInput(format!("--zenoh-config {}: no such file", path.display())).into(),
@@ -69,9 +69,9 @@ pub fn join<G: RunGroup>(
         }
     }
     let spec = SessionSpec {
-        listen: &args.listen,
-        connect: &args.connect,
-        config_file: args.zenoh_config.as_deref(),
+        listen: &plan.net.listen,
+        connect: &plan.net.connect,
+        config_file: plan.net.zenoh_config.as_deref(),
     };
     // A configuration that Zenoh refuses is the user's (exit 2), a session that
     // cannot open is the machine's (exit 3).
@@ -93,12 +93,12 @@ pub fn join<G: RunGroup>(
         s.placement.hosts().join(", ")
     );
     control
-        .await_hosts(hash, Duration::from_secs_f64(args.join_timeout))
+        .await_hosts(hash, Duration::from_secs_f64(plan.net.join_timeout))
         .map_err(join_error)?;
     control.measure_clocks();
     // Every host learns every host's command-line faults (`--kill v3@2` on any host
     // kills v3 wherever it lives).
-    let own = CliFaults::of(args);
+    let own = plan.faults.clone();
     own.parse(s)?;
     control.offer_faults(&serde_json::to_value(&own)?);
     let mut cli_faults = Vec::new();
@@ -119,9 +119,9 @@ pub fn join<G: RunGroup>(
         host_index,
         net_run,
         control,
-        listen: args.listen.clone(),
-        connect: args.connect.clone(),
-        zenoh_config: args.zenoh_config.clone(),
+        listen: plan.net.listen.clone(),
+        connect: plan.net.connect.clone(),
+        zenoh_config: plan.net.zenoh_config.clone(),
     })
 }
 

@@ -132,14 +132,6 @@ pub struct CliFaults {
 }
 
 impl CliFaults {
-    pub fn of(args: &crate::commands::launch::LaunchArgs) -> CliFaults {
-        CliFaults {
-            kill: args.kill.clone(),
-            stop: args.stop.clone(),
-            chaos: args.chaos.map(|n| (n, args.seed)),
-        }
-    }
-
     /// The faults, checked against the scenario (`--kill`s, then `--stop`s, then chaos).
     pub fn parse<G: RunGroup>(&self, s: &Scenario<G>) -> Result<Vec<Fault>, BadInput> {
         let mut all = Vec::new();

@@ -93,9 +93,7 @@ pub fn spawn(
             .rt_priority
             .filter(|_| matches!(agent.role, Role::Reference | Role::Vehicle)),
     };
-    let mut child = Command::new(exe)
-        .args(["agent", "--role", agent.role.name(), "--id", &agent.id])
-        .args(["--config", &config.encode()])
+    let mut child = agent_command(exe, &config)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(stderr)
@@ -112,4 +110,14 @@ pub fn spawn(
         stdout,
         log,
     })
+}
+
+/// `exe agent --role R --id ID --config JSON`: the command line of an agent process
+/// (the only place it is written; `formation agent` reads it back).
+pub fn agent_command(exe: &Path, config: &AgentConfig) -> Command {
+    let mut command = Command::new(exe);
+    command
+        .args(["agent", "--role", config.role.name(), "--id", &config.id])
+        .args(["--config", &config.encode()]);
+    command
 }

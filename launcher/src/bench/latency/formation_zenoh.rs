@@ -20,13 +20,14 @@
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, Command, Stdio};
+use std::process::{Child, ChildStdin, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
-use formation_agents::Mode;
+use formation_agents::protocol::{AgentLine, Order};
 use formation_agents::topology::limits_of;
+use formation_agents::{AgentConfig, Mode, NetConfig, Role};
 use formation_runtime::lie::{Se2, Twist};
 use formation_runtime::scenario::{self, Parent, Scenario};
 use formation_runtime::transport::{
@@ -40,6 +41,7 @@ use super::peer::{Peer, wait_ready};
 use super::{Measured, Plan, ROUND_TRIP_TIMEOUT, Transport, Wait};
 use crate::bench::throughput::launch::tail;
 use crate::bench::throughput::tempdir;
+use crate::launch::spawn::agent_command;
 use formation_agents::cpu::{Usage, read_records};
 
 /// The two-host scenario the gateways carry: reference -> v1 crosses from h0 to h1,
@@ -172,7 +174,7 @@ fn ping_across(
     })?;
     let start = monotonic_ns();
     for g in &mut gateways {
-        g.order(&format!("start {start}"))?;
+        g.order(&Order::Start(start))?;
     }
     let gateway_pids: Vec<u32> = gateways.iter().map(|g| g.child.id()).collect();
     let waiter = Waiter::new()?;
@@ -185,7 +187,7 @@ fn ping_across(
     // Whatever happened, the gateways finish and exit (or are killed on drop).
     let mut finished = Ok(());
     for g in &mut gateways {
-        finished = finished.and(g.order("finish"));
+        finished = finished.and(g.order(&Order::Finish));
     }
     for g in gateways {
         finished = finished.and(g.finish(SETUP_TIMEOUT));
@@ -398,20 +400,32 @@ impl Gateway {
         let stderr =
             std::fs::File::create(&log).with_context(|| format!("creating {}", log.display()))?;
         let id = format!("gateway-{}", spec.host);
-        let mut c = Command::new(&spec.exe);
-        c.arg("agent")
-            .args(["--role", "gateway", "--id", &id, "--run", &spec.run])
-            .args(["--mode", "realtime", "--speed", "1"])
-            .arg("--scenario")
-            .arg(&spec.scenario)
-            .arg("--out")
-            .arg(&spec.out)
-            .args(["--launcher-pid", &std::process::id().to_string()])
-            .args(["--host", spec.host, "--net-run", &spec.net_run])
-            .args(["--zenoh-listen", &spec.listen]);
-        if let Some(e) = &spec.connect {
-            c.args(["--zenoh-connect", e]);
-        }
+        let config = AgentConfig {
+            role: Role::Gateway,
+            id: id.clone(),
+            run: spec.run.clone(),
+            scenario: spec.scenario.clone(),
+            plan: None,
+            mode: Mode::Realtime,
+            speed: 1.0,
+            out: spec.out.clone(),
+            launcher_pid: std::process::id(),
+            resume: false,
+            misbehave: None,
+            gated: false,
+            startup_delay: Duration::ZERO,
+            observers: 0,
+            net: Some(NetConfig {
+                host: spec.host.to_string(),
+                run: spec.net_run.clone(),
+                connect: spec.connect.iter().cloned().collect(),
+                listen: vec![spec.listen.clone()],
+                zenoh_config: None,
+                clock_offsets: Vec::new(),
+            }),
+            rt_priority: None,
+        };
+        let mut c = agent_command(&spec.exe, &config);
         let mut child = c
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
@@ -460,7 +474,7 @@ impl Gateway {
     /// Whether the gateway has said `ready` (fails if it exited).
     fn ready(&mut self) -> anyhow::Result<bool> {
         while let Ok(line) = self.lines.try_recv() {
-            self.ready |= line == "ready";
+            self.ready |= line.parse() == Ok(AgentLine::Ready);
         }
         self.check_alive()?;
         Ok(self.ready)
@@ -476,10 +490,10 @@ impl Gateway {
         )
     }
 
-    fn order(&mut self, line: &str) -> anyhow::Result<()> {
-        writeln!(self.stdin, "{line}")
+    fn order(&mut self, order: &Order) -> anyhow::Result<()> {
+        writeln!(self.stdin, "{order}")
             .and_then(|()| self.stdin.flush())
-            .with_context(|| format!("telling gateway-{} {line:?}", self.host))
+            .with_context(|| format!("telling gateway-{} {:?}", self.host, order.to_string()))
     }
 
     /// Waits for the gateway's successful exit.

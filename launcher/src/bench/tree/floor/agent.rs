@@ -21,7 +21,9 @@ use clap::Args;
 use formation_agents::Mode;
 use formation_agents::cpu;
 use formation_agents::pacing::sleep_until;
+use formation_agents::protocol::{AgentLine, Order};
 use formation_agents::topology::{agent_of, limits_of};
+use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{self, MONITOR, Parent, Scenario};
 use formation_runtime::transport::{
     Delivery, RunNamespace, ServiceLimits, StateMsg, StatePublisher, StateSubscriber, Waiter,
@@ -255,14 +257,14 @@ fn connect(
 /// Says `ready` on stdout and reads `start <ns>` from stdin.
 fn ready_then_start() -> anyhow::Result<u64> {
     let mut out = std::io::stdout().lock();
-    writeln!(out, "ready").and_then(|()| out.flush())?;
+    writeln!(out, "{}", AgentLine::Ready).and_then(|()| out.flush())?;
     let mut line = String::new();
     std::io::stdin()
         .lock()
         .read_line(&mut line)
         .context("reading the start instant")?;
-    line.trim()
-        .strip_prefix("start ")
-        .and_then(|ns| ns.parse().ok())
-        .ok_or_else(|| anyhow!("expected `start <ns>`, got {line:?}"))
+    match line.trim().parse::<Order<Se2>>() {
+        Ok(Order::Start(ns)) => Ok(ns),
+        _ => Err(anyhow!("expected `start <ns>`, got {line:?}")),
+    }
 }

@@ -14,7 +14,9 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
 use formation_agents::cpu::{CpuRecord, read_records};
+use formation_agents::protocol::{AgentLine, Order};
 use formation_agents::topology::agents;
+use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{MONITOR, Scenario};
 use formation_runtime::transport::RunNamespace;
 use rustix::process::{Pid, Signal, kill_process};
@@ -124,13 +126,13 @@ fn run(
         stdout
             .read_line(&mut line)
             .with_context(|| format!("reading `ready` of floor process {id}"))?;
-        if line.trim() != "ready" {
+        if line.trim().parse() != Ok(AgentLine::Ready) {
             bail!("floor process {id} did not say ready (said {line:?})");
         }
     }
     let start_ns = formation_runtime::transport::monotonic_ns() + START_MARGIN.as_nanos() as u64;
     for ((stdin, _), id) in pipes.iter_mut().zip(&ids) {
-        writeln!(stdin, "start {start_ns}")
+        writeln!(stdin, "{}", Order::<Se2>::Start(start_ns))
             .and_then(|()| stdin.flush())
             .with_context(|| format!("starting floor process {id}"))?;
     }

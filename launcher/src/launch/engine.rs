@@ -1,0 +1,413 @@
+//! The launch engine: runs a [`LaunchPlan`] of a scenario on this machine (every
+//! agent of a single-host scenario, or one host's with its gateway), or every host
+//! of a multi-host scenario here (`crate::hosts::local`). It claims the output
+//! folder and a namespace (released whatever happens), writes run.json, supervises
+//! the agents, adds the supervisor's record to the monitor's report, and says the
+//! verdict. It knows nothing of the command line: `formation launch` builds the plan.
+
+use super::dead_runs::clean_dead_runs;
+use super::faults;
+use super::plan::{LaunchPlan, Quirk, QuirkKind};
+use super::progress::Progress;
+use super::records::SupervisionRecord;
+use super::run_claim::RunClaim;
+use super::run_file::RunFile;
+use super::spawn::{AgentSpec, RunSpec};
+use super::{Outcome, interrupt, supervise};
+use crate::exit::{BadInput, Exit};
+use crate::out_dir::{self, OutDir};
+use crate::summary;
+use anyhow::Context;
+use formation_agents::{Mode, Role};
+use formation_runtime::RunGroup;
+use formation_runtime::record::memory::{self, Holder};
+use formation_runtime::record::{Report, write_atomic};
+use formation_runtime::scenario::{self, Fault, Scenario};
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// println! that ignores a closed stdout (SIGPIPE is ignored while supervising).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// How a launch ended.
+pub struct Launched {
+    pub exit: Exit,
+    /// The monitor's outputs, when they were written here.
+    pub outputs: Option<Outputs>,
+}
+
+/// The folder of a run's outputs, still claimed (no other launch clears it) until
+/// this is dropped: `launch --mcap` writes run.mcap from them meanwhile.
+pub struct Outputs {
+    pub dir: PathBuf,
+    _claim: OutDir,
+}
+
+/// The scenario `s`, on its group: on this host, or across hosts.
+pub fn launch<G: RunGroup>(
+    plan: &LaunchPlan,
+    s: &Scenario<G>,
+    text: &str,
+) -> anyhow::Result<Launched> {
+    let file = plan.scenario.display();
+    if !s.is_multi_host() {
+        if plan.net.given() {
+            return Err(BadInput(format!(
+                "{file}: --host, --listen, --connect, --zenoh-config and --run are for \
+                 scenarios whose agents name more than one host"
+            ))
+            .into());
+        }
+        return launch_here(plan, s, text, None);
+    }
+    if s.supervision.on_crash == scenario::OnCrash::Reparent {
+        return Err(BadInput(format!(
+            "{file}: supervision.on_crash = \"reparent\" is not supported across hosts \
+             (use \"restart\" or \"abort\")"
+        ))
+        .into());
+    }
+    // Bad faults are refused before any host starts.
+    plan.faults.parse(s)?;
+    match &plan.net.host {
+        None if plan.net.given() => Err(BadInput(format!(
+            "{file}: --listen, --connect, --zenoh-config and --run need --host NAME \
+             (without --host, every host runs on this machine)"
+        ))
+        .into()),
+        None => Ok(Launched {
+            exit: crate::hosts::local::run(plan, s)?,
+            outputs: None,
+        }),
+        Some(host) => {
+            let here = crate::hosts::per_host::join(plan, s, text, host)?;
+            launch_here(plan, s, text, Some(here))
+        }
+    }
+}
+
+/// Runs the agents of this machine: every agent of a single-host scenario, or one
+/// host's (with its gateway) of a multi-host one.
+fn launch_here<G: RunGroup>(
+    plan: &LaunchPlan,
+    s: &Scenario<G>,
+    text: &str,
+    mut here: Option<crate::hosts::per_host::HostRun>,
+) -> anyhow::Result<Launched> {
+    // Across hosts every host plans every host's command-line faults, in host order,
+    // so that each fault has the same index everywhere.
+    let own = plan.faults.clone();
+    let everyone = match &here {
+        Some(h) => h.cli_faults.clone(),
+        None => vec![own],
+    };
+    let mut cli_faults: Vec<Fault> = Vec::new();
+    for given in &everyone {
+        cli_faults.extend(given.parse(s)?);
+    }
+    let planned_faults = faults::plan(s, cli_faults);
+
+    let mut agents = agent_specs(s, &plan.quirks)?;
+    if let Some(h) = &here {
+        // This host's agents only, and its gateway.
+        agents.retain(|a| h.hosts_agent(s, &a.id));
+        agents.push(h.gateway_spec());
+    }
+    // The monitor will hold the whole trajectory: refuse a run it cannot hold.
+    let realtime = plan.mode == Mode::Realtime;
+    memory::ensure_fits(s, Holder::Monitor { realtime })?;
+    // What dead runs left behind goes first (never a live run's); an entry it must
+    // leave alone is reported and does not stop the launch.
+    for line in clean_dead_runs(false).report_skipped() {
+        eprintln!("formation: clean: {line}");
+    }
+
+    let dir = out_dir::resolve(plan.out.as_deref(), &s.name);
+    // Locked for the whole run (until `run` returns), the previous run's outputs gone.
+    let out = OutDir::claim(&dir)?;
+    let logs = dir.join("logs");
+    for d in [&logs, &dir.join("journal")] {
+        std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
+    }
+    let copy = dir.join("scenario.toml");
+    write_atomic(&copy, |w| w.write_all(text.as_bytes()))?;
+    // What the agents read: the same scenario, already validated, named by the copy.
+    let plan_file = dir.join("journal").join("plan.json");
+    let mut planned = s.clone();
+    planned.source = copy.clone();
+    scenario::write_plan(&planned, &plan_file)?;
+    let claim = RunClaim::fresh(&dir)?;
+    let ns = claim.ns();
+    let mut run_file = RunFile::new(
+        s,
+        ns,
+        (plan.mode, plan.speed),
+        plan.observers,
+        here.as_ref(),
+    );
+    run_file.rt_priority = plan.rt_priority;
+    write_run_file(&dir, &run_file)?;
+    let run = RunSpec {
+        run_id: ns.id().to_string(),
+        scenario: copy,
+        plan: plan_file,
+        mode: plan.mode,
+        speed: plan.speed,
+        out: dir.clone(),
+        logs,
+        observers: plan.observers,
+        net: here
+            .as_ref()
+            .map(crate::hosts::per_host::HostRun::gateway_net),
+        rt_priority: plan.rt_priority,
+    };
+    let mut progress = Progress::new();
+    if !planned_faults.is_empty() {
+        let list: Vec<String> = planned_faults.iter().map(Fault::describe).collect();
+        progress.phase(&format!("faults planned: {}", list.join(", ")));
+    }
+    let mut alone = crate::launch::coordinator::Alone::default();
+    let coordinator: &mut dyn crate::launch::coordinator::Coordinator = match &mut here {
+        Some(h) => &mut h.control,
+        None => &mut alone,
+    };
+    let (outcome, record) = supervise(
+        &run,
+        s,
+        ns,
+        &agents,
+        planned_faults,
+        &mut progress,
+        coordinator,
+    );
+    let cleaned = claim.release();
+    let _ = std::fs::remove_dir_all(dir.join("journal"));
+    if let Err(gone) = out.still_there() {
+        // The real cause of whatever else failed (the monitor could not write either).
+        let e = match outcome {
+            Err(run) => run.context(gone),
+            Ok(_) => gone.into(),
+        };
+        return Err(match cleaned {
+            Err(clean) => e.context(format!("and cleaning up failed too: {clean:#}")),
+            Ok(()) => e,
+        });
+    }
+    write_json(&dir.join("supervision.json"), &record)?;
+    let outcome = match (outcome, cleaned) {
+        (Err(run), Err(clean)) => {
+            Err(run.context(format!("and cleaning up failed too: {clean:#}")))
+        }
+        (outcome, cleaned) => cleaned.and(outcome),
+    };
+    let outcome = match (outcome.and_then(|o| interrupted().map(|()| o)), here) {
+        (Ok(o), h) => (o, h),
+        (Err(e), Some(mut h)) => {
+            // Everyone else stops too.
+            h.control.declare_abort();
+            h.close();
+            return Err(e);
+        }
+        (Err(e), None) => return Err(e),
+    };
+    let (outcome, here) = outcome;
+    write_timing_file(&dir, &outcome, agents.len())?;
+    let described = match &here {
+        Some(h) => format!("host {}: {} processes", h.host, agents.len()),
+        None => format!(
+            "{} processes ({} vehicles, reference, monitor)",
+            agents.len(),
+            s.vehicles.len()
+        ),
+    };
+    say!(
+        "{described} ready in {:.2} s, ran in {:.2} s ({})",
+        outcome.startup.as_secs_f64(),
+        outcome.run.as_secs_f64(),
+        plan.mode.name()
+    );
+    print_faults(&record);
+    let monitor_here = agents.iter().any(|a| a.role == Role::Monitor);
+    if !monitor_here {
+        // The verdict is the monitor's host's.
+        let Some(mut h) = here else {
+            anyhow::bail!("no monitor in this run");
+        };
+        let offer = h.record_to_offer(&record, &dir);
+        h.control.offer_record(&offer);
+        let verdict = h
+            .control
+            .await_verdict(crate::hosts::per_host::VERDICT_TIMEOUT);
+        h.close();
+        let exit = verdict?;
+        say!("verdict of the monitor's host: exit {}", exit as i32);
+        return Ok(Launched {
+            exit,
+            outputs: None,
+        });
+    }
+    let hosts = match &here {
+        Some(h) => {
+            let others = h
+                .control
+                .collect_records(crate::hosts::per_host::VERDICT_TIMEOUT);
+            Some(h.hosts_report(s, &record, &dir, &others)?)
+        }
+        None => None,
+    };
+    let report = match patch_report(&dir, &record, hosts) {
+        Ok(r) => r,
+        Err(e) => {
+            if let Some(mut h) = here {
+                h.control.declare_abort();
+                h.close();
+            }
+            return Err(e);
+        }
+    };
+    say!("{}", summary::render(&report, &dir));
+    let exit = Exit::from_passed(report.passed);
+    if let Some(mut h) = here {
+        h.control.declare_verdict(exit as i32);
+        h.control
+            .await_others_leaving(crate::hosts::per_host::VERDICT_TIMEOUT);
+        h.close();
+    }
+    interrupted()?;
+    Ok(Launched {
+        exit,
+        outputs: Some(Outputs { dir, _claim: out }),
+    })
+}
+
+/// The reference, every vehicle in file order, and the monitor, with the quirks
+/// the plan gives them (a slow start for any agent, a bad sample for a vehicle).
+fn agent_specs<G: RunGroup>(s: &Scenario<G>, quirks: &[Quirk]) -> anyhow::Result<Vec<AgentSpec>> {
+    let spec = |id: &str, role, parent| AgentSpec {
+        id: id.to_string(),
+        role,
+        parent,
+        misbehave: None,
+        startup_delay_ms: 0,
+    };
+    let mut agents = vec![spec("reference", Role::Reference, None)];
+    agents.extend(s.vehicles.iter().map(|v| {
+        spec(
+            &v.id,
+            Role::Vehicle,
+            Some(s.parent_id(v.parent).to_string()),
+        )
+    }));
+    agents.push(spec("monitor", Role::Monitor, None));
+    for q in quirks {
+        let id = q.agent.as_str();
+        match q.what {
+            QuirkKind::SlowStart { ms } => {
+                let agent = agents
+                    .iter_mut()
+                    .find(|a| a.id == id)
+                    .ok_or_else(|| BadInput(format!("--misbehave {q}: {id:?} is not an agent")))?;
+                agent.startup_delay_ms = ms;
+            }
+            QuirkKind::BadSample(bad) => {
+                let agent = agents
+                    .iter_mut()
+                    .find(|a| a.id == id && a.role == Role::Vehicle)
+                    .ok_or_else(|| BadInput(format!("--misbehave {q}: {id:?} is not a vehicle")))?;
+                agent.misbehave = Some(bad);
+            }
+        }
+    }
+    Ok(agents)
+}
+
+/// Adds the supervisor's record to the monitor's report and judges it again.
+/// A multi-host run also adds every host's part (`hosts`) and the other hosts'
+/// per-agent records.
+fn patch_report(
+    dir: &Path,
+    record: &SupervisionRecord,
+    hosts: Option<(serde_json::Value, Vec<crate::launch::records::AgentRecord>)>,
+) -> anyhow::Result<Report> {
+    let path = dir.join("report.json");
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("the monitor left no {}", path.display()))?;
+    let mut report: Report = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a report", path.display()))?;
+    let (hosts, remote) = hosts.map_or((None, Vec::new()), |(h, r)| (Some(h), r));
+    for v in &mut report.vehicles {
+        if let Some(a) = record.agents.iter().chain(&remote).find(|a| a.id == v.id) {
+            v.restarts = a.restarts;
+            v.downtime_s = a.downtime_s;
+            v.lost |= a.lost;
+        }
+    }
+    report.supervision = Some(serde_json::to_value(record)?);
+    report.hosts = hosts;
+    report.rejudge();
+    write_json(&path, &report)?;
+    Ok(report)
+}
+
+fn print_faults(record: &SupervisionRecord) {
+    for f in &record.faults {
+        let when = f.at.map_or(String::new(), |t| format!(" at t = {t}"));
+        let step = f.step.map_or(String::new(), |s| format!(" (step {s})"));
+        let detected = f
+            .detected_after_ms
+            .map_or(String::new(), |ms| format!(", detected in {ms:.1} ms"));
+        let recovered = f.recovered_after_ms.map_or(String::new(), |ms| {
+            format!(", publishing again after {ms:.1} ms")
+        });
+        say!(
+            "fault: {} {}{when}{step} pid {}: {}{detected}{recovered}",
+            f.kind,
+            f.agent,
+            f.pid,
+            f.outcome
+        );
+    }
+}
+
+/// Writes `value` as `path` atomically (temporary name, then rename).
+fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(value)?;
+    Ok(write_atomic(path, |w| w.write_all(text.as_bytes()))?)
+}
+
+/// `run.json` (see [`RunFile`]).
+fn write_run_file(dir: &Path, file: &RunFile) -> anyhow::Result<()> {
+    write_json(&dir.join("run.json"), file)
+}
+
+/// `launch.json`: the launcher's own timings (start-up: first spawn to every agent
+/// connected; run: start broadcast to the last exit) and its own CPU usage
+/// (getrusage(RUSAGE_SELF), see `formation_agents::cpu`) at the start broadcast, after
+/// the last exit, and now.
+fn write_timing_file(dir: &Path, outcome: &Outcome, processes: usize) -> anyhow::Result<()> {
+    let info = serde_json::json!({
+        "processes": processes,
+        "startup_s": outcome.startup.as_secs_f64(),
+        "run_s": outcome.run.as_secs_f64(),
+        "cpu": {
+            "start": outcome.cpu_start,
+            "loop_end": outcome.cpu_end,
+            "exit": formation_agents::cpu::Usage::now(),
+        },
+    });
+    write_json(&dir.join("launch.json"), &info)
+}
+
+/// A signal that came after the agents were done still ends the launch with exit 3
+/// (the run's files are gone by then).
+fn interrupted() -> anyhow::Result<()> {
+    match interrupt::received() {
+        Some(signal) => anyhow::bail!("interrupted by {}", interrupt::name(signal)),
+        None => Ok(()),
+    }
+}
