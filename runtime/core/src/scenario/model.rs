@@ -7,7 +7,7 @@
 use super::placement::Placement;
 use super::supervision::{Fault, Supervision};
 use crate::control::{Controller, Law, Timing};
-use formation_lie::{GroupKind, LieGroup, Se2, Se3};
+use formation_lie::{LieGroup, Se2, Se3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -141,11 +141,6 @@ impl<G: LieGroup> Scenario<G> {
         }
     }
 
-    /// The group the scenario is on.
-    pub fn group(&self) -> GroupKind {
-        G::KIND
-    }
-
     /// Vehicle `k`'s law, with e(t0) from the initial poses.
     pub fn controller(&self, k: usize) -> Controller<G> {
         let v = &self.vehicles[k];
@@ -173,11 +168,4 @@ macro_rules! on_group {
             $crate::scenario::AnyScenario::Se3($s) => $body,
         }
     };
-}
-
-impl AnyScenario {
-    /// The group the file names (its `group` key).
-    pub fn group(&self) -> GroupKind {
-        crate::on_group!(self, s => s.group())
-    }
 }
