@@ -125,6 +125,38 @@ pub struct NetConfig {
 }
 
 impl AgentConfig {
+    /// The configuration of agent `id` in role `role` of run `run` on `scenario`,
+    /// writing into `out`, with this process as its launcher and every option at its
+    /// default: no run plan, speed 1, a first start (no resume), no misbehaviour, no
+    /// gate, no start-up delay, no observers, one host, no realtime priority.
+    pub fn new(
+        role: Role,
+        id: impl Into<String>,
+        run: impl Into<String>,
+        scenario: impl Into<PathBuf>,
+        mode: Mode,
+        out: impl Into<PathBuf>,
+    ) -> AgentConfig {
+        AgentConfig {
+            role,
+            id: id.into(),
+            run: run.into(),
+            scenario: scenario.into(),
+            plan: None,
+            mode,
+            speed: 1.0,
+            out: out.into(),
+            launcher_pid: std::process::id(),
+            resume: false,
+            misbehave: None,
+            gated: false,
+            startup_delay: std::time::Duration::ZERO,
+            observers: 0,
+            net: None,
+            rt_priority: None,
+        }
+    }
+
     /// The configuration as the one argument of `formation agent --config` (JSON;
     /// floats in their shortest round-trip form, so they read back bit for bit).
     pub fn encode(&self) -> String {

@@ -6,6 +6,7 @@
 //! - [`vehicle`]: subscribes to its parent, evaluates its law, publishes.
 //! - [`monitor`]: subscribes to everyone, records, judges, writes the outputs.
 //! - [`gateway`]: one per host of a multi-host run, carries the edges between hosts (Zenoh).
+//! - [`agent_plan`]: what one agent needs of the tree, resolved once at its start.
 //! - [`ports`]: where a process opens its ports and waits for its subscribers.
 //! - [`launcher_link`] and [`protocol`]: the one-line protocol on stdin/stdout with the launcher.
 //! - [`scheduling`]: `SCHED_FIFO` for the realtime loops of the control path.
@@ -13,6 +14,7 @@
 
 #![warn(clippy::undocumented_unsafe_blocks)]
 
+pub mod agent_plan;
 pub mod config;
 pub mod cpu;
 mod error;
@@ -30,6 +32,7 @@ pub mod scheduling;
 pub mod topology;
 pub mod vehicle;
 
+pub use agent_plan::{AgentPlan, Feed};
 pub use config::{AgentConfig, BadSample, Misbehave, Mode, NetConfig, Role};
 pub use error::AgentError;
 
@@ -64,8 +67,8 @@ pub fn run(config: &AgentConfig) -> Result<(), AgentError> {
 /// generic over the group, and chosen here.
 fn run_on<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
     match config.role {
-        Role::Reference => reference::run(config, scenario),
-        Role::Vehicle => vehicle::run(config, scenario),
+        Role::Reference => reference::run(config, scenario, &AgentPlan::resolve(config, scenario)?),
+        Role::Vehicle => vehicle::run(config, scenario, AgentPlan::resolve(config, scenario)?),
         Role::Monitor => monitor::run(config, scenario),
         Role::Gateway => gateway::run(config, scenario),
     }?;

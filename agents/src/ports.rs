@@ -1,14 +1,12 @@
 //! Opening an agent's iceoryx2 ports and the start-up handshake: where a process
 //! joins the run's shared memory.
 
-use crate::config::{AgentConfig, Mode};
-use crate::topology::{limits_of, subscribers_of};
+use crate::agent_plan::{AgentPlan, Feed};
+use crate::config::AgentConfig;
 use crate::{AgentError, Msg};
 use formation_runtime::RunGroup;
-use formation_runtime::scenario::{Parent, Scenario};
-use formation_runtime::transport::{
-    RunNamespace, ServiceLimits, StatePublisher, StateSample, StateSubscriber,
-};
+use formation_runtime::scenario::Scenario;
+use formation_runtime::transport::{RunNamespace, StatePublisher, StateSample, StateSubscriber};
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
 
@@ -19,50 +17,34 @@ pub const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(60);
 pub struct Endpoint {
     pub ns: RunNamespace,
     pub node: Node<ipc::Service>,
-    /// Observer slots of every observer service this process opens.
-    observers: usize,
 }
 
 impl Endpoint {
     pub fn join(config: &AgentConfig) -> Result<Endpoint, AgentError> {
         let ns = RunNamespace::new(&config.run)?;
         let node = ns.create_node(&config.id)?;
-        Ok(Endpoint {
-            ns,
-            node,
-            observers: config.observers,
-        })
+        Ok(Endpoint { ns, node })
     }
 
-    /// The publisher of `agent`'s state (and of its observer service, with the run's
-    /// observer slots).
+    /// The publisher of the planned agent's state (and of its observer service, with
+    /// the run's observer slots).
     pub fn publisher<G: RunGroup>(
         &self,
         scenario: &Scenario<G>,
-        agent: Parent,
-        mode: Mode,
+        plan: &AgentPlan<G>,
     ) -> Result<StatePublisher<Msg<G>>, AgentError> {
-        let name = scenario.parent_id(agent);
-        let limits = ServiceLimits {
-            observers: self.observers,
-            ..limits_of(scenario, agent, mode)
-        };
-        Ok(StatePublisher::create(&self.node, name, &limits)?)
+        let name = scenario.parent_id(plan.agent);
+        Ok(StatePublisher::create(&self.node, name, &plan.publish)?)
     }
 
-    /// A subscriber to `agent`'s state.
+    /// A subscriber to the states of `feed`.
     pub fn subscriber<G: RunGroup>(
         &self,
         scenario: &Scenario<G>,
-        agent: Parent,
-        mode: Mode,
+        feed: &Feed<G>,
     ) -> Result<StateSubscriber<Msg<G>>, AgentError> {
-        let name = scenario.parent_id(agent);
-        Ok(StateSubscriber::open(
-            &self.node,
-            name,
-            &limits_of(scenario, agent, mode),
-        )?)
+        let name = scenario.parent_id(feed.agent);
+        Ok(StateSubscriber::open(&self.node, name, &feed.limits)?)
     }
 }
 
@@ -71,15 +53,14 @@ impl Endpoint {
 /// port only to publishers that exist when the port is created, so ports are made
 /// lazily) and, if it publishes, until every expected subscriber (children and
 /// monitor) is connected, since samples sent before a subscriber connects never
-/// reach it.
-pub fn handshake<G: RunGroup, M: StateSample>(
-    scenario: &Scenario<G>,
-    own: Option<(&StatePublisher<M>, Parent)>,
+/// reach it. `own` is the agent's publisher and how many subscribers it waits for
+/// ([`AgentPlan::subscribers`]: counted once, since it scans the tree; at 1024 agents,
+/// every poll of every agent scanning it was a tenth of the start-up's CPU).
+pub fn handshake<M: StateSample>(
+    own: Option<(&StatePublisher<M>, usize)>,
     subscriptions: &[&StateSubscriber<M>],
 ) -> Result<(), AgentError> {
-    // Counted once: it scans the tree (at 1024 agents, every poll of every agent
-    // scanning it was a tenth of the start-up's CPU).
-    let want = own.map_or(0, |(_, agent)| subscribers_of(scenario, agent));
+    let want = own.map_or(0, |(_, want)| want);
     poll_until("start-up handshake", || {
         let mut connected = 0;
         for sub in subscriptions {

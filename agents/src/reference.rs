@@ -2,6 +2,7 @@
 //! function of time, step by step. A restarted reference continues after the last
 //! state in its journal (the reference moves with its constant twist regardless).
 
+use crate::agent_plan::AgentPlan;
 use crate::config::{AgentConfig, Mode};
 use crate::launcher_link::{LauncherLink, Order};
 use crate::outlet::Outlet;
@@ -10,15 +11,19 @@ use crate::ports::{Endpoint, handshake, warm_up};
 use crate::{AgentError, launcher_link};
 use formation_runtime::RunGroup;
 use formation_runtime::control::kinematics::propagate;
-use formation_runtime::scenario::{Parent, Scenario};
+use formation_runtime::scenario::Scenario;
 use formation_runtime::transport::{StateSample, monotonic_ns};
 
-pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
+pub fn run<G: RunGroup>(
+    config: &AgentConfig,
+    scenario: &Scenario<G>,
+    plan: &AgentPlan<G>,
+) -> Result<(), AgentError> {
     let link = LauncherLink::<G>::connect()?;
     let endpoint = Endpoint::join(config)?;
-    let publisher = endpoint.publisher(scenario, Parent::Reference, config.mode)?;
+    let publisher = endpoint.publisher(scenario, plan)?;
     if !config.resume {
-        handshake(scenario, Some((&publisher, Parent::Reference)), &[])?;
+        handshake(Some((&publisher, plan.subscribers)), &[])?;
     }
     warm_up(Some(&publisher), &[])?;
     let mut outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;

@@ -10,12 +10,13 @@ mod latency;
 mod recorder;
 pub mod stalls;
 
+use crate::agent_plan::Feed;
 use crate::config::{AgentConfig, Mode};
 use crate::inbox::Inbox;
 use crate::launcher_link::{AgentLine, LauncherLink, Order};
 use crate::pacing::Pacer;
 use crate::ports::{Endpoint, handshake, warm_up};
-use crate::topology::{agent_of, agents, initial_state};
+use crate::topology::agent_of;
 use crate::{AgentError, Msg, launcher_link};
 use formation_runtime::RunGroup;
 use formation_runtime::record::{
@@ -44,13 +45,15 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
     let _ = raise_fd_limit();
     let link = LauncherLink::<G>::connect()?;
     let endpoint = Endpoint::join(config)?;
-    let subs = agents(scenario)
-        .map(|a| endpoint.subscriber(scenario, a, config.mode))
+    let feeds = Feed::every(scenario, config.mode);
+    let subs = feeds
+        .iter()
+        .map(|feed| endpoint.subscriber(scenario, feed))
         .collect::<Result<Vec<StateSubscriber<Msg<G>>>, _>>()?;
     let refs: Vec<&StateSubscriber<Msg<G>>> = subs.iter().collect();
     let waiter = Waiter::new()?;
     if !config.resume {
-        handshake(scenario, None, &refs)?;
+        handshake(None, &refs)?;
     }
     warm_up(None, &refs)?;
     let mut orders = Vec::new();
@@ -58,14 +61,15 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
     let mut judged = scenario.clone();
     let mut lost = vec![false; subs.len()];
     let journals = config.journal_dir();
-    let mut inboxes: Vec<Inbox<Msg<G>>> = agents(scenario)
-        .map(|a| {
+    let mut inboxes: Vec<Inbox<Msg<G>>> = feeds
+        .iter()
+        .map(|feed| {
             Inbox::new(
-                scenario.parent_id(a),
+                scenario.parent_id(feed.agent),
                 &journals,
                 0,
                 scenario.dt,
-                initial_state(scenario, a),
+                feed.initial,
             )
         })
         .collect();

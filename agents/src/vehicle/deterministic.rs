@@ -6,7 +6,6 @@
 use super::{Vehicle, misbehave};
 use crate::inbox::Inbox;
 use crate::launcher_link::AgentLine;
-use crate::topology::initial_state;
 use crate::{AgentError, Msg, launcher_link};
 use formation_runtime::RunGroup;
 use formation_runtime::sim::Stepper;
@@ -79,7 +78,13 @@ pub fn run<G: RunGroup>(v: &mut Vehicle<G>, mut stepper: Stepper<G>) -> Result<(
 }
 
 fn parent_inbox<G: RunGroup>(v: &Vehicle<G>, next: u64) -> Inbox<Msg<G>> {
-    let name = v.scenario.parent_id(v.parent);
-    let fallback = initial_state(v.scenario, v.parent);
-    Inbox::new(name, &v.config.journal_dir(), next, v.scenario.dt, fallback)
+    let parent = v.parent();
+    let name = v.scenario.parent_id(parent.agent);
+    Inbox::new(
+        name,
+        &v.config.journal_dir(),
+        next,
+        v.scenario.dt,
+        parent.initial,
+    )
 }

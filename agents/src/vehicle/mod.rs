@@ -6,16 +6,16 @@ mod deterministic;
 mod misbehave;
 mod realtime;
 
+use crate::agent_plan::{AgentPlan, Feed};
 use crate::config::{AgentConfig, Mode};
 use crate::launcher_link::{LauncherLink, Order};
 use crate::outlet::Outlet;
 use crate::ports::{Endpoint, handshake, warm_up};
-use crate::topology::agent_of;
 use crate::{AgentError, Msg};
 use formation_runtime::RunGroup;
 use formation_runtime::control::Controller;
 use formation_runtime::record::State;
-use formation_runtime::scenario::{Parent, Scenario};
+use formation_runtime::scenario::Scenario;
 use formation_runtime::sim::Stepper;
 use formation_runtime::transport::{StateSample, StateSubscriber, Waiter};
 
@@ -24,9 +24,9 @@ pub struct Vehicle<'a, G: RunGroup> {
     pub config: &'a AgentConfig,
     pub scenario: &'a Scenario<G>,
     pub k: usize,
+    /// Its plan; the parent in it changes when the supervisor reparents it.
+    pub plan: AgentPlan<G>,
     pub endpoint: Endpoint,
-    /// Its current parent (changes when the supervisor reparents it).
-    pub parent: Parent,
     pub subscription: StateSubscriber<Msg<G>>,
     pub outlet: Outlet<G>,
     pub waiter: Waiter,
@@ -34,6 +34,14 @@ pub struct Vehicle<'a, G: RunGroup> {
 }
 
 impl<G: RunGroup> Vehicle<'_, G> {
+    /// The parent it follows now.
+    pub fn parent(&self) -> &Feed<G> {
+        self.plan
+            .parent
+            .as_ref()
+            .expect("a vehicle's plan always has a parent")
+    }
+
     /// Applies a `reparent` order for this vehicle: subscribe to the new parent and
     /// aim at the composed desired configuration. Returns whether it applied.
     pub fn reparent(
@@ -52,15 +60,12 @@ impl<G: RunGroup> Vehicle<'_, G> {
         if *vehicle != self.config.id {
             return Ok(false);
         }
-        let Some(new_parent) = agent_of(self.scenario, parent) else {
-            return Err(AgentError::UnknownAgent { id: parent.clone() });
-        };
-        self.subscription =
-            self.endpoint
-                .subscriber(self.scenario, new_parent, self.config.mode)?;
-        self.parent = new_parent;
+        let feed = self
+            .plan
+            .reparent(self.scenario, self.config.mode, parent)?;
+        self.subscription = self.endpoint.subscriber(self.scenario, feed)?;
         let v = &self.scenario.vehicles[self.k];
-        let initial = self.scenario.initial_pose(new_parent).between(&v.pose);
+        let initial = self.scenario.initial_pose(feed.agent).between(&v.pose);
         stepper.set_controller(Controller::new(
             self.scenario.law,
             self.scenario.timing(),
@@ -71,24 +76,24 @@ impl<G: RunGroup> Vehicle<'_, G> {
     }
 }
 
-pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
-    let Some(Parent::Vehicle(k)) = agent_of(scenario, &config.id) else {
+/// Runs vehicle `plan.agent` (a plan of another agent is an error).
+pub fn run<G: RunGroup>(
+    config: &AgentConfig,
+    scenario: &Scenario<G>,
+    plan: AgentPlan<G>,
+) -> Result<(), AgentError> {
+    let (Some(k), Some(parent)) = (plan.vehicle(), plan.parent.as_ref()) else {
         return Err(AgentError::UnknownAgent {
             id: config.id.clone(),
         });
     };
     let link = LauncherLink::<G>::connect()?;
-    let parent = scenario.vehicles[k].parent;
     let endpoint = Endpoint::join(config)?;
-    let subscription = endpoint.subscriber(scenario, parent, config.mode)?;
-    let publisher = endpoint.publisher(scenario, Parent::Vehicle(k), config.mode)?;
+    let subscription = endpoint.subscriber(scenario, parent)?;
+    let publisher = endpoint.publisher(scenario, &plan)?;
     let waiter = Waiter::new()?;
     if !config.resume {
-        handshake(
-            scenario,
-            Some((&publisher, Parent::Vehicle(k))),
-            &[&subscription],
-        )?;
+        handshake(Some((&publisher, plan.subscribers)), &[&subscription])?;
     }
     warm_up(Some(&publisher), &[&subscription])?;
     let outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;
@@ -109,8 +114,8 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         config,
         scenario,
         k,
+        plan,
         endpoint,
-        parent,
         subscription,
         outlet,
         waiter,

@@ -76,7 +76,7 @@ pub fn run<G: RunGroup>(
         });
         let used = parent_input(
             v.scenario,
-            v.parent,
+            v.parent().agent,
             step,
             heard.as_ref().map(|(j, s, _)| (*j, s)),
         );

@@ -71,15 +71,8 @@ pub fn spawn(
         .open(&log)
         .with_context(|| format!("cannot create {}", log.display()))?;
     let config = AgentConfig {
-        role: agent.role,
-        id: agent.id.clone(),
-        run: run.run_id.clone(),
-        scenario: run.scenario.clone(),
         plan: Some(run.plan.clone()),
-        mode: run.mode,
         speed: run.speed,
-        out: run.out.clone(),
-        launcher_pid: std::process::id(),
         resume,
         misbehave: agent.misbehave,
         gated,
@@ -92,6 +85,14 @@ pub fn spawn(
         rt_priority: run
             .rt_priority
             .filter(|_| matches!(agent.role, Role::Reference | Role::Vehicle)),
+        ..AgentConfig::new(
+            agent.role,
+            &agent.id,
+            &run.run_id,
+            &run.scenario,
+            run.mode,
+            &run.out,
+        )
     };
     let mut child = agent_command(exe, &config)
         .stdin(Stdio::piped())

@@ -401,20 +401,6 @@ impl Gateway {
             std::fs::File::create(&log).with_context(|| format!("creating {}", log.display()))?;
         let id = format!("gateway-{}", spec.host);
         let config = AgentConfig {
-            role: Role::Gateway,
-            id: id.clone(),
-            run: spec.run.clone(),
-            scenario: spec.scenario.clone(),
-            plan: None,
-            mode: Mode::Realtime,
-            speed: 1.0,
-            out: spec.out.clone(),
-            launcher_pid: std::process::id(),
-            resume: false,
-            misbehave: None,
-            gated: false,
-            startup_delay: Duration::ZERO,
-            observers: 0,
             net: Some(NetConfig {
                 host: spec.host.to_string(),
                 run: spec.net_run.clone(),
@@ -423,7 +409,14 @@ impl Gateway {
                 zenoh_config: None,
                 clock_offsets: Vec::new(),
             }),
-            rt_priority: None,
+            ..AgentConfig::new(
+                Role::Gateway,
+                id.as_str(),
+                spec.run.as_str(),
+                spec.scenario.as_path(),
+                Mode::Realtime,
+                spec.out.as_path(),
+            )
         };
         let mut c = agent_command(&spec.exe, &config);
         let mut child = c
