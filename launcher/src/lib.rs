@@ -7,6 +7,7 @@ pub mod attach;
 pub mod bench;
 pub mod cli;
 pub mod commands;
+pub mod engine;
 pub mod exit;
 pub mod hosts;
 pub mod launch;

@@ -1,8 +1,8 @@
 //! `formation launch SCENARIO`: one process per vehicle, plus the reference and the
 //! monitor, over iceoryx2 shared memory, supervised, with optional fault injection.
 
+use crate::engine;
 use crate::exit::{BadInput, Exit};
-use crate::launch::engine;
 use crate::launch::faults::CliFaults;
 use crate::launch::interrupt;
 use crate::launch::plan::{LaunchPlan, NetPlan, Quirk};

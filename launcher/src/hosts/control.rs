@@ -7,11 +7,18 @@
 //! every host of the scenario has joined with the same hash. Start: each host says
 //! `ready/<name>` when its agents are; the reference's host then declares
 //! `start/<CLOCK_REALTIME ns>`. End: the monitor's host declares `released` when the
-//! record is complete and `verdict/<exit code>` when the report is judged.
+//! record is complete and `verdict/<exit code>` when the report is judged. Besides
+//! the tokens, each host serves two typed messages as JSON (`super::messages`): the
+//! faults of its command line (`faults/<host>`) and, at the end, its record
+//! (`record/<host>`).
 
+use super::messages::HostRecord;
 use crate::exit::Exit;
-use crate::launch::coordinator::Coordinator;
+use crate::launch::coordinator::{Coordinator, Trouble};
+use crate::launch::faults::CliFaults;
 use formation_runtime::transport::{RunKeys, Token, realtime_minus_monotonic_ns, realtime_ns};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
@@ -23,7 +30,7 @@ use zenoh::sample::SampleKind;
 pub enum VerdictError {
     /// Another host gave up, left, or was lost.
     #[error("{0}")]
-    Trouble(String),
+    Trouble(Trouble),
     #[error("no verdict from host {host} within {timeout:?}")]
     Silent { host: String, timeout: Duration },
     #[error("interrupted by {0}")]
@@ -43,7 +50,9 @@ pub struct Seen {
     pub ready: BTreeSet<String>,
     pub start: Option<u64>,
     pub released: bool,
-    pub verdict: Option<i32>,
+    /// The monitor's host's verdict (a code other than the documented ones is a
+    /// runtime failure).
+    pub verdict: Option<Exit>,
     pub aborted: BTreeSet<String>,
     /// Planned faults injected (by index).
     pub faults: BTreeSet<usize>,
@@ -257,8 +266,8 @@ impl Control {
     }
 
     /// This host's verdict for everyone (the monitor's host).
-    pub fn declare_verdict(&mut self, code: i32) {
-        let key = self.keys.verdict(code);
+    pub fn declare_verdict(&mut self, exit: Exit) {
+        let key = self.keys.verdict(exit as i32);
         let _ = self.declare(&key);
     }
 
@@ -272,8 +281,8 @@ impl Control {
     pub fn await_verdict(&self, timeout: Duration) -> Result<Exit, VerdictError> {
         let began = Instant::now();
         loop {
-            if let Some(code) = self.seen().verdict {
-                return Ok(Exit::from_code(code));
+            if let Some(exit) = self.seen().verdict {
+                return Ok(exit);
             }
             if let Some(why) = self.trouble() {
                 return Err(VerdictError::Trouble(why));
@@ -310,11 +319,18 @@ impl Control {
     }
 
     /// Offers the faults given on this host's command line to the other hosts.
-    pub fn offer_faults(&mut self, faults: &serde_json::Value) {
-        self.offered_faults = self.serve(self.keys.faults(&self.host), faults.to_string());
+    pub fn offer_faults(&mut self, faults: &CliFaults) {
+        self.offered_faults = self.serve(self.keys.faults(&self.host), faults);
     }
 
-    fn serve(&self, key: String, text: String) -> Option<zenoh::query::Queryable<()>> {
+    /// The faults given on `host`'s command line, asked until it answers or `timeout`.
+    pub fn fetch_faults(&self, host: &str, timeout: Duration) -> Option<CliFaults> {
+        self.fetch(&self.keys.faults(host), timeout)
+    }
+
+    /// Answers every query on `key` with `message` as JSON.
+    fn serve(&self, key: String, message: &impl Serialize) -> Option<zenoh::query::Queryable<()>> {
+        let text = serde_json::to_string(message).ok()?;
         self.session
             .declare_queryable(key)
             .callback(move |query| {
@@ -324,8 +340,9 @@ impl Control {
             .ok()
     }
 
-    /// The JSON another host serves on `key`, asked until it answers or `timeout`.
-    pub fn fetch(&self, key: &str, timeout: Duration) -> Option<serde_json::Value> {
+    /// The message another host serves on `key`, asked until an answer is one or
+    /// `timeout`.
+    fn fetch<T: DeserializeOwned>(&self, key: &str, timeout: Duration) -> Option<T> {
         let began = Instant::now();
         while began.elapsed() < timeout {
             if let Ok(replies) = self.session.get(key).timeout(Duration::from_secs(1)).wait() {
@@ -346,15 +363,15 @@ impl Control {
 
     /// Offers this host's part of the record (its supervision, once its agents are
     /// done) to the monitor's host, until this launcher leaves.
-    pub fn offer_record(&mut self, record: &serde_json::Value) {
-        self.offered = self.serve(self.keys.record(&self.host), record.to_string());
+    pub fn offer_record(&mut self, record: &HostRecord) {
+        self.offered = self.serve(self.keys.record(&self.host), record);
     }
 
     /// The other hosts' records, each as soon as it is offered (None for a host
     /// that offered none within `timeout`).
-    pub fn collect_records(&self, timeout: Duration) -> Vec<(String, Option<serde_json::Value>)> {
+    pub fn collect_records(&self, timeout: Duration) -> Vec<(String, Option<HostRecord>)> {
         let began = Instant::now();
-        let mut got: Vec<(String, Option<serde_json::Value>)> = self
+        let mut got: Vec<(String, Option<HostRecord>)> = self
             .hosts
             .iter()
             .filter(|h| **h != self.host)
@@ -427,15 +444,15 @@ impl Coordinator for Control {
         let _ = self.declare(&key);
     }
 
-    fn trouble(&self) -> Option<String> {
+    fn trouble(&self) -> Option<Trouble> {
         let seen = self.seen();
         if let Some(host) = seen.aborted.iter().find(|h| **h != self.host) {
-            return Some(format!("host {host} gave up the run"));
+            return Some(Trouble::GaveUp(host.clone()));
         }
         // A host that leaves after the verdict has done its part.
         if seen.verdict.is_none() {
             if let Some(host) = seen.lost.iter().next() {
-                return Some(format!("lost host {host} (its launcher is gone)"));
+                return Some(Trouble::Lost(host.clone()));
             }
         }
         None
@@ -465,7 +482,7 @@ fn note(seen: &mut Seen, token: Token, live: bool) {
         }
         Token::Start(at) if live => seen.start = Some(at),
         Token::Released if live => seen.released = true,
-        Token::Verdict(code) if live => seen.verdict = Some(code),
+        Token::Verdict(code) if live => seen.verdict = Some(Exit::from_code(code)),
         Token::Abort(host) if live => {
             seen.aborted.insert(host);
         }

@@ -2,12 +2,14 @@
 //! runs this host's agents and its gateway under this launcher's supervisor.
 
 use super::control::{Control, JoinError};
+use super::messages::{HostEntry, HostRecord};
 use crate::exit::BadInput;
 use crate::launch::faults::CliFaults;
 use crate::launch::plan::LaunchPlan;
 use crate::launch::records::{AgentRecord, SupervisionRecord};
 use crate::launch::spawn::AgentSpec;
 use formation_agents::Role;
+use formation_agents::gateway::GatewayStats;
 use formation_agents::gateway::session::{SessionSpec, open};
 use formation_runtime::RunGroup;
 use formation_runtime::scenario::{GATEWAY_PREFIX, Scenario};
@@ -100,7 +102,7 @@ pub fn join<G: RunGroup>(
     // kills v3 wherever it lives).
     let own = plan.faults.clone();
     own.parse(s)?;
-    control.offer_faults(&serde_json::to_value(&own)?);
+    control.offer_faults(&own);
     let mut cli_faults = Vec::new();
     for h in s.placement.hosts() {
         if h == host {
@@ -108,8 +110,7 @@ pub fn join<G: RunGroup>(
             continue;
         }
         let theirs = control
-            .fetch(&control.keys().faults(h), Duration::from_secs(10))
-            .and_then(|v| serde_json::from_value::<CliFaults>(v).ok())
+            .fetch_faults(h, Duration::from_secs(10))
             .ok_or_else(|| anyhow::anyhow!("host {h} did not say which faults it was given"))?;
         cli_faults.push(theirs);
     }
@@ -181,8 +182,12 @@ impl HostRun {
 
     /// What this host offers the monitor's host: its supervision record and what its
     /// gateway carried and refused.
-    pub fn record_to_offer(&self, record: &SupervisionRecord, dir: &Path) -> serde_json::Value {
-        serde_json::json!({ "host": self.host, "supervision": record, "gateway": gateway_stats(dir) })
+    pub fn record_to_offer(&self, record: &SupervisionRecord, dir: &Path) -> HostRecord {
+        HostRecord {
+            host: self.host.clone(),
+            supervision: record.clone(),
+            gateway: gateway_stats(dir),
+        }
     }
 
     /// The monitor's host: the report's `hosts` (each host, its agents, its clock
@@ -193,8 +198,9 @@ impl HostRun {
         s: &Scenario<G>,
         own: &SupervisionRecord,
         dir: &Path,
-        others: &[(String, Option<serde_json::Value>)],
+        others: &[(String, Option<HostRecord>)],
     ) -> anyhow::Result<(serde_json::Value, Vec<AgentRecord>)> {
+        let own_gateway = gateway_stats(dir);
         let offset = |h: &str| {
             self.control
                 .clocks
@@ -207,13 +213,12 @@ impl HostRun {
         let mut remote_agents = Vec::new();
         let mut hosts = Vec::new();
         for (i, name) in s.placement.hosts().iter().enumerate() {
-            let mut agents: Vec<&str> = s
+            let mut agents: Vec<String> = s
                 .agents()
                 .filter(|&a| s.placement.host_index(a) == i)
-                .map(|a| s.agent_id(a))
+                .map(|a| s.agent_id(a).to_owned())
                 .collect();
-            let gateway = format!("{GATEWAY_PREFIX}{name}");
-            agents.push(&gateway);
+            agents.push(format!("{GATEWAY_PREFIX}{name}"));
             let (clock_offset_ns, round_trip_ns) = if *name == self.host {
                 (-to_reference, 0)
             } else {
@@ -221,42 +226,38 @@ impl HostRun {
                 (o - to_reference, rtt)
             };
             let (supervision, gateway) = if *name == self.host {
-                (serde_json::to_value(own)?, gateway_stats(dir))
+                (Some(own), own_gateway.as_ref())
             } else {
                 let offered = others
                     .iter()
                     .find(|(h, _)| h == name)
                     .and_then(|(_, r)| r.as_ref());
-                let part = |k: &str| offered.map_or(serde_json::Value::Null, |r| r[k].clone());
-                let (record, gateway) = (part("supervision"), part("gateway"));
-                if let Some(list) = record["agents"].as_array() {
-                    for a in list {
-                        if let Ok(a) = serde_json::from_value::<AgentRecord>(a.clone()) {
-                            remote_agents.push(a);
-                        }
-                    }
+                if let Some(r) = offered {
+                    remote_agents.extend(r.supervision.agents.iter().cloned());
                 }
-                (record, gateway)
+                (
+                    offered.map(|r| &r.supervision),
+                    offered.and_then(|r| r.gateway.as_ref()),
+                )
             };
-            hosts.push(serde_json::json!({
-                "name": name,
-                "agents": agents,
-                "clock_offset_ns": clock_offset_ns,
-                "round_trip_ns": round_trip_ns,
-                "gateway": gateway,
-                "supervision": supervision,
-            }));
+            hosts.push(HostEntry {
+                name,
+                agents,
+                clock_offset_ns,
+                round_trip_ns,
+                gateway,
+                supervision,
+            });
         }
-        Ok((serde_json::Value::Array(hosts), remote_agents))
+        Ok((serde_json::to_value(hosts)?, remote_agents))
     }
 }
 
-/// What this host's gateway wrote at its exit (null if it wrote nothing).
-fn gateway_stats(dir: &Path) -> serde_json::Value {
+/// What this host's gateway wrote at its exit (`None` if it wrote nothing readable).
+fn gateway_stats(dir: &Path) -> Option<GatewayStats> {
     std::fs::read(dir.join(formation_agents::gateway::STATS_FILE))
         .ok()
         .and_then(|b| serde_json::from_slice(&b).ok())
-        .unwrap_or(serde_json::Value::Null)
 }
 
 /// `tcp/10.0.0.2:7447` with another port (`tcp/10.0.0.2:0`: any free one).

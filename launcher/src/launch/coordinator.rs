@@ -6,6 +6,17 @@
 use formation_runtime::transport::monotonic_ns;
 use std::time::Duration;
 
+/// Why a multi-host run cannot go on.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum Trouble {
+    /// Another host's launcher declared that it gave up (`abort/<host>`).
+    #[error("host {0} gave up the run")]
+    GaveUp(String),
+    /// A host's launcher vanished before the verdict (its session is gone).
+    #[error("lost host {0} (its launcher is gone)")]
+    Lost(String),
+}
+
 pub trait Coordinator {
     /// Called in start-up with whether every local agent is ready: the start instant
     /// (this host's CLOCK_MONOTONIC ns) once the whole run may start.
@@ -15,7 +26,7 @@ pub trait Coordinator {
     /// Some host's monitor has recorded every step (the agents may tear down).
     fn released(&self) -> bool;
     /// Why the run cannot go on: a host lost or given up.
-    fn trouble(&self) -> Option<String>;
+    fn trouble(&self) -> Option<Trouble>;
     /// Deterministic faults across hosts: the host of the planned fault `index` has
     /// injected it (the reference's host holds its gate until then).
     fn fault_done(&self, index: usize) -> bool;
@@ -42,7 +53,7 @@ impl Coordinator for Alone {
         self.complete
     }
 
-    fn trouble(&self) -> Option<String> {
+    fn trouble(&self) -> Option<Trouble> {
         None
     }
 

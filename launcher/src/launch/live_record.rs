@@ -71,7 +71,7 @@ mod tests {
 
     fn record(restarts: u32) -> SupervisionRecord {
         SupervisionRecord {
-            on_crash: "restart",
+            on_crash: formation_runtime::scenario::OnCrash::Restart,
             max_restarts: 5,
             faults: Vec::new(),
             agents: vec![AgentRecord {

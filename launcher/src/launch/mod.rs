@@ -1,14 +1,14 @@
-//! Launching and supervising a multi-process run, the engine under `formation
-//! launch`: from a [`plan::LaunchPlan`], claim the output folder and a namespace
-//! ([`engine`]), spawn the tree's processes, hand them the common start instant,
-//! follow the monitor's progress, and clean the run's shared memory whatever
-//! happens. Nothing here knows the command line.
+//! Launching and supervising the processes of one host's run: the plan
+//! ([`plan::LaunchPlan`]), spawning the tree's processes ([`spawn`]), handing them the
+//! common start instant and following the monitor's progress ([`supervise`]),
+//! injecting faults and recording what happened. `crate::hosts` builds multi-host
+//! runs on these, and `crate::engine` runs a whole launch over both. Nothing here
+//! knows the command line or the other hosts.
 
 pub mod agents_file;
 pub mod children;
 pub mod coordinator;
 pub mod dead_runs;
-pub mod engine;
 pub mod events;
 pub mod faults;
 mod injector;
@@ -19,7 +19,6 @@ mod policy;
 pub mod progress;
 pub mod records;
 pub mod run_claim;
-pub mod run_file;
 pub mod spawn;
 mod supervisor;
 

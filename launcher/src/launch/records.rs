@@ -1,12 +1,14 @@
 //! What the supervisor did, as it goes into report.json (`supervision`): every fault
-//! with a real outcome, and per-agent totals.
+//! with a real outcome, and per-agent totals. Another host's record arrives over the
+//! network in the same form (`crate::hosts::messages`), hence `Deserialize`.
 
 use formation_runtime::RunGroup;
-use serde::{Serialize, Serializer};
+use formation_runtime::scenario::OnCrash;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
 
 /// What kind of fault a record is about.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FaultKind {
     /// SIGKILL sent by the launcher.
@@ -31,7 +33,7 @@ impl fmt::Display for FaultKind {
 }
 
 /// When in the run a fault happened.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Phase {
     /// Before every agent was ready and the start was broadcast.
@@ -99,15 +101,69 @@ impl fmt::Display for Outcome {
     }
 }
 
+impl Outcome {
+    /// Every outcome, each as it is written.
+    const ALL: [Outcome; 12] = [
+        Outcome::Pending,
+        Outcome::Restarted,
+        Outcome::Reparented,
+        Outcome::Aborted,
+        Outcome::Continued,
+        Outcome::Healed,
+        Outcome::DiedWhileStopped,
+        Outcome::Skipped(Skip::Restarting),
+        Outcome::Skipped(Skip::AlreadyKilled),
+        Outcome::Skipped(Skip::Finished),
+        Outcome::Skipped(Skip::Lost),
+        Outcome::RunEnded,
+    ];
+}
+
+/// An outcome as written in a record (its `Display`).
+impl std::str::FromStr for Outcome {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Outcome, String> {
+        Outcome::ALL
+            .into_iter()
+            .find(|o| o.to_string() == text)
+            .ok_or_else(|| format!("unknown fault outcome {text:?}"))
+    }
+}
+
 impl Serialize for Outcome {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.collect_str(self)
     }
 }
 
+impl<'de> Deserialize<'de> for Outcome {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Outcome, D::Error> {
+        let text = String::deserialize(d)?;
+        text.parse().map_err(serde::de::Error::custom)
+    }
+}
+
+/// `on_crash` as a record writes it: the scenario's name of the policy (`"restart"`).
+mod on_crash_name {
+    use super::*;
+
+    pub fn serialize<S: Serializer>(policy: &OnCrash, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(policy.name())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<OnCrash, D::Error> {
+        let text = String::deserialize(d)?;
+        [OnCrash::Restart, OnCrash::Reparent, OnCrash::Abort]
+            .into_iter()
+            .find(|p| p.name() == text)
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown policy {text:?}")))
+    }
+}
+
 /// One fault: injected by the launcher, or seen (an agent that died on its own or
 /// was killed from outside).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FaultRecord {
     pub kind: FaultKind,
     pub agent: String,
@@ -135,7 +191,7 @@ pub struct FaultRecord {
 }
 
 /// Per-agent supervision totals (another host's arrive as JSON, hence Deserialize).
-#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct AgentRecord {
     pub id: String,
     pub restarts: u32,
@@ -145,9 +201,10 @@ pub struct AgentRecord {
     pub lost: bool,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SupervisionRecord {
-    pub on_crash: &'static str,
+    #[serde(with = "on_crash_name")]
+    pub on_crash: OnCrash,
     pub max_restarts: u32,
     pub faults: Vec<FaultRecord>,
     pub agents: Vec<AgentRecord>,
@@ -160,7 +217,7 @@ impl SupervisionRecord {
     /// Nothing happened (the run did not get as far as starting).
     pub fn empty<G: RunGroup>(s: &formation_runtime::scenario::Scenario<G>) -> Self {
         SupervisionRecord {
-            on_crash: s.supervision.on_crash.name(),
+            on_crash: s.supervision.on_crash,
             max_restarts: s.supervision.max_restarts,
             faults: Vec::new(),
             agents: Vec::new(),
@@ -200,5 +257,48 @@ mod tests {
             serde_json::to_string(&Phase::StartUp).unwrap(),
             "\"start-up\""
         );
+    }
+
+    /// Another host's record reads back as it was written, every outcome and policy
+    /// included, and an unknown word is refused.
+    #[test]
+    fn a_record_round_trips_through_its_json() {
+        for outcome in Outcome::ALL {
+            let text = serde_json::to_string(&outcome).unwrap();
+            assert_eq!(serde_json::from_str::<Outcome>(&text).unwrap(), outcome);
+        }
+        assert!(serde_json::from_str::<Outcome>("\"exploded\"").is_err());
+        for on_crash in [OnCrash::Restart, OnCrash::Reparent, OnCrash::Abort] {
+            let record = SupervisionRecord {
+                on_crash,
+                max_restarts: 3,
+                faults: vec![FaultRecord {
+                    kind: FaultKind::Kill,
+                    agent: "v2".into(),
+                    phase: Phase::Running,
+                    at: Some(0.1 + 0.2),
+                    step: Some(7),
+                    pid: 42,
+                    injected: true,
+                    detected_after_ms: Some(1.25),
+                    recovered_after_ms: None,
+                    outcome: Outcome::Skipped(Skip::Lost),
+                    signalled_ns: None,
+                }],
+                agents: vec![AgentRecord {
+                    id: "v2".into(),
+                    restarts: 1,
+                    downtime_s: 0.3,
+                    lost: false,
+                }],
+                aborted: Some("why".into()),
+            };
+            let text = serde_json::to_string(&record).unwrap();
+            assert!(text.contains(&format!("\"on_crash\":\"{}\"", on_crash.name())));
+            let back: SupervisionRecord = serde_json::from_str(&text).unwrap();
+            assert_eq!(serde_json::to_string(&back).unwrap(), text);
+        }
+        let bad = r#"{"on_crash":"explode","max_restarts":0,"faults":[],"agents":[]}"#;
+        assert!(serde_json::from_str::<SupervisionRecord>(bad).is_err());
     }
 }

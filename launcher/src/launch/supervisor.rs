@@ -219,8 +219,8 @@ impl<G: RunGroup> Supervisor<'_, G> {
             if let Some(start) = self.coordinator.start(self.all_ready(), margin)? {
                 break start;
             }
-            if let Some(why) = self.coordinator.trouble() {
-                anyhow::bail!("{why}");
+            if let Some(trouble) = self.coordinator.trouble() {
+                return Err(trouble.into());
             }
             self.respawn_due()?;
             let wake = (Instant::now() + TICK).min(launched + STARTUP_TIMEOUT);
@@ -254,8 +254,8 @@ impl<G: RunGroup> Supervisor<'_, G> {
             if self.agents.iter().all(Agent::gone) {
                 break;
             }
-            if let Some(why) = self.coordinator.trouble() {
-                anyhow::bail!("{why}");
+            if let Some(trouble) = self.coordinator.trouble() {
+                return Err(trouble.into());
             }
             if self.coordinator.released() {
                 self.release_agents();
@@ -311,7 +311,7 @@ impl<G: RunGroup> Supervisor<'_, G> {
 
     fn record(&self, aborted: Option<String>) -> SupervisionRecord {
         SupervisionRecord {
-            on_crash: self.scenario.supervision.on_crash.name(),
+            on_crash: self.scenario.supervision.on_crash,
             max_restarts: self.scenario.supervision.max_restarts,
             faults: self.faults.clone(),
             agents: self.agents.iter().map(|a| a.record.clone()).collect(),

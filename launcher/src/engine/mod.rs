@@ -5,16 +5,17 @@
 //! the agents, adds the supervisor's record to the monitor's report, and says the
 //! verdict. It knows nothing of the command line: `formation launch` builds the plan.
 
-use super::dead_runs::clean_dead_runs;
-use super::faults;
-use super::plan::{LaunchPlan, Quirk, QuirkKind};
-use super::progress::Progress;
-use super::records::SupervisionRecord;
-use super::run_claim::RunClaim;
-use super::run_file::RunFile;
-use super::spawn::{AgentSpec, RunSpec};
-use super::{Outcome, interrupt, supervise};
+pub mod run_file;
+
 use crate::exit::{BadInput, Exit};
+use crate::launch::dead_runs::clean_dead_runs;
+use crate::launch::faults;
+use crate::launch::plan::{LaunchPlan, Quirk, QuirkKind};
+use crate::launch::progress::Progress;
+use crate::launch::records::SupervisionRecord;
+use crate::launch::run_claim::RunClaim;
+use crate::launch::spawn::{AgentSpec, RunSpec};
+use crate::launch::{Outcome, interrupt, supervise};
 use crate::out_dir::{self, OutDir};
 use crate::summary;
 use anyhow::Context;
@@ -23,6 +24,7 @@ use formation_runtime::RunGroup;
 use formation_runtime::record::memory::{self, Holder};
 use formation_runtime::record::{Report, write_atomic};
 use formation_runtime::scenario::{self, Fault, Scenario};
+use run_file::RunFile;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -273,7 +275,7 @@ fn launch_here<G: RunGroup>(
     say!("{}", summary::render(&report, &dir));
     let exit = Exit::from_passed(report.passed);
     if let Some(mut h) = here {
-        h.control.declare_verdict(exit as i32);
+        h.control.declare_verdict(exit);
         h.control
             .await_others_leaving(crate::hosts::per_host::VERDICT_TIMEOUT);
         h.close();

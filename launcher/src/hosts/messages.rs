@@ -1,0 +1,32 @@
+//! The typed messages of the hosts' control plane besides its liveliness tokens:
+//! what one host serves the others as JSON on a Zenoh queryable. The faults given on
+//! a host's command line are [`CliFaults`](crate::launch::faults::CliFaults)
+//! (`faults/<host>`); at the end of a run each host offers the monitor's host its
+//! [`HostRecord`] (`record/<host>`), which becomes the host's [`HostEntry`] in
+//! `report.json`.
+
+use crate::launch::records::SupervisionRecord;
+use formation_agents::gateway::GatewayStats;
+use serde::{Deserialize, Serialize};
+
+/// What a host offers the monitor's host once its agents are done: its supervision
+/// record and what its gateway carried and refused (`None`: it wrote nothing).
+#[derive(Debug, Serialize, Deserialize)]
+pub struct HostRecord {
+    pub host: String,
+    pub supervision: SupervisionRecord,
+    pub gateway: Option<GatewayStats>,
+}
+
+/// One host in the report's `hosts`: its agents, its clock against the reference's
+/// host's, and its record (`None` for a host that offered none).
+#[derive(Debug, Serialize)]
+pub struct HostEntry<'a> {
+    pub name: &'a str,
+    /// Its agents and its gateway, in agent order.
+    pub agents: Vec<String>,
+    pub clock_offset_ns: i64,
+    pub round_trip_ns: u64,
+    pub gateway: Option<&'a GatewayStats>,
+    pub supervision: Option<&'a SupervisionRecord>,
+}
