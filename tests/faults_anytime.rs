@@ -5,6 +5,7 @@
 
 mod common;
 
+use common::procs::{self, pid_of};
 use common::progress::await_every_agent_at;
 use common::*;
 use std::path::Path;
@@ -52,26 +53,14 @@ fn agents_json(out: &Path) -> Vec<serde_json::Value> {
 /// Waits until process `pid` is stopped (state `T` in /proc/<pid>/stat).
 fn await_stopped(pid: i32) {
     let began = Instant::now();
-    loop {
-        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
-        if stat
-            .rsplit_once(") ")
-            .is_some_and(|(_, rest)| rest.starts_with('T'))
-        {
-            return;
-        }
+    while !procs::stopped(pid) {
         assert!(
             began.elapsed() < Duration::from_secs(10),
-            "{pid} never stopped: {stat}"
+            "{pid} never stopped: state {:?}",
+            procs::state(pid)
         );
         std::thread::sleep(Duration::from_millis(5));
     }
-}
-
-fn pid_of(agents: &[serde_json::Value], id: &str) -> i32 {
-    agents.iter().find(|a| a["id"] == id).unwrap()["pid"]
-        .as_i64()
-        .unwrap() as i32
 }
 
 fn kill(pid: i32, signal: i32) {

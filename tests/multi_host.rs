@@ -10,6 +10,7 @@
 mod common;
 
 use common::observe::Background;
+use common::procs;
 use common::progress::await_every_agent_at;
 use common::*;
 use std::path::{Path, PathBuf};
@@ -493,9 +494,8 @@ fn a_host_whose_launcher_is_killed_ends_the_run_everywhere() {
         {
             std::thread::sleep(Duration::from_millis(20));
         }
-        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
         assert!(
-            stat.is_empty() || stat.contains(") Z "),
+            !procs::alive(pid as i32),
             "{} outlived its launcher",
             agent["id"]
         );

@@ -4,6 +4,7 @@
 
 mod common;
 
+use common::procs::{alive, pid_of};
 use common::progress::await_every_agent_at;
 use common::*;
 use std::process::{Child, Command, Stdio};
@@ -73,22 +74,6 @@ fn agents_of(out: &std::path::Path) -> Vec<serde_json::Value> {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-}
-
-fn pid_of(agents: &[serde_json::Value], id: &str) -> i32 {
-    agents.iter().find(|a| a["id"] == id).unwrap()["pid"]
-        .as_i64()
-        .unwrap() as i32
-}
-
-fn alive(pid: i32) -> bool {
-    // A zombie is as good as gone; /proc/<pid>/stat state 'Z'.
-    std::fs::read_to_string(format!("/proc/{pid}/stat"))
-        .map(|s| {
-            s.rsplit_once(") ")
-                .is_some_and(|(_, rest)| !rest.starts_with('Z'))
-        })
-        .unwrap_or(false)
 }
 
 #[test]

@@ -4,6 +4,7 @@
 #![allow(dead_code)]
 
 pub mod observe;
+pub mod procs;
 pub mod progress;
 pub mod raw_json;
 
