@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::{Context, bail};
 use formation_runtime::scenario::{self, MAX_STEPS, Scenario, Shape};
 
-use crate::exit::BadInput;
+use formation_launcher::exit::BadInput;
 
 /// The text of the scenario and the scenario it validates to.
 pub struct Sized {

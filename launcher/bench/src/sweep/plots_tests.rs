@@ -2,8 +2,8 @@
 //! and axis label is there, drawn by record::plot's chart.
 
 use super::plots;
-use crate::bench::throughput::Throughput;
-use crate::bench::tree::{Level, Tree};
+use crate::throughput::Throughput;
+use crate::tree::{Level, Tree};
 
 fn throughput(agents: usize, launch: f64, simulate: f64, startup_s: f64) -> Throughput {
     Throughput {

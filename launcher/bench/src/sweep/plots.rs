@@ -1,7 +1,7 @@
 //! The sweep's three charts: throughput vs N, start-up vs N, message age vs depth.
 
-use crate::bench::throughput::Throughput;
-use crate::bench::tree::Tree;
+use crate::throughput::Throughput;
+use crate::tree::Tree;
 use formation_runtime::record::plot::{Chart, Corner, Series};
 
 /// The target of the issue: 256 agents publishing within 3 s of the launch.

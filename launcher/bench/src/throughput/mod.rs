@@ -21,8 +21,8 @@ use clap::{Args, ValueEnum};
 use formation_runtime::scenario::{Agent, Shape};
 use serde::Serialize;
 
-use crate::exit::{BadInput, Exit};
 use baseline::Budget;
+use formation_launcher::exit::{BadInput, Exit};
 
 /// What report.json `runtime.wall_s` misses of a deterministic run, in seconds: nothing.
 ///

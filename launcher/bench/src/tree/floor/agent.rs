@@ -30,8 +30,8 @@ use formation_runtime::transport::{
     monotonic_ns,
 };
 
-use crate::bench::latency::Percentiles;
-use crate::exit::Exit;
+use crate::latency::Percentiles;
+use formation_launcher::exit::Exit;
 
 /// How long the ports may take to connect.
 const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(60);

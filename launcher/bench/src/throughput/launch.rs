@@ -16,7 +16,7 @@ use formation_runtime::record::{Report, RuntimeStats};
 use rustix::process::{Pid, Signal, kill_process};
 
 use super::tempdir;
-use crate::launch::interrupt;
+use formation_launcher::launch::interrupt;
 
 /// How the child launch runs.
 #[derive(Debug, Clone, Copy, PartialEq)]

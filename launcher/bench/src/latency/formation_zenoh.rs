@@ -39,10 +39,10 @@ use super::cpu::{ProcessCpu, read_peer, write_peer};
 use super::formation::recv;
 use super::peer::{Peer, wait_ready};
 use super::{Measured, Plan, ROUND_TRIP_TIMEOUT, Transport, Wait};
-use crate::bench::throughput::launch::tail;
-use crate::bench::throughput::tempdir;
-use crate::launch::spawn::agent_command;
+use crate::throughput::launch::tail;
+use crate::throughput::tempdir;
 use formation_agents::cpu::{Usage, read_records};
+use formation_launcher::launch::spawn::agent_command;
 
 /// The two-host scenario the gateways carry: reference -> v1 crosses from h0 to h1,
 /// v1 -> monitor from h1 to h0.

@@ -4,8 +4,8 @@ use std::fmt::Write;
 
 use serde::Serialize;
 
-use crate::bench::throughput::Throughput;
-use crate::bench::tree::Tree;
+use crate::throughput::Throughput;
+use crate::tree::Tree;
 
 #[derive(Debug, Clone, Serialize)]
 pub struct Machine {

@@ -6,7 +6,7 @@ use std::process::Command;
 
 use anyhow::{Context, bail};
 
-use crate::bench::throughput::launch::{run_captured, tail};
+use crate::throughput::launch::{run_captured, tail};
 
 pub fn run(exe: &Path, dir: &Path) -> anyhow::Result<()> {
     let json = dir.join("latency.json");

@@ -33,9 +33,9 @@ use serde::Serialize;
 use super::throughput::exe::Exe;
 use super::throughput::launch::{self, Mode};
 use super::throughput::{sizing, write_json};
-use crate::exit::{BadInput, Exit};
 pub use cpu::{CpuSummary, RoleCpu};
 pub use depth::{Edge, Level};
+use formation_launcher::exit::{BadInput, Exit};
 pub use hosts::{EdgeGroup, HostClock, SingleHost, TreeAcrossHosts};
 
 #[derive(Debug, Args)]

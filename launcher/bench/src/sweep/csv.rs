@@ -5,8 +5,8 @@ use std::path::Path;
 
 use anyhow::Context;
 
-use crate::bench::throughput::Throughput;
-use crate::bench::tree::Tree;
+use crate::throughput::Throughput;
+use crate::tree::Tree;
 
 pub fn throughput(rows: &[Throughput]) -> String {
     let mut o = String::from(

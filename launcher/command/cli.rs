@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
-/// Finite-time formation tracking on SE(2).
+/// Finite-time formation tracking on SE(2) and SE(3).
 ///
 /// Exit codes: 0 passed, 1 a terminal error exceeds the tolerance, 2 bad input or
 /// usage, 3 runtime failure.
@@ -22,47 +22,47 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Validate a scenario file and print what it describes.
-    Check(crate::commands::check::CheckArgs),
+    Check(formation_launcher::commands::check::CheckArgs),
     /// Run a scenario in this one process and write report, trajectory and plots.
-    Simulate(crate::commands::simulate::SimulateArgs),
+    Simulate(formation_launcher::commands::simulate::SimulateArgs),
     /// Run a scenario with one OS process per vehicle over iceoryx2 shared memory.
-    Launch(crate::commands::launch::LaunchArgs),
+    Launch(formation_launcher::commands::launch::LaunchArgs),
     /// Write a run folder's record for robotics viewers (run.mcap) from its outputs.
-    Export(crate::commands::export::ExportArgs),
+    Export(formation_launcher::commands::export::ExportArgs),
     /// Compute a realtime run again in one process from its record (inputs.csv) and
     /// compare it with the run's trajectory.csv; or replay it with another law.
-    Replay(crate::commands::replay::ReplayArgs),
+    Replay(formation_launcher::commands::replay::ReplayArgs),
     /// Write a scenario with a generated tree (chain, star, binary or random).
-    Generate(crate::commands::generate::GenerateArgs),
+    Generate(formation_launcher::commands::generate::GenerateArgs),
     /// Watch a running launch live: per agent its step, error, twist, input ages, faults.
-    Top(crate::top::TopArgs),
+    Top(formation_launcher::top::TopArgs),
     /// Remove what dead runs left in /dev/shm and iceoryx2's folders (live runs are kept).
-    Clean(crate::commands::clean::CleanArgs),
+    Clean(formation_launcher::commands::clean::CleanArgs),
     /// Internal: read a live launch's states as an observer (tests/observers.rs).
     #[command(hide = true)]
-    Observe(crate::commands::observe::ObserveArgs),
+    Observe(formation_launcher::commands::observe::ObserveArgs),
     /// Internal: one process of a launched run.
     #[command(hide = true)]
-    Agent(crate::commands::agent::AgentArgs),
+    Agent(formation_launcher::commands::agent::AgentArgs),
     /// Measure the runtime against its baselines.
     #[command(subcommand)]
     Bench(BenchCommand),
     /// Internal: a peer process of `bench latency`.
     #[command(hide = true)]
-    BenchPeer(crate::bench::latency::PeerArgs),
+    BenchPeer(formation_bench::latency::PeerArgs),
     /// Internal: a process of the CPU floor of `bench tree`.
     #[command(hide = true)]
-    BenchFloorAgent(crate::bench::tree::floor::agent::FloorAgentArgs),
+    BenchFloorAgent(formation_bench::tree::floor::agent::FloorAgentArgs),
 }
 
 #[derive(Debug, Subcommand)]
 pub enum BenchCommand {
     /// One-way latency of the state message between two processes, with baselines.
-    Latency(crate::bench::latency::LatencyArgs),
+    Latency(formation_bench::latency::LatencyArgs),
     /// Deterministic vehicle-steps per second of a launch, against `simulate`; start-up time.
-    Throughput(crate::bench::throughput::ThroughputArgs),
+    Throughput(formation_bench::throughput::ThroughputArgs),
     /// Realtime message age by depth and per edge on a generated tree.
-    Tree(crate::bench::tree::TreeArgs),
+    Tree(formation_bench::tree::TreeArgs),
     /// All benchmarks over fleet sizes 1..1024, written as CSV and SVG plots.
-    Sweep(crate::bench::sweep::SweepArgs),
+    Sweep(formation_bench::sweep::SweepArgs),
 }

@@ -23,8 +23,8 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use formation_runtime::transport::{RunNamespace, StateMsg, StateMsg3};
 
-use crate::exit::{BadInput, Exit};
 pub use cpu::ProcessCpu;
+use formation_launcher::exit::{BadInput, Exit};
 pub use stats::Percentiles;
 
 /// Round trips per row by default, and with `--quick`.

@@ -6,7 +6,7 @@ use formation_runtime::scenario::{Agent, Scenario};
 use serde::Serialize;
 
 use super::{Edge, Tree};
-use crate::bench::throughput::launch::Launched;
+use crate::throughput::launch::Launched;
 
 /// What a split tree adds to its measurement.
 #[derive(Debug, Clone, Serialize)]

@@ -3,10 +3,13 @@
 
 #![warn(clippy::undocumented_unsafe_blocks)]
 
+mod cli;
+
 use clap::Parser;
-use formation_launcher::cli::{BenchCommand, Cli, Command};
+use cli::{BenchCommand, Cli, Command};
+use formation_bench as bench;
+use formation_launcher::commands;
 use formation_launcher::exit::Exit;
-use formation_launcher::{bench, commands};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {

@@ -24,7 +24,7 @@ use super::throughput::exe::Exe;
 use super::throughput::launch::check_interrupt;
 use super::throughput::{self, Throughput, write_json};
 use super::tree::{self, Tree};
-use crate::exit::{BadInput, Exit};
+use formation_launcher::exit::{BadInput, Exit};
 use summary::Machine;
 
 /// Fleet sizes of the sweep (those up to `--max`).
