@@ -10,6 +10,7 @@ mod common;
 mod privileged;
 
 use common::observe::*;
+use common::procs;
 use common::*;
 use formation_runtime::control::kinematics::formation_error;
 use formation_runtime::lie::{LieGroup, Se2, Se3};
@@ -602,6 +603,61 @@ fn the_screen_in_tmux_sorts_by_error_and_age_and_quits() {
         std::thread::sleep(Duration::from_millis(50));
     }
     assert_eq!(written().trim(), "0");
+    let (ok, _, err) = launch.finish(LONG);
+    assert!(ok.success(), "{err}");
+    drop(tmux);
+    assert!(!socket.exists(), "tmux's socket was left behind");
+    assert_nothing_left(&out);
+}
+
+/// A terminal that hangs up under the screen (its tmux server killed, as when an ssh
+/// connection drops) ends `formation top` at once: it neither reads the dead
+/// terminal in a loop nor waits for the run to end.
+#[test]
+fn the_screen_exits_when_its_terminal_hangs_up() {
+    if Command::new("tmux").arg("-V").output().is_err() {
+        eprintln!("the_screen_exits_when_its_terminal_hangs_up: skipped: tmux is not on PATH");
+        return;
+    }
+    let dir = TestDir::new("top-hangup");
+    let out = dir.path("run");
+    let launch = realtime_launch(&out, "1", &[]);
+    let socket = dir.path("tmux.sock");
+    let tmux = Tmux {
+        socket: socket.clone(),
+    };
+    // `exec`: the pane's process is top itself.
+    let shell = format!("exec {FORMATION} top {}", out.display());
+    tmux.run(&[
+        "new-session",
+        "-d",
+        "-s",
+        "top",
+        "-x",
+        "140",
+        "-y",
+        "30",
+        &shell,
+    ]);
+    tmux.await_screen("every agent running", |s| s.matches("running").count() == 5);
+    let pid: i32 = tmux
+        .run(&["list-panes", "-t", "top", "-F", "#{pane_pid}"])
+        .trim()
+        .parse()
+        .expect("the pane's pid");
+    assert!(procs::alive(pid));
+    tmux.run(&["kill-server"]);
+    let hung_up = Instant::now();
+    while procs::alive(pid) {
+        assert!(
+            hung_up.elapsed() < Duration::from_secs(1),
+            "top still running {:?} after its terminal hung up (state {:?})",
+            hung_up.elapsed(),
+            procs::state(pid)
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // The run goes on without its viewer, to its end.
     let (ok, _, err) = launch.finish(LONG);
     assert!(ok.success(), "{err}");
     drop(tmux);

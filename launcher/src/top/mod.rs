@@ -14,10 +14,12 @@
 //!   [`group`]: what a group's twist shows;
 //!   [`faults`]: the supervisor's live record.
 //! - [`snapshot`]: what is known at one moment (the `--json` output).
-//! - [`screen`]: the screen drawn from a snapshot; [`terminal`]: the interactive loop.
+//! - [`screen`]: the screen drawn from a snapshot; [`terminal`]: the interactive loop;
+//!   [`keys`]: its keys, and a terminal that hangs up.
 
 mod faults;
 mod group;
+mod keys;
 mod screen;
 mod snapshot;
 mod terminal;
@@ -106,6 +108,9 @@ fn view<G: TopGroup>(mut watch: Watch<G>, args: &TopArgs) -> anyhow::Result<Exit
                 Ok(Exit::Passed)
             }
             terminal::Ended::Quit => Ok(Exit::Passed),
+            // Nothing can be said on a terminal that hung up (SIGHUP, or its end of
+            // file): exit 3 at once, quietly.
+            terminal::Ended::Gone => return Ok(Exit::RuntimeFailure),
         }
     };
     interrupted()?;

@@ -1,12 +1,13 @@
-//! The interactive screen: redrawn at 10 Hz until the run ends or a key quits
-//! (`q` or Esc; `e`, `a`, `t` sort by error, by age, in tree order).
+//! The interactive screen: redrawn at 10 Hz until the run ends, a key quits (`q`,
+//! Esc or Ctrl-C; `e`, `a`, `t` sort by error, by age, in tree order), a signal
+//! comes, or the terminal hangs up.
 
 use super::group::TopGroup;
+use super::keys::{Input, Key, KeyReader};
 use super::screen;
 use super::snapshot::SortBy;
 use super::watch::Watch;
 use super::{POLL, REFRESH};
-use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind, KeyModifiers};
 use std::time::Instant;
 
 /// How the screen ended.
@@ -16,11 +17,14 @@ pub enum Ended {
     Run,
     /// The user quit.
     Quit,
+    /// The terminal hung up (nothing is restored on it: it is gone).
+    Gone,
 }
 
 /// Runs the screen on the terminal (raw mode, alternate screen; restored whatever
 /// happens).
 pub fn run<G: TopGroup>(watch: &mut Watch<G>, mut sort: SortBy) -> anyhow::Result<Ended> {
+    let keys = KeyReader::open()?;
     let mut terminal = ratatui::try_init()?;
     let result = (|| -> anyhow::Result<Ended> {
         let mut drawn: Option<Instant> = None;
@@ -28,9 +32,12 @@ pub fn run<G: TopGroup>(watch: &mut Watch<G>, mut sort: SortBy) -> anyhow::Resul
             if !watch.poll()? {
                 return Ok(Ended::Run);
             }
-            // A signal (the caller names it): the terminal is restored first.
-            if crate::launch::interrupt::received().is_some() {
-                return Ok(Ended::Quit);
+            // A signal (the caller names it): the terminal is restored first, unless
+            // the signal says that it hung up.
+            match crate::launch::interrupt::received() {
+                Some(libc::SIGHUP) => return Ok(Ended::Gone),
+                Some(_) => return Ok(Ended::Quit),
+                None => {}
             }
             if drawn.is_none_or(|t| t.elapsed() >= REFRESH) {
                 watch.refresh();
@@ -42,27 +49,25 @@ pub fn run<G: TopGroup>(watch: &mut Watch<G>, mut sort: SortBy) -> anyhow::Resul
                 drawn = Some(Instant::now());
             }
             // The keys are read while waiting for the next poll.
-            if event::poll(POLL)? {
-                if let Event::Key(key) = event::read()? {
-                    if key.kind != KeyEventKind::Press {
-                        continue;
+            match keys.wait(POLL) {
+                Input::Gone => return Ok(Ended::Gone),
+                Input::Keys(typed) => {
+                    for key in typed {
+                        match key {
+                            Key::Quit => return Ok(Ended::Quit),
+                            Key::Sort(by) => sort = by,
+                        }
+                        // Shown at once, not at the next refresh.
+                        drawn = None;
                     }
-                    let ctrl_c = key.modifiers.contains(KeyModifiers::CONTROL)
-                        && key.code == KeyCode::Char('c');
-                    match key.code {
-                        KeyCode::Char('q') | KeyCode::Esc => return Ok(Ended::Quit),
-                        _ if ctrl_c => return Ok(Ended::Quit),
-                        KeyCode::Char('e') => sort = SortBy::Error,
-                        KeyCode::Char('a') => sort = SortBy::Age,
-                        KeyCode::Char('t') => sort = SortBy::Tree,
-                        _ => continue,
-                    }
-                    // Shown at once, not at the next refresh.
-                    drawn = None;
                 }
             }
         }
     })();
+    if matches!(result, Ok(Ended::Gone)) {
+        // Nothing to restore on a terminal that hung up.
+        return Ok(Ended::Gone);
+    }
     let restored = ratatui::try_restore();
     drop(terminal);
     let ended = result?;
