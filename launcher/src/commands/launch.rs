@@ -38,8 +38,9 @@ pub struct LaunchArgs {
     /// realtime: every process paced by CLOCK_MONOTONIC.
     #[arg(long, value_enum, default_value = "deterministic")]
     pub mode: ModeArg,
-    /// Realtime: scenario seconds per wall-clock second (also scales stop durations).
-    #[arg(long, default_value_t = 1.0)]
+    /// Realtime: scenario seconds per wall-clock second (also scales stop durations),
+    /// from 0.001 to 1000.
+    #[arg(long, default_value_t = 1.0, value_parser = super::bounds::speed)]
     pub speed: f64,
     /// SIGKILL an agent at a scenario time: AGENT@TIME, e.g. v3@2.0 (repeatable).
     #[arg(long, value_name = "AGENT@TIME")]
@@ -72,8 +73,8 @@ pub struct LaunchArgs {
     /// Multi-host: the run's name on the network (default: the scenario's name).
     #[arg(long, value_name = "NAME")]
     pub run: Option<String>,
-    /// Multi-host: how long to wait for every host to join, in seconds.
-    #[arg(long, value_name = "S", default_value_t = 30.0)]
+    /// Multi-host: how long to wait for every host to join, in seconds (at most a day).
+    #[arg(long, value_name = "S", default_value_t = 30.0, value_parser = super::bounds::wait_seconds)]
     pub join_timeout: f64,
     /// Also write run.mcap (poses, states, events for Foxglove, Lichtblick, Rerun).
     #[arg(long)]
@@ -138,13 +139,6 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
             now == parent,
             "the launcher that started this host (pid {parent}) is gone"
         );
-    }
-    if !(args.speed.is_finite() && args.speed > 0.0) {
-        return Err(BadInput(format!(
-            "--speed must be a positive number, got {}",
-            args.speed
-        ))
-        .into());
     }
     if args.observers > MAX_OBSERVERS {
         return Err(BadInput(format!(

@@ -1,6 +1,8 @@
-//! One file per subcommand of `formation`.
+//! One file per subcommand of `formation`; [`bounds`]: the ranges of their numeric
+//! flags.
 
 pub mod agent;
+pub mod bounds;
 pub mod check;
 pub mod clean;
 pub mod export;

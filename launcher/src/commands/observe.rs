@@ -23,8 +23,8 @@ pub struct ObserveArgs {
     /// Attach to every observer service but never read.
     #[arg(long)]
     pub idle: bool,
-    /// Stop after this many seconds (default: when the run ends).
-    #[arg(long, value_name = "S")]
+    /// Stop after this many seconds (default: when the run ends; at most a day).
+    #[arg(long, value_name = "S", value_parser = super::bounds::wait_seconds)]
     pub seconds: Option<f64>,
     /// Only this agent (repeatable).
     #[arg(long, value_name = "ID")]
@@ -39,15 +39,6 @@ pub struct ObserveArgs {
 const POLL: Duration = Duration::from_millis(1);
 
 pub fn run(args: &ObserveArgs) -> anyhow::Result<Exit> {
-    if let Some(s) = args.seconds {
-        // Duration::from_secs_f64 takes no more than about 1.8e19 s.
-        if !(s.is_finite() && s > 0.0 && s < 1e15) {
-            return Err(BadInput(format!(
-                "--seconds {s}: expected a positive number of seconds"
-            ))
-            .into());
-        }
-    }
     let run = LiveRun::read(&args.run_dir)?;
     let att = &run.attachment;
     let wanted = att

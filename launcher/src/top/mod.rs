@@ -55,8 +55,9 @@ pub struct TopArgs {
     /// until the run ends.
     #[arg(long)]
     pub json: bool,
-    /// With --once: how long to wait for a state of every agent, in seconds.
-    #[arg(long, value_name = "S", default_value_t = 5.0)]
+    /// With --once: how long to wait for a state of every agent, in seconds (at most a
+    /// day).
+    #[arg(long, value_name = "S", default_value_t = 5.0, value_parser = crate::commands::bounds::wait_seconds)]
     pub timeout: f64,
     /// The rows' order (on the screen, the keys e, a and t change it).
     #[arg(long, value_enum, default_value_t = SortBy::Tree)]
@@ -64,13 +65,6 @@ pub struct TopArgs {
 }
 
 pub fn run(args: &TopArgs) -> anyhow::Result<Exit> {
-    if !(args.timeout.is_finite() && args.timeout > 0.0) {
-        return Err(BadInput(format!(
-            "--timeout must be a positive number of seconds, got {}",
-            args.timeout
-        ))
-        .into());
-    }
     let interactive = !args.once && !args.json;
     if interactive && !std::io::stdout().is_terminal() {
         return Err(BadInput(
