@@ -140,9 +140,9 @@ pub fn write_record(out: &Path, id: &str, role: &str) -> Result<(), AgentError> 
     };
     let dir = cpu_dir(out);
     let path = dir.join(format!("{id}.json"));
-    let failed = |e: std::io::Error| AgentError::CpuRecord {
+    let failed = |source: std::io::Error| AgentError::CpuRecord {
         path: path.clone(),
-        detail: e.to_string(),
+        source,
     };
     std::fs::create_dir_all(&dir).map_err(failed)?;
     let text = serde_json::to_string(&record).map_err(|e| failed(e.into()))?;
@@ -158,7 +158,7 @@ pub fn read_records(out: &Path) -> Result<Vec<CpuRecord>, AgentError> {
         Err(e) => {
             return Err(AgentError::CpuRecord {
                 path: dir,
-                detail: e.to_string(),
+                source: e,
             });
         }
     };
@@ -167,18 +167,18 @@ pub fn read_records(out: &Path) -> Result<Vec<CpuRecord>, AgentError> {
         let path = entry
             .map_err(|e| AgentError::CpuRecord {
                 path: dir.clone(),
-                detail: e.to_string(),
+                source: e,
             })?
             .path();
         if path.extension().is_none_or(|x| x != "json") {
             continue;
         }
-        let bad = |detail: String| AgentError::CpuRecord {
+        let bad = |source: std::io::Error| AgentError::CpuRecord {
             path: path.clone(),
-            detail,
+            source,
         };
-        let text = std::fs::read_to_string(&path).map_err(|e| bad(e.to_string()))?;
-        records.push(serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?);
+        let text = std::fs::read_to_string(&path).map_err(bad)?;
+        records.push(serde_json::from_str(&text).map_err(|e| bad(e.into()))?);
     }
     records.sort_by(|a: &CpuRecord, b| a.id.cmp(&b.id));
     Ok(records)

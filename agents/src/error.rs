@@ -29,10 +29,11 @@ pub enum AgentError {
     UnknownAgent { id: String },
     #[error("{0}")]
     Stalled(String),
-    #[error("cpu record {}: {detail}", path.display())]
+    #[error("cpu record {}: {source}", path.display())]
     CpuRecord {
         path: std::path::PathBuf,
-        detail: String,
+        #[source]
+        source: std::io::Error,
     },
     #[error(
         "cannot run under SCHED_FIFO at priority {priority} (root, CAP_SYS_NICE or an \
@@ -44,6 +45,13 @@ pub enum AgentError {
     },
     #[error("network: {0}")]
     Network(String),
+    /// A Zenoh call failed: what was being done, and Zenoh's error.
+    #[error("network: {what}: {source}")]
+    Zenoh {
+        what: String,
+        #[source]
+        source: zenoh::Error,
+    },
     #[error(
         "deterministic stream of {agent} skipped from step {expected} to {got}: a sample was lost"
     )]

@@ -60,7 +60,10 @@ pub fn serve<M: StateSample>(
             };
         })
         .wait()
-        .map_err(|e| AgentError::Network(format!("declaring the queryable {key}: {e}")))
+        .map_err(|source| AgentError::Zenoh {
+            what: format!("declaring the queryable {key}"),
+            source,
+        })
 }
 
 /// A remote agent's journal, read through its host's gateway.
@@ -85,7 +88,10 @@ impl<M: StateSample> GapSource<M> for RemoteJournal<M> {
             .payload(query_payload(from, max.min(MAX_WIRE_BATCH)))
             .timeout(QUERY_TIMEOUT)
             .wait()
-            .map_err(|e| AgentError::Network(format!("querying {}: {e}", self.key)))?;
+            .map_err(|source| AgentError::Zenoh {
+                what: format!("querying {}", self.key),
+                source,
+            })?;
         let mut states = Vec::new();
         // No answer (the sender's gateway is restarting, or unreachable): nothing yet.
         while let Ok(reply) = replies.recv() {

@@ -69,7 +69,10 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         .liveliness()
         .declare_token(keys.gateway(&net.host))
         .wait()
-        .map_err(|e| AgentError::Network(format!("declaring the gateway's token: {e}")))?;
+        .map_err(|e| AgentError::Zenoh {
+            what: "declaring the gateway's token".into(),
+            source: e,
+        })?;
     let cut = Arc::new(AtomicBool::new(false));
 
     // Out: this host's journals answer the other hosts' gap queries.
@@ -183,9 +186,10 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
                     .wait()
             }
         };
-        subscribers.push(
-            subscriber.map_err(|e| AgentError::Network(format!("subscribing to {key}: {e}")))?,
-        );
+        subscribers.push(subscriber.map_err(|source| AgentError::Zenoh {
+            what: format!("subscribing to {key}"),
+            source,
+        })?);
     }
     // Held to the end: a host that receives nothing (no stream comes in) has no
     // subscriber holding a sender, and its channel must not read as closed.

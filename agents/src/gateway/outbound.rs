@@ -95,7 +95,10 @@ fn run<G: RunGroup>(
                 .congestion_control(congestion)
                 .express(true)
                 .wait()
-                .map_err(|e| AgentError::Network(format!("publishing on {key}: {e}")))?,
+                .map_err(|source| AgentError::Zenoh {
+                    what: format!("publishing on {key}"),
+                    source,
+                })?,
         );
     }
     if !config.resume {
@@ -108,7 +111,10 @@ fn run<G: RunGroup>(
         publisher
             .put(encode::<crate::Msg<G>>(tag, &[]))
             .wait()
-            .map_err(|e| AgentError::Network(format!("put on {}: {e}", publisher.key_expr())))?;
+            .map_err(|source| AgentError::Zenoh {
+                what: format!("put on {}", publisher.key_expr()),
+                source,
+            })?;
     }
     let _ = ready.send(Ok(()));
     let waiter = Waiter::new()?;
@@ -129,9 +135,13 @@ fn run<G: RunGroup>(
                 *m = m.stamped((m.sent_ns() as i64 + shift).max(0) as u64);
             }
             for chunk in batch.chunks(MAX_WIRE_BATCH) {
-                publisher.put(encode(tag, chunk)).wait().map_err(|e| {
-                    AgentError::Network(format!("put on {}: {e}", publisher.key_expr()))
-                })?;
+                publisher
+                    .put(encode(tag, chunk))
+                    .wait()
+                    .map_err(|source| AgentError::Zenoh {
+                        what: format!("put on {}", publisher.key_expr()),
+                        source,
+                    })?;
             }
             shared.sent.fetch_add(batch.len() as u64, Ordering::Relaxed);
         }

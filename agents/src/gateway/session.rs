@@ -30,11 +30,9 @@ pub struct SessionSpec<'a> {
 /// The Zenoh configuration of `spec` (checked, not opened).
 pub fn config(spec: &SessionSpec) -> Result<zenoh::Config, AgentError> {
     let mut config = match spec.config_file {
-        Some(path) => zenoh::Config::from_file(path).map_err(|e| {
-            AgentError::Network(format!(
-                "{}: not a Zenoh configuration: {e}",
-                path.display()
-            ))
+        Some(path) => zenoh::Config::from_file(path).map_err(|source| AgentError::Zenoh {
+            what: format!("{}: not a Zenoh configuration", path.display()),
+            source,
         })?,
         None => {
             let mut c = zenoh::Config::default();
@@ -56,16 +54,22 @@ pub fn config(spec: &SessionSpec) -> Result<zenoh::Config, AgentError> {
 fn set(config: &mut zenoh::Config, key: &str, value: &str) -> Result<(), AgentError> {
     config
         .insert_json5(key, value)
-        .map_err(|e| AgentError::Network(format!("zenoh configuration {key} = {value}: {e}")))
+        .map_err(|source| AgentError::Zenoh {
+            what: format!("zenoh configuration {key} = {value}"),
+            source,
+        })
 }
 
 /// Opens the session.
 pub fn open(spec: &SessionSpec) -> Result<zenoh::Session, AgentError> {
     let config = config(spec)?;
-    zenoh::open(config).wait().map_err(|e| {
-        AgentError::Network(format!(
-            "opening a zenoh session (listen {:?}, connect {:?}): {e}",
-            spec.listen, spec.connect
-        ))
-    })
+    zenoh::open(config)
+        .wait()
+        .map_err(|source| AgentError::Zenoh {
+            what: format!(
+                "opening a zenoh session (listen {:?}, connect {:?})",
+                spec.listen, spec.connect
+            ),
+            source,
+        })
 }

@@ -36,9 +36,9 @@ pub(crate) fn segment_path(prefix: &str) -> PathBuf {
 /// Creates the segment owner-only and initialised; fails if it exists.
 fn create(prefix: &str) -> Result<File, TransportError> {
     let path = segment_path(prefix);
-    let fail = |detail: String| TransportError::GlobalSegment {
-        path: path.clone(),
-        detail,
+    let fail = |what: &'static str| {
+        let path = path.clone();
+        move |source| TransportError::GlobalSegmentIo { path, what, source }
     };
     let mut file = OpenOptions::new()
         .read(true)
@@ -47,14 +47,14 @@ fn create(prefix: &str) -> Result<File, TransportError> {
         .mode(0o600)
         .custom_flags(libc::O_NOFOLLOW | libc::O_CLOEXEC)
         .open(&path)
-        .map_err(|e| fail(format!("cannot create it: {e}")))?;
+        .map_err(fail("cannot create it"))?;
     let (major, minor, patch) = VERSION;
     let version = (major << 32) | (minor << 16) | patch;
     // { version: AtomicU64, node_counter: AtomicU32 } padded to 16 bytes, native order.
     let mut bytes = [0u8; 16];
     bytes[..8].copy_from_slice(&version.to_ne_bytes());
     file.write_all(&bytes)
-        .map_err(|e| fail(format!("cannot initialise it: {e}")))?;
+        .map_err(fail("cannot initialise it"))?;
     Ok(file)
 }
 
@@ -67,9 +67,9 @@ impl RunNamespace {
         let ours = create(self.prefix())?;
         drop(self.create_node("launcher")?);
         let path = segment_path(self.prefix());
-        let fail = |detail: String| TransportError::GlobalSegment {
+        let fail = |reason: String| TransportError::GlobalSegment {
             path: path.clone(),
-            detail,
+            reason,
         };
         let same = match (ours.metadata(), path.symlink_metadata()) {
             (Ok(a), Ok(b)) => a.ino() == b.ino() && a.dev() == b.dev(),

@@ -25,12 +25,12 @@ use iceoryx2::prelude::SemanticString;
 const BEING_CREATED: u32 = 0o600;
 
 /// What [`remove_half_created`] found and did.
-#[derive(Debug, Default, PartialEq, Eq)]
+#[derive(Debug, Default)]
 pub(crate) struct HalfCreated {
     /// Static config files of dead creators that were removed.
     pub removed: Vec<PathBuf>,
     /// Files that could not be inspected or removed, with the reason.
-    pub failed: Vec<(PathBuf, String)>,
+    pub failed: Vec<(PathBuf, std::io::Error)>,
 }
 
 /// Removes the static config of every service of this namespace that is being created but
@@ -71,7 +71,7 @@ pub(crate) fn remove_half_created<E>(
             Ok(_) => continue,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
             Err(e) => {
-                out.failed.push((path, e.to_string()));
+                out.failed.push((path, e));
                 continue;
             }
         }
@@ -88,7 +88,7 @@ pub(crate) fn remove_half_created<E>(
         match std::fs::remove_file(&path) {
             Ok(()) => out.removed.push(path),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => out.failed.push((path, e.to_string())),
+            Err(e) => out.failed.push((path, e)),
         }
     }
     Ok(out)

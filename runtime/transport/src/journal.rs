@@ -17,10 +17,11 @@ const fn record<M: StateSample>() -> u64 {
     std::mem::size_of::<M>() as u64
 }
 
-fn io_error(path: &Path, what: &str, e: std::io::Error) -> TransportError {
+fn io_error(path: &Path, what: &'static str, source: std::io::Error) -> TransportError {
     TransportError::Journal {
         path: path.to_path_buf(),
-        detail: format!("{what}: {e}"),
+        what,
+        source,
     }
 }
 
@@ -95,9 +96,10 @@ impl<M: StateSample> JournalWriter<M> {
     pub fn append(&mut self, batch: &[M]) -> Result<(), TransportError> {
         if let Some(first) = batch.first() {
             if first.step() != self.len {
-                return Err(TransportError::Journal {
+                return Err(TransportError::JournalGap {
                     path: self.path.clone(),
-                    detail: format!("append of step {} after {} records", first.step(), self.len),
+                    step: first.step(),
+                    records: self.len,
                 });
             }
         }

@@ -8,6 +8,7 @@ use iceoryx2::config::Config;
 use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
 
+use super::error::DeadNodeError;
 use super::{TransportError, cleanup, half_created, monotonic_ns};
 
 /// Parent of this user's runs' root paths: `/dev/shm/formation-<euid>` (mode 0700,
@@ -175,9 +176,9 @@ impl RunNamespace {
     }
 
     fn node<S: Service>(&self, name: &str) -> Result<Node<S>, TransportError> {
-        let node_name = NodeName::new(name).map_err(|e| TransportError::InvalidName {
+        let node_name = NodeName::new(name).map_err(|e| TransportError::InvalidNodeName {
             name: name.to_string(),
-            reason: format!("not a node name: {e:?}"),
+            source: e,
         })?;
         NodeBuilder::new()
             .name(&node_name)
@@ -186,7 +187,7 @@ impl RunNamespace {
             .create::<S>()
             .map_err(|e| TransportError::CreateNode {
                 node: name.to_string(),
-                detail: format!("{e:?}"),
+                source: e,
             })
     }
 
@@ -234,16 +235,13 @@ impl RunNamespace {
             cleaned += again;
             failure = still;
         }
-        if let (None, Some((path, reason))) = (&failure, half.failed.first()) {
-            failure = Some(format!(
-                "service {} left half-created by a dead process: {reason}",
-                path.display()
-            ));
+        if let (None, Some((path, source))) = (&failure, half.failed.into_iter().next()) {
+            failure = Some(DeadNodeError::HalfCreated { path, source });
         }
         match failure {
-            Some(detail) => Err(TransportError::RemoveDeadNodes {
+            Some(source) => Err(TransportError::RemoveDeadNodes {
                 run: self.id.clone(),
-                detail,
+                source,
             }),
             None => Ok(cleaned),
         }
@@ -251,7 +249,7 @@ impl RunNamespace {
 
     /// iceoryx2's cleanup of every dead node of the run: how many were cleaned, and the
     /// last failure.
-    fn remove_dead_node_resources(&self) -> Result<(usize, Option<String>), TransportError> {
+    fn remove_dead_node_resources(&self) -> Result<(usize, Option<DeadNodeError>), TransportError> {
         let mut cleaned = 0;
         let mut failure = None;
         Node::<ipc::Service>::list(&self.config, |state| {
@@ -259,14 +257,14 @@ impl RunNamespace {
                 let node = format!("{:?}", view.id());
                 match view.blocking_remove_stale_resources(Duration::from_secs(2)) {
                     Ok(()) => cleaned += 1,
-                    Err(e) => failure = Some(format!("node {node}: {e:?}")),
+                    Err(source) => failure = Some(DeadNodeError::Node { node, source }),
                 }
             }
             CallbackProgression::Continue
         })
         .map_err(|e| TransportError::ListNodes {
             run: self.id.clone(),
-            detail: format!("{e:?}"),
+            source: e,
         })?;
         Ok((cleaned, failure))
     }
@@ -304,7 +302,7 @@ impl RunNamespace {
         })
         .map_err(|e| TransportError::ListNodes {
             run: self.id.clone(),
-            detail: format!("{e:?}"),
+            source: e,
         })
     }
 

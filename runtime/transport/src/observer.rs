@@ -50,7 +50,7 @@ impl<M: StateSample, S: Service> ObserverOutlet<M, S> {
             .create()
             .map_err(|e| TransportError::CreatePublisher {
                 service: name.clone(),
-                detail: format!("{e:?}"),
+                source: e,
             })?;
         Ok(ObserverOutlet {
             name,
@@ -77,14 +77,14 @@ impl<M: StateSample, S: Service> ObserverOutlet<M, S> {
             .loan_slice_uninit(len)
             .map_err(|e| TransportError::Loan {
                 service: self.name.clone(),
-                detail: format!("{e:?}"),
+                source: e,
             })?;
         sample
             .write_from_fn(state)
             .send()
             .map_err(|e| TransportError::Send {
                 service: self.name.clone(),
-                detail: format!("{e:?}"),
+                source: e,
             })
     }
 }
@@ -105,22 +105,23 @@ impl<M: StateSample> ObserverSubscriber<M> {
     /// service's largest queue.
     pub fn open(node: &Node<ipc::Service>, agent: &str) -> Result<Self, TransportError> {
         let name = services::observer_service_name(agent);
-        let service_name = ServiceName::new(&name).map_err(|e| TransportError::InvalidName {
-            name: name.clone(),
-            reason: format!("not a service name: {e:?}"),
-        })?;
+        let service_name =
+            ServiceName::new(&name).map_err(|e| TransportError::InvalidServiceName {
+                name: name.clone(),
+                source: e,
+            })?;
         let service = node
             .service_builder(&service_name)
             .publish_subscribe::<[M]>()
             .open()
             .map_err(|e| TransportError::OpenService {
                 service: name.clone(),
-                detail: format!("{e:?}"),
+                source: e.into(),
             })?;
         let subscriber = service.subscriber_builder().create().map_err(|e| {
             TransportError::CreateSubscriber {
                 service: name.clone(),
-                detail: format!("{e:?}"),
+                source: e,
             }
         })?;
         Ok(ObserverSubscriber {
@@ -139,7 +140,7 @@ impl<M: StateSample> ObserverSubscriber<M> {
             .receive()
             .map_err(|e| TransportError::Receive {
                 service: self.name.clone(),
-                detail: format!("{e:?}"),
+                source: e,
             })?
         {
             sample.payload().iter().for_each(&mut f);
@@ -160,9 +161,10 @@ impl<M: StateSample> ObserverSubscriber<M> {
         }
         self.subscriber
             .update_connections()
-            .map_err(|e| TransportError::Receive {
+            .map_err(|e| TransportError::Connect {
                 service: self.name.clone(),
-                detail: format!("{e:?}"),
+                peers: "publishers",
+                source: e,
             })?;
         Ok(publishers)
     }

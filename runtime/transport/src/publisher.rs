@@ -87,7 +87,7 @@ impl<M: StateSample, S: Service> StatePublisher<M, S> {
             .create()
             .map_err(|e| TransportError::CreatePublisher {
                 service: name.clone(),
-                detail: format!("{e:?}"),
+                source: e,
             })?;
         let notifier = events
             .notifier_builder()
@@ -95,7 +95,7 @@ impl<M: StateSample, S: Service> StatePublisher<M, S> {
             .create()
             .map_err(|e| TransportError::CreateNotifier {
                 service: ev_name.clone(),
-                detail: format!("{e:?}"),
+                source: e,
             })?;
         let (observers, observer_fault) = match limits.observers {
             0 => (None, None),
@@ -145,7 +145,7 @@ impl<M: StateSample, S: Service> StatePublisher<M, S> {
                 .loan_slice_uninit(batch.len())
                 .map_err(|e| TransportError::Loan {
                     service: self.name.clone(),
-                    detail: format!("{e:?}"),
+                    source: e,
                 })?;
         let sent_ns = monotonic_ns();
         let stamped = |i: usize| {
@@ -158,11 +158,11 @@ impl<M: StateSample, S: Service> StatePublisher<M, S> {
         let sample = sample.write_from_fn(stamped);
         let delivered = sample.send().map_err(|e| TransportError::Send {
             service: self.name.clone(),
-            detail: format!("{e:?}"),
+            source: e,
         })?;
         self.notifier.notify().map_err(|e| TransportError::Notify {
             service: self.ev_name.clone(),
-            detail: format!("{e:?}"),
+            source: e,
         })?;
         self.offer_observers(batch.len(), stamped);
         Ok(delivered)
@@ -173,23 +173,26 @@ impl<M: StateSample, S: Service> StatePublisher<M, S> {
     /// memory, in the first send), and touches a sample's memory, so that the first
     /// state costs what every other does.
     pub fn warm_up(&self) -> Result<(), TransportError> {
-        let fail = |detail: String| TransportError::Send {
-            service: self.name.clone(),
-            detail,
+        let fail = |peers: &'static str| {
+            move |e| TransportError::Connect {
+                service: self.name.clone(),
+                peers,
+                source: e,
+            }
         };
         self.publisher
             .update_connections()
-            .map_err(|e| fail(format!("connecting to the subscribers: {e:?}")))?;
+            .map_err(fail("subscribers"))?;
         self.notifier
             .update_connections()
-            .map_err(|e| fail(format!("connecting to the listeners: {e:?}")))?;
+            .map_err(fail("listeners"))?;
         // Loaned and dropped unsent: it goes back to the pool.
         let sample = self
             .publisher
             .loan_slice_uninit(self.max_batch)
             .map_err(|e| TransportError::Loan {
                 service: self.name.clone(),
-                detail: format!("{e:?}"),
+                source: e,
             })?;
         drop(sample.write_from_fn(|_| M::default()));
         Ok(())

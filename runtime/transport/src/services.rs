@@ -81,9 +81,9 @@ fn check_agent(agent: &str) -> Result<(), TransportError> {
 }
 
 fn service_name(name: &str) -> Result<ServiceName, TransportError> {
-    ServiceName::new(name).map_err(|e| TransportError::InvalidName {
+    ServiceName::new(name).map_err(|e| TransportError::InvalidServiceName {
         name: name.to_string(),
-        reason: format!("not a service name: {e:?}"),
+        source: e,
     })
 }
 
@@ -116,7 +116,7 @@ fn open_states<M: StateSample, S: Service>(
         .open_or_create()
         .map_err(|e| TransportError::OpenService {
             service: name.clone(),
-            detail: format!("{e:?}"),
+            source: e.into(),
         })?;
     Ok((name, service))
 }
@@ -175,7 +175,7 @@ pub(crate) fn open_event<S: Service>(
         .open_or_create()
         .map_err(|e| TransportError::OpenService {
             service: name.clone(),
-            detail: format!("{e:?}"),
+            source: e.into(),
         })?;
     Ok((name, service))
 }

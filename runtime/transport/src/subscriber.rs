@@ -51,7 +51,7 @@ impl<M: StateSample> StateSubscriber<M> {
                 .create()
                 .map_err(|e| TransportError::CreateListener {
                     service: ev_name.clone(),
-                    detail: format!("{e:?}"),
+                    source: e,
                 })?;
         let sub = StateSubscriber {
             name,
@@ -83,7 +83,7 @@ impl<M: StateSample> StateSubscriber<M> {
             .create()
             .map_err(|e| TransportError::CreateSubscriber {
                 service: self.name.clone(),
-                detail: format!("{e:?}"),
+                source: e,
             })?;
         // Only this thread's `&self` can reach here: the cell is empty.
         let _ = self.subscriber.set(port);
@@ -97,9 +97,10 @@ impl<M: StateSample> StateSubscriber<M> {
         if let Some(subscriber) = self.subscriber.get() {
             subscriber
                 .update_connections()
-                .map_err(|e| TransportError::Receive {
+                .map_err(|e| TransportError::Connect {
                     service: self.name.clone(),
-                    detail: format!("connecting to the publishers: {e:?}"),
+                    peers: "publishers",
+                    source: e,
                 })?;
         }
         Ok(())
@@ -137,7 +138,7 @@ impl<M: StateSample> StateSubscriber<M> {
             .try_wait(|_| {})
             .map_err(|e| TransportError::ListenerWait {
                 service: self.ev_name.clone(),
-                detail: format!("{e:?}"),
+                source: e,
             })?;
         Ok(())
     }
@@ -151,7 +152,7 @@ impl<M: StateSample> StateSubscriber<M> {
         loop {
             let sample = subscriber.receive().map_err(|e| TransportError::Receive {
                 service: self.name.clone(),
-                detail: format!("{e:?}"),
+                source: e,
             })?;
             let Some(sample) = sample else { break };
             for msg in sample.payload() {
@@ -174,9 +175,10 @@ impl<M: StateSample> StateSubscriber<M> {
         };
         subscriber
             .has_samples()
-            .map_err(|e| TransportError::Receive {
+            .map_err(|e| TransportError::Connect {
                 service: self.name.clone(),
-                detail: format!("{e:?}"),
+                peers: "publishers",
+                source: e,
             })
     }
 

@@ -60,9 +60,10 @@ const ZERO: Timespec = Timespec {
     tv_nsec: 0,
 };
 
-fn os_error(what: &str, errno: Errno) -> TransportError {
+fn os_error(what: &'static str, errno: Errno) -> TransportError {
     TransportError::Wait {
-        detail: format!("{what}: {}", std::io::Error::from(errno)),
+        what,
+        source: errno.into(),
     }
 }
 

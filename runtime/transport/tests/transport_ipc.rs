@@ -375,7 +375,7 @@ fn services_left_half_created_by_a_dead_process_are_removed() {
         let node = ns.create_node("sub").expect("node");
         match StateSubscriber::<StateMsg>::open(&node, "a0", &lim) {
             Err(e) => assert!(
-                format!("{e}").contains("HangsInCreation"),
+                e.is_hanging_in_creation(),
                 "expected the open to hang in creation, got: {e}"
             ),
             Ok(_) => panic!("a service left half-created opened"),
