@@ -1,6 +1,7 @@
 //! The documented exit codes of `formation`, and which error maps to which.
 
 use crate::out_dir::OutDirError;
+use formation_runtime::failure::{Failure, FailureKind, kind_if};
 use formation_runtime::record::RunFileError;
 use formation_runtime::record::mcap::McapError;
 use formation_runtime::record::memory::MemoryError;
@@ -37,45 +38,57 @@ impl Exit {
         }
     }
 
-    /// The exit code for a command that failed with `error`: bad input (a scenario
-    /// or argument error, an output folder that cannot be used, a run too large for
-    /// the memory it may use, a run folder whose outputs cannot be exported) is 2,
-    /// anything else 3.
-    pub fn for_error(error: &anyhow::Error) -> Exit {
-        let bad_input = error.chain().any(|cause| {
-            cause.is::<ScenarioError>()
-                || cause.is::<BadInput>()
-                || cause
-                    .downcast_ref::<OutDirError>()
-                    .is_some_and(OutDirError::is_bad_input)
-                || cause
-                    .downcast_ref::<MemoryError>()
-                    .is_some_and(MemoryError::is_bad_input)
-                || cause
-                    .downcast_ref::<RunFileError>()
-                    .is_some_and(RunFileError::is_bad_input)
-                || cause
-                    .downcast_ref::<ReplayError>()
-                    .is_some_and(|e| match e {
-                        ReplayError::Impossible { .. } => true,
-                        ReplayError::Memory(m) => m.is_bad_input(),
-                    })
-                || cause
-                    .downcast_ref::<McapError>()
-                    .is_some_and(McapError::is_bad_input)
-        });
-        if bad_input {
-            Exit::BadInput
-        } else {
-            Exit::RuntimeFailure
+    /// The exit of a failure of kind `kind`: 2 for bad input, 3 for a runtime failure.
+    pub fn of_kind(kind: FailureKind) -> Exit {
+        match kind {
+            FailureKind::BadInput => Exit::BadInput,
+            FailureKind::Runtime => Exit::RuntimeFailure,
         }
     }
+
+    /// The exit code for a command that failed with `error`: 2 if any error in its
+    /// chain says it is bad input ([`Failure::kind`]: a scenario or argument error,
+    /// an output folder that cannot be used, a run too large for the memory it may
+    /// use, a run folder whose outputs cannot be exported), else 3.
+    pub fn for_error(error: &anyhow::Error) -> Exit {
+        let bad_input = error
+            .chain()
+            .any(|cause| failure_kind(cause) == Some(FailureKind::BadInput));
+        Exit::of_kind(if bad_input {
+            FailureKind::BadInput
+        } else {
+            FailureKind::Runtime
+        })
+    }
+}
+
+/// The kind `cause` says of itself, if it is one of the [`Failure`] types that a
+/// command's error chain may hold. Each type decides its kind per variant; this only
+/// names the types, since a `&dyn Error` can be asked for a concrete type but not
+/// for a trait (errors reach the chain as `anyhow::Error`s, their type erased).
+fn failure_kind(cause: &(dyn std::error::Error + 'static)) -> Option<FailureKind> {
+    const KINDS: [fn(&(dyn std::error::Error + 'static)) -> Option<FailureKind>; 7] = [
+        kind_if::<ScenarioError>,
+        kind_if::<BadInput>,
+        kind_if::<OutDirError>,
+        kind_if::<MemoryError>,
+        kind_if::<RunFileError>,
+        kind_if::<ReplayError>,
+        kind_if::<McapError>,
+    ];
+    KINDS.iter().find_map(|kind| kind(cause))
 }
 
 /// An argument that clap accepted but that makes no sense (exit code 2).
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct BadInput(pub String);
+
+impl Failure for BadInput {
+    fn kind(&self) -> FailureKind {
+        FailureKind::BadInput
+    }
+}
 
 #[cfg(test)]
 mod tests {
@@ -84,8 +97,13 @@ mod tests {
     use formation_runtime::record::memory::MemoryError;
     use std::path::PathBuf;
 
-    fn exit_of(e: impl std::error::Error + Send + Sync + 'static) -> Exit {
-        Exit::for_error(&anyhow::Error::new(e).context("while running"))
+    /// The exit of `e` as a command's error chain holds it (under a context), checked
+    /// to be the one of the kind `e` says of itself.
+    fn exit_of(e: impl Failure + Send + Sync + 'static) -> Exit {
+        let said = Exit::of_kind(e.kind());
+        let exit = Exit::for_error(&anyhow::Error::new(e).context("while running"));
+        assert_eq!(exit, said);
+        exit
     }
 
     #[test]
@@ -107,5 +125,17 @@ mod tests {
         };
         assert_eq!(exit_of(io), Exit::RuntimeFailure);
         assert_eq!(exit_of(BadInput("x".into())), Exit::BadInput);
+    }
+
+    #[test]
+    fn an_error_that_says_no_kind_is_a_runtime_failure_and_a_bad_input_cause_counts() {
+        let plain = anyhow::Error::new(std::io::Error::other("disk on fire"));
+        assert_eq!(Exit::for_error(&plain), Exit::RuntimeFailure);
+        // A kind is found anywhere in the chain, not only at its head.
+        #[derive(Debug, thiserror::Error)]
+        #[error("launching")]
+        struct Outer(#[source] BadInput);
+        let wrapped = anyhow::Error::new(Outer(BadInput("x".into())));
+        assert_eq!(Exit::for_error(&wrapped), Exit::BadInput);
     }
 }

@@ -7,6 +7,7 @@
 //! Refusals (exit code 2) change nothing in the folder.
 
 use super::known::clear_previous_run;
+use formation_runtime::failure::{Failure, FailureKind};
 use rustix::fs::{FlockOperation, flock};
 use std::fs::{File, OpenOptions};
 use std::io::{self, Read, Seek, Write};
@@ -52,12 +53,18 @@ impl OutDirError {
     /// Whether this is the user's choice of folder (exit code 2) rather than a
     /// failure of the machine (3).
     pub fn is_bad_input(&self) -> bool {
-        matches!(
-            self,
+        self.kind() == FailureKind::BadInput
+    }
+}
+
+impl Failure for OutDirError {
+    fn kind(&self) -> FailureKind {
+        match self {
             OutDirError::NotADirectory { .. }
-                | OutDirError::NotEmpty { .. }
-                | OutDirError::Busy { .. }
-        )
+            | OutDirError::NotEmpty { .. }
+            | OutDirError::Busy { .. } => FailureKind::BadInput,
+            OutDirError::Io { .. } | OutDirError::Gone { .. } => FailureKind::Runtime,
+        }
     }
 }
 

@@ -3,6 +3,7 @@
 //! fills. No transport and no file format but the scenario's TOML.
 //!
 //! Modules, each depending only on those before it:
+//! - [`failure`]: whose fault an error is (its exit code).
 //! - [`control`]: the paper's formation laws, and where each is evaluated per step.
 //! - [`scenario`]: the TOML scenario file, its validation and the formation tree.
 //! - [`trajectory`]: every agent's state at every step (and what each was computed
@@ -11,6 +12,7 @@
 //!   realtime run's recorded inputs.
 
 pub mod control;
+pub mod failure;
 pub mod scenario;
 pub mod sim;
 pub mod trajectory;

@@ -1,6 +1,7 @@
 //! Why a file of a run's folder (`trajectory.csv`, `inputs.csv`) cannot be read back.
 
 use super::memory::MemoryError;
+use formation_core::failure::{Failure, FailureKind};
 use std::io;
 use std::path::PathBuf;
 
@@ -27,9 +28,15 @@ pub enum RunFileError {
 impl RunFileError {
     /// Whether the file is at fault (exit code 2) rather than the machine (3).
     pub fn is_bad_input(&self) -> bool {
+        self.kind() == FailureKind::BadInput
+    }
+}
+
+impl Failure for RunFileError {
+    fn kind(&self) -> FailureKind {
         match self {
-            RunFileError::Unreadable { .. } | RunFileError::Invalid { .. } => true,
-            RunFileError::Memory(e) => e.is_bad_input(),
+            RunFileError::Unreadable { .. } | RunFileError::Invalid { .. } => FailureKind::BadInput,
+            RunFileError::Memory(e) => e.kind(),
         }
     }
 }

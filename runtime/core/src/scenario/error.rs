@@ -53,6 +53,18 @@ pub enum ScenarioError {
     },
 }
 
+/// Every scenario error is the file's (or its path's) fault.
+impl crate::failure::Failure for ScenarioError {
+    fn kind(&self) -> crate::failure::FailureKind {
+        match self {
+            ScenarioError::Unreadable { .. }
+            | ScenarioError::NotAFile { .. }
+            | ScenarioError::TooLarge { .. }
+            | ScenarioError::Invalid { .. } => crate::failure::FailureKind::BadInput,
+        }
+    }
+}
+
 impl ScenarioError {
     /// The scenario file the error is about.
     pub fn path(&self) -> &Path {

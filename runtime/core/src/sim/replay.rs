@@ -27,6 +27,15 @@ pub enum ReplayError {
     Memory(#[from] MemoryError),
 }
 
+impl crate::failure::Failure for ReplayError {
+    fn kind(&self) -> crate::failure::FailureKind {
+        match self {
+            ReplayError::Impossible { .. } => crate::failure::FailureKind::BadInput,
+            ReplayError::Memory(e) => e.kind(),
+        }
+    }
+}
+
 /// The trajectory of `scenario` (whose law may differ from the run's) driven by
 /// `inputs`, the record of a realtime run of it.
 pub fn replay<G: LieGroup>(

@@ -60,6 +60,7 @@ pub use time::check_span;
 pub use writer::{RunRecord, encode, write_mcap};
 
 use super::atomic::OutputWriteError;
+use formation_core::failure::{Failure, FailureKind};
 
 /// The record's file name in a run's folder.
 pub const FILE_NAME: &str = "run.mcap";
@@ -91,9 +92,17 @@ pub enum McapError {
 impl McapError {
     /// Whether the run's inputs are at fault (exit code 2) rather than the machine (3).
     pub fn is_bad_input(&self) -> bool {
-        matches!(
-            self,
-            McapError::TimeOutOfRange { .. } | McapError::Mismatch(_) | McapError::Supervision(_)
-        )
+        self.kind() == FailureKind::BadInput
+    }
+}
+
+impl Failure for McapError {
+    fn kind(&self) -> FailureKind {
+        match self {
+            McapError::TimeOutOfRange { .. }
+            | McapError::Mismatch(_)
+            | McapError::Supervision(_) => FailureKind::BadInput,
+            McapError::Encode(_) | McapError::Mcap(_) | McapError::Write(_) => FailureKind::Runtime,
+        }
     }
 }

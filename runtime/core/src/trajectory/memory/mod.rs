@@ -9,6 +9,7 @@
 mod limits;
 
 use super::State;
+use crate::failure::{Failure, FailureKind};
 use crate::scenario::Scenario;
 use formation_lie::LieGroup;
 pub use limits::{Limit, limits};
@@ -131,7 +132,16 @@ pub enum MemoryError {
 impl MemoryError {
     /// Whether the run was refused up front (exit code 2) rather than failed (3).
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, MemoryError::TooLarge { .. })
+        self.kind() == FailureKind::BadInput
+    }
+}
+
+impl Failure for MemoryError {
+    fn kind(&self) -> FailureKind {
+        match self {
+            MemoryError::TooLarge { .. } => FailureKind::BadInput,
+            MemoryError::OutOfMemory { .. } => FailureKind::Runtime,
+        }
     }
 }
 
