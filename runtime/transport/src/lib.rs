@@ -38,7 +38,7 @@ mod wire;
 pub use attachment::{AttachedAgent, Attachment, MessageType};
 pub use cleanup::Wiped;
 pub use clock::{monotonic_ns, realtime_minus_monotonic_ns, realtime_ns};
-pub use error::{SampleFault, TransportError};
+pub use error::{DeadNodeError, OpenServiceError, SampleFault, TransportError};
 pub use fdlimit::{open_fds, raise_fd_limit};
 pub use journal::{JournalReader, JournalWriter, journal_path};
 pub use keys::{MAX_RUN_NAME_LEN, RunKeys, RunNameError, Token, check_run_name};
