@@ -10,6 +10,7 @@ use cli::{BenchCommand, Cli, Command};
 use formation_bench as bench;
 use formation_launcher::commands;
 use formation_launcher::exit::Exit;
+use std::io::Write as _;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -71,7 +72,9 @@ fn main() -> ExitCode {
     let exit = match result {
         Ok(exit) => exit,
         Err(e) => {
-            eprintln!("formation: {}", causes(&e));
+            // Not eprintln!, which panics when stderr is gone (a hung-up terminal):
+            // the exit code still says what happened.
+            let _ = writeln!(std::io::stderr(), "formation: {}", causes(&e));
             Exit::for_error(&e)
         }
     };
