@@ -23,7 +23,8 @@ use zenoh::Wait as _;
 pub struct SessionSpec<'a> {
     pub listen: &'a [String],
     pub connect: &'a [String],
-    /// A Zenoh JSON5 configuration (TLS, routers, anything Zenoh offers).
+    /// A Zenoh JSON5 configuration (routers, timeouts, anything this build of Zenoh
+    /// offers: TCP only).
     pub config_file: Option<&'a Path>,
 }
 

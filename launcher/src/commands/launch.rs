@@ -67,7 +67,8 @@ pub struct LaunchArgs {
     /// Multi-host: a Zenoh endpoint of another host to connect to (repeatable).
     #[arg(long, value_name = "ENDPOINT")]
     pub connect: Vec<String>,
-    /// Multi-host: a Zenoh JSON5 configuration (TLS, routers, ...); the flags override it.
+    /// Multi-host: a Zenoh JSON5 configuration (routers, timeouts; TCP only); the flags
+    /// override its endpoints.
     #[arg(long, value_name = "FILE")]
     pub zenoh_config: Option<PathBuf>,
     /// Multi-host: the run's name on the network (default: the scenario's name).
