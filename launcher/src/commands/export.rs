@@ -36,13 +36,6 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<Exit> {
         );
     }
     let dir = &args.run_dir;
-    if !dir.is_dir() {
-        return Err(BadInput(format!(
-            "{}: not a run's output folder (no such folder)",
-            dir.display()
-        ))
-        .into());
-    }
     // No run may start in the folder (and clear it) while its outputs are read.
     let _reading = ReadLock::hold(dir)?;
     let scenario_path = match &args.scenario {

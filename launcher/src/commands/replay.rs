@@ -33,13 +33,6 @@ pub struct ReplayArgs {
 
 pub fn run(args: &ReplayArgs) -> anyhow::Result<Exit> {
     let dir = &args.run_dir;
-    if !dir.is_dir() {
-        return Err(BadInput(format!(
-            "{}: not a run's output folder (no such folder)",
-            dir.display()
-        ))
-        .into());
-    }
     // No run may start in the folder (and clear it) while its record is read.
     let _reading = ReadLock::hold(dir)?;
     let any = load_run(dir)?;

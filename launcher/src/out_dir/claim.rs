@@ -47,6 +47,9 @@ pub enum OutDirError {
     },
     #[error("the output folder {} was removed or replaced during the run", path.display())]
     Gone { path: PathBuf },
+    /// A run folder to read (`export`, `replay`) that is not there.
+    #[error("{}: not a run's output folder (no such folder)", path.display())]
+    NoRunFolder { path: PathBuf },
 }
 
 impl OutDirError {
@@ -62,7 +65,8 @@ impl Failure for OutDirError {
         match self {
             OutDirError::NotADirectory { .. }
             | OutDirError::NotEmpty { .. }
-            | OutDirError::Busy { .. } => FailureKind::BadInput,
+            | OutDirError::Busy { .. }
+            | OutDirError::NoRunFolder { .. } => FailureKind::BadInput,
             OutDirError::Io { .. } | OutDirError::Gone { .. } => FailureKind::Runtime,
         }
     }
@@ -159,9 +163,14 @@ pub struct ReadLock {
 
 impl ReadLock {
     /// Holds `path` for reading: refused while a run goes on there ([`OutDirError::Busy`],
-    /// exit code 2). A folder without a marker (outputs copied elsewhere) is read
-    /// without a lock (`None`).
+    /// exit code 2) and if it is not a folder ([`OutDirError::NoRunFolder`]). A folder
+    /// without a marker (outputs copied elsewhere) is read without a lock (`None`).
     pub fn hold(path: &Path) -> Result<Option<ReadLock>, OutDirError> {
+        if !path.is_dir() {
+            return Err(OutDirError::NoRunFolder {
+                path: path.to_path_buf(),
+            });
+        }
         let mut lock = match open_marker(&path.join(MARKER), false) {
             Ok(file) => file,
             Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
@@ -250,6 +259,10 @@ mod tests {
         let dir = tempfile::tempdir().expect("temp dir");
         let out = dir.path().join("run");
         assert!(ReadLock::hold(dir.path()).expect("no marker").is_none());
+        assert!(matches!(
+            ReadLock::hold(&out),
+            Err(OutDirError::NoRunFolder { .. })
+        ));
         let held = OutDir::claim(&out).expect("a new folder");
         assert!(matches!(
             ReadLock::hold(&out),
