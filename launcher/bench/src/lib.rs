@@ -8,3 +8,14 @@ pub mod latency;
 pub mod sweep;
 pub mod throughput;
 pub mod tree;
+
+/// How many vehicles each host of a split tree has, as the tables print it:
+/// `h0 16, h1 16`.
+pub fn per_host(vehicles_per_host: &[usize]) -> String {
+    let hosts: Vec<String> = vehicles_per_host
+        .iter()
+        .enumerate()
+        .map(|(i, n)| format!("h{i} {n}"))
+        .collect();
+    hosts.join(", ")
+}

@@ -63,17 +63,12 @@ pub fn render(t: &Throughput) -> String {
 }
 
 fn render_hosts(out: &mut String, t: &Throughput, h: &AcrossHosts) {
-    let per_host: Vec<String> = h
-        .vehicles_per_host
-        .iter()
-        .enumerate()
-        .map(|(i, n)| format!("h{i} {n}"))
-        .collect();
+    let per_host = crate::per_host(&h.vehicles_per_host);
     let _ = writeln!(
         out,
         "across {} hosts on this machine (vehicles per host: {}; {} edges cross hosts, {} of them in the tree), {} pair(s) of launches:",
         h.hosts,
-        per_host.join(", "),
+        per_host,
         h.cross_host_edges,
         h.cross_host_tree_edges,
         h.pairs.len()

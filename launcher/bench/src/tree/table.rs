@@ -195,17 +195,12 @@ fn render_roles(out: &mut String, t: &Tree, floor: Option<&super::CpuSummary>) {
 }
 
 fn render_hosts(out: &mut String, t: &Tree, h: &TreeAcrossHosts) {
-    let per_host: Vec<String> = h
-        .vehicles_per_host
-        .iter()
-        .enumerate()
-        .map(|(i, n)| format!("h{i} {n}"))
-        .collect();
+    let per_host = crate::per_host(&h.vehicles_per_host);
     let _ = writeln!(
         out,
         "across {} hosts on this machine (vehicles per host: {}), the tree's edges by where their ends are (us):",
         h.hosts,
-        per_host.join(", ")
+        per_host
     );
     let _ = writeln!(
         out,
