@@ -18,9 +18,7 @@ use crate::ports::{Endpoint, handshake, warm_up};
 use crate::topology::{agent_of, agents, initial_state};
 use crate::{AgentError, Msg, launcher_link};
 use formation_runtime::RunGroup;
-use formation_runtime::record::{
-    Report, RuntimeStats, Trajectory, write_outputs, write_realtime_outputs,
-};
+use formation_runtime::record::{Report, RuntimeStats, write_outputs, write_realtime_outputs};
 use formation_runtime::scenario::{Parent, Scenario};
 use formation_runtime::transport::{
     JournalReader, StateSubscriber, Waiter, journal_path, monotonic_ns, raise_fd_limit,
@@ -256,9 +254,7 @@ fn could_publish<G: RunGroup>(
     };
     let input_ahead = match agent {
         Parent::Reference => true,
-        Parent::Vehicle(k) => {
-            r.counts[Trajectory::parent_agent(s.vehicles[k].parent)] > r.counts[a]
-        }
+        Parent::Vehicle(k) => r.counts[s.vehicles[k].parent.agent()] > r.counts[a],
     };
     let children_caught_up = s.children(agent).all(|c| r.counts[c + 1] >= r.counts[a]);
     input_ahead && children_caught_up

@@ -70,7 +70,7 @@ impl<G: RunGroup> Recorder<G> {
             }
             return;
         }
-        self.trajectory.states[a][step] = State {
+        self.trajectory[a][step] = State {
             pose: msg.pose(),
             twist: msg.twist(),
         };
@@ -118,8 +118,8 @@ impl<G: RunGroup> Recorder<G> {
             if !self.received[a][step] {
                 missing += 1;
                 if step > 0 {
-                    let prev = self.trajectory.states[a][step - 1];
-                    self.trajectory.states[a][step] = prev.coasted(self.dt);
+                    let prev = self.trajectory[a][step - 1];
+                    self.trajectory[a][step] = prev.coasted(self.dt);
                 }
             }
         }

@@ -303,9 +303,7 @@ fn geodesic_moves_the_relative_position_on_a_straight_line() {
         let (ux, uy) = (d.x - e0.x, d.y - e0.y);
         let len = ux.hypot(uy);
         for step in 0..=s.steps_to_tf as usize {
-            let e = traj.states[0][step]
-                .pose
-                .between(&traj.states[k + 1][step].pose);
+            let e = traj[0][step].pose.between(&traj[k + 1][step].pose);
             let off_line = ((e.x - e0.x) * uy - (e.y - e0.y) * ux).abs() / len;
             assert!(
                 off_line < 1e-9,
@@ -330,7 +328,7 @@ fn open_loop_and_feedback_agree_without_disturbance() {
         0.01,
         5.0,
     ));
-    for (sa, sb) in a.states.iter().flatten().zip(b.states.iter().flatten()) {
+    for (sa, sb) in a.agents().flatten().zip(b.agents().flatten()) {
         assert!((sa.pose.x - sb.pose.x).abs() < 1e-9 && (sa.pose.y - sb.pose.y).abs() < 1e-9);
     }
 }
@@ -376,7 +374,7 @@ fn smooth_law_leaves_the_closed_form_residual_at_tf() {
             .log()
             .norm();
         let tf = s.steps_to_tf as usize;
-        let got = formation_error(&d, &traj.states[0][tf].pose, &traj.states[k + 1][tf].pose);
+        let got = formation_error(&d, &traj[0][tf].pose, &traj[k + 1][tf].pose);
         assert!(
             (got - expected).abs() < 1e-9 * expected.max(1.0),
             "v{}: {got} vs {expected}",
@@ -392,7 +390,7 @@ fn smooth_law_is_continuous_at_tf_where_switching_jumps() {
         let traj = simulate(&s);
         let tf = s.steps_to_tf as usize;
         (1..=2)
-            .map(|a| (traj.states[a][tf].twist - traj.states[a][tf - 1].twist).norm())
+            .map(|a| (traj[a][tf].twist - traj[a][tf - 1].twist).norm())
             .fold(0.0, f64::max)
     };
     let (smooth, switching) = (jump(LawKind::Smooth), jump(LawKind::Switching));
@@ -413,21 +411,19 @@ fn directed_tree_tracks_each_parent() {
     // v4 ends where its chain of desired configurations puts it relative to the reference.
     let tf = s.steps_to_tf as usize;
     let chain = s.vehicles[0].desired * s.vehicles[2].desired * s.vehicles[3].desired;
-    let err = formation_error(&chain, &traj.states[0][tf].pose, &traj.states[4][tf].pose);
+    let err = formation_error(&chain, &traj[0][tf].pose, &traj[4][tf].pose);
     assert!(err < 3e-3, "v4 against the composed formation: {err}");
 }
 
 #[test]
 fn trajectory_has_a_state_for_every_agent_and_step() {
     let s = example_3_tree(Discretization::Zoh, 0.01);
-    let traj: Trajectory = simulate(&s);
+    let traj: Trajectory<Se2> = simulate(&s);
     assert_eq!(traj.ids, ["reference", "v1", "v2", "v3", "v4"]);
     assert_eq!(traj.len(), 801);
     // The reference follows its constant twist exactly: a circle of radius 1/0.15.
-    let centre = traj.states[0][0]
-        .pose
-        .compose(&Se2::new(0.0, 1.0 / -0.15, 0.0));
-    for s in &traj.states[0] {
+    let centre = traj[0][0].pose.compose(&Se2::new(0.0, 1.0 / -0.15, 0.0));
+    for s in &traj[0] {
         let r = (s.pose.x - centre.x).hypot(s.pose.y - centre.y);
         assert!((r - 1.0 / 0.15).abs() < 1e-9);
     }

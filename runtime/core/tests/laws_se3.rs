@@ -15,7 +15,6 @@ use closed_loop::{Run, Vehicle, run};
 use formation_core::control::{Controller, Discretization, Law, LawKind, Timing};
 use formation_core::scenario::{AnyScenario, load_any};
 use formation_core::sim::simulate;
-use formation_core::trajectory::Trajectory;
 use formation_lie::{Se2, Se3, Twist, Twist3};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_3, FRAC_PI_6};
 
@@ -568,7 +567,7 @@ fn the_generic_loop_on_se2_is_the_simulator() {
             .vehicles
             .iter()
             .map(|v| Vehicle {
-                parent: Trajectory::parent_agent(v.parent),
+                parent: v.parent.agent(),
                 pose: v.pose,
                 desired: v.desired,
             })
@@ -582,7 +581,7 @@ fn the_generic_loop_on_se2_is_the_simulator() {
             s.steps_total,
         );
         let theirs = simulate(&s);
-        for (agent, states) in theirs.states.iter().enumerate() {
+        for (agent, states) in theirs.agents().enumerate() {
             for (step, state) in states.iter().enumerate() {
                 assert_eq!(
                     bits(ours.poses[agent][step], ours.twists[agent][step]),

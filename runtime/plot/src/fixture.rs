@@ -98,12 +98,12 @@ pub fn trajectory<G: LieGroup>(s: &Scenario<G>) -> Trajectory<G> {
         twists[0] = s.reference.twist;
         for &k in &s.order {
             let v = &s.vehicles[k];
-            let j = Trajectory::parent_agent(v.parent);
+            let j = v.parent.agent();
             let e = poses[j].between(&poses[k + 1]);
             let correction = v.desired.compose(&e.inverse()).log();
             twists[k + 1] = e.adjoint_inv(twists[j] + correction * gain);
         }
-        for (agent, row) in t.states.iter_mut().enumerate() {
+        for (agent, row) in t.agents_mut().enumerate() {
             row[step] = State {
                 pose: poses[agent],
                 twist: twists[agent],

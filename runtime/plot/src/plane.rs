@@ -369,7 +369,7 @@ fn draw_edges<G: PlaneViews>(
     };
     svg.group(group.class("edge"));
     for (k, v) in scenario.vehicles.iter().enumerate() {
-        let parent = pose(trajectory, Trajectory::parent_agent(v.parent), step);
+        let parent = pose(trajectory, v.parent.agent(), step);
         if let (Some(a), Some(b)) = (parent, pose(trajectory, k + 1, step)) {
             let (a, b) = (projection.place(&a).at, projection.place(&b).at);
             let (x1, y1) = axes.px(a.0, a.1);

@@ -12,7 +12,7 @@ pub type Point = (f64, f64);
 
 /// The pose of `agent` at `step`, if recorded and finite.
 pub fn pose<G: LieGroup>(trajectory: &Trajectory<G>, agent: usize, step: usize) -> Option<G> {
-    let p = trajectory.states.get(agent)?.get(step)?.pose;
+    let p = trajectory.get(agent, step)?.pose;
     p.is_finite().then_some(p)
 }
 
@@ -22,7 +22,7 @@ pub fn twist<G: StateComponents>(
     agent: usize,
     step: usize,
 ) -> Option<G::Tangent> {
-    let t = trajectory.states.get(agent)?.get(step)?.twist;
+    let t = trajectory.get(agent, step)?.twist;
     G::twist_is_finite(&t).then_some(t)
 }
 
@@ -54,7 +54,7 @@ pub fn terminal_error<G: LieGroup>(
     step: usize,
 ) -> Option<f64> {
     let vehicle = scenario.vehicles.get(k)?;
-    let parent = pose(trajectory, Trajectory::parent_agent(vehicle.parent), step)?;
+    let parent = pose(trajectory, vehicle.parent.agent(), step)?;
     let own = pose(trajectory, k + 1, step)?;
     let offset = vehicle.desired.inverse().compose(&parent.between(&own));
     let norm = G::norm(offset.log());
@@ -172,7 +172,7 @@ mod tests {
 
     /// One angle through [`sample_components`].
     fn sample_angle(
-        trajectory: &Trajectory,
+        trajectory: &Trajectory<Se2>,
         steps: &[usize],
         angle: impl Fn(usize) -> Option<f64>,
     ) -> Vec<Point> {
@@ -181,7 +181,7 @@ mod tests {
         lines.pop().unwrap_or_default()
     }
 
-    fn spinning(steps: usize, omega_dt: f64) -> Trajectory {
+    fn spinning(steps: usize, omega_dt: f64) -> Trajectory<Se2> {
         let mut pose = Se2::IDENTITY;
         let mut states = Vec::new();
         for _ in 0..steps {
@@ -193,12 +193,8 @@ mod tests {
                 .compose(&Se2::exp(Twist::new(0.0, 0.0, omega_dt)))
                 .renormalized();
         }
-        Trajectory {
-            ids: vec!["reference".into()],
-            states: vec![states],
-            t0: 0.0,
-            dt: 1.0,
-        }
+        Trajectory::from_agents(vec!["reference".into()], 0.0, 1.0, vec![states])
+            .expect("one agent")
     }
 
     #[test]
@@ -224,8 +220,8 @@ mod tests {
     #[test]
     fn non_finite_samples_are_skipped() {
         let mut t = spinning(10, 0.1);
-        t.states[0][4].pose.x = f64::NAN;
-        t.states[0][5].twist.vx = f64::INFINITY;
+        t[0][4].pose.x = f64::NAN;
+        t[0][5].twist.vx = f64::INFINITY;
         let steps: Vec<usize> = (0..10).collect();
         let xs = sample(&t, &steps, |s| pose(&t, 0, s).map(|p| p.x));
         assert_eq!(xs.len(), 9);

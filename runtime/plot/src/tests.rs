@@ -7,7 +7,7 @@ use formation_core::scenario::Scenario;
 use formation_core::trajectory::Trajectory;
 use formation_lie::Se2;
 
-fn all(s: &Scenario, t: &Trajectory) -> [(&'static str, String); 3] {
+fn all(s: &Scenario, t: &Trajectory<Se2>) -> [(&'static str, String); 3] {
     [
         ("plane", plane(s, t)),
         ("states", states(s, t)),
@@ -216,9 +216,9 @@ fn output_is_deterministic() {
 fn non_finite_samples_are_skipped() {
     let s = scenario(2, 50, 100);
     let mut t = trajectory(&s);
-    t.states[1][10].pose.x = f64::NAN;
-    t.states[2][20].twist.omega = f64::INFINITY;
-    t.states[0][30].pose = Se2 {
+    t[1][10].pose.x = f64::NAN;
+    t[2][20].twist.omega = f64::INFINITY;
+    t[0][30].pose = Se2 {
         cos: f64::NAN,
         sin: 0.0,
         x: 0.0,
@@ -257,12 +257,7 @@ fn degenerate_runs_still_give_axes() {
     for (name, doc) in all(&lone, &Trajectory::new(&lone)) {
         assert_clean(name, &doc);
     }
-    let empty = Trajectory {
-        ids: vec![],
-        states: vec![],
-        t0: 0.0,
-        dt: 0.1,
-    };
+    let empty = Trajectory::from_agents(vec![], 0.0, 0.1, vec![]).expect("no agents");
     for (name, doc) in all(&scenario(2, 10, 20), &empty) {
         assert_clean(name, &doc);
         assert_eq!(

@@ -81,8 +81,7 @@ fn data_range(ticks: &[(f64, f64)], lo_px: f64, hi_px: f64) -> (f64, f64) {
 
 /// The smallest and largest of `f` over every recorded pose.
 fn span(t: &Trajectory<Se3>, f: impl Fn(&Se3) -> f64) -> (f64, f64) {
-    t.states
-        .iter()
+    t.agents()
         .flatten()
         .map(|st| f(&st.pose))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
@@ -272,12 +271,7 @@ fn degenerate_se3_runs_still_give_figures() {
     for (name, doc) in all(&s, &Trajectory::new(&s)) {
         assert_clean(name, &doc);
     }
-    let empty = Trajectory {
-        ids: vec![],
-        states: vec![],
-        t0: 0.0,
-        dt: 0.1,
-    };
+    let empty = Trajectory::from_agents(vec![], 0.0, 0.1, vec![]).expect("no agents");
     for (name, doc) in all(&s, &empty) {
         assert_clean(name, &doc);
         assert_eq!(

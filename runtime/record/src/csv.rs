@@ -19,7 +19,7 @@ pub fn write_csv<G: RecordGroup>(
     writeln!(out, "{}", G::CSV_HEADER)?;
     for step in 0..trajectory.len() {
         let t = trajectory.time(step);
-        for (id, states) in trajectory.ids.iter().zip(&trajectory.states) {
+        for (id, states) in trajectory.ids.iter().zip(trajectory.agents()) {
             let s = &states[step];
             write!(out, "{step},{t},{id}")?;
             G::write_fields(out, &s.pose, s.twist)?;

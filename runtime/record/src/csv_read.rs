@@ -5,8 +5,9 @@
 //! shortest round-trip form, so every value reads back with the bits it was
 //! written with.
 
+use super::AgentSteps;
 use super::group::RecordGroup;
-use super::rows::{Rows, Table};
+use super::rows::Table;
 use super::step_rows::StepRows;
 use formation_core::scenario::Scenario;
 use std::path::Path;
@@ -17,11 +18,12 @@ pub type CsvError = super::file_error::RunFileError;
 /// Reads the trajectory file at `path` of a run of `scenario`.
 pub fn read_csv<G: RecordGroup>(path: &Path, scenario: &Scenario<G>) -> Result<Table<G>, CsvError> {
     let rows = StepRows::open(path, "the trajectory", G::CSV_HEADER)?;
-    let mut table = Table::try_new(scenario)?;
+    let mut table: Table<G> =
+        AgentSteps::try_filled(scenario, G::Row::default(), "the trajectory")?;
     let (steps, agents) = (table.len(), table.ids.len());
     rows.read(steps, agents, |step, agent, text| {
         let parsed = parse_row::<G>(text, step, &table.ids[agent], table.time(step))?;
-        table.rows[agent][step] = parsed;
+        table[agent][step] = parsed;
         Ok(())
     })?;
     Ok(table)
@@ -66,7 +68,7 @@ fn parse_row<G: RecordGroup>(text: &str, step: usize, id: &str, t: f64) -> Resul
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Row, Trajectory, write_csv};
+    use crate::{Row, Rows, Trajectory, write_csv};
     use std::path::PathBuf;
 
     const SCENARIO: &str = r#"
@@ -90,7 +92,7 @@ desired = { x = -1.0, y = 2.0, theta = 0.0 }
         formation_core::scenario::parse(SCENARIO, Path::new("csv-read.toml")).expect("scenario")
     }
 
-    fn written(dir: &Path, s: &Scenario) -> (PathBuf, Trajectory) {
+    fn written(dir: &Path, s: &Scenario) -> (PathBuf, Trajectory<formation_lie::Se2>) {
         let trajectory = formation_core::sim::simulate(s);
         let path = dir.join("trajectory.csv");
         let mut bytes = Vec::new();

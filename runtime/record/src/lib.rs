@@ -30,9 +30,9 @@ pub use inputs::{
 pub use outputs::{OUTPUT_FILES, write_outputs, write_realtime_outputs};
 pub use percentile::{nearest_rank, percentile};
 pub use report::{Desired, Desired3, DesiredPose, Report, VehicleReport};
-pub use rows::{PoseRow, Row, Row3, Rows, Table};
+pub use rows::{FileRow, PoseRow, Row, Row3, Rows, Table};
 pub use runtime_stats::{EdgeLatency, RuntimeStats};
 // The recorded run and its memory are the core's (the simulator fills them); the
 // figures are formation-plot's. Both are named here too, where a record is written.
-pub use formation_core::trajectory::{State, Trajectory, memory};
+pub use formation_core::trajectory::{AgentSteps, State, Trajectory, memory};
 pub use formation_plot as plot;

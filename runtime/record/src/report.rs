@@ -119,7 +119,7 @@ impl Report {
             .zip(trajectory.vehicle_errors(scenario))
             .enumerate()
             .map(|(k, (v, errors))| {
-                let own = &trajectory.states[k + 1];
+                let own = &trajectory[k + 1];
                 let max_lateral_after_tf = own[tf_step..=last]
                     .iter()
                     .map(|s| G::lateral_speed(s.twist))

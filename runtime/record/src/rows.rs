@@ -1,15 +1,15 @@
 //! A run as `trajectory.csv` holds it: per agent per step the group's columns as
 //! numbers (SE(2): position, the heading `theta` and the twist; SE(3): position, the
-//! quaternion as written and the twist). A [`Trajectory`] in memory holds an SE(2)
-//! rotation as `(cos, sin)`, and the file its angle `theta()`; reading the file back
-//! gives the angle, from which `(cos, sin)` cannot be had bit for bit. Whatever is
-//! derived from a run's file (an MCAP record) is derived from these [`Rows`], so that
-//! it is the same whether it was made from the run in memory or from its files.
+//! quaternion as written and the twist). A [`Trajectory`](super::Trajectory) in
+//! memory holds an SE(2) rotation as `(cos, sin)`, and the file its angle `theta()`;
+//! reading the file back gives the angle, from which `(cos, sin)` cannot be had bit
+//! for bit. Whatever is derived from a run's file (an MCAP record) is derived from
+//! these [`Rows`], so that it is the same whether it was made from the run in memory
+//! or from its files (a [`Table`]). Both are an [`AgentSteps`] matrix.
 
-use super::Trajectory;
+use super::AgentSteps;
+use super::State;
 use super::group::RecordGroup;
-use super::memory::{MemoryError, try_filled};
-use formation_core::scenario::Scenario;
 use formation_lie::{LieGroup, Se2, Se3, Twist, Twist3};
 use std::fmt::Debug;
 
@@ -97,7 +97,7 @@ impl PoseRow for Row3 {
 }
 
 /// A run, agent by agent and step by step, as its trajectory file holds it.
-pub trait Rows<G: RecordGroup = Se2> {
+pub trait Rows<G: RecordGroup> {
     /// Ids in agent order: "reference", then the vehicles in file order.
     fn ids(&self) -> &[String];
     /// Number of recorded steps (steps_total + 1).
@@ -112,76 +112,47 @@ pub trait Rows<G: RecordGroup = Se2> {
     }
 }
 
-impl<G: RecordGroup> Rows<G> for Trajectory<G> {
+/// What a cell of a run gives its trajectory file: the row [`write_csv`](super::write_csv)
+/// writes of a [`State`] ([`RecordGroup::file_row`]), or a row read back as it is.
+pub trait FileRow<G: RecordGroup> {
+    /// The row of the file for this cell.
+    fn file_row(&self) -> G::Row;
+}
+
+impl<G: RecordGroup> FileRow<G> for State<G> {
+    fn file_row(&self) -> G::Row {
+        G::file_row(self)
+    }
+}
+
+impl<R: PoseRow> FileRow<R::Group> for R
+where
+    R::Group: RecordGroup<Row = R>,
+{
+    fn file_row(&self) -> R {
+        *self
+    }
+}
+
+/// A run in memory ([`Trajectory`](super::Trajectory)) or read back ([`Table`]).
+impl<G: RecordGroup, T: FileRow<G>> Rows<G> for AgentSteps<T> {
     fn ids(&self) -> &[String] {
         &self.ids
     }
 
     fn len(&self) -> usize {
-        Trajectory::len(self)
+        AgentSteps::len(self)
     }
 
     fn time(&self, step: usize) -> f64 {
-        Trajectory::time(self, step)
-    }
-
-    /// What [`write_csv`](super::write_csv) writes ([`RecordGroup::file_row`]).
-    fn row(&self, agent: usize, step: usize) -> G::Row {
-        G::file_row(&self.states[agent][step])
-    }
-}
-
-/// Rows read back from a trajectory file ([`read_csv`](super::read_csv)).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Table<G: RecordGroup = Se2> {
-    pub ids: Vec<String>,
-    /// `rows[agent][step]`, steps 0 ..= steps_total.
-    pub rows: Vec<Vec<G::Row>>,
-    pub t0: f64,
-    pub dt: f64,
-}
-
-impl<G: RecordGroup> Table<G> {
-    /// A table sized for the scenario, every row zero, or
-    /// [`MemoryError::OutOfMemory`] if the memory cannot be had.
-    pub fn try_new(scenario: &Scenario<G>) -> Result<Self, MemoryError> {
-        let steps = usize::try_from(scenario.steps_total)
-            .ok()
-            .and_then(|s| s.checked_add(1))
-            .ok_or(MemoryError::OutOfMemory {
-                what: "the trajectory",
-                bytes: u64::MAX,
-            })?;
-        let mut ids = vec!["reference".to_string()];
-        ids.extend(scenario.vehicles.iter().map(|v| v.id.clone()));
-        let mut rows = try_filled(ids.len(), Vec::new(), "the trajectory")?;
-        for agent in &mut rows {
-            *agent = try_filled(steps, G::Row::default(), "the trajectory")?;
-        }
-        Ok(Table {
-            ids,
-            rows,
-            t0: scenario.t0,
-            dt: scenario.dt,
-        })
-    }
-}
-
-impl<G: RecordGroup> Rows<G> for Table<G> {
-    fn ids(&self) -> &[String] {
-        &self.ids
-    }
-
-    fn len(&self) -> usize {
-        self.rows.first().map_or(0, Vec::len)
-    }
-
-    /// `t0 + i dt`, computed as the simulator does.
-    fn time(&self, step: usize) -> f64 {
-        self.t0 + step as f64 * self.dt
+        AgentSteps::time(self, step)
     }
 
     fn row(&self, agent: usize, step: usize) -> G::Row {
-        self.rows[agent][step]
+        self[agent][step].file_row()
     }
 }
+
+/// Rows read back from a trajectory file ([`read_csv`](super::read_csv)):
+/// `table[agent][step]`, steps 0 ..= steps_total.
+pub type Table<G> = AgentSteps<<G as RecordGroup>::Row>;

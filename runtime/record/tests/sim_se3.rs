@@ -195,7 +195,7 @@ fn an_se3_trajectory_file_reads_back_bit_for_bit_with_qw_non_negative() {
             );
             assert!(line.starts_with(&prefix), "line {}: {line}", n + 2);
             let got = fields(line);
-            let state = &trajectory.states[agent][step];
+            let state = &trajectory[agent][step];
             let q = written_quaternion(state.pose.q);
             if q != state.pose.q {
                 flipped += 1;

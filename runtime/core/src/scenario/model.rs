@@ -46,6 +46,17 @@ pub enum Parent {
     Vehicle(usize),
 }
 
+impl Parent {
+    /// The parent's agent index in a run: 0 the reference, `j + 1` vehicle j (the
+    /// same on every group).
+    pub fn agent(self) -> usize {
+        match self {
+            Parent::Reference => 0,
+            Parent::Vehicle(j) => j + 1,
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(bound(serialize = "G: Serialize", deserialize = "G: Deserialize<'de>"))]
 pub struct Vehicle<G: LieGroup = Se2> {

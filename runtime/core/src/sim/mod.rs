@@ -46,11 +46,7 @@ fn run<G: LieGroup>(scenario: &Scenario<G>, mut trajectory: Trajectory<G>) -> Tr
     let controllers: Vec<_> = (0..scenario.vehicles.len())
         .map(|k| scenario.controller(k))
         .collect();
-    let parents: Vec<_> = scenario
-        .vehicles
-        .iter()
-        .map(|v| Trajectory::parent_agent(v.parent))
-        .collect();
+    let parents: Vec<_> = scenario.vehicles.iter().map(|v| v.parent.agent()).collect();
     let dt = scenario.dt;
     let mut poses: Vec<_> = std::iter::once(scenario.reference.pose)
         .chain(scenario.vehicles.iter().map(|v| v.pose))
@@ -62,7 +58,7 @@ fn run<G: LieGroup>(scenario: &Scenario<G>, mut trajectory: Trajectory<G>) -> Tr
             twists[k + 1] = controllers[k].twist(step, &poses[k + 1], &poses[p], twists[p]);
         }
         for (agent, (pose, twist)) in poses.iter_mut().zip(&twists).enumerate() {
-            trajectory.states[agent][step as usize] = State {
+            trajectory[agent][step as usize] = State {
                 pose: *pose,
                 twist: *twist,
             };

@@ -53,10 +53,10 @@ fn replay_reference<G: LieGroup>(
     for i in 0..trajectory.len() {
         let state = match inputs.input(0, i) {
             Input::Clock => State { pose, twist },
-            Input::Missing => filled(&trajectory.states[0], i, trajectory.dt),
+            Input::Missing => filled(&trajectory[0], i, trajectory.dt),
             input => return Err(impossible(trajectory, 0, i, "reference", input)),
         };
-        trajectory.states[0][i] = state;
+        trajectory[0][i] = state;
         pose = propagate(&pose, twist, scenario.dt);
     }
     Ok(())
@@ -70,13 +70,13 @@ fn replay_vehicle<G: LieGroup>(
 ) -> Result<(), ReplayError> {
     let a = k + 1;
     let parent = scenario.vehicles[k].parent;
-    let p = Trajectory::parent_agent(parent);
+    let p = parent.agent();
     let mut stepper = Stepper::new(scenario, k);
     for i in 0..trajectory.len() {
         let step = i as u64;
         let state = match inputs.input(a, i) {
             Input::Parent { step: heard, .. } => {
-                let used = trajectory.states[p][heard as usize];
+                let used = trajectory[p][heard as usize];
                 let s = parent_input(scenario, parent, step, Some((heard, &used)));
                 stepper.step(&s.pose, s.twist).state
             }
@@ -87,17 +87,17 @@ fn replay_vehicle<G: LieGroup>(
             Input::CoastedWhileDown => {
                 let last = i
                     .checked_sub(1)
-                    .map_or(G::Tangent::default(), |h| trajectory.states[a][h].twist);
+                    .map_or(G::Tangent::default(), |h| trajectory[a][h].twist);
                 stepper.hold(last).state
             }
             Input::Missing => {
-                let s = filled(&trajectory.states[a], i, trajectory.dt);
+                let s = filled(&trajectory[a], i, trajectory.dt);
                 stepper.resume_after(step, &s);
                 s
             }
             input @ Input::Clock => return Err(impossible(trajectory, a, i, "vehicle", input)),
         };
-        trajectory.states[a][i] = state;
+        trajectory[a][i] = state;
     }
     Ok(())
 }

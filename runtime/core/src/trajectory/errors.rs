@@ -23,8 +23,8 @@ impl<G: LieGroup> Trajectory<G> {
     /// Vehicle `k`'s formation error at step `i` against its parent in `scenario`.
     pub fn formation_error(&self, scenario: &Scenario<G>, k: usize, i: usize) -> f64 {
         let v = &scenario.vehicles[k];
-        let own = &self.states[k + 1];
-        let parent = &self.states[Trajectory::parent_agent(v.parent)];
+        let own = &self[k + 1];
+        let parent = &self[v.parent.agent()];
         formation_error(&v.desired, &parent[i].pose, &own[i].pose)
     }
 
@@ -36,8 +36,8 @@ impl<G: LieGroup> Trajectory<G> {
         let last = scenario.steps_total as usize;
         (0..scenario.vehicles.len())
             .map(|k| {
-                let own = &self.states[k + 1];
-                let parent = &self.states[Trajectory::parent_agent(scenario.vehicles[k].parent)];
+                let own = &self[k + 1];
+                let parent = &self[scenario.vehicles[k].parent.agent()];
                 VehicleErrors {
                     terminal_error: self.formation_error(scenario, k, tf_step),
                     final_error: self.formation_error(scenario, k, last),

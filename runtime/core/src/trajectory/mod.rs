@@ -1,17 +1,19 @@
 //! The recorded run: every agent's pose and applied twist at every step
-//! ([`Trajectory`]), what each state was computed from ([`Input`]), and the memory a
+//! ([`Trajectory`], an [`AgentSteps`] of [`State`]s), what each state was computed from ([`Input`]), and the memory a
 //! run needs ([`memory`]).
 
 mod errors;
 mod input;
 pub mod memory;
+mod steps;
 
 use crate::control::kinematics::propagate;
-use crate::scenario::{Parent, Scenario};
+use crate::scenario::Scenario;
 pub use errors::VehicleErrors;
 use formation_lie::{LieGroup, Se2};
 pub use input::{COASTED_WHILE_DOWN, Input, InputSource, NO_PARENT_SAMPLE};
-use memory::{MemoryError, try_filled};
+use memory::MemoryError;
+pub use steps::{AgentSteps, scenario_steps};
 
 /// One agent at one step: its pose at t_i and the twist it holds over [t_i, t_i + dt).
 ///
@@ -49,79 +51,22 @@ impl<G: LieGroup> State<G> {
     }
 }
 
-/// The whole run. Agent 0 is the reference; agent `k + 1` is `scenario.vehicles[k]`.
+/// The whole run. Agent 0 is the reference; agent `k + 1` is `scenario.vehicles[k]`;
+/// `trajectory[agent][step]` is its state at step 0 ..= steps_total.
 ///
-/// Written once over the group; `Trajectory` alone is an SE(2) run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Trajectory<G: LieGroup = Se2> {
-    /// Ids in agent order: "reference", then the vehicles in file order.
-    pub ids: Vec<String>,
-    /// `states[agent][step]`, steps 0 ..= steps_total.
-    pub states: Vec<Vec<State<G>>>,
-    pub t0: f64,
-    pub dt: f64,
-}
+/// Written once over the group.
+pub type Trajectory<G> = AgentSteps<State<G>>;
 
 impl<G: LieGroup> Trajectory<G> {
     /// An empty record sized for the scenario (every state the identity with zero
     /// twist), or [`MemoryError::OutOfMemory`] if the memory cannot be had.
     pub fn try_new(scenario: &Scenario<G>) -> Result<Self, MemoryError> {
-        let steps = usize::try_from(scenario.steps_total)
-            .ok()
-            .and_then(|s| s.checked_add(1))
-            .ok_or(MemoryError::OutOfMemory {
-                what: "the trajectory",
-                bytes: u64::MAX,
-            })?;
-        let mut ids = vec!["reference".to_string()];
-        ids.extend(scenario.vehicles.iter().map(|v| v.id.clone()));
-        let mut states = try_filled(ids.len(), Vec::new(), "the trajectory")?;
-        for agent in &mut states {
-            *agent = try_filled(steps, State::empty(), "the trajectory")?;
-        }
-        Ok(Trajectory {
-            states,
-            ids,
-            t0: scenario.t0,
-            dt: scenario.dt,
-        })
+        AgentSteps::try_filled(scenario, State::empty(), "the trajectory")
     }
 
     /// [`try_new`](Self::try_new) for records known to be small (tests, benchmarks):
     /// like any `Vec`, it aborts the process if the memory cannot be had.
     pub fn new(scenario: &Scenario<G>) -> Self {
-        let steps = scenario.steps_total as usize + 1;
-        let mut ids = vec!["reference".to_string()];
-        ids.extend(scenario.vehicles.iter().map(|v| v.id.clone()));
-        Trajectory {
-            states: vec![vec![State::empty(); steps]; ids.len()],
-            ids,
-            t0: scenario.t0,
-            dt: scenario.dt,
-        }
-    }
-
-    /// Number of recorded steps (steps_total + 1).
-    pub fn len(&self) -> usize {
-        self.states.first().map_or(0, Vec::len)
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// Time of step `i`, computed as the simulator does.
-    pub fn time(&self, step: usize) -> f64 {
-        self.t0 + step as f64 * self.dt
-    }
-}
-
-impl Trajectory {
-    /// The agent index of a vehicle's parent (the same on every group).
-    pub fn parent_agent(parent: Parent) -> usize {
-        match parent {
-            Parent::Reference => 0,
-            Parent::Vehicle(j) => j + 1,
-        }
+        AgentSteps::filled(scenario, State::empty())
     }
 }

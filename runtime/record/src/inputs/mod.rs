@@ -6,6 +6,7 @@
 use super::memory::{MemoryError, try_filled};
 use super::step_rows::StepRows;
 use formation_core::scenario::Scenario;
+use formation_core::trajectory::scenario_steps;
 pub use formation_core::trajectory::{COASTED_WHILE_DOWN, Input, InputSource, NO_PARENT_SAMPLE};
 use formation_lie::LieGroup;
 use std::io::{self, Write};
@@ -80,13 +81,10 @@ pub fn read_inputs<G: LieGroup>(
     let ids: Vec<&str> = std::iter::once(formation_core::scenario::REFERENCE)
         .chain(scenario.vehicles.iter().map(|v| v.id.as_str()))
         .collect();
-    let steps = usize::try_from(scenario.steps_total)
-        .ok()
-        .and_then(|s| s.checked_add(1))
-        .ok_or(MemoryError::OutOfMemory {
-            what: "the run's inputs",
-            bytes: u64::MAX,
-        })?;
+    let steps = scenario_steps(scenario).ok_or(MemoryError::OutOfMemory {
+        what: "the run's inputs",
+        bytes: u64::MAX,
+    })?;
     let mut per_agent = try_filled(ids.len(), Vec::new(), "the run's inputs")?;
     for agent in &mut per_agent {
         *agent = try_filled(steps, Input::Missing, "the run's inputs")?;

@@ -43,7 +43,7 @@ pub fn tracks<G: RecordGroup>(
         .iter()
         .enumerate()
         .map(|(k, v)| {
-            let own = crate::Trajectory::parent_agent(v.parent);
+            let own = v.parent.agent();
             let moved = report
                 .vehicles
                 .iter()
@@ -99,7 +99,7 @@ mod tests {
             "/../../scenarios/paper-example-3.toml"
         )))
         .expect("scenario");
-        let trajectory: Trajectory = formation_core::sim::simulate(&s);
+        let trajectory: Trajectory<Se2> = formation_core::sim::simulate(&s);
         let report = Report::evaluate(&s, &trajectory, "simulate");
         let mut tracks = tracks(&s, &report, &trajectory.ids);
         let tf = s.steps_to_tf as usize;
