@@ -9,7 +9,7 @@
 
 use crate::AgentError;
 use formation_runtime::control::kinematics::propagate;
-use formation_runtime::transport::{JournalReader, StateMsg, StateSample, journal_path};
+use formation_runtime::transport::{JournalReader, StateSample, journal_path};
 use std::path::Path;
 
 /// Most states read from a journal at once.
@@ -19,7 +19,7 @@ const CATCH_UP: usize = 4096;
 const REMEMBERED: usize = 4096;
 
 /// Where an inbox fills a gap in the live stream: the sender's journal.
-pub trait GapSource<M: StateSample = StateMsg> {
+pub trait GapSource<M: StateSample> {
     /// Up to `max` states from step `from` on (fewer, or none, if not recorded yet).
     fn read(&mut self, from: u64, max: usize) -> Result<Vec<M>, AgentError>;
 }
@@ -30,7 +30,7 @@ impl<M: StateSample> GapSource<M> for JournalReader<M> {
     }
 }
 
-pub struct Inbox<M: StateSample = StateMsg> {
+pub struct Inbox<M: StateSample> {
     pub source: String,
     /// The next step expected.
     pub next: u64,
@@ -166,6 +166,7 @@ mod tests {
     use super::*;
     use formation_runtime::lie::{Se2, Twist};
     use formation_runtime::transport::JournalWriter;
+    use formation_runtime::transport::StateMsg;
 
     fn state(step: u64) -> StateMsg {
         StateMsg::new(

@@ -5,14 +5,13 @@
 use crate::AgentError;
 pub use crate::protocol::{AgentLine, Order};
 use formation_runtime::RunGroup;
-use formation_runtime::lie::Se2;
 use std::io::{BufRead, Write};
 use std::sync::mpsc::{self, Receiver};
 
 /// Exit code of an agent whose launcher vanished.
 pub const ORPHANED: i32 = 4;
 
-pub struct LauncherLink<G: RunGroup = Se2> {
+pub struct LauncherLink<G: RunGroup> {
     orders: Receiver<Order<G>>,
 }
 

@@ -3,7 +3,6 @@
 use crate::AgentError;
 use crate::Msg;
 use formation_runtime::RunGroup;
-use formation_runtime::lie::Se2;
 use formation_runtime::transport::{JournalWriter, StatePublisher, StateSample, journal_path};
 use iceoryx2::prelude::{Service, ipc};
 use std::path::Path;
@@ -11,7 +10,7 @@ use std::sync::Arc;
 
 /// `G` is the run's group, `S` the publisher's iceoryx2 service type (see
 /// [`StatePublisher`]).
-pub struct Outlet<G: RunGroup = Se2, S: Service = ipc::Service> {
+pub struct Outlet<G: RunGroup, S: Service = ipc::Service> {
     journal: JournalWriter<Msg<G>>,
     publisher: Arc<StatePublisher<Msg<G>, S>>,
 }

@@ -4,7 +4,6 @@
 //! with `FromStr`; floats round-trip bit for bit.
 
 use formation_runtime::RunGroup;
-use formation_runtime::lie::Se2;
 use std::fmt;
 use std::str::FromStr;
 
@@ -24,7 +23,7 @@ pub enum AgentLine {
 
 /// Launcher to agent.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Order<G: RunGroup = Se2> {
+pub enum Order<G: RunGroup> {
     /// The common CLOCK_MONOTONIC start instant.
     Start(u64),
     /// `vehicle` now follows `parent` with desired configuration `desired`.
@@ -136,6 +135,7 @@ impl<G: RunGroup> FromStr for Order<G> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use formation_runtime::lie::Se2;
 
     #[test]
     fn orders_round_trip_bit_for_bit() {
@@ -153,11 +153,11 @@ mod tests {
             Order::Cut(1000),
         ];
         for order in orders {
-            assert_eq!(order.to_string().parse::<Order>(), Ok(order));
+            assert_eq!(order.to_string().parse::<Order<Se2>>(), Ok(order));
         }
-        assert!("reparent v4 v1 1 2".parse::<Order>().is_err());
-        assert!("start soon".parse::<Order>().is_err());
-        assert!("bogus".parse::<Order>().is_err());
+        assert!("reparent v4 v1 1 2".parse::<Order<Se2>>().is_err());
+        assert!("start soon".parse::<Order<Se2>>().is_err());
+        assert!("bogus".parse::<Order<Se2>>().is_err());
     }
 
     #[test]

@@ -6,7 +6,7 @@
 use crate::AgentError;
 use crate::inbox::GapSource;
 use formation_runtime::transport::{
-    JournalReader, MAX_WIRE_BATCH, StateMsg, StateSample, decode, encode, journal_path,
+    JournalReader, MAX_WIRE_BATCH, StateSample, decode, encode, journal_path,
 };
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -64,7 +64,7 @@ pub fn serve<M: StateSample>(
 }
 
 /// A remote agent's journal, read through its host's gateway.
-pub struct RemoteJournal<M: StateSample = StateMsg> {
+pub struct RemoteJournal<M: StateSample> {
     pub session: zenoh::Session,
     pub key: String,
     pub tag: u64,
@@ -117,6 +117,7 @@ impl<M: StateSample> GapSource<M> for RemoteJournal<M> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use formation_runtime::transport::StateMsg;
 
     #[test]
     fn a_query_reads_back_and_is_capped() {

@@ -7,7 +7,7 @@
 //! `ipc`'s shared memory with the vehicles' ports and may be used from any thread.
 
 use formation_runtime::transport::{
-    StateMsg, StatePublisher, StateSample, decode, realtime_minus_monotonic_ns,
+    StatePublisher, StateSample, decode, realtime_minus_monotonic_ns,
 };
 use iceoryx2::prelude::ipc_threadsafe;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -17,7 +17,7 @@ use std::sync::{Arc, Mutex};
 pub type MirrorService = ipc_threadsafe::Service;
 
 /// One remote agent's live stream, owned by its Zenoh subscriber's callback.
-pub struct Live<M: StateSample = StateMsg> {
+pub struct Live<M: StateSample> {
     pub publisher: Arc<StatePublisher<M, MirrorService>>,
     /// The newest step forwarded (only newer states go on).
     pub newest: Option<u64>,
@@ -95,7 +95,7 @@ impl<M: StateSample> Live<M> {
 
 /// A live stream shared between its callback and the gateway (which reads its counts
 /// at the end).
-pub type SharedLive<M = StateMsg> = Arc<Mutex<Live<M>>>;
+pub type SharedLive<M> = Arc<Mutex<Live<M>>>;
 
 /// The callback's side: delivers under the stream's lock (Zenoh may call a
 /// subscriber's callback from more than one thread).

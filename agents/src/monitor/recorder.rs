@@ -1,14 +1,13 @@
 //! Puts every agent's received states into the run's trajectory, step by step.
 
 use formation_runtime::RunGroup;
-use formation_runtime::lie::Se2;
 use formation_runtime::record::memory::{MemoryError, try_filled};
 use formation_runtime::record::{Input, InputSource, NOT_RECEIVED, State, Trajectory};
 use formation_runtime::scenario::Scenario;
 use formation_runtime::transport::StateSample;
 
 /// Per-agent receive bookkeeping around the trajectory being recorded.
-pub struct Recorder<G: RunGroup = Se2> {
+pub struct Recorder<G: RunGroup> {
     pub trajectory: Trajectory<G>,
     received: Vec<Vec<bool>>,
     /// Per agent: number of distinct steps recorded so far.

@@ -4,9 +4,7 @@
 //! dropped and opened again (still one slot: the old port goes first). Generic over
 //! the state sample: SE(2) [`StateMsg`] or SE(3) `StateMsg3`.
 
-use formation_runtime::transport::{
-    ObserverSubscriber, StateMsg, StateSample, TransportError, iceoryx2,
-};
+use formation_runtime::transport::{ObserverSubscriber, StateSample, TransportError, iceoryx2};
 use iceoryx2::prelude::{Node, ipc};
 use std::time::{Duration, Instant};
 
@@ -67,7 +65,7 @@ impl<M: StateSample> Port<M> {
 
 /// The observer ports of the agents a reader follows.
 #[derive(Debug)]
-pub struct ObserverPorts<M: StateSample = StateMsg> {
+pub struct ObserverPorts<M: StateSample> {
     ports: Vec<Port<M>>,
     /// Observer slots per agent of the run (for the message when none is free).
     slots: usize,

@@ -16,7 +16,7 @@ use formation_core::trajectory::Trajectory;
 use formation_lie::{Se2, Twist, wrap_angle};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_3};
 
-fn vehicle(id: &str, parent: Parent, pose: Se2, desired: Se2, depth: usize) -> Vehicle {
+fn vehicle(id: &str, parent: Parent, pose: Se2, desired: Se2, depth: usize) -> Vehicle<Se2> {
     Vehicle {
         id: id.into(),
         parent,
@@ -29,7 +29,7 @@ fn vehicle(id: &str, parent: Parent, pose: Se2, desired: Se2, depth: usize) -> V
 }
 
 /// The paper's Example 1 (t0 = 0, tf = 5, alpha = 0.6) with the given law and step.
-fn example_1(kind: LawKind, discretization: Discretization, dt: f64, t_end: f64) -> Scenario {
+fn example_1(kind: LawKind, discretization: Discretization, dt: f64, t_end: f64) -> Scenario<Se2> {
     let vehicles = vec![
         vehicle(
             "v1",
@@ -51,7 +51,7 @@ fn example_1(kind: LawKind, discretization: Discretization, dt: f64, t_end: f64)
 
 /// The paper's Example 3 tree: v1 under the reference, v2 and v3 under v1, v4 under v3.
 /// Desired configurations are made non-identity here to exercise composition.
-fn example_3_tree(discretization: Discretization, dt: f64) -> Scenario {
+fn example_3_tree(discretization: Discretization, dt: f64) -> Scenario<Se2> {
     let vehicles = vec![
         vehicle(
             "v1",
@@ -98,8 +98,8 @@ fn scenario(
     discretization: Discretization,
     dt: f64,
     t_end: f64,
-    vehicles: Vec<Vehicle>,
-) -> Scenario {
+    vehicles: Vec<Vehicle<Se2>>,
+) -> Scenario<Se2> {
     let (t0, tf) = (0.0, 5.0);
     let order = (0..vehicles.len()).collect();
     Scenario {
@@ -131,11 +131,11 @@ fn scenario(
 }
 
 /// The vehicles' ids in file order.
-fn ids(s: &Scenario) -> impl Iterator<Item = &str> {
+fn ids(s: &Scenario<Se2>) -> impl Iterator<Item = &str> {
     s.vehicles.iter().map(|v| v.id.as_str())
 }
 
-fn terminal_errors(s: &Scenario) -> Vec<f64> {
+fn terminal_errors(s: &Scenario<Se2>) -> Vec<f64> {
     simulate(s)
         .vehicle_errors(s)
         .iter()
@@ -214,7 +214,7 @@ fn zoh_misses_by_order_dt_squared() {
 }
 
 /// e(t0) = g_d(t0)^-1 g_k(t0) and the flat distances the cost (9) measures.
-fn gap(s: &Scenario, k: usize) -> (f64, f64) {
+fn gap(s: &Scenario<Se2>, k: usize) -> (f64, f64) {
     let e0 = s.reference.pose.between(&s.vehicles[k].pose);
     let d = &s.vehicles[k].desired;
     let chord = (d.x - e0.x).hypot(d.y - e0.y);
@@ -222,7 +222,7 @@ fn gap(s: &Scenario, k: usize) -> (f64, f64) {
     (chord, turn)
 }
 
-fn costs(s: &Scenario) -> Vec<f64> {
+fn costs(s: &Scenario<Se2>) -> Vec<f64> {
     simulate(s)
         .vehicle_errors(s)
         .iter()

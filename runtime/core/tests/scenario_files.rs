@@ -56,7 +56,7 @@ pose = { x = 5.0, y = -5.0, theta = 1.5707963267948966 }
 desired = { x = -1.0, y = -2.0, theta = 0.0 }
 "#;
 
-    fn ok(text: &str) -> Scenario {
+    fn ok(text: &str) -> Scenario<Se2> {
         match parse(text, Path::new(SOURCE)) {
             Ok(s) => s,
             Err(e) => panic!("expected a valid scenario, got:\n{e}\n--- text ---\n{text}"),
@@ -840,7 +840,7 @@ desired = { x = -1.0, y = -2.0, theta = 0.0 }
 
     // ---- generated scenarios -----------------------------------------------------------------
 
-    fn generated(shape: Shape, n: usize, seed: u64) -> Scenario {
+    fn generated(shape: Shape, n: usize, seed: u64) -> Scenario<Se2> {
         let text = generate(shape, n, seed);
         match parse(&text, Path::new("generated.toml")) {
             Ok(s) => s,
@@ -878,7 +878,7 @@ desired = { x = -1.0, y = -2.0, theta = 0.0 }
     #[test]
     fn generated_poses_are_scattered_and_headings_varied() {
         let s = generated(Shape::Star, 50, 3);
-        let distinct = |f: &dyn Fn(&Vehicle) -> f64| {
+        let distinct = |f: &dyn Fn(&Vehicle<Se2>) -> f64| {
             let mut v: Vec<f64> = s.vehicles.iter().map(f).collect();
             v.sort_by(f64::total_cmp);
             v.dedup();

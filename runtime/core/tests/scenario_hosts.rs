@@ -7,6 +7,7 @@ mod scenario_hosts {
     use formation_core::scenario::{
         Agent, DEFAULT_HOST, Edge, Placement, Position, Scenario, check_host_name, load, parse,
     };
+    use formation_lie::Se2;
     use proptest::prelude::*;
     use std::path::Path;
 
@@ -107,7 +108,7 @@ tolerance = 1e-3
         toml::Value::String(s.to_owned()).to_string()
     }
 
-    fn ok(text: &str) -> Scenario {
+    fn ok(text: &str) -> Scenario<Se2> {
         parse(text, Path::new(SOURCE)).unwrap_or_else(|e| panic!("{e}\n--- text ---\n{text}"))
     }
 
@@ -141,7 +142,7 @@ tolerance = 1e-3
         );
     }
 
-    fn hosts(s: &Scenario) -> Vec<&str> {
+    fn hosts(s: &Scenario<Se2>) -> Vec<&str> {
         s.placement.hosts().iter().map(String::as_str).collect()
     }
 

@@ -4,9 +4,10 @@
 use formation_core::scenario::{
     AnyScenario, Shape, generate, load_any, load_plan, parse, plan_text, write_plan,
 };
+use formation_lie::Se2;
 use std::path::Path;
 
-fn scenarios() -> Vec<formation_core::scenario::Scenario> {
+fn scenarios() -> Vec<formation_core::scenario::Scenario<Se2>> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
     let mut all: Vec<_> = std::fs::read_dir(&dir)
         .expect("scenarios/")

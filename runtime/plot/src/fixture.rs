@@ -11,10 +11,10 @@ use std::f64::consts::{FRAC_PI_2, FRAC_PI_3};
 use std::path::PathBuf;
 
 /// `n` vehicles, tf = 5 reached after `steps_to_tf` steps, `steps_total` steps in all.
-pub fn scenario(n: usize, steps_to_tf: u64, steps_total: u64) -> Scenario {
+pub fn scenario(n: usize, steps_to_tf: u64, steps_total: u64) -> Scenario<Se2> {
     let tf = 5.0;
     let dt = tf / steps_to_tf as f64;
-    let mut vehicles: Vec<Vehicle> = Vec::with_capacity(n);
+    let mut vehicles: Vec<Vehicle<Se2>> = Vec::with_capacity(n);
     for k in 0..n {
         let (parent, pose, desired) = match k {
             0 => (

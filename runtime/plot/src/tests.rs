@@ -7,7 +7,7 @@ use formation_core::scenario::Scenario;
 use formation_core::trajectory::Trajectory;
 use formation_lie::Se2;
 
-fn all(s: &Scenario, t: &Trajectory<Se2>) -> [(&'static str, String); 3] {
+fn all(s: &Scenario<Se2>, t: &Trajectory<Se2>) -> [(&'static str, String); 3] {
     [
         ("plane", plane(s, t)),
         ("states", states(s, t)),

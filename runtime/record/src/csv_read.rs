@@ -69,6 +69,7 @@ fn parse_row<G: RecordGroup>(text: &str, step: usize, id: &str, t: f64) -> Resul
 mod tests {
     use super::*;
     use crate::{Row, Rows, Trajectory, write_csv};
+    use formation_lie::Se2;
     use std::path::PathBuf;
 
     const SCENARIO: &str = r#"
@@ -88,11 +89,11 @@ pose = { x = -4.0, y = 4.0, theta = 0.3 }
 desired = { x = -1.0, y = 2.0, theta = 0.0 }
 "#;
 
-    fn scenario() -> Scenario {
+    fn scenario() -> Scenario<Se2> {
         formation_core::scenario::parse(SCENARIO, Path::new("csv-read.toml")).expect("scenario")
     }
 
-    fn written(dir: &Path, s: &Scenario) -> (PathBuf, Trajectory<formation_lie::Se2>) {
+    fn written(dir: &Path, s: &Scenario<Se2>) -> (PathBuf, Trajectory<Se2>) {
         let trajectory = formation_core::sim::simulate(s);
         let path = dir.join("trajectory.csv");
         let mut bytes = Vec::new();

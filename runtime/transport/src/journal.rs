@@ -5,7 +5,7 @@
 //! any step is one `pread` away. Write-ahead (journal first, then shared memory)
 //! means every state a receiver could have seen is in the journal.
 
-use super::{StateMsg, StateSample, TransportError};
+use super::{StateSample, TransportError};
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::marker::PhantomData;
@@ -39,7 +39,7 @@ fn as_bytes<M: StateSample>(batch: &[M]) -> &[u8] {
 
 /// Appends an agent's states, in step order from step 0.
 #[derive(Debug)]
-pub struct JournalWriter<M: StateSample = StateMsg> {
+pub struct JournalWriter<M: StateSample> {
     path: PathBuf,
     file: File,
     len: u64,
@@ -111,7 +111,7 @@ impl<M: StateSample> JournalWriter<M> {
 
 /// Reads another agent's journal, which may not exist yet and may grow meanwhile.
 #[derive(Debug)]
-pub struct JournalReader<M: StateSample = StateMsg> {
+pub struct JournalReader<M: StateSample> {
     path: PathBuf,
     file: Option<File>,
     _states: PhantomData<M>,

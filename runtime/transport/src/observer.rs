@@ -15,7 +15,7 @@ use iceoryx2::port::update_connections::UpdateConnections as _;
 use iceoryx2::prelude::*;
 
 use super::services::{self, ObserverService};
-use super::{ServiceLimits, StateMsg, StateSample, TransportError};
+use super::{ServiceLimits, StateSample, TransportError};
 
 /// Most observer slots a run may ask for per agent.
 pub const MAX_OBSERVERS: usize = 16;
@@ -26,7 +26,7 @@ pub const OBSERVER_BORROWS: usize = 2;
 /// The publishing end of `observe/<agent>`, owned by the agent's
 /// [`StatePublisher`](super::StatePublisher).
 #[derive(Debug)]
-pub(crate) struct ObserverOutlet<M: StateSample = StateMsg, S: Service = ipc::Service> {
+pub(crate) struct ObserverOutlet<M: StateSample, S: Service = ipc::Service> {
     name: String,
     // The port before its service: fields drop in declaration order.
     publisher: Publisher<S, [M], ()>,
@@ -92,7 +92,7 @@ impl<M: StateSample, S: Service> ObserverOutlet<M, S> {
 /// A reader of `observe/<agent>`: what a tool outside the run holds (it never creates
 /// the service, and it may fall behind: its queue then loses the oldest samples).
 #[derive(Debug)]
-pub struct ObserverSubscriber<M: StateSample = StateMsg> {
+pub struct ObserverSubscriber<M: StateSample> {
     name: String,
     // The port before its service: fields drop in declaration order.
     subscriber: Subscriber<ipc::Service, [M], ()>,

@@ -13,9 +13,7 @@ use iceoryx2::prelude::*;
 
 use super::observer::ObserverOutlet;
 use super::services::{self, EventService, StateService, event_ids};
-use super::{
-    Delivery, ServiceLimits, StateMsg, StateSample, StateSubscriber, TransportError, monotonic_ns,
-};
+use super::{Delivery, ServiceLimits, StateSample, StateSubscriber, TransportError, monotonic_ns};
 
 /// Publishes one agent's states on `state/<agent>` and notifies `state/<agent>/ev` after each send.
 ///
@@ -29,7 +27,7 @@ use super::{
 /// cannot be created or a sample cannot be offered, it is switched off for this
 /// publisher and the reason is kept for [`StatePublisher::take_observer_fault`].
 #[derive(Debug)]
-pub struct StatePublisher<M: StateSample = StateMsg, S: Service = ipc::Service> {
+pub struct StatePublisher<M: StateSample, S: Service = ipc::Service> {
     name: String,
     ev_name: String,
     max_batch: usize,

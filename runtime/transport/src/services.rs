@@ -3,15 +3,13 @@
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
 
-use super::{Delivery, ServiceLimits, StateMsg, StateSample, TransportError};
+use super::{Delivery, ServiceLimits, StateSample, TransportError};
 
 /// A sample: a batch of consecutive states of one agent.
-pub(crate) type StateService<M = StateMsg, S = ipc::Service> =
-    publish_subscribe::PortFactory<S, [M], ()>;
+pub(crate) type StateService<M, S = ipc::Service> = publish_subscribe::PortFactory<S, [M], ()>;
 pub(crate) type EventService<S = ipc::Service> = event::PortFactory<S>;
 /// The observers' lossy copy of `state/<agent>` (see [`super::observer`]).
-pub(crate) type ObserverService<M = StateMsg, S = ipc::Service> =
-    publish_subscribe::PortFactory<S, [M], ()>;
+pub(crate) type ObserverService<M, S = ipc::Service> = publish_subscribe::PortFactory<S, [M], ()>;
 
 /// Event ids on `state/<agent>/ev`.
 pub mod event_ids {

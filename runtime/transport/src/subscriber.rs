@@ -8,7 +8,7 @@ use iceoryx2::port::update_connections::UpdateConnections as _;
 use iceoryx2::prelude::*;
 
 use super::services::{self, EventService, StateService};
-use super::{ServiceLimits, StateMsg, StateSample, TransportError};
+use super::{ServiceLimits, StateSample, TransportError};
 
 /// Subscribes to `state/<agent>` and listens on `state/<agent>/ev`.
 ///
@@ -20,7 +20,7 @@ use super::{ServiceLimits, StateMsg, StateSample, TransportError};
 /// created before its publisher is only connected at its next receive; samples beyond the
 /// queue sent in between would be silently discarded.)
 #[derive(Debug)]
-pub struct StateSubscriber<M: StateSample = StateMsg> {
+pub struct StateSubscriber<M: StateSample> {
     name: String,
     ev_name: String,
     buffer: usize,

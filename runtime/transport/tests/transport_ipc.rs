@@ -165,7 +165,12 @@ fn spawn_publisher(
 }
 
 /// Receives until `n` states arrived (or panics after `timeout`), sleeping `slow` per drain.
-fn collect(sub: &StateSubscriber, n: usize, slow: Duration, timeout: Duration) -> Vec<StateMsg> {
+fn collect(
+    sub: &StateSubscriber<StateMsg>,
+    n: usize,
+    slow: Duration,
+    timeout: Duration,
+) -> Vec<StateMsg> {
     let waiter = Waiter::new().expect("waiter");
     let mut got = Vec::with_capacity(n);
     let end = Instant::now() + timeout;

@@ -27,20 +27,20 @@ fn monitor_holds_1024_subscribers_and_waits_on_all() {
         let fds0 = open_fds();
         let t0 = Instant::now();
         let pub_node = ns.create_node("agents").expect("node");
-        let pubs: Vec<StatePublisher> = (0..AGENTS)
+        let pubs: Vec<StatePublisher<StateMsg>> = (0..AGENTS)
             .map(|i| StatePublisher::create(&pub_node, &format!("a{i}"), &lim).expect("pub"))
             .collect();
         let fds1 = open_fds();
         let t1 = Instant::now();
         let mon = ns.create_node("monitor").expect("node");
-        let subs: Vec<StateSubscriber> = (0..AGENTS)
+        let subs: Vec<StateSubscriber<StateMsg>> = (0..AGENTS)
             .map(|i| StateSubscriber::open(&mon, &format!("a{i}"), &lim).expect("sub"))
             .collect();
         let fds2 = open_fds();
         let t2 = Instant::now();
         assert!(subs.iter().all(StateSubscriber::is_connected));
         assert!(pubs.iter().all(|p| p.subscribers() == 1));
-        let refs: Vec<&StateSubscriber> = subs.iter().collect();
+        let refs: Vec<&StateSubscriber<StateMsg>> = subs.iter().collect();
         let waiter = Waiter::new().expect("waiter");
         // Drain the start-up events (publisher-created).
         while waiter.wait(&refs, Duration::ZERO).expect("wait") {

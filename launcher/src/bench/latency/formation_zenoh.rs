@@ -75,7 +75,7 @@ pub(super) const SETUP_TIMEOUT: Duration = Duration::from_secs(30);
 /// How long a probe waits for its echo before the next one is sent.
 const PROBE_WAIT: Duration = Duration::from_millis(50);
 
-pub(super) fn parsed() -> anyhow::Result<Scenario> {
+pub(super) fn parsed() -> anyhow::Result<Scenario<Se2>> {
     scenario::parse(SCENARIO, Path::new("bench-latency-two-hosts.toml"))
         .context("the two-host scenario of the latency bench does not validate")
 }
@@ -118,7 +118,7 @@ pub(super) fn with_far_host(
 fn ping_across(
     near: &RunNamespace,
     far: &RunNamespace,
-    s: &Scenario,
+    s: &Scenario<Se2>,
     wait: Wait,
     plan: &Plan,
 ) -> anyhow::Result<Measured> {
@@ -229,8 +229,8 @@ fn ping_across(
 /// trips of all kinds, and when the measured ones began and ended (CLOCK_MONOTONIC ns).
 /// `check_alive` fails if a process of the path died.
 pub(super) fn measure(
-    tx: &StatePublisher,
-    rx: &StateSubscriber,
+    tx: &StatePublisher<StateMsg>,
+    rx: &StateSubscriber<StateMsg>,
     waiter: &Waiter,
     wait: Wait,
     plan: &Plan,
@@ -286,7 +286,7 @@ pub(super) fn measure(
 
 /// The echo that comes within `timeout`, if any.
 fn echo_within(
-    rx: &StateSubscriber,
+    rx: &StateSubscriber<StateMsg>,
     waiter: &Waiter,
     timeout: Duration,
 ) -> anyhow::Result<Option<StateMsg>> {
@@ -337,7 +337,7 @@ pub fn pong(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<()> {
 }
 
 fn recv_for(
-    rx: &StateSubscriber,
+    rx: &StateSubscriber<StateMsg>,
     waiter: &Waiter,
     wait: Wait,
     plan: &Plan,
@@ -490,7 +490,7 @@ impl Gateway {
         )
     }
 
-    fn order(&mut self, order: &Order) -> anyhow::Result<()> {
+    fn order(&mut self, order: &Order<Se2>) -> anyhow::Result<()> {
         writeln!(self.stdin, "{order}")
             .and_then(|()| self.stdin.flush())
             .with_context(|| format!("telling gateway-{} {:?}", self.host, order.to_string()))

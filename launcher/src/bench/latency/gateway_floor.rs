@@ -13,6 +13,7 @@
 //! TCP, express, congestion control `Drop`). The ends are `formation-zenoh`'s: this
 //! process pings on h0, the peer of that row echoes on h1.
 
+use formation_runtime::lie::Se2;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -59,7 +60,7 @@ fn spec_file(ns: &RunNamespace) -> std::path::PathBuf {
 }
 
 /// The service limits of an agent of the two-host scenario (`reference` or `v1`).
-fn limits(s: &Scenario, agent: &str) -> ServiceLimits {
+fn limits(s: &Scenario<Se2>, agent: &str) -> ServiceLimits {
     let parent = match agent {
         "reference" => Parent::Reference,
         _ => Parent::Vehicle(0),
@@ -78,7 +79,7 @@ pub fn ping(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<Measur
 fn ping_across(
     near: &RunNamespace,
     far: &RunNamespace,
-    s: &Scenario,
+    s: &Scenario<Se2>,
     wait: Wait,
     plan: &Plan,
 ) -> anyhow::Result<Measured> {

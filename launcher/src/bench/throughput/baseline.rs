@@ -1,6 +1,7 @@
 //! The baseline: `formation simulate`'s loop (`sim::simulate`) timed in this process
 //! on the same scenario, several times.
 
+use formation_runtime::lie::Se2;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -37,7 +38,7 @@ impl Budget {
     };
 }
 
-pub fn time_simulate(scenario: &Scenario, budget: Budget) -> Timed {
+pub fn time_simulate(scenario: &Scenario<Se2>, budget: Budget) -> Timed {
     let mut times = Vec::with_capacity(budget.min_reps);
     let began = Instant::now();
     while times.len() < budget.min_reps

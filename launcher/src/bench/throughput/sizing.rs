@@ -1,6 +1,7 @@
 //! A generated scenario cut to a given number of steps: `t_end = t0 + steps * dt`,
 //! and `tf` moved in when the run is shorter than the finite-time phase.
 
+use formation_runtime::lie::Se2;
 use std::path::Path;
 
 use anyhow::{Context, bail};
@@ -11,7 +12,7 @@ use crate::exit::BadInput;
 /// The text of the scenario and the scenario it validates to.
 pub struct Sized {
     pub text: String,
-    pub scenario: Scenario,
+    pub scenario: Scenario<Se2>,
 }
 
 /// `generate(shape, vehicles, seed)` with `steps` steps from t0 to t_end.

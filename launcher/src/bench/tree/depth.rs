@@ -1,6 +1,7 @@
 //! Per-edge ages from report.json, grouped by the child's depth, and summed along
 //! each root-to-vehicle path.
 
+use formation_runtime::lie::Se2;
 use formation_runtime::record::EdgeLatency;
 use formation_runtime::scenario::{Parent, Scenario};
 use serde::Serialize;
@@ -56,7 +57,7 @@ pub struct Level {
 }
 
 /// Matches report edges to the scenario's vehicles (by child id).
-pub fn edges(scenario: &Scenario, reported: &[EdgeLatency]) -> anyhow::Result<Vec<Edge>> {
+pub fn edges(scenario: &Scenario<Se2>, reported: &[EdgeLatency]) -> anyhow::Result<Vec<Edge>> {
     scenario
         .vehicles
         .iter()
@@ -83,7 +84,7 @@ pub fn edges(scenario: &Scenario, reported: &[EdgeLatency]) -> anyhow::Result<Ve
 }
 
 /// `edges[k]` must be the edge into vehicle k (as [`edges`] gives them).
-pub fn levels(scenario: &Scenario, edges: &[Edge]) -> Vec<Level> {
+pub fn levels(scenario: &Scenario<Se2>, edges: &[Edge]) -> Vec<Level> {
     // Path sums, parents first.
     let mut path = vec![(0u64, 0u64); edges.len()];
     for &k in &scenario.order {

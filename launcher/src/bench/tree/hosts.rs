@@ -2,6 +2,7 @@
 //! from the local ones, the hosts' clock offsets, and the single-host launch of the
 //! same tree as the baseline.
 
+use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{Agent, Scenario};
 use serde::Serialize;
 
@@ -96,7 +97,7 @@ pub struct SingleHost {
 }
 
 /// Names each edge's hosts and, between hosts, the clock offset its ages carry.
-pub fn mark_edges(s: &Scenario, run: &Launched, edges: &mut [Edge]) {
+pub fn mark_edges(s: &Scenario<Se2>, run: &Launched, edges: &mut [Edge]) {
     for (k, e) in edges.iter_mut().enumerate() {
         let parent = s.host_of(s.vehicles[k].parent.into()).to_string();
         let child = s.host_of(Agent::Vehicle(k)).to_string();
@@ -114,7 +115,12 @@ pub fn mark_edges(s: &Scenario, run: &Launched, edges: &mut [Edge]) {
 }
 
 /// The split run `tree` (edges marked) against its single-host `baseline`.
-pub fn summarise(s: &Scenario, run: &Launched, tree: &Tree, baseline: &Tree) -> TreeAcrossHosts {
+pub fn summarise(
+    s: &Scenario<Se2>,
+    run: &Launched,
+    tree: &Tree,
+    baseline: &Tree,
+) -> TreeAcrossHosts {
     let ticks = tree.steps + 1;
     let hosts = s.placement.hosts();
     TreeAcrossHosts {

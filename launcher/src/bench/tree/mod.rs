@@ -22,6 +22,7 @@ pub mod floor;
 mod hosts;
 mod table;
 
+use formation_runtime::lie::Se2;
 use std::collections::BTreeMap;
 
 use std::path::{Path, PathBuf};
@@ -260,7 +261,7 @@ pub fn measure_across_hosts(exe: &Path, plan: &TreeRun, hosts: usize) -> anyhow:
 /// gateways included), without the floor.
 fn of_run(
     plan: &TreeRun,
-    s: &formation_runtime::scenario::Scenario,
+    s: &formation_runtime::scenario::Scenario<Se2>,
     run: &launch::Launched,
     processes: usize,
 ) -> anyhow::Result<Tree> {

@@ -6,12 +6,12 @@ use super::continuous;
 use super::exact;
 use super::law::{Discretization, Law, LawKind};
 use super::timing::Timing;
-use formation_lie::{LieGroup, Se2};
+use formation_lie::LieGroup;
 
 /// A vehicle's control law: which law, its desired configuration e* relative to its
 /// parent, and e(t0) (needed by eq. 20), on the group `G` (SE(2) unless named).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Controller<G: LieGroup = Se2> {
+pub struct Controller<G: LieGroup> {
     pub law: Law,
     pub timing: Timing,
     pub desired: G,

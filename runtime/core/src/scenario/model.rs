@@ -1,8 +1,7 @@
 //! The validated scenario: what every layer above `scenario` works from.
 //!
-//! The model is generic over the group of the file's `group` key, `Scenario<G>`, with
-//! SE(2) as the default type so that `Scenario` keeps naming the planar model every
-//! SE(2)-only layer (simulator, record, transport, agents) works with.
+//! The model is generic over the group of the file's `group` key, `Scenario<G>`; every
+//! use names its group (`Scenario<Se2>` for the planar model).
 
 use super::placement::Placement;
 use super::supervision::{Fault, Supervision};
@@ -33,7 +32,7 @@ impl Model {
     serialize = "G: Serialize, G::Tangent: Serialize",
     deserialize = "G: Deserialize<'de>, G::Tangent: Deserialize<'de>"
 ))]
-pub struct Reference<G: LieGroup = Se2> {
+pub struct Reference<G: LieGroup> {
     pub pose: G,
     pub twist: G::Tangent,
 }
@@ -59,7 +58,7 @@ impl Parent {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(bound(serialize = "G: Serialize", deserialize = "G: Deserialize<'de>"))]
-pub struct Vehicle<G: LieGroup = Se2> {
+pub struct Vehicle<G: LieGroup> {
     pub id: String,
     pub parent: Parent,
     pub pose: G,
@@ -78,7 +77,7 @@ pub struct Vehicle<G: LieGroup = Se2> {
     serialize = "G: Serialize, G::Tangent: Serialize",
     deserialize = "G: Deserialize<'de>, G::Tangent: Deserialize<'de>"
 ))]
-pub struct Scenario<G: LieGroup = Se2> {
+pub struct Scenario<G: LieGroup> {
     pub name: String,
     /// The file it was read from (for messages and reports).
     pub source: PathBuf,

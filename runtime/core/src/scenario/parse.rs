@@ -7,6 +7,7 @@ use super::raw::RawScenario;
 use super::read::read_bounded;
 use super::validate::validate;
 use formation_lie::GroupKind;
+use formation_lie::Se2;
 use std::ops::Range;
 use std::path::Path;
 
@@ -15,7 +16,7 @@ use std::path::Path;
 /// An unreadable file, one that is not a regular file, one larger than
 /// [`MAX_SCENARIO_BYTES`](super::MAX_SCENARIO_BYTES), or one that is not UTF-8 is an
 /// error naming `path`.
-pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+pub fn load(path: &Path) -> Result<Scenario<Se2>, ScenarioError> {
     let text = read_text(path)?;
     parse(&text, path)
 }
@@ -58,7 +59,7 @@ pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
 /// A valid `group = "SE3"` file is an error at its `group` key, for the commands
 /// that take SE(2) scenarios only (the benchmarks); use [`parse_any`] for
 /// either group, as `check`, `simulate`, `launch`, `export`, `replay` and `top` do.
-pub fn parse(text: &str, source: &Path) -> Result<Scenario, ScenarioError> {
+pub fn parse(text: &str, source: &Path) -> Result<Scenario<Se2>, ScenarioError> {
     let raw = parse_raw(text, source)?;
     let group = raw.group.as_ref().map(|g| g.span());
     match validate_any(raw, text, source)? {

@@ -80,7 +80,7 @@ pub fn write_plan<G: PlanGroup>(scenario: &Scenario<G>, path: &Path) -> Result<(
 }
 
 /// Reads an SE(2) plan written by [`write_plan`].
-pub fn load_plan(path: &Path) -> Result<Scenario, PlanError> {
+pub fn load_plan(path: &Path) -> Result<Scenario<Se2>, PlanError> {
     match load_plan_any(path)? {
         AnyScenario::Se2(s) => Ok(s),
         AnyScenario::Se3(_) => Err(PlanError::Read {

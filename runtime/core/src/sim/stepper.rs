@@ -5,11 +5,11 @@ use crate::control::Controller;
 use crate::control::kinematics::propagate;
 use crate::scenario::Scenario;
 use crate::trajectory::State;
-use formation_lie::{LieGroup, Se2};
+use formation_lie::LieGroup;
 
 /// The vehicle's own pose and law; advances one step at a time.
 #[derive(Debug, Clone)]
-pub struct Stepper<G: LieGroup = Se2> {
+pub struct Stepper<G: LieGroup> {
     controller: Controller<G>,
     pose: G,
     dt: f64,
@@ -20,7 +20,7 @@ pub struct Stepper<G: LieGroup = Se2> {
 /// One step's result: the vehicle's state at `step` (time `t`), its twist held over
 /// the step.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Stepped<G: LieGroup = Se2> {
+pub struct Stepped<G: LieGroup> {
     pub step: u64,
     pub t: f64,
     pub state: State<G>,

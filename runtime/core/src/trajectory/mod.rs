@@ -10,22 +10,22 @@ mod steps;
 use crate::control::kinematics::propagate;
 use crate::scenario::Scenario;
 pub use errors::VehicleErrors;
-use formation_lie::{LieGroup, Se2};
+use formation_lie::LieGroup;
 pub use input::{COASTED_WHILE_DOWN, Input, InputSource, NO_PARENT_SAMPLE};
 use memory::MemoryError;
 pub use steps::{AgentSteps, scenario_steps};
 
 /// One agent at one step: its pose at t_i and the twist it holds over [t_i, t_i + dt).
 ///
-/// Written once over the group; `State` alone is the SE(2) state.
+/// Written once over the group.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct State<G: LieGroup = Se2> {
+pub struct State<G: LieGroup> {
     pub pose: G,
     pub twist: G::Tangent,
 }
 
-/// [`State::empty`] on SE(2).
-impl Default for State {
+/// [`State::empty`].
+impl<G: LieGroup> Default for State<G> {
     fn default() -> Self {
         State::empty()
     }

@@ -1,4 +1,5 @@
 use super::*;
+use formation_lie::Se2;
 use std::path::{Path, PathBuf};
 
 const SCENARIO: &str = r#"
@@ -18,7 +19,7 @@ pose = { x = -4.0, y = 4.0, theta = 0.3 }
 desired = { x = -1.0, y = 2.0, theta = 0.0 }
 "#;
 
-fn scenario() -> Scenario {
+fn scenario() -> Scenario<Se2> {
     formation_core::scenario::parse(SCENARIO, Path::new("inputs-read.toml")).expect("scenario")
 }
 

@@ -176,8 +176,9 @@ fn fault_message(f: &Fault, untimed: bool) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use formation_lie::Se2;
 
-    fn scenario() -> Scenario {
+    fn scenario() -> Scenario<Se2> {
         formation_core::scenario::load(std::path::Path::new(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/../../scenarios/paper-example-3.toml"

@@ -5,7 +5,7 @@
 //! `report.json`, the scenario file), so the record written at the end of a run and
 //! the one `formation export` makes from its folder are the same bytes.
 //!
-//! The writer is written once over the group ([`RunRecord`]`<G>`, SE(2) unless said);
+//! The writer is written once over the group ([`RunRecord`]`<G>`);
 //! what differs per group is the row of `trajectory.csv` and what it gives
 //! ([`RecordGroup::Row`](crate::RecordGroup::Row): its position and quaternion,
 //! its pose and twist, and its fields of the state message, [`StateRow`]).

@@ -8,11 +8,10 @@ use crate::{RecordGroup, Report};
 use formation_core::control::cost::cost_rate;
 use formation_core::control::kinematics::formation_error;
 use formation_core::scenario::Scenario;
-use formation_lie::Se2;
 
 /// Per vehicle: whom it is judged against, and its running cost.
 #[derive(Debug, Clone)]
-pub struct VehicleTrack<G: RecordGroup = Se2> {
+pub struct VehicleTrack<G: RecordGroup> {
     /// The agent index of the vehicle.
     pub agent: usize,
     /// The agent index of its parent.
@@ -91,6 +90,7 @@ impl<G: RecordGroup> VehicleTrack<G> {
 mod tests {
     use super::*;
     use crate::Trajectory;
+    use formation_lie::Se2;
 
     #[test]
     fn the_cost_from_tf_on_is_the_reports_and_the_error_at_tf_its_terminal_error() {

@@ -14,14 +14,13 @@ use crate::{InputSource, RecordGroup, Report};
 use ::mcap::records::{MessageHeader, Metadata};
 use ::mcap::{Attachment, WriteOptions, Writer};
 use formation_core::scenario::Scenario;
-use formation_lie::Se2;
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::io::{self, Seek, Write};
 use std::path::Path;
 
-/// Everything a record is made of, on the run's group (SE(2) unless said).
-pub struct RunRecord<'a, G: RecordGroup = Se2> {
+/// Everything a record is made of, on the run's group.
+pub struct RunRecord<'a, G: RecordGroup> {
     /// The validated scenario of the run.
     pub scenario: &'a Scenario<G>,
     /// The trajectory as `trajectory.csv` holds it (a [`Trajectory`](crate::Trajectory)

@@ -76,7 +76,7 @@ struct Place {
     role: &'static str,
 }
 
-fn place(s: &Scenario, id: &str) -> anyhow::Result<Place> {
+fn place(s: &Scenario<Se2>, id: &str) -> anyhow::Result<Place> {
     let realtime = |a: Parent| limits_of(s, a, Mode::Realtime);
     if id == MONITOR {
         let mut limits = ServiceLimits::for_fanout(0, false, Delivery::Latest);
@@ -232,9 +232,9 @@ pub fn read_ages(out: &std::path::Path) -> anyhow::Result<Vec<FloorAges>> {
 /// Waits until the parent's service is connected and `subscribers` have connected to
 /// the own one, napping 1 to 50 ms as the agents' handshake does.
 fn connect(
-    publisher: &StatePublisher,
+    publisher: &StatePublisher<StateMsg>,
     subscribers: usize,
-    parent: Option<&StateSubscriber>,
+    parent: Option<&StateSubscriber<StateMsg>>,
 ) -> anyhow::Result<()> {
     let began = Instant::now();
     let mut nap = Duration::from_millis(1);

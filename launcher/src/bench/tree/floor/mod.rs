@@ -51,7 +51,7 @@ impl Drop for Floor {
 pub fn measure(
     exe: &Path,
     label: &str,
-    s: &Scenario,
+    s: &Scenario<Se2>,
     text: &str,
     period_ns: f64,
     rt_priority: Option<u8>,
@@ -80,7 +80,7 @@ pub fn measure(
 fn run(
     exe: &Path,
     ns: &RunNamespace,
-    s: &Scenario,
+    s: &Scenario<Se2>,
     file: &Path,
     out: &Path,
     period_ns: f64,

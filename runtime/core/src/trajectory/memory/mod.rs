@@ -11,11 +11,12 @@ mod limits;
 use super::State;
 use crate::scenario::Scenario;
 use formation_lie::LieGroup;
+use formation_lie::Se2;
 pub use limits::{Limit, limits};
 
 /// Bytes per agent and step of an SE(2) trajectory: one [`State`] (pose and twist);
 /// a run on another group holds its own `State<G>` instead.
-pub const TRAJECTORY_BYTES_PER_AGENT_STEP: u64 = size_of::<State>() as u64;
+pub const TRAJECTORY_BYTES_PER_AGENT_STEP: u64 = size_of::<State<Se2>>() as u64;
 /// Bytes per agent and step the monitor of `launch` holds: the trajectory, a
 /// received flag and the vehicle's input record (parent step used, its age).
 pub const MONITOR_BYTES_PER_AGENT_STEP: u64 =

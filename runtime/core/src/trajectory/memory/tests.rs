@@ -3,13 +3,14 @@
 use super::limits::{cgroup_v2_path, mem_available, memory_max};
 use super::*;
 use crate::trajectory::Trajectory;
+use formation_lie::Se2;
 
-fn example_3() -> Scenario {
+fn example_3() -> Scenario<Se2> {
     let text = include_str!("../../../../../scenarios/paper-example-3.toml");
     crate::scenario::parse(text, std::path::Path::new("example-3.toml")).expect("valid")
 }
 
-fn with_steps(steps_total: u64) -> Scenario {
+fn with_steps(steps_total: u64) -> Scenario<Se2> {
     let mut s = example_3();
     s.steps_total = steps_total;
     s
@@ -66,7 +67,7 @@ fn a_run_over_the_tightest_limit_is_refused_naming_it_and_the_estimate() {
 #[test]
 fn an_allocation_that_cannot_succeed_is_an_error_not_an_abort() {
     // More than the 128 TiB of a process's address space, and more than isize::MAX.
-    let e = try_filled(1 << 45, State::default(), "a test").expect_err("1.75 PiB");
+    let e = try_filled(1 << 45, State::<Se2>::default(), "a test").expect_err("1.75 PiB");
     assert!(
         matches!(e, MemoryError::OutOfMemory { what: "a test", .. }),
         "{e}"
