@@ -1,14 +1,13 @@
 //! Puts every agent's received states into the run's trajectory, step by step.
 
 use formation_runtime::RunGroup;
-use formation_runtime::lie::Se2;
 use formation_runtime::record::memory::{MemoryError, try_filled};
 use formation_runtime::record::{Input, InputSource, NOT_RECEIVED, State, Trajectory};
 use formation_runtime::scenario::Scenario;
 use formation_runtime::transport::StateSample;
 
 /// Per-agent receive bookkeeping around the trajectory being recorded.
-pub struct Recorder<G: RunGroup = Se2> {
+pub struct Recorder<G: RunGroup> {
     pub trajectory: Trajectory<G>,
     received: Vec<Vec<bool>>,
     /// Per agent: number of distinct steps recorded so far.
@@ -70,7 +69,7 @@ impl<G: RunGroup> Recorder<G> {
             }
             return;
         }
-        self.trajectory.states[a][step] = State {
+        self.trajectory[a][step] = State {
             pose: msg.pose(),
             twist: msg.twist(),
         };
@@ -118,8 +117,8 @@ impl<G: RunGroup> Recorder<G> {
             if !self.received[a][step] {
                 missing += 1;
                 if step > 0 {
-                    let prev = self.trajectory.states[a][step - 1];
-                    self.trajectory.states[a][step] = prev.coasted(self.dt);
+                    let prev = self.trajectory[a][step - 1];
+                    self.trajectory[a][step] = prev.coasted(self.dt);
                 }
             }
         }
