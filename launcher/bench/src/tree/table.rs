@@ -199,8 +199,7 @@ fn render_hosts(out: &mut String, t: &Tree, h: &TreeAcrossHosts) {
     let _ = writeln!(
         out,
         "across {} hosts on this machine (vehicles per host: {}), the tree's edges by where their ends are (us):",
-        h.hosts,
-        per_host
+        h.hosts, per_host
     );
     let _ = writeln!(
         out,
