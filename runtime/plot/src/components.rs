@@ -8,7 +8,7 @@
 //! [`Se3::rpy`]), six narrower panels per row: one quantity per panel reads better
 //! than six lines of every vehicle in one.
 
-use formation_lie::{LieGroup, Se2, Se3, Twist, Twist3};
+use formation_lie::LieGroup;
 
 /// The components of an input or a configuration, the first as many as its row has
 /// panels (the rest 0).
@@ -33,83 +33,4 @@ pub trait StateComponents: LieGroup {
     fn coordinates(&self) -> Components;
     /// Whether configuration component `c` is an angle.
     fn is_angle(c: usize) -> bool;
-}
-
-impl StateComponents for Se2 {
-    const ROWS: [&'static str; 3] = [
-        "Control input \u{3be} = (v_{x}, v_{y}, \u{3c9})",
-        "Configuration g = (x, y, \u{3b8})",
-        "Relative configuration to the reference e = g_{ref}^{-1} g",
-    ];
-    const LABELS: [&'static [&'static str]; 3] = [
-        &["v_{x}", "v_{y}", "\u{3c9}"],
-        &["x", "y", "\u{3b8}"],
-        &["e_{x}", "e_{y}", "e_{\u{3b8}}"],
-    ];
-    const PANEL_W: f64 = 290.0;
-    const LEFT: f64 = 80.0;
-
-    fn twist_is_finite(twist: &Twist) -> bool {
-        twist.is_finite()
-    }
-    fn inputs(twist: &Twist) -> Components {
-        let [vx, vy, omega] = twist.to_array();
-        [vx, vy, omega, 0.0, 0.0, 0.0]
-    }
-    fn coordinates(&self) -> Components {
-        [self.x, self.y, self.theta(), 0.0, 0.0, 0.0]
-    }
-    fn is_angle(c: usize) -> bool {
-        c == 2
-    }
-}
-
-impl StateComponents for Se3 {
-    const ROWS: [&'static str; 3] = [
-        "Control input \u{3be} = (v_{x}, v_{y}, v_{z}, \u{3c9}_{x}, \u{3c9}_{y}, \u{3c9}_{z}), body frame",
-        "Configuration g = (x, y, z, roll \u{3c6}, pitch \u{3b8}, yaw \u{3c8}), R = R_{z}(\u{3c8}) R_{y}(\u{3b8}) R_{x}(\u{3c6})",
-        "Relative configuration to the reference e = g_{ref}^{-1} g (angles as above)",
-    ];
-    const LABELS: [&'static [&'static str]; 3] = [
-        &[
-            "v_{x}",
-            "v_{y}",
-            "v_{z}",
-            "\u{3c9}_{x}",
-            "\u{3c9}_{y}",
-            "\u{3c9}_{z}",
-        ],
-        &[
-            "x",
-            "y",
-            "z",
-            "roll \u{3c6}",
-            "pitch \u{3b8}",
-            "yaw \u{3c8}",
-        ],
-        &[
-            "e_{x}",
-            "e_{y}",
-            "e_{z}",
-            "e_{\u{3c6}}",
-            "e_{\u{3b8}}",
-            "e_{\u{3c8}}",
-        ],
-    ];
-    const PANEL_W: f64 = 200.0;
-    const LEFT: f64 = 70.0;
-
-    fn twist_is_finite(twist: &Twist3) -> bool {
-        twist.is_finite()
-    }
-    fn inputs(twist: &Twist3) -> Components {
-        twist.to_array()
-    }
-    fn coordinates(&self) -> Components {
-        let ([x, y, z], [roll, pitch, yaw]) = (self.p, self.rpy());
-        [x, y, z, roll, pitch, yaw]
-    }
-    fn is_angle(c: usize) -> bool {
-        c >= 3
-    }
 }

@@ -28,6 +28,7 @@ mod error;
 mod fixture;
 #[cfg(test)]
 mod fixture_se3;
+mod groups;
 mod header;
 mod legend;
 mod palette;

@@ -6,9 +6,11 @@
 //! shows the body x axis `R e_x` projected into its plane: its direction, and the
 //! length it keeps there (1 when the axis lies in the view's plane, 0 when it points
 //! straight out of it), so a vehicle climbing steeply has a short marker in the top
-//! view and a long one in the side view.
+//! view and a long one in the side view. Each group's views are in `crate::groups`.
 
-use formation_lie::{LieGroup, Se2, Se3};
+use formation_lie::LieGroup;
+#[cfg(test)]
+use formation_lie::{Se2, Se3};
 
 /// A pose as one view shows it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,7 +32,7 @@ pub struct Projection<G> {
     pub class: &'static str,
     pub x_label: &'static str,
     pub y_label: &'static str,
-    place: fn(&G) -> Placed,
+    pub(crate) place: fn(&G) -> Placed,
 }
 
 impl<G> Projection<G> {
@@ -46,64 +48,6 @@ pub trait PlaneViews: LieGroup {
     const CAPTION: &'static str;
     /// The views, from left to right.
     fn views() -> Vec<Projection<Self>>;
-}
-
-impl PlaneViews for Se2 {
-    const CAPTION: &'static str = "x-y trajectories and headings";
-
-    fn views() -> Vec<Projection<Se2>> {
-        vec![Projection {
-            title: None,
-            class: "plane",
-            x_label: "x",
-            y_label: "y",
-            place: |g| Placed {
-                at: (g.x, g.y),
-                heading: (g.cos, g.sin),
-                length: 1.0,
-            },
-        }]
-    }
-}
-
-impl PlaneViews for Se3 {
-    const CAPTION: &'static str = "trajectories seen from above and from the side, body x axes";
-
-    fn views() -> Vec<Projection<Se3>> {
-        vec![
-            Projection {
-                title: Some("Top view (x-y)"),
-                class: "view-top",
-                x_label: "x",
-                y_label: "y",
-                place: |g| onto(g, 0, 1),
-            },
-            Projection {
-                title: Some("Side view (x-z)"),
-                class: "view-side",
-                x_label: "x",
-                y_label: "z",
-                place: |g| onto(g, 0, 2),
-            },
-        ]
-    }
-}
-
-/// `g` seen on the world axes `h` (horizontal) and `v` (vertical).
-fn onto(g: &Se3, h: usize, v: usize) -> Placed {
-    let axis = g.rotate([1.0, 0.0, 0.0]);
-    let (dx, dy) = (axis[h], axis[v]);
-    let length = dx.hypot(dy);
-    let heading = if length > 1e-12 {
-        (dx / length, dy / length)
-    } else {
-        (1.0, 0.0)
-    };
-    Placed {
-        at: (g.p[h], g.p[v]),
-        heading,
-        length: length.min(1.0),
-    }
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@
 mod error;
 pub mod generate;
 mod group;
+mod groups;
 mod hosts;
 mod location;
 mod model;

@@ -26,14 +26,6 @@ pub trait PlanGroup:
     const TAG: Option<&'static str>;
 }
 
-impl PlanGroup for Se2 {
-    const TAG: Option<&'static str> = None;
-}
-
-impl PlanGroup for Se3 {
-    const TAG: Option<&'static str> = Some("SE3");
-}
-
 /// The wrapper of a tagged plan.
 #[derive(serde::Deserialize)]
 struct Tagged3 {
