@@ -5,14 +5,14 @@
 //!
 //! SE(2): `x,y,theta,vx,vy,omega`. SE(3): `x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz`, the
 //! rotation as the unit quaternion (Hamilton, scalar first) with `qw >= 0` (see
-//! [`written_quaternion`]).
+//! [`written_quaternion`]). The trait is here; each group's impl is in `crate::groups`, one
+//! file per group.
 
 use super::mcap::StateRow;
-use super::report::{Desired, Desired3, DesiredPose};
-use super::rows::{Row, Row3};
-use super::{State, Trajectory, plot};
-use formation_core::scenario::{QUATERNION_TOLERANCE, Scenario};
-use formation_lie::{LieGroup, Se2, Se3, Twist, Twist3};
+use super::report::DesiredPose;
+use super::{State, Trajectory};
+use formation_core::scenario::Scenario;
+use formation_lie::LieGroup;
 use std::io::{self, Write};
 
 /// A group the record can be written for.
@@ -65,155 +65,10 @@ pub fn written_quaternion(q: [f64; 4]) -> [f64; 4] {
     }
 }
 
-impl RecordGroup for Se2 {
-    const CSV_HEADER: &'static str = "step,t,id,x,y,theta,vx,vy,omega";
-    const COLUMNS: &'static [&'static str] = &["x", "y", "theta", "vx", "vy", "omega"];
-    type Row = Row;
-
-    fn write_fields<W: Write>(out: &mut W, p: &Se2, w: formation_lie::Twist) -> io::Result<()> {
-        writeln!(
-            out,
-            ",{},{},{},{},{},{}",
-            p.x,
-            p.y,
-            p.theta(),
-            w.vx,
-            w.vy,
-            w.omega
-        )
-    }
-
-    /// `theta()` of the pose.
-    fn file_row(s: &State<Se2>) -> Row {
-        Row {
-            x: s.pose.x,
-            y: s.pose.y,
-            theta: s.pose.theta(),
-            twist: s.twist,
-        }
-    }
-
-    fn parse_row(v: &[f64]) -> Result<Row, String> {
-        let &[x, y, theta, vx, vy, omega] = v else {
-            return Err(format!("expected 6 numbers, found {}", v.len()));
-        };
-        Ok(Row {
-            x,
-            y,
-            theta,
-            twist: Twist::new(vx, vy, omega),
-        })
-    }
-
-    fn desired(e: &Se2) -> DesiredPose {
-        DesiredPose::Se2(Desired {
-            x: e.x,
-            y: e.y,
-            theta: e.theta(),
-        })
-    }
-
-    fn from_desired(d: &DesiredPose) -> Option<Se2> {
-        match d {
-            DesiredPose::Se2(d) => Some(Se2::new(d.x, d.y, d.theta)),
-            DesiredPose::Se3(_) => None,
-        }
-    }
-
-    fn lateral_speed(twist: formation_lie::Twist) -> f64 {
-        twist.vy.abs()
-    }
-
-    fn figures(
-        scenario: &Scenario<Se2>,
-        trajectory: &Trajectory<Se2>,
-    ) -> Vec<(&'static str, String)> {
-        plot::figures(scenario, trajectory)
-    }
-}
-
-impl RecordGroup for Se3 {
-    const CSV_HEADER: &'static str = "step,t,id,x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz";
-    const COLUMNS: &'static [&'static str] = &[
-        "x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz",
-    ];
-    type Row = Row3;
-
-    fn write_fields<W: Write>(out: &mut W, g: &Se3, xi: formation_lie::Twist3) -> io::Result<()> {
-        let ([x, y, z], [qw, qx, qy, qz]) = (g.p, written_quaternion(g.q));
-        let ([vx, vy, vz], [wx, wy, wz]) = (xi.v, xi.w);
-        writeln!(
-            out,
-            ",{x},{y},{z},{qw},{qx},{qy},{qz},{vx},{vy},{vz},{wx},{wy},{wz}"
-        )
-    }
-
-    /// The quaternion with `qw >= 0` ([`written_quaternion`]).
-    fn file_row(s: &State<Se3>) -> Row3 {
-        Row3 {
-            p: s.pose.p,
-            q: written_quaternion(s.pose.q),
-            twist: s.twist,
-        }
-    }
-
-    /// Refuses a quaternion whose norm is not 1 within the scenario files'
-    /// [`QUATERNION_TOLERANCE`].
-    fn parse_row(v: &[f64]) -> Result<Row3, String> {
-        let &[x, y, z, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz] = v else {
-            return Err(format!("expected 13 numbers, found {}", v.len()));
-        };
-        let norm = (qw * qw + qx * qx + qy * qy + qz * qz).sqrt();
-        if (norm - 1.0).abs() > QUATERNION_TOLERANCE {
-            return Err(format!(
-                "the quaternion (qw, qx, qy, qz) has norm {norm:?}; it must be 1 within \
-                 {QUATERNION_TOLERANCE:e}"
-            ));
-        }
-        Ok(Row3 {
-            p: [x, y, z],
-            q: [qw, qx, qy, qz],
-            twist: Twist3::new([vx, vy, vz], [wx, wy, wz]),
-        })
-    }
-
-    fn desired(e: &Se3) -> DesiredPose {
-        let ([x, y, z], [qw, qx, qy, qz]) = (e.p, written_quaternion(e.q));
-        DesiredPose::Se3(Desired3 {
-            x,
-            y,
-            z,
-            qw,
-            qx,
-            qy,
-            qz,
-        })
-    }
-
-    fn from_desired(d: &DesiredPose) -> Option<Se3> {
-        match d {
-            DesiredPose::Se3(d) => {
-                Some(Se3::from_quaternion(d.qw, d.qx, d.qy, d.qz).with_translation([d.x, d.y, d.z]))
-            }
-            DesiredPose::Se2(_) => None,
-        }
-    }
-
-    fn lateral_speed(twist: formation_lie::Twist3) -> f64 {
-        twist.v[1].hypot(twist.v[2])
-    }
-
-    fn figures(
-        scenario: &Scenario<Se3>,
-        trajectory: &Trajectory<Se3>,
-    ) -> Vec<(&'static str, String)> {
-        plot::figures(scenario, trajectory)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use formation_lie::{Se2, Se3};
 
     #[test]
     fn the_header_is_step_t_id_then_the_columns_a_row_is_read_from() {

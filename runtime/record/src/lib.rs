@@ -8,6 +8,7 @@ mod csv_compare;
 mod csv_read;
 mod file_error;
 mod group;
+mod groups;
 mod inputs;
 pub mod mcap;
 mod outputs;

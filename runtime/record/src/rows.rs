@@ -10,7 +10,7 @@
 use super::AgentSteps;
 use super::State;
 use super::group::RecordGroup;
-use formation_lie::{LieGroup, Se2, Se3, Twist, Twist3};
+use formation_lie::{LieGroup, Twist, Twist3};
 use std::fmt::Debug;
 
 /// One row of an SE(2) `trajectory.csv` without its step, time and id.
@@ -45,55 +45,6 @@ pub trait PoseRow: Copy + Default + Debug + PartialEq {
     fn position(&self) -> [f64; 3];
     /// The rotation as the unit quaternion `(w, x, y, z)` (Hamilton, scalar first).
     fn quaternion(&self) -> [f64; 4];
-}
-
-impl PoseRow for Row {
-    type Group = Se2;
-
-    /// `Se2::new(x, y, theta)`: the rotation recomputed from the heading.
-    fn pose(&self) -> Se2 {
-        Se2::new(self.x, self.y, self.theta)
-    }
-
-    fn twist(&self) -> Twist {
-        self.twist
-    }
-
-    /// `(x, y, 0)`: the plane is `z = 0`.
-    fn position(&self) -> [f64; 3] {
-        [self.x, self.y, 0.0]
-    }
-
-    /// The rotation by `theta` about z, `(cos(theta / 2), 0, 0, sin(theta / 2))`,
-    /// from the heading as written.
-    fn quaternion(&self) -> [f64; 4] {
-        let (sin, cos) = (self.theta / 2.0).sin_cos();
-        [cos, 0.0, 0.0, sin]
-    }
-}
-
-impl PoseRow for Row3 {
-    type Group = Se3;
-
-    /// The position and the quaternion as written.
-    fn pose(&self) -> Se3 {
-        Se3 {
-            q: self.q,
-            p: self.p,
-        }
-    }
-
-    fn twist(&self) -> Twist3 {
-        self.twist
-    }
-
-    fn position(&self) -> [f64; 3] {
-        self.p
-    }
-
-    fn quaternion(&self) -> [f64; 4] {
-        self.q
-    }
 }
 
 /// A run, agent by agent and step by step, as its trajectory file holds it.

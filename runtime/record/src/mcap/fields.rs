@@ -4,8 +4,8 @@
 //! the whole row of `trajectory.csv`, `x, y, z, qw, qx, qy, qz, vx, vy, vz, wx, wy,
 //! wz`. Every number keeps its bits, `-0.0` included.
 
-use super::schemas::{self, SchemaDef};
-use crate::rows::{PoseRow, Row, Row3};
+use super::schemas::SchemaDef;
+use crate::rows::PoseRow;
 use serde::Serialize;
 
 /// A row as a state message holds it.
@@ -42,48 +42,4 @@ pub struct Se3StateFields {
     pub wx: f64,
     pub wy: f64,
     pub wz: f64,
-}
-
-impl StateRow for Row {
-    type Fields = Se2StateFields;
-
-    fn schema() -> SchemaDef {
-        schemas::state()
-    }
-
-    fn fields(&self) -> Se2StateFields {
-        Se2StateFields {
-            vx: self.twist.vx,
-            vy: self.twist.vy,
-            omega: self.twist.omega,
-        }
-    }
-}
-
-impl StateRow for Row3 {
-    type Fields = Se3StateFields;
-
-    fn schema() -> SchemaDef {
-        schemas::state3()
-    }
-
-    fn fields(&self) -> Se3StateFields {
-        let ([x, y, z], [qw, qx, qy, qz]) = (self.p, self.q);
-        let ([vx, vy, vz], [wx, wy, wz]) = (self.twist.v, self.twist.w);
-        Se3StateFields {
-            x,
-            y,
-            z,
-            qw,
-            qx,
-            qy,
-            qz,
-            vx,
-            vy,
-            vz,
-            wx,
-            wy,
-            wz,
-        }
-    }
 }

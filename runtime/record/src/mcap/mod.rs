@@ -46,7 +46,7 @@ mod channels;
 mod events;
 mod fields;
 mod messages;
-mod schemas;
+pub(crate) mod schemas;
 mod state;
 mod time;
 mod writer;
