@@ -491,6 +491,21 @@ impl Tmux {
         String::from_utf8_lossy(&out.stdout).into_owned()
     }
 
+    /// A detached session `top` of 140 x 30 running `shell`.
+    fn start(&self, shell: &str) {
+        self.run(&[
+            "new-session",
+            "-d",
+            "-s",
+            "top",
+            "-x",
+            "140",
+            "-y",
+            "30",
+            shell,
+        ]);
+    }
+
     fn screen(&self) -> String {
         self.run(&["capture-pane", "-p", "-t", "top"])
     }
@@ -552,17 +567,7 @@ fn the_screen_in_tmux_sorts_by_error_and_age_and_quits() {
         out.display(),
         status.display()
     );
-    tmux.run(&[
-        "new-session",
-        "-d",
-        "-s",
-        "top",
-        "-x",
-        "140",
-        "-y",
-        "30",
-        &shell,
-    ]);
+    tmux.start(&shell);
     let screen = tmux.await_screen("every agent running", |s| {
         let rows = table(s);
         rows.len() == 5 && s.matches("running").count() == 5
@@ -628,17 +633,7 @@ fn the_screen_exits_when_its_terminal_hangs_up() {
     };
     // `exec`: the pane's process is top itself.
     let shell = format!("exec {FORMATION} top {}", out.display());
-    tmux.run(&[
-        "new-session",
-        "-d",
-        "-s",
-        "top",
-        "-x",
-        "140",
-        "-y",
-        "30",
-        &shell,
-    ]);
+    tmux.start(&shell);
     tmux.await_screen("every agent running", |s| s.matches("running").count() == 5);
     let pid: i32 = tmux
         .run(&["list-panes", "-t", "top", "-F", "#{pane_pid}"])
