@@ -103,6 +103,141 @@ fn launch_flags_that_make_no_sense_exit_2_and_change_nothing() {
 }
 
 #[test]
+fn a_host_launch_without_mutual_tls_or_with_wrong_files_exits_2_and_changes_nothing() {
+    let dir = TestDir::new("hosts-tls");
+    let two = scenario("two-hosts.toml");
+    let out_dir = dir.path("out");
+    let certs = dir.path("certs");
+    let made = formation(&[
+        "certs",
+        "--hosts",
+        "alpha,bravo",
+        "--out",
+        certs.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&made), 0, "{}", stderr(&made));
+    let only_bravo = dir.path("only-bravo");
+    let made = formation(&[
+        "certs",
+        "--hosts",
+        "bravo",
+        "--out",
+        only_bravo.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&made), 0, "{}", stderr(&made));
+    let (c, b) = (certs.to_str().unwrap(), only_bravo.to_str().unwrap());
+    let bravo_pem = certs.join("bravo.pem");
+    let bravo_pem = bravo_pem.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--listen", "tcp/127.0.0.1:1"], "needs --tls DIR"),
+        (
+            vec!["--listen", "tcp/127.0.0.1:1", "--tls", c],
+            "a plain TCP endpoint",
+        ),
+        (
+            vec!["--listen", "tls/127.0.0.1:1", "--insecure"],
+            "needs certificates",
+        ),
+        (
+            vec!["--listen", "udp/127.0.0.1:1", "--insecure"],
+            "speaks tcp/ and tls/ only",
+        ),
+        (
+            vec!["--listen", "quic/127.0.0.1:1", "--tls", c],
+            "speaks tcp/ and tls/ only",
+        ),
+        (
+            vec!["--listen", "tls/127.0.0.1:1", "--tls", b],
+            "alpha.pem: cannot read",
+        ),
+        (
+            vec![
+                "--listen",
+                "tls/127.0.0.1:1",
+                "--tls",
+                c,
+                "--tls-cert",
+                bravo_pem,
+            ],
+            "not of host \"alpha\"",
+        ),
+        (vec!["--insecure", "--tls", c], "cannot be used with"),
+    ];
+    for (flags, says) in cases {
+        let mut args = vec![
+            "launch",
+            two.to_str().unwrap(),
+            "--host",
+            "alpha",
+            "--out",
+            out_dir.to_str().unwrap(),
+        ];
+        args.extend_from_slice(&flags);
+        let out = formation(&args);
+        let err = stderr(&out);
+        assert_eq!(code(&out), 2, "{flags:?}: {err}");
+        assert!(err.contains(says), "{flags:?}: {err}");
+        assert!(!out_dir.exists(), "{flags:?}: launch wrote outputs");
+    }
+}
+
+#[test]
+fn certs_are_made_private_and_new_and_bad_requests_exit_2() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = TestDir::new("hosts-certs");
+    let certs = dir.path("certs");
+    let c = certs.to_str().unwrap();
+    let made = formation(&[
+        "certs",
+        "--hosts",
+        "alpha,bravo",
+        "--ip",
+        "alpha=10.1.2.3",
+        "--out",
+        c,
+    ]);
+    assert_eq!(code(&made), 0, "{}", stderr(&made));
+    // Keys are the owner's only; certificates are public (0644 under the process's
+    // umask, which formation sets to 077).
+    for name in ["ca.key", "alpha.key", "bravo.key"] {
+        let m = std::fs::metadata(certs.join(name))
+            .unwrap()
+            .permissions()
+            .mode();
+        assert_eq!(m & 0o777, 0o600, "{name}");
+    }
+    for name in ["ca.pem", "alpha.pem", "bravo.pem"] {
+        let m = std::fs::metadata(certs.join(name))
+            .unwrap()
+            .permissions()
+            .mode();
+        assert_eq!(m & 0o700, 0o600, "{name}");
+    }
+    let before = std::fs::read(certs.join("alpha.key")).unwrap();
+    let cases: [(&[&str], &str); 5] = [
+        (&["--hosts", "alpha", "--out", c], "exists already"),
+        (&["--hosts", "a/b", "--out", c], "host name \"a/b\""),
+        (
+            &["--hosts", "alpha", "--ip", "charlie=10.0.0.1", "--out", c],
+            "not one of the hosts",
+        ),
+        (
+            &["--hosts", "alpha", "--ip", "alpha=ten", "--out", c],
+            "not an IP address",
+        ),
+        (&["--hosts", "alpha", "--days", "0", "--out", c], "--days"),
+    ];
+    for (flags, says) in cases {
+        let mut args = vec!["certs"];
+        args.extend_from_slice(flags);
+        let out = formation(&args);
+        assert_eq!(code(&out), 2, "{flags:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(says), "{flags:?}: {}", stderr(&out));
+    }
+    assert_eq!(std::fs::read(certs.join("alpha.key")).unwrap(), before);
+}
+
+#[test]
 fn one_host_named_runs_as_a_single_host_launch() {
     let dir = TestDir::new("hosts-one");
     let text = std::fs::read_to_string(scenario("paper-example-3.toml")).unwrap();

@@ -312,12 +312,24 @@ fn free_port() -> u16 {
 }
 
 /// `formation launch FILE --host HOST ...` as a deployment would start it.
+/// The security flag of a host launch: `--insecure` unless `extra` gives TLS files
+/// (these tests' hosts meet on loopback TCP, and plain zenoh peers of the tests put
+/// on the run's keys, as a broken or hostile peer of a trusted network would).
+fn plain_unless_tls(extra: &[&str]) -> &'static [&'static str] {
+    if extra.iter().any(|a| a.starts_with("--tls")) {
+        &[]
+    } else {
+        &["--insecure"]
+    }
+}
+
 fn host_launch(file: &Path, host: &str, out: &Path, extra: &[&str]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_formation"))
         .arg("launch")
         .arg(file)
         .args(["--host", host, "--out"])
         .arg(out)
+        .args(plain_unless_tls(extra))
         .args(extra)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -333,6 +345,7 @@ fn host_launch_watched(file: &Path, host: &str, out: &Path, extra: &[&str]) -> B
         .arg(file)
         .args(["--host", host, "--out"])
         .arg(out)
+        .args(plain_unless_tls(extra))
         .args(extra);
     Background::start(host, &mut command)
 }
@@ -556,7 +569,8 @@ fn batches_from_another_run_or_malformed_are_rejected_and_counted() {
     );
     nan.sent_ns = 1;
     let good_shape = StateMsg::new(900, 9.0, Se2::new(1.0, 0.0, 0.0), Twist::new(1.0, 0.0, 0.0));
-    let key = "formation/foreign-1/state/v1";
+    // bravo's gateway takes v1's states from alpha's name only (v1 lives on alpha).
+    let key = "formation/foreign-1/state/alpha/v1";
     // Put only once the network routes to bravo's gateway (its subscriber matches).
     let publisher = session.declare_publisher(key).wait().expect("a publisher");
     let began = Instant::now();
@@ -571,10 +585,19 @@ fn batches_from_another_run_or_malformed_are_rejected_and_counted() {
         );
         std::thread::sleep(Duration::from_millis(10));
     }
+    // A well-formed state of this run far ahead of its clock (step 900 of 1000, at
+    // its step's time, put in the run's first second), and one in the wrong host's
+    // name (v1 lives on alpha).
+    let ahead = StateMsg::new(900, 900.0 * 0.01, Se2::new(1.0, 0.0, 0.0), Twist::ZERO);
     for _ in 0..20 {
         publisher.put(vec![1u8, 2, 3]).wait().unwrap();
         publisher.put(encode(theirs, &[good_shape])).wait().unwrap();
         publisher.put(encode(ours, &[nan])).wait().unwrap();
+        publisher.put(encode(ours, &[ahead])).wait().unwrap();
+        session
+            .put("formation/foreign-1/state/bravo/v1", encode(ours, &[ahead]))
+            .wait()
+            .unwrap();
         std::thread::sleep(Duration::from_millis(20));
     }
     drop(publisher);
@@ -585,6 +608,13 @@ fn batches_from_another_run_or_malformed_are_rejected_and_counted() {
     // 20 garbage and 20 foreign batches; 20 non-finite states of this run.
     assert!(stats["batches_rejected"].as_u64().unwrap() >= 40, "{stats}");
     assert!(stats["states_rejected"].as_u64().unwrap() >= 20, "{stats}");
+    // 20 far ahead of the clock, never taken as v1's newest (the run still passes);
+    // 20 in bravo's name.
+    assert!(
+        stats["states_out_of_run"].as_u64().unwrap() >= 20,
+        "{stats}"
+    );
+    assert!(stats["wrong_host"].as_u64().unwrap() >= 20, "{stats}");
     let report = json(&a.join("report.json"));
     assert_eq!(report["passed"], true);
     let hosts = report["hosts"].as_array().unwrap();
@@ -660,4 +690,200 @@ fn two_runs_of_one_scenario_share_the_network_without_seeing_each_other() {
     for out in &outs {
         assert_nothing_left(out);
     }
+}
+
+/// A plain Zenoh peer of this test that connects to `endpoint` (with the TLS files
+/// `tls`: CA, certificate, key) and counts what it receives of the run `run`.
+struct Listener {
+    session: zenoh::Session,
+    seen: std::sync::Arc<std::sync::atomic::AtomicU64>,
+    _subs: (zenoh::pubsub::Subscriber<()>, zenoh::pubsub::Subscriber<()>),
+}
+
+impl Listener {
+    fn open(endpoint: &str, tls: Option<[PathBuf; 3]>) -> Listener {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        use zenoh::Wait as _;
+        let mut config = zenoh::Config::default();
+        let mut set = |k: &str, v: String| config.insert_json5(k, &v).unwrap();
+        set("mode", "\"peer\"".into());
+        set("scouting/multicast/enabled", "false".into());
+        set("listen/endpoints", "[]".into());
+        set("connect/endpoints", format!("[\"{endpoint}\"]"));
+        if let Some([ca, cert, key]) = &tls {
+            let p = |p: &PathBuf| serde_json::to_string(p).unwrap();
+            set("transport/link/tls/root_ca_certificate", p(ca));
+            set("transport/link/tls/connect_certificate", p(cert));
+            set("transport/link/tls/connect_private_key", p(key));
+            set("transport/link/tls/enable_mtls", "true".into());
+        }
+        let session = zenoh::open(config).wait().expect("a zenoh session");
+        let seen = std::sync::Arc::new(AtomicU64::new(0));
+        let count = |seen: &std::sync::Arc<AtomicU64>| {
+            let seen = seen.clone();
+            move |_: zenoh::sample::Sample| {
+                seen.fetch_add(1, Ordering::Relaxed);
+            }
+        };
+        let data = session
+            .declare_subscriber("**")
+            .callback(count(&seen))
+            .wait()
+            .unwrap();
+        let tokens = session
+            .liveliness()
+            .declare_subscriber("**")
+            .history(true)
+            .callback(count(&seen))
+            .wait()
+            .unwrap();
+        Listener {
+            session,
+            seen,
+            _subs: (data, tokens),
+        }
+    }
+
+    fn seen(&self) -> u64 {
+        self.seen.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}
+
+#[test]
+fn the_local_run_refuses_a_local_outsider() {
+    let dir = TestDir::new("multi-host-local-outsider");
+    let file = scenario("two-hosts.toml");
+    let out = dir.path("run");
+    let mut launch = Background::formation(
+        "launch",
+        &[
+            "launch",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--mode",
+            "realtime",
+        ],
+    );
+    launch.await_line("hosts on this machine", Duration::from_secs(60));
+    // Where alpha's launcher listens: its command line (the pid the launch printed).
+    let line = launch.line_with("hosts on this machine").unwrap();
+    let pid: u32 = line
+        .split("alpha (pid ")
+        .nth(1)
+        .and_then(|r| r.split(')').next())
+        .and_then(|p| p.parse().ok())
+        .unwrap_or_else(|| panic!("no pid of alpha in {line:?}"));
+    let cmdline = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap();
+    let args: Vec<String> = cmdline
+        .split(|b| *b == 0)
+        .map(|a| String::from_utf8_lossy(a).into_owned())
+        .collect();
+    let endpoint = args
+        .iter()
+        .position(|a| a == "--listen")
+        .map(|i| args[i + 1].clone())
+        .unwrap();
+    assert!(endpoint.starts_with("tls/127.0.0.1:"), "{endpoint}");
+    let port = endpoint.rsplit(':').next().unwrap();
+    // Outsiders: no certificate, and plain TCP to the same port.
+    let bare = Listener::open(&endpoint, None);
+    let plain = Listener::open(&format!("tcp/127.0.0.1:{port}"), None);
+    // The positive control: with the run's own certificate (this test may read the
+    // run's folder; another user may not), the same listener sees the run.
+    let tls = out.join("tls");
+    let files = [
+        tls.join("ca.pem"),
+        tls.join("bravo.pem"),
+        tls.join("bravo.key"),
+    ];
+    let member = Listener::open(&endpoint, Some(files));
+    let began = Instant::now();
+    while member.seen() < 20 {
+        assert!(
+            began.elapsed() < Duration::from_secs(30),
+            "even with a certificate of the run, nothing was seen"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(
+        (bare.seen(), plain.seen()),
+        (0, 0),
+        "an outsider saw the run"
+    );
+    let mode = std::fs::metadata(&tls).unwrap().permissions();
+    assert_eq!(
+        std::os::unix::fs::PermissionsExt::mode(&mode) & 0o777,
+        0o700
+    );
+    assert!(
+        !tls.join("ca.key").exists(),
+        "the CA's key outlived the signing"
+    );
+    for l in [bare, plain, member] {
+        use zenoh::Wait as _;
+        let _ = l.session.close().wait();
+    }
+    let (status, _, err) = launch.finish(Duration::from_secs(120));
+    assert_eq!(status.code(), Some(0), "{err}");
+    assert!(!tls.exists(), "the run's certificates outlived it");
+}
+
+#[test]
+fn an_oversized_journal_answer_is_refused_and_counted_and_changes_nothing() {
+    use formation_runtime::lie::{Se2, Twist};
+    use formation_runtime::transport::{StateMsg, content_hash, encode, run_tag};
+    use zenoh::Wait as _;
+
+    let dir = TestDir::new("multi-host-journal-flood");
+    let file = scenario("two-hosts.toml");
+    let reference = simulated(&file, &dir);
+    let port = free_port();
+    let listen = format!("tcp/127.0.0.1:{port}");
+    // Another peer of the (insecure) network answers v1's journal queries in alpha's
+    // name with far more states than any query asks.
+    let mut config = zenoh::Config::default();
+    for (k, v) in [
+        ("mode", "\"peer\"".to_string()),
+        ("scouting/multicast/enabled", "false".to_string()),
+        ("connect/endpoints", format!("[\"{listen}\"]")),
+    ] {
+        config.insert_json5(k, &v).unwrap();
+    }
+    let session = zenoh::open(config).wait().expect("a zenoh session");
+    let tag = run_tag("flood-1", content_hash(&std::fs::read(&file).unwrap()));
+    let flood: Vec<StateMsg> = (0..5000)
+        .map(|i| StateMsg::new(i, i as f64 * 0.01, Se2::new(7.0, 7.0, 0.0), Twist::ZERO))
+        .collect();
+    let key = "formation/flood-1/journal/alpha/v1";
+    let _answers = session
+        .declare_queryable(key)
+        .callback(move |q| {
+            let _ = q.reply(key, encode(tag, &flood)).wait();
+        })
+        .wait()
+        .unwrap();
+    let (a, b) = (dir.path("alpha"), dir.path("bravo"));
+    let common = ["--run", "flood-1"];
+    let mut alpha_args = vec!["--listen", listen.as_str(), "--stop", "v1@1.0+1.0"];
+    alpha_args.extend_from_slice(&common);
+    let mut bravo_args = vec!["--connect", listen.as_str()];
+    bravo_args.extend_from_slice(&common);
+    let alpha = host_launch(&file, "alpha", &a, &alpha_args);
+    let bravo = host_launch(&file, "bravo", &b, &bravo_args);
+    let ((ca, ea), (cb, eb)) = (finish(alpha), finish(bravo));
+    let _ = session.close().wait();
+    assert_eq!((ca, cb), (0, 0), "alpha: {ea}\nbravo: {eb}");
+    // While v1 was stopped, bravo's gateway asked v1's journal again and again: the
+    // flood was refused each time, alpha's own answers taken.
+    let stats = json(&b.join("gateway.json"));
+    assert!(
+        stats["journal_answers_rejected"].as_u64().unwrap() >= 1,
+        "{stats}"
+    );
+    assert_eq!(
+        bytes(&a.join("trajectory.csv")),
+        bytes(&reference.join("trajectory.csv")),
+        "the trajectory differs from simulate"
+    );
 }

@@ -1,7 +1,7 @@
 //! Multi-host runs between test hosts that are as if on separate machines (see
 //! `netns`): each host a network namespace with a /dev/shm of its own, the two joined
 //! by a veth pair on a private /30, one `formation launch --host` per host, real Zenoh
-//! over TCP between their addresses. A deterministic run is byte-identical to
+//! over mutual TLS (the certificates of `formation certs`) between their addresses. A deterministic run is byte-identical to
 //! `simulate` (bravo started first); a link down for a second mid-run shows as
 //! deadline misses on the edges that cross, and only there (realtime), and changes
 //! nothing (deterministic); a host whose launcher is SIGKILLed ends the run on the
@@ -33,17 +33,40 @@ fn launch(net: &TestNet, host: &str, file: &Path, out: &Path, extra: &[&str]) ->
     HostProcess::spawn(c)
 }
 
-/// bravo (connecting to alpha's address) first, then alpha (listening on it);
-/// `extra` for both. Returns (alpha, bravo).
+/// `formation certs` for both hosts of `net`, with their addresses, in `dir`.
+fn certs(net: &TestNet, dir: &TestDir) -> PathBuf {
+    let out = dir.path("certs");
+    let ip = |h: &str| format!("{h}={}", net.host(h).addr);
+    let (a, b) = (ip("alpha"), ip("bravo"));
+    let made = formation(&[
+        "certs",
+        "--hosts",
+        "alpha,bravo",
+        "--ip",
+        &a,
+        "--ip",
+        &b,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&made), 0, "{}", stderr(&made));
+    out
+}
+
+/// bravo (connecting to alpha's address) first, then alpha (listening on it), over
+/// mutual TLS with the certificates of `formation certs`; `extra` for both.
+/// Returns (alpha, bravo).
 fn start_both(
     net: &TestNet,
     file: &Path,
     dir: &TestDir,
     extra: &[&str],
 ) -> (HostProcess, HostProcess) {
-    let endpoint = net.host("alpha").tcp(PORT);
+    let endpoint = net.host("alpha").tls(PORT);
+    let certs = certs(net, dir);
+    let certs = certs.to_str().unwrap().to_owned();
     let with = |flag: &'static str| {
-        let mut args = vec![flag, endpoint.as_str()];
+        let mut args = vec![flag, endpoint.as_str(), "--tls", certs.as_str()];
         args.extend_from_slice(extra);
         args
     };

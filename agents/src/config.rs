@@ -107,7 +107,7 @@ pub struct AgentConfig {
 }
 
 /// What an agent of a multi-host run knows of the network.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NetConfig {
     /// This agent's host (as named in the scenario).
     pub host: String,
@@ -119,6 +119,8 @@ pub struct NetConfig {
     pub listen: Vec<String>,
     /// Gateway: a Zenoh JSON5 configuration file, under the endpoints above.
     pub zenoh_config: Option<PathBuf>,
+    /// Gateway: mutual TLS with the host's files, or plain TCP (`--insecure`).
+    pub security: crate::gateway::security::Security,
     /// Realtime: CLOCK_REALTIME of each other host minus this host's (ns), as the
     /// launchers measured at join; cross-host send stamps are corrected by it.
     pub clock_offsets: Vec<(String, i64)>,
@@ -263,6 +265,13 @@ mod tests {
                 connect: vec!["tcp/127.0.0.1:7447".into()],
                 listen: vec![],
                 zenoh_config: None,
+                security: crate::gateway::security::Security::Tls(
+                    crate::gateway::security::TlsFiles {
+                        ca: "/certs/ca.pem".into(),
+                        cert: "/certs/alpha.pem".into(),
+                        key: "/certs/alpha.key".into(),
+                    },
+                ),
                 clock_offsets: vec![("bravo".into(), -12)],
             }),
             rt_priority: Some(5),

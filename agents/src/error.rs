@@ -45,6 +45,9 @@ pub enum AgentError {
     },
     #[error("network: {0}")]
     Network(String),
+    /// A network setting that cannot be used as given (the user's to fix).
+    #[error("network configuration: {0}")]
+    NetworkSetup(String),
     /// A Zenoh call failed: what was being done, and Zenoh's error.
     #[error("network: {what}: {source}")]
     Zenoh {

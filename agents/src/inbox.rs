@@ -6,8 +6,14 @@
 //! A sample that fails validation (non-finite, non-rigid, wrong layout) or whose
 //! step goes backwards in the live stream is rejected and counted; in its place the
 //! receiver holds the sender's last good state, extrapolated with its twist.
+//!
+//! From the network ([`Inbox::admitting`]), a state must also be one of the run's
+//! ([`RunSteps`]); one that is not is refused and counted, and a live state ahead of
+//! what the journal can fill yet is dropped (the journal fills it later), never an
+//! error: no message from outside can end the receiver.
 
 use crate::AgentError;
+use crate::admission::RunSteps;
 use formation_runtime::control::kinematics::propagate;
 use formation_runtime::transport::{JournalReader, StateSample, journal_path};
 use std::path::Path;
@@ -42,6 +48,11 @@ pub struct Inbox<M: StateSample> {
     recent: Vec<u64>,
     /// Samples rejected by validation or ordering.
     pub rejected: u64,
+    /// From the network: the run's steps, which every live state must be of.
+    admission: Option<RunSteps>,
+    /// Live states refused as not of the run (past its end, at another time than
+    /// their step's, ahead of the clock), or ahead of what the journal could fill.
+    pub out_of_run: u64,
 }
 
 impl<M: StateSample> Inbox<M> {
@@ -69,7 +80,16 @@ impl<M: StateSample> Inbox<M> {
             last_live: None,
             recent: vec![0; REMEMBERED],
             rejected: 0,
+            admission: None,
+            out_of_run: 0,
         }
+    }
+
+    /// Admits from the live stream only states of the run `steps` (a receiver of
+    /// the network).
+    pub fn admitting(mut self, steps: RunSteps) -> Inbox<M> {
+        self.admission = Some(steps);
+        self
     }
 
     /// Takes one live sample; appends to `out` the states it completes, in order
@@ -81,8 +101,16 @@ impl<M: StateSample> Inbox<M> {
             self.rejected += 1;
             return Ok(());
         }
-        self.last_live = Some(msg.step());
+        if self
+            .admission
+            .as_ref()
+            .is_some_and(|a| a.admit(msg).is_err())
+        {
+            self.out_of_run += 1;
+            return Ok(());
+        }
         if msg.step() < self.next {
+            self.last_live = Some(msg.step());
             // Already had it from the journal: a live copy must say the same (a
             // sample that repeats an old step with other contents went backwards).
             let recent = self.next - msg.step() <= REMEMBERED as u64;
@@ -93,6 +121,12 @@ impl<M: StateSample> Inbox<M> {
         }
         if msg.step() > self.next {
             self.catch_up_to(msg.step(), out)?;
+            if msg.step() > self.next && self.admission.is_some() {
+                // Ahead of what the sender's journal holds: not taken, nor taken as
+                // the newest; the journal fills the gap once it has it.
+                self.out_of_run += 1;
+                return Ok(());
+            }
             if msg.step() > self.next {
                 return Err(AgentError::LostSample {
                     agent: self.source.clone(),
@@ -101,6 +135,7 @@ impl<M: StateSample> Inbox<M> {
                 });
             }
         }
+        self.last_live = Some(msg.step());
         self.take(*msg, out);
         Ok(())
     }
@@ -111,6 +146,11 @@ impl<M: StateSample> Inbox<M> {
     }
 
     fn catch_up_to(&mut self, until: u64, out: &mut Vec<M>) -> Result<(), AgentError> {
+        // From the network, nothing past the run's last step is asked for, nor taken.
+        let until = match &self.admission {
+            Some(a) => until.min(a.end()),
+            None => until,
+        };
         while self.next < until {
             let want = (until - self.next).min(CATCH_UP as u64) as usize;
             let states = self.journal.read(self.next, want)?;
@@ -118,6 +158,14 @@ impl<M: StateSample> Inbox<M> {
                 break;
             }
             for s in states {
+                if self
+                    .admission
+                    .as_ref()
+                    .is_some_and(|a| a.admit(&s).is_err())
+                {
+                    self.out_of_run += 1;
+                    return Ok(());
+                }
                 self.take(s, out);
             }
         }

@@ -6,6 +6,7 @@
 //! - [`vehicle`]: subscribes to its parent, evaluates its law, publishes.
 //! - [`monitor`]: subscribes to everyone, records, judges, writes the outputs.
 //! - [`gateway`]: one per host of a multi-host run, carries the edges between hosts (Zenoh).
+//! - [`admission`]: which states from the network are of the run (steps, times, clock).
 //! - [`agent_plan`]: what one agent needs of the tree, resolved once at its start.
 //! - [`ports`]: where a process opens its ports and waits for its subscribers.
 //! - [`launcher_link`] and [`protocol`]: the one-line protocol on stdin/stdout with the launcher.
@@ -14,6 +15,7 @@
 
 #![warn(clippy::undocumented_unsafe_blocks)]
 
+pub mod admission;
 pub mod agent_plan;
 pub mod config;
 pub mod cpu;

@@ -32,6 +32,9 @@ pub enum Command {
     /// Compute a realtime run again in one process from its record (inputs.csv) and
     /// compare it with the run's trajectory.csv; or replay it with another law.
     Replay(formation_launcher::commands::replay::ReplayArgs),
+    /// Make a CA and one certificate per host for mutually authenticated multi-host
+    /// runs (`launch --host NAME --tls DIR`).
+    Certs(formation_launcher::commands::certs::CertsArgs),
     /// Write a scenario with a generated tree (chain, star, binary or random).
     Generate(formation_launcher::commands::generate::GenerateArgs),
     /// Watch a running launch live: per agent its step, error, twist, input ages, faults.

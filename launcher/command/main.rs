@@ -60,6 +60,7 @@ fn main() -> ExitCode {
         Command::Clean(args) => commands::clean::run(args),
         Command::Top(args) => formation_launcher::top::run(args),
         Command::Generate(args) => commands::generate::run(args),
+        Command::Certs(args) => commands::certs::run(args),
         Command::Export(args) => commands::export::run(args),
         Command::Replay(args) => commands::replay::run(args),
         Command::Bench(BenchCommand::Latency(args)) => bench::latency::run(args),

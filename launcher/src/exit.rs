@@ -1,6 +1,7 @@
 //! The documented exit codes of `formation`, and which error maps to which.
 
 use crate::out_dir::OutDirError;
+use crate::tls::TlsError;
 use formation_runtime::failure::{Failure, FailureKind, kind_if};
 use formation_runtime::record::RunFileError;
 use formation_runtime::record::mcap::McapError;
@@ -67,7 +68,7 @@ impl Exit {
 /// names the types, since a `&dyn Error` can be asked for a concrete type but not
 /// for a trait (errors reach the chain as `anyhow::Error`s, their type erased).
 fn failure_kind(cause: &(dyn std::error::Error + 'static)) -> Option<FailureKind> {
-    const KINDS: [fn(&(dyn std::error::Error + 'static)) -> Option<FailureKind>; 7] = [
+    const KINDS: [fn(&(dyn std::error::Error + 'static)) -> Option<FailureKind>; 8] = [
         kind_if::<ScenarioError>,
         kind_if::<BadInput>,
         kind_if::<OutDirError>,
@@ -75,6 +76,7 @@ fn failure_kind(cause: &(dyn std::error::Error + 'static)) -> Option<FailureKind
         kind_if::<RunFileError>,
         kind_if::<ReplayError>,
         kind_if::<McapError>,
+        kind_if::<TlsError>,
     ];
     KINDS.iter().find_map(|kind| kind(cause))
 }
@@ -94,6 +96,7 @@ impl Failure for BadInput {
 mod tests {
     use super::*;
     use crate::out_dir::OutDirError;
+    use crate::tls::TlsError;
     use formation_runtime::record::memory::MemoryError;
     use std::path::PathBuf;
 

@@ -14,4 +14,5 @@ pub mod hosts;
 pub mod launch;
 pub mod out_dir;
 pub mod summary;
+pub mod tls;
 pub mod top;

@@ -55,6 +55,14 @@ impl Background {
         Background::start(name, Command::new(super::FORMATION).args(args))
     }
 
+    /// The first stderr line read so far that contains `text`.
+    pub fn line_with(&self, text: &str) -> Option<&str> {
+        self.stderr
+            .iter()
+            .find(|l| l.contains(text))
+            .map(String::as_str)
+    }
+
     /// Waits for a stderr line containing `text` (failing after `timeout`).
     pub fn await_line(&mut self, text: &str, timeout: Duration) {
         let began = Instant::now();

@@ -72,6 +72,11 @@ impl Host {
     pub fn tcp(&self, port: u16) -> String {
         format!("tcp/{}:{port}", self.addr)
     }
+
+    /// A Zenoh TLS endpoint on this host's address.
+    pub fn tls(&self, port: u16) -> String {
+        format!("tls/{}:{port}", self.addr)
+    }
 }
 
 /// Two hosts joined by a veth pair; dropping it removes both namespaces and the link.

@@ -18,10 +18,10 @@ use crate::outlet::Outlet;
 use crate::{AgentError, Msg, launcher_link};
 use formation_runtime::RunGroup;
 use formation_runtime::transport::{
-    StateSample, decode, monotonic_ns, realtime_minus_monotonic_ns,
+    RunKeys, StateSample, decode, monotonic_ns, realtime_minus_monotonic_ns,
 };
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
@@ -43,6 +43,8 @@ pub struct Stream<G: RunGroup> {
     pub taken: Vec<Msg<G>>,
     /// Realtime: the sender's journal, to fill the mirror journal's gaps.
     pub remote: Box<RemoteJournal<Msg<G>>>,
+    /// The agent's host: the only one whose states and journal answers are taken.
+    pub from: String,
     /// The last step of the run has come in.
     pub complete: bool,
 }
@@ -245,19 +247,30 @@ fn record_realtime<G: RunGroup>(stream: &mut Stream<G>, fill: bool) -> Result<()
     }
 }
 
-/// The journal of a remote agent, for its [`Inbox`].
+/// Which journal a gateway asks: `agent`'s, on its host `host`, in run `keys` (tag `tag`).
+pub struct Asked<'a> {
+    pub keys: &'a RunKeys,
+    pub host: &'a str,
+    pub agent: &'a str,
+    pub tag: u64,
+}
+
+/// The journal of a remote agent, for its [`Inbox`]; answers refused are counted in
+/// `rejected`.
 pub fn remote_journal<M: StateSample>(
     session: &zenoh::Session,
-    key: String,
-    tag: u64,
+    asked: Asked,
     cut: Arc<AtomicBool>,
+    rejected: Arc<AtomicU64>,
 ) -> Box<RemoteJournal<M>> {
     Box::new(RemoteJournal {
         session: session.clone(),
-        key,
-        tag,
+        keys: asked.keys.clone(),
+        host: asked.host.to_owned(),
+        key: asked.keys.journal_any(asked.agent),
+        tag: asked.tag,
         cut,
-        rejected: 0,
+        rejected,
         _states: std::marker::PhantomData,
     })
 }

@@ -6,11 +6,11 @@
 use crate::AgentError;
 use crate::inbox::GapSource;
 use formation_runtime::transport::{
-    JournalReader, MAX_WIRE_BATCH, StateSample, decode, encode, journal_path,
+    JournalReader, MAX_WIRE_BATCH, RunKeys, StateSample, decode, encode, journal_path,
 };
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Duration;
 use zenoh::Wait as _;
 
@@ -41,6 +41,9 @@ pub fn serve<M: StateSample>(
     cut: Arc<AtomicBool>,
 ) -> Result<zenoh::query::Queryable<()>, AgentError> {
     let path = journal_path(&dir, agent);
+    // Answered under this host's own key (the query's may hold a wildcard for the
+    // host), which the asker checks.
+    let own = key.clone();
     session
         .declare_queryable(key.clone())
         .callback(move |query| {
@@ -53,9 +56,7 @@ pub fn serve<M: StateSample>(
             // A journal that cannot be read is said so: the asker cannot fill its gap
             // from here, and must not take the silence for "nothing yet".
             let _ = match JournalReader::<M>::new(&path).read(from, max) {
-                Ok(states) => query
-                    .reply(query.key_expr().clone(), encode(tag, &states))
-                    .wait(),
+                Ok(states) => query.reply(own.as_str(), encode(tag, &states)).wait(),
                 Err(e) => query.reply_err(e.to_string()).wait(),
             };
         })
@@ -66,15 +67,32 @@ pub fn serve<M: StateSample>(
         })
 }
 
-/// A remote agent's journal, read through its host's gateway.
+/// A remote agent's journal, read through its host's gateway: the query goes to
+/// whichever host answers for the agent (`journal/*/<agent>`), and only an answer from
+/// the agent's own host that holds exactly the states asked is taken.
 pub struct RemoteJournal<M: StateSample> {
     pub session: zenoh::Session,
+    pub keys: RunKeys,
+    /// The agent's host.
+    pub host: String,
+    /// `journal/*/<agent>`.
     pub key: String,
     pub tag: u64,
     pub cut: Arc<AtomicBool>,
-    /// Answers that were not a batch of this run.
-    pub rejected: u64,
+    /// Answers refused: not a batch of this run, from another host, or not the range
+    /// asked.
+    pub rejected: Arc<AtomicU64>,
     pub _states: std::marker::PhantomData<M>,
+}
+
+/// Whether `batch` is exactly what a query from step `from` for at most `max` states
+/// may be answered with: consecutive steps from `from` on, no more than asked.
+fn is_answer_to<M: StateSample>(batch: &[M], from: u64, max: usize) -> bool {
+    batch.len() <= max
+        && batch
+            .iter()
+            .enumerate()
+            .all(|(i, m)| m.step() == from + i as u64)
 }
 
 impl<M: StateSample> GapSource<M> for RemoteJournal<M> {
@@ -82,26 +100,34 @@ impl<M: StateSample> GapSource<M> for RemoteJournal<M> {
         if self.cut.load(Ordering::Relaxed) {
             return Ok(Vec::new());
         }
+        let max = max.min(MAX_WIRE_BATCH);
         let replies = self
             .session
             .get(self.key.as_str())
-            .payload(query_payload(from, max.min(MAX_WIRE_BATCH)))
+            .payload(query_payload(from, max))
             .timeout(QUERY_TIMEOUT)
             .wait()
             .map_err(|source| AgentError::Zenoh {
                 what: format!("querying {}", self.key),
                 source,
             })?;
-        let mut states = Vec::new();
+        let refuse = || {
+            self.rejected.fetch_add(1, Ordering::Relaxed);
+        };
+        let mut taken: Option<Vec<M>> = None;
         // No answer (the sender's gateway is restarting, or unreachable): nothing yet.
         while let Ok(reply) = replies.recv() {
+            let from_host = |key: &str| self.keys.speaker(key).is_some_and(|(h, _)| h == self.host);
             match reply.result() {
+                Ok(sample) if !from_host(sample.key_expr().as_str()) => refuse(),
                 Ok(sample) => {
                     let mut batch = Vec::new();
                     match decode(self.tag, &sample.payload().to_bytes(), &mut batch) {
-                        Ok(()) if batch.len() > states.len() => states = batch,
-                        Ok(()) => {}
-                        Err(_) => self.rejected += 1,
+                        Ok(()) if is_answer_to(&batch, from, max) => {
+                            // The first good answer; a host has one journal.
+                            taken.get_or_insert(batch);
+                        }
+                        Ok(()) | Err(_) => refuse(),
                     }
                 }
                 Err(e) => {
@@ -116,7 +142,7 @@ impl<M: StateSample> GapSource<M> for RemoteJournal<M> {
                 }
             }
         }
-        Ok(states)
+        Ok(taken.unwrap_or_default())
     }
 }
 
@@ -143,17 +169,22 @@ mod tests {
             listen: &listen,
             connect: &[],
             config_file: None,
+            security: &super::super::security::Security::Insecure,
+            run: None,
         };
         super::super::session::open(&spec).expect("a zenoh session")
     }
 
-    fn remote(session: &zenoh::Session, key: &str, tag: u64) -> RemoteJournal<StateMsg> {
+    fn remote(session: &zenoh::Session, agent: &str, tag: u64) -> RemoteJournal<StateMsg> {
+        let keys = RunKeys::new("test").unwrap();
         RemoteJournal {
             session: session.clone(),
-            key: key.to_string(),
+            key: keys.journal_any(agent),
+            keys,
+            host: "alpha".into(),
             tag,
             cut: Arc::new(AtomicBool::new(false)),
-            rejected: 0,
+            rejected: Arc::new(AtomicU64::new(0)),
             _states: std::marker::PhantomData,
         }
     }
@@ -165,11 +196,12 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let session = session();
         let tag = 7;
+        let keys = RunKeys::new("test").unwrap();
         let serve_one = |agent: &str| {
-            let key = format!("test/journal/{agent}");
+            let key = keys.journal("alpha", agent);
             let cut = Arc::new(AtomicBool::new(false));
-            let q = serve::<StateMsg>(&session, key.clone(), dir.path().into(), agent, tag, cut);
-            (q.expect("a queryable"), key)
+            let q = serve::<StateMsg>(&session, key, dir.path().into(), agent, tag, cut);
+            (q.expect("a queryable"), agent.to_string())
         };
 
         // v1 journaled steps 0..5; asked from step 2, it answers 2, 3, 4.
@@ -202,6 +234,49 @@ mod tests {
             .to_string();
         assert!(err.contains("cannot read its journal"), "{err}");
         assert!(err.contains("v3"), "{err}");
+        session.close().wait().unwrap();
+    }
+
+    #[test]
+    fn only_the_agents_host_answering_exactly_what_was_asked_is_taken() {
+        use formation_runtime::lie::{Se2, Twist};
+        let session = session();
+        let keys = RunKeys::new("test").unwrap();
+        let tag = 7;
+        let state = |i: u64, x: f64| StateMsg::new(i, i as f64, Se2::new(x, 0.0, 0.0), Twist::ZERO);
+        // An answerer that says `states` to every query on `key`.
+        let answer = |key: String, states: Vec<StateMsg>| {
+            session
+                .declare_queryable(key.clone())
+                .callback(move |q| {
+                    let _ = q.reply(key.as_str(), encode(tag, &states)).wait();
+                })
+                .wait()
+                .unwrap()
+        };
+        // alpha's gateway answers 2..4 of v1; bravo answers for v1 too, with a forged
+        // state; someone speaking as alpha answers with far more than asked.
+        let real: Vec<StateMsg> = (2..5).map(|i| state(i, 1.0)).collect();
+        let _alpha = answer(keys.journal("alpha", "v1"), real.clone());
+        let _bravo = answer(keys.journal("bravo", "v1"), vec![state(2, 99.0)]);
+        let mut journal = remote(&session, "v1", tag);
+        assert_eq!(journal.read(2, 3).unwrap(), real);
+        assert_eq!(
+            journal.rejected.load(Ordering::Relaxed),
+            1,
+            "bravo's answer"
+        );
+
+        let huge: Vec<StateMsg> = (0..500).map(|i| state(i, 2.0)).collect();
+        let _flood = answer(keys.journal("alpha", "v2"), huge);
+        let mut journal = remote(&session, "v2", tag);
+        assert!(journal.read(0, 10).unwrap().is_empty(), "more than asked");
+        // Not the range asked: from another step on.
+        let _skewed = answer(keys.journal("alpha", "v3"), vec![state(5, 1.0)]);
+        let mut skewed = remote(&session, "v3", tag);
+        assert!(skewed.read(4, 10).unwrap().is_empty());
+        assert_eq!(journal.rejected.load(Ordering::Relaxed), 1);
+        assert_eq!(skewed.rejected.load(Ordering::Relaxed), 1);
         session.close().wait().unwrap();
     }
 }

@@ -6,6 +6,7 @@
 //! The mirror publishers are of iceoryx2's `ipc_threadsafe` service type, which shares
 //! `ipc`'s shared memory with the vehicles' ports and may be used from any thread.
 
+use crate::admission::RunSteps;
 use formation_runtime::transport::{
     StatePublisher, StateSample, decode, realtime_minus_monotonic_ns,
 };
@@ -33,6 +34,11 @@ pub struct Live<M: StateSample> {
     pub batches_rejected: u64,
     /// States that failed the checks or were not newer.
     pub states_rejected: u64,
+    /// The run's steps and clock, which every state must be of.
+    steps: RunSteps,
+    /// States refused as not of the run (past its end, at another time than their
+    /// step's, ahead of the clock).
+    pub out_of_run: u64,
     states: Vec<M>,
 }
 
@@ -43,6 +49,7 @@ impl<M: StateSample> Live<M> {
         offset_ns: i64,
         tag: u64,
         cut: Arc<AtomicBool>,
+        steps: RunSteps,
     ) -> Live<M> {
         Live {
             publisher,
@@ -54,6 +61,8 @@ impl<M: StateSample> Live<M> {
             failed: None,
             batches_rejected: 0,
             states_rejected: 0,
+            steps,
+            out_of_run: 0,
             states: Vec::new(),
         }
     }
@@ -74,6 +83,12 @@ impl<M: StateSample> Live<M> {
         let shift = realtime_minus_monotonic_ns() + self.offset_ns;
         let first = self.pending.len();
         for m in &self.states {
+            // Checked before "newer": a state ahead of the clock never becomes the
+            // newest, which would make every real state after it look old.
+            if m.check().is_ok() && self.steps.admit(m).is_err() {
+                self.out_of_run += 1;
+                continue;
+            }
             let newer = self.newest.is_none_or(|n| m.step() > n);
             if newer && m.check().is_ok() {
                 self.newest = Some(m.step());

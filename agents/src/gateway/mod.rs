@@ -6,19 +6,23 @@
 //! - [`outbound`]: local shared memory to the network (a thread of its own).
 //! - [`inbound`]: the network to local shared memory, journaled (the main loop).
 //! - [`journals`]: journals across hosts, to fill gaps.
-//! - [`session`]: how a session of the run is opened (the launchers use it too).
+//! - [`session`]: how a session of the run is opened (the launchers use it too),
+//!   secured by [`security`] (mutual TLS) and [`access`] (who may say what).
 
+pub mod access;
 mod inbound;
 mod journals;
 mod live;
 mod outbound;
 pub mod plan;
+pub mod security;
 pub mod session;
 
 /// The iceoryx2 service type of the mirror publishers (used from Zenoh's callbacks).
 pub use live::MirrorService;
 
 use crate::AgentError;
+use crate::admission::RunSteps;
 use crate::config::AgentConfig;
 use crate::config::Mode;
 use crate::inbox::Inbox;
@@ -60,10 +64,13 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
     let keys = RunKeys::new(&net.run).map_err(|e| AgentError::Setup(format!("run name: {e}")))?;
     let crossings = plan::crossings(scenario, host);
     let link = LauncherLink::connect()?;
+    let hosts = scenario.placement.hosts().to_vec();
     let session = session::open(&session::SessionSpec {
         listen: &net.listen,
         connect: &net.connect,
         config_file: net.zenoh_config.as_deref(),
+        security: &net.security,
+        run: Some((&keys, &hosts)),
     })?;
     let _alive = session
         .liveliness()
@@ -81,7 +88,7 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         let id = scenario.parent_id(agent);
         queryables.push(journals::serve::<crate::Msg<G>>(
             &session,
-            keys.journal(id),
+            keys.journal(&net.host, id),
             config.journal_dir(),
             id,
             tag,
@@ -101,6 +108,7 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
             session: session.clone(),
             keys: keys.clone(),
             tag,
+            host: net.host.clone(),
         },
         crossings.outbound.clone(),
         shared.clone(),
@@ -126,6 +134,7 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         publisher.warm_up()?;
     }
     let mut streams = Vec::new();
+    let journal_rejected = Arc::new(AtomicU64::new(0));
     for (&agent, publisher) in crossings.inbound.iter().zip(publishers) {
         let id = scenario.parent_id(agent).to_string();
         let outlet = Outlet::<G, MirrorService>::new(&config.journal_dir(), &id, publisher)?;
@@ -135,15 +144,28 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
             .iter()
             .find(|(h, _)| *h == from)
             .map_or(0, |(_, o)| *o);
-        let journal = inbound::remote_journal(&session, keys.journal(&id), tag, cut.clone());
+        let remote = |session: &zenoh::Session| {
+            inbound::remote_journal(
+                session,
+                inbound::Asked {
+                    keys: &keys,
+                    host: &from,
+                    agent: &id,
+                    tag,
+                },
+                cut.clone(),
+                journal_rejected.clone(),
+            )
+        };
         let next = outlet.recorded();
         let inbox = Inbox::with_source(
             &id,
-            journal,
+            remote(&session),
             next,
             scenario.dt,
             initial_state(scenario, agent),
-        );
+        )
+        .admitting(RunSteps::of(scenario));
         streams.push(Stream {
             complete: next > scenario.steps_total,
             outlet,
@@ -151,24 +173,44 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
             offset_ns,
             unrecorded: Vec::new(),
             taken: Vec::new(),
-            remote: inbound::remote_journal(&session, keys.journal(&id), tag, cut.clone()),
+            remote: remote(&session),
+            from,
         });
     }
 
     // In, from the network: deterministic batches go to the main loop on a channel;
     // realtime states are published from the callback (see `live`).
+    // Every host's puts on an agent's key come in, and only the agent's own host's
+    // are taken: a host speaks on the network under its own name only (the access
+    // rules of its certificate), and here no host may speak for another's agent.
     let (tx, arrivals) = mpsc::channel::<Arrival>();
     let mut lives: Vec<SharedLive<crate::Msg<G>>> = Vec::new();
     let mut subscribers = Vec::new();
+    let wrong_host = Arc::new(AtomicU64::new(0));
+    let clock = RunSteps::of(scenario).paced(config.speed);
     for (i, (&agent, stream)) in crossings.inbound.iter().zip(&streams).enumerate() {
-        let key = keys.state(scenario.parent_id(agent));
+        let key = keys.state_any(scenario.parent_id(agent));
         let builder = session.declare_subscriber(key.clone());
+        let from_agents_host = {
+            let (keys, from, wrong_host) = (keys.clone(), stream.from.clone(), wrong_host.clone());
+            move |sample: &zenoh::sample::Sample| {
+                let ok = keys
+                    .speaker(sample.key_expr().as_str())
+                    .is_some_and(|(host, _)| host == from);
+                if !ok {
+                    wrong_host.fetch_add(1, Ordering::Relaxed);
+                }
+                ok
+            }
+        };
         let subscriber = match config.mode {
             Mode::Deterministic => {
                 let tx = tx.clone();
                 builder
                     .callback(move |sample| {
-                        let _ = tx.send((i, sample.payload().to_bytes().into_owned()));
+                        if from_agents_host(&sample) {
+                            let _ = tx.send((i, sample.payload().to_bytes().into_owned()));
+                        }
                     })
                     .wait()
             }
@@ -179,10 +221,15 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
                     stream.offset_ns,
                     tag,
                     cut.clone(),
+                    clock.clone(),
                 )));
                 lives.push(live.clone());
                 builder
-                    .callback(move |sample| live::deliver(&live, &sample.payload().to_bytes()))
+                    .callback(move |sample| {
+                        if from_agents_host(&sample) {
+                            live::deliver(&live, &sample.payload().to_bytes());
+                        }
+                    })
                     .wait()
             }
         };
@@ -198,7 +245,8 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         .recv_timeout(HANDSHAKE_TIMEOUT + Duration::from_secs(1))
         .map_err(|_| AgentError::Stalled("the gateway's out thread never got ready".into()))??;
     let mut orders = Vec::new();
-    link.ready_then_wait_for_start(&mut orders)?;
+    let start_ns = link.ready_then_wait_for_start(&mut orders)?;
+    clock.start(start_ns);
     let mut inbound = Inbound {
         streams,
         lives: &lives,
@@ -221,11 +269,12 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
     });
     // The callbacks stop with their subscribers; then their counts are final.
     drop(subscribers);
-    let (mut live_batches, mut live_states) = (0, 0);
+    let (mut live_batches, mut live_states, mut live_out) = (0, 0, 0);
     for live in &lives {
         if let Ok(live) = live.lock() {
             live_batches += live.batches_rejected;
             live_states += live.states_rejected;
+            live_out += live.out_of_run;
         }
     }
     let mut stats = GatewayStats {
@@ -238,6 +287,14 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
             .map(|s| s.inbox.rejected)
             .sum::<u64>()
             + live_states,
+        states_out_of_run: inbound
+            .streams
+            .iter()
+            .map(|s| s.inbox.out_of_run)
+            .sum::<u64>()
+            + live_out,
+        wrong_host: wrong_host.load(Ordering::Relaxed),
+        journal_answers_rejected: journal_rejected.load(Ordering::Relaxed),
     };
     let path = config.out.join(STATS_FILE);
     if config.resume {
@@ -261,16 +318,27 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
 }
 
 /// What a host's gateway writes at its exit (`<out>/gateway.json`), summed over its
-/// processes: states sent to and received from the other hosts, and what it refused
-/// (batches that were not this run's or malformed, states that failed the checks).
+/// processes: states sent to and received from the other hosts, and what it refused.
 pub const STATS_FILE: &str = "gateway.json";
 
-#[derive(Debug, Default, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct GatewayStats {
     pub states_out: u64,
     pub states_in: u64,
+    /// Batches that were not this run's, or malformed.
     pub batches_rejected: u64,
+    /// States that failed the checks (non-finite, non-rigid) or went backwards.
     pub states_rejected: u64,
+    /// States that are not of the run: past its last step, at another time than
+    /// their step's, ahead of the run's clock (realtime), or ahead of what the
+    /// sender's journal could fill (deterministic).
+    pub states_out_of_run: u64,
+    /// Batches put on an agent's key by a host that is not the agent's.
+    pub wrong_host: u64,
+    /// Journal answers refused: from a host that is not the agent's, or not exactly
+    /// the range asked.
+    pub journal_answers_rejected: u64,
 }
 
 impl GatewayStats {
@@ -279,6 +347,9 @@ impl GatewayStats {
         self.states_in += o.states_in;
         self.batches_rejected += o.batches_rejected;
         self.states_rejected += o.states_rejected;
+        self.states_out_of_run += o.states_out_of_run;
+        self.wrong_host += o.wrong_host;
+        self.journal_answers_rejected += o.journal_answers_rejected;
     }
 }
 

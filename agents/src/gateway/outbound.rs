@@ -33,11 +33,12 @@ pub struct Shared {
     pub sent: Arc<AtomicU64>,
 }
 
-/// The run on the network: the session, its keys and the run's tag.
+/// The run on the network: the session, its keys, the run's tag and this host.
 pub struct Net {
     pub session: zenoh::Session,
     pub keys: RunKeys,
     pub tag: u64,
+    pub host: String,
 }
 
 /// Starts the out thread; it reports on `ready` once its subscriptions are connected
@@ -88,7 +89,7 @@ fn run<G: RunGroup>(
             id,
             &limits_of(scenario, agent, config.mode),
         )?);
-        let key = keys.state(id);
+        let key = keys.state(&net.host, id);
         pubs.push(
             session
                 .declare_publisher(key.clone())

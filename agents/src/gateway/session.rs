@@ -4,6 +4,12 @@
 //! that a run reaches exactly the endpoints it is given; the flags' endpoints override
 //! the file's. Peers learn of each other by gossip through the endpoints they connect
 //! to, and connect directly (since Zenoh 1.9 peers do not relay for other peers).
+//! Secured ([`Security::Tls`]): mutual TLS and the run's access rules
+//! ([`super::access`]) override whatever the file says of them, and every endpoint
+//! must be `tls/`.
+
+use super::security::Security;
+use formation_runtime::transport::RunKeys;
 
 use crate::AgentError;
 
@@ -18,14 +24,18 @@ pub const RUNTIME_DEFAULT: &str = "(rx: (worker_threads: 1))";
 use std::path::Path;
 use zenoh::Wait as _;
 
-/// Where a session listens and what it connects to.
-#[derive(Debug, Clone, Default)]
+/// Where a session listens and what it connects to, and how it is secured.
+#[derive(Debug, Clone)]
 pub struct SessionSpec<'a> {
     pub listen: &'a [String],
     pub connect: &'a [String],
     /// A Zenoh JSON5 configuration (routers, timeouts, anything this build of Zenoh
-    /// offers: TCP only).
+    /// offers: TCP and TLS).
     pub config_file: Option<&'a Path>,
+    pub security: &'a Security,
+    /// The run and its hosts, whose access rules a secured session enforces (`None`:
+    /// a session of no run, such as a benchmark's).
+    pub run: Option<(&'a RunKeys, &'a [String])>,
 }
 
 /// The Zenoh configuration of `spec` (checked, not opened).
@@ -49,16 +59,20 @@ pub fn config(spec: &SessionSpec) -> Result<zenoh::Config, AgentError> {
     if !spec.connect.is_empty() {
         set(&mut config, "connect/endpoints", &list(spec.connect))?;
     }
+    spec.security.default_listen(&mut config)?;
+    spec.security.check_endpoints(&config)?;
+    spec.security.apply(&mut config)?;
+    if let (Security::Tls(_), Some((keys, hosts))) = (spec.security, spec.run) {
+        let rules = super::access::rules(keys, hosts).to_string();
+        set(&mut config, "access_control", &rules)?;
+    }
     Ok(config)
 }
 
-fn set(config: &mut zenoh::Config, key: &str, value: &str) -> Result<(), AgentError> {
+pub(super) fn set(config: &mut zenoh::Config, key: &str, value: &str) -> Result<(), AgentError> {
     config
         .insert_json5(key, value)
-        .map_err(|source| AgentError::Zenoh {
-            what: format!("zenoh configuration {key} = {value}"),
-            source,
-        })
+        .map_err(|e| AgentError::NetworkSetup(format!("zenoh configuration {key}: {e}")))
 }
 
 /// Opens the session.

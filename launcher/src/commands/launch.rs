@@ -5,7 +5,7 @@ use crate::engine;
 use crate::exit::{BadInput, Exit};
 use crate::launch::faults::CliFaults;
 use crate::launch::interrupt;
-use crate::launch::plan::{LaunchPlan, NetPlan, Quirk};
+use crate::launch::plan::{LaunchPlan, NetPlan, Quirk, TlsPlan};
 use clap::Args;
 use formation_runtime::scenario;
 use formation_runtime::transport::MAX_OBSERVERS;
@@ -67,10 +67,27 @@ pub struct LaunchArgs {
     /// Multi-host: a Zenoh endpoint of another host to connect to (repeatable).
     #[arg(long, value_name = "ENDPOINT")]
     pub connect: Vec<String>,
-    /// Multi-host: a Zenoh JSON5 configuration (routers, timeouts; TCP only); the flags
-    /// override its endpoints.
+    /// Multi-host: a Zenoh JSON5 configuration (routers, timeouts); the flags override
+    /// its endpoints, and the TLS and access settings of --tls override its own.
     #[arg(long, value_name = "FILE")]
     pub zenoh_config: Option<PathBuf>,
+    /// Multi-host: mutual TLS with the certificates of `formation certs` in DIR
+    /// (ca.pem, <host>.pem, <host>.key); every endpoint must be tls/.
+    #[arg(long, value_name = "DIR")]
+    pub tls: Option<PathBuf>,
+    /// Multi-host: the CA certificate, instead of DIR/ca.pem.
+    #[arg(long, value_name = "FILE")]
+    pub tls_ca: Option<PathBuf>,
+    /// Multi-host: this host's certificate, instead of DIR/<host>.pem.
+    #[arg(long, value_name = "FILE")]
+    pub tls_cert: Option<PathBuf>,
+    /// Multi-host: this host's private key, instead of DIR/<host>.key.
+    #[arg(long, value_name = "FILE")]
+    pub tls_key: Option<PathBuf>,
+    /// Multi-host: plain TCP, no authentication and no encryption: anyone who
+    /// reaches a port can read, forge and steer the run. Only on a network you trust.
+    #[arg(long, conflicts_with_all = ["tls", "tls_ca", "tls_cert", "tls_key"])]
+    pub insecure: bool,
     /// Multi-host: the run's name on the network (default: the scenario's name).
     #[arg(long, value_name = "NAME")]
     pub run: Option<String>,
@@ -119,6 +136,13 @@ impl LaunchArgs {
                 listen: self.listen.clone(),
                 connect: self.connect.clone(),
                 zenoh_config: self.zenoh_config.clone(),
+                tls: TlsPlan {
+                    dir: self.tls.clone(),
+                    ca: self.tls_ca.clone(),
+                    cert: self.tls_cert.clone(),
+                    key: self.tls_key.clone(),
+                },
+                insecure: self.insecure,
                 run: self.run.clone(),
                 join_timeout: self.join_timeout,
             },

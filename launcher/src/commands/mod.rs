@@ -3,6 +3,7 @@
 
 pub mod agent;
 pub mod bounds;
+pub mod certs;
 pub mod check;
 pub mod clean;
 pub mod export;

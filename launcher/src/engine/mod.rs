@@ -60,8 +60,8 @@ pub fn launch<G: RunGroup>(
     if !s.is_multi_host() {
         if plan.net.given() {
             return Err(BadInput(format!(
-                "{file}: --host, --listen, --connect, --zenoh-config and --run are for \
-                 scenarios whose agents name more than one host"
+                "{file}: --host, --listen, --connect, --zenoh-config, --run, --tls* and \
+                 --insecure are for scenarios whose agents name more than one host"
             ))
             .into());
         }
@@ -78,8 +78,9 @@ pub fn launch<G: RunGroup>(
     plan.faults.parse(s)?;
     match &plan.net.host {
         None if plan.net.given() => Err(BadInput(format!(
-            "{file}: --listen, --connect, --zenoh-config and --run need --host NAME \
-             (without --host, every host runs on this machine)"
+            "{file}: --listen, --connect, --zenoh-config, --run, --tls* and --insecure need \
+             --host NAME (without --host, every host runs on this machine, over mutual \
+             TLS with certificates of its own)"
         ))
         .into()),
         None => Ok(Launched {

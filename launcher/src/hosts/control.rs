@@ -16,7 +16,9 @@ use super::messages::HostRecord;
 use crate::exit::Exit;
 use crate::launch::coordinator::{Coordinator, Trouble};
 use crate::launch::faults::CliFaults;
-use formation_runtime::transport::{RunKeys, Token, realtime_minus_monotonic_ns, realtime_ns};
+use formation_runtime::transport::{
+    RunKeys, Said, Token, realtime_minus_monotonic_ns, realtime_ns,
+};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::collections::{BTreeMap, BTreeSet};
@@ -56,6 +58,40 @@ pub struct Seen {
     pub aborted: BTreeSet<String>,
     /// Planned faults injected (by index).
     pub faults: BTreeSet<usize>,
+    /// Tokens refused: a host that is not the scenario's, or a token that only
+    /// another host's role may declare (a start not from the reference's host, a
+    /// release or a verdict not from the monitor's host, a code that is not an exit
+    /// code).
+    pub refused: u64,
+}
+
+/// Who may say what on the control plane: the scenario's hosts, the reference's host
+/// (which declares the start) and the monitor's host (the release and the verdict).
+#[derive(Debug, Clone)]
+struct Roles {
+    hosts: Vec<String>,
+    monitor: String,
+}
+
+impl Roles {
+    fn reference(&self) -> &str {
+        &self.hosts[0]
+    }
+
+    /// Whether `said` comes from a host that may declare it.
+    fn allows(&self, said: &Said) -> bool {
+        if !self.hosts.contains(&said.host) {
+            return false;
+        }
+        match said.token {
+            Token::Start(_) => said.host == self.reference(),
+            Token::Released => said.host == self.monitor,
+            Token::Verdict(code) => said.host == self.monitor && (0..=3).contains(&code),
+            Token::Host { .. } | Token::Gateway | Token::Ready | Token::Abort | Token::Fault(_) => {
+                true
+            }
+        }
+    }
 }
 
 /// Why a host could not join.
@@ -120,6 +156,10 @@ impl Control {
         scenario_hash: u64,
     ) -> Result<Control, JoinError> {
         let seen = Arc::new(Mutex::new(Seen::default()));
+        let roles = Roles {
+            hosts: hosts.clone(),
+            monitor: monitor_host.to_owned(),
+        };
         let watch = {
             let (seen, keys) = (seen.clone(), keys.clone());
             session
@@ -127,11 +167,14 @@ impl Control {
                 .declare_subscriber(keys.all())
                 .history(true)
                 .callback(move |sample| {
-                    let Some(token) = keys.parse(sample.key_expr().as_str()) else {
-                        return;
-                    };
                     let live = sample.kind() == SampleKind::Put;
-                    note(&mut lock(&seen), token, live);
+                    let mut seen = lock(&seen);
+                    match keys.parse(sample.key_expr().as_str()) {
+                        Some(said) if roles.allows(&said) => note(&mut seen, said, live),
+                        // Refused once, when declared (not again when it vanishes).
+                        _ if !live => {}
+                        _ => seen.refused += 1,
+                    }
                 })
                 .wait()
                 .map_err(|e| net("watching the run's hosts", e))?
@@ -267,7 +310,7 @@ impl Control {
 
     /// This host's verdict for everyone (the monitor's host).
     pub fn declare_verdict(&mut self, exit: Exit) {
-        let key = self.keys.verdict(exit as i32);
+        let key = self.keys.verdict(&self.host, exit as i32);
         let _ = self.declare(&key);
     }
 
@@ -410,7 +453,7 @@ impl Coordinator for Control {
                     margin.max(NET_START_MARGIN)
                 };
                 let at = realtime_ns() + margin.as_nanos() as u64;
-                let key = self.keys.start(at);
+                let key = self.keys.start(&self.host, at);
                 self.declare(&key)?;
             }
         }
@@ -426,7 +469,7 @@ impl Coordinator for Control {
     fn record_complete(&mut self) {
         if !self.complete {
             self.complete = true;
-            let key = self.keys.released();
+            let key = self.keys.released(&self.host);
             let _ = self.declare(&key);
         }
     }
@@ -440,7 +483,7 @@ impl Coordinator for Control {
     }
 
     fn announce_fault(&mut self, index: usize) {
-        let key = self.keys.fault(index);
+        let key = self.keys.fault(&self.host, index);
         let _ = self.declare(&key);
     }
 
@@ -464,12 +507,10 @@ fn lock(seen: &Mutex<Seen>) -> MutexGuard<'_, Seen> {
         .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
-fn note(seen: &mut Seen, token: Token, live: bool) {
+fn note(seen: &mut Seen, said: Said, live: bool) {
+    let Said { host, token } = said;
     match token {
-        Token::Host {
-            host,
-            scenario_hash,
-        } => {
+        Token::Host { scenario_hash } => {
             if live {
                 seen.lost.remove(&host);
                 seen.hosts.insert(host, scenario_hash);
@@ -477,13 +518,13 @@ fn note(seen: &mut Seen, token: Token, live: bool) {
                 seen.lost.insert(host);
             }
         }
-        Token::Ready(host) if live => {
+        Token::Ready if live => {
             seen.ready.insert(host);
         }
         Token::Start(at) if live => seen.start = Some(at),
         Token::Released if live => seen.released = true,
         Token::Verdict(code) if live => seen.verdict = Some(Exit::from_code(code)),
-        Token::Abort(host) if live => {
+        Token::Abort if live => {
             seen.aborted.insert(host);
         }
         Token::Fault(index) if live => {

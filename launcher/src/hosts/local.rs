@@ -1,13 +1,18 @@
 //! `formation launch SCENARIO` on a scenario with hosts: every host on this machine,
 //! one launcher process per host (each with its own iceoryx2 namespace, so no edge
-//! can shortcut through local shared memory), joined by Zenoh over loopback TCP with
-//! explicit endpoints and multicast scouting off. The monitor's host's outputs are
-//! moved to `DIR`; each host's own files stay in `DIR/hosts/<name>/`.
+//! can shortcut through local shared memory), joined by Zenoh over loopback with
+//! explicit endpoints and multicast scouting off, and secured as a run across
+//! machines is: mutual TLS with a CA and host certificates made for this run alone
+//! (in `DIR/tls/`, readable by this user only, the CA's key thrown away once
+//! they are signed, the folder removed at the end), so that no other user of the
+//! machine can join it. The monitor's host's outputs are moved to `DIR`; each host's
+//! own files stay in `DIR/hosts/<name>/`.
 
 use crate::exit::Exit;
 use crate::launch::interrupt;
 use crate::launch::plan::LaunchPlan;
 use crate::out_dir::{self, OutDir};
+use crate::tls::make::{CertRequest, make};
 use anyhow::Context;
 use formation_runtime::RunGroup;
 use formation_runtime::scenario::{Agent, Scenario};
@@ -36,6 +41,7 @@ pub fn run<G: RunGroup>(plan: &LaunchPlan, s: &Scenario<G>) -> anyhow::Result<Ex
     // share endpoints either).
     let run_name = format!("{}-{}", out_dir::safe_name(&s.name), std::process::id());
     let exe = std::env::current_exe().context("cannot find the formation executable")?;
+    let tls = Ephemeral::make(&dir.join("tls"), &hosts)?;
     let mut children: Vec<(String, Child)> = Vec::new();
     let mut readers = Vec::new();
     for (i, host) in hosts.iter().enumerate() {
@@ -45,6 +51,8 @@ pub fn run<G: RunGroup>(plan: &LaunchPlan, s: &Scenario<G>) -> anyhow::Result<Ex
             .arg(&plan.scenario)
             .args(["--host", host, "--run", &run_name])
             .args(["--listen", &endpoint(ports[i])])
+            .arg("--tls")
+            .arg(&tls.dir)
             .arg("--out")
             .arg(&host_dir)
             .args(["--mode", plan.mode.name()])
@@ -100,6 +108,7 @@ pub fn run<G: RunGroup>(plan: &LaunchPlan, s: &Scenario<G>) -> anyhow::Result<Ex
     for r in readers {
         let _ = r.join();
     }
+    drop(tls);
     let monitor_host = s.host_of(Agent::Monitor);
     let from = dir.join("hosts").join(monitor_host);
     for name in OUTPUTS {
@@ -152,7 +161,42 @@ fn failed(hosts: &[String], codes: &[Option<i32>]) -> Vec<String> {
 }
 
 fn endpoint(port: u16) -> String {
-    format!("tcp/127.0.0.1:{port}")
+    format!("tls/127.0.0.1:{port}")
+}
+
+/// The certificates of one local run, removed with it.
+struct Ephemeral {
+    dir: std::path::PathBuf,
+}
+
+impl Ephemeral {
+    fn make(dir: &std::path::Path, hosts: &[String]) -> anyhow::Result<Ephemeral> {
+        use std::os::unix::fs::DirBuilderExt;
+        std::fs::DirBuilder::new()
+            .recursive(true)
+            .mode(0o700)
+            .create(dir)
+            .with_context(|| format!("creating {}", dir.display()))?;
+        let made = Ephemeral {
+            dir: dir.to_path_buf(),
+        };
+        let request = CertRequest {
+            hosts: hosts.to_vec(),
+            ips: Vec::new(),
+            days: 1,
+        };
+        make(dir, &request)?;
+        // Nothing else is ever signed for this run.
+        std::fs::remove_file(dir.join(crate::tls::files::CA_KEY))
+            .with_context(|| format!("removing the CA's key from {}", dir.display()))?;
+        Ok(made)
+    }
+}
+
+impl Drop for Ephemeral {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
 }
 
 /// `n` distinct loopback ports nobody listens on right now.

@@ -16,6 +16,8 @@ pub struct HostRecord {
     pub host: String,
     pub supervision: SupervisionRecord,
     pub gateway: Option<GatewayStats>,
+    /// Control-plane tokens this host's launcher refused (`Seen::refused`).
+    pub control_refused: u64,
 }
 
 /// One host in the report's `hosts`: its agents, its clock against the reference's
@@ -28,5 +30,7 @@ pub struct HostEntry<'a> {
     pub clock_offset_ns: i64,
     pub round_trip_ns: u64,
     pub gateway: Option<&'a GatewayStats>,
+    /// Control-plane tokens the host's launcher refused (`None`: it offered no record).
+    pub control_refused: Option<u64>,
     pub supervision: Option<&'a SupervisionRecord>,
 }

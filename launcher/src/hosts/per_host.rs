@@ -8,8 +8,11 @@ use crate::launch::faults::CliFaults;
 use crate::launch::plan::LaunchPlan;
 use crate::launch::records::{AgentRecord, SupervisionRecord};
 use crate::launch::spawn::AgentSpec;
+use crate::tls::check::check_host_files;
+use crate::tls::files;
 use formation_agents::Role;
 use formation_agents::gateway::GatewayStats;
+use formation_agents::gateway::security::{Security, TlsFiles};
 use formation_agents::gateway::session::{SessionSpec, open};
 use formation_runtime::RunGroup;
 use formation_runtime::scenario::{GATEWAY_PREFIX, Scenario};
@@ -30,6 +33,7 @@ pub struct HostRun {
     listen: Vec<String>,
     connect: Vec<String>,
     zenoh_config: Option<std::path::PathBuf>,
+    security: Security,
     /// Every host's command-line faults, in host order (this one's included).
     pub cli_faults: Vec<CliFaults>,
 }
@@ -70,10 +74,14 @@ pub fn join<G: RunGroup>(
             );
         }
     }
+    let security = security_of(plan, host)?;
+    let hosts = s.placement.hosts().to_vec();
     let spec = SessionSpec {
         listen: &plan.net.listen,
         connect: &plan.net.connect,
         config_file: plan.net.zenoh_config.as_deref(),
+        security: &security,
+        run: Some((&keys, &hosts)),
     };
     // A configuration that Zenoh refuses is the user's (exit 2), a session that
     // cannot open is the machine's (exit 3).
@@ -83,7 +91,7 @@ pub fn join<G: RunGroup>(
     let monitor_host = s.host_of(formation_runtime::scenario::Agent::Monitor);
     let mut control = Control::open(
         session,
-        keys,
+        keys.clone(),
         host,
         s.placement.hosts().to_vec(),
         monitor_host,
@@ -123,7 +131,40 @@ pub fn join<G: RunGroup>(
         listen: plan.net.listen.clone(),
         connect: plan.net.connect.clone(),
         zenoh_config: plan.net.zenoh_config.clone(),
+        security,
     })
+}
+
+/// How this host's sessions are secured: mutual TLS with the files given (checked
+/// here: exit 2 for a wrong one), or plain TCP when `--insecure` says so; neither is
+/// refused, since a host that listens must say who may join.
+fn security_of(plan: &LaunchPlan, host: &str) -> anyhow::Result<Security> {
+    let tls = &plan.net.tls;
+    if plan.net.insecure {
+        return Ok(Security::Insecure);
+    }
+    if !tls.given() {
+        return Err(BadInput(format!(
+            "--host {host}: a host of a multi-host run needs --tls DIR (the certificates \
+             of `formation certs`: mutual TLS, and each host may speak only for its own \
+             agents) or --insecure (plain TCP: anyone who reaches a port can read, forge \
+             and steer the run)"
+        ))
+        .into());
+    }
+    let from_dir = tls.dir.as_deref().map(|d| files::of_host(d, host));
+    let pick =
+        |own: &Option<std::path::PathBuf>, of_dir: Option<std::path::PathBuf>, flag: &str| {
+            own.clone()
+                .or(of_dir)
+                .ok_or_else(|| BadInput(format!("--tls-{flag} is needed without --tls DIR")))
+        };
+    let files = TlsFiles {
+        ca: pick(&tls.ca, from_dir.as_ref().map(|f| f.ca.clone()), "ca")?,
+        cert: pick(&tls.cert, from_dir.as_ref().map(|f| f.cert.clone()), "cert")?,
+        key: pick(&tls.key, from_dir.as_ref().map(|f| f.key.clone()), "key")?,
+    };
+    Ok(Security::Tls(check_host_files(&files, host)?))
 }
 
 fn join_error(e: JoinError) -> anyhow::Error {
@@ -167,6 +208,7 @@ impl HostRun {
             connect,
             listen,
             zenoh_config: self.zenoh_config.clone(),
+            security: self.security.clone(),
             clock_offsets: self
                 .control
                 .clocks
@@ -187,6 +229,7 @@ impl HostRun {
             host: self.host.clone(),
             supervision: record.clone(),
             gateway: gateway_stats(dir),
+            control_refused: self.control.seen().refused,
         }
     }
 
@@ -225,8 +268,12 @@ impl HostRun {
                 let (o, rtt) = offset(name).unwrap_or((0, 0));
                 (o - to_reference, rtt)
             };
-            let (supervision, gateway) = if *name == self.host {
-                (Some(own), own_gateway.as_ref())
+            let (supervision, gateway, control_refused) = if *name == self.host {
+                (
+                    Some(own),
+                    own_gateway.as_ref(),
+                    Some(self.control.seen().refused),
+                )
             } else {
                 let offered = others
                     .iter()
@@ -238,6 +285,7 @@ impl HostRun {
                 (
                     offered.map(|r| &r.supervision),
                     offered.and_then(|r| r.gateway.as_ref()),
+                    offered.map(|r| r.control_refused),
                 )
             };
             hosts.push(HostEntry {
@@ -246,6 +294,7 @@ impl HostRun {
                 clock_offset_ns,
                 round_trip_ns,
                 gateway,
+                control_refused,
                 supervision,
             });
         }

@@ -43,6 +43,10 @@ pub struct NetPlan {
     pub connect: Vec<String>,
     /// A Zenoh JSON5 configuration, under the endpoints above.
     pub zenoh_config: Option<PathBuf>,
+    /// Where this host's TLS files are.
+    pub tls: TlsPlan,
+    /// Plain TCP, asked for.
+    pub insecure: bool,
     /// The run's name on the network (default: the scenario's name).
     pub run: Option<String>,
     /// How long to wait for every host to join, in seconds.
@@ -57,6 +61,24 @@ impl NetPlan {
             || !self.connect.is_empty()
             || self.zenoh_config.is_some()
             || self.run.is_some()
+            || self.tls.given()
+            || self.insecure
+    }
+}
+
+/// Where a host's TLS files are: a folder of `formation certs` and any file given
+/// on its own (which wins over the folder's).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TlsPlan {
+    pub dir: Option<PathBuf>,
+    pub ca: Option<PathBuf>,
+    pub cert: Option<PathBuf>,
+    pub key: Option<PathBuf>,
+}
+
+impl TlsPlan {
+    pub fn given(&self) -> bool {
+        self.dir.is_some() || self.ca.is_some() || self.cert.is_some() || self.key.is_some()
     }
 }
 

@@ -41,7 +41,7 @@ pub use clock::{monotonic_ns, realtime_minus_monotonic_ns, realtime_ns};
 pub use error::{DeadNodeError, OpenServiceError, SampleFault, TransportError};
 pub use fdlimit::{open_fds, raise_fd_limit};
 pub use journal::{JournalReader, JournalWriter, journal_path};
-pub use keys::{MAX_RUN_NAME_LEN, RunKeys, RunNameError, Token, check_run_name};
+pub use keys::{MAX_RUN_NAME_LEN, RunKeys, RunNameError, Said, Token, check_run_name};
 pub use limits::{Delivery, ServiceLimits};
 pub use message::{LAYOUT, RIGID_TOL, StateMsg, TYPE_NAME};
 pub use message3::{LAYOUT3, StateMsg3, TYPE_NAME3};

@@ -25,6 +25,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
+use formation_agents::gateway::security::Security;
 use formation_agents::protocol::{AgentLine, Order};
 use formation_agents::topology::limits_of;
 use formation_agents::{AgentConfig, Mode, NetConfig, Role};
@@ -407,6 +408,9 @@ impl Gateway {
                 connect: spec.connect.iter().cloned().collect(),
                 listen: vec![spec.listen.clone()],
                 zenoh_config: None,
+                // Plain TCP on this machine's loopback, as the zenoh-raw baseline it is
+                // compared with.
+                security: Security::Insecure,
                 clock_offsets: Vec::new(),
             }),
             ..AgentConfig::new(

@@ -22,6 +22,7 @@ use anyhow::{Context, bail};
 use formation_agents::Mode;
 use formation_agents::cpu::Usage;
 use formation_agents::gateway::MirrorService;
+use formation_agents::gateway::security::Security;
 use formation_agents::gateway::session::{self, SessionSpec};
 use formation_agents::topology::limits_of;
 use formation_runtime::scenario::{Parent, Scenario};
@@ -173,6 +174,8 @@ pub fn relay(ns: &RunNamespace) -> anyhow::Result<()> {
         listen: &spec.listen,
         connect: &spec.connect,
         config_file: None,
+        security: &Security::Insecure,
+        run: None,
     })?;
 
     // Zenoh -> iceoryx2, from Zenoh's receive callback.
