@@ -76,8 +76,18 @@ fn launch_flags_that_make_no_sense_exit_2_and_change_nothing() {
     let two = scenario("two-hosts.toml");
     let plain = scenario("paper-example-3.toml");
     let out_dir = dir.path("out");
-    let cases: [(&std::path::Path, &[&str], &str); 4] = [
+    let cases: [(&std::path::Path, &[&str], &str); 6] = [
         (&two, &["--host", "charlie"], "--host charlie: "),
+        (
+            &two,
+            &["--host", "alpha", "--join-timeout", "1e20"],
+            "--join-timeout",
+        ),
+        (
+            &plain,
+            &["--mode", "realtime", "--speed", "1e-300"],
+            "expected a speed from",
+        ),
         (&two, &["--listen", "tcp/127.0.0.1:1"], "need --host NAME"),
         (&plain, &["--host", "alpha"], "more than one host"),
         (

@@ -248,6 +248,10 @@ fn a_cut_host_is_waited_for_in_deterministic_runs_and_coasted_through_in_realtim
         "realtime",
         "--speed",
         "2",
+        // Plain TCP: over TLS on a loaded machine a realtime stream between hosts
+        // can stall for seconds after a cut (BENCHMARKS.md, "Realtime across hosts
+        // over TLS"), and this test runs beside others.
+        "--insecure",
     ]);
     assert_eq!(code(&run), 0, "{}", stderr(&run));
     let report = json(&out.join("report.json"));
@@ -701,7 +705,7 @@ struct Listener {
 }
 
 impl Listener {
-    fn open(endpoint: &str, tls: Option<[PathBuf; 3]>) -> Listener {
+    fn open(endpoint: &str, tls: Option<[PathBuf; 3]>, run: &str) -> Listener {
         use std::sync::atomic::{AtomicU64, Ordering};
         use zenoh::Wait as _;
         let mut config = zenoh::Config::default();
@@ -725,14 +729,16 @@ impl Listener {
                 seen.fetch_add(1, Ordering::Relaxed);
             }
         };
+        // The run's keys (what a host of the run may read; `**` is more than that).
+        let keys = format!("formation/{run}/**");
         let data = session
-            .declare_subscriber("**")
+            .declare_subscriber(keys.clone())
             .callback(count(&seen))
             .wait()
             .unwrap();
         let tokens = session
             .liveliness()
-            .declare_subscriber("**")
+            .declare_subscriber(keys)
             .history(true)
             .callback(count(&seen))
             .wait()
@@ -785,10 +791,15 @@ fn the_local_run_refuses_a_local_outsider() {
         .map(|i| args[i + 1].clone())
         .unwrap();
     assert!(endpoint.starts_with("tls/127.0.0.1:"), "{endpoint}");
+    let run = args
+        .iter()
+        .position(|a| a == "--run")
+        .map(|i| args[i + 1].clone())
+        .unwrap();
     let port = endpoint.rsplit(':').next().unwrap();
     // Outsiders: no certificate, and plain TCP to the same port.
-    let bare = Listener::open(&endpoint, None);
-    let plain = Listener::open(&format!("tcp/127.0.0.1:{port}"), None);
+    let bare = Listener::open(&endpoint, None, &run);
+    let plain = Listener::open(&format!("tcp/127.0.0.1:{port}"), None, &run);
     // The positive control: with the run's own certificate (this test may read the
     // run's folder; another user may not), the same listener sees the run.
     let tls = out.join("tls");
@@ -797,7 +808,7 @@ fn the_local_run_refuses_a_local_outsider() {
         tls.join("bravo.pem"),
         tls.join("bravo.key"),
     ];
-    let member = Listener::open(&endpoint, Some(files));
+    let member = Listener::open(&endpoint, Some(files), &run);
     let began = Instant::now();
     while member.seen() < 20 {
         assert!(

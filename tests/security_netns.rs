@@ -102,7 +102,7 @@ fn stop_outsider(p: HostProcess, stop: &Path) -> Seen {
     let line = f
         .stdout
         .lines()
-        .find_map(|l| l.strip_prefix("outsider seen: "))
+        .find_map(|l| l.split_once("outsider seen: ").map(|(_, seen)| seen))
         .unwrap_or_else(|| panic!("no count from the outsider: {}", f.stdout));
     serde_json::from_str(line).unwrap()
 }
@@ -323,14 +323,16 @@ fn outsider() {
             }
         }
     };
+    // The run's keys: what a host of the run may read (`**` is more than that).
+    let run_keys = format!("formation/{}/**", orders.run);
     let _all = session
-        .declare_subscriber("**")
+        .declare_subscriber(run_keys.clone())
         .callback(counter(&samples))
         .wait()
         .unwrap();
     let _alive = session
         .liveliness()
-        .declare_subscriber("**")
+        .declare_subscriber(run_keys.clone())
         .history(true)
         .callback(counter(&tokens))
         .wait()
@@ -398,7 +400,11 @@ fn outsider() {
         }
         if last_ask.elapsed() >= Duration::from_millis(500) {
             last_ask = Instant::now();
-            if let Ok(answers) = session.get("**").timeout(Duration::from_millis(300)).wait() {
+            if let Ok(answers) = session
+                .get(run_keys.as_str())
+                .timeout(Duration::from_millis(300))
+                .wait()
+            {
                 while let Ok(r) = answers.recv() {
                     // Its own queryables answer it too: only the run's count.
                     let theirs = r

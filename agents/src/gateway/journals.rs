@@ -31,7 +31,10 @@ fn parse_query(bytes: &[u8]) -> Option<(u64, usize)> {
 }
 
 /// Answers journal queries for `agent`'s journal in `dir` (an error reply when the
-/// journal cannot be read); none while `cut`.
+/// journal cannot be read); none while `cut`. The answers are read and sent by a
+/// thread of their own, never by Zenoh's receive thread: a reply may wait for room on
+/// a busy link, and a receive thread that waits can hold up the link it waits for
+/// (each side's receiver blocked sending to the other, until Zenoh closes the link).
 pub fn serve<M: StateSample>(
     session: &zenoh::Session,
     key: String,
@@ -39,32 +42,74 @@ pub fn serve<M: StateSample>(
     agent: &str,
     tag: u64,
     cut: Arc<AtomicBool>,
-) -> Result<zenoh::query::Queryable<()>, AgentError> {
+) -> Result<JournalServer, AgentError> {
     let path = journal_path(&dir, agent);
-    // Answered under this host's own key (the query's may hold a wildcard for the
-    // host), which the asker checks.
-    let own = key.clone();
-    session
+    let (tx, queries) = std::sync::mpsc::channel::<zenoh::query::Query>();
+    let queryable = session
         .declare_queryable(key.clone())
         .callback(move |query| {
-            if cut.load(Ordering::Relaxed) {
-                return;
-            }
-            let Some((from, max)) = query.payload().and_then(|p| parse_query(&p.to_bytes())) else {
-                return;
-            };
-            // A journal that cannot be read is said so: the asker cannot fill its gap
-            // from here, and must not take the silence for "nothing yet".
-            let _ = match JournalReader::<M>::new(&path).read(from, max) {
-                Ok(states) => query.reply(own.as_str(), encode(tag, &states)).wait(),
-                Err(e) => query.reply_err(e.to_string()).wait(),
-            };
+            let _ = tx.send(query);
         })
         .wait()
         .map_err(|source| AgentError::Zenoh {
             what: format!("declaring the queryable {key}"),
             source,
+        })?;
+    // Answered under this host's own key (the query's may hold a wildcard for the
+    // host), which the asker checks.
+    let own = key.clone();
+    let stop = Arc::new(AtomicBool::new(false));
+    let stopped = stop.clone();
+    let thread = std::thread::Builder::new()
+        .name("journal-answers".into())
+        .spawn(move || {
+            while !stopped.load(Ordering::Relaxed) {
+                let query = match queries.recv_timeout(Duration::from_millis(100)) {
+                    Ok(query) => query,
+                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => continue,
+                    Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+                };
+                if cut.load(Ordering::Relaxed) {
+                    continue;
+                }
+                let Some((from, max)) = query.payload().and_then(|p| parse_query(&p.to_bytes()))
+                else {
+                    continue;
+                };
+                // A journal that cannot be read is said so: the asker cannot fill its
+                // gap from here, and must not take the silence for "nothing yet".
+                let _ = match JournalReader::<M>::new(&path).read(from, max) {
+                    Ok(states) => query.reply(own.as_str(), encode(tag, &states)).wait(),
+                    Err(e) => query.reply_err(e.to_string()).wait(),
+                };
+            }
         })
+        .map_err(|e| {
+            AgentError::Setup(format!("cannot start a journal's answering thread: {e}"))
+        })?;
+    Ok(JournalServer {
+        queryable: Some(queryable),
+        stop,
+        thread: Some(thread),
+    })
+}
+
+/// A journal's queryable and the thread that answers it; dropping it undeclares the
+/// queryable and waits for the thread.
+pub struct JournalServer {
+    queryable: Option<zenoh::query::Queryable<()>>,
+    stop: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Drop for JournalServer {
+    fn drop(&mut self) {
+        drop(self.queryable.take());
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
 }
 
 /// A remote agent's journal, read through its host's gateway: the query goes to

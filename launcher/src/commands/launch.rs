@@ -85,7 +85,8 @@ pub struct LaunchArgs {
     #[arg(long, value_name = "FILE")]
     pub tls_key: Option<PathBuf>,
     /// Multi-host: plain TCP, no authentication and no encryption: anyone who
-    /// reaches a port can read, forge and steer the run. Only on a network you trust.
+    /// reaches a port can read, forge and steer the run. Only on a network you trust
+    /// (also the one-command local run, which is otherwise mutual TLS on loopback).
     #[arg(long, conflicts_with_all = ["tls", "tls_ca", "tls_cert", "tls_key"])]
     pub insecure: bool,
     /// Multi-host: the run's name on the network (default: the scenario's name).

@@ -77,10 +77,10 @@ pub fn launch<G: RunGroup>(
     // Bad faults are refused before any host starts.
     plan.faults.parse(s)?;
     match &plan.net.host {
-        None if plan.net.given() => Err(BadInput(format!(
-            "{file}: --listen, --connect, --zenoh-config, --run, --tls* and --insecure need \
-             --host NAME (without --host, every host runs on this machine, over mutual \
-             TLS with certificates of its own)"
+        None if plan.net.given_for_a_host() => Err(BadInput(format!(
+            "{file}: --listen, --connect, --zenoh-config, --run and --tls* need --host NAME \
+             (without --host, every host runs on this machine, over mutual TLS with \
+             certificates of its own, or plain TCP with --insecure)"
         ))
         .into()),
         None => Ok(Launched {

@@ -41,7 +41,13 @@ pub fn run<G: RunGroup>(plan: &LaunchPlan, s: &Scenario<G>) -> anyhow::Result<Ex
     // share endpoints either).
     let run_name = format!("{}-{}", out_dir::safe_name(&s.name), std::process::id());
     let exe = std::env::current_exe().context("cannot find the formation executable")?;
-    let tls = Ephemeral::make(&dir.join("tls"), &hosts)?;
+    // `--insecure`: plain TCP on loopback, no certificates (README, "Security").
+    let tls = if plan.net.insecure {
+        None
+    } else {
+        Some(Ephemeral::make(&dir.join("tls"), &hosts)?)
+    };
+    let protocol = if tls.is_some() { "tls" } else { "tcp" };
     let mut children: Vec<(String, Child)> = Vec::new();
     let mut readers = Vec::new();
     for (i, host) in hosts.iter().enumerate() {
@@ -50,9 +56,7 @@ pub fn run<G: RunGroup>(plan: &LaunchPlan, s: &Scenario<G>) -> anyhow::Result<Ex
         c.arg("launch")
             .arg(&plan.scenario)
             .args(["--host", host, "--run", &run_name])
-            .args(["--listen", &endpoint(ports[i])])
-            .arg("--tls")
-            .arg(&tls.dir)
+            .args(["--listen", &endpoint(protocol, ports[i])])
             .arg("--out")
             .arg(&host_dir)
             .args(["--mode", plan.mode.name()])
@@ -60,12 +64,16 @@ pub fn run<G: RunGroup>(plan: &LaunchPlan, s: &Scenario<G>) -> anyhow::Result<Ex
             .args(["--observers", &plan.observers.to_string()])
             .args(["--join-timeout", &plan.net.join_timeout.to_string()])
             .args(["--with-parent", &std::process::id().to_string()]);
+        match &tls {
+            Some(tls) => c.arg("--tls").arg(&tls.dir),
+            None => c.arg("--insecure"),
+        };
         if let Some(p) = plan.rt_priority {
             c.args(["--rt-priority", &p.to_string()]);
         }
         // Each host reaches the hosts before it; gossip does the rest.
         for &p in &ports[..i] {
-            c.args(["--connect", &endpoint(p)]);
+            c.args(["--connect", &endpoint(protocol, p)]);
         }
         // The command line's faults go to one host, which hands them to the others.
         if i == 0 {
@@ -160,8 +168,8 @@ fn failed(hosts: &[String], codes: &[Option<i32>]) -> Vec<String> {
         .collect()
 }
 
-fn endpoint(port: u16) -> String {
-    format!("tls/127.0.0.1:{port}")
+fn endpoint(protocol: &str, port: u16) -> String {
+    format!("{protocol}/127.0.0.1:{port}")
 }
 
 /// The certificates of one local run, removed with it.

@@ -64,6 +64,17 @@ impl NetPlan {
             || self.tls.given()
             || self.insecure
     }
+
+    /// Whether a setting that only a per-host launch takes was given (`--insecure`
+    /// also serves the one-command local run).
+    pub fn given_for_a_host(&self) -> bool {
+        self.host.is_some()
+            || !self.listen.is_empty()
+            || !self.connect.is_empty()
+            || self.zenoh_config.is_some()
+            || self.run.is_some()
+            || self.tls.given()
+    }
 }
 
 /// Where a host's TLS files are: a folder of `formation certs` and any file given
