@@ -1,44 +1,25 @@
 //! A scenario path that is not a regular file, or a file over the size limit, is
 //! refused at once with exit code 2, naming the file and the problem, before anything
 //! unbounded is read from it (issue #8: `formation check /dev/zero` read until memory
-//! ran out, and a FIFO without a writer blocked forever).
+//! ran out, and a FIFO without a writer blocked forever); and a scenario whose numbers
+//! are finite but beyond their bounds is refused as well (issue 18: `x = 1e300` passed
+//! `check`, then `simulate` wrote `"terminal_error": null`).
 
 mod common;
 
 use common::*;
 use formation_runtime::scenario::MAX_SCENARIO_BYTES;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
-
-/// Runs `formation ARGS` and kills it if it is still running after `limit` (a safety
-/// net so that a regression hangs no test; the assertions are on the exit code).
-fn formation_within(args: &[&str], limit: Duration) -> Output {
-    let mut child = Command::new(FORMATION)
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("running formation");
-    let began = Instant::now();
-    while child.try_wait().expect("waiting").is_none() {
-        if began.elapsed() > limit {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("formation {args:?} still running after {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    child.wait_with_output().expect("output")
-}
+use std::process::Command;
+use std::time::Duration;
 
 fn assert_refused(path: &Path, problem: &str) {
     let p = path.to_str().expect("utf-8 path");
-    for command in ["check", "simulate"] {
+    for command in ["check", "simulate", "launch"] {
         let out_dir = path.with_extension("out");
         let mut args = vec![command, p];
         let out_str = out_dir.to_str().expect("utf-8 path").to_string();
-        if command == "simulate" {
+        if command != "check" {
             args.extend(["--out", &out_str]);
         }
         let out = formation_within(&args, Duration::from_secs(60));
@@ -77,6 +58,14 @@ fn a_fifo_without_a_writer_is_refused_without_blocking() {
 }
 
 #[test]
+fn a_loop_of_symbolic_links_is_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let looped = dir.path().join("scenario.toml");
+    std::os::unix::fs::symlink(&looped, &looped).expect("symlink");
+    assert_refused(&looped, "a loop of symbolic links");
+}
+
+#[test]
 fn a_directory_is_refused() {
     let dir = tempfile::tempdir().expect("temp dir");
     let sub = dir.path().join("scenario.toml");
@@ -103,4 +92,39 @@ fn a_file_over_the_size_limit_is_refused() {
 fn a_scenario_of_ordinary_size_is_still_read() {
     let out = formation(&["check", scenario("paper-example-1.toml").to_str().unwrap()]);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
+}
+
+#[test]
+fn a_position_of_1e300_is_refused_by_check_simulate_and_launch_naming_the_place_and_the_bound() {
+    let dir = TestDir::new("bounded-1e300");
+    let text = std::fs::read_to_string(scenario("paper-example-1.toml")).expect("scenario");
+    let file = dir.path("far.toml");
+    // The initial pose of v1, the first vehicle.
+    let v1 = text.find("[[vehicles]]").expect("a vehicle");
+    let at = v1 + text[v1..].find("pose = { x = ").expect("a pose") + "pose = { x = ".len();
+    let end = at + text[at..].find(',').expect("x's end");
+    std::fs::write(&file, format!("{}1e300{}", &text[..at], &text[end..])).expect("write");
+    let line = 1 + text[..at].matches('\n').count();
+    let f = file.to_str().expect("utf-8");
+    for command in ["check", "simulate", "launch"] {
+        let out = dir.path(&format!("{command}-out"));
+        let mut args = vec![command, f];
+        if command != "check" {
+            args.extend(["--out", out.to_str().expect("utf-8")]);
+        }
+        let r = formation_within(&args, Duration::from_secs(60));
+        let err = stderr(&r);
+        assert_eq!(code(&r), 2, "{command}: {err}");
+        assert!(
+            err.contains(&format!("{f}:{line}:")),
+            "{command}: the file and line: {err}"
+        );
+        assert!(
+            err.contains(
+                "vehicle \"v1\": pose.x = 1e300 is out of bounds: a position must lie within ±1e9 m"
+            ),
+            "{command}: the key and the bound: {err}"
+        );
+        assert!(!out.exists(), "{command}: nothing is written");
+    }
 }

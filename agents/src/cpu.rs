@@ -26,6 +26,7 @@ use std::sync::OnceLock;
 use serde::{Deserialize, Serialize};
 
 use crate::AgentError;
+use formation_runtime::record::bounded_read::{bounds, read_bytes};
 
 /// One getrusage(RUSAGE_SELF) reading (user and system time in ns, context switches).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -177,8 +178,9 @@ pub fn read_records(out: &Path) -> Result<Vec<CpuRecord>, AgentError> {
             path: path.clone(),
             source,
         };
-        let text = std::fs::read_to_string(&path).map_err(bad)?;
-        records.push(serde_json::from_str(&text).map_err(|e| bad(e.into()))?);
+        let text =
+            read_bytes(&path, &bounds::SMALL_RECORD).map_err(|e| bad(std::io::Error::other(e)))?;
+        records.push(serde_json::from_slice(&text).map_err(|e| bad(e.into()))?);
     }
     records.sort_by(|a: &CpuRecord, b| a.id.cmp(&b.id));
     Ok(records)

@@ -3,6 +3,7 @@
 use crate::out_dir::OutDirError;
 use formation_runtime::failure::{Failure, FailureKind, kind_if};
 use formation_runtime::record::RunFileError;
+use formation_runtime::record::bounded_read::ReadError;
 use formation_runtime::record::mcap::McapError;
 use formation_runtime::record::memory::MemoryError;
 use formation_runtime::scenario::ScenarioError;
@@ -67,8 +68,9 @@ impl Exit {
 /// names the types, since a `&dyn Error` can be asked for a concrete type but not
 /// for a trait (errors reach the chain as `anyhow::Error`s, their type erased).
 fn failure_kind(cause: &(dyn std::error::Error + 'static)) -> Option<FailureKind> {
-    const KINDS: [fn(&(dyn std::error::Error + 'static)) -> Option<FailureKind>; 7] = [
+    const KINDS: [fn(&(dyn std::error::Error + 'static)) -> Option<FailureKind>; 8] = [
         kind_if::<ScenarioError>,
+        kind_if::<ReadError>,
         kind_if::<BadInput>,
         kind_if::<OutDirError>,
         kind_if::<MemoryError>,

@@ -9,7 +9,8 @@ pub mod progress;
 pub mod raw_json;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 pub const FORMATION: &str = env!("CARGO_BIN_EXE_formation");
 
@@ -52,6 +53,29 @@ pub fn formation(args: &[&str]) -> Output {
         .args(args)
         .output()
         .expect("running formation")
+}
+
+/// Runs `formation ARGS...` and kills it (by its pid) if it is still running after
+/// `limit`, failing the test: a safety net so that a regression that hangs (a FIFO
+/// waited on, a device read for ever) fails instead of blocking the suite. The
+/// assertions are on the exit code and the messages, not on the time taken.
+pub fn formation_within(args: &[&str], limit: Duration) -> Output {
+    let mut child = Command::new(FORMATION)
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("running formation");
+    let began = Instant::now();
+    while child.try_wait().expect("waiting").is_none() {
+        if began.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("formation {args:?} still running after {limit:?}: killed");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    child.wait_with_output().expect("output")
 }
 
 pub fn code(out: &Output) -> i32 {

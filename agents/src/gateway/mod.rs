@@ -27,6 +27,7 @@ use crate::outlet::Outlet;
 use crate::ports::{HANDSHAKE_TIMEOUT, poll_until};
 use crate::topology::{initial_state, limits_of, subscribers_on};
 use formation_runtime::RunGroup;
+use formation_runtime::record::bounded_read::{bounds, read_bytes};
 use formation_runtime::scenario::Scenario;
 use formation_runtime::transport::{RunKeys, RunNamespace, StatePublisher, content_hash, run_tag};
 use inbound::{Arrival, Inbound, Stream};
@@ -54,8 +55,8 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
             net.host
         )));
     };
-    let text = std::fs::read(&config.scenario)
-        .map_err(|e| AgentError::Setup(format!("{}: {e}", config.scenario.display())))?;
+    let text = read_bytes(&config.scenario, &bounds::SCENARIO)
+        .map_err(|e| AgentError::Setup(e.to_string()))?;
     let tag = run_tag(&net.run, content_hash(&text));
     let keys = RunKeys::new(&net.run).map_err(|e| AgentError::Setup(format!("run name: {e}")))?;
     let crossings = plan::crossings(scenario, host);
@@ -242,7 +243,7 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
     let path = config.out.join(STATS_FILE);
     if config.resume {
         // Counts of the processes before this one (a restarted gateway).
-        if let Some(before) = std::fs::read(&path)
+        if let Some(before) = read_bytes(&path, &bounds::SMALL_RECORD)
             .ok()
             .and_then(|b| serde_json::from_slice::<GatewayStats>(&b).ok())
         {

@@ -1,9 +1,11 @@
 //! A launch's `run.json` as a reader outside the run takes it: which namespace, which
 //! launcher, which mode, and how to attach (`iceoryx2`). Every problem with the folder
-//! is bad input (exit 2), naming the file.
+//! is bad input (exit 2), naming the file (but memory that runs out while run.json is
+//! read: exit 3).
 
 use crate::exit::BadInput;
 use formation_agents::Mode;
+use formation_runtime::record::bounded_read::{ReadError, bounds, read_string};
 use formation_runtime::transport::{Attachment, Liveness, RunNamespace};
 use std::path::{Path, PathBuf};
 
@@ -32,11 +34,17 @@ pub struct LiveRun {
 }
 
 impl LiveRun {
-    /// Reads `dir/run.json` and checks that it names a run of this user.
-    pub fn read(dir: &Path) -> Result<LiveRun, BadInput> {
+    /// Reads `dir/run.json` (within its bound) and checks that it names a run of this
+    /// user.
+    pub fn read(dir: &Path) -> anyhow::Result<LiveRun> {
         let path = dir.join("run.json");
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| BadInput(format!("{}: {e} (not a launch's folder?)", path.display())))?;
+        let text = read_string(&path, &bounds::RUN_FILE).map_err(|e| match e {
+            ReadError::Unreadable { source, .. } => anyhow::Error::from(BadInput(format!(
+                "{}: {source} (not a launch's folder?)",
+                path.display()
+            ))),
+            e => e.into(),
+        })?;
         let run: RunFile = serde_json::from_str(&text)
             .map_err(|e| BadInput(format!("{}: {e}", path.display())))?;
         let ns = RunNamespace::new(&run.run_id)
@@ -49,7 +57,8 @@ impl LiveRun {
                 run.run_id,
                 att.prefix,
                 att.root_path
-            )));
+            ))
+            .into());
         }
         Ok(LiveRun {
             dir: dir.to_path_buf(),

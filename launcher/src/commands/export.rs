@@ -3,6 +3,7 @@
 //! report's); and the `--mcap` of `simulate` and `launch`, which write the same
 //! record at the end of their run.
 
+use super::run_report::is_there;
 use crate::exit::{BadInput, Exit};
 use crate::launch::plan::LaunchPlan;
 use crate::out_dir::ReadLock;
@@ -36,13 +37,14 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<Exit> {
         );
     }
     let dir = &args.run_dir;
-    // No run may start in the folder (and clear it) while its outputs are read.
-    let _reading = ReadLock::hold(dir)?;
+    // Only a run's folder (its marker) is written into; no run may start in it (and
+    // clear it) while its outputs are read.
+    let _reading = ReadLock::hold_run(dir)?;
     let scenario_path = match &args.scenario {
         Some(path) => path.clone(),
         None => {
             let path = dir.join("scenario.toml");
-            if !path.exists() {
+            if !is_there(&path) {
                 return Err(BadInput(format!(
                     "{}: no scenario.toml (a `simulate` run's folder has none): give the run's \
                      scenario with --scenario FILE",
@@ -112,7 +114,7 @@ pub fn after_simulate<G: RecordGroup>(
     rows: &dyn Rows<G>,
     report: &Report,
 ) -> anyhow::Result<()> {
-    let json = serde_json::to_string_pretty(report)?;
+    let json = report.to_json()?;
     write(dir, s, text, rows, report, &json, None)
 }
 
@@ -151,7 +153,7 @@ fn from_folder<G: RecordGroup>(
     let rows = read_csv(&dir.join("trajectory.csv"), s)?;
     // A realtime run's record of what each state was computed from.
     let inputs_path = dir.join(INPUTS_FILE);
-    let inputs = if inputs_path.exists() {
+    let inputs = if is_there(&inputs_path) {
         Some(read_inputs(&inputs_path, s).map_err(|e| {
             if e.is_bad_input() {
                 anyhow::Error::from(BadInput(e.to_string()))

@@ -9,9 +9,11 @@ use crate::summary;
 use anyhow::Context;
 use clap::Args;
 use formation_runtime::lie::LieGroup;
+use formation_runtime::record::bounded_read::BoundedLines;
 use formation_runtime::record::memory::{self, Holder};
 use formation_runtime::record::{
-    INPUTS_FILE, RecordGroup, Report, first_difference, read_inputs, write_outputs,
+    INPUTS_FILE, RecordGroup, Report, first_difference, read_inputs, trajectory_bound,
+    write_outputs,
 };
 use formation_runtime::scenario::{self, AnyScenario, LawKind, Scenario};
 use formation_runtime::sim;
@@ -47,6 +49,12 @@ fn replay_on<G: RecordGroup>(args: &ReplayArgs, mut s: Scenario<G>) -> anyhow::R
     }
     memory::ensure_fits(&s, Holder::Replay)?;
     let inputs = read_inputs(&dir.join(INPUTS_FILE), &s)?;
+    let recorded = dir.join("trajectory.csv");
+    if args.law.is_none() {
+        // The run's trajectory is compared at the end: a file that cannot be read
+        // (not a regular file, over its bounds) is refused before anything is written.
+        BoundedLines::open(&recorded, trajectory_bound(&s)).and_then(BoundedLines::scan)?;
+    }
     let out = OutDir::claim(&args.out.clone().unwrap_or_else(|| dir.join("replay")))?;
     let trajectory = sim::replay(&s, &inputs)?;
     let report = Report::evaluate(&s, &trajectory, "replay");
@@ -55,11 +63,8 @@ fn replay_on<G: RecordGroup>(args: &ReplayArgs, mut s: Scenario<G>) -> anyhow::R
         println!("{}", summary::render(&report, out.path()));
         return Ok(Exit::from_passed(report.passed));
     }
-    let (recorded, replayed) = (
-        dir.join("trajectory.csv"),
-        out.path().join("trajectory.csv"),
-    );
-    let difference = first_difference(&recorded, &replayed)
+    let replayed = out.path().join("trajectory.csv");
+    let difference = first_difference(&recorded, &replayed, trajectory_bound(&s))
         .with_context(|| format!("comparing {} with the replay", recorded.display()))?;
     match difference {
         None => {
@@ -105,7 +110,7 @@ fn load_run(dir: &Path) -> anyhow::Result<AnyScenario> {
         .into());
     }
     let scenario_path = dir.join("scenario.toml");
-    if !scenario_path.exists() {
+    if !super::run_report::is_there(&scenario_path) {
         return Err(BadInput(format!(
             "{}: no scenario.toml: not the folder of a launch",
             dir.display()

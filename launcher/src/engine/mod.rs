@@ -21,8 +21,9 @@ use crate::summary;
 use anyhow::Context;
 use formation_agents::{Mode, Role};
 use formation_runtime::RunGroup;
+use formation_runtime::record::bounded_read::{bounds, read_string};
 use formation_runtime::record::memory::{self, Holder};
-use formation_runtime::record::{Report, write_atomic};
+use formation_runtime::record::{Report, check_finite, write_atomic};
 use formation_runtime::scenario::{self, Fault, Scenario};
 use run_file::RunFile;
 use std::io::Write as _;
@@ -337,7 +338,7 @@ fn patch_report(
     hosts: Option<(serde_json::Value, Vec<crate::launch::records::AgentRecord>)>,
 ) -> anyhow::Result<Report> {
     let path = dir.join("report.json");
-    let text = std::fs::read_to_string(&path)
+    let text = read_string(&path, &bounds::REPORT)
         .with_context(|| format!("the monitor left no {}", path.display()))?;
     let mut report: Report = serde_json::from_str(&text)
         .with_context(|| format!("{} is not a report", path.display()))?;
@@ -349,10 +350,13 @@ fn patch_report(
             v.lost |= a.lost;
         }
     }
+    // As JSON a number that is not finite would be null: refused before.
+    check_finite(record, "report.supervision")?;
     report.supervision = Some(serde_json::to_value(record)?);
     report.hosts = hosts;
     report.rejudge();
-    write_json(&path, &report)?;
+    let text = report.to_json()?;
+    write_atomic(&path, |w| w.write_all(text.as_bytes()))?;
     Ok(report)
 }
 

@@ -12,6 +12,8 @@ use formation_agents::Role;
 use formation_agents::gateway::GatewayStats;
 use formation_agents::gateway::session::{SessionSpec, open};
 use formation_runtime::RunGroup;
+use formation_runtime::record::bounded_read::{bounds, read_bytes};
+use formation_runtime::record::check_finite;
 use formation_runtime::scenario::{GATEWAY_PREFIX, Scenario};
 use formation_runtime::transport::{RunKeys, content_hash};
 use std::path::Path;
@@ -249,13 +251,16 @@ impl HostRun {
                 supervision,
             });
         }
+        // As JSON a number that is not finite would be null: refused before.
+        check_finite(&hosts, "report.hosts")?;
         Ok((serde_json::to_value(hosts)?, remote_agents))
     }
 }
 
 /// What this host's gateway wrote at its exit (`None` if it wrote nothing readable).
 fn gateway_stats(dir: &Path) -> Option<GatewayStats> {
-    std::fs::read(dir.join(formation_agents::gateway::STATS_FILE))
+    let path = dir.join(formation_agents::gateway::STATS_FILE);
+    read_bytes(&path, &bounds::SMALL_RECORD)
         .ok()
         .and_then(|b| serde_json::from_slice(&b).ok())
 }

@@ -20,6 +20,7 @@ use anyhow::{Context, anyhow};
 use formation_agents::Role;
 use formation_agents::launcher_link::{AgentLine, Order};
 use formation_runtime::RunGroup;
+use formation_runtime::record::bounded_read::{bounds, read_tail};
 use formation_runtime::scenario::{MONITOR, Parent, Scenario};
 use formation_runtime::transport::{JournalReader, RunNamespace, journal_path, monotonic_ns};
 use rustix::process::Signal;
@@ -869,9 +870,11 @@ impl<G: RunGroup> Supervisor<'_, G> {
     }
 }
 
-/// The last lines of an agent's log, to show why it failed.
+/// The last lines of an agent's log (of its last [`bounds::LOG_TAIL`] bytes), to show
+/// why it failed.
 fn log_tail(path: &std::path::Path) -> String {
-    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let tail = read_tail(path, "the agent's log", bounds::LOG_TAIL).unwrap_or_default();
+    let text = String::from_utf8_lossy(&tail);
     let lines: Vec<&str> = text.lines().rev().take(5).collect();
     if lines.is_empty() {
         return String::new();

@@ -50,6 +50,17 @@ pub enum OutDirError {
     /// A run folder to read (`export`, `replay`) that is not there.
     #[error("{}: not a run's output folder (no such folder)", path.display())]
     NoRunFolder { path: PathBuf },
+    /// A folder to write into as a run's (`export`) that no run of this program
+    /// wrote: it has no marker.
+    #[error(
+        "{}: not a run's output folder (it has no {MARKER}): `export` writes only into the \
+         folder of a `simulate` or `launch` run",
+        path.display()
+    )]
+    NotARun { path: PathBuf },
+    /// A marker that is not a regular file (a FIFO, a device, a folder).
+    #[error("{}: the marker {MARKER} is not a regular file", path.display())]
+    MarkerNotAFile { path: PathBuf },
 }
 
 impl OutDirError {
@@ -66,7 +77,9 @@ impl Failure for OutDirError {
             OutDirError::NotADirectory { .. }
             | OutDirError::NotEmpty { .. }
             | OutDirError::Busy { .. }
-            | OutDirError::NoRunFolder { .. } => FailureKind::BadInput,
+            | OutDirError::NoRunFolder { .. }
+            | OutDirError::NotARun { .. }
+            | OutDirError::MarkerNotAFile { .. } => FailureKind::BadInput,
             OutDirError::Io { .. } | OutDirError::Gone { .. } => FailureKind::Runtime,
         }
     }
@@ -113,8 +126,15 @@ impl OutDir {
                 }
                 Err(refused) => open_marker(&marker, false).map_err(|_| refused)?,
             },
+            // O_NOFOLLOW: a marker that is a symbolic link is not this program's.
+            Err(e) if e.raw_os_error() == Some(libc::ELOOP) => {
+                return Err(OutDirError::MarkerNotAFile {
+                    path: path.to_path_buf(),
+                });
+            }
             Err(e) => return Err(io("cannot open the marker file")(e)),
         };
+        regular_marker(&lock, path)?;
         if let Err(e) = flock(&lock, FlockOperation::NonBlockingLockExclusive) {
             if e == rustix::io::Errno::WOULDBLOCK {
                 return Err(OutDirError::Busy {
@@ -162,6 +182,15 @@ pub struct ReadLock {
 }
 
 impl ReadLock {
+    /// Holds the run folder `path` to write into it (`export`): as [`ReadLock::hold`],
+    /// and refused without a marker ([`OutDirError::NotARun`], exit code 2): a folder
+    /// that no run of this program wrote is never written into.
+    pub fn hold_run(path: &Path) -> Result<ReadLock, OutDirError> {
+        ReadLock::hold(path)?.ok_or_else(|| OutDirError::NotARun {
+            path: path.to_path_buf(),
+        })
+    }
+
     /// Holds `path` for reading: refused while a run goes on there ([`OutDirError::Busy`],
     /// exit code 2) and if it is not a folder ([`OutDirError::NoRunFolder`]). A folder
     /// without a marker (outputs copied elsewhere) is read without a lock (`None`).
@@ -174,6 +203,12 @@ impl ReadLock {
         let mut lock = match open_marker(&path.join(MARKER), false) {
             Ok(file) => file,
             Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
+            // O_NOFOLLOW: a marker that is a symbolic link is not this program's.
+            Err(e) if e.raw_os_error() == Some(libc::ELOOP) => {
+                return Err(OutDirError::MarkerNotAFile {
+                    path: path.to_path_buf(),
+                });
+            }
             Err(source) => {
                 return Err(OutDirError::Io {
                     path: path.to_path_buf(),
@@ -182,6 +217,7 @@ impl ReadLock {
                 });
             }
         };
+        regular_marker(&lock, path)?;
         match flock(&lock, FlockOperation::NonBlockingLockShared) {
             Ok(()) => Ok(Some(ReadLock { _lock: lock })),
             Err(e) if e == rustix::io::Errno::WOULDBLOCK => Err(OutDirError::Busy {
@@ -205,9 +241,25 @@ fn open_marker(path: &Path, create: bool) -> io::Result<File> {
         .mode(0o600)
         // std opens every file close-on-exec already; said here because it matters:
         // an agent that inherited the descriptor would hold the lock after we exit.
-        // Never through a symbolic link: the pid is written into the marker.
-        .custom_flags(libc::O_CLOEXEC | libc::O_NOFOLLOW)
+        // Never through a symbolic link: the pid is written into the marker. Never
+        // waiting on a FIFO put in its place (refused by `regular_marker`).
+        .custom_flags(libc::O_CLOEXEC | libc::O_NOFOLLOW | libc::O_NONBLOCK)
         .open(path)
+}
+
+/// Refuses a marker that is not a regular file (its pid could not be read or written).
+fn regular_marker(marker: &File, dir: &Path) -> Result<(), OutDirError> {
+    match marker.metadata() {
+        Ok(m) if m.is_file() => Ok(()),
+        Ok(_) => Err(OutDirError::MarkerNotAFile {
+            path: dir.to_path_buf(),
+        }),
+        Err(source) => Err(OutDirError::Io {
+            path: dir.to_path_buf(),
+            what: "cannot inspect the marker file",
+            source,
+        }),
+    }
 }
 
 /// Refuses a folder that holds anything (it has no marker, so it is not ours).
@@ -236,11 +288,19 @@ fn refuse_foreign(path: &Path) -> Result<(), OutDirError> {
     })
 }
 
+/// The most of a marker read for its pid (a pid and its newline are at most 11 bytes).
+const MARKER_BYTES: u64 = 64;
+
 /// The pid written in a locked marker (the holder may still be writing it).
 fn holder(lock: &mut File) -> Option<u32> {
     for _ in 0..50 {
         let mut text = String::new();
-        if lock.rewind().is_ok() && lock.read_to_string(&mut text).is_ok() {
+        if lock.rewind().is_ok()
+            && (&mut *lock)
+                .take(MARKER_BYTES)
+                .read_to_string(&mut text)
+                .is_ok()
+        {
             if let Ok(pid) = text.trim().parse() {
                 return Some(pid);
             }
@@ -273,6 +333,36 @@ mod tests {
         assert!(matches!(OutDir::claim(&out), Err(OutDirError::Busy { .. })));
         drop(reading);
         drop(OutDir::claim(&out).expect("free again"));
+    }
+
+    #[test]
+    fn only_a_folder_with_a_regular_marker_is_held_as_a_run_to_write_into() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let e = ReadLock::hold_run(dir.path()).expect_err("no marker");
+        assert!(matches!(e, OutDirError::NotARun { .. }), "{e}");
+        assert!(e.is_bad_input());
+        assert!(e.to_string().contains("it has no .formation-run"), "{e}");
+        let out = dir.path().join("run");
+        drop(OutDir::claim(&out).expect("a new folder"));
+        drop(ReadLock::hold_run(&out).expect("a run's folder"));
+        // A marker that is a FIFO is refused, without waiting for a writer.
+        std::fs::remove_file(out.join(MARKER)).expect("remove");
+        let made = std::process::Command::new("mkfifo")
+            .arg(out.join(MARKER))
+            .status()
+            .expect("mkfifo");
+        assert!(made.success());
+        let e = ReadLock::hold_run(&out).expect_err("a FIFO marker");
+        assert!(matches!(e, OutDirError::MarkerNotAFile { .. }), "{e}");
+        let e = OutDir::claim(&out).expect_err("a FIFO marker");
+        assert!(matches!(e, OutDirError::MarkerNotAFile { .. }), "{e}");
+        // A marker that is a symbolic link is not this program's.
+        std::fs::remove_file(out.join(MARKER)).expect("remove");
+        std::os::unix::fs::symlink("/dev/null", out.join(MARKER)).expect("symlink");
+        let e = ReadLock::hold(&out).expect_err("a linked marker");
+        assert!(matches!(e, OutDirError::MarkerNotAFile { .. }), "{e}");
+        let e = OutDir::claim(&out).expect_err("a linked marker");
+        assert!(matches!(e, OutDirError::MarkerNotAFile { .. }), "{e}");
     }
 
     #[test]

@@ -4,6 +4,7 @@
 
 use crate::launch::live_record;
 use crate::launch::records::{AgentRecord, FaultKind, Phase};
+use formation_runtime::record::bounded_read::{bounds, read_bytes};
 use std::path::{Path, PathBuf};
 
 /// One fault, as the launcher recorded it.
@@ -49,10 +50,11 @@ impl Supervision {
         }
     }
 
-    /// Reads the file again. The launcher replaces it whole, so a read sees one
-    /// version or the other; a missing or unreadable file keeps what was read before.
+    /// Reads the file again (within its bound: never a FIFO, a device or more than a
+    /// record can be). The launcher replaces it whole, so a read sees one version or
+    /// the other; a missing or unreadable file keeps what was read before.
     pub fn refresh(&mut self) {
-        if let Some(record) = std::fs::read(&self.path)
+        if let Some(record) = read_bytes(&self.path, &bounds::SUPERVISION)
             .ok()
             .and_then(|bytes| serde_json::from_slice(&bytes).ok())
         {

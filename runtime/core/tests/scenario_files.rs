@@ -812,7 +812,9 @@ desired = { x = -1.0, y = -2.0, theta = 0.0 }
         );
         assert!(matches!(
             load(missing),
-            Err(ScenarioError::Unreadable { .. })
+            Err(ScenarioError::Read(
+                formation_core::bounded_read::ReadError::Unreadable { .. }
+            ))
         ));
     }
 

@@ -2,7 +2,7 @@
 //! column and both values (a realtime run against its replay).
 
 use super::csv::HEADER;
-use std::io::{self, BufRead, BufReader};
+use formation_core::bounded_read::{Bound, BoundedLines, ReadError};
 use std::path::Path;
 
 /// The first place two trajectory files differ.
@@ -30,23 +30,27 @@ impl std::fmt::Display for Difference {
     }
 }
 
-/// Reads both files line by line (never whole) and returns their first difference,
-/// or `None` if they are byte for byte the same.
-pub fn first_difference(first: &Path, second: &Path) -> io::Result<Option<Difference>> {
-    let open = |p: &Path| {
-        std::fs::File::open(p)
-            .map(BufReader::new)
-            .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", p.display())))
-    };
-    let (mut a, mut b) = (open(first)?, open(second)?);
+/// Reads both files line by line (never whole, each within `bound`: see
+/// [`trajectory_bound`](super::csv_read::trajectory_bound)) and returns their first
+/// difference, or `None` if they are byte for byte the same.
+pub fn first_difference(
+    first: &Path,
+    second: &Path,
+    bound: Bound,
+) -> Result<Option<Difference>, ReadError> {
+    let (mut a, mut b) = (
+        BoundedLines::open(first, bound)?,
+        BoundedLines::open(second, bound)?,
+    );
     let columns: Vec<&str> = HEADER.split(',').collect();
-    let (mut la, mut lb) = (Vec::new(), Vec::new());
     let mut line = 0;
     loop {
         line += 1;
-        la.clear();
-        lb.clear();
-        let (na, nb) = (a.read_until(b'\n', &mut la)?, b.read_until(b'\n', &mut lb)?);
+        let (la, lb) = (
+            a.next_raw()?.unwrap_or_default(),
+            b.next_raw()?.unwrap_or_default(),
+        );
+        let (na, nb) = (la.len(), lb.len());
         if na == 0 && nb == 0 {
             return Ok(None);
         }
@@ -112,7 +116,7 @@ mod tests {
         let (pa, pb) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
         std::fs::write(&pa, a).expect("a");
         std::fs::write(&pb, b).expect("b");
-        first_difference(&pa, &pb).expect("read")
+        first_difference(&pa, &pb, Bound::csv("the trajectory", 10)).expect("read")
     }
 
     const ROWS: &str = "step,t,id,x,y,theta,vx,vy,omega\n0,0,reference,0,0,1,1,0,-0.15\n\
@@ -141,5 +145,20 @@ mod tests {
         let d = pair(ROWS, &short).expect("a difference");
         assert_eq!((d.line, d.column.as_str()), (3, "end of file"));
         assert_eq!(d.second, "(none)");
+    }
+
+    #[test]
+    fn a_line_over_the_bound_is_an_error_naming_the_file_and_the_line() {
+        let dir = tempfile::tempdir().expect("dir");
+        let (pa, pb) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+        std::fs::write(&pa, ROWS).expect("a");
+        let long = format!("{ROWS}{}\n", "9".repeat(9000));
+        std::fs::write(&pb, long).expect("b");
+        let e = first_difference(&pa, &pb, Bound::csv("the trajectory", 10)).expect_err("long");
+        assert!(
+            e.to_string()
+                .contains("b.csv:4: a line longer than the limit of 8192"),
+            "{e}"
+        );
     }
 }

@@ -8,18 +8,26 @@
 use super::AgentSteps;
 use super::group::RecordGroup;
 use super::rows::Table;
-use super::step_rows::StepRows;
+use super::step_rows::{StepRows, run_csv};
+use formation_core::bounded_read::Bound;
 use formation_core::scenario::Scenario;
 use std::path::Path;
 
 /// Why a trajectory file cannot be read back.
 pub type CsvError = super::file_error::RunFileError;
 
+/// What the file holds, in its messages.
+const WHAT: &str = "the trajectory";
+
+/// The bound of the trajectory file of a run of `scenario` (see [`run_csv`]).
+pub fn trajectory_bound<G: RecordGroup>(scenario: &Scenario<G>) -> Bound {
+    run_csv(WHAT, scenario)
+}
+
 /// Reads the trajectory file at `path` of a run of `scenario`.
 pub fn read_csv<G: RecordGroup>(path: &Path, scenario: &Scenario<G>) -> Result<Table<G>, CsvError> {
-    let rows = StepRows::open(path, "the trajectory", G::CSV_HEADER)?;
-    let mut table: Table<G> =
-        AgentSteps::try_filled(scenario, G::Row::default(), "the trajectory")?;
+    let rows = StepRows::open(path, trajectory_bound(scenario), G::CSV_HEADER)?;
+    let mut table: Table<G> = AgentSteps::try_filled(scenario, G::Row::default(), WHAT)?;
     let (steps, agents) = (table.len(), table.ids.len());
     rows.read(steps, agents, |step, agent, text| {
         let parsed = parse_row::<G>(text, step, &table.ids[agent], table.time(step))?;

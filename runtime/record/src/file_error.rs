@@ -1,20 +1,17 @@
 //! Why a file of a run's folder (`trajectory.csv`, `inputs.csv`) cannot be read back.
 
 use super::memory::MemoryError;
+use formation_core::bounded_read::ReadError;
 use formation_core::failure::{Failure, FailureKind};
-use std::io;
 use std::path::PathBuf;
 
 /// A run file that cannot be read: its place and the problem.
 #[derive(Debug, thiserror::Error)]
 pub enum RunFileError {
-    #[error("{}: cannot read {what}: {source}", path.display())]
-    Unreadable {
-        path: PathBuf,
-        /// What the file holds ("the trajectory", "the run's inputs").
-        what: &'static str,
-        source: io::Error,
-    },
+    /// Missing, not a regular file, over its bound, a line over its bound (see
+    /// [`bounded_read`](formation_core::bounded_read)).
+    #[error(transparent)]
+    Read(#[from] ReadError),
     #[error("{}:{line}: {problem}", path.display())]
     Invalid {
         path: PathBuf,
@@ -35,7 +32,8 @@ impl RunFileError {
 impl Failure for RunFileError {
     fn kind(&self) -> FailureKind {
         match self {
-            RunFileError::Unreadable { .. } | RunFileError::Invalid { .. } => FailureKind::BadInput,
+            RunFileError::Read(e) => e.kind(),
+            RunFileError::Invalid { .. } => FailureKind::BadInput,
             RunFileError::Memory(e) => e.kind(),
         }
     }

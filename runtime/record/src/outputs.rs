@@ -61,7 +61,7 @@ fn write_all<G: RecordGroup>(
             write_inputs(&trajectory.ids, trajectory.len(), inputs, w)
         })?);
     }
-    let json = serde_json::to_string_pretty(report).map_err(io::Error::other);
+    let json = report.to_json().map_err(io::Error::other);
     staged.push(stage(&dir.join("report.json"), |w| {
         w.write_all(json?.as_bytes())
     })?);

@@ -1,6 +1,7 @@
 //! `report.json`: per-vehicle terminal error at tf, final error, cost (9) and
 //! lateral velocity, judged against the scenario's tolerance.
 
+use super::finite::{NotFinite, check_finite};
 use super::group::RecordGroup;
 use super::{RuntimeStats, Trajectory};
 use formation_core::scenario::Scenario;
@@ -95,6 +96,13 @@ pub struct Report {
 }
 
 impl Report {
+    /// The text of `report.json` (pretty JSON, as it was always written), refused when
+    /// a number of the report is not finite: serde_json would write it as `null`.
+    pub fn to_json(&self) -> Result<String, NotFinite> {
+        check_finite(self, "report")?;
+        serde_json::to_string_pretty(self).map_err(|e| NotFinite::Unwritable(e.to_string()))
+    }
+
     /// Judges the run again: every vehicle not lost within the tolerance.
     pub fn rejudge(&mut self) {
         self.passed = self
@@ -156,6 +164,77 @@ impl Report {
             runtime: None,
             hosts: None,
             supervision: None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use formation_core::scenario::parse;
+    use formation_lie::Se2;
+    use std::path::Path;
+
+    const SCENARIO: &str = r#"
+name = "report-json"
+t0 = 0.0
+tf = 0.05
+dt = 0.01
+[law]
+kind = "switching"
+[reference]
+pose = { x = 0.0, y = 0.0, theta = 1.0 }
+twist = { vx = 1.0, vy = 0.0, omega = -0.15 }
+[[vehicles]]
+id = "v1"
+parent = "reference"
+pose = { x = -4.0, y = 4.0, theta = 0.3 }
+desired = { x = -1.0, y = 2.0, theta = 0.0 }
+"#;
+
+    fn report() -> Report {
+        let s = parse(SCENARIO, Path::new("report-json.toml")).expect("scenario");
+        let trajectory: Trajectory<Se2> = formation_core::sim::simulate(&s);
+        Report::evaluate(&s, &trajectory, "simulate")
+    }
+
+    #[test]
+    fn a_finite_report_is_written_as_serde_json_writes_it() {
+        let r = report();
+        let text = r.to_json().expect("finite");
+        assert_eq!(text, serde_json::to_string_pretty(&r).expect("json"));
+        assert!(!text.contains("null"), "{text}");
+    }
+
+    #[test]
+    fn a_number_that_is_not_finite_is_never_written_as_null() {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut r = report();
+            r.vehicles[0].terminal_error = bad;
+            let e = r.to_json().expect_err("not finite");
+            assert!(
+                e.to_string()
+                    .starts_with("report.vehicles[0].terminal_error = "),
+                "{e}"
+            );
+            assert_eq!(
+                formation_core::failure::Failure::kind(&e),
+                formation_core::failure::FailureKind::Runtime
+            );
+            // Every number of the report is checked, e* and the tolerance too.
+            let mut r = report();
+            r.tolerance = bad;
+            assert!(r.to_json().is_err());
+            let mut r = report();
+            if let DesiredPose::Se2(d) = &mut r.vehicles[0].desired {
+                d.theta = bad;
+            }
+            let e = r.to_json().expect_err("e*");
+            assert!(
+                e.to_string()
+                    .starts_with("report.vehicles[0].desired.theta = "),
+                "{e}"
+            );
         }
     }
 }

@@ -1,38 +1,38 @@
 //! Reading a run's CSV file back (`trajectory.csv`, `inputs.csv`): its header, then one
 //! row per agent per step in trajectory order, every problem named by file and line.
+//! The file is read through the [`BoundedLines`] of its run ([`run_csv`]): a regular
+//! file, no larger than the run's rows can be, no line longer than a row can be.
 
 use super::file_error::RunFileError;
-use std::fs::File;
-use std::io::{BufRead, BufReader, Lines};
+use formation_core::bounded_read::{Bound, BoundedLines};
+use formation_core::scenario::Scenario;
+use formation_core::trajectory::scenario_steps;
+use formation_lie::LieGroup;
 use std::path::{Path, PathBuf};
+
+/// The bound of a CSV file holding `what` of a run of `scenario`: a header and one row
+/// per agent (the reference and every vehicle) per step.
+pub fn run_csv<G: LieGroup>(what: &'static str, scenario: &Scenario<G>) -> Bound {
+    let steps = scenario_steps(scenario).map_or(u64::MAX, |s| s as u64);
+    let agents = 1 + scenario.vehicles.len() as u64;
+    Bound::csv(what, steps.saturating_mul(agents))
+}
 
 /// A run's CSV file, opened and its header checked.
 pub(crate) struct StepRows {
     path: PathBuf,
-    what: &'static str,
-    lines: Lines<BufReader<File>>,
+    lines: BoundedLines,
 }
 
 impl StepRows {
-    /// Opens the file at `path` (holding `what`, for the errors) and checks that its
-    /// first line is `header`.
-    pub fn open(path: &Path, what: &'static str, header: &str) -> Result<StepRows, RunFileError> {
-        let file = File::open(path).map_err(|source| RunFileError::Unreadable {
-            path: path.to_path_buf(),
-            what,
-            source,
-        })?;
+    /// Opens the file at `path` (within `bound`) and checks that its first line is
+    /// `header`.
+    pub fn open(path: &Path, bound: Bound, header: &str) -> Result<StepRows, RunFileError> {
         let mut rows = StepRows {
             path: path.to_path_buf(),
-            what,
-            lines: BufReader::new(file).lines(),
+            lines: BoundedLines::open(path, bound)?,
         };
-        match rows
-            .lines
-            .next()
-            .transpose()
-            .map_err(|e| rows.unreadable(e))?
-        {
+        match rows.lines.next().transpose()? {
             Some(h) if h == header => Ok(rows),
             Some(h) => Err(rows.invalid(1, format!("expected the header {header:?}, found {h:?}"))),
             None => Err(rows.invalid(1, "the file is empty".to_string())),
@@ -50,7 +50,7 @@ impl StepRows {
         let rows = steps * agents;
         let mut done = 0;
         while let Some(text) = self.lines.next() {
-            let text = text.map_err(|e| self.unreadable(e))?;
+            let text = text?;
             let line = done as u64 + 2;
             if done == rows {
                 return Err(self.invalid(
@@ -71,14 +71,6 @@ impl StepRows {
             ));
         }
         Ok(())
-    }
-
-    fn unreadable(&self, source: std::io::Error) -> RunFileError {
-        RunFileError::Unreadable {
-            path: self.path.clone(),
-            what: self.what,
-            source,
-        }
     }
 
     fn invalid(&self, line: u64, problem: String) -> RunFileError {

@@ -12,6 +12,7 @@ use std::time::Duration;
 
 use anyhow::{Context, anyhow, bail};
 use formation_agents::cpu::{CpuRecord, Usage, read_records};
+use formation_runtime::record::bounded_read::{bounds, read_string};
 use formation_runtime::record::{Report, RuntimeStats};
 use rustix::process::{Pid, Signal, kill_process};
 
@@ -112,8 +113,7 @@ pub(crate) fn tail(text: &str) -> String {
 
 fn read_outputs(out: &Path) -> anyhow::Result<Launched> {
     let report_path = out.join("report.json");
-    let text = std::fs::read_to_string(&report_path)
-        .with_context(|| format!("cannot read {}", report_path.display()))?;
+    let text = read_string(&report_path, &bounds::REPORT)?;
     let report: Report = serde_json::from_str(&text)
         .with_context(|| format!("{} is not a report", report_path.display()))?;
     let runtime = report
@@ -162,8 +162,7 @@ fn read_outputs(out: &Path) -> anyhow::Result<Launched> {
 /// then its own as `launcher_id`).
 fn read_host(dir: &Path, launcher_id: &str) -> anyhow::Result<(HostRun, Vec<CpuRecord>)> {
     let timing_path = dir.join("launch.json");
-    let text = std::fs::read_to_string(&timing_path)
-        .with_context(|| format!("cannot read {}", timing_path.display()))?;
+    let text = read_string(&timing_path, &bounds::SMALL_RECORD)?;
     let timing: serde_json::Value = serde_json::from_str(&text)
         .with_context(|| format!("{} is not JSON", timing_path.display()))?;
     let seconds = |key: &str| {
@@ -172,8 +171,7 @@ fn read_host(dir: &Path, launcher_id: &str) -> anyhow::Result<(HostRun, Vec<CpuR
             .ok_or_else(|| anyhow!("{} has no number `{key}`", timing_path.display()))
     };
     let run_path = dir.join("run.json");
-    let text = std::fs::read_to_string(&run_path)
-        .with_context(|| format!("cannot read {}", run_path.display()))?;
+    let text = read_string(&run_path, &bounds::RUN_FILE)?;
     let run: serde_json::Value = serde_json::from_str(&text)
         .with_context(|| format!("{} is not JSON", run_path.display()))?;
     let clocks: Vec<Clock> = match run.get("clocks") {

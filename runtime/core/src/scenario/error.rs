@@ -1,6 +1,8 @@
 //! What can be wrong with a scenario file: one diagnostic per problem, each with its place.
 
 use super::location::{LineIndex, Position};
+use crate::bounded_read::ReadError;
+use crate::failure::{Failure, FailureKind};
 use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -29,22 +31,11 @@ impl Diagnostic {
 /// place is known and `<path>: <problem>` otherwise.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
-    /// The file could not be read.
-    #[error("{}: cannot read the scenario file: {source}", path.display())]
-    Unreadable {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    /// The path is not a regular file (a directory, FIFO, socket or device): it is
-    /// refused before anything is read from it.
-    #[error("{}: not a regular file ({kind}); a scenario must be a regular file", path.display())]
-    NotAFile { path: PathBuf, kind: &'static str },
-    /// The file is longer than [`MAX_SCENARIO_BYTES`](super::MAX_SCENARIO_BYTES).
-    #[error(
-        "{}: the file is larger than the limit of {limit} bytes for a scenario",
-        path.display()
-    )]
-    TooLarge { path: PathBuf, limit: u64 },
+    /// The file could not be read: missing, not a regular file (a directory, FIFO,
+    /// socket or device, refused before anything is read from it), or larger than
+    /// [`MAX_SCENARIO_BYTES`](super::MAX_SCENARIO_BYTES).
+    #[error(transparent)]
+    Read(#[from] ReadError),
     /// The file was read but is not a valid scenario: every problem found.
     #[error("{}", Lines { path, diagnostics })]
     Invalid {
@@ -53,14 +44,13 @@ pub enum ScenarioError {
     },
 }
 
-/// Every scenario error is the file's (or its path's) fault.
-impl crate::failure::Failure for ScenarioError {
-    fn kind(&self) -> crate::failure::FailureKind {
+/// Every scenario error is the file's (or its path's) fault, but memory that runs out
+/// while it is read.
+impl Failure for ScenarioError {
+    fn kind(&self) -> FailureKind {
         match self {
-            ScenarioError::Unreadable { .. }
-            | ScenarioError::NotAFile { .. }
-            | ScenarioError::TooLarge { .. }
-            | ScenarioError::Invalid { .. } => crate::failure::FailureKind::BadInput,
+            ScenarioError::Read(e) => e.kind(),
+            ScenarioError::Invalid { .. } => FailureKind::BadInput,
         }
     }
 }
@@ -69,10 +59,8 @@ impl ScenarioError {
     /// The scenario file the error is about.
     pub fn path(&self) -> &Path {
         match self {
-            ScenarioError::Unreadable { path, .. }
-            | ScenarioError::NotAFile { path, .. }
-            | ScenarioError::TooLarge { path, .. }
-            | ScenarioError::Invalid { path, .. } => path,
+            ScenarioError::Read(e) => e.path(),
+            ScenarioError::Invalid { path, .. } => path,
         }
     }
 

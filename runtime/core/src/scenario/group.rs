@@ -13,6 +13,7 @@
 //! [`super::groups`], one file per group.
 
 use super::error::Diagnostics;
+use super::magnitudes::{Magnitude, within};
 use super::raw::{RawDesired, RawPose, RawTwist};
 use super::validate::finite;
 use formation_lie::LieGroup;
@@ -71,7 +72,8 @@ pub(crate) trait FileGroup: LieGroup {
 /// `(key, value)` of the numbers of a table.
 pub(super) type Keys<'a> = [(&'static str, &'a Option<Spanned<f64>>)];
 
-/// The value of a key the table needs: missing or not finite is a diagnostic.
+/// The value of a key the table needs: missing, not finite or out of its bound
+/// ([`Magnitude::of_key`]) is a diagnostic.
 pub(super) fn required(
     d: &mut Diagnostics,
     what: &str,
@@ -80,7 +82,14 @@ pub(super) fn required(
     value: &Option<Spanned<f64>>,
 ) -> Option<f64> {
     match value {
-        Some(v) => finite(d, &format!("{what}.{key}"), v),
+        Some(v) => {
+            let name = format!("{what}.{key}");
+            let x = finite(d, &name, v)?;
+            match Magnitude::of_key(key) {
+                Some(m) => within(d, &name, v.span(), x, m),
+                None => Some(x),
+            }
+        }
         None => {
             d.at(table, missing(what, key));
             None

@@ -4,8 +4,8 @@ use super::error::{Diagnostic, Diagnostics, ScenarioError};
 use super::location::Position;
 use super::model::{AnyScenario, Scenario};
 use super::raw::RawScenario;
-use super::read::read_bounded;
 use super::validate::validate;
+use crate::bounded_read::{bounds, read_bytes};
 use formation_lie::GroupKind;
 use formation_lie::Se2;
 use std::ops::Range;
@@ -31,7 +31,7 @@ pub fn load_any(path: &Path) -> Result<AnyScenario, ScenarioError> {
 /// The text of the scenario file at `path`, read as [`load`] reads it (bounded,
 /// regular files only, UTF-8), for a caller that keeps the exact text it validated.
 pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
-    let bytes = read_bounded(path)?;
+    let bytes = read_bytes(path, &bounds::SCENARIO)?;
     match String::from_utf8(bytes) {
         Ok(text) => Ok(text),
         Err(e) => {

@@ -10,7 +10,7 @@
 //! to the journals; it is not an input format.
 
 use super::model::{AnyScenario, Scenario};
-use super::read::read_bounded;
+use crate::bounded_read::{ReadError, bounds, read_bytes};
 use formation_lie::{LieGroup, Se2, Se3};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -41,6 +41,9 @@ pub enum PlanError {
         path: std::path::PathBuf,
         source: std::io::Error,
     },
+    /// The file could not be read (see [`bounded_read`](crate::bounded_read)).
+    #[error(transparent)]
+    Unreadable(#[from] ReadError),
     #[error("{}: cannot read the run plan: {detail}", path.display())]
     Read {
         path: std::path::PathBuf,
@@ -88,7 +91,7 @@ pub fn load_plan_any(path: &Path) -> Result<AnyScenario, PlanError> {
         path: path.to_path_buf(),
         detail,
     };
-    let bytes = read_bounded(path).map_err(|e| fail(e.to_string()))?;
+    let bytes = read_bytes(path, &bounds::RUN_PLAN)?;
     if bytes.starts_with(b"{\"SE3\":") {
         let tagged: Tagged3 = serde_json::from_slice(&bytes).map_err(|e| fail(e.to_string()))?;
         return Ok(AnyScenario::Se3(tagged.scenario));

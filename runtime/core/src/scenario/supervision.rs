@@ -2,6 +2,7 @@
 
 use super::error::Diagnostics;
 use super::hosts::GATEWAY_PREFIX;
+use super::magnitudes::{Magnitude, within};
 use super::raw::{RawFault, RawOnCrash, RawSupervision};
 use std::collections::HashSet;
 use toml::Spanned;
@@ -189,6 +190,16 @@ pub(crate) fn check_faults(
                         dur.span(),
                         format!("fault #{n}: duration = {v:?} must be a positive number"),
                     );
+                    good = false;
+                } else if within(
+                    d,
+                    &format!("fault #{n}: duration"),
+                    dur.span(),
+                    v,
+                    Magnitude::Time,
+                )
+                .is_none()
+                {
                     good = false;
                 }
                 if what == "stop" {

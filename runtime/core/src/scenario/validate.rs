@@ -7,6 +7,7 @@
 use super::error::{Diagnostics, ScenarioError};
 use super::group::{Desired, FileGroup};
 use super::hosts::{GATEWAY_PREFIX, check_hosts};
+use super::magnitudes::{MIN_DT, Magnitude, within, zoh_alpha, zoh_tau};
 use super::model::{Model, Parent, Reference, Scenario, Vehicle};
 use super::raw::{RawDiscretization, RawLawKind, RawModel, RawScenario, RawVehicle};
 use super::supervision::{MONITOR, check_faults, check_supervision};
@@ -45,8 +46,7 @@ pub(crate) fn validate<G: FileGroup>(
 
     let name = check_name(&mut d, &raw.name);
     let clock = check_clock(&mut d, &raw);
-    let horizon = clock.map(|c| c.tf - c.t0);
-    let law = check_law(&mut d, &raw, horizon);
+    let law = check_law(&mut d, &raw, clock);
     let reference = check_reference::<G>(&mut d, &raw);
     let tolerance = check_tolerance(&mut d, &raw);
     let vehicles = check_vehicles(&mut d, &raw.vehicles, reference.map(|r| r.twist));
@@ -186,13 +186,13 @@ struct Clock {
 }
 
 fn check_clock(d: &mut Diagnostics, raw: &RawScenario) -> Option<Clock> {
-    let t0 = finite(d, "t0", &raw.t0);
-    let tf = finite(d, "tf", &raw.tf);
+    let t0 = time(d, "t0", &raw.t0);
+    let tf = time(d, "tf", &raw.tf);
     let t_end = match &raw.t_end {
-        Some(t) => finite(d, "t_end", t),
+        Some(t) => time(d, "t_end", t),
         None => tf,
     };
-    let dt = positive(d, "dt", &raw.dt);
+    let dt = positive(d, "dt", &raw.dt).and_then(|dt| least_step(d, dt, raw.dt.span()));
 
     let (t0, tf) = (t0?, tf?);
     if tf <= t0 {
@@ -230,6 +230,27 @@ fn check_clock(d: &mut Diagnostics, raw: &RawScenario) -> Option<Clock> {
         steps_to_tf,
         steps_total,
     })
+}
+
+/// A time of the clock: finite and within [`MAX_TIME`](super::MAX_TIME).
+fn time(d: &mut Diagnostics, key: &str, value: &Spanned<f64>) -> Option<f64> {
+    let v = finite(d, key, value)?;
+    within(d, key, value.span(), v, Magnitude::Time)
+}
+
+/// `dt` if it is at least [`MIN_DT`].
+fn least_step(d: &mut Diagnostics, dt: f64, span: std::ops::Range<usize>) -> Option<f64> {
+    if dt >= MIN_DT {
+        return Some(dt);
+    }
+    d.at(
+        span,
+        format!(
+            "dt = {dt:?} is out of bounds: a step must be at least {MIN_DT:e} s, so that \
+             every computation of the run stays finite"
+        ),
+    );
+    None
 }
 
 /// Why a horizon is not a usable number of steps (already reported).
@@ -278,29 +299,51 @@ fn whole_steps(
     Ok(n as u64)
 }
 
-fn check_law(d: &mut Diagnostics, raw: &RawScenario, horizon: Option<f64>) -> Option<Law> {
+fn check_law(d: &mut Diagnostics, raw: &RawScenario, clock: Option<Clock>) -> Option<Law> {
     let law = raw.law.get_ref();
+    let horizon = clock.map(|c| c.tf - c.t0);
     let kind = match law.kind.get_ref() {
         RawLawKind::Switching => LawKind::Switching,
         RawLawKind::OpenLoop => LawKind::OpenLoop,
         RawLawKind::Smooth => LawKind::Smooth,
         RawLawKind::Geodesic => LawKind::Geodesic,
     };
+    let discretization = match law.discretization.as_ref().map(|s| *s.get_ref()) {
+        None | Some(RawDiscretization::Zoh) => Discretization::Zoh,
+        Some(RawDiscretization::Exact) => Discretization::Exact,
+    };
+    // The step over which a held gain must shrink the error after tf (zero-order hold
+    // only, and only if the run goes on after tf).
+    let zoh_dt = clock
+        .filter(|c| discretization == Discretization::Zoh && c.steps_total > c.steps_to_tf)
+        .map(|c| c.dt);
     let alpha = match &law.alpha {
-        Some(a) => positive(d, "law.alpha", a),
+        Some(a) => positive(d, "law.alpha", a)
+            .and_then(|v| within(d, "law.alpha", a.span(), v, Magnitude::Gain)),
         None => Some(DEFAULT_ALPHA),
     };
+    // The smooth law's gain after tf is 1 / tau, not alpha (checked with tau).
+    if let (Some(alpha), Some(dt)) = (alpha, zoh_dt) {
+        if kind != LawKind::Smooth {
+            let (span, default) = match &law.alpha {
+                Some(a) => (a.span(), false),
+                None => (raw.law.span(), true),
+            };
+            zoh_alpha(d, span, alpha, default, dt);
+        }
+    }
     let tau = match (kind, &law.tau) {
         (LawKind::Smooth, Some(t)) => {
             let tau = positive(d, "law.tau", t);
-            match (tau, horizon) {
-                (Some(tau), Some(h)) if tau >= h => {
+            match (tau, horizon, zoh_dt) {
+                (Some(tau), Some(h), _) if tau >= h => {
                     d.at(
                         t.span(),
                         format!("law.tau = {tau:?} must be less than tf - t0 = {h:?}"),
                     );
                     None
                 }
+                (Some(tau), _, Some(dt)) if !zoh_tau(d, t.span(), tau, dt) => None,
                 _ => tau,
             }
         }
@@ -317,10 +360,6 @@ fn check_law(d: &mut Diagnostics, raw: &RawScenario, horizon: Option<f64>) -> Op
         }
         // Not used by the other laws.
         (_, None) => Some(0.0),
-    };
-    let discretization = match law.discretization.as_ref().map(|s| *s.get_ref()) {
-        None | Some(RawDiscretization::Zoh) => Discretization::Zoh,
-        Some(RawDiscretization::Exact) => Discretization::Exact,
     };
     Some(Law {
         kind,

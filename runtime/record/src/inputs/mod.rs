@@ -4,7 +4,8 @@
 //! again in one process. Rows are in `trajectory.csv`'s order, one per agent per step.
 
 use super::memory::{MemoryError, try_filled};
-use super::step_rows::StepRows;
+use super::step_rows::{StepRows, run_csv};
+use formation_core::bounded_read::Bound;
 use formation_core::scenario::Scenario;
 use formation_core::trajectory::scenario_steps;
 pub use formation_core::trajectory::{COASTED_WHILE_DOWN, Input, InputSource, NO_PARENT_SAMPLE};
@@ -44,6 +45,12 @@ pub fn write_inputs(
     Ok(())
 }
 
+/// The bound of the `inputs.csv` of a run of `scenario` (see
+/// [`run_csv`](super::step_rows::run_csv)).
+pub fn inputs_bound<G: LieGroup>(scenario: &Scenario<G>) -> Bound {
+    run_csv("the run's inputs", scenario)
+}
+
 /// Why an `inputs.csv` cannot be used.
 pub type InputsError = super::file_error::RunFileError;
 
@@ -77,7 +84,7 @@ pub fn read_inputs<G: LieGroup>(
     path: &Path,
     scenario: &Scenario<G>,
 ) -> Result<Inputs, InputsError> {
-    let rows = StepRows::open(path, "the run's inputs", INPUTS_HEADER)?;
+    let rows = StepRows::open(path, inputs_bound(scenario), INPUTS_HEADER)?;
     let ids: Vec<&str> = std::iter::once(formation_core::scenario::REFERENCE)
         .chain(scenario.vehicles.iter().map(|v| v.id.as_str()))
         .collect();

@@ -4,6 +4,7 @@
 use crate::control::nonholonomic;
 use crate::scenario::error::Diagnostics;
 use crate::scenario::group::{Desired, FileGroup, foreign, missing, required};
+use crate::scenario::magnitudes::{Magnitude, within};
 use crate::scenario::plan::PlanGroup;
 use crate::scenario::raw::{RawDesired, RawHeading, RawPose, RawTwist};
 use crate::scenario::validate::NONHOLONOMIC;
@@ -79,7 +80,14 @@ impl FileGroup for Se2 {
                 None
             }
             Some(theta) => match theta.get_ref() {
-                RawHeading::Radians(t) if t.is_finite() => Some(Some(*t)),
+                RawHeading::Radians(t) if t.is_finite() => within(
+                    d,
+                    &format!("{what}.theta"),
+                    theta.span(),
+                    *t,
+                    Magnitude::Angle,
+                )
+                .map(Some),
                 RawHeading::Radians(t) => {
                     d.at(
                         theta.span(),
