@@ -17,7 +17,7 @@
 //! `law.tau > dt / 2` ([`MAX_ZOH_GAIN_STEP`]). The `exact` discretization shrinks by
 //! `exp(-g dt)`, stable for every gain.
 //!
-//! README, "Scenario bounds", and docs/scenario-format.md list them.
+//! docs/scenario-format.md ("Bounds on the numbers") lists them.
 
 use super::error::Diagnostics;
 use std::ops::Range;
