@@ -4,6 +4,7 @@ use crate::out_dir::OutDirError;
 use crate::tls::TlsError;
 use formation_runtime::failure::{Failure, FailureKind, kind_if};
 use formation_runtime::record::RunFileError;
+use formation_runtime::record::bounded_read::ReadError;
 use formation_runtime::record::mcap::McapError;
 use formation_runtime::record::memory::MemoryError;
 use formation_runtime::scenario::ScenarioError;
@@ -70,6 +71,7 @@ impl Exit {
 fn failure_kind(cause: &(dyn std::error::Error + 'static)) -> Option<FailureKind> {
     const KINDS: [fn(&(dyn std::error::Error + 'static)) -> Option<FailureKind>; 8] = [
         kind_if::<ScenarioError>,
+        kind_if::<ReadError>,
         kind_if::<BadInput>,
         kind_if::<OutDirError>,
         kind_if::<MemoryError>,
