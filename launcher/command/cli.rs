@@ -26,7 +26,7 @@ pub enum Command {
     /// Run a scenario in this one process and write report, trajectory and plots.
     Simulate(formation_launcher::commands::simulate::SimulateArgs),
     /// Run a scenario with one OS process per vehicle over iceoryx2 shared memory.
-    Launch(formation_launcher::commands::launch::LaunchArgs),
+    Launch(Box<formation_launcher::commands::launch::LaunchArgs>),
     /// Write a run folder's record for robotics viewers (run.mcap) from its outputs.
     Export(formation_launcher::commands::export::ExportArgs),
     /// Compute a realtime run again in one process from its record (inputs.csv) and

@@ -69,7 +69,7 @@ impl Exit {
 /// names the types, since a `&dyn Error` can be asked for a concrete type but not
 /// for a trait (errors reach the chain as `anyhow::Error`s, their type erased).
 fn failure_kind(cause: &(dyn std::error::Error + 'static)) -> Option<FailureKind> {
-    const KINDS: [fn(&(dyn std::error::Error + 'static)) -> Option<FailureKind>; 8] = [
+    const KINDS: [fn(&(dyn std::error::Error + 'static)) -> Option<FailureKind>; 9] = [
         kind_if::<ScenarioError>,
         kind_if::<ReadError>,
         kind_if::<BadInput>,
@@ -130,6 +130,16 @@ mod tests {
         };
         assert_eq!(exit_of(io), Exit::RuntimeFailure);
         assert_eq!(exit_of(BadInput("x".into())), Exit::BadInput);
+        let wrong_file = TlsError::BadFile {
+            path: PathBuf::from("alpha.pem"),
+            why: "not of host \"alpha\"".into(),
+        };
+        assert_eq!(exit_of(wrong_file), Exit::BadInput);
+        let unwritable = TlsError::Io {
+            what: "writing ca.pem".into(),
+            source: std::io::Error::other("disk on fire"),
+        };
+        assert_eq!(exit_of(unwritable), Exit::RuntimeFailure);
     }
 
     #[test]
