@@ -15,7 +15,7 @@
 //!
 //! Realtime gateways forward only states newer than the last one, so every message
 //! carries a new step; the first few are probes, sent until one comes back (Zenoh's
-//! routes may still be settling), and a message with `t = -1` ends the peer.
+//! routes may still be settling), and a message of the run's last step ends the peer.
 
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::process::CommandExt;
@@ -51,6 +51,7 @@ pub const SCENARIO: &str = r#"# The two-host path of `formation bench latency` (
 name = "bench-latency-two-hosts"
 t0 = 0.0
 tf = 5.0
+t_end = 2000.0
 dt = 0.01
 
 [law]
@@ -81,8 +82,28 @@ pub(super) fn parsed() -> anyhow::Result<Scenario<Se2>> {
         .context("the two-host scenario of the latency bench does not validate")
 }
 
-fn message(step: u64, t: f64) -> StateMsg {
-    StateMsg::new(step, t, Se2::IDENTITY, Twist::ZERO)
+/// The state of `step`, at its step's time (`t0 + step dt` with t0 = 0, dt = 0.01):
+/// every message is a state of the run, which a gateway checks
+/// (`formation_agents::admission`); the scenario's 200,000 steps outlast any
+/// measurement.
+fn message(step: u64) -> StateMsg {
+    StateMsg::new(step, step as f64 * 0.01, Se2::IDENTITY, Twist::ZERO)
+}
+
+/// The last message of a measurement, the next step's, marked by its pose (x = 1):
+/// the pong and the relay stop on it.
+fn last_message(step: u64) -> StateMsg {
+    StateMsg::new(
+        step,
+        step as f64 * 0.01,
+        Se2::new(1.0, 0.0, 0.0),
+        Twist::ZERO,
+    )
+}
+
+/// Whether `m` ends a measurement.
+pub(super) fn is_last(m: &StateMsg) -> bool {
+    m.x == 1.0
 }
 
 pub fn ping(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<Measured> {
@@ -185,6 +206,11 @@ fn ping_across(
         gateways.iter_mut().try_for_each(Gateway::check_alive)
     });
     let ping_usage = Usage::now().since(&before);
+    // A measurement that failed says what the gateways said.
+    let measured = measured.map_err(|e| {
+        let logs: Vec<String> = gateways.iter().map(Gateway::describe).collect();
+        e.context(logs.join("\n"))
+    });
     // Whatever happened, the gateways finish and exit (or are killed on drop).
     let mut finished = Ok(());
     for g in &mut gateways {
@@ -226,7 +252,7 @@ fn ping_across(
 }
 
 /// Probes until an echo comes back, then the warm-up and the measured round trips,
-/// then the last message (`t = -1`). The one-way latencies, and the number of round
+/// then the last message ([`last_message`]). The one-way latencies, and the number of round
 /// trips of all kinds, and when the measured ones began and ended (CLOCK_MONOTONIC ns).
 /// `check_alive` fails if a process of the path died.
 pub(super) fn measure(
@@ -240,7 +266,7 @@ pub(super) fn measure(
     let mut step = 0u64;
     let began = Instant::now();
     loop {
-        tx.publish(&[message(step, 0.0)])?;
+        tx.publish(&[message(step)])?;
         step += 1;
         if echo_within(rx, waiter, PROBE_WAIT)?.is_some() {
             break;
@@ -258,7 +284,7 @@ pub(super) fn measure(
         if i == plan.warmup {
             window.0 = t0;
         }
-        tx.publish(&[message(step, 0.0)])?;
+        tx.publish(&[message(step)])?;
         let back = loop {
             let m = recv(rx, waiter, wait, plan.spin)?;
             if m.step >= step {
@@ -275,10 +301,10 @@ pub(super) fn measure(
         window.1 = t1;
         step += 1;
     }
-    tx.publish(&[message(step, -1.0)])?;
+    tx.publish(&[last_message(step)])?;
     loop {
         let m = recv(rx, waiter, wait, plan.spin)?;
-        if m.step >= step {
+        if is_last(&m) {
             break;
         }
     }
@@ -306,7 +332,7 @@ fn echo_within(
 }
 
 /// The peer on h1: echoes every state of h1's copy of `state/reference` on
-/// `state/v1` until the last one (`t = -1`).
+/// `state/v1` until the last one ([`last_message`]).
 pub fn pong(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<()> {
     let s = parsed()?;
     let node = ns.create_node("pong")?;
@@ -330,7 +356,7 @@ pub fn pong(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<()> {
     loop {
         tx.publish(&[msg])?;
         echoed += 1;
-        if msg.t < 0.0 {
+        if is_last(&msg) {
             return write_peer(ns, "pong", Usage::now().since(&before), echoed);
         }
         msg = recv_for(&rx, &waiter, wait, plan, ROUND_TRIP_TIMEOUT)?;
@@ -413,6 +439,9 @@ impl Gateway {
                 security: Security::Insecure,
                 clock_offsets: Vec::new(),
             }),
+            // The round trips run far faster than a step per 10 ms: at this speed the
+            // run's clock (which a gateway admits states against) stays ahead of them.
+            speed: 1000.0,
             ..AgentConfig::new(
                 Role::Gateway,
                 id.as_str(),

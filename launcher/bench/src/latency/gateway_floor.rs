@@ -34,7 +34,9 @@ use zenoh::Wait as _;
 use zenoh::qos::CongestionControl;
 
 use super::cpu::{ProcessCpu, read_peer, write_peer};
-use super::formation_zenoh::{SETUP_TIMEOUT, endpoint, free_ports, measure, parsed, with_far_host};
+use super::formation_zenoh::{
+    SETUP_TIMEOUT, endpoint, free_ports, is_last, measure, parsed, with_far_host,
+};
 use super::peer::{Peer, wait_ready};
 use super::{Measured, Plan, ROUND_TRIP_TIMEOUT, Transport, Wait};
 
@@ -161,7 +163,7 @@ fn ping_across(
     })
 }
 
-/// A relay: until a last message (`t < 0`) has gone each way, or nothing came for the
+/// A relay: until a last message (`is_last`) has gone each way, or nothing came for the
 /// round trip's timeout.
 pub fn relay(ns: &RunNamespace) -> anyhow::Result<()> {
     let path = spec_file(ns);
@@ -212,7 +214,7 @@ pub fn relay(ns: &RunNamespace) -> anyhow::Result<()> {
                 return;
             }
             count.fetch_add(1, Ordering::Relaxed);
-            if batch.iter().any(|m| m.t < 0.0) {
+            if batch.iter().any(is_last) {
                 done.store(true, Ordering::Relaxed);
             }
         })
@@ -256,7 +258,7 @@ pub fn relay(ns: &RunNamespace) -> anyhow::Result<()> {
             .wait()
             .map_err(|e| anyhow::anyhow!("put on {outward_key}: {e}"))?;
         relayed_out += 1;
-        outward_done |= batch.iter().any(|m| m.t < 0.0);
+        outward_done |= batch.iter().any(is_last);
     }
     let usage = Usage::now().since(&first.unwrap_or_default());
     // One round trip is one batch each way.
