@@ -32,6 +32,7 @@ mod publisher;
 mod sample;
 mod services;
 mod subscriber;
+mod unsized_storage;
 mod waiter;
 mod wire;
 

@@ -9,7 +9,7 @@ use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
 
 use super::error::DeadNodeError;
-use super::{TransportError, cleanup, half_created, monotonic_ns};
+use super::{TransportError, cleanup, half_created, monotonic_ns, unsized_storage};
 
 /// Parent of this user's runs' root paths: `/dev/shm/formation-<euid>` (mode 0700,
 /// owned by the user; see [`super::ensure_base_dir`]), so that one user's runs are
@@ -249,7 +249,19 @@ impl RunNamespace {
 
     /// iceoryx2's cleanup of every dead node of the run: how many were cleaned, and the
     /// last failure.
+    /// It never waits without end on a dynamic config a dead creator left unsized (see
+    /// unsized_storage).
     fn remove_dead_node_resources(&self) -> Result<(usize, Option<DeadNodeError>), TransportError> {
+        let (result, emptied) =
+            unsized_storage::remove_dead_node_resources_bounded(&self.config, &self.prefix, || {
+                self.remove_dead_node_resources_unbounded()
+            });
+        result.map(|(cleaned, failure)| (cleaned + emptied.len(), failure))
+    }
+
+    fn remove_dead_node_resources_unbounded(
+        &self,
+    ) -> Result<(usize, Option<DeadNodeError>), TransportError> {
         let mut cleaned = 0;
         let mut failure = None;
         Node::<ipc::Service>::list(&self.config, |state| {

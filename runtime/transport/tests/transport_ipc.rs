@@ -41,6 +41,15 @@ fn child_entry() {
     if role == "half-creator" {
         return half_creator();
     }
+    if role == "unsized-creator" {
+        return unsized_creator();
+    }
+    if role == "cleaner" {
+        let ns = RunNamespace::new(&env("FT_RUN")).expect("namespace");
+        let cleaned = ns.remove_dead_nodes().expect("cleanup");
+        println!("@@CLEANED {cleaned}");
+        return;
+    }
     assert_eq!(role, "publish", "unknown role");
     let ns = RunNamespace::new(&env("FT_RUN")).expect("namespace");
     let agent = env("FT_AGENT");
@@ -112,6 +121,37 @@ fn half_creator() {
     }
     println!("@@READY");
     std::thread::sleep(Duration::from_secs(120));
+}
+
+/// Child role: a process killed inside iceoryx2's creation of a service's dynamic config,
+/// after `shm_open` and before `ftruncate`: it creates a0's service, empties the service's
+/// dynamic config in /dev/shm to zero bytes (what such a creator leaves) and waits to be
+/// killed.
+fn unsized_creator() {
+    let ns = RunNamespace::new(&env("FT_RUN")).expect("namespace");
+    let node = ns.create_node("creator").expect("node");
+    let lim = limits("lossless", 4, 3);
+    let _sub = StateSubscriber::<StateMsg>::open(&node, "a0", &lim).expect("subscriber");
+    let dynamic = dynamic_configs(&ns);
+    assert!(!dynamic.is_empty(), "no dynamic config in /dev/shm");
+    for path in &dynamic {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .and_then(|f| f.set_len(0))
+            .expect("emptying the dynamic config");
+    }
+    println!("@@READY");
+    std::thread::sleep(Duration::from_secs(120));
+}
+
+/// This run's dynamic configs in /dev/shm.
+fn dynamic_configs(ns: &RunNamespace) -> Vec<std::path::PathBuf> {
+    shm_with_prefix(ns.prefix())
+        .into_iter()
+        .filter(|name| name.ends_with(".dynamic"))
+        .map(|name| std::path::Path::new("/dev/shm").join(name))
+        .collect()
 }
 
 fn text_path(bytes: &[u8]) -> std::path::PathBuf {
@@ -387,6 +427,48 @@ fn services_left_half_created_by_a_dead_process_are_removed() {
         }
         // One dead node and every half-created service.
         assert_eq!(ns.remove_dead_nodes().expect("cleanup"), 1 + hashes.len());
+        let sub = StateSubscriber::open(&node, "a0", &lim).expect("subscriber after cleanup");
+        let mut child = spawn_publisher(ns, "a0", 30, 3, "lossless", 4, 0.0);
+        let got = collect(&sub, 30, Duration::ZERO, Duration::from_secs(20));
+        assert_stream(&got, 0, 0.0);
+        drop(sub);
+        child.wait_success(Duration::from_secs(20));
+    }
+    finish(ns);
+}
+
+/// (c3) An agent killed inside the creation of a service's dynamic config (made, not yet
+/// sized) leaves a zero-byte file on which iceoryx2's own cleanup would wait for ever: the
+/// dead-node cleanup still returns, removes it with the dead node's service, and the
+/// service can be created again.
+#[test]
+fn a_dynamic_config_left_unsized_by_a_dead_process_does_not_hang_the_cleanup() {
+    let lim = limits("lossless", 4, 3);
+    let guard = WipeOnDrop(RunNamespace::fresh());
+    let ns = &guard.0;
+    {
+        let mut creator =
+            ChildGuard::spawn(ENTRY, "unsized-creator", &[("FT_RUN", ns.id().to_string())]);
+        creator.expect_line("@@READY", Duration::from_secs(20));
+        let emptied = dynamic_configs(ns);
+        assert!(!emptied.is_empty());
+        creator.kill();
+        // In a process of its own: iceoryx2 lets one thread of a process clean up at a
+        // time, and this cleanup is stuck for seconds before it goes on.
+        let mut cleaner = ChildGuard::spawn(ENTRY, "cleaner", &[("FT_RUN", ns.id().to_string())]);
+        let line = cleaner.expect_line("@@CLEANED", Duration::from_secs(60));
+        cleaner.wait_success(Duration::from_secs(20));
+        let cleaned: usize = line
+            .trim()
+            .rsplit(' ')
+            .next()
+            .and_then(|n| n.parse().ok())
+            .expect("a count");
+        assert!(cleaned >= 1, "cleaned {cleaned}");
+        for path in &emptied {
+            assert!(!path.exists(), "{} is still there", path.display());
+        }
+        let node = ns.create_node("sub").expect("node");
         let sub = StateSubscriber::open(&node, "a0", &lim).expect("subscriber after cleanup");
         let mut child = spawn_publisher(ns, "a0", 30, 3, "lossless", 4, 0.0);
         let got = collect(&sub, 30, Duration::ZERO, Duration::from_secs(20));
