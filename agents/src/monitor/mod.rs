@@ -218,7 +218,9 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         },
     });
     match config.mode {
-        Mode::Deterministic => write_outputs(&config.out, &judged, &recorder.trajectory, &report)?,
+        Mode::Deterministic => {
+            write_outputs(&config.out, &judged, &recorder.trajectory, None, &report)?
+        }
         Mode::Realtime => write_realtime_outputs(
             &config.out,
             &judged,

@@ -19,12 +19,14 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<Exit> {
         AnyScenario::Se3(s) => {
             summary(&args.scenario, "SE3, ", &s);
             memory(&s);
+            bodies(&s)?;
             placement(&s);
             return Ok(Exit::Passed);
         }
     };
     summary(&args.scenario, "", &s);
     memory(&s);
+    bodies(&s)?;
     for v in s.vehicles.iter().filter(|v| v.nonholonomic_heading) {
         println!(
             "  {}: non-holonomic heading (eq. 30) resolved to {:.4} rad",
@@ -45,6 +47,51 @@ fn memory<G: LieGroup>(s: &Scenario<G>) {
         human(simulate.bytes),
         human(monitor.bytes)
     );
+}
+
+/// Steps of a scenario (agents times steps) up to which `check` simulates it to see
+/// whether its laws ask for more than the bodies' `max_twist` before tf.
+const QUICK_SIMULATE_CELLS: u64 = 20_000_000;
+
+/// Each vehicle's body in one line, and a warning for each vehicle whose law asks,
+/// before tf, for more than its `max_twist` allows (then the formation cannot be
+/// reached at tf).
+fn bodies<G: LieGroup>(s: &Scenario<G>) -> anyhow::Result<()> {
+    if !s.has_plants() {
+        return Ok(());
+    }
+    for v in &s.vehicles {
+        println!("  {}: body: {}", v.id, v.plant.describe());
+    }
+    if !s.vehicles.iter().any(|v| v.plant.is_limited()) {
+        return Ok(());
+    }
+    let cells = (s.steps_to_tf + 1).saturating_mul(s.vehicles.len() as u64 + 1);
+    if cells > QUICK_SIMULATE_CELLS {
+        println!(
+            "  (max_twist not compared with the laws: {cells} agent-steps to tf is more than check simulates; `formation simulate` reports each vehicle's peak_twist and saturated_s)"
+        );
+        return Ok(());
+    }
+    let trajectory = formation_runtime::sim::try_simulate(s)?;
+    let tf = s.steps_to_tf as usize;
+    for (k, v) in s.vehicles.iter().enumerate() {
+        let names = G::KIND.twist_keys();
+        for (c, name) in names.iter().enumerate() {
+            let max = G::tangent_coord(v.plant.max_twist, c);
+            let asked = trajectory[k + 1][..tf]
+                .iter()
+                .map(|st| G::tangent_coord(st.twist, c).abs())
+                .fold(0.0, f64::max);
+            if asked > max {
+                println!(
+                    "  warning: {}: the law asks |{name}| up to {asked:.4} but max_twist.{name} = {max}: the formation cannot be reached at tf",
+                    v.id
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 fn placement<G: LieGroup>(s: &Scenario<G>) {

@@ -193,6 +193,16 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     let any = scenario::parse_any(&text, &args.scenario)?;
     let plan = args.plan();
     formation_runtime::on_group!(any, s => {
+        if s.has_plants() {
+            return Err(BadInput(format!(
+                "{}: its vehicles have bodies ([plant] or a vehicle's plant): so far only \
+                 `formation simulate` runs them; a launch does not yet carry a body's state \
+                 (its measurement, delay line and applied twist) through its processes and \
+                 their restarts",
+                args.scenario.display()
+            ))
+            .into());
+        }
         super::export::check_launch(&plan, &s)?;
         let launched = engine::launch(&plan, &s, &text)?;
         if let Some(outputs) = &launched.outputs {

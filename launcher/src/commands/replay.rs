@@ -58,7 +58,7 @@ fn replay_on<G: RecordGroup>(args: &ReplayArgs, mut s: Scenario<G>) -> anyhow::R
     let out = OutDir::claim(&args.out.clone().unwrap_or_else(|| dir.join("replay")))?;
     let trajectory = sim::replay(&s, &inputs)?;
     let report = Report::evaluate(&s, &trajectory, "replay");
-    write_outputs(out.path(), &s, &trajectory, &report)?;
+    write_outputs(out.path(), &s, &trajectory, None, &report)?;
     if args.law.is_some() {
         println!("{}", summary::render(&report, out.path()));
         return Ok(Exit::from_passed(report.passed));
@@ -118,7 +118,16 @@ fn load_run(dir: &Path) -> anyhow::Result<AnyScenario> {
         .into());
     }
     let any = scenario::load_any(&scenario_path)?;
-    formation_runtime::on_group!(&any, s => check_run(s, &report, &report_path, &scenario_path)?);
+    formation_runtime::on_group!(&any, s => {
+        if s.has_plants() {
+            return Err(BadInput(format!(
+                "{}: its vehicles have bodies ([plant]): no launch runs those yet, so this is not the scenario of a realtime run",
+                scenario_path.display()
+            ))
+            .into());
+        }
+        check_run(s, &report, &report_path, &scenario_path)?
+    });
     Ok(any)
 }
 

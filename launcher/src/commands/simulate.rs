@@ -56,9 +56,12 @@ type Run<G> = (OutDir, Trajectory<G>, Report);
 fn simulate<G: RecordGroup>(args: &SimulateArgs, s: &Scenario<G>) -> anyhow::Result<Run<G>> {
     memory::ensure_fits(s, Holder::Simulate)?;
     let out = OutDir::claim(&out_dir::resolve(args.out.as_deref(), &s.name))?;
-    let trajectory = sim::try_simulate(s)?;
-    let report = Report::evaluate(s, &trajectory, "simulate");
-    write_outputs(out.path(), s, &trajectory, &report)?;
+    let (trajectory, bodies) = sim::try_simulate_bodies(s)?;
+    let mut report = Report::evaluate(s, &trajectory, "simulate");
+    if let Some(bodies) = &bodies {
+        report.add_bodies(s, &trajectory, bodies);
+    }
+    write_outputs(out.path(), s, &trajectory, bodies.as_ref(), &report)?;
     Ok((out, trajectory, report))
 }
 

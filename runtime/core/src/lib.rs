@@ -8,6 +8,8 @@
 //! - [`bounded_read`]: the one reader of every file read back (regular files only,
 //!   each kind within its bound).
 //! - [`control`]: the paper's formation laws, and where each is evaluated per step.
+//! - [`plant`]: a vehicle's body between its law and its pose (lag, saturation,
+//!   disturbance, noise, delay, dropout).
 //! - [`scenario`]: the TOML scenario file, its validation and the formation tree.
 //! - [`trajectory`]: every agent's state at every step (and what each was computed
 //!   from), and the memory a run needs.
@@ -17,6 +19,7 @@
 pub mod bounded_read;
 pub mod control;
 pub mod failure;
+pub mod plant;
 pub mod scenario;
 pub mod sim;
 pub mod trajectory;

@@ -25,6 +25,7 @@ fn vehicle(id: &str, parent: Parent, pose: Se2, desired: Se2, depth: usize) -> V
         nonholonomic_heading: false,
         model: Model::Holonomic,
         depth,
+        plant: Default::default(),
     }
 }
 

@@ -563,6 +563,9 @@ fn the_generic_loop_on_se2_is_the_simulator() {
             // Compared here on SE(2); SE(3) files are run by runtime/record/tests/sim_se3.rs.
             AnyScenario::Se3(_) => continue,
         };
+        if s.has_plants() {
+            continue; // vehicles with bodies: tests/plant.rs
+        }
         let vehicles: Vec<Vehicle<Se2>> = s
             .vehicles
             .iter()

@@ -100,6 +100,12 @@ pub trait LieGroup: Copy + Debug + PartialEq {
 
     /// Every stored component finite.
     fn is_finite(&self) -> bool;
+
+    /// Coordinate `i` (`0..DIM`) of a twist, linear part first.
+    fn tangent_coord(xi: Self::Tangent, i: usize) -> f64;
+
+    /// The twist whose coordinate `i` is `f(i)`, for `i` in `0..DIM` in order.
+    fn tangent_from_fn(f: impl FnMut(usize) -> f64) -> Self::Tangent;
 }
 
 impl LieGroup for Se2 {
@@ -176,6 +182,15 @@ impl LieGroup for Se2 {
     fn is_finite(&self) -> bool {
         Se2::is_finite(self)
     }
+    #[inline]
+    fn tangent_coord(xi: Twist, i: usize) -> f64 {
+        xi.to_array()[i]
+    }
+    #[inline]
+    fn tangent_from_fn(f: impl FnMut(usize) -> f64) -> Twist {
+        let [vx, vy, omega] = std::array::from_fn(f);
+        Twist::new(vx, vy, omega)
+    }
 }
 
 impl LieGroup for Se3 {
@@ -251,5 +266,13 @@ impl LieGroup for Se3 {
     #[inline]
     fn is_finite(&self) -> bool {
         Se3::is_finite(self)
+    }
+    #[inline]
+    fn tangent_coord(xi: Twist3, i: usize) -> f64 {
+        xi.to_array()[i]
+    }
+    #[inline]
+    fn tangent_from_fn(f: impl FnMut(usize) -> f64) -> Twist3 {
+        Twist3::from_array(std::array::from_fn(f))
     }
 }

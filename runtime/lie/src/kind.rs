@@ -40,6 +40,14 @@ impl GroupKind {
         }
     }
 
+    /// The names of a twist's coordinates, in order (a scenario file's keys).
+    pub const fn twist_keys(self) -> &'static [&'static str] {
+        match self {
+            GroupKind::Se2 => &["vx", "vy", "omega"],
+            GroupKind::Se3 => &["vx", "vy", "vz", "wx", "wy", "wz"],
+        }
+    }
+
     /// Whether this is SE(2) (whose reports do not write the key, as before SE(3)).
     pub fn is_se2(&self) -> bool {
         *self == GroupKind::Se2

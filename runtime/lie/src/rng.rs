@@ -42,6 +42,51 @@ impl SplitMix64 {
     }
 }
 
+/// Random bits as a pure function of `words` (a counter-based generator): each word is
+/// mixed in with splitmix64's finaliser, so that the same words always give the same
+/// bits whatever else was drawn before, in whichever process, in whatever order. Noise
+/// that must not depend on scheduling (a vehicle's plant, drawn per step) comes from
+/// here.
+pub fn counter_bits(words: &[u64]) -> u64 {
+    mix_in(COUNTER_START, words)
+}
+
+/// The state [`counter_bits`] starts from (the first word of SHA-512's initial hash).
+const COUNTER_START: u64 = 0x6A09_E667_F3BC_C908;
+
+fn mix_in(start: u64, words: &[u64]) -> u64 {
+    words
+        .iter()
+        .fold(start, |h, &w| SplitMix64::new(h ^ w).next_u64())
+}
+
+fn unit_of(bits: u64) -> f64 {
+    (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// Uniform in [0, 1) from [`counter_bits`] of `words`.
+pub fn counter_unit(words: &[u64]) -> f64 {
+    unit_of(counter_bits(words))
+}
+
+/// A standard normal sample from `words` (Box-Muller on the two uniforms of `words`
+/// followed by 0 and by 1).
+pub fn counter_normal(words: &[u64]) -> f64 {
+    let h = counter_bits(words);
+    // (0, 1]: never the logarithm of zero.
+    let u1 = 1.0 - unit_of(mix_in(h, &[0]));
+    let u2 = unit_of(mix_in(h, &[1]));
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// The 64-bit FNV-1a hash of `bytes`: a stable number for a name (a vehicle's id) to
+/// feed [`counter_bits`].
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xCBF2_9CE4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01B3)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -70,5 +115,33 @@ mod tests {
         let before = c.clone().next_u64();
         assert_eq!(c.below(0), 0);
         assert_eq!(c.next_u64(), before, "below(0) draws nothing");
+    }
+
+    #[test]
+    fn counter_bits_depend_on_the_words_alone() {
+        let a = counter_bits(&[1, 2, 3]);
+        let _ = counter_bits(&[9, 9]);
+        assert_eq!(a, counter_bits(&[1, 2, 3]));
+        assert_ne!(a, counter_bits(&[1, 2, 4]));
+        assert_ne!(a, counter_bits(&[2, 1, 3]));
+    }
+
+    #[test]
+    fn counter_normal_has_unit_moments() {
+        let n = 200_000;
+        let xs: Vec<f64> = (0..n).map(|i| counter_normal(&[7, 1, i, 0])).collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        assert!(mean.abs() < 0.01, "mean {mean}");
+        assert!((var.sqrt() - 1.0).abs() < 0.01, "std {}", var.sqrt());
+        // About 4.55 % beyond two standard deviations.
+        let tail = xs.iter().filter(|x| x.abs() > 2.0).count() as f64 / n as f64;
+        assert!((tail - 0.0455).abs() < 0.003, "tail {tail}");
+    }
+
+    #[test]
+    fn fnv1a_matches_its_reference_values() {
+        assert_eq!(fnv1a(b""), 0xCBF2_9CE4_8422_2325);
+        assert_eq!(fnv1a(b"a"), 0xAF63_DC4C_8601_EC8C);
     }
 }

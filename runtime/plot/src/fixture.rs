@@ -50,6 +50,7 @@ pub fn scenario(n: usize, steps_to_tf: u64, steps_total: u64) -> Scenario<Se2> {
             nonholonomic_heading: false,
             model: Model::Holonomic,
             depth,
+            plant: Default::default(),
         });
     }
     Scenario {

@@ -37,6 +37,7 @@ pub fn scenario(n: usize, steps_to_tf: u64, steps_total: u64, yaw_rate: f64) -> 
                 nonholonomic_heading: false,
                 model: v.model,
                 depth: v.depth,
+                plant: Default::default(),
             }
         })
         .collect();

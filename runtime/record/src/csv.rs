@@ -4,6 +4,7 @@
 
 use super::Trajectory;
 use super::group::RecordGroup;
+use formation_core::trajectory::Bodies;
 use formation_lie::Se2;
 use std::io::{self, Write};
 
@@ -26,4 +27,57 @@ pub fn write_csv<G: RecordGroup>(
         }
     }
     Ok(())
+}
+
+/// The file of the bodies' record, written when any vehicle's body is not ideal.
+pub const PLANT_FILE: &str = "plant.csv";
+
+/// The header of `plant.csv` on group `G`: `step,t,id`, the pose columns of
+/// `trajectory.csv` prefixed `m` (the measured pose), then the applied twist: `ux`,
+/// `uy` (`uz`) for the linear velocity, `uomega` (`uwx`, `uwy`, `uwz`) for the angular.
+pub fn plant_header<G: RecordGroup>() -> String {
+    let pose_columns = G::COLUMNS.len() - G::DIM;
+    let columns: Vec<String> = G::COLUMNS
+        .iter()
+        .enumerate()
+        .map(|(i, c)| match c.strip_prefix('v') {
+            // A linear velocity `vx` is the applied `ux`; `omega`, `wx` keep their names.
+            Some(axis) if i >= pose_columns => format!("u{axis}"),
+            _ if i >= pose_columns => format!("u{c}"),
+            _ => format!("m{c}"),
+        })
+        .collect();
+    format!("step,t,id,{}", columns.join(","))
+}
+
+/// Writes `plant.csv`: for every step, each vehicle in file order (the reference has
+/// no body and no row), its measured pose and applied twist, in `trajectory.csv`'s
+/// number format.
+pub fn write_plant_csv<G: RecordGroup>(bodies: &Bodies<G>, out: &mut impl Write) -> io::Result<()> {
+    let measured = &bodies.measured;
+    writeln!(out, "{}", plant_header::<G>())?;
+    for step in 0..measured.len() {
+        let t = measured.time(step);
+        for (id, states) in measured.ids.iter().zip(measured.agents()).skip(1) {
+            let s = &states[step];
+            write!(out, "{step},{t},{id}")?;
+            G::write_fields(out, &s.pose, s.twist)?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use formation_lie::{Se2, Se3};
+
+    #[test]
+    fn the_plant_header_names_the_measured_pose_then_the_applied_twist() {
+        assert_eq!(plant_header::<Se2>(), "step,t,id,mx,my,mtheta,ux,uy,uomega");
+        assert_eq!(
+            plant_header::<Se3>(),
+            "step,t,id,mx,my,mz,mqw,mqx,mqy,mqz,ux,uy,uz,uwx,uwy,uwz"
+        );
+    }
 }

@@ -5,7 +5,7 @@
 use super::atomic::{OutputWriteError, commit_all, stage};
 use super::group::RecordGroup;
 use super::inputs::{INPUTS_FILE, InputSource, write_inputs};
-use super::{Report, Trajectory, write_csv};
+use super::{Bodies, PLANT_FILE, Report, Trajectory, write_csv, write_plant_csv};
 use formation_core::scenario::Scenario;
 use std::io::{self, Write};
 use std::path::Path;
@@ -21,14 +21,16 @@ pub const OUTPUT_FILES: [&str; 5] = [
 ];
 
 /// Writes every output of a run into `dir`, which must exist: a folder that
-/// disappeared during the run is an error saying so, not silently made again.
+/// disappeared during the run is an error saying so, not silently made again. With
+/// `bodies` (a run whose vehicles have bodies), also [`PLANT_FILE`].
 pub fn write_outputs<G: RecordGroup>(
     dir: &Path,
     scenario: &Scenario<G>,
     trajectory: &Trajectory<G>,
+    bodies: Option<&Bodies<G>>,
     report: &Report,
 ) -> Result<(), OutputWriteError> {
-    write_all(dir, scenario, trajectory, None, report)
+    write_all(dir, scenario, trajectory, bodies, None, report)
 }
 
 /// [`write_outputs`] and, committed with them before the report, the run's
@@ -40,19 +42,25 @@ pub fn write_realtime_outputs<G: RecordGroup>(
     inputs: &dyn InputSource,
     report: &Report,
 ) -> Result<(), OutputWriteError> {
-    write_all(dir, scenario, trajectory, Some(inputs), report)
+    write_all(dir, scenario, trajectory, None, Some(inputs), report)
 }
 
 fn write_all<G: RecordGroup>(
     dir: &Path,
     scenario: &Scenario<G>,
     trajectory: &Trajectory<G>,
+    bodies: Option<&Bodies<G>>,
     inputs: Option<&dyn InputSource>,
     report: &Report,
 ) -> Result<(), OutputWriteError> {
     let mut staged = vec![stage(&dir.join("trajectory.csv"), |w| {
         write_csv(trajectory, w)
     })?];
+    if let Some(bodies) = bodies {
+        staged.push(stage(&dir.join(PLANT_FILE), |w| {
+            write_plant_csv(bodies, w)
+        })?);
+    }
     for (name, svg) in G::figures(scenario, trajectory) {
         staged.push(stage(&dir.join(name), |w| w.write_all(svg.as_bytes()))?);
     }

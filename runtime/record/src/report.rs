@@ -4,7 +4,9 @@
 use super::finite::{NotFinite, check_finite};
 use super::group::RecordGroup;
 use super::{RuntimeStats, Trajectory};
+use formation_core::control::kinematics::formation_error;
 use formation_core::scenario::Scenario;
+use formation_core::trajectory::Bodies;
 use formation_lie::GroupKind;
 use serde::{Deserialize, Serialize};
 
@@ -67,6 +69,21 @@ pub struct VehicleReport {
     /// Samples from it that receivers rejected (malformed or out of order).
     #[serde(default)]
     pub rejected: u64,
+    /// What its body did (see [`Report::add_bodies`]): written when the scenario gives
+    /// any vehicle a body that is not ideal, for every vehicle then.
+    /// `|log(e*^-1 m_j^-1 m_k)|` at tf: the error as the vehicle and its parent
+    /// measured their poses (the reference's is its true pose).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured_terminal_error: Option<f64>,
+    /// The largest absolute component of the commanded twist over the whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_twist: Option<f64>,
+    /// Scenario seconds during which an applied component was clamped to `max_twist`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub saturated_s: Option<f64>,
+    /// Measurements lost (and predicted instead).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dropped: Option<u64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -146,6 +163,10 @@ impl Report {
                     downtime_s: 0.0,
                     lost: false,
                     rejected: 0,
+                    measured_terminal_error: None,
+                    peak_twist: None,
+                    saturated_s: None,
+                    dropped: None,
                 }
             })
             .collect();
@@ -164,6 +185,36 @@ impl Report {
             runtime: None,
             hosts: None,
             supervision: None,
+        }
+    }
+}
+
+impl Report {
+    /// Fills each vehicle's body figures (`measured_terminal_error`, `peak_twist`,
+    /// `saturated_s`, `dropped`) from the bodies' record of the run of
+    /// `scenario` (`trajectory` holds its commanded twists).
+    pub fn add_bodies<G: RecordGroup>(
+        &mut self,
+        scenario: &Scenario<G>,
+        trajectory: &Trajectory<G>,
+        bodies: &Bodies<G>,
+    ) {
+        let tf = scenario.steps_to_tf as usize;
+        for (k, (v, report)) in scenario.vehicles.iter().zip(&mut self.vehicles).enumerate() {
+            let a = k + 1;
+            let measured = &bodies.measured;
+            let peak_twist = trajectory[a]
+                .iter()
+                .flat_map(|s| (0..G::DIM).map(move |c| G::tangent_coord(s.twist, c).abs()))
+                .fold(0.0, f64::max);
+            report.measured_terminal_error = Some(formation_error(
+                &v.desired,
+                &measured[v.parent.agent()][tf].pose,
+                &measured[a][tf].pose,
+            ));
+            report.peak_twist = Some(peak_twist);
+            report.saturated_s = Some(bodies.saturated_steps[a] as f64 * scenario.dt);
+            report.dropped = Some(bodies.dropped[a]);
         }
     }
 }

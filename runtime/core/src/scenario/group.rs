@@ -40,6 +40,15 @@ pub(crate) trait FileGroup: LieGroup {
     /// Whether the non-holonomic rules (eq. 6, Theorem 3), which are planar, apply.
     const PLANAR: bool;
 
+    /// The keys of a twist table, in the order of the tangent's coordinates.
+    const TWIST_KEYS: &'static [&'static str];
+    /// How a twist table is written, for messages.
+    const TWIST_FORM: &'static str;
+    /// The keys of a pose-noise table (a body-frame tangent), in the same order.
+    const NOISE_KEYS: &'static [&'static str];
+    /// How a pose-noise table is written, for messages.
+    const NOISE_FORM: &'static str;
+
     /// A pose table; `what` names it in messages (`vehicle "v1": pose`).
     fn pose(d: &mut Diagnostics, what: &str, pose: &Spanned<RawPose>) -> Option<Self>;
 

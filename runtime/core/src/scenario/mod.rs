@@ -12,6 +12,7 @@ mod model;
 mod parse;
 mod placement;
 mod plan;
+mod plant;
 mod raw;
 mod supervision;
 mod validate;

@@ -6,6 +6,7 @@
 use super::placement::Placement;
 use super::supervision::{Fault, Supervision};
 use crate::control::{Controller, Law, Timing};
+use crate::plant::PlantSpec;
 use formation_lie::{LieGroup, Se2, Se3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -57,7 +58,10 @@ impl Parent {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(bound(serialize = "G: Serialize", deserialize = "G: Deserialize<'de>"))]
+#[serde(bound(
+    serialize = "G: Serialize, G::Tangent: Serialize",
+    deserialize = "G: Deserialize<'de>, G::Tangent: Deserialize<'de>"
+))]
 pub struct Vehicle<G: LieGroup> {
     pub id: String,
     pub parent: Parent,
@@ -70,6 +74,9 @@ pub struct Vehicle<G: LieGroup> {
     pub model: Model,
     /// Number of edges to the reference (children of the reference have depth 1).
     pub depth: usize,
+    /// Its body between law and pose (`[plant]` and its own `plant`; ideal without).
+    #[serde(default, skip_serializing_if = "PlantSpec::is_ideal")]
+    pub plant: PlantSpec<G>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -124,6 +131,11 @@ impl<G: LieGroup> Scenario<G> {
             .enumerate()
             .filter(move |(_, v)| v.parent == parent)
             .map(|(k, _)| k)
+    }
+
+    /// Whether any vehicle has a body that is not ideal.
+    pub fn has_plants(&self) -> bool {
+        self.vehicles.iter().any(|v| !v.plant.is_ideal())
     }
 
     /// The deepest vehicle's depth (0 with no vehicles).

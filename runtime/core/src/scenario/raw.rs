@@ -36,6 +36,24 @@ pub(crate) struct RawScenario {
     #[serde(default)]
     pub faults: Vec<Spanned<RawFault>>,
     pub supervision: Option<Spanned<RawSupervision>>,
+    /// Every vehicle's body, unless its own `plant` says otherwise key by key.
+    pub plant: Option<Spanned<RawPlant>>,
+}
+
+/// A vehicle's body (`[plant]`, or a vehicle's `plant`): every key optional.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawPlant {
+    pub lag: Option<Spanned<f64>>,
+    pub max_twist: Option<Spanned<RawTwist>>,
+    pub disturbance: Option<Spanned<RawTwist>>,
+    pub process_noise: Option<Spanned<RawTwist>>,
+    pub pose_noise: Option<Spanned<RawPose>>,
+    /// A number, so that a fraction or a negative count is reported with its position.
+    pub delay_steps: Option<Spanned<f64>>,
+    pub compensate_delay: Option<Spanned<bool>>,
+    pub dropout: Option<Spanned<f64>>,
+    pub seed: Option<Spanned<i64>>,
 }
 
 /// `{ at = 2.0, kill = "v3" }` or `{ at = 1.0, stop = "v2", duration = 0.5 }`.
@@ -146,6 +164,8 @@ pub(crate) struct RawVehicle {
     pub model: Option<Spanned<RawModel>>,
     /// Defaults to the reference's host.
     pub host: Option<Spanned<String>>,
+    /// This vehicle's body: `[plant]`'s keys overridden by these, key by key.
+    pub plant: Option<Spanned<RawPlant>>,
 }
 
 /// e*: like a pose, but the SE(2) heading may be left to the non-holonomic condition.

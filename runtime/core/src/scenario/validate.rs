@@ -9,9 +9,11 @@ use super::group::{Desired, FileGroup};
 use super::hosts::{GATEWAY_PREFIX, check_hosts};
 use super::magnitudes::{MIN_DT, Magnitude, within, zoh_alpha, zoh_tau};
 use super::model::{Model, Parent, Reference, Scenario, Vehicle};
+use super::plant::check_plants;
 use super::raw::{RawDiscretization, RawLawKind, RawModel, RawScenario, RawVehicle};
 use super::supervision::{MONITOR, check_faults, check_supervision};
 use crate::control::{Discretization, Law, LawKind};
+use crate::plant::PlantSpec;
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 use std::path::Path;
@@ -68,6 +70,7 @@ pub(crate) fn validate<G: FileGroup>(
         clock.map(|c| (c.t0, c.t_end)),
     );
     let supervision = check_supervision(&mut d, raw.supervision.as_ref());
+    let plants = check_plants::<G>(&mut d, raw.plant.as_ref(), &raw.vehicles);
 
     if !d.is_empty() {
         return Err(d.into_error(source));
@@ -82,6 +85,7 @@ pub(crate) fn validate<G: FileGroup>(
         faults,
         supervision,
         placement,
+        plants,
     ) {
         (
             Some(name),
@@ -93,6 +97,7 @@ pub(crate) fn validate<G: FileGroup>(
             Some(faults),
             Some(supervision),
             Some(placement),
+            Some(plants),
         ) => Ok(Scenario {
             name,
             source: source.to_path_buf(),
@@ -104,7 +109,11 @@ pub(crate) fn validate<G: FileGroup>(
             steps_total: c.steps_total,
             law,
             reference,
-            vehicles,
+            vehicles: vehicles
+                .into_iter()
+                .zip(plants)
+                .map(|(v, plant)| Vehicle { plant, ..v })
+                .collect(),
             order,
             tolerance,
             faults,
@@ -505,6 +514,7 @@ fn check_vehicles<G: FileGroup>(
                 nonholonomic_heading: nonholonomic_heading[k],
                 model: c.model,
                 depth: depth[k]?,
+                plant: PlantSpec::default(),
             })
         })
         .collect();

@@ -17,9 +17,10 @@ pub use replay::{ReplayError, replay};
 pub use stepper::{Stepped, Stepper};
 
 use crate::control::kinematics::propagate;
+use crate::plant::Body;
 use crate::scenario::Scenario;
 use crate::trajectory::memory::MemoryError;
-use crate::trajectory::{State, Trajectory};
+use crate::trajectory::{Bodies, State, Trajectory};
 use formation_lie::LieGroup;
 
 /// Runs the scenario from t0 to t_end.
@@ -39,10 +40,33 @@ pub fn simulate<G: LieGroup>(scenario: &Scenario<G>) -> Trajectory<G> {
 /// [`simulate`], with the record allocated fallibly: [`MemoryError::OutOfMemory`]
 /// instead of an abort when it does not fit.
 pub fn try_simulate<G: LieGroup>(scenario: &Scenario<G>) -> Result<Trajectory<G>, MemoryError> {
-    Ok(run(scenario, Trajectory::try_new(scenario)?))
+    Ok(try_simulate_bodies(scenario)?.0)
+}
+
+/// [`try_simulate`], with what the vehicles' bodies did when any body is not ideal
+/// (`None` otherwise: then every measured pose is the true pose and every applied
+/// twist the commanded one).
+pub fn try_simulate_bodies<G: LieGroup>(
+    scenario: &Scenario<G>,
+) -> Result<(Trajectory<G>, Option<Bodies<G>>), MemoryError> {
+    let trajectory = Trajectory::try_new(scenario)?;
+    if !scenario.has_plants() {
+        return Ok((run(scenario, trajectory), None));
+    }
+    let mut bodies = Bodies::try_new(scenario)?;
+    let trajectory = run_bodies(scenario, trajectory, &mut bodies);
+    Ok((trajectory, Some(bodies)))
 }
 
 fn run<G: LieGroup>(scenario: &Scenario<G>, mut trajectory: Trajectory<G>) -> Trajectory<G> {
+    if scenario.has_plants() {
+        let mut bodies = Bodies {
+            measured: Trajectory::new(scenario),
+            saturated_steps: vec![0; trajectory.ids.len()],
+            dropped: vec![0; trajectory.ids.len()],
+        };
+        return run_bodies(scenario, trajectory, &mut bodies);
+    }
     let controllers: Vec<_> = (0..scenario.vehicles.len())
         .map(|k| scenario.controller(k))
         .collect();
@@ -64,6 +88,62 @@ fn run<G: LieGroup>(scenario: &Scenario<G>, mut trajectory: Trajectory<G>) -> Tr
             };
             *pose = propagate(pose, *twist, dt);
         }
+    }
+    trajectory
+}
+
+/// [`run`] with every vehicle's body between its law and its pose (see
+/// [`crate::plant`]): each vehicle's law is evaluated on the pose it measured and on
+/// its parent's published state, the pose it measured and the twist it commanded (the
+/// reference's true ones); the trajectory holds the true poses and the commanded
+/// twists, `bodies` the measured poses and the applied twists.
+fn run_bodies<G: LieGroup>(
+    scenario: &Scenario<G>,
+    mut trajectory: Trajectory<G>,
+    bodies: &mut Bodies<G>,
+) -> Trajectory<G> {
+    let controllers: Vec<_> = (0..scenario.vehicles.len())
+        .map(|k| scenario.controller(k))
+        .collect();
+    let parents: Vec<_> = scenario.vehicles.iter().map(|v| v.parent.agent()).collect();
+    let dt = scenario.dt;
+    let mut plants: Vec<Body<G>> = scenario
+        .vehicles
+        .iter()
+        .map(|v| Body::new(v.plant, &v.id, v.pose, dt))
+        .collect();
+    let reference = scenario.reference.twist;
+    let mut reference_pose = scenario.reference.pose;
+    let mut published = vec![State::empty(); scenario.vehicles.len() + 1];
+    for step in 0..=scenario.steps_total {
+        let i = step as usize;
+        let own = State {
+            pose: reference_pose,
+            twist: reference,
+        };
+        published[0] = own;
+        trajectory[0][i] = own;
+        bodies.measured[0][i] = own;
+        for &k in &scenario.order {
+            let parent = published[parents[k]];
+            let b = plants[k].step(|m| controllers[k].twist(step, m, &parent.pose, parent.twist));
+            let a = k + 1;
+            published[a] = State {
+                pose: b.measured,
+                twist: b.commanded,
+            };
+            trajectory[a][i] = State {
+                pose: b.pose,
+                twist: b.commanded,
+            };
+            bodies.measured[a][i] = State {
+                pose: b.measured,
+                twist: b.applied,
+            };
+            bodies.saturated_steps[a] += u64::from(b.saturated);
+            bodies.dropped[a] += u64::from(b.dropped);
+        }
+        reference_pose = propagate(&reference_pose, reference, dt);
     }
     trajectory
 }

@@ -2,6 +2,7 @@
 //! ([`Trajectory`], an [`AgentSteps`] of [`State`]s), what each state was computed from ([`Input`]), and the memory a
 //! run needs ([`memory`]).
 
+mod bodies;
 mod errors;
 mod input;
 pub mod memory;
@@ -9,6 +10,7 @@ mod steps;
 
 use crate::control::kinematics::propagate;
 use crate::scenario::Scenario;
+pub use bodies::Bodies;
 pub use errors::VehicleErrors;
 use formation_lie::LieGroup;
 pub use input::{COASTED_WHILE_DOWN, Input, InputSource, NO_PARENT_SAMPLE};

@@ -23,6 +23,11 @@ impl PlanGroup for Se2 {
 
 impl FileGroup for Se2 {
     const PLANAR: bool = true;
+    const TWIST_KEYS: &'static [&'static str] = formation_lie::GroupKind::Se2.twist_keys();
+    const TWIST_FORM: &'static str = SE2_TWIST;
+    const NOISE_KEYS: &'static [&'static str] = &["x", "y", "theta"];
+    const NOISE_FORM: &'static str =
+        "with group = \"SE2\" (the default) a pose noise is { x, y, theta }";
 
     fn pose(d: &mut Diagnostics, what: &str, pose: &Spanned<RawPose>) -> Option<Se2> {
         let (span, p) = (pose.span(), pose.get_ref());

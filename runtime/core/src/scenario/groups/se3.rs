@@ -72,6 +72,10 @@ fn attitude(d: &mut Diagnostics, what: &str, table: Range<usize>, a: &Attitude) 
 
 impl FileGroup for Se3 {
     const PLANAR: bool = false;
+    const TWIST_KEYS: &'static [&'static str] = formation_lie::GroupKind::Se3.twist_keys();
+    const TWIST_FORM: &'static str = SE3_TWIST;
+    const NOISE_KEYS: &'static [&'static str] = &["x", "y", "z", "roll", "pitch", "yaw"];
+    const NOISE_FORM: &'static str = "with group = \"SE3\" a pose noise is { x, y, z, roll, pitch, yaw } (roll pitch yaw: a rotation vector's components)";
 
     fn pose(d: &mut Diagnostics, what: &str, pose: &Spanned<RawPose>) -> Option<Se3> {
         let (span, p) = (pose.span(), pose.get_ref());

@@ -1,0 +1,212 @@
+//! One vehicle's body, stepped: what it measures, what it applies, where it moves.
+//!
+//! Per step `i` (`t_i = t0 + i dt`), exactly as in the scenario's `[plant]`:
+//! 1. measurement `m_i = g_j exp(n_i)` with `j = max(0, i - L)` (`L` = `delay_steps`),
+//!    carried forward with the vehicle's own commands `exp(xi_j dt) ... exp(xi_{i-1} dt)`
+//!    when `compensate_delay`; a lost measurement (`dropout`, step >= 1) is the
+//!    prediction `m_{i-1} exp(xi_{i-1} dt)`;
+//! 2. command `xi_i`: the law on `m_i` (the caller's);
+//! 3. applied twist `u_i = sat(u_{i-1} + a (xi_i - u_{i-1}))`, `a = 1 - exp(-dt / lag)`
+//!    (`lag = 0`: `u_i = sat(xi_i)`), `u_{-1} = 0`;
+//! 4. motion `g_{i+1} = g_i exp((u_i + d + w_i) dt)`.
+//!
+//! Noise is counter-based ([`formation_lie::rng::counter_normal`]): a sample depends on
+//! the seed, the vehicle's id, the step and the component alone, so every process that
+//! steps this body gets the same bits. Each part is skipped when its setting is zero,
+//! so the ideal body moves exactly as [`propagate`] with the commanded twist.
+
+use super::spec::PlantSpec;
+use crate::control::kinematics::propagate;
+use formation_lie::LieGroup;
+use formation_lie::rng::{counter_normal, counter_unit, fnv1a};
+use std::collections::VecDeque;
+
+/// Which noise a sample is for (a word of its counter).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u64)]
+enum Stream {
+    Pose = 1,
+    Process = 2,
+    Dropout = 3,
+}
+
+/// One step of a body: its true pose, what it measured, what it commanded and applied.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyStep<G: LieGroup> {
+    pub step: u64,
+    /// `g_i`, the true pose.
+    pub pose: G,
+    /// `m_i`, the pose the law was evaluated on.
+    pub measured: G,
+    /// `xi_i`, the law's twist.
+    pub commanded: G::Tangent,
+    /// `u_i`, the twist the actuators applied (before `d` and `w`).
+    pub applied: G::Tangent,
+    /// Whether any applied component was clamped to `max_twist`.
+    pub saturated: bool,
+    /// Whether the measurement was lost (and predicted).
+    pub dropped: bool,
+}
+
+/// The state a body carries from step to step.
+#[derive(Debug, Clone)]
+pub struct Body<G: LieGroup> {
+    spec: PlantSpec<G>,
+    /// The seed and the vehicle's id, the first words of every sample's counter.
+    key: [u64; 2],
+    dt: f64,
+    /// `1 - exp(-dt / lag)` (unused without lag).
+    gain: f64,
+    /// `g_i`.
+    pose: G,
+    /// `(g_j, xi_j)` for the last `min(i, L)` steps, oldest first.
+    history: VecDeque<(G, G::Tangent)>,
+    /// `u_{i-1}`.
+    applied: G::Tangent,
+    /// `(m_{i-1}, xi_{i-1})`, for a lost measurement's prediction.
+    last: Option<(G, G::Tangent)>,
+    /// The next step, `i`.
+    next: u64,
+}
+
+impl<G: LieGroup> Body<G> {
+    /// The body of the vehicle `id` at step 0, at `pose`.
+    pub fn new(spec: PlantSpec<G>, id: &str, pose: G, dt: f64) -> Body<G> {
+        let gain = if spec.lag > 0.0 {
+            1.0 - (-dt / spec.lag).exp()
+        } else {
+            1.0
+        };
+        Body {
+            spec,
+            key: [spec.seed, fnv1a(id.as_bytes())],
+            dt,
+            gain,
+            pose,
+            history: VecDeque::with_capacity(spec.delay_steps as usize + 1),
+            applied: G::Tangent::default(),
+            last: None,
+            next: 0,
+        }
+    }
+
+    /// The body's settings.
+    pub fn spec(&self) -> &PlantSpec<G> {
+        &self.spec
+    }
+
+    /// The true pose `g_i` of the next step.
+    pub fn pose(&self) -> G {
+        self.pose
+    }
+
+    /// The next step `i`.
+    pub fn next(&self) -> u64 {
+        self.next
+    }
+
+    /// Steps the body once: measures, asks `law` for the command on the measurement,
+    /// applies it and moves.
+    pub fn step(&mut self, law: impl FnOnce(&G) -> G::Tangent) -> BodyStep<G> {
+        let i = self.next;
+        let (measured, dropped) = self.measure(i);
+        let commanded = law(&measured);
+        let (applied, saturated) = self.actuate(commanded);
+        let pose = self.pose;
+        self.pose = propagate(&pose, self.motion(i, applied), self.dt);
+        let delay = self.spec.delay_steps as usize;
+        if delay > 0 {
+            self.history.push_back((pose, commanded));
+            if self.history.len() > delay {
+                self.history.pop_front();
+            }
+        }
+        self.applied = applied;
+        self.last = Some((measured, commanded));
+        self.next = i + 1;
+        BodyStep {
+            step: i,
+            pose,
+            measured,
+            commanded,
+            applied,
+            saturated,
+            dropped,
+        }
+    }
+
+    /// `m_i`, and whether it was lost.
+    fn measure(&self, i: u64) -> (G, bool) {
+        if let Some((m, xi)) = self.last {
+            if self.spec.dropout > 0.0
+                && counter_unit(&[self.key[0], self.key[1], Stream::Dropout as u64, i])
+                    < self.spec.dropout
+            {
+                return (propagate(&m, xi, self.dt), true);
+            }
+        }
+        let base = self.history.front().map_or(self.pose, |&(g, _)| g);
+        let mut m = if self.spec.has_pose_noise() {
+            let n = self.sample(Stream::Pose, i, self.spec.pose_noise);
+            propagate(&base, n, 1.0)
+        } else {
+            base
+        };
+        if self.spec.compensate_delay {
+            for &(_, xi) in &self.history {
+                m = propagate(&m, xi, self.dt);
+            }
+        }
+        (m, false)
+    }
+
+    /// `u_i` from `xi_i`, and whether a component was clamped.
+    fn actuate(&self, commanded: G::Tangent) -> (G::Tangent, bool) {
+        let wanted = if self.spec.lag > 0.0 {
+            self.applied + (commanded - self.applied) * self.gain
+        } else {
+            commanded
+        };
+        if !self.spec.is_limited() {
+            return (wanted, false);
+        }
+        let mut saturated = false;
+        let applied = G::tangent_from_fn(|c| {
+            let (v, max) = (
+                G::tangent_coord(wanted, c),
+                G::tangent_coord(self.spec.max_twist, c),
+            );
+            if v.abs() > max {
+                saturated = true;
+                max.copysign(v)
+            } else {
+                v
+            }
+        });
+        (applied, saturated)
+    }
+
+    /// The twist the body moves with over step `i`: `u_i + d + w_i`.
+    fn motion(&self, i: u64, applied: G::Tangent) -> G::Tangent {
+        let mut twist = applied;
+        if self.spec.is_disturbed() {
+            twist = twist + self.spec.disturbance;
+        }
+        if self.spec.has_process_noise() {
+            twist = twist + self.sample(Stream::Process, i, self.spec.process_noise);
+        }
+        twist
+    }
+
+    /// A normal sample of standard deviation `std` per component, for step `i`.
+    fn sample(&self, stream: Stream, i: u64, std: G::Tangent) -> G::Tangent {
+        G::tangent_from_fn(|c| {
+            let s = G::tangent_coord(std, c);
+            if s == 0.0 {
+                0.0
+            } else {
+                s * counter_normal(&[self.key[0], self.key[1], stream as u64, i, c as u64])
+            }
+        })
+    }
+}

@@ -1,0 +1,14 @@
+//! Vehicles with bodies: what lies between a vehicle's law and its pose (actuator lag,
+//! saturation, a constant disturbance, process and measurement noise, a measurement
+//! delay and lost measurements). [`PlantSpec`] is a vehicle's body as the scenario
+//! says, [`Body`] steps it. The ideal body (every scenario without `[plant]` keys)
+//! changes nothing: the same bits as a vehicle without one.
+//!
+//! This is the seam an external vehicle plugs into: a body measures, takes the law's
+//! command and moves.
+
+mod body;
+mod spec;
+
+pub use body::{Body, BodyStep};
+pub use spec::{PlantSpec, UNLIMITED};
