@@ -111,20 +111,99 @@ fn a_scenario_without_bodies_writes_no_plant_file_and_no_body_figures() {
     }
 }
 
+/// Example 3's tree with every part of a body somewhere: lag, limits, disturbance,
+/// process and pose noise, a delay with and without compensation, dropout.
+fn every_part(group: &str) -> String {
+    let base = std::fs::read_to_string(scenario(match group {
+        "SE3" => "se3-helix-4.toml",
+        _ => "plant-lag-noise.toml",
+    }))
+    .expect("scenario");
+    if group == "SE3" {
+        let at = base.find("[[vehicles]]").expect("a vehicle");
+        let plant = "[plant]\nlag = 0.05\nmax_twist = { vx = 3.0, vy = 3.0, vz = 3.0, wx = 2.0, wy = 2.0, wz = 2.0 }\n\
+            disturbance = { vx = 0.02, vy = 0.0, vz = -0.01, wx = 0.0, wy = 0.01, wz = 0.0 }\n\
+            process_noise = { vx = 0.01, vy = 0.01, vz = 0.01, wx = 0.005, wy = 0.005, wz = 0.005 }\n\
+            pose_noise = { x = 0.001, y = 0.001, z = 0.001, roll = 0.001, pitch = 0.001, yaw = 0.001 }\n\
+            delay_steps = 2\ncompensate_delay = true\ndropout = 0.05\nseed = 4\n\n";
+        return format!("{}{plant}{}", &base[..at], &base[at..]);
+    }
+    base.replacen(
+        "seed = 1\n",
+        "seed = 1\ndisturbance = { vx = 0.02, vy = -0.01, omega = 0.01 }\nprocess_noise = { vx = 0.01, vy = 0.01, omega = 0.005 }\n",
+        1,
+    )
+}
+
+/// Runs `formation ARGS...`, which must pass or miss its tolerance (exit 0 or 1).
+fn run(args: &[&str]) {
+    let out = formation(args);
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "{args:?}: {}",
+        text(&out.stderr)
+    );
+}
+
 #[test]
-fn launch_refuses_bodies_it_cannot_carry_yet_and_changes_nothing() {
-    let dir = TestDir::new("bodies-launch");
+fn a_deterministic_launch_with_bodies_is_simulate_byte_for_byte_across_kills() {
+    for group in ["SE2", "SE3"] {
+        let dir = TestDir::new("bodies-launch");
+        let file = dir.path("bodies.toml");
+        std::fs::write(&file, every_part(group)).expect("scenario");
+        let file = file.to_str().unwrap().to_string();
+        let simulated = dir.path("simulate");
+        run(&["simulate", &file, "--out", simulated.to_str().unwrap()]);
+        for (i, kills) in [
+            vec![],
+            vec!["--kill", "v2@1.0", "--kill", "v3@2.5", "--kill", "v4@4.99"],
+            vec!["--kill", "reference@2.0", "--kill", "monitor@3.0"],
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let launched = dir.path(&format!("launch-{i}"));
+            let mut args = vec!["launch", &file, "--out", launched.to_str().unwrap()];
+            args.extend(kills.iter().copied());
+            run(&args);
+            for name in ["trajectory.csv", "plant.csv"] {
+                let a = std::fs::read(simulated.join(name)).expect("simulate's file");
+                let b = std::fs::read(launched.join(name)).expect("launch's file");
+                assert!(a == b, "{group} {kills:?}: {name} differs from simulate's");
+            }
+            let report: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(launched.join("report.json")).expect("report"),
+            )
+            .expect("json");
+            let restarts: u64 = report["vehicles"]
+                .as_array()
+                .expect("vehicles")
+                .iter()
+                .map(|v| v["restarts"].as_u64().unwrap_or(0))
+                .sum();
+            if i == 1 {
+                assert_eq!(restarts, 3, "{group}: {report}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_realtime_launch_refuses_bodies_and_changes_nothing() {
+    let dir = TestDir::new("bodies-realtime");
     let file = scenario("remark-4-disturbance.toml");
-    let run = dir.path("run");
+    let out_dir = dir.path("run");
     let out = formation(&[
         "launch",
         file.to_str().unwrap(),
         "--out",
-        run.to_str().unwrap(),
+        out_dir.to_str().unwrap(),
+        "--mode",
+        "realtime",
     ]);
     let stderr = text(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("remark-4-disturbance.toml"), "{stderr}");
     assert!(stderr.contains("bodies"), "{stderr}");
-    assert!(!run.exists(), "the launch made its folder");
+    assert!(!out_dir.exists(), "the launch made its folder");
 }

@@ -43,6 +43,12 @@ impl<G: RunGroup, S: Service> Outlet<G, S> {
         Ok(self.journal.last()?)
     }
 
+    /// Every state this agent published before it was restarted, from step 0 (what a
+    /// vehicle with a body resumes its body from).
+    pub fn all(&self) -> Result<Vec<Msg<G>>, AgentError> {
+        Ok(self.journal.all()?)
+    }
+
     pub fn publisher(&self) -> &StatePublisher<Msg<G>, S> {
         &self.publisher
     }

@@ -21,6 +21,7 @@ use crate::{AgentError, Msg, launcher_link};
 use formation_runtime::RunGroup;
 use formation_runtime::record::{Report, RuntimeStats, write_outputs, write_realtime_outputs};
 use formation_runtime::scenario::{Parent, Scenario};
+use formation_runtime::sim;
 use formation_runtime::transport::{
     JournalReader, StateSubscriber, Waiter, journal_path, monotonic_ns, raise_fd_limit,
 };
@@ -197,7 +198,13 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         missing_states += recorder.coast_gaps(a);
         clock.finish(finished);
     }
+    // Vehicles with bodies published what they measured: their true poses follow from
+    // their commands.
+    let bodies = sim::true_from_published(&judged, &mut recorder.trajectory)?;
     let mut report = Report::evaluate(&judged, &recorder.trajectory, config.mode.name());
+    if let Some(bodies) = &bodies {
+        report.add_bodies(&judged, &recorder.trajectory, bodies);
+    }
     for (k, v) in report.vehicles.iter_mut().enumerate() {
         let a = k + 1;
         v.lost = lost[a];
@@ -218,9 +225,13 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         },
     });
     match config.mode {
-        Mode::Deterministic => {
-            write_outputs(&config.out, &judged, &recorder.trajectory, None, &report)?
-        }
+        Mode::Deterministic => write_outputs(
+            &config.out,
+            &judged,
+            &recorder.trajectory,
+            bodies.as_ref(),
+            &report,
+        )?,
         Mode::Realtime => write_realtime_outputs(
             &config.out,
             &judged,

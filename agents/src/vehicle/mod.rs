@@ -101,7 +101,19 @@ pub fn run<G: RunGroup>(
     let start_ns = link.ready_then_wait_for_start(&mut orders)?;
     crate::scheduling::enter_for_loop(config)?;
     let mut stepper = Stepper::new(scenario, k);
-    if config.resume {
+    if config.resume && stepper.has_body() {
+        // A body's state (its delay line, its actuators, its last measurement) follows
+        // from everything it published.
+        let published: Vec<State<G>> = outlet
+            .all()?
+            .iter()
+            .map(|m| State {
+                pose: m.pose(),
+                twist: m.twist(),
+            })
+            .collect();
+        stepper.resume_published(scenario, k, &published);
+    } else if config.resume {
         if let Some(last) = outlet.last()? {
             let state = State {
                 pose: last.pose(),

@@ -193,12 +193,12 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     let any = scenario::parse_any(&text, &args.scenario)?;
     let plan = args.plan();
     formation_runtime::on_group!(any, s => {
-        if s.has_plants() {
+        if s.has_plants() && plan.mode == formation_agents::Mode::Realtime {
             return Err(BadInput(format!(
-                "{}: its vehicles have bodies ([plant] or a vehicle's plant): so far only \
-                 `formation simulate` runs them; a launch does not yet carry a body's state \
-                 (its measurement, delay line and applied twist) through its processes and \
-                 their restarts",
+                "{}: its vehicles have bodies ([plant] or a vehicle's plant): a realtime \
+                 launch does not run them yet (its record rebuilds the true poses from the \
+                 published commands, which a realtime run may miss); launch it \
+                 deterministic (the default) or simulate it",
                 args.scenario.display()
             ))
             .into());

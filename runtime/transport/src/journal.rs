@@ -92,6 +92,14 @@ impl<M: StateSample> JournalWriter<M> {
         read_records(&self.file, &self.path, self.len - 1, 1).map(|v| v.into_iter().next())
     }
 
+    /// Every state recorded, from step 0.
+    pub fn all(&self) -> Result<Vec<M>, TransportError> {
+        if self.len == 0 {
+            return Ok(Vec::new());
+        }
+        read_records(&self.file, &self.path, 0, self.len as usize)
+    }
+
     /// Appends `batch`, which must continue the journal's steps, in one write.
     pub fn append(&mut self, batch: &[M]) -> Result<(), TransportError> {
         if let Some(first) = batch.first() {

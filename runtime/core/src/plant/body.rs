@@ -48,9 +48,11 @@ pub struct BodyStep<G: LieGroup> {
     pub dropped: bool,
 }
 
-/// The state a body carries from step to step.
+/// The actuators and the motion of a body: from each commanded twist, the applied
+/// twist and the next true pose. A run's record rebuilds a body's true poses from its
+/// published commands with this alone (see [`Actuator::replay`]).
 #[derive(Debug, Clone)]
-pub struct Body<G: LieGroup> {
+pub struct Actuator<G: LieGroup> {
     spec: PlantSpec<G>,
     /// The seed and the vehicle's id, the first words of every sample's counter.
     key: [u64; 2],
@@ -59,105 +61,68 @@ pub struct Body<G: LieGroup> {
     gain: f64,
     /// `g_i`.
     pose: G,
-    /// `(g_j, xi_j)` for the last `min(i, L)` steps, oldest first.
-    history: VecDeque<(G, G::Tangent)>,
     /// `u_{i-1}`.
     applied: G::Tangent,
-    /// `(m_{i-1}, xi_{i-1})`, for a lost measurement's prediction.
-    last: Option<(G, G::Tangent)>,
     /// The next step, `i`.
     next: u64,
 }
 
-impl<G: LieGroup> Body<G> {
-    /// The body of the vehicle `id` at step 0, at `pose`.
-    pub fn new(spec: PlantSpec<G>, id: &str, pose: G, dt: f64) -> Body<G> {
+/// What the actuators did with one command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Applied<G: LieGroup> {
+    /// `g_i`, the true pose the step started from.
+    pub pose: G,
+    /// `u_i`.
+    pub applied: G::Tangent,
+    /// Whether a component was clamped to `max_twist`.
+    pub saturated: bool,
+}
+
+impl<G: LieGroup> Actuator<G> {
+    /// The actuators of vehicle `id` at step 0, at `pose`, at rest.
+    pub fn new(spec: PlantSpec<G>, id: &str, pose: G, dt: f64) -> Actuator<G> {
         let gain = if spec.lag > 0.0 {
             1.0 - (-dt / spec.lag).exp()
         } else {
             1.0
         };
-        Body {
+        Actuator {
             spec,
             key: [spec.seed, fnv1a(id.as_bytes())],
             dt,
             gain,
             pose,
-            history: VecDeque::with_capacity(spec.delay_steps as usize + 1),
             applied: G::Tangent::default(),
-            last: None,
             next: 0,
         }
     }
 
-    /// The body's settings.
-    pub fn spec(&self) -> &PlantSpec<G> {
-        &self.spec
-    }
-
-    /// The true pose `g_i` of the next step.
-    pub fn pose(&self) -> G {
-        self.pose
-    }
-
-    /// The next step `i`.
-    pub fn next(&self) -> u64 {
-        self.next
-    }
-
-    /// Steps the body once: measures, asks `law` for the command on the measurement,
-    /// applies it and moves.
-    pub fn step(&mut self, law: impl FnOnce(&G) -> G::Tangent) -> BodyStep<G> {
+    /// Applies `xi_i`: `u_i`, and moves to `g_{i+1}`.
+    pub fn apply(&mut self, commanded: G::Tangent) -> Applied<G> {
         let i = self.next;
-        let (measured, dropped) = self.measure(i);
-        let commanded = law(&measured);
         let (applied, saturated) = self.actuate(commanded);
         let pose = self.pose;
         self.pose = propagate(&pose, self.motion(i, applied), self.dt);
-        let delay = self.spec.delay_steps as usize;
-        if delay > 0 {
-            self.history.push_back((pose, commanded));
-            if self.history.len() > delay {
-                self.history.pop_front();
-            }
-        }
         self.applied = applied;
-        self.last = Some((measured, commanded));
         self.next = i + 1;
-        BodyStep {
-            step: i,
+        Applied {
             pose,
-            measured,
-            commanded,
             applied,
             saturated,
-            dropped,
         }
     }
 
-    /// `m_i`, and whether it was lost.
-    fn measure(&self, i: u64) -> (G, bool) {
-        if let Some((m, xi)) = self.last {
-            if self.spec.dropout > 0.0
-                && counter_unit(&[self.key[0], self.key[1], Stream::Dropout as u64, i])
-                    < self.spec.dropout
-            {
-                return (propagate(&m, xi, self.dt), true);
-            }
-        }
-        let base = self.history.front().map_or(self.pose, |&(g, _)| g);
-        let mut m = if self.spec.has_pose_noise() {
-            let n = self.sample(Stream::Pose, i, self.spec.pose_noise);
-            propagate(&base, n, 1.0)
-        } else {
-            base
-        };
-        if self.spec.compensate_delay {
-            for &(_, xi) in &self.history {
-                m = propagate(&m, xi, self.dt);
-            }
-        }
-        (m, false)
+    /// The true poses, applied twists and clamps of a body that commanded `commands`
+    /// from step 0 on: what [`Body::step`] did, from its published commands alone.
+    pub fn replay(
+        spec: PlantSpec<G>,
+        id: &str,
+        pose: G,
+        dt: f64,
+        commands: impl IntoIterator<Item = G::Tangent>,
+    ) -> impl Iterator<Item = Applied<G>> {
+        let mut actuator = Actuator::new(spec, id, pose, dt);
+        commands.into_iter().map(move |xi| actuator.apply(xi))
     }
 
     /// `u_i` from `xi_i`, and whether a component was clamped.
@@ -193,20 +158,140 @@ impl<G: LieGroup> Body<G> {
             twist = twist + self.spec.disturbance;
         }
         if self.spec.has_process_noise() {
-            twist = twist + self.sample(Stream::Process, i, self.spec.process_noise);
+            twist = twist + sample::<G>(self.key, Stream::Process, i, self.spec.process_noise);
         }
         twist
     }
+}
 
-    /// A normal sample of standard deviation `std` per component, for step `i`.
-    fn sample(&self, stream: Stream, i: u64, std: G::Tangent) -> G::Tangent {
-        G::tangent_from_fn(|c| {
-            let s = G::tangent_coord(std, c);
-            if s == 0.0 {
-                0.0
-            } else {
-                s * counter_normal(&[self.key[0], self.key[1], stream as u64, i, c as u64])
+/// A normal sample of standard deviation `std` per component, for step `i`.
+fn sample<G: LieGroup>(key: [u64; 2], stream: Stream, i: u64, std: G::Tangent) -> G::Tangent {
+    G::tangent_from_fn(|c| {
+        let s = G::tangent_coord(std, c);
+        if s == 0.0 {
+            0.0
+        } else {
+            s * counter_normal(&[key[0], key[1], stream as u64, i, c as u64])
+        }
+    })
+}
+
+/// Whether vehicle `id`'s measurement of step `i` is lost (a draw of its own, so that
+/// a record can count them from the scenario alone).
+pub fn dropped_at<G: LieGroup>(spec: &PlantSpec<G>, id: &str, i: u64) -> bool {
+    i >= 1
+        && spec.dropout > 0.0
+        && counter_unit(&[spec.seed, fnv1a(id.as_bytes()), Stream::Dropout as u64, i])
+            < spec.dropout
+}
+
+/// A vehicle's body: its sensor (delay line, noise, dropout) and its [`Actuator`].
+#[derive(Debug, Clone)]
+pub struct Body<G: LieGroup> {
+    actuator: Actuator<G>,
+    id: String,
+    /// `(g_j, xi_j)` for the last `min(i, L)` steps, oldest first.
+    history: VecDeque<(G, G::Tangent)>,
+    /// `(m_{i-1}, xi_{i-1})`, for a lost measurement's prediction.
+    last: Option<(G, G::Tangent)>,
+}
+
+impl<G: LieGroup> Body<G> {
+    /// The body of the vehicle `id` at step 0, at `pose`.
+    pub fn new(spec: PlantSpec<G>, id: &str, pose: G, dt: f64) -> Body<G> {
+        Body {
+            actuator: Actuator::new(spec, id, pose, dt),
+            id: id.to_string(),
+            history: VecDeque::with_capacity(spec.delay_steps as usize + 1),
+            last: None,
+        }
+    }
+
+    /// The body of a vehicle that published `published` (its measured pose and
+    /// commanded twist of steps 0, 1, ...) before it was restarted, exactly as the lost
+    /// process held it after its last step: the actuators replayed with its commands,
+    /// the delay line and the last measurement from the newest steps.
+    pub fn resume(
+        spec: PlantSpec<G>,
+        id: &str,
+        pose: G,
+        dt: f64,
+        published: &[(G, G::Tangent)],
+    ) -> Body<G> {
+        let mut body = Body::new(spec, id, pose, dt);
+        let delay = spec.delay_steps as usize;
+        for &(m, xi) in published {
+            let done = body.actuator.apply(xi);
+            body.remember(done.pose, xi, delay);
+            body.last = Some((m, xi));
+        }
+        body
+    }
+
+    /// The body's settings.
+    pub fn spec(&self) -> &PlantSpec<G> {
+        &self.actuator.spec
+    }
+
+    /// The true pose `g_i` of the next step.
+    pub fn pose(&self) -> G {
+        self.actuator.pose
+    }
+
+    /// The next step `i`.
+    pub fn next(&self) -> u64 {
+        self.actuator.next
+    }
+
+    /// Steps the body once: measures, asks `law` for the command on the measurement,
+    /// applies it and moves.
+    pub fn step(&mut self, law: impl FnOnce(&G) -> G::Tangent) -> BodyStep<G> {
+        let i = self.actuator.next;
+        let (measured, dropped) = self.measure(i);
+        let commanded = law(&measured);
+        let done = self.actuator.apply(commanded);
+        self.remember(done.pose, commanded, self.spec().delay_steps as usize);
+        self.last = Some((measured, commanded));
+        BodyStep {
+            step: i,
+            pose: done.pose,
+            measured,
+            commanded,
+            applied: done.applied,
+            saturated: done.saturated,
+            dropped,
+        }
+    }
+
+    fn remember(&mut self, pose: G, commanded: G::Tangent, delay: usize) {
+        if delay > 0 {
+            self.history.push_back((pose, commanded));
+            if self.history.len() > delay {
+                self.history.pop_front();
             }
-        })
+        }
+    }
+
+    /// `m_i`, and whether it was lost.
+    fn measure(&self, i: u64) -> (G, bool) {
+        let spec = self.spec();
+        if let Some((m, xi)) = self.last {
+            if dropped_at(spec, &self.id, i) {
+                return (propagate(&m, xi, self.actuator.dt), true);
+            }
+        }
+        let base = self.history.front().map_or(self.pose(), |&(g, _)| g);
+        let mut m = if spec.has_pose_noise() {
+            let n = sample::<G>(self.actuator.key, Stream::Pose, i, spec.pose_noise);
+            propagate(&base, n, 1.0)
+        } else {
+            base
+        };
+        if spec.compensate_delay {
+            for &(_, xi) in &self.history {
+                m = propagate(&m, xi, self.actuator.dt);
+            }
+        }
+        (m, false)
     }
 }

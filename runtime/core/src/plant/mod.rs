@@ -10,5 +10,5 @@
 mod body;
 mod spec;
 
-pub use body::{Body, BodyStep};
+pub use body::{Actuator, Applied, Body, BodyStep, dropped_at};
 pub use spec::{PlantSpec, UNLIMITED};

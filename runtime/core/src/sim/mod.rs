@@ -8,10 +8,12 @@
 //! A realtime run is computed again from its record by [`replay`], with the pieces
 //! its vehicle processes step with: [`Stepper`] and [`parent_input`].
 
+mod bodies;
 mod parent_input;
 mod replay;
 mod stepper;
 
+pub use bodies::true_from_published;
 pub use parent_input::{initial_state, parent_input};
 pub use replay::{ReplayError, replay};
 pub use stepper::{Stepped, Stepper};
