@@ -25,6 +25,9 @@ pub enum Command {
     Check(formation_launcher::commands::check::CheckArgs),
     /// Run a scenario in this one process and write report, trajectory and plots.
     Simulate(formation_launcher::commands::simulate::SimulateArgs),
+    /// A Monte Carlo study: simulate every combination of seeds, varied keys and laws
+    /// on every core; write study.csv, study.svg and a summary table.
+    Study(formation_launcher::commands::study::StudyArgs),
     /// Run a scenario with one OS process per vehicle over iceoryx2 shared memory.
     Launch(Box<formation_launcher::commands::launch::LaunchArgs>),
     /// Write a run folder's record for robotics viewers (run.mcap) from its outputs.

@@ -54,6 +54,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Check(args) => commands::check::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
+        Command::Study(args) => commands::study::run(args),
         Command::Launch(args) => commands::launch::run(args),
         Command::Agent(args) => commands::agent::run(args),
         Command::Observe(args) => commands::observe::run(args),

@@ -13,6 +13,7 @@ pub mod exit;
 pub mod hosts;
 pub mod launch;
 pub mod out_dir;
+pub mod study;
 pub mod summary;
 pub mod tls;
 pub mod top;

@@ -13,3 +13,4 @@ pub mod observe;
 pub mod replay;
 mod run_report;
 pub mod simulate;
+pub mod study;

@@ -20,6 +20,8 @@ const INSET: f64 = 8.0;
 const LINE_WIDTH: f64 = 1.8;
 const DASH: &str = "6 4";
 const DOT_RADIUS: f64 = 3.0;
+/// The opacity of a series' band.
+const BAND_OPACITY: f64 = 0.18;
 
 /// One line of a chart.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,6 +31,8 @@ pub struct Series {
     pub dashed: bool,
     /// A dot at every point (off for reference lines such as a target).
     pub markers: bool,
+    /// A shaded band in the series' color, `(x, low, high)` per point (empty: none).
+    pub band: Vec<(f64, f64, f64)>,
 }
 
 impl Series {
@@ -39,7 +43,14 @@ impl Series {
             points,
             dashed,
             markers: true,
+            band: Vec::new(),
         }
+    }
+
+    /// [`Series::measured`] with a shaded band from `low` to `high` at each `x`.
+    pub fn with_band(mut self, band: Vec<(f64, f64, f64)>) -> Series {
+        self.band = band;
+        self
     }
 
     /// A horizontal dashed line at `y` over `[x0, x1]`, without dots.
@@ -49,6 +60,7 @@ impl Series {
             points: vec![(x0, y), (x1, y)],
             dashed: true,
             markers: false,
+            band: Vec::new(),
         }
     }
 }
@@ -87,7 +99,25 @@ impl Chart {
                     .collect()
             })
             .collect();
-        let all = || shown.iter().flatten();
+        let bands: Vec<Vec<(f64, f64, f64)>> = self
+            .series
+            .iter()
+            .map(|s| {
+                s.band
+                    .iter()
+                    .copied()
+                    .filter(|&(x, lo, hi)| {
+                        usable(x, self.log_x) && usable(lo, self.log_y) && usable(hi, self.log_y)
+                    })
+                    .collect()
+            })
+            .collect();
+        let band_points = bands
+            .iter()
+            .flatten()
+            .flat_map(|&(x, lo, hi)| [(x, lo), (x, hi)])
+            .collect::<Vec<_>>();
+        let all = || shown.iter().flatten().chain(&band_points);
         let rect = Rect {
             x: LEFT,
             y: TOP,
@@ -103,6 +133,18 @@ impl Chart {
         let mut svg = Svg::new(width, rect.bottom() + BOTTOM, &self.title);
         header::title(&mut svg, LEFT, &self.title);
         axes.grid(&mut svg);
+        for (i, band) in bands.iter().enumerate().filter(|(_, b)| b.len() >= 2) {
+            let color = palette::vehicle(i);
+            let outline: Vec<(f64, f64)> = band
+                .iter()
+                .map(|&(x, _, hi)| axes.px(x, hi))
+                .chain(band.iter().rev().map(|&(x, lo, _)| axes.px(x, lo)))
+                .collect();
+            svg.polygon(
+                &outline,
+                Style::fill(&color).opacity(BAND_OPACITY).class("band"),
+            );
+        }
         let mut legend = Legend::default();
         for (i, (series, points)) in self.series.iter().zip(&shown).enumerate() {
             let color = palette::vehicle(i);

@@ -2,10 +2,10 @@
 //! ages and by the benchmarks.
 
 /// Nearest-rank percentile of `sorted` (ascending): the smallest value with at least
-/// a fraction `q` of the samples at or below it; 0 when empty.
-pub fn nearest_rank(sorted: &[u64], q: f64) -> u64 {
+/// a fraction `q` of the samples at or below it; 0 (the default) when empty.
+pub fn nearest_rank<T: Copy + Default>(sorted: &[T], q: f64) -> T {
     if sorted.is_empty() {
-        return 0;
+        return T::default();
     }
     let n = sorted.len();
     let rank = ((q * n as f64).ceil() as usize).clamp(1, n);
@@ -31,7 +31,8 @@ mod tests {
             (1, 500, 900, 990, 999, 1000)
         );
         assert_eq!(nearest_rank(&[7], 0.5), 7);
-        assert_eq!(nearest_rank(&[], 0.5), 0);
+        assert_eq!(nearest_rank::<u64>(&[], 0.5), 0);
+        assert_eq!(nearest_rank(&[0.5, 1.5], 0.5), 0.5);
         // Four samples: p50 is the 2nd, p51 already the 3rd.
         assert_eq!(nearest_rank(&[10, 20, 30, 40], 0.5), 20);
         assert_eq!(nearest_rank(&[10, 20, 30, 40], 0.51), 30);
