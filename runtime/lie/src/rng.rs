@@ -79,6 +79,30 @@ pub fn counter_normal(words: &[u64]) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
+/// Standard normal samples into `out`, from the bits `key` (a [`counter_bits`] of the
+/// sample's words): Marsaglia's polar method, each pair of samples from the first pair
+/// of uniforms `(u, v)` in the unit disc drawn with `key` and the words 0, 1, 2, ...
+/// (no trigonometry: a logarithm and a square root per pair).
+pub fn counter_normals(key: u64, out: &mut [f64]) {
+    let mut word = 0u64;
+    for pair in out.chunks_mut(2) {
+        let (u, v, s) = loop {
+            let u = 2.0 * unit_of(mix_in(key, &[word])) - 1.0;
+            let v = 2.0 * unit_of(mix_in(key, &[word + 1])) - 1.0;
+            word += 2;
+            let s = u * u + v * v;
+            if s > 0.0 && s < 1.0 {
+                break (u, v, s);
+            }
+        };
+        let factor = (-2.0 * s.ln() / s).sqrt();
+        pair[0] = u * factor;
+        if let Some(second) = pair.get_mut(1) {
+            *second = v * factor;
+        }
+    }
+}
+
 /// The 64-bit FNV-1a hash of `bytes`: a stable number for a name (a vehicle's id) to
 /// feed [`counter_bits`].
 pub fn fnv1a(bytes: &[u8]) -> u64 {
@@ -137,6 +161,33 @@ mod tests {
         // About 4.55 % beyond two standard deviations.
         let tail = xs.iter().filter(|x| x.abs() > 2.0).count() as f64 / n as f64;
         assert!((tail - 0.0455).abs() < 0.003, "tail {tail}");
+    }
+
+    #[test]
+    fn counter_normals_pair_up_into_independent_unit_normals() {
+        let n = 100_000;
+        let mut cos = Vec::with_capacity(n);
+        let mut sin = Vec::with_capacity(n);
+        for i in 0..n as u64 {
+            let mut out = [0.0; 3];
+            counter_normals(counter_bits(&[3, i]), &mut out);
+            cos.push(out[0]);
+            sin.push(out[1]);
+        }
+        let moments = |xs: &[f64]| {
+            let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+            let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
+            (mean, var.sqrt())
+        };
+        for xs in [&cos, &sin] {
+            let (mean, std) = moments(xs);
+            assert!(
+                mean.abs() < 0.01 && (std - 1.0).abs() < 0.01,
+                "{mean} {std}"
+            );
+        }
+        let corr = cos.iter().zip(&sin).map(|(a, b)| a * b).sum::<f64>() / n as f64;
+        assert!(corr.abs() < 0.01, "correlation {corr}");
     }
 
     #[test]

@@ -10,7 +10,7 @@
 //!    (`lag = 0`: `u_i = sat(xi_i)`), `u_{-1} = 0`;
 //! 4. motion `g_{i+1} = g_i exp((u_i + d + w_i) dt)`.
 //!
-//! Noise is counter-based ([`formation_lie::rng::counter_normal`]): a sample depends on
+//! Noise is counter-based ([`formation_lie::rng::counter_normals`]): a sample depends on
 //! the seed, the vehicle's id, the step and the component alone, so every process that
 //! steps this body gets the same bits. Each part is skipped when its setting is zero,
 //! so the ideal body moves exactly as [`propagate`] with the commanded twist.
@@ -18,7 +18,7 @@
 use super::spec::PlantSpec;
 use crate::control::kinematics::propagate;
 use formation_lie::LieGroup;
-use formation_lie::rng::{counter_normal, counter_unit, fnv1a};
+use formation_lie::rng::{counter_bits, counter_normals, counter_unit, fnv1a};
 use std::collections::VecDeque;
 
 /// Which noise a sample is for (a word of its counter).
@@ -166,15 +166,19 @@ impl<G: LieGroup> Actuator<G> {
 
 /// A normal sample of standard deviation `std` per component, for step `i`.
 fn sample<G: LieGroup>(key: [u64; 2], stream: Stream, i: u64, std: G::Tangent) -> G::Tangent {
+    let mut normals = [0.0; MAX_DIM];
+    counter_normals(
+        counter_bits(&[key[0], key[1], stream as u64, i]),
+        &mut normals[..G::DIM],
+    );
     G::tangent_from_fn(|c| {
         let s = G::tangent_coord(std, c);
-        if s == 0.0 {
-            0.0
-        } else {
-            s * counter_normal(&[key[0], key[1], stream as u64, i, c as u64])
-        }
+        if s == 0.0 { 0.0 } else { s * normals[c] }
     })
 }
+
+/// The largest group dimension (SE(3)'s).
+const MAX_DIM: usize = 6;
 
 /// Whether vehicle `id`'s measurement of step `i` is lost (a draw of its own, so that
 /// a record can count them from the scenario alone).

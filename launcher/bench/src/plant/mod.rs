@@ -1,0 +1,214 @@
+//! `formation bench plant`: the cost of vehicles' bodies per vehicle-step, in
+//! `simulate` (timed in this process) and in a deterministic `launch` (its report's
+//! `runtime.wall_s`), against the same tree with ideal bodies, measured alternately in
+//! one sitting and reported as ratios.
+//!
+//! Two bodies: `typical` (lag, limits, a disturbance, process and measurement noise)
+//! and `full` (the same with a 2-step delay carried forward and 5 % dropout, whose
+//! compensation propagates the pose twice more per step).
+
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+use formation_launcher::exit::{BadInput, Exit};
+use formation_runtime::scenario::{self, Shape};
+use formation_runtime::sim;
+use serde::Serialize;
+
+use crate::throughput::launch::{Mode, launch};
+use crate::throughput::{exe, sizing};
+
+/// The bodies measured, as `[plant]` tables.
+pub const BODIES: [(&str, &str); 4] = [
+    ("ideal", ""),
+    (
+        "actuators",
+        "lag = 0.05\nmax_twist = { vx = 50.0, vy = 50.0, omega = 20.0 }\n\
+         disturbance = { vx = 0.01, vy = 0.0, omega = 0.005 }\n",
+    ),
+    (
+        "typical",
+        "lag = 0.05\nmax_twist = { vx = 50.0, vy = 50.0, omega = 20.0 }\n\
+         disturbance = { vx = 0.01, vy = 0.0, omega = 0.005 }\n\
+         process_noise = { vx = 0.001, vy = 0.001, omega = 0.001 }\n\
+         pose_noise = { x = 0.0001, y = 0.0001, theta = 0.0001 }\nseed = 1\n",
+    ),
+    (
+        "full",
+        "lag = 0.05\nmax_twist = { vx = 50.0, vy = 50.0, omega = 20.0 }\n\
+         disturbance = { vx = 0.01, vy = 0.0, omega = 0.005 }\n\
+         process_noise = { vx = 0.001, vy = 0.001, omega = 0.001 }\n\
+         pose_noise = { x = 0.0001, y = 0.0001, theta = 0.0001 }\n\
+         delay_steps = 2\ncompensate_delay = true\ndropout = 0.05\nseed = 1\n",
+    ),
+];
+
+#[derive(Debug, Args)]
+pub struct PlantArgs {
+    /// Vehicles of the generated binary tree.
+    #[arg(long, default_value_t = 64)]
+    pub agents: usize,
+    /// Steps of each run [default: 2000, 300 with --quick].
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Measurements of each body, taken in turn [default: 5, 2 with --quick].
+    #[arg(long)]
+    pub repeat: Option<usize>,
+    /// Short runs (checks the tool, not the figures).
+    #[arg(long)]
+    pub quick: bool,
+    /// Also write the result as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// One body's medians.
+#[derive(Debug, Clone, Serialize)]
+pub struct BodyCost {
+    pub body: &'static str,
+    pub simulate_ns_per_vehicle_step: f64,
+    pub simulate_ratio_to_ideal: f64,
+    pub launch_ns_per_vehicle_step: f64,
+    pub launch_ratio_to_ideal: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct PlantCost {
+    pub agents: usize,
+    pub steps: u64,
+    pub repeat: usize,
+    pub bodies: Vec<BodyCost>,
+    /// What the noise of a noisy body alone costs per vehicle-step, ns (median).
+    pub noise_floor_ns: f64,
+    /// (ideal simulate + noise floor) / ideal simulate: the least ratio a noisy body
+    /// can have.
+    pub noisy_floor_ratio: f64,
+}
+
+pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
+    let steps = args.steps.unwrap_or(if args.quick { 300 } else { 2000 });
+    let repeat = args.repeat.unwrap_or(if args.quick { 2 } else { 5 });
+    if repeat == 0 {
+        return Err(BadInput("--repeat must be at least 1".into()).into());
+    }
+    let sized = sizing::sized(Shape::Binary, args.agents, 1, steps)?;
+    let texts: Vec<(&str, String)> = BODIES
+        .iter()
+        .map(|(name, plant)| (*name, with_plant(&sized.text, plant)))
+        .collect();
+    let scenarios = texts
+        .iter()
+        .map(|(name, text)| {
+            scenario::parse(text, std::path::Path::new(&format!("{name}.toml")))
+                .with_context(|| format!("the {name} body's scenario"))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let exe = exe::Exe::pinned()?;
+    let cells = (args.agents as f64) * (steps + 1) as f64;
+    let mut simulate_s = vec![Vec::new(); BODIES.len()];
+    let mut floor_s = Vec::new();
+    let mut launch_s = vec![Vec::new(); BODIES.len()];
+    eprintln!(
+        "bench plant: a binary tree of {} vehicles, {steps} steps, each body {repeat} times in turn ...",
+        args.agents
+    );
+    for r in 0..repeat {
+        for (b, ((name, text), s)) in texts.iter().zip(&scenarios).enumerate() {
+            let began = Instant::now();
+            let t = sim::try_simulate(black_box(s))?;
+            simulate_s[b].push(began.elapsed().as_secs_f64());
+            drop(black_box(t));
+            let launched = launch(
+                exe.path(),
+                &format!("plant-{name}"),
+                text,
+                Mode::Deterministic,
+            )?;
+            launch_s[b].push(launched.runtime.wall_s);
+            eprintln!("  {}/{repeat} {name}", r + 1);
+        }
+        floor_s.push(noise_floor(cells as u64));
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let sim_med: Vec<f64> = simulate_s.iter_mut().map(median).collect();
+    let launch_med: Vec<f64> = launch_s.iter_mut().map(median).collect();
+    let floor = median(&mut floor_s);
+    let result = PlantCost {
+        agents: args.agents,
+        steps,
+        repeat,
+        noise_floor_ns: floor / cells * 1e9,
+        noisy_floor_ratio: (sim_med[0] + floor) / sim_med[0],
+        bodies: BODIES
+            .iter()
+            .enumerate()
+            .map(|(b, (name, _))| BodyCost {
+                body: name,
+                simulate_ns_per_vehicle_step: sim_med[b] / cells * 1e9,
+                simulate_ratio_to_ideal: sim_med[b] / sim_med[0],
+                launch_ns_per_vehicle_step: launch_med[b] / cells * 1e9,
+                launch_ratio_to_ideal: launch_med[b] / launch_med[0],
+            })
+            .collect(),
+    };
+    println!(
+        "bodies' cost per vehicle-step, {} vehicles x {} steps, median of {repeat} (ratios to the ideal body, same sitting):",
+        result.agents, result.steps
+    );
+    println!("body      simulate ns   ratio   launch ns   ratio");
+    for b in &result.bodies {
+        println!(
+            "{:<8}  {:>11.1}  {:>6.3}  {:>10.1}  {:>6.3}",
+            b.body,
+            b.simulate_ns_per_vehicle_step,
+            b.simulate_ratio_to_ideal,
+            b.launch_ns_per_vehicle_step,
+            b.launch_ratio_to_ideal
+        );
+    }
+    println!(
+        "noise floor: {:.1} ns per vehicle-step (two twists' normals and the measurement's exp): a noisy body costs at least {:.3}x the ideal in simulate",
+        result.noise_floor_ns, result.noisy_floor_ratio
+    );
+    if let Some(path) = &args.json {
+        let json = serde_json::to_string_pretty(&result)?;
+        std::fs::write(path, json).with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(Exit::Passed)
+}
+
+/// `text` with the `[plant]` table `plant` before its first vehicle (unchanged when
+/// `plant` is empty).
+fn with_plant(text: &str, plant: &str) -> String {
+    match (plant.is_empty(), text.find("[[vehicles]]")) {
+        (false, Some(at)) => format!("{}[plant]\n{plant}\n{}", &text[..at], &text[at..]),
+        _ => text.to_string(),
+    }
+}
+
+/// Seconds that `cells` vehicle-steps of noise take alone: per step two twists of
+/// normal samples (pose and process noise, counter-based as a body draws them) and
+/// the measurement `g exp(n)`.
+fn noise_floor(cells: u64) -> f64 {
+    use formation_runtime::control::kinematics::propagate;
+    use formation_runtime::lie::rng::{counter_bits, counter_normals};
+    use formation_runtime::lie::{Se2, Twist};
+    let began = Instant::now();
+    let mut pose = Se2::IDENTITY;
+    for i in 0..cells {
+        let mut n = [0.0; 3];
+        let mut w = [0.0; 3];
+        counter_normals(counter_bits(&[1, 2, 1, black_box(i)]), &mut n);
+        counter_normals(counter_bits(&[1, 2, 2, black_box(i)]), &mut w);
+        let noise = Twist::new(n[0] * 1e-4, n[1] * 1e-4, n[2] * 1e-4 + w[0] * 1e-9);
+        pose = black_box(propagate(&pose, noise, 1.0));
+    }
+    black_box(pose);
+    began.elapsed().as_secs_f64()
+}
