@@ -66,7 +66,7 @@ pub(super) fn svg(study: &Study, results: &[RunResult]) -> Option<String> {
             log_x,
             log_y: true,
             series,
-            legend: Corner::TopLeft,
+            legend: Corner::BottomRight,
         }
         .svg(),
     )
