@@ -1,5 +1,6 @@
 //! error.svg: each vehicle's terminal error `|log(e*^-1 g_j^-1 g_k)|` against t on a
-//! log scale, with tf and the scenario's tolerance marked.
+//! log scale, with tf and the scenario's tolerance marked; for vehicles with bodies
+//! also the error between the poses they measured, dashed.
 
 use super::axes::{Axes, Rect};
 use super::decimate;
@@ -23,8 +24,14 @@ const BOTTOM: f64 = 58.0;
 const GAP: f64 = 26.0;
 const MARGIN: f64 = 20.0;
 const TOLERANCE_DASH: &str = "8 4";
+const MEASURED_DASH: &str = "5 3";
 
-pub fn render<G: LieGroup>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -> String {
+/// `measured`: the poses the vehicles measured (a run with bodies), drawn dashed.
+pub fn render<G: LieGroup>(
+    scenario: &Scenario<G>,
+    trajectory: &Trajectory<G>,
+    measured: Option<&Trajectory<G>>,
+) -> String {
     let n = scenario.vehicles.len();
     let len = trajectory.len();
     let tf = tf_step(scenario, trajectory);
@@ -37,8 +44,24 @@ pub fn render<G: LieGroup>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -
             })
         })
         .collect();
+    let measured_lines: Vec<Vec<signals::Point>> = measured
+        .map(|m| {
+            (0..n)
+                .map(|k| {
+                    signals::sample(m, &steps, |s| {
+                        terminal_error(scenario, m, k, s).map(|e| e.max(LOG_FLOOR))
+                    })
+                })
+                .collect()
+        })
+        .unwrap_or_default();
     let tolerance = Some(scenario.tolerance).filter(|t| t.is_finite() && *t > 0.0);
-    let values = lines.iter().flatten().map(|p| p.1).chain(tolerance);
+    let values = lines
+        .iter()
+        .chain(&measured_lines)
+        .flatten()
+        .map(|p| p.1)
+        .chain(tolerance);
     let y_span = scale::log_span(values);
     let last_time = len
         .checked_sub(1)
@@ -53,6 +76,15 @@ pub fn render<G: LieGroup>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -
     };
     let axes = Axes::log_y(rect, t_span, y_span);
     let mut legend = Legend::agents(scenario, false);
+    if measured.is_some() {
+        legend.push(
+            "measured",
+            Swatch::Line {
+                color: "#555".to_string(),
+                dash: Some(MEASURED_DASH),
+            },
+        );
+    }
     legend.push("t_{f}", Swatch::Marker);
     legend.push(
         "tolerance",
@@ -62,7 +94,14 @@ pub fn render<G: LieGroup>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -
         },
     );
     let (legend_w, legend_h) = legend.size();
-    let subtitle = header::summary(scenario, "terminal error of each vehicle to its parent");
+    let subtitle = header::summary(
+        scenario,
+        if measured.is_some() {
+            "terminal error of each vehicle to its parent, true and as measured (dashed)"
+        } else {
+            "terminal error of each vehicle to its parent"
+        },
+    );
     let width =
         (rect.right() + GAP + legend_w + MARGIN).max(header::width(&scenario.name, &subtitle));
     let height = (rect.bottom() + BOTTOM).max(rect.y + legend_h + MARGIN);
@@ -74,7 +113,17 @@ pub fn render<G: LieGroup>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -
     let width_line = palette::line_width(n);
     let opacity = palette::line_opacity(n);
     let tf_time = tf.map(|s| trajectory.time(s));
-    for (k, pts) in lines.iter().enumerate() {
+    let drawn = lines
+        .iter()
+        .enumerate()
+        .map(|(k, pts)| (k, pts, None))
+        .chain(
+            measured_lines
+                .iter()
+                .enumerate()
+                .map(|(k, pts)| (k, pts, Some(MEASURED_DASH))),
+        );
+    for (k, pts, dash) in drawn {
         let keep: Vec<usize> = pts
             .iter()
             .position(|p| Some(p.0) == tf_time)
@@ -82,7 +131,10 @@ pub fn render<G: LieGroup>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -
             .collect();
         let px = axes.trace(pts, &keep);
         let color = palette::vehicle(k);
-        let style = Style::stroke(&color, width_line).class("series");
+        let mut style = Style::stroke(&color, width_line).class("series");
+        if let Some(d) = dash {
+            style = style.dash(d);
+        }
         svg.polyline(
             &px,
             if opacity < 1.0 {

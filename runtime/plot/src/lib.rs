@@ -67,18 +67,20 @@ pub fn states<G: StateComponents>(scenario: &Scenario<G>, trajectory: &Trajector
 
 /// error.svg: the terminal-error norm of every vehicle against t, log scale.
 pub fn error<G: LieGroup>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -> String {
-    error::render(scenario, trajectory)
+    error::render(scenario, trajectory, None)
 }
 
 /// The figures of a run, `(file name, SVG)`, in the order they are written:
-/// plane.svg, states.svg and error.svg.
+/// plane.svg, states.svg and error.svg (with `measured`, the poses vehicles with bodies
+/// measured, error.svg also shows the error between those, dashed).
 pub fn figures<G: PlaneViews + StateComponents>(
     scenario: &Scenario<G>,
     trajectory: &Trajectory<G>,
+    measured: Option<&Trajectory<G>>,
 ) -> Vec<(&'static str, String)> {
     vec![
         ("plane.svg", plane(scenario, trajectory)),
         ("states.svg", states(scenario, trajectory)),
-        ("error.svg", error(scenario, trajectory)),
+        ("error.svg", error::render(scenario, trajectory, measured)),
     ]
 }

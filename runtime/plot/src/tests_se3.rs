@@ -285,7 +285,7 @@ fn degenerate_se3_runs_still_give_figures() {
 fn the_record_draws_plane_states_and_error_in_that_order() {
     let s = scenario(2, 20, 40, 0.0);
     let t = trajectory(&s);
-    let drawn = figures(&s, &t);
+    let drawn = figures(&s, &t, None);
     let names: Vec<&str> = drawn.iter().map(|f| f.0).collect();
     assert_eq!(names, ["plane.svg", "states.svg", "error.svg"]);
     assert!(drawn[0].1 == plane(&s, &t) && drawn[1].1 == states(&s, &t));

@@ -49,9 +49,12 @@ pub trait RecordGroup: LieGroup {
     /// The figures of a run, `(file name, SVG)`, in the order they are written:
     /// plane.svg, states.svg and error.svg (on SE(3) plane.svg holds a top and a side
     /// view, states.svg six components per row).
+    /// `measured`: the poses vehicles with bodies measured (error.svg draws their
+    /// error dashed beside the true one).
     fn figures(
         scenario: &Scenario<Self>,
         trajectory: &Trajectory<Self>,
+        measured: Option<&Trajectory<Self>>,
     ) -> Vec<(&'static str, String)>;
 }
 

@@ -61,7 +61,7 @@ fn write_all<G: RecordGroup>(
             write_plant_csv(bodies, w)
         })?);
     }
-    for (name, svg) in G::figures(scenario, trajectory) {
+    for (name, svg) in G::figures(scenario, trajectory, bodies.map(|b| &b.measured)) {
         staged.push(stage(&dir.join(name), |w| w.write_all(svg.as_bytes()))?);
     }
     if let Some(inputs) = inputs {

@@ -73,8 +73,9 @@ impl RecordGroup for Se2 {
     fn figures(
         scenario: &Scenario<Se2>,
         trajectory: &Trajectory<Se2>,
+        measured: Option<&Trajectory<Self>>,
     ) -> Vec<(&'static str, String)> {
-        plot::figures(scenario, trajectory)
+        plot::figures(scenario, trajectory, measured)
     }
 }
 

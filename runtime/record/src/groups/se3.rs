@@ -85,8 +85,9 @@ impl RecordGroup for Se3 {
     fn figures(
         scenario: &Scenario<Se3>,
         trajectory: &Trajectory<Se3>,
+        measured: Option<&Trajectory<Self>>,
     ) -> Vec<(&'static str, String)> {
-        plot::figures(scenario, trajectory)
+        plot::figures(scenario, trajectory, measured)
     }
 }
 
