@@ -87,8 +87,15 @@ fn simulate_writes_what_each_body_measured_and_applied() {
     }
     // error.svg draws the measured error of each of the four vehicles, dashed.
     let svg = std::fs::read_to_string(dir.path("run/error.svg")).expect("error.svg");
-    assert!(svg.contains("as measured (dashed)"), "no measured error in error.svg");
-    assert_eq!(svg.matches(r#"stroke-dasharray="5 3""#).count(), 4 + 1, "four lines and the legend's");
+    assert!(
+        svg.contains("as measured (dashed)"),
+        "no measured error in error.svg"
+    );
+    assert_eq!(
+        svg.matches(r#"stroke-dasharray="5 3""#).count(),
+        4 + 1,
+        "four lines and the legend's"
+    );
 }
 
 #[test]
@@ -105,7 +112,10 @@ fn a_scenario_without_bodies_writes_no_plant_file_and_no_body_figures() {
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     assert!(!dir.path("run/plant.csv").exists());
     let svg = std::fs::read_to_string(dir.path("run/error.svg")).expect("error.svg");
-    assert!(!svg.contains("measured"), "error.svg of ideal bodies names a measured error");
+    assert!(
+        !svg.contains("measured"),
+        "error.svg of ideal bodies names a measured error"
+    );
     let report = std::fs::read_to_string(dir.path("run/report.json")).expect("report");
     for key in [
         "measured_terminal_error",

@@ -960,3 +960,86 @@ fn export_refuses_a_scenario_on_another_group_than_the_reports() {
     );
     assert_eq!(listing(&out), before, "a refused export changes nothing");
 }
+
+/// A run with bodies: each vehicle's measured pose is a channel of its own, the pose of
+/// plant.csv's row at every step; `export` of the folder writes the same bytes as
+/// `simulate --mcap`, and a launch's record has the channels too.
+#[test]
+fn a_run_with_bodies_records_each_vehicles_measured_pose() {
+    let dir = TestDir::new("mcap-bodies");
+    let file = scenario("plant-lag-noise.toml");
+    let sim = dir.path("sim");
+    let r = formation(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        sim.to_str().unwrap(),
+        "--mcap",
+    ]);
+    assert_eq!(code(&r), 1, "{}", stderr(&r)); // v2 misses by design
+    let record = read_record(&sim.join("run.mcap"));
+    let plant = std::fs::read_to_string(sim.join("plant.csv")).expect("plant.csv");
+    let rows: Vec<Vec<f64>> = plant
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(2) == Some("v3"))
+        .map(|l| {
+            l.split(',')
+                .skip(3)
+                .map(|v| v.parse().expect("a number"))
+                .collect()
+        })
+        .collect();
+    let poses = &record.messages["/formation/v3/measured_pose"];
+    assert_eq!(poses.len(), 1001);
+    assert_eq!(rows.len(), 1001);
+    for step in [0, 250, 500, 1000] {
+        let p = PoseInFrame::decode(&poses[step].3[..]).expect("PoseInFrame");
+        let position = p.pose.expect("pose").position.expect("position");
+        assert_eq!(
+            (position.x, position.y),
+            (rows[step][0], rows[step][1]),
+            "step {step}"
+        );
+    }
+    assert!(
+        !record
+            .messages
+            .contains_key("/formation/reference/measured_pose")
+    );
+    // The true pose differs from the measured one (noise, delay).
+    let true_pose = PoseInFrame::decode(&record.messages["/formation/v3/pose"][500].3[..])
+        .expect("PoseInFrame");
+    let x = true_pose.pose.expect("pose").position.expect("position").x;
+    assert_ne!(x, rows[500][0]);
+    // export == simulate --mcap, byte for byte.
+    let written = std::fs::read(sim.join("run.mcap")).expect("run.mcap");
+    std::fs::remove_file(sim.join("run.mcap")).expect("remove");
+    let r = formation(&[
+        "export",
+        sim.to_str().unwrap(),
+        "--mcap",
+        "--scenario",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&r), 0, "{}", stderr(&r));
+    assert!(std::fs::read(sim.join("run.mcap")).expect("run.mcap") == written);
+    // A launch records them too.
+    let launched = dir.path("launch");
+    let r = formation(&[
+        "launch",
+        file.to_str().unwrap(),
+        "--out",
+        launched.to_str().unwrap(),
+        "--mcap",
+    ]);
+    assert_eq!(code(&r), 1, "{}{}", stdout(&r), stderr(&r));
+    let record = read_record(&launched.join("run.mcap"));
+    for id in ["v1", "v2", "v3", "v4"] {
+        assert_eq!(
+            record.messages[&format!("/formation/{id}/measured_pose")].len(),
+            1001
+        );
+    }
+    assert_nothing_left(&launched);
+}

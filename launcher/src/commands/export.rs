@@ -12,7 +12,8 @@ use formation_runtime::lie::LieGroup;
 use formation_runtime::record::mcap::{self, RunRecord};
 use formation_runtime::record::memory::{self, Holder};
 use formation_runtime::record::{
-    INPUTS_FILE, InputSource, RecordGroup, Report, Rows, read_csv, read_inputs,
+    INPUTS_FILE, InputSource, PLANT_FILE, RecordGroup, Report, Rows, read_csv, read_inputs,
+    read_plant_csv,
 };
 use formation_runtime::scenario::{self, Scenario};
 use std::path::{Path, PathBuf};
@@ -112,10 +113,16 @@ pub fn after_simulate<G: RecordGroup>(
     s: &Scenario<G>,
     text: &str,
     rows: &dyn Rows<G>,
+    measured: Option<&dyn Rows<G>>,
     report: &Report,
 ) -> anyhow::Result<()> {
     let json = report.to_json()?;
-    write(dir, s, text, rows, report, &json, None)
+    let tables = Tables {
+        rows,
+        inputs: None,
+        measured,
+    };
+    write(dir, s, text, report, &json, tables)
 }
 
 /// Writes `dir/run.mcap` from `dir`'s trajectory.csv and report.json; returns its path.
@@ -165,28 +172,49 @@ fn from_folder<G: RecordGroup>(
         None
     };
     let inputs = inputs.as_ref().map(|i| i as &dyn InputSource);
-    write(dir, s, text, &rows, &report, &json, inputs)?;
+    // A run with bodies: what each vehicle measured.
+    let plant_path = dir.join(PLANT_FILE);
+    let measured = if is_there(&plant_path) {
+        Some(read_plant_csv(&plant_path, s)?)
+    } else {
+        None
+    };
+    let measured = measured.as_ref().map(|m| m as &dyn Rows<G>);
+    let tables = Tables {
+        rows: &rows,
+        inputs,
+        measured,
+    };
+    write(dir, s, text, &report, &json, tables)?;
     Ok(dir.join(mcap::FILE_NAME))
+}
+
+/// What a record is written from besides the scenario and the report: the
+/// trajectory's rows, a realtime run's inputs, a run with bodies' measured poses.
+struct Tables<'a, G: RecordGroup> {
+    rows: &'a dyn Rows<G>,
+    inputs: Option<&'a dyn InputSource>,
+    measured: Option<&'a dyn Rows<G>>,
 }
 
 fn write<G: RecordGroup>(
     dir: &Path,
     s: &Scenario<G>,
     text: &str,
-    rows: &dyn Rows<G>,
     report: &Report,
     report_json: &str,
-    inputs: Option<&dyn InputSource>,
+    tables: Tables<'_, G>,
 ) -> anyhow::Result<()> {
     let events = mcap::events(s, report)?;
     let record = RunRecord {
         scenario: s,
-        rows,
+        rows: tables.rows,
         report,
         report_json,
         scenario_text: text,
         events: &events,
-        inputs,
+        inputs: tables.inputs,
+        measured: tables.measured,
     };
     Ok(mcap::write_mcap(&dir.join(mcap::FILE_NAME), &record)?)
 }

@@ -7,7 +7,7 @@ use crate::summary;
 use clap::Args;
 use formation_runtime::record::mcap;
 use formation_runtime::record::memory::{self, Holder};
-use formation_runtime::record::{RecordGroup, Report, Trajectory, write_outputs};
+use formation_runtime::record::{Bodies, RecordGroup, Report, Rows, Trajectory, write_outputs};
 use formation_runtime::scenario::Scenario;
 use formation_runtime::{scenario, sim};
 use std::path::{Path, PathBuf};
@@ -41,15 +41,16 @@ fn run_on<G: RecordGroup>(
     if args.mcap {
         mcap::check_span(s.t0, s.time(s.steps_total))?;
     }
-    let (out, trajectory, report) = simulate(args, s)?;
+    let (out, trajectory, bodies, report) = simulate(args, s)?;
     if args.mcap {
-        super::export::after_simulate(out.path(), s, text, &trajectory, &report)?;
+        let measured = bodies.as_ref().map(|b| &b.measured as &dyn Rows<G>);
+        super::export::after_simulate(out.path(), s, text, &trajectory, measured, &report)?;
     }
     finish(&report, out.path())
 }
 
-/// The claimed folder (still locked), the trajectory and its report.
-type Run<G> = (OutDir, Trajectory<G>, Report);
+/// The claimed folder (still locked), the trajectory, its bodies' record and its report.
+type Run<G> = (OutDir, Trajectory<G>, Option<Bodies<G>>, Report);
 
 /// Runs `s` and writes its outputs into the folder of `args` (claimed and held,
 /// locked, until the outputs are written).
@@ -62,7 +63,7 @@ fn simulate<G: RecordGroup>(args: &SimulateArgs, s: &Scenario<G>) -> anyhow::Res
         report.add_bodies(s, &trajectory, bodies);
     }
     write_outputs(out.path(), s, &trajectory, bodies.as_ref(), &report)?;
-    Ok((out, trajectory, report))
+    Ok((out, trajectory, bodies, report))
 }
 
 fn finish(report: &Report, out: &Path) -> anyhow::Result<Exit> {

@@ -37,6 +37,26 @@ pub fn read_csv<G: RecordGroup>(path: &Path, scenario: &Scenario<G>) -> Result<T
     Ok(table)
 }
 
+/// Reads `plant.csv` at `path` of a run of `scenario` with bodies: every vehicle's
+/// measured pose and applied twist per step, in a table of every agent (the
+/// reference, which has no body and no row, keeps the default row).
+pub fn read_plant_csv<G: RecordGroup>(
+    path: &Path,
+    scenario: &Scenario<G>,
+) -> Result<Table<G>, CsvError> {
+    const PLANT: &str = "the bodies' record";
+    let header = super::csv::plant_header::<G>();
+    let rows = StepRows::open(path, run_csv(PLANT, scenario), &header)?;
+    let mut table: Table<G> = AgentSteps::try_filled(scenario, G::Row::default(), PLANT)?;
+    let (steps, vehicles) = (table.len(), table.ids.len() - 1);
+    rows.read(steps, vehicles, |step, k, text| {
+        let parsed = parse_row::<G>(text, step, &table.ids[k + 1], table.time(step))?;
+        table[k + 1][step] = parsed;
+        Ok(())
+    })?;
+    Ok(table)
+}
+
 /// One row, which must be agent `id` at `step` and time `t`.
 fn parse_row<G: RecordGroup>(text: &str, step: usize, id: &str, t: f64) -> Result<G::Row, String> {
     let fields: Vec<&str> = text.split(',').collect();

@@ -22,7 +22,7 @@ mod step_rows;
 pub use atomic::{OutputWriteError, write_atomic};
 pub use csv::{HEADER, PLANT_FILE, plant_header, write_csv, write_plant_csv};
 pub use csv_compare::{Difference, first_difference};
-pub use csv_read::{CsvError, read_csv, trajectory_bound};
+pub use csv_read::{CsvError, read_csv, read_plant_csv, trajectory_bound};
 pub use file_error::RunFileError;
 pub use finite::{NotFinite, check_finite};
 pub use group::{RecordGroup, written_quaternion};

@@ -22,6 +22,11 @@ pub fn pose_topic(id: &str) -> String {
     format!("/formation/{id}/pose")
 }
 
+/// `/formation/<id>/measured_pose`.
+pub fn measured_pose_topic(id: &str) -> String {
+    format!("/formation/{id}/measured_pose")
+}
+
 /// `/formation/<id>/state`.
 pub fn state_topic(id: &str) -> String {
     format!("/formation/{id}/state")
@@ -33,16 +38,19 @@ pub struct Channels {
     pub transform: Vec<u16>,
     pub pose: Vec<u16>,
     pub state: Vec<u16>,
+    /// Per vehicle (agent `k + 1`), in a run with bodies.
+    pub measured_pose: Vec<u16>,
     pub events: u16,
 }
 
 impl Channels {
     /// Adds the schemas and every channel of a run of agents `ids` to `w`, the
-    /// states with the schema `state`.
+    /// states with the schema `state`; with `measured`, each vehicle's measured pose.
     pub fn add<W: Write + Seek>(
         w: &mut ::mcap::Writer<W>,
         ids: &[String],
         state: schemas::SchemaDef,
+        measured: bool,
     ) -> Result<Channels, McapError> {
         let mut schema = |s: schemas::SchemaDef| w.add_schema(&s.name, &s.encoding, &s.data);
         let transform_schema = schema(schemas::frame_transform()?)?;
@@ -54,6 +62,7 @@ impl Channels {
             transform: Vec::with_capacity(ids.len()),
             pose: Vec::with_capacity(ids.len()),
             state: Vec::with_capacity(ids.len()),
+            measured_pose: Vec::new(),
             events: 0,
         };
         for id in ids {
@@ -69,6 +78,16 @@ impl Channels {
             channels
                 .state
                 .push(w.add_channel(state_schema, &state_topic(id), "json", &none)?);
+        }
+        if measured {
+            for id in ids.iter().skip(1) {
+                channels.measured_pose.push(w.add_channel(
+                    pose_schema,
+                    &measured_pose_topic(id),
+                    "protobuf",
+                    &none,
+                )?);
+            }
         }
         channels.events = w.add_channel(log_schema, EVENTS_TOPIC, "protobuf", &none)?;
         Ok(channels)

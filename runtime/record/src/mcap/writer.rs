@@ -36,6 +36,9 @@ pub struct RunRecord<'a, G: RecordGroup> {
     /// A realtime run's `inputs.csv`, read back: each state message then says what
     /// its state was computed from (parent step and its age).
     pub inputs: Option<&'a dyn InputSource>,
+    /// A run with bodies: what each vehicle measured (`plant.csv`'s rows, in a table of
+    /// every agent), written as its own channel per vehicle.
+    pub measured: Option<&'a dyn Rows<G>>,
 }
 
 /// Writes `run` as the MCAP file `path`, atomically (a temporary name, renamed into
@@ -91,7 +94,7 @@ pub fn encode<G: RecordGroup, W: Write + Seek>(
         metadata: report_metadata(run.report, run.report_json),
     })?;
     let ids = run.rows.ids();
-    let channels = Channels::add(&mut w, ids, G::Row::schema())?;
+    let channels = Channels::add(&mut w, ids, G::Row::schema(), run.measured.is_some())?;
     let mut tracks = state::tracks(s, run.report, ids);
     let tf_step = s.steps_to_tf as usize;
     let mut judged: Vec<Option<Judged>> = vec![None; ids.len()];
@@ -122,6 +125,11 @@ pub fn encode<G: RecordGroup, W: Write + Seek>(
             let input = run.inputs.map(|i| i.input(agent, step));
             messages::state(&mut buf, step, t, &row, judged[agent], input)?;
             w.write_to_known_channel(&header(channels.state[agent], agent), &buf)?;
+            if let (Some(measured), Some(k)) = (run.measured, agent.checked_sub(1)) {
+                let row = measured.row(agent, step);
+                messages::encode(&messages::pose(&row, stamp), &mut buf)?;
+                w.write_to_known_channel(&header(channels.measured_pose[k], agent), &buf)?;
+            }
         }
         // Events up to this step's time, after the step's states.
         while let Some((n, e)) = events.next_if(|(_, e)| nanos(e.t) <= ns) {
