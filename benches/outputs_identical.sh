@@ -6,7 +6,8 @@
 #    trajectory.csv, and report.json without the fields that measure this launch
 #    (wall times, pids, latencies: "runtime" and "supervision", and each host's
 #    supervision and clock measurements in "hosts").
-# Prints one line per file compared and exits 1 at the first difference.
+# Prints one line per file compared and exits 1 at the first difference; a scenario
+# the before binary refuses (a newer feature) is skipped, saying so.
 #
 #   benches/outputs_identical.sh BEFORE_BIN AFTER_BIN
 set -eu
@@ -31,6 +32,12 @@ print(json.dumps(r, sort_keys=True))' "$1"
 compared=0
 for file in scenarios/*.toml; do
     name=$(basename "$file" .toml)
+    # A scenario the before binary refuses is newer than it (vehicles with bodies
+    # before it had them): nothing to compare.
+    if ! "$before" check "$file" > /dev/null 2>&1; then
+        echo "skipped: $name (the before binary refuses it)"
+        continue
+    fi
     for b in before after; do
         eval bin=\$$b
         "$bin" simulate "$file" --out "$tmp/$b/sim/$name" --mcap > /dev/null 2>&1 || true
