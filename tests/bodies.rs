@@ -223,3 +223,66 @@ fn a_realtime_launch_refuses_bodies_and_changes_nothing() {
     assert!(stderr.contains("bodies"), "{stderr}");
     assert!(!out_dir.exists(), "the launch made its folder");
 }
+
+#[test]
+fn a_run_without_bodies_into_the_folder_of_one_with_them_leaves_no_plant_file() {
+    let dir = TestDir::new("bodies-rerun");
+    let run = dir.path("run");
+    let bodies = scenario("remark-4-disturbance.toml");
+    let ideal = scenario("paper-example-1.toml");
+    run(&[
+        "simulate",
+        bodies.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(run.join("plant.csv").exists());
+    run(&[
+        "simulate",
+        ideal.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(
+        !run.join("plant.csv").exists(),
+        "the previous run's plant.csv stayed"
+    );
+}
+
+#[test]
+fn bodies_across_hosts_are_simulate_byte_for_byte() {
+    let dir = TestDir::new("bodies-hosts");
+    let base = std::fs::read_to_string(scenario("two-hosts.toml")).expect("scenario");
+    let at = base.find("[[vehicles]]").expect("a vehicle");
+    let text = format!(
+        "{}[plant]\nlag = 0.05\npose_noise = {{ x = 0.001, y = 0.001, theta = 0.001 }}\n\
+         process_noise = {{ vx = 0.01, vy = 0.0, omega = 0.01 }}\ndelay_steps = 2\n\
+         compensate_delay = true\ndropout = 0.05\nseed = 3\n\n{}",
+        &base[..at],
+        &base[at..]
+    );
+    let file = dir.path("hosts.toml");
+    std::fs::write(&file, text).expect("write");
+    let (sim, launched) = (dir.path("sim"), dir.path("launch"));
+    run(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    // Every host on this machine, over mutual TLS on loopback.
+    run(&[
+        "launch",
+        file.to_str().unwrap(),
+        "--out",
+        launched.to_str().unwrap(),
+    ]);
+    for name in ["trajectory.csv", "plant.csv"] {
+        let a = std::fs::read(sim.join(name)).expect("simulate's file");
+        let b = std::fs::read(launched.join(name)).expect("the launch's file");
+        assert!(
+            a == b,
+            "{name} of the two-host launch differs from simulate's"
+        );
+    }
+}

@@ -15,6 +15,7 @@ use crate::out_dir::{self, OutDir};
 use crate::tls::make::{CertRequest, make};
 use anyhow::Context;
 use formation_runtime::RunGroup;
+use formation_runtime::record::PLANT_FILE;
 use formation_runtime::scenario::{Agent, Scenario};
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::process::CommandExt;
@@ -23,9 +24,10 @@ use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 /// The monitor's outputs, moved from its host's folder to the run's.
-const OUTPUTS: [&str; 6] = [
+const OUTPUTS: [&str; 7] = [
     "report.json",
     "trajectory.csv",
+    PLANT_FILE,
     "plane.svg",
     "states.svg",
     "error.svg",

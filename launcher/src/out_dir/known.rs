@@ -4,7 +4,7 @@
 
 use formation_runtime::record::atomic::temporary_name;
 use formation_runtime::record::mcap;
-use formation_runtime::record::{INPUTS_FILE, OUTPUT_FILES};
+use formation_runtime::record::{INPUTS_FILE, OUTPUT_FILES, PLANT_FILE};
 use std::io;
 use std::path::Path;
 
@@ -18,8 +18,9 @@ const LAUNCH_FILES: [&str; 6] = [
     "scenario.toml",
 ];
 
-/// Files written on request (`--mcap`) by `simulate`, `launch` and `export`.
-const RECORD_FILES: [&str; 1] = [mcap::FILE_NAME];
+/// Files written on request (`--mcap`) by `simulate`, `launch` and `export`, and by a
+/// run whose vehicles have bodies (`plant.csv`).
+const RECORD_FILES: [&str; 2] = [mcap::FILE_NAME, PLANT_FILE];
 
 /// Folders written by `launch` (the agents' logs and journals) and by `replay` (its
 /// outputs' default folder).
