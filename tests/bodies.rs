@@ -227,24 +227,24 @@ fn a_realtime_launch_refuses_bodies_and_changes_nothing() {
 #[test]
 fn a_run_without_bodies_into_the_folder_of_one_with_them_leaves_no_plant_file() {
     let dir = TestDir::new("bodies-rerun");
-    let run = dir.path("run");
+    let folder = dir.path("run");
     let bodies = scenario("remark-4-disturbance.toml");
     let ideal = scenario("paper-example-1.toml");
     run(&[
         "simulate",
         bodies.to_str().unwrap(),
         "--out",
-        run.to_str().unwrap(),
+        folder.to_str().unwrap(),
     ]);
-    assert!(run.join("plant.csv").exists());
+    assert!(folder.join("plant.csv").exists());
     run(&[
         "simulate",
         ideal.to_str().unwrap(),
         "--out",
-        run.to_str().unwrap(),
+        folder.to_str().unwrap(),
     ]);
     assert!(
-        !run.join("plant.csv").exists(),
+        !folder.join("plant.csv").exists(),
         "the previous run's plant.csv stayed"
     );
 }
