@@ -10,6 +10,17 @@ fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
+/// `formation simulate scenarios/NAME --out DIR/run`.
+fn simulate(dir: &TestDir, name: &str) -> std::process::Output {
+    let (file, run) = (scenario(name), dir.path("run"));
+    formation(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ])
+}
+
 fn report(dir: &TestDir) -> serde_json::Value {
     let text = std::fs::read_to_string(dir.path("run/report.json")).expect("report.json");
     serde_json::from_str(&text).expect("json")
@@ -44,14 +55,7 @@ fn check_prints_each_body_and_warns_where_the_law_asks_beyond_max_twist() {
 #[test]
 fn simulate_writes_what_each_body_measured_and_applied() {
     let dir = TestDir::new("bodies-simulate");
-    let file = scenario("plant-lag-noise.toml");
-    let run = dir.path("run");
-    let out = formation(&[
-        "simulate",
-        file.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-    ]);
+    let out = simulate(&dir, "plant-lag-noise.toml");
     // v2 misses the tolerance by design (see the scenario's header).
     assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
     let plant = std::fs::read_to_string(dir.path("run/plant.csv")).expect("plant.csv");
@@ -101,14 +105,7 @@ fn simulate_writes_what_each_body_measured_and_applied() {
 #[test]
 fn a_scenario_without_bodies_writes_no_plant_file_and_no_body_figures() {
     let dir = TestDir::new("bodies-none");
-    let file = scenario("paper-example-1.toml");
-    let run = dir.path("run");
-    let out = formation(&[
-        "simulate",
-        file.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-    ]);
+    let out = simulate(&dir, "paper-example-1.toml");
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     assert!(!dir.path("run/plant.csv").exists());
     let svg = std::fs::read_to_string(dir.path("run/error.svg")).expect("error.svg");

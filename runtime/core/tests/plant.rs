@@ -200,6 +200,18 @@ fn a_vehicle_with_an_ideal_body_beside_others_moves_exactly_as_without_plants() 
     assert_ne!(run[2], ideal[2], "v2's body changed nothing");
 }
 
+/// Each component's root mean square, `sqrt(sums[c] / n)`, within 5 % of `std`'s.
+fn assert_std_within_5_percent<G: LieGroup>(sums: &[f64], n: usize, std: G::Tangent) {
+    for (c, sum) in sums.iter().enumerate() {
+        let got = (sum / n as f64).sqrt();
+        let want = G::tangent_coord(std, c);
+        assert!(
+            (got / want - 1.0).abs() < 0.05,
+            "component {c}: std {got} for {want}"
+        );
+    }
+}
+
 #[test]
 fn measurement_noise_has_the_standard_deviation_asked_for() {
     fn check<G: LieGroup>(std: &[f64]) {
@@ -223,14 +235,7 @@ fn measurement_noise_has_the_standard_deviation_asked_for() {
                 *sum += G::tangent_coord(residual, c).powi(2);
             }
         }
-        for (c, sum) in sums.iter().enumerate() {
-            let got = (sum / n as f64).sqrt();
-            let want = G::tangent_coord(noise, c);
-            assert!(
-                (got / want - 1.0).abs() < 0.05,
-                "component {c}: std {got} for {want}"
-            );
-        }
+        assert_std_within_5_percent::<G>(&sums, n, noise);
     }
     check::<Se2>(&[0.01, 0.02, 0.005]);
     check::<Se3>(&[0.01, 0.02, 0.005]);
@@ -262,14 +267,7 @@ fn process_noise_is_the_residual_between_applied_and_actual_motion() {
                 *sum += G::tangent_coord(w, c).powi(2);
             }
         }
-        for (c, sum) in sums.iter().enumerate() {
-            let got = (sum / n as f64).sqrt();
-            let want = G::tangent_coord(noise, c);
-            assert!(
-                (got / want - 1.0).abs() < 0.05,
-                "component {c}: std {got} for {want}"
-            );
-        }
+        assert_std_within_5_percent::<G>(&sums, n, noise);
     }
     check::<Se2>(&[0.02, 0.01, 0.05]);
     check::<Se3>(&[0.02, 0.01, 0.05]);

@@ -57,7 +57,7 @@ use formation_lie::LieGroup;
 
 /// plane.svg: the trajectories in every view of the group.
 pub fn plane<G: PlaneViews>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -> String {
-    plane::render(scenario, trajectory)
+    plane::render(scenario, trajectory, None)
 }
 
 /// states.svg: inputs, configurations and relative configurations against t.
@@ -72,14 +72,15 @@ pub fn error<G: LieGroup>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) ->
 
 /// The figures of a run, `(file name, SVG)`, in the order they are written:
 /// plane.svg, states.svg and error.svg (with `measured`, the poses vehicles with bodies
-/// measured, error.svg also shows the error between those, dashed).
+/// measured, plane.svg also draws their paths and error.svg the error between those,
+/// dashed).
 pub fn figures<G: PlaneViews + StateComponents>(
     scenario: &Scenario<G>,
     trajectory: &Trajectory<G>,
     measured: Option<&Trajectory<G>>,
 ) -> Vec<(&'static str, String)> {
     vec![
-        ("plane.svg", plane(scenario, trajectory)),
+        ("plane.svg", plane::render(scenario, trajectory, measured)),
         ("states.svg", states(scenario, trajectory)),
         ("error.svg", error::render(scenario, trajectory, measured)),
     ]

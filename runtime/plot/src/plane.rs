@@ -1,7 +1,8 @@
 //! plane.svg (the paper's Figs. 1, 3, 6): trajectories with heading markers, the
 //! formation tree at t0 and at tf, at equal aspect ratio, in every view of the group
 //! (see `projection`): SE(2) the x-y plane; SE(3) a top view (x-y) and a side view
-//! (x-z) side by side, each with its own equal axes, under one legend.
+//! (x-z) side by side, each with its own equal axes, under one legend. A run with
+//! bodies also draws each vehicle's measured path, thin and dashed.
 
 use super::axes::{self, Axes, Rect};
 use super::decimate;
@@ -51,14 +52,24 @@ const SEVERAL: Frame = Frame {
     min_w: 300.0,
 };
 
-/// One view laid out: its projection, every agent's drawn path and its axes.
+/// One view laid out: its projection, every agent's drawn path (and, in a run with
+/// bodies, every agent's measured path) and its axes.
 struct View<G> {
     projection: Projection<G>,
     paths: Vec<Vec<(usize, Placed)>>,
+    measured: Vec<Vec<(usize, Placed)>>,
     axes: Axes,
 }
 
-pub fn render<G: PlaneViews>(scenario: &Scenario<G>, trajectory: &Trajectory<G>) -> String {
+/// The dash of a measured path.
+const MEASURED_DASH: &str = "3 3";
+
+/// `measured`: the poses vehicles with bodies measured, drawn dashed beside their paths.
+pub fn render<G: PlaneViews>(
+    scenario: &Scenario<G>,
+    trajectory: &Trajectory<G>,
+    measured: Option<&Trajectory<G>>,
+) -> String {
     let projections = G::views();
     let n = scenario.vehicles.len();
     let agents = n + 1;
@@ -79,14 +90,18 @@ pub fn render<G: PlaneViews>(scenario: &Scenario<G>, trajectory: &Trajectory<G>)
     let mut left = MARGIN + LEFT;
     let mut views = Vec::with_capacity(projections.len());
     for projection in projections {
-        let paths: Vec<Vec<(usize, Placed)>> = (0..agents)
-            .map(|a| {
-                steps
-                    .iter()
-                    .filter_map(|&s| pose(trajectory, a, s).map(|g| (s, projection.place(&g))))
-                    .collect()
-            })
-            .collect();
+        let placed = |t: &Trajectory<G>| -> Vec<Vec<(usize, Placed)>> {
+            (0..agents)
+                .map(|a| {
+                    steps
+                        .iter()
+                        .filter_map(|&s| pose(t, a, s).map(|g| (s, projection.place(&g))))
+                        .collect()
+                })
+                .collect()
+        };
+        let paths = placed(trajectory);
+        let measured = measured.map(placed).unwrap_or_default();
         let (x_span, y_span) = data_spans(&paths);
         let head = if projection.title.is_some() {
             VIEW_HEAD
@@ -99,11 +114,21 @@ pub fn render<G: PlaneViews>(scenario: &Scenario<G>, trajectory: &Trajectory<G>)
         views.push(View {
             projection,
             paths,
+            measured,
             axes,
         });
     }
 
     let mut legend = Legend::agents(scenario, true);
+    if measured.is_some() {
+        legend.push(
+            "measured",
+            Swatch::Line {
+                color: "#555".to_string(),
+                dash: Some(MEASURED_DASH),
+            },
+        );
+    }
     legend.push("formation at t_{0}", Swatch::Formation { filled: false });
     legend.push("formation at t_{f}", Swatch::Formation { filled: true });
     let (legend_w, legend_h) = legend.size();
@@ -181,6 +206,14 @@ fn draw_view<G: PlaneViews>(
         let pts = trace(axes, path, tf);
         let s = Style::stroke(&color, width_line).class("traj");
         svg.polyline(&pts, if opacity < 1.0 { s.opacity(opacity) } else { s });
+    }
+    for (k, path) in view.measured.iter().enumerate().skip(1) {
+        let color = palette::vehicle(k - 1);
+        let pts = trace(axes, path, tf);
+        let s = Style::stroke(&color, width_line * 0.6)
+            .dash(MEASURED_DASH)
+            .class("measured");
+        svg.polyline(&pts, s);
     }
     if let Some(path) = view.paths.first() {
         let pts = trace(axes, path, tf);
