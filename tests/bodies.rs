@@ -100,6 +100,9 @@ fn simulate_writes_what_each_body_measured_and_applied() {
         4 + 1,
         "four lines and the legend's"
     );
+    // plane.svg draws each vehicle's measured path beside its true one.
+    let plane = std::fs::read_to_string(dir.path("run/plane.svg")).expect("plane.svg");
+    assert_eq!(plane.matches(r#"class="measured""#).count(), 4);
 }
 
 #[test]
@@ -112,6 +115,11 @@ fn a_scenario_without_bodies_writes_no_plant_file_and_no_body_figures() {
     assert!(
         !svg.contains("measured"),
         "error.svg of ideal bodies names a measured error"
+    );
+    let plane = std::fs::read_to_string(dir.path("run/plane.svg")).expect("plane.svg");
+    assert!(
+        !plane.contains("measured"),
+        "plane.svg of ideal bodies draws measured paths"
     );
     let report = std::fs::read_to_string(dir.path("run/report.json")).expect("report");
     for key in [
