@@ -121,7 +121,7 @@ fn load_run(dir: &Path) -> anyhow::Result<AnyScenario> {
     formation_runtime::on_group!(&any, s => {
         if s.has_plants() {
             return Err(BadInput(format!(
-                "{}: its vehicles have bodies ([plant]): no launch runs those yet, so this is not the scenario of a realtime run",
+                "{}: its vehicles have bodies ([plant]): a realtime launch does not run those yet, so this is not the scenario of a realtime run",
                 scenario_path.display()
             ))
             .into());

@@ -69,16 +69,6 @@ pub fn counter_unit(words: &[u64]) -> f64 {
     unit_of(counter_bits(words))
 }
 
-/// A standard normal sample from `words` (Box-Muller on the two uniforms of `words`
-/// followed by 0 and by 1).
-pub fn counter_normal(words: &[u64]) -> f64 {
-    let h = counter_bits(words);
-    // (0, 1]: never the logarithm of zero.
-    let u1 = 1.0 - unit_of(mix_in(h, &[0]));
-    let u2 = unit_of(mix_in(h, &[1]));
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
-
 /// Standard normal samples into `out`, from the bits `key` (a [`counter_bits`] of the
 /// sample's words): Marsaglia's polar method, each pair of samples from the first pair
 /// of uniforms `(u, v)` in the unit disc drawn with `key` and the words 0, 1, 2, ...
@@ -151,9 +141,16 @@ mod tests {
     }
 
     #[test]
-    fn counter_normal_has_unit_moments() {
-        let n = 200_000;
-        let xs: Vec<f64> = (0..n).map(|i| counter_normal(&[7, 1, i, 0])).collect();
+    fn counter_normals_have_unit_moments_and_a_normal_tail() {
+        let n = 200_000u64;
+        let xs: Vec<f64> = (0..n / 2)
+            .flat_map(|i| {
+                let mut pair = [0.0; 2];
+                counter_normals(counter_bits(&[7, 1, i]), &mut pair);
+                pair
+            })
+            .collect();
+        let n = xs.len();
         let mean = xs.iter().sum::<f64>() / n as f64;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
         assert!(mean.abs() < 0.01, "mean {mean}");
@@ -164,29 +161,29 @@ mod tests {
     }
 
     #[test]
-    fn counter_normals_pair_up_into_independent_unit_normals() {
+    fn counter_normals_pair_up_into_uncorrelated_unit_normals() {
         let n = 100_000;
-        let mut cos = Vec::with_capacity(n);
-        let mut sin = Vec::with_capacity(n);
+        let mut first = Vec::with_capacity(n);
+        let mut second = Vec::with_capacity(n);
         for i in 0..n as u64 {
             let mut out = [0.0; 3];
             counter_normals(counter_bits(&[3, i]), &mut out);
-            cos.push(out[0]);
-            sin.push(out[1]);
+            first.push(out[0]);
+            second.push(out[1]);
         }
         let moments = |xs: &[f64]| {
             let mean = xs.iter().sum::<f64>() / xs.len() as f64;
             let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
             (mean, var.sqrt())
         };
-        for xs in [&cos, &sin] {
+        for xs in [&first, &second] {
             let (mean, std) = moments(xs);
             assert!(
                 mean.abs() < 0.01 && (std - 1.0).abs() < 0.01,
                 "{mean} {std}"
             );
         }
-        let corr = cos.iter().zip(&sin).map(|(a, b)| a * b).sum::<f64>() / n as f64;
+        let corr = first.iter().zip(&second).map(|(a, b)| a * b).sum::<f64>() / n as f64;
         assert!(corr.abs() < 0.01, "correlation {corr}");
     }
 
