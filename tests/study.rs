@@ -141,3 +141,43 @@ fn bad_keys_values_and_laws_are_refused_before_anything_runs() {
         assert!(!out.exists(), "{flags:?} made the output folder");
     }
 }
+
+#[test]
+fn a_study_into_the_folder_of_another_leaves_none_of_its_files() {
+    let dir = TestDir::new("study-rerun");
+    let file = scenario("paper-example-1.toml");
+    let out = dir.path("study");
+    let with_figure = formation(&[
+        "study",
+        file.to_str().unwrap(),
+        "--seeds",
+        "0..2",
+        "--vary",
+        "plant.lag=0,0.01",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        with_figure.status.code(),
+        Some(0),
+        "{}",
+        text(&with_figure.stderr)
+    );
+    assert!(out.join("study.svg").exists());
+    // No numeric key, no figure: the previous study's must not stay.
+    let without = formation(&[
+        "study",
+        file.to_str().unwrap(),
+        "--seeds",
+        "0..2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(without.status.code(), Some(0), "{}", text(&without.stderr));
+    assert!(
+        !out.join("study.svg").exists(),
+        "the previous study's figure stayed"
+    );
+    let csv = std::fs::read_to_string(out.join("study.csv")).expect("study.csv");
+    assert_eq!(csv.lines().count(), 1 + 2 * 2, "{csv}");
+}

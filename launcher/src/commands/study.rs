@@ -4,7 +4,9 @@
 use crate::exit::{BadInput, Exit};
 use crate::out_dir::{self, OutDir};
 use crate::study::laws::Laws;
-use crate::study::{LawChoice, Study, Vary, parse_seeds, run_all, summary_table, write_csv};
+use crate::study::{
+    LawChoice, STUDY_CSV, STUDY_SVG, Study, Vary, parse_seeds, run_all, summary_table, write_csv,
+};
 use clap::Args;
 use formation_runtime::record::write_atomic;
 use formation_runtime::scenario;
@@ -63,12 +65,12 @@ pub fn run(args: &StudyArgs) -> anyhow::Result<Exit> {
     let began = Instant::now();
     let results = run_all(&study, workers, true)?;
     let elapsed = began.elapsed().as_secs_f64();
-    write_atomic(&out.path().join("study.csv"), |w| {
+    write_atomic(&out.path().join(STUDY_CSV), |w| {
         write_csv(&study, &results, w)
     })?;
     let figure = study.figure(&results);
     if let Some(svg) = &figure {
-        write_atomic(&out.path().join("study.svg"), |w| {
+        write_atomic(&out.path().join(STUDY_SVG), |w| {
             std::io::Write::write_all(w, svg.as_bytes())
         })?;
     }

@@ -1,7 +1,8 @@
-//! The files and folders a run of `simulate` or `launch` writes, so that a new run
+//! The files and folders a run of `simulate`, `launch` or `study` writes, so that a new run
 //! into the same folder removes the previous run's before it starts (and never
 //! anything else).
 
+use crate::study::{STUDY_CSV, STUDY_SVG};
 use formation_runtime::record::atomic::temporary_name;
 use formation_runtime::record::mcap;
 use formation_runtime::record::{INPUTS_FILE, OUTPUT_FILES, PLANT_FILE};
@@ -18,9 +19,9 @@ const LAUNCH_FILES: [&str; 6] = [
     "scenario.toml",
 ];
 
-/// Files written on request (`--mcap`) by `simulate`, `launch` and `export`, and by a
-/// run whose vehicles have bodies (`plant.csv`).
-const RECORD_FILES: [&str; 2] = [mcap::FILE_NAME, PLANT_FILE];
+/// Files written on request (`--mcap`) by `simulate`, `launch` and `export`, by a
+/// run whose vehicles have bodies (`plant.csv`), and by `study`.
+const RECORD_FILES: [&str; 4] = [mcap::FILE_NAME, PLANT_FILE, STUDY_CSV, STUDY_SVG];
 
 /// Folders written by `launch` (the agents' logs and journals) and by `replay` (its
 /// outputs' default folder).

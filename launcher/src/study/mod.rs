@@ -21,6 +21,11 @@ use crate::exit::BadInput;
 use formation_runtime::scenario::{self, AnyScenario};
 use std::path::Path;
 
+/// The study's table of runs.
+pub const STUDY_CSV: &str = "study.csv";
+/// The study's figure.
+pub const STUDY_SVG: &str = "study.svg";
+
 /// One combination of varied values and law: its scenario, validated.
 #[derive(Debug, Clone)]
 pub struct Combination {
