@@ -66,13 +66,14 @@ fn check_accepts_ten_million_steps() {
 }
 
 #[test]
-fn simulate_and_launch_refuse_a_run_that_cannot_fit_with_the_estimate() {
+fn simulate_launch_and_study_refuse_a_run_that_cannot_fit_with_the_estimate() {
     let dir = tempfile::tempdir().expect("temp dir");
     let file = ten_million_steps(dir.path());
     let out_dir = dir.path().join("out");
     for (command, estimate, per) in [
         ("simulate", "2.6 GiB", "x 56 bytes"),
         ("launch", "3.5 GiB", "x 73 bytes"),
+        ("study", "2.6 GiB", "x 56 bytes"),
     ] {
         let out = formation_limited(
             &[

@@ -8,6 +8,7 @@ use crate::study::{
     LawChoice, STUDY_CSV, STUDY_SVG, Study, Vary, parse_seeds, run_all, summary_table, write_csv,
 };
 use clap::Args;
+use formation_runtime::record::memory::{self, Holder};
 use formation_runtime::record::write_atomic;
 use formation_runtime::scenario;
 use std::path::PathBuf;
@@ -52,10 +53,11 @@ pub fn run(args: &StudyArgs) -> anyhow::Result<Exit> {
     }
     let name = scenario::parse_any(&text, &args.scenario)?;
     let name = formation_runtime::on_group!(&name, s => format!("{}-study", s.name));
-    let out = OutDir::claim(&out_dir::resolve(args.out.as_deref(), &name))?;
-    let workers = args
+    let cores = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let workers = workers_that_fit(&study, cores)?;
+    let out = OutDir::claim(&out_dir::resolve(args.out.as_deref(), &name))?;
     eprintln!(
         "study: {} runs ({} combinations x {} seeds) on {workers} threads",
         study.runs(),
@@ -87,4 +89,22 @@ pub fn run(args: &StudyArgs) -> anyhow::Result<Exit> {
         out.path().display()
     );
     Ok(Exit::from_passed(results.iter().all(|r| r.passed)))
+}
+
+/// `cores` workers, or as many as the memory holds runs of the study's largest
+/// combination at once (each worker holds one run); one run that does not fit is a
+/// bad input (exit 2), as for `simulate`.
+fn workers_that_fit(study: &Study, cores: usize) -> anyhow::Result<usize> {
+    let mut largest = 0u64;
+    for c in &study.combinations {
+        let estimate = formation_runtime::on_group!(&c.scenario, s => memory::ensure_fits(s, Holder::Simulate)?);
+        largest = largest.max(estimate.bytes);
+    }
+    let room = memory::limits()
+        .iter()
+        .map(|l| l.bytes)
+        .min()
+        .unwrap_or(u64::MAX);
+    let fit = usize::try_from(room / largest.max(1)).unwrap_or(usize::MAX);
+    Ok(cores.min(fit).max(1))
 }

@@ -88,7 +88,12 @@ impl Estimate {
             ),
         };
         // The group's state in place of the SE(2) one the constants count.
-        let per = per - TRAJECTORY_BYTES_PER_AGENT_STEP + size_of::<State<G>>() as u64;
+        let mut per = per - TRAJECTORY_BYTES_PER_AGENT_STEP + size_of::<State<G>>() as u64;
+        // Vehicles with bodies: a second record of states (what each measured and
+        // applied), in `simulate` and in the monitor.
+        if scenario.has_plants() && holder != Holder::Replay {
+            per += size_of::<State<G>>() as u64;
+        }
         let bytes = agents
             .saturating_mul(steps)
             .saturating_mul(per)
