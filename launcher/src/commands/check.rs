@@ -49,9 +49,10 @@ fn memory<G: LieGroup>(s: &Scenario<G>) {
     );
 }
 
-/// Steps of a scenario (agents times steps) up to which `check` simulates it to see
-/// whether its laws ask for more than the bodies' `max_twist` before tf.
-const QUICK_SIMULATE_CELLS: u64 = 20_000_000;
+/// Steps of a scenario (agents times steps to tf) up to which `check` simulates it to
+/// see whether its laws ask for more than the bodies' `max_twist` before tf: about
+/// 224 MB of records (two of 56 bytes per agent-step) at most.
+const QUICK_SIMULATE_CELLS: u64 = 2_000_000;
 
 /// Each vehicle's body in one line, and a warning for each vehicle whose law asks,
 /// before tf, for more than its `max_twist` allows (then the formation cannot be
@@ -73,7 +74,11 @@ fn bodies<G: LieGroup>(s: &Scenario<G>) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    let trajectory = formation_runtime::sim::try_simulate(s)?;
+    // Up to tf only (what comes after cannot change what came before).
+    let mut to_tf = s.clone();
+    to_tf.t_end = s.tf;
+    to_tf.steps_total = s.steps_to_tf;
+    let trajectory = formation_runtime::sim::try_simulate(&to_tf)?;
     let tf = s.steps_to_tf as usize;
     for (k, v) in s.vehicles.iter().enumerate() {
         let names = G::KIND.twist_keys();
