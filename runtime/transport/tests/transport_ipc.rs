@@ -249,6 +249,27 @@ fn assert_stream(got: &[StateMsg], first: u64, marker: f64) {
     }
 }
 
+/// A publisher of a0 (lossless, `batch` a sample, `buffer` deep) in a child process
+/// sends `total` states and `sub` receives every one, in order; then both end.
+fn assert_carries(
+    ns: &RunNamespace,
+    sub: StateSubscriber<StateMsg>,
+    total: u64,
+    batch: usize,
+    buffer: usize,
+) {
+    let mut child = spawn_publisher(ns, "a0", total, batch, "lossless", buffer, 0.0);
+    let got = collect(
+        &sub,
+        total as usize,
+        Duration::ZERO,
+        Duration::from_secs(20),
+    );
+    assert_stream(&got, 0, 0.0);
+    drop(sub);
+    child.wait_success(Duration::from_secs(20));
+}
+
 fn finish(ns: &RunNamespace) {
     let removed = ns.wipe().expect("wipe");
     assert!(removed > 0, "nothing to wipe?");
@@ -428,11 +449,7 @@ fn services_left_half_created_by_a_dead_process_are_removed() {
         // One dead node and every half-created service.
         assert_eq!(ns.remove_dead_nodes().expect("cleanup"), 1 + hashes.len());
         let sub = StateSubscriber::open(&node, "a0", &lim).expect("subscriber after cleanup");
-        let mut child = spawn_publisher(ns, "a0", 30, 3, "lossless", 4, 0.0);
-        let got = collect(&sub, 30, Duration::ZERO, Duration::from_secs(20));
-        assert_stream(&got, 0, 0.0);
-        drop(sub);
-        child.wait_success(Duration::from_secs(20));
+        assert_carries(ns, sub, 30, 3, 4);
     }
     finish(ns);
 }
@@ -470,11 +487,7 @@ fn a_dynamic_config_left_unsized_by_a_dead_process_does_not_hang_the_cleanup() {
         }
         let node = ns.create_node("sub").expect("node");
         let sub = StateSubscriber::open(&node, "a0", &lim).expect("subscriber after cleanup");
-        let mut child = spawn_publisher(ns, "a0", 30, 3, "lossless", 4, 0.0);
-        let got = collect(&sub, 30, Duration::ZERO, Duration::from_secs(20));
-        assert_stream(&got, 0, 0.0);
-        drop(sub);
-        child.wait_success(Duration::from_secs(20));
+        assert_carries(ns, sub, 30, 3, 4);
     }
     finish(ns);
 }
@@ -488,11 +501,7 @@ fn clean_run_leaves_nothing_after_wipe() {
     {
         let node = ns.create_node("sub").expect("node");
         let sub = StateSubscriber::open(&node, "a0", &lim).expect("subscriber");
-        let mut child = spawn_publisher(ns, "a0", 100, 4, "lossless", 16, 0.0);
-        let got = collect(&sub, 100, Duration::ZERO, Duration::from_secs(20));
-        assert_stream(&got, 0, 0.0);
-        drop(sub);
-        child.wait_success(Duration::from_secs(20));
+        assert_carries(ns, sub, 100, 4, 16);
     }
     let left = ns.leftovers();
     eprintln!("clean run leaves before wipe: {left:?}");
