@@ -85,7 +85,12 @@ fn progress(line: &str) -> Option<u64> {
 /// Waits until `host`'s monitor has recorded at least `percent`% of the steps.
 fn wait_progress(p: &HostProcess, host: &str, percent: u64) -> Instant {
     p.wait_line(PATIENCE, |l| progress(l).is_some_and(|x| x >= percent))
-        .unwrap_or_else(|| panic!("{host} never recorded {percent}% of the steps"))
+        .unwrap_or_else(|| {
+            panic!(
+                "{host} never recorded {percent}% of the steps; its output:\n{}",
+                p.so_far()
+            )
+        })
         .0
 }
 
@@ -299,7 +304,13 @@ fn a_link_down_for_a_second_leaves_a_deterministic_run_byte_identical() {
     // link goes down for 1 s.
     let first = alpha
         .wait_line(PATIENCE, |l| progress(l).is_some_and(|x| x < 100))
-        .unwrap_or_else(|| panic!("alpha printed no progress below 100%"))
+        .unwrap_or_else(|| {
+            panic!(
+                "alpha printed no progress below 100%; alpha:\n{}\nbravo:\n{}",
+                alpha.so_far(),
+                bravo.so_far()
+            )
+        })
         .1;
     let down = Instant::now();
     net.link_down("bravo");

@@ -425,6 +425,16 @@ impl HostProcess {
         }
     }
 
+    /// Every stderr line read so far (for a failure's message).
+    pub fn so_far(&self) -> String {
+        let lines = self.lines.0.lock().unwrap();
+        lines
+            .iter()
+            .map(|(_, l)| l.as_str())
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
     /// SIGKILL, after checking that the pid is still `program`'s (`nsenter` exec'd
     /// it) and not reaped; returns when it was sent.
     pub fn sigkill(&mut self, program: &str) -> Instant {

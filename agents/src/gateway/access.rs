@@ -95,6 +95,7 @@ mod tests {
             keys.faults("alpha"),
             keys.clock("alpha"),
             keys.record("alpha"),
+            keys.endpoints("alpha"),
         ];
         let [one, below] = keys.spoken_by("alpha");
         let [b_one, b_below] = keys.spoken_by("bravo");

@@ -12,7 +12,7 @@
 //! faults of its command line (`faults/<host>`) and, at the end, its record
 //! (`record/<host>`).
 
-use super::messages::HostRecord;
+use super::messages::{GatewayEndpoints, HostRecord};
 use crate::exit::Exit;
 use crate::launch::coordinator::{Coordinator, Trouble};
 use crate::launch::faults::CliFaults;
@@ -131,6 +131,7 @@ pub struct Control {
     said_ready: bool,
     offered: Option<zenoh::query::Queryable<()>>,
     offered_faults: Option<zenoh::query::Queryable<()>>,
+    offered_endpoints: Option<zenoh::query::Queryable<()>>,
 }
 
 /// A clock offset measured at join.
@@ -202,6 +203,7 @@ impl Control {
             said_ready: false,
             offered: None,
             offered_faults: None,
+            offered_endpoints: None,
         };
         if lock(&control.seen).hosts.contains_key(host) {
             return Err(JoinError::Duplicate(host.to_owned()));
@@ -371,6 +373,16 @@ impl Control {
         self.fetch(&self.keys.faults(host), timeout)
     }
 
+    /// Offers where this host's gateway listens to the other hosts.
+    pub fn offer_endpoints(&mut self, endpoints: &GatewayEndpoints) {
+        self.offered_endpoints = self.serve(self.keys.endpoints(&self.host), endpoints);
+    }
+
+    /// Where `host`'s gateway listens, asked until it answers or `timeout`.
+    pub fn fetch_endpoints(&self, host: &str, timeout: Duration) -> Option<GatewayEndpoints> {
+        self.fetch(&self.keys.endpoints(host), timeout)
+    }
+
     /// Answers every query on `key` with `message` as JSON.
     fn serve(&self, key: String, message: &impl Serialize) -> Option<zenoh::query::Queryable<()>> {
         let text = serde_json::to_string(message).ok()?;
@@ -430,6 +442,7 @@ impl Control {
     pub fn close(self) {
         drop(self.offered);
         drop(self.offered_faults);
+        drop(self.offered_endpoints);
         drop(self.tokens);
         let _ = self.session.close().wait();
     }

@@ -3,11 +3,25 @@
 //! a host's command line are [`CliFaults`](crate::launch::faults::CliFaults)
 //! (`faults/<host>`); at the end of a run each host offers the monitor's host its
 //! [`HostRecord`] (`record/<host>`), which becomes the host's [`HostEntry`] in
-//! `report.json`.
+//! `report.json`; where its gateway listens is [`GatewayEndpoints`]
+//! (`endpoints/<host>`).
 
 use crate::launch::records::SupervisionRecord;
 use formation_agents::gateway::GatewayStats;
 use serde::{Deserialize, Serialize};
+
+/// Where a host's gateway listens, as the other hosts' gateways may reach it: the
+/// launcher picks the gateway's ports before the gateway starts and offers them at
+/// join (`endpoints/<host>`), so that every other host's gateway can connect to it
+/// by configuration, and Zenoh makes that link again whenever it closes. A link
+/// learnt by gossip alone may not come back (a one-second cut once left two
+/// gateways without a path for the rest of the run).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GatewayEndpoints {
+    /// Endpoints on a given address (one on every address, `0.0.0.0` or `[::]`,
+    /// names no address another host could use, and is left out).
+    pub endpoints: Vec<String>,
+}
 
 /// What a host offers the monitor's host once its agents are done: its supervision
 /// record and what its gateway carried and refused (`None`: it wrote nothing).

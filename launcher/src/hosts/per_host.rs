@@ -2,7 +2,7 @@
 //! runs this host's agents and its gateway under this launcher's supervisor.
 
 use super::control::{Control, JoinError};
-use super::messages::{HostEntry, HostRecord};
+use super::messages::{GatewayEndpoints, HostEntry, HostRecord};
 use crate::exit::BadInput;
 use crate::launch::faults::CliFaults;
 use crate::launch::plan::LaunchPlan;
@@ -34,6 +34,10 @@ pub struct HostRun {
     pub control: Control,
     listen: Vec<String>,
     connect: Vec<String>,
+    /// Where this host's gateway will listen (ports picked at join).
+    gateway_listen: Vec<String>,
+    /// Where the other hosts' gateways listen, as they said at join.
+    other_gateways: Vec<String>,
     zenoh_config: Option<std::path::PathBuf>,
     security: Security,
     /// Every host's command-line faults, in host order (this one's included).
@@ -113,7 +117,13 @@ pub fn join<G: RunGroup>(
     let own = plan.faults.clone();
     own.parse(s)?;
     control.offer_faults(&own);
+    // The gateway listens beside each of the launcher's endpoints (a host that only
+    // connects lets Zenoh choose, on every address).
+    let beside: Vec<String> = plan.net.listen.iter().map(|e| with_port(e, 0)).collect();
+    let gateway_listen = gateway_ports(&beside);
+    control.offer_endpoints(&announced(&gateway_listen));
     let mut cli_faults = Vec::new();
+    let mut other_gateways = Vec::new();
     for h in s.placement.hosts() {
         if h == host {
             cli_faults.push(own.clone());
@@ -123,6 +133,10 @@ pub fn join<G: RunGroup>(
             .fetch_faults(h, Duration::from_secs(10))
             .ok_or_else(|| anyhow::anyhow!("host {h} did not say which faults it was given"))?;
         cli_faults.push(theirs);
+        let gateway = control
+            .fetch_endpoints(h, Duration::from_secs(10))
+            .ok_or_else(|| anyhow::anyhow!("host {h} did not say where its gateway listens"))?;
+        other_gateways.extend(gateway.endpoints);
     }
     Ok(HostRun {
         cli_faults,
@@ -132,6 +146,8 @@ pub fn join<G: RunGroup>(
         control,
         listen: plan.net.listen.clone(),
         connect: plan.net.connect.clone(),
+        gateway_listen,
+        other_gateways,
         zenoh_config: plan.net.zenoh_config.clone(),
         security,
     })
@@ -198,12 +214,14 @@ impl HostRun {
         }
     }
 
-    /// What the gateway is told: it listens where the launcher does (another port)
-    /// and connects to the launcher, from which it learns of the other hosts' peers.
+    /// What the gateway is told: it listens where the launcher does (on the ports
+    /// picked at join) and connects to the launcher, to what the launcher connects
+    /// to, and to every other host's gateway that said where it listens.
     pub fn gateway_net(&self) -> formation_agents::NetConfig {
-        let listen = self.listen.iter().map(|e| with_port(e, 0)).collect();
+        let listen = self.gateway_listen.clone();
         let mut connect: Vec<String> = self.listen.iter().map(|e| reachable(e)).collect();
         connect.extend(self.connect.iter().cloned());
+        connect.extend(self.other_gateways.iter().cloned());
         formation_agents::NetConfig {
             host: self.host.clone(),
             run: self.net_run.clone(),
@@ -329,6 +347,52 @@ fn with_port(endpoint: &str, port: u16) -> String {
     }
 }
 
+/// `endpoints` with each port 0 replaced by a port that was free on its address
+/// a moment ago (bound and released here, so that the other hosts can be told it
+/// before the gateway listens on it). An endpoint whose address does not resolve
+/// or bind here keeps port 0: the gateway then picks its port, and the other hosts
+/// learn it by gossip only.
+fn gateway_ports(endpoints: &[String]) -> Vec<String> {
+    endpoints
+        .iter()
+        .map(|e| match socket_address(e) {
+            Some((address, 0)) => std::net::TcpListener::bind((address.as_str(), 0))
+                .and_then(|l| l.local_addr())
+                .map_or_else(|_| e.clone(), |a| with_port(e, a.port())),
+            _ => e.clone(),
+        })
+        .collect()
+}
+
+/// The endpoints of `listen` that another host could connect to: a given address
+/// and a port (not `0.0.0.0`, `[::]` or port 0).
+fn announced(listen: &[String]) -> GatewayEndpoints {
+    let endpoints = listen
+        .iter()
+        .filter(|e| {
+            socket_address(e).is_some_and(|(a, port)| {
+                port != 0
+                    && a.parse::<std::net::IpAddr>()
+                        .map_or(true, |ip| !ip.is_unspecified())
+            })
+        })
+        .cloned()
+        .collect();
+    GatewayEndpoints { endpoints }
+}
+
+/// The address (brackets removed) and port of an endpoint `proto/address:port[#...]`.
+fn socket_address(endpoint: &str) -> Option<(String, u16)> {
+    let locator = endpoint.split_once('#').map_or(endpoint, |(l, _)| l);
+    let (_, address) = locator.split_once('/')?;
+    let (host, port) = address.rsplit_once(':')?;
+    let host = host
+        .strip_prefix('[')
+        .and_then(|h| h.strip_suffix(']'))
+        .unwrap_or(host);
+    Some((host.to_owned(), port.parse().ok()?))
+}
+
 /// Where a local process reaches a listening endpoint: an unspecified address
 /// (0.0.0.0, [::]) through loopback.
 fn reachable(endpoint: &str) -> String {
@@ -348,5 +412,37 @@ mod tests {
         assert_eq!(with_port("tcp/h:7447#iface=eth0", 0), "tcp/h:0#iface=eth0");
         assert_eq!(reachable("tcp/0.0.0.0:7447"), "tcp/127.0.0.1:7447");
         assert_eq!(reachable("tcp/10.0.0.2:7447"), "tcp/10.0.0.2:7447");
+    }
+
+    #[test]
+    fn the_gateways_ports_are_picked_at_join_and_only_given_addresses_are_offered() {
+        let picked = gateway_ports(&[
+            "tcp/127.0.0.1:0".into(),
+            "tcp/no.such.host.invalid:0".into(),
+        ]);
+        let (address, port) = socket_address(&picked[0]).unwrap();
+        assert_eq!(address, "127.0.0.1");
+        assert_ne!(port, 0, "{picked:?}");
+        // The port was free a moment ago, and is again.
+        std::net::TcpListener::bind(("127.0.0.1", port)).unwrap();
+        assert_eq!(picked[1], "tcp/no.such.host.invalid:0");
+        let listen = [
+            "tls/10.0.0.1:4000".to_string(),
+            "tls/[::]:4001".into(),
+            "tls/0.0.0.0:4002".into(),
+            "tls/[fd00::1]:4003#iface=eth0".into(),
+            "tls/10.0.0.1:0".into(),
+            "tls/gw.example:4004".into(),
+        ];
+        assert_eq!(
+            announced(&listen).endpoints,
+            [
+                "tls/10.0.0.1:4000",
+                "tls/[fd00::1]:4003#iface=eth0",
+                "tls/gw.example:4004"
+            ]
+        );
+        assert_eq!(socket_address("tcp/[::1]:7447"), Some(("::1".into(), 7447)));
+        assert_eq!(socket_address("tcp/h"), None);
     }
 }

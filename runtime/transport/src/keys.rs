@@ -139,6 +139,11 @@ impl RunKeys {
         format!("{}/record/{host}", self.root)
     }
 
+    /// Where host `host`'s gateway listens (a queryable of its launcher).
+    pub fn endpoints(&self, host: &str) -> String {
+        format!("{}/endpoints/{host}", self.root)
+    }
+
     /// Every key of the run (its tokens: hosts, gateways, barrier, verdict).
     pub fn all(&self) -> String {
         format!("{}/**", self.root)
@@ -275,6 +280,7 @@ mod tests {
             keys.faults("a"),
             keys.clock("a"),
             keys.record("a"),
+            keys.endpoints("a"),
         ];
         for key in &all {
             assert_eq!(keys.speaker(key).map(|s| s.0), Some("a"), "{key}");
