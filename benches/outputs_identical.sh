@@ -1,6 +1,7 @@
 #!/bin/sh
-# Every output of every scenario in scenarios/, written by two `formation` binaries,
-# compared byte for byte: what a refactoring must leave as it was.
+# Every output of every scenario in scenarios/ and of two generated trees, written by
+# two `formation` binaries, compared byte for byte: what a refactoring must leave as
+# it was.
 #  - `simulate --mcap` of each file: trajectory.csv, report.json, every SVG, run.mcap;
 #  - a deterministic `launch` of each file (multi-host files too, on this machine):
 #    trajectory.csv, and report.json without the fields that measure this launch
@@ -29,8 +30,16 @@ for h in r.get("hosts") or []:
 print(json.dumps(r, sort_keys=True))' "$1"
 }
 
+# Two generated trees beside the shipped files: 64 vehicles of a binary tree over
+# 20,000 steps (SE(2)), and a random tree of 16 in SE(3) over 6,000.
+mkdir -p "$tmp/gen"
+"$after" generate --shape binary --vehicles 64 --out "$tmp/gen/generated-binary-64.toml"
+"$after" generate --shape random --vehicles 16 --group SE3 --out "$tmp/gen/generated-se3-16.toml"
+sed -i 's/^t_end = .*/t_end = 200.0/' "$tmp/gen/generated-binary-64.toml"
+sed -i 's/^t_end = .*/t_end = 60.0/' "$tmp/gen/generated-se3-16.toml"
+
 compared=0
-for file in scenarios/*.toml; do
+for file in scenarios/*.toml "$tmp"/gen/*.toml; do
     name=$(basename "$file" .toml)
     # A scenario the before binary refuses is newer than it (vehicles with bodies
     # before it had them): nothing to compare.

@@ -67,6 +67,8 @@ pub enum BenchCommand {
     Latency(formation_bench::latency::LatencyArgs),
     /// Deterministic vehicle-steps per second of a launch, against `simulate`; start-up time.
     Throughput(formation_bench::throughput::ThroughputArgs),
+    /// A long run's outputs end to end and in parts, beside their floors.
+    Outputs(formation_bench::outputs::OutputsArgs),
     /// The cost of vehicles' bodies per vehicle-step in simulate and launch, against ideal bodies.
     Plant(formation_bench::plant::PlantArgs),
     /// Realtime message age by depth and per edge on a generated tree.

@@ -5,6 +5,7 @@
 #![warn(clippy::undocumented_unsafe_blocks)]
 
 pub mod latency;
+pub mod outputs;
 pub mod plant;
 pub mod sweep;
 pub mod throughput;

@@ -17,9 +17,11 @@ use std::ops::{Add, Mul, Neg, Sub};
 ///
 /// Implementations delegate to the types' inherent methods, which callers that know
 /// the group can use directly (inherent methods take precedence over the trait's).
-pub trait LieGroup: Copy + Debug + PartialEq {
+pub trait LieGroup: Copy + Debug + PartialEq + Send + Sync {
     /// Coordinates of the Lie algebra; `Default` is the zero twist.
     type Tangent: Copy
+        + Send
+        + Sync
         + Debug
         + Default
         + PartialEq

@@ -3,6 +3,7 @@
 //! `step,t,id` are the group's ([`RecordGroup`]).
 
 use super::Trajectory;
+use super::decimal::{push_f64, push_u64};
 use super::group::RecordGroup;
 use formation_core::trajectory::Bodies;
 use formation_lie::Se2;
@@ -18,15 +19,51 @@ pub fn write_csv<G: RecordGroup>(
     out: &mut impl Write,
 ) -> io::Result<()> {
     writeln!(out, "{}", G::CSV_HEADER)?;
-    for step in 0..trajectory.len() {
-        let t = trajectory.time(step);
-        for (id, states) in trajectory.ids.iter().zip(trajectory.agents()) {
-            let s = &states[step];
-            write!(out, "{step},{t},{id}")?;
-            G::write_fields(out, &s.pose, s.twist)?;
+    write_rows(trajectory, 0, out)
+}
+
+/// About how many rows a chunk holds (a few hundred KiB of text).
+const CHUNK_ROWS: usize = 2048;
+
+/// The rows `step,t,id,<fields>` of every agent of `trajectory` after the first
+/// `skip`, step by step. Chunks of steps are formatted by several threads and
+/// written in order ([`parallel`](super::parallel)), so that the formatting runs
+/// beside the kernel's copy into the file.
+fn write_rows<G: RecordGroup>(
+    trajectory: &Trajectory<G>,
+    skip: usize,
+    out: &mut impl Write,
+) -> io::Result<()> {
+    let agents = trajectory.ids.len().saturating_sub(skip).max(1);
+    let steps = (CHUNK_ROWS / agents).max(1);
+    let chunks = trajectory.len().div_ceil(steps);
+    super::parallel::write_chunks(chunks, out, |chunk| {
+        let first = chunk * steps;
+        let mut text = Vec::with_capacity(steps * agents * 128);
+        for step in first..(first + steps).min(trajectory.len()) {
+            push_rows(trajectory, skip, step, &mut text);
         }
+        text
+    })
+}
+
+/// The rows of step `step` (every agent after the first `skip`).
+fn push_rows<G: RecordGroup>(
+    trajectory: &Trajectory<G>,
+    skip: usize,
+    step: usize,
+    text: &mut Vec<u8>,
+) {
+    let t = trajectory.time(step);
+    for (id, states) in trajectory.ids.iter().zip(trajectory.agents()).skip(skip) {
+        let s = &states[step];
+        push_u64(text, step as u64);
+        text.push(b',');
+        push_f64(text, t);
+        text.push(b',');
+        text.extend_from_slice(id.as_bytes());
+        G::push_fields(text, &s.pose, s.twist);
     }
-    Ok(())
 }
 
 /// The file of the bodies' record, written when any vehicle's body is not ideal.
@@ -54,17 +91,8 @@ pub fn plant_header<G: RecordGroup>() -> String {
 /// no body and no row), its measured pose and applied twist, in `trajectory.csv`'s
 /// number format.
 pub fn write_plant_csv<G: RecordGroup>(bodies: &Bodies<G>, out: &mut impl Write) -> io::Result<()> {
-    let measured = &bodies.measured;
     writeln!(out, "{}", plant_header::<G>())?;
-    for step in 0..measured.len() {
-        let t = measured.time(step);
-        for (id, states) in measured.ids.iter().zip(measured.agents()).skip(1) {
-            let s = &states[step];
-            write!(out, "{step},{t},{id}")?;
-            G::write_fields(out, &s.pose, s.twist)?;
-        }
-    }
-    Ok(())
+    write_rows(&bodies.measured, 1, out)
 }
 
 #[cfg(test)]

@@ -13,7 +13,6 @@ use super::report::DesiredPose;
 use super::{State, Trajectory};
 use formation_core::scenario::Scenario;
 use formation_lie::LieGroup;
-use std::io::{self, Write};
 
 /// A group the record can be written for.
 pub trait RecordGroup: LieGroup {
@@ -26,10 +25,10 @@ pub trait RecordGroup: LieGroup {
     type Row: StateRow<Group = Self>;
 
     /// The pose and twist columns of one row, each preceded by a comma, in Rust's
-    /// shortest round-trip form.
-    fn write_fields<W: Write>(out: &mut W, pose: &Self, twist: Self::Tangent) -> io::Result<()>;
+    /// shortest round-trip form ([`decimal`](crate::decimal)), and the line's end.
+    fn push_fields(out: &mut Vec<u8>, pose: &Self, twist: Self::Tangent);
 
-    /// The row [`write_fields`](Self::write_fields) writes of `state`, as the numbers
+    /// The row [`push_fields`](Self::push_fields) writes of `state`, as the numbers
     /// that read back from it.
     fn file_row(state: &State<Self>) -> Self::Row;
 
@@ -104,7 +103,7 @@ mod tests {
         let row = Se3::file_row(&state);
         assert!(row.q[0] >= 0.0);
         let mut line = Vec::new();
-        Se3::write_fields(&mut line, &state.pose, state.twist).expect("write");
+        Se3::push_fields(&mut line, &state.pose, state.twist);
         let line = String::from_utf8(line).expect("utf-8");
         let values: Vec<f64> = line
             .trim_end()

@@ -2,7 +2,7 @@
 //! a realtime run's inputs.csv and report.json, staged together and committed report
 //! last, so that a failure leaves none of them (see [`atomic`](super::atomic)).
 
-use super::atomic::{OutputWriteError, commit_all, stage};
+use super::atomic::{OutputWriteError, Staged, commit_all, stage};
 use super::group::RecordGroup;
 use super::inputs::{INPUTS_FILE, InputSource, write_inputs};
 use super::{Bodies, PLANT_FILE, Report, Trajectory, write_csv, write_plant_csv};
@@ -53,15 +53,16 @@ fn write_all<G: RecordGroup>(
     inputs: Option<&dyn InputSource>,
     report: &Report,
 ) -> Result<(), OutputWriteError> {
-    let mut staged = vec![stage(&dir.join("trajectory.csv"), |w| {
-        write_csv(trajectory, w)
-    })?];
-    if let Some(bodies) = bodies {
-        staged.push(stage(&dir.join(PLANT_FILE), |w| {
-            write_plant_csv(bodies, w)
-        })?);
-    }
-    for (name, svg) in G::figures(scenario, trajectory, bodies.map(|b| &b.measured)) {
+    // The figures are drawn while the trajectory files are written.
+    let (mut staged, figures) = std::thread::scope(|scope| {
+        let figures = scope.spawn(|| G::figures(scenario, trajectory, bodies.map(|b| &b.measured)));
+        let files = stage_csv(dir, trajectory, bodies);
+        let figures = figures
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        files.map(|files| (files, figures))
+    })?;
+    for (name, svg) in figures {
         staged.push(stage(&dir.join(name), |w| w.write_all(svg.as_bytes()))?);
     }
     if let Some(inputs) = inputs {
@@ -74,4 +75,21 @@ fn write_all<G: RecordGroup>(
         w.write_all(json?.as_bytes())
     })?);
     commit_all(staged)
+}
+
+/// `trajectory.csv` and, with bodies, [`PLANT_FILE`], staged.
+fn stage_csv<G: RecordGroup>(
+    dir: &Path,
+    trajectory: &Trajectory<G>,
+    bodies: Option<&Bodies<G>>,
+) -> Result<Vec<Staged>, OutputWriteError> {
+    let mut staged = vec![stage(&dir.join("trajectory.csv"), |w| {
+        write_csv(trajectory, w)
+    })?];
+    if let Some(bodies) = bodies {
+        staged.push(stage(&dir.join(PLANT_FILE), |w| {
+            write_plant_csv(bodies, w)
+        })?);
+    }
+    Ok(staged)
 }

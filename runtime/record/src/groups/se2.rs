@@ -1,5 +1,6 @@
 //! SE(2) in the record: `x,y,theta,vx,vy,omega`.
 
+use crate::decimal::push_f64;
 use crate::group::RecordGroup;
 use crate::mcap::Se2StateFields;
 use crate::mcap::StateRow;
@@ -9,24 +10,18 @@ use crate::rows::{PoseRow, Row};
 use crate::{State, Trajectory, plot};
 use formation_core::scenario::Scenario;
 use formation_lie::{Se2, Twist};
-use std::io::{self, Write};
 
 impl RecordGroup for Se2 {
     const CSV_HEADER: &'static str = "step,t,id,x,y,theta,vx,vy,omega";
     const COLUMNS: &'static [&'static str] = &["x", "y", "theta", "vx", "vy", "omega"];
     type Row = Row;
 
-    fn write_fields<W: Write>(out: &mut W, p: &Se2, w: formation_lie::Twist) -> io::Result<()> {
-        writeln!(
-            out,
-            ",{},{},{},{},{},{}",
-            p.x,
-            p.y,
-            p.theta(),
-            w.vx,
-            w.vy,
-            w.omega
-        )
+    fn push_fields(out: &mut Vec<u8>, p: &Se2, w: formation_lie::Twist) {
+        for v in [p.x, p.y, p.theta(), w.vx, w.vy, w.omega] {
+            out.push(b',');
+            push_f64(out, v);
+        }
+        out.push(b'\n');
     }
 
     /// `theta()` of the pose.

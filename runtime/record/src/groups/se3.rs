@@ -1,5 +1,6 @@
 //! SE(3) in the record: `x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz`.
 
+use crate::decimal::push_f64;
 use crate::group::{RecordGroup, written_quaternion};
 use crate::mcap::Se3StateFields;
 use crate::mcap::StateRow;
@@ -9,7 +10,6 @@ use crate::rows::{PoseRow, Row3};
 use crate::{State, Trajectory, plot};
 use formation_core::scenario::{QUATERNION_TOLERANCE, Scenario};
 use formation_lie::{Se3, Twist3};
-use std::io::{self, Write};
 
 impl RecordGroup for Se3 {
     const CSV_HEADER: &'static str = "step,t,id,x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz";
@@ -18,13 +18,14 @@ impl RecordGroup for Se3 {
     ];
     type Row = Row3;
 
-    fn write_fields<W: Write>(out: &mut W, g: &Se3, xi: formation_lie::Twist3) -> io::Result<()> {
+    fn push_fields(out: &mut Vec<u8>, g: &Se3, xi: formation_lie::Twist3) {
         let ([x, y, z], [qw, qx, qy, qz]) = (g.p, written_quaternion(g.q));
         let ([vx, vy, vz], [wx, wy, wz]) = (xi.v, xi.w);
-        writeln!(
-            out,
-            ",{x},{y},{z},{qw},{qx},{qy},{qz},{vx},{vy},{vz},{wx},{wy},{wz}"
-        )
+        for v in [x, y, z, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz] {
+            out.push(b',');
+            push_f64(out, v);
+        }
+        out.push(b'\n');
     }
 
     /// The quaternion with `qw >= 0` ([`written_quaternion`]).
