@@ -1,4 +1,4 @@
-//! The quick modes of `formation bench throughput` and `formation bench tree` run and
+//! The quick modes of `formation bench throughput`, `tree` and `outputs` run and
 //! write well-formed JSON. No timing is asserted: the machine may be anything.
 
 mod common;
@@ -273,6 +273,65 @@ fn tree_across_two_hosts_writes_its_json() {
 }
 
 #[test]
+fn outputs_quick_writes_its_json_and_times_the_before_binary() {
+    let dir = TestDir::new("bench-outputs");
+    let file = dir.path("outputs.json");
+    // The same binary as its own "before": the row is there, its ratio near 1.
+    let exe = env!("CARGO_BIN_EXE_formation");
+    let out = formation(&[
+        "bench",
+        "outputs",
+        "--agents",
+        "4",
+        "--steps",
+        "300",
+        "--repeat",
+        "1",
+        "--before",
+        exe,
+        "--json",
+        file.to_str().unwrap(),
+    ]);
+    ran(&out);
+    let v = json(&file);
+    for key in [
+        "trajectory_bytes",
+        "simulate_s",
+        "simulate_before_s",
+        "launch_s",
+        "launch_to_last_state_s",
+        "simulation_alone_s",
+        "outputs_alone_s",
+        "format_floor_s",
+        "write_floor_s",
+        "cat_floor_s",
+    ] {
+        positive(&v, key);
+    }
+    // 4 vehicles and the reference over 301 steps, one line each, and the header.
+    let csv_lines = 5 * 301 + 1;
+    assert!(
+        v["trajectory_bytes"].as_u64().unwrap() > csv_lines * 20,
+        "{v}"
+    );
+    assert_eq!(v["steps"], 300);
+    let printed = String::from_utf8_lossy(&out.stdout);
+    assert!(printed.contains("floor: cat to /dev/null"), "{printed}");
+    assert!(printed.contains("simulate of --before"), "{printed}");
+    // Nothing of the benchmark's is left in the temp folder.
+    let left: Vec<_> = std::fs::read_dir(std::env::temp_dir())
+        .unwrap()
+        .filter_map(Result::ok)
+        .filter(|e| {
+            e.file_name()
+                .to_string_lossy()
+                .starts_with("formation-bench-outputs-")
+        })
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
+#[test]
 fn bad_arguments_exit_with_2() {
     for args in [
         &["bench", "throughput", "--agents", "0"][..],
@@ -292,6 +351,16 @@ fn bad_arguments_exit_with_2() {
         ],
         &["bench", "tree", "--shape", "random", "--agents", "2"],
         &["bench", "sweep", "--max", "0"],
+        &["bench", "outputs", "--agents", "0"],
+        &["bench", "outputs", "--agents", "4", "--repeat", "0"],
+        &[
+            "bench",
+            "outputs",
+            "--agents",
+            "4",
+            "--before",
+            "/no/such/formation",
+        ],
         &["bench", "throughput", "--agents", "4", "--hosts", "0"],
         &["bench", "throughput", "--agents", "4", "--hosts", "5"],
         &["bench", "throughput", "--agents", "4", "--repeat", "2"],
