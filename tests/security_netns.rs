@@ -9,7 +9,8 @@
 //! - with bravo's own valid certificate it joins and reads (a host's certificate is
 //!   trusted for that host), but what it says for alpha's agents or in alpha's name
 //!   (states, journal answers, a verdict, a release, a start, an abort) changes
-//!   nothing: the run is byte-identical, and what reached a receiver is counted.
+//!   nothing: the run is byte-identical, and what reached a receiver is counted; a
+//!   realtime run under the same forgeries gives simulate's verdict.
 
 mod common;
 mod netns;
@@ -265,6 +266,75 @@ fn a_peer_with_bravos_certificate_cannot_speak_for_alpha() {
     assert!(gateway["wrong_host"].as_u64().unwrap() > 0, "{gateway}");
     assert_eq!(host("bravo")["gateway"], gateway);
     assert_eq!(report["passed"], true);
+}
+
+#[test]
+fn a_peer_with_bravos_certificate_cannot_steer_a_realtime_run() {
+    let name = "a_peer_with_bravos_certificate_cannot_steer_a_realtime_run";
+    let Some(net) = TestNet::new(name, ["alpha", "bravo"]) else {
+        return;
+    };
+    let dir = TestDir::new("security-bravo-cert-rt");
+    let ours = certs(&net, &dir, "certs");
+    let stop = dir.path("stop");
+    let orders = Orders {
+        connect: net.host("alpha").tls(PORT),
+        listen: Some(net.host("bravo").tls(OUTSIDER_PORT)),
+        tls: Some(files_of(&ours, "bravo")),
+        run: "two-hosts".into(),
+        scenario: scenario("two-hosts.toml"),
+        forge: true,
+        stop: stop.clone(),
+    };
+    let outsider = start_outsider(&net, "bravo", &orders);
+    let file = scenario("two-hosts.toml");
+    let (a, b) = (dir.path("alpha"), dir.path("bravo"));
+    // 10 s of scenario at speed 2: the outsider forges all through the run.
+    let realtime = ["--mode", "realtime", "--speed", "2"];
+    let bravo = launch(&net, "bravo", &file, &b, &ours, &realtime);
+    let alpha = launch(&net, "alpha", &file, &a, &ours, &realtime);
+    let (fa, fb) = (alpha.finish(), bravo.finish());
+    let seen = stop_outsider(outsider, &stop);
+    eprintln!("{name}: the outsider saw {seen:?}");
+    assert_eq!(
+        (fa.code, fb.code),
+        (0, 0),
+        "alpha: {}\nbravo: {}",
+        fa.stderr,
+        fb.stderr
+    );
+    assert!(seen.samples > 0 && seen.tokens > 0, "{seen:?}");
+    let report = json(&a.join("report.json"));
+    assert_eq!(report["mode"], "realtime");
+    // The verdict simulate gives (Example 3 over two hosts passes), on the states the
+    // run's own agents sent: every vehicle's terminal error within the tolerance.
+    assert_eq!(report["passed"], true, "{report}");
+    let simulated = json(&simulated(&file, &dir).join("report.json"));
+    assert_eq!(simulated["passed"], true);
+    let host = |n: &str| {
+        report["hosts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|h| h["name"] == n)
+            .cloned()
+            .unwrap()
+    };
+    eprintln!("{name}: alpha {}\nbravo {}", host("alpha"), host("bravo"));
+    assert!(
+        host("alpha")["control_refused"].as_u64().unwrap() >= 2,
+        "{}",
+        host("alpha")
+    );
+    let gateway = json(&b.join("gateway.json"));
+    assert!(gateway["wrong_host"].as_u64().unwrap() > 0, "{gateway}");
+    // What crossed to bravo was alpha's: v1's states of the run, in step order.
+    let edges = report["runtime"]["edges"].as_array().unwrap();
+    let v1_v2 = edges
+        .iter()
+        .find(|e| e["parent"] == "v1" && e["child"] == "v2")
+        .unwrap();
+    assert!(v1_v2["samples"].as_u64().unwrap() > 400, "{v1_v2}");
 }
 
 /// Not a test: the outsider of the tests above, run by them in a test host (it
