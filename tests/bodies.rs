@@ -210,10 +210,14 @@ fn a_deterministic_launch_with_bodies_is_simulate_byte_for_byte_across_kills() {
 }
 
 #[test]
-fn a_realtime_launch_refuses_bodies_and_changes_nothing() {
+fn a_realtime_launch_with_bodies_records_them_and_judges_the_true_poses_across_a_kill() {
     let dir = TestDir::new("bodies-realtime");
-    let file = scenario("remark-4-disturbance.toml");
-    let out_dir = dir.path("run");
+    // Example 3's tree with lag, noise, a delay and limits: v2 misses on purpose.
+    let file = scenario("plant-lag-noise.toml");
+    let sim = simulate(&dir, "plant-lag-noise.toml");
+    assert_eq!(sim.status.code(), Some(1), "{}", text(&sim.stderr));
+    let simulated = report(&dir);
+    let out_dir = dir.path("realtime");
     let out = formation(&[
         "launch",
         file.to_str().unwrap(),
@@ -221,12 +225,68 @@ fn a_realtime_launch_refuses_bodies_and_changes_nothing() {
         out_dir.to_str().unwrap(),
         "--mode",
         "realtime",
+        "--speed",
+        "4",
+        "--kill",
+        "v3@2",
     ]);
     let stderr = text(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("remark-4-disturbance.toml"), "{stderr}");
-    assert!(stderr.contains("bodies"), "{stderr}");
-    assert!(!out_dir.exists(), "the launch made its folder");
+    // The same verdict as simulate: v2 misses.
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let written = std::fs::read_to_string(out_dir.join("report.json")).expect("report.json");
+    let launched: serde_json::Value = serde_json::from_str(&written).expect("json");
+    assert_eq!(launched["mode"], "realtime");
+    let vehicles = |r: &serde_json::Value| r["vehicles"].as_array().unwrap().clone();
+    for (l, s) in vehicles(&launched).iter().zip(vehicles(&simulated).iter()) {
+        let id = l["id"].as_str().unwrap();
+        assert_eq!(l["passed"], s["passed"], "{id}: {l}\n{s}");
+        // The true error (from the published commands) and the measured one, each
+        // near simulate's: a realtime vehicle may take its parent's state a step
+        // older, and v3 coasted with its last command while it was down.
+        for key in ["terminal_error", "measured_terminal_error"] {
+            let (a, b) = (l[key].as_f64().unwrap(), s[key].as_f64().unwrap());
+            assert!(
+                (a - b).abs() <= 0.05 * b.abs() + 1e-6,
+                "{id} {key}: realtime {a}, simulate {b}"
+            );
+        }
+    }
+    let v3 = vehicles(&launched)
+        .into_iter()
+        .find(|v| v["id"] == "v3")
+        .unwrap();
+    assert_eq!(v3["restarts"], 1, "{v3}");
+    // plant.csv: each vehicle's measured pose and applied twist at every step.
+    let plant = std::fs::read_to_string(out_dir.join("plant.csv")).expect("plant.csv");
+    let simulated_plant = std::fs::read_to_string(dir.path("run/plant.csv")).expect("plant.csv");
+    assert_eq!(
+        plant.lines().next(),
+        Some("step,t,id,mx,my,mtheta,ux,uy,uomega")
+    );
+    assert_eq!(plant.lines().count(), simulated_plant.lines().count());
+    assert!(
+        plant.lines().count() > 4 * 500,
+        "{} lines",
+        plant.lines().count()
+    );
+    assert!(
+        std::fs::read_to_string(out_dir.join("plane.svg"))
+            .unwrap()
+            .contains("class=\"measured\""),
+        "no measured paths in the figure"
+    );
+    // `replay` recomputes laws, not bodies: it says so and writes nothing.
+    let replay_dir = dir.path("replayed");
+    let replayed = formation(&[
+        "replay",
+        out_dir.to_str().unwrap(),
+        "--out",
+        replay_dir.to_str().unwrap(),
+    ]);
+    let said = text(&replayed.stderr);
+    assert_eq!(replayed.status.code(), Some(2), "{said}");
+    assert!(said.contains("bodies"), "{said}");
+    assert!(!replay_dir.exists());
 }
 
 #[test]

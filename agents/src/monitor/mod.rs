@@ -236,6 +236,7 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
             &config.out,
             &judged,
             &recorder.trajectory,
+            bodies.as_ref(),
             &recorder,
             &report,
         )?,

@@ -193,16 +193,6 @@ pub fn run(args: &LaunchArgs) -> anyhow::Result<Exit> {
     let any = scenario::parse_any(&text, &args.scenario)?;
     let plan = args.plan();
     formation_runtime::on_group!(any, s => {
-        if s.has_plants() && plan.mode == formation_agents::Mode::Realtime {
-            return Err(BadInput(format!(
-                "{}: its vehicles have bodies ([plant] or a vehicle's plant): a realtime \
-                 launch does not run them yet (its record rebuilds the true poses from the \
-                 published commands, which a realtime run may miss); launch it \
-                 deterministic (the default) or simulate it",
-                args.scenario.display()
-            ))
-            .into());
-        }
         super::export::check_launch(&plan, &s)?;
         let launched = engine::launch(&plan, &s, &text)?;
         if let Some(outputs) = &launched.outputs {

@@ -121,7 +121,9 @@ fn load_run(dir: &Path) -> anyhow::Result<AnyScenario> {
     formation_runtime::on_group!(&any, s => {
         if s.has_plants() {
             return Err(BadInput(format!(
-                "{}: its vehicles have bodies ([plant]): a realtime launch does not run those yet, so this is not the scenario of a realtime run",
+                "{}: its vehicles have bodies ([plant]): replay does not compute bodies again \
+                 (it recomputes the laws from inputs.csv, not the bodies' noise, delays and \
+                 actuators); the run's trajectory.csv and plant.csv are its record",
                 scenario_path.display()
             ))
             .into());

@@ -39,10 +39,11 @@ pub fn write_realtime_outputs<G: RecordGroup>(
     dir: &Path,
     scenario: &Scenario<G>,
     trajectory: &Trajectory<G>,
+    bodies: Option<&Bodies<G>>,
     inputs: &dyn InputSource,
     report: &Report,
 ) -> Result<(), OutputWriteError> {
-    write_all(dir, scenario, trajectory, None, Some(inputs), report)
+    write_all(dir, scenario, trajectory, bodies, Some(inputs), report)
 }
 
 fn write_all<G: RecordGroup>(
