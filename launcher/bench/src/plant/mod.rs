@@ -86,6 +86,13 @@ pub struct PlantCost {
     /// (ideal simulate + noise floor) / ideal simulate: the least ratio a noisy body
     /// can have.
     pub noisy_floor_ratio: f64,
+    /// What the bodies' second record alone costs per vehicle-step, ns (median): a
+    /// record the size of the trajectory, allocated and written once per cell, as
+    /// every run with bodies keeps one (plant.csv is written from it).
+    pub record_floor_ns: f64,
+    /// (ideal simulate + record floor) / ideal simulate: the least ratio any body
+    /// can have in simulate.
+    pub body_floor_ratio: f64,
 }
 
 pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
@@ -110,6 +117,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
     let cells = (args.agents as f64) * (steps + 1) as f64;
     let mut simulate_s = vec![Vec::new(); BODIES.len()];
     let mut floor_s = Vec::new();
+    let mut record_s = Vec::new();
     let mut launch_s = vec![Vec::new(); BODIES.len()];
     eprintln!(
         "bench plant: a binary tree of {} vehicles, {steps} steps, each body {repeat} times in turn ...",
@@ -131,6 +139,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
             eprintln!("  {}/{repeat} {name}", r + 1);
         }
         floor_s.push(noise_floor(cells as u64));
+        record_s.push(record_floor(&scenarios[0])?);
     }
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
@@ -139,12 +148,15 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
     let sim_med: Vec<f64> = simulate_s.iter_mut().map(median).collect();
     let launch_med: Vec<f64> = launch_s.iter_mut().map(median).collect();
     let floor = median(&mut floor_s);
+    let record = median(&mut record_s);
     let result = PlantCost {
         agents: args.agents,
         steps,
         repeat,
         noise_floor_ns: floor / cells * 1e9,
         noisy_floor_ratio: (sim_med[0] + floor) / sim_med[0],
+        record_floor_ns: record / cells * 1e9,
+        body_floor_ratio: (sim_med[0] + record) / sim_med[0],
         bodies: BODIES
             .iter()
             .enumerate()
@@ -176,6 +188,10 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         "noise floor: {:.1} ns per vehicle-step (two twists' normals and the measurement's exp): a noisy body costs at least {:.3}x the ideal in simulate",
         result.noise_floor_ns, result.noisy_floor_ratio
     );
+    println!(
+        "record floor: {:.1} ns per vehicle-step (the bodies' second record, allocated and written): any body costs at least {:.3}x the ideal in simulate",
+        result.record_floor_ns, result.body_floor_ratio
+    );
     if let Some(path) = &args.json {
         let json = serde_json::to_string_pretty(&result)?;
         std::fs::write(path, json).with_context(|| format!("cannot write {}", path.display()))?;
@@ -190,6 +206,29 @@ fn with_plant(text: &str, plant: &str) -> String {
         (false, Some(at)) => format!("{}[plant]\n{plant}\n{}", &text[..at], &text[at..]),
         _ => text.to_string(),
     }
+}
+
+/// Seconds to allocate the bodies' record of `scenario` and write every cell once,
+/// as a run with bodies does besides its trajectory.
+fn record_floor(
+    scenario: &formation_runtime::scenario::Scenario<formation_runtime::lie::Se2>,
+) -> anyhow::Result<f64> {
+    use formation_runtime::record::State;
+    use formation_runtime::trajectory::Bodies;
+    let began = Instant::now();
+    let mut bodies = Bodies::try_new(scenario)?;
+    let agents = bodies.measured.ids.len();
+    let mut state = State::<formation_runtime::lie::Se2>::empty();
+    for i in 0..bodies.measured.len() {
+        for a in 0..agents {
+            state.pose.x = black_box(i as f64);
+            bodies.measured[a][i] = state;
+        }
+    }
+    black_box(&bodies);
+    let s = began.elapsed().as_secs_f64();
+    drop(bodies);
+    Ok(s)
 }
 
 /// Seconds that `cells` vehicle-steps of noise take alone: per step two twists of
