@@ -46,7 +46,7 @@ where
                     {
                         let (count, wake) = written;
                         let mut done = count.lock().unwrap_or_else(|p| p.into_inner());
-                        while i >= *done + ahead && *done != usize::MAX {
+                        while *done != usize::MAX && i >= *done + ahead {
                             done = wake.wait(done).unwrap_or_else(|p| p.into_inner());
                         }
                         if *done == usize::MAX {
