@@ -134,6 +134,33 @@ fn launch(
     HostProcess::spawn(c)
 }
 
+/// An outsider in bravo's test host with bravo's own certificate, forging (see
+/// [`outsider`]); it stops when `stop` exists.
+fn start_forger(net: &TestNet, certs: &Path, stop: &Path) -> HostProcess {
+    let orders = Orders {
+        connect: net.host("alpha").tls(PORT),
+        // It listens, so that the run's peers learn of it and connect to it.
+        listen: Some(net.host("bravo").tls(OUTSIDER_PORT)),
+        tls: Some(files_of(certs, "bravo")),
+        run: "two-hosts".into(),
+        scenario: scenario("two-hosts.toml"),
+        forge: true,
+        stop: stop.to_path_buf(),
+    };
+    start_outsider(net, "bravo", &orders)
+}
+
+/// Host `name`'s entry in a report's `hosts`.
+fn host_entry(report: &serde_json::Value, name: &str) -> serde_json::Value {
+    report["hosts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|h| h["name"] == name)
+        .cloned()
+        .unwrap_or_else(|| panic!("no host {name} in {report}"))
+}
+
 /// Runs both hosts (bravo first); asserts both passed and the trajectory is
 /// `simulate`'s, byte for byte. Returns alpha's and bravo's folders.
 fn run_both(
@@ -222,17 +249,7 @@ fn a_peer_with_bravos_certificate_cannot_speak_for_alpha() {
     let dir = TestDir::new("security-bravo-cert");
     let ours = certs(&net, &dir, "certs");
     let stop = dir.path("stop");
-    let orders = Orders {
-        connect: net.host("alpha").tls(PORT),
-        // It listens, so that the run's peers learn of it and connect to it.
-        listen: Some(net.host("bravo").tls(OUTSIDER_PORT)),
-        tls: Some(files_of(&ours, "bravo")),
-        run: "two-hosts".into(),
-        scenario: scenario("two-hosts.toml"),
-        forge: true,
-        stop: stop.clone(),
-    };
-    let outsider = start_outsider(&net, "bravo", &orders);
+    let outsider = start_forger(&net, &ours, &stop);
     // v1 (alpha) starts 1.5 s late: the run's sessions are all up by then, and the
     // outsider's forgeries have time to reach them before the run ends.
     let (a, b) = run_both(&net, &dir, &ours, &["--misbehave", "v1=slow-start@1500"]);
@@ -242,15 +259,7 @@ fn a_peer_with_bravos_certificate_cannot_speak_for_alpha() {
     // above), and it is trusted for bravo.
     assert!(seen.samples > 0 && seen.tokens > 0, "{seen:?}");
     let report = json(&a.join("report.json"));
-    let host = |n: &str| {
-        report["hosts"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|h| h["name"] == n)
-            .cloned()
-            .unwrap()
-    };
+    let host = |n: &str| host_entry(&report, n);
     eprintln!("{name}: alpha {}\nbravo {}", host("alpha"), host("bravo"));
     // Its verdict, release and start in bravo's name are refused by every launcher
     // (alpha is the monitor's and the reference's host); those in alpha's name never
@@ -277,16 +286,7 @@ fn a_peer_with_bravos_certificate_cannot_steer_a_realtime_run() {
     let dir = TestDir::new("security-bravo-cert-rt");
     let ours = certs(&net, &dir, "certs");
     let stop = dir.path("stop");
-    let orders = Orders {
-        connect: net.host("alpha").tls(PORT),
-        listen: Some(net.host("bravo").tls(OUTSIDER_PORT)),
-        tls: Some(files_of(&ours, "bravo")),
-        run: "two-hosts".into(),
-        scenario: scenario("two-hosts.toml"),
-        forge: true,
-        stop: stop.clone(),
-    };
-    let outsider = start_outsider(&net, "bravo", &orders);
+    let outsider = start_forger(&net, &ours, &stop);
     let file = scenario("two-hosts.toml");
     let (a, b) = (dir.path("alpha"), dir.path("bravo"));
     // 10 s of scenario at speed 2: the outsider forges all through the run.
@@ -311,15 +311,7 @@ fn a_peer_with_bravos_certificate_cannot_steer_a_realtime_run() {
     assert_eq!(report["passed"], true, "{report}");
     let simulated = json(&simulated(&file, &dir).join("report.json"));
     assert_eq!(simulated["passed"], true);
-    let host = |n: &str| {
-        report["hosts"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|h| h["name"] == n)
-            .cloned()
-            .unwrap()
-    };
+    let host = |n: &str| host_entry(&report, n);
     eprintln!("{name}: alpha {}\nbravo {}", host("alpha"), host("bravo"));
     assert!(
         host("alpha")["control_refused"].as_u64().unwrap() >= 2,
