@@ -719,7 +719,12 @@ impl Listener {
             set("transport/link/tls/root_ca_certificate", p(ca));
             set("transport/link/tls/connect_certificate", p(cert));
             set("transport/link/tls/connect_private_key", p(key));
+            set("transport/link/tls/listen_certificate", p(cert));
+            set("transport/link/tls/listen_private_key", p(key));
             set("transport/link/tls/enable_mtls", "true".into());
+            // It listens too, so that the gateways, which may start after it joined,
+            // hear of it from the launchers and connect to it (peers do not relay).
+            set("listen/endpoints", "[\"tls/127.0.0.1:0\"]".into());
         }
         let session = zenoh::open(config).wait().expect("a zenoh session");
         let seen = std::sync::Arc::new(AtomicU64::new(0));

@@ -62,17 +62,38 @@ fn start_both(
     dir: &TestDir,
     extra: &[&str],
 ) -> (HostProcess, HostProcess) {
+    start_both_listening(net, file, dir, extra, &net.host("alpha").tls(PORT))
+}
+
+/// [`start_both`] with alpha listening on `listen` (bravo connects to alpha's
+/// address).
+fn start_both_listening(
+    net: &TestNet,
+    file: &Path,
+    dir: &TestDir,
+    extra: &[&str],
+    listen: &str,
+) -> (HostProcess, HostProcess) {
     let endpoint = net.host("alpha").tls(PORT);
     let certs = certs(net, dir);
     let certs = certs.to_str().unwrap().to_owned();
-    let with = |flag: &'static str| {
-        let mut args = vec![flag, endpoint.as_str(), "--tls", certs.as_str()];
-        args.extend_from_slice(extra);
+    let with = |flag: &'static str, endpoint: &str| {
+        let mut args = vec![
+            flag.to_owned(),
+            endpoint.to_owned(),
+            "--tls".into(),
+            certs.clone(),
+        ];
+        args.extend(extra.iter().map(|a| a.to_string()));
         args
     };
-    let bravo = launch(net, "bravo", file, &dir.path("bravo"), &with("--connect"));
+    let (to_bravo, to_alpha) = (with("--connect", &endpoint), with("--listen", listen));
+    fn args(v: &[String]) -> Vec<&str> {
+        v.iter().map(String::as_str).collect()
+    }
+    let bravo = launch(net, "bravo", file, &dir.path("bravo"), &args(&to_bravo));
     std::thread::sleep(Duration::from_millis(300));
-    let alpha = launch(net, "alpha", file, &dir.path("alpha"), &with("--listen"));
+    let alpha = launch(net, "alpha", file, &dir.path("alpha"), &args(&to_alpha));
     (alpha, bravo)
 }
 
@@ -211,7 +232,11 @@ fn a_link_down_for_a_second_shows_on_the_edges_that_cross_in_realtime() {
     };
     let dir = TestDir::new("netns-rt-down");
     let file = scenario("two-hosts.toml");
-    let (alpha, bravo) = start_both(&net, &file, &dir, &["--mode", "realtime", "--speed", "1"]);
+    // Alpha listens on every address, as a host often does: bravo's gateway reaches
+    // alpha's at the address bravo joined through, and that link comes back.
+    let realtime = ["--mode", "realtime", "--speed", "1"];
+    let every = format!("tls/0.0.0.0:{PORT}");
+    let (alpha, bravo) = start_both_listening(&net, &file, &dir, &realtime, &every);
     let (a, b) = (dir.path("alpha"), dir.path("bravo"));
     wait_progress(&alpha, "alpha", 10);
     // While both run, each host's iceoryx2 files are in its own /dev/shm only.

@@ -18,8 +18,8 @@ use serde::{Deserialize, Serialize};
 /// gateways without a path for the rest of the run).
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct GatewayEndpoints {
-    /// Endpoints on a given address (one on every address, `0.0.0.0` or `[::]`,
-    /// names no address another host could use, and is left out).
+    /// Its endpoints with their ports (one on every address, `0.0.0.0` or `[::]`,
+    /// is reached at the address the other host joined through).
     pub endpoints: Vec<String>,
 }
 

@@ -136,7 +136,7 @@ pub fn join<G: RunGroup>(
         let gateway = control
             .fetch_endpoints(h, Duration::from_secs(10))
             .ok_or_else(|| anyhow::anyhow!("host {h} did not say where its gateway listens"))?;
-        other_gateways.extend(gateway.endpoints);
+        other_gateways.extend(reachable_gateways(&gateway, &plan.net.connect));
     }
     Ok(HostRun {
         cli_faults,
@@ -364,21 +364,54 @@ fn gateway_ports(endpoints: &[String]) -> Vec<String> {
         .collect()
 }
 
-/// The endpoints of `listen` that another host could connect to: a given address
-/// and a port (not `0.0.0.0`, `[::]` or port 0).
+/// The endpoints of `listen` that another host could connect to: those with a port
+/// (not 0). One on every address (`0.0.0.0`, `[::]`) is offered as it is: the other
+/// host puts in the address it reaches this one by ([`reachable_gateways`]).
 fn announced(listen: &[String]) -> GatewayEndpoints {
     let endpoints = listen
         .iter()
-        .filter(|e| {
-            socket_address(e).is_some_and(|(a, port)| {
-                port != 0
-                    && a.parse::<std::net::IpAddr>()
-                        .map_or(true, |ip| !ip.is_unspecified())
-            })
-        })
+        .filter(|e| socket_address(e).is_some_and(|(_, port)| port != 0))
         .cloned()
         .collect();
     GatewayEndpoints { endpoints }
+}
+
+/// Where this host's gateway may reach another host's, from what that host offered
+/// and this host's own `connect` endpoints: an endpoint on a given address as it is;
+/// one on every address (`0.0.0.0`, `[::]`) at the address of each endpoint this host
+/// connects to (one of them is that host's when this host joined through it; a
+/// connection to another is retried in the background, unanswered). With no
+/// `connect` endpoint such an endpoint is left out: the other host connects here.
+fn reachable_gateways(offered: &GatewayEndpoints, connect: &[String]) -> Vec<String> {
+    let unspecified = |a: &str| {
+        a.parse::<std::net::IpAddr>()
+            .is_ok_and(|ip| ip.is_unspecified())
+    };
+    let mut reachable = Vec::new();
+    for e in &offered.endpoints {
+        let Some((address, port)) = socket_address(e) else {
+            continue;
+        };
+        if !unspecified(&address) {
+            reachable.push(e.clone());
+            continue;
+        }
+        let protocol = e.split_once('/').map_or("", |(p, _)| p);
+        for c in connect {
+            if let Some((theirs, _)) = socket_address(c).filter(|(a, _)| !unspecified(a)) {
+                let host = if theirs.contains(':') {
+                    format!("[{theirs}]")
+                } else {
+                    theirs
+                };
+                let endpoint = format!("{protocol}/{host}:{port}");
+                if !reachable.contains(&endpoint) {
+                    reachable.push(endpoint);
+                }
+            }
+        }
+    }
+    reachable
 }
 
 /// The address (brackets removed) and port of an endpoint `proto/address:port[#...]`.
@@ -415,7 +448,7 @@ mod tests {
     }
 
     #[test]
-    fn the_gateways_ports_are_picked_at_join_and_only_given_addresses_are_offered() {
+    fn the_gateways_ports_are_picked_at_join_and_offered_where_the_others_reach_them() {
         let picked = gateway_ports(&[
             "tcp/127.0.0.1:0".into(),
             "tcp/no.such.host.invalid:0".into(),
@@ -434,8 +467,34 @@ mod tests {
             "tls/10.0.0.1:0".into(),
             "tls/gw.example:4004".into(),
         ];
+        let offered = announced(&listen);
         assert_eq!(
-            announced(&listen).endpoints,
+            offered.endpoints,
+            [
+                "tls/10.0.0.1:4000",
+                "tls/[::]:4001",
+                "tls/0.0.0.0:4002",
+                "tls/[fd00::1]:4003#iface=eth0",
+                "tls/gw.example:4004"
+            ]
+        );
+        // Where a host that joined through 10.0.0.9 (and [fd00::9]) reaches them.
+        let connect = ["tls/10.0.0.9:7447".to_string(), "tls/[fd00::9]:7447".into()];
+        assert_eq!(
+            reachable_gateways(&offered, &connect),
+            [
+                "tls/10.0.0.1:4000",
+                "tls/10.0.0.9:4001",
+                "tls/[fd00::9]:4001",
+                "tls/10.0.0.9:4002",
+                "tls/[fd00::9]:4002",
+                "tls/[fd00::1]:4003#iface=eth0",
+                "tls/gw.example:4004"
+            ]
+        );
+        // A host that only listens leaves the unspecified ones out: the others connect.
+        assert_eq!(
+            reachable_gateways(&offered, &[]),
             [
                 "tls/10.0.0.1:4000",
                 "tls/[fd00::1]:4003#iface=eth0",
