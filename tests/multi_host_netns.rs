@@ -33,24 +33,9 @@ fn launch(net: &TestNet, host: &str, file: &Path, out: &Path, extra: &[&str]) ->
     HostProcess::spawn(c)
 }
 
-/// `formation certs` for both hosts of `net`, with their addresses, in `dir`.
+/// `formation certs` for both hosts of `net`, in `dir`.
 fn certs(net: &TestNet, dir: &TestDir) -> PathBuf {
-    let out = dir.path("certs");
-    let ip = |h: &str| format!("{h}={}", net.host(h).addr);
-    let (a, b) = (ip("alpha"), ip("bravo"));
-    let made = formation(&[
-        "certs",
-        "--hosts",
-        "alpha,bravo",
-        "--ip",
-        &a,
-        "--ip",
-        &b,
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code(&made), 0, "{}", stderr(&made));
-    out
+    net.certs(&dir.path("certs"))
 }
 
 /// bravo (connecting to alpha's address) first, then alpha (listening on it), over

@@ -51,22 +51,7 @@ struct Seen {
 }
 
 fn certs(net: &TestNet, dir: &TestDir, name: &str) -> PathBuf {
-    let out = dir.path(name);
-    let ip = |h: &str| format!("{h}={}", net.host(h).addr);
-    let (a, b) = (ip("alpha"), ip("bravo"));
-    let made = formation(&[
-        "certs",
-        "--hosts",
-        "alpha,bravo",
-        "--ip",
-        &a,
-        "--ip",
-        &b,
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code(&made), 0, "{}", stderr(&made));
-    out
+    net.certs(&dir.path(name))
 }
 
 fn files_of(dir: &Path, host: &str) -> [PathBuf; 3] {
@@ -148,6 +133,28 @@ fn start_forger(net: &TestNet, certs: &Path, stop: &Path) -> HostProcess {
         stop: stop.to_path_buf(),
     };
     start_outsider(net, "bravo", &orders)
+}
+
+/// What the bravo-certificate forger said was refused, by alpha's launcher and by
+/// bravo's gateway (whose record in `bravo`, gateway.json, is returned): its verdict,
+/// release and start in bravo's name are refused by every launcher (alpha is the
+/// monitor's and the reference's host), those in alpha's name never reach one (the
+/// access rules); its states of v1 (alpha's) in bravo's name reach bravo's gateway,
+/// which refuses them.
+fn assert_forgeries_refused(
+    name: &str,
+    report: &serde_json::Value,
+    bravo: &Path,
+) -> serde_json::Value {
+    let alpha = host_entry(report, "alpha");
+    eprintln!(
+        "{name}: alpha {alpha}\nbravo {}",
+        host_entry(report, "bravo")
+    );
+    assert!(alpha["control_refused"].as_u64().unwrap() >= 2, "{alpha}");
+    let gateway = json(&bravo.join("gateway.json"));
+    assert!(gateway["wrong_host"].as_u64().unwrap() > 0, "{gateway}");
+    gateway
 }
 
 /// Host `name`'s entry in a report's `hosts`.
@@ -259,21 +266,8 @@ fn a_peer_with_bravos_certificate_cannot_speak_for_alpha() {
     // above), and it is trusted for bravo.
     assert!(seen.samples > 0 && seen.tokens > 0, "{seen:?}");
     let report = json(&a.join("report.json"));
-    let host = |n: &str| host_entry(&report, n);
-    eprintln!("{name}: alpha {}\nbravo {}", host("alpha"), host("bravo"));
-    // Its verdict, release and start in bravo's name are refused by every launcher
-    // (alpha is the monitor's and the reference's host); those in alpha's name never
-    // reach one (the access rules).
-    assert!(
-        host("alpha")["control_refused"].as_u64().unwrap() >= 2,
-        "{}",
-        host("alpha")
-    );
-    // Its states of v1 (alpha's) in bravo's name reached bravo's gateway, which
-    // refused them.
-    let gateway = json(&b.join("gateway.json"));
-    assert!(gateway["wrong_host"].as_u64().unwrap() > 0, "{gateway}");
-    assert_eq!(host("bravo")["gateway"], gateway);
+    let gateway = assert_forgeries_refused(name, &report, &b);
+    assert_eq!(host_entry(&report, "bravo")["gateway"], gateway);
     assert_eq!(report["passed"], true);
 }
 
@@ -311,16 +305,8 @@ fn a_peer_with_bravos_certificate_cannot_steer_a_realtime_run() {
     assert_eq!(report["passed"], true, "{report}");
     let simulated = json(&simulated(&file, &dir).join("report.json"));
     assert_eq!(simulated["passed"], true);
-    let host = |n: &str| host_entry(&report, n);
-    eprintln!("{name}: alpha {}\nbravo {}", host("alpha"), host("bravo"));
-    assert!(
-        host("alpha")["control_refused"].as_u64().unwrap() >= 2,
-        "{}",
-        host("alpha")
-    );
-    let gateway = json(&b.join("gateway.json"));
-    assert!(gateway["wrong_host"].as_u64().unwrap() > 0, "{gateway}");
-    // What crossed to bravo was alpha's: v1's states of the run, in step order.
+    assert_forgeries_refused(name, &report, &b);
+    // v1's states still crossed to bravo.
     let edges = report["runtime"]["edges"].as_array().unwrap();
     let v1_v2 = edges
         .iter()

@@ -277,6 +277,26 @@ impl TestNet {
     }
 
     /// Sets `name`'s end of the link down (the other end loses its carrier).
+    /// `formation certs` for alpha and bravo, with their addresses, into `out`.
+    pub fn certs(&self, out: &Path) -> PathBuf {
+        let ip = |h: &str| format!("{h}={}", self.host(h).addr);
+        let (a, b) = (ip("alpha"), ip("bravo"));
+        let made = crate::common::formation(&[
+            "certs",
+            "--hosts",
+            "alpha,bravo",
+            "--ip",
+            &a,
+            "--ip",
+            &b,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let said = String::from_utf8_lossy(&made.stderr);
+        assert_eq!(made.status.code(), Some(0), "{said}");
+        out.to_path_buf()
+    }
+
     pub fn link_down(&self, name: &str) {
         let h = self.host(name);
         ip(&["-n", &h.netns, "link", "set", &h.dev, "down"]).unwrap_or_else(|e| panic!("{e}"));
