@@ -26,6 +26,7 @@ fn vehicle(id: &str, parent: Parent, pose: Se2, desired: Se2, depth: usize) -> V
         model: Model::Holonomic,
         depth,
         plant: Default::default(),
+        ros2: None,
     }
 }
 

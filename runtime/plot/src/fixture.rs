@@ -51,6 +51,7 @@ pub fn scenario(n: usize, steps_to_tf: u64, steps_total: u64) -> Scenario<Se2> {
             model: Model::Holonomic,
             depth,
             plant: Default::default(),
+            ros2: None,
         });
     }
     Scenario {

@@ -38,6 +38,7 @@ pub fn scenario(n: usize, steps_to_tf: u64, steps_total: u64, yaw_rate: f64) -> 
                 model: v.model,
                 depth: v.depth,
                 plant: Default::default(),
+                ros2: None,
             }
         })
         .collect();

@@ -5,10 +5,14 @@
 //! changes nothing: the same bits as a vehicle without one.
 //!
 //! This is the seam an external vehicle plugs into: a body measures, takes the law's
-//! command and moves.
+//! command and moves. A real robot over ROS 2 ([`Ros2Robot`], a vehicle's `ros2` key)
+//! is such a body: its pose is measured, its commands sent, and the in-tree body
+//! stands for it in `simulate`.
 
 mod body;
+pub mod robot;
 mod spec;
 
 pub use body::{Actuator, Applied, Body, BodyStep, dropped_at};
+pub use robot::{CmdType, PoseType, Ros2Robot};
 pub use spec::{PlantSpec, UNLIMITED};

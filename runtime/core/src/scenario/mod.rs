@@ -14,6 +14,7 @@ mod placement;
 mod plan;
 mod plant;
 mod raw;
+mod ros2;
 mod supervision;
 mod validate;
 

@@ -6,7 +6,7 @@
 use super::placement::Placement;
 use super::supervision::{Fault, Supervision};
 use crate::control::{Controller, Law, Timing};
-use crate::plant::PlantSpec;
+use crate::plant::{PlantSpec, Ros2Robot};
 use formation_lie::{LieGroup, Se2, Se3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -77,6 +77,10 @@ pub struct Vehicle<G: LieGroup> {
     /// Its body between law and pose (`[plant]` and its own `plant`; ideal without).
     #[serde(default, skip_serializing_if = "PlantSpec::is_ideal")]
     pub plant: PlantSpec<G>,
+    /// A real robot over ROS 2 (its `ros2` key): in a realtime launch its pose is
+    /// measured and its commands sent; `simulate` stands `plant` in for it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ros2: Option<Ros2Robot<G>>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -136,6 +140,14 @@ impl<G: LieGroup> Scenario<G> {
     /// Whether any vehicle has a body that is not ideal.
     pub fn has_plants(&self) -> bool {
         self.vehicles.iter().any(|v| !v.plant.is_ideal())
+    }
+
+    /// The vehicles that are ROS 2 robots, in file order.
+    pub fn robots(&self) -> impl Iterator<Item = (usize, &Vehicle<G>, &Ros2Robot<G>)> + '_ {
+        self.vehicles
+            .iter()
+            .enumerate()
+            .filter_map(|(k, v)| v.ros2.as_ref().map(|r| (k, v, r)))
     }
 
     /// The deepest vehicle's depth (0 with no vehicles).

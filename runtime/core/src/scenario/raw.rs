@@ -166,6 +166,35 @@ pub(crate) struct RawVehicle {
     pub host: Option<Spanned<String>>,
     /// This vehicle's body: `[plant]`'s keys overridden by these, key by key.
     pub plant: Option<Spanned<RawPlant>>,
+    /// This vehicle is a ROS 2 robot: its topics (every key optional).
+    pub ros2: Option<Spanned<RawRos2>>,
+}
+
+/// A vehicle's `ros2 = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRos2 {
+    pub namespace: Option<Spanned<String>>,
+    pub cmd: Option<Spanned<String>>,
+    pub cmd_type: Option<Spanned<RawCmdType>>,
+    pub pose: Option<Spanned<String>>,
+    pub pose_type: Option<Spanned<RawPoseType>>,
+    pub domain: Option<Spanned<i64>>,
+    pub frame: Option<Spanned<RawPose>>,
+    pub stale_after: Option<Spanned<f64>>,
+    pub start_tolerance: Option<Spanned<f64>>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+pub(crate) enum RawCmdType {
+    Twist,
+    TwistStamped,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+pub(crate) enum RawPoseType {
+    Odometry,
+    PoseStamped,
 }
 
 /// e*: like a pose, but the SE(2) heading may be left to the non-holonomic condition.

@@ -11,6 +11,7 @@ use super::magnitudes::{MIN_DT, Magnitude, within, zoh_alpha, zoh_tau};
 use super::model::{Model, Parent, Reference, Scenario, Vehicle};
 use super::plant::check_plants;
 use super::raw::{RawDiscretization, RawLawKind, RawModel, RawScenario, RawVehicle};
+use super::ros2::check_robots;
 use super::supervision::{MONITOR, check_faults, check_supervision};
 use crate::control::{Discretization, Law, LawKind};
 use crate::plant::PlantSpec;
@@ -71,6 +72,7 @@ pub(crate) fn validate<G: FileGroup>(
     );
     let supervision = check_supervision(&mut d, raw.supervision.as_ref());
     let plants = check_plants::<G>(&mut d, raw.plant.as_ref(), &raw.vehicles);
+    let robots = check_robots::<G>(&mut d, &raw.vehicles);
 
     if !d.is_empty() {
         return Err(d.into_error(source));
@@ -86,6 +88,7 @@ pub(crate) fn validate<G: FileGroup>(
         supervision,
         placement,
         plants,
+        robots,
     ) {
         (
             Some(name),
@@ -98,6 +101,7 @@ pub(crate) fn validate<G: FileGroup>(
             Some(supervision),
             Some(placement),
             Some(plants),
+            Some(robots),
         ) => Ok(Scenario {
             name,
             source: source.to_path_buf(),
@@ -112,7 +116,8 @@ pub(crate) fn validate<G: FileGroup>(
             vehicles: vehicles
                 .into_iter()
                 .zip(plants)
-                .map(|(v, plant)| Vehicle { plant, ..v })
+                .zip(robots)
+                .map(|((v, plant), ros2)| Vehicle { plant, ros2, ..v })
                 .collect(),
             order,
             tolerance,
@@ -515,6 +520,7 @@ fn check_vehicles<G: FileGroup>(
                 model: c.model,
                 depth: depth[k]?,
                 plant: PlantSpec::default(),
+                ros2: None,
             })
         })
         .collect();

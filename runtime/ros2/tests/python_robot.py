@@ -1,0 +1,280 @@
+#!/usr/bin/env python3
+"""Independent simulated ROS 2 robot(s) for the ROS 2 tests of runtime/ros2.
+
+It speaks rmw_zenoh_cpp's wire format (ROS 2 Jazzy) on a Zenoh session. It is
+written only with the PyPI packages `rosbags` (CDR, RIHS01 hashes) and
+`eclipse-zenoh`, and shares no code with the Rust implementation, so a test
+that drives it from the Rust runtime checks the Rust encoding against an
+independent one.
+
+For each --namespace NS, one node `python_robot`:
+* subscribes to geometry_msgs/msg/Twist (or TwistStamped) on NS/<cmd>;
+  samples without a valid 33-byte rmw_zenoh attachment, or whose CDR does
+  not decode, are counted as malformed and ignored (rmw_zenoh drops them);
+* integrates SE(2) kinematics exactly (exponential map) over each period
+  1/rate with the last body twist (vx = linear.x, vy = linear.y,
+  omega = angular.z);
+* publishes nav_msgs/msg/Odometry on NS/<odom> at --rate Hz;
+* declares the node, subscription and publisher liveliness tokens.
+
+Usage:
+  python_robot.py [--listen EP]... [--connect EP]... [--namespace NS]...
+      [--pose X,Y,THETA]... [--domain 0] [--cmd cmd_vel]
+      [--cmd-type Twist|TwistStamped] [--odom odom] [--rate 50]
+      [--duration S] [--silent-after S] [--report FILE]
+Without --listen and --connect it listens on tcp/127.0.0.1:7447 (peer mode,
+multicast scouting off). It prints `ready` once everything is declared, runs
+until SIGINT/SIGTERM (or --duration), then closes the session and writes the
+JSON report: {"zid", "domain", "tokens", "robots": {NS: {...}}}.
+"""
+
+import argparse
+import json
+import math
+import os
+import signal
+import struct
+import sys
+import threading
+import time
+
+import numpy as np
+import zenoh
+from rosbags.typesys import Stores, get_typestore
+
+TS = get_typestore(Stores.ROS2_JAZZY)
+T = TS.types
+ODOM = 'nav_msgs/msg/Odometry'
+NODE_NAME = 'python_robot'
+ENCLAVE = '/'
+QOS_DEPTH = 10  # what rclcpp's QoS(10) asks for: keep last 10, reliable, volatile
+
+
+def dds_name(ros_type):
+    """'nav_msgs/msg/Odometry' -> 'nav_msgs::msg::dds_::Odometry_'."""
+    pkg, kind, name = ros_type.split('/')
+    return f'{pkg}::{kind}::dds_::{name}_'
+
+
+def mangle(name):
+    return name.replace('/', '%')
+
+
+def qos_keyexpr(depth):
+    """rmw_zenoh's token QoS `rel:dur:hist,depth:dl:ls:lv,lease`, each field
+    empty when equal to its default (reliable, volatile, keep last 42, infinite
+    durations, automatic liveliness). After best_available, a keep-last
+    reliable volatile profile differs from the default only in its depth."""
+    return f"::,{'' if depth == 42 else depth}:,:,:,,"
+
+
+def fq_name(ns, name):
+    return name if name.startswith('/') else ns.rstrip('/') + '/' + name
+
+
+def data_key(domain, topic, ros_type, type_hash):
+    return f'{domain}/{topic.strip("/")}/{dds_name(ros_type)}/{type_hash}'
+
+
+def token_key(zid, domain, nid, eid, kind, ns, topic=None, ros_type=None):
+    parts = ['@ros2_lv', str(domain), zid, str(nid), str(eid), kind,
+             mangle(ENCLAVE), mangle(ns), NODE_NAME]
+    if topic is not None:
+        parts += [mangle(topic), mangle(dds_name(ros_type)),
+                  mangle(TS.hash_rihs01(ros_type)), qos_keyexpr(QOS_DEPTH)]
+    return '/'.join(parts)
+
+
+class AttachmentWriter:
+    """i64 LE sequence number (from 1), i64 LE source timestamp (ns since the
+    epoch), LEB128 length 16 (0x10), 16-byte GID random per publisher."""
+
+    def __init__(self):
+        self.seq, self.gid = 0, os.urandom(16)
+
+    def next(self):
+        self.seq += 1
+        return struct.pack('<qq', self.seq, time.time_ns()) + b'\x10' + self.gid
+
+
+def parse_attachment(att):
+    """(seq, timestamp, gid), or None if missing or malformed."""
+    b = att.to_bytes() if att is not None else b''
+    if len(b) < 33 or b[16] != 0x10:
+        return None
+    seq, stamp = struct.unpack_from('<qq', b)
+    return seq, stamp, b[17:33]
+
+
+def se2_step(x, y, th, vx, vy, w, dt):
+    """Exact pose after moving with body twist (vx, vy, w) for dt."""
+    a = w * dt
+    if abs(a) < 1e-6:  # series of sin(a)/w and (1 - cos(a))/w
+        s, c = dt * (1 - a * a / 6), dt * a / 2 * (1 - a * a / 12)
+    else:
+        s, c = math.sin(a) / w, (1 - math.cos(a)) / w
+    dx, dy = s * vx - c * vy, c * vx + s * vy  # displacement in the body frame
+    ct, st = math.cos(th), math.sin(th)
+    return x + ct * dx - st * dy, y + st * dx + ct * dy, math.remainder(th + a, math.tau)
+
+
+def twist_dict(t):
+    return {'linear': [t.linear.x, t.linear.y, t.linear.z],
+            'angular': [t.angular.x, t.angular.y, t.angular.z]}
+
+
+class Robot:
+    def __init__(self, ns, pose, cmd_type, lock):
+        self.ns, self.cmd_type, self.lock = ns, cmd_type, lock
+        self.x, self.y, self.th = pose
+        v3 = T['geometry_msgs/msg/Vector3']
+        self.twist = T['geometry_msgs/msg/Twist'](linear=v3(x=0.0, y=0.0, z=0.0),
+                                                  angular=v3(x=0.0, y=0.0, z=0.0))
+        self.commands = self.malformed = self.odom_published = 0
+        self.last_seq = None
+        self.last_nonzero = self.first_zero_after = None  # (monotonic_ns, time_ns)
+
+    def on_command(self, sample):  # runs on a zenoh thread
+        mono, wall = time.monotonic_ns(), time.time_ns()
+        att = parse_attachment(sample.attachment)
+        try:
+            msg = TS.deserialize_cdr(sample.payload.to_bytes(), self.cmd_type)
+        except Exception:  # noqa: BLE001 -- any decoding failure is malformed
+            msg = None
+        with self.lock:
+            if att is None or msg is None:
+                self.malformed += 1
+                return
+            tw = msg.twist if self.cmd_type.endswith('TwistStamped') else msg
+            self.commands += 1
+            self.last_seq = att[0]
+            self.twist = tw
+            if any(twist_dict(tw)['linear'] + twist_dict(tw)['angular']):
+                self.last_nonzero, self.first_zero_after = (mono, wall), None
+            elif self.last_nonzero is not None and self.first_zero_after is None:
+                self.first_zero_after = (mono, wall)
+
+    def step(self, periods, dt):
+        with self.lock:
+            tw = self.twist
+        for _ in range(periods):
+            self.x, self.y, self.th = se2_step(self.x, self.y, self.th, tw.linear.x,
+                                               tw.linear.y, tw.angular.z, dt)
+        return tw
+
+    def odometry(self, stamp_ns, tw):
+        h = self.th / 2
+        pose = T['geometry_msgs/msg/Pose'](
+            position=T['geometry_msgs/msg/Point'](x=self.x, y=self.y, z=0.0),
+            orientation=T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=math.sin(h), w=math.cos(h)))
+        return T[ODOM](
+            header=T['std_msgs/msg/Header'](
+                stamp=T['builtin_interfaces/msg/Time'](sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9),
+                frame_id='odom'),
+            child_frame_id='base_link',
+            pose=T['geometry_msgs/msg/PoseWithCovariance'](pose=pose, covariance=np.zeros(36)),
+            twist=T['geometry_msgs/msg/TwistWithCovariance'](twist=tw, covariance=np.zeros(36)))
+
+    def report(self):
+        def times(t):
+            return None if t is None else {'monotonic_ns': t[0], 'time_ns': t[1]}
+        return {'commands': self.commands, 'malformed': self.malformed,
+                'last_sequence_number': self.last_seq, 'odom_published': self.odom_published,
+                'last_nonzero_command': times(self.last_nonzero),
+                'first_zero_command_after': times(self.first_zero_after),
+                'last_command': twist_dict(self.twist),
+                'final_pose': {'x': self.x, 'y': self.y, 'theta': self.th}}
+
+
+def parse_args():
+    p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    p.add_argument('--connect', action='append', default=[], metavar='ENDPOINT')
+    p.add_argument('--listen', action='append', default=[], metavar='ENDPOINT')
+    p.add_argument('--namespace', action='append', default=[])
+    p.add_argument('--pose', action='append', default=[], metavar='X,Y,THETA')
+    p.add_argument('--domain', type=int, default=0)
+    p.add_argument('--cmd', default='cmd_vel')
+    p.add_argument('--cmd-type', choices=['Twist', 'TwistStamped'], default='Twist')
+    p.add_argument('--odom', default='odom')
+    p.add_argument('--rate', type=float, default=50.0)
+    p.add_argument('--duration', type=float)
+    p.add_argument('--silent-after', type=float)
+    p.add_argument('--report')
+    a = p.parse_args()
+    a.namespace = ['/' + ns.strip('/') for ns in a.namespace or ['/robot1']]
+    if len(set(a.namespace)) != len(a.namespace) or len(a.pose) > len(a.namespace):
+        p.error('namespaces must be distinct, with at most one --pose each')
+    try:
+        a.pose = [tuple(float(v) for v in s.split(',')) for s in a.pose]
+    except ValueError:
+        p.error('--pose takes X,Y,THETA')
+    if any(len(q) != 3 for q in a.pose) or a.rate <= 0:
+        p.error('--pose takes X,Y,THETA; --rate must be positive')
+    a.pose += [(0.0, 0.0, 0.0)] * (len(a.namespace) - len(a.pose))
+    if not a.listen and not a.connect:
+        a.listen = ['tcp/127.0.0.1:7447']
+    return a
+
+
+def main():
+    args = parse_args()
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+
+    conf = zenoh.Config()
+    conf.insert_json5('mode', '"peer"')
+    conf.insert_json5('scouting/multicast/enabled', 'false')
+    if args.listen:
+        conf.insert_json5('listen/endpoints', json.dumps(args.listen))
+    if args.connect:
+        conf.insert_json5('connect/endpoints', json.dumps(args.connect))
+    session = zenoh.open(conf)
+    zid = str(session.info.zid())
+
+    cmd_type = f'geometry_msgs/msg/{args.cmd_type}'
+    lock = threading.Lock()
+    robots, entities, tokens = [], [], []
+    next_id = iter(range(1 << 30))  # rmw_zenoh's per-context entity counter
+    for ns, pose in zip(args.namespace, args.pose):
+        r = Robot(ns, pose, cmd_type, lock)
+        cmd_topic, odom_topic = fq_name(ns, args.cmd), fq_name(ns, args.odom)
+        nid = next(next_id)
+        sub = session.declare_subscriber(data_key(args.domain, cmd_topic, cmd_type, '*'), r.on_command)
+        pub = session.declare_publisher(
+            data_key(args.domain, odom_topic, ODOM, TS.hash_rihs01(ODOM)))
+        keys = [token_key(zid, args.domain, nid, nid, 'NN', ns),
+                token_key(zid, args.domain, nid, next(next_id), 'MS', ns, cmd_topic, cmd_type),
+                token_key(zid, args.domain, nid, next(next_id), 'MP', ns, odom_topic, ODOM)]
+        entities += [sub, pub] + [session.liveliness().declare_token(k) for k in keys]
+        tokens += keys
+        robots.append((r, pub, AttachmentWriter()))
+    print('ready', flush=True)
+
+    period, start, ticks = 1.0 / args.rate, time.monotonic(), 0
+    while not stop.is_set():
+        elapsed = time.monotonic() - start
+        if args.duration is not None and elapsed >= args.duration:
+            break
+        due = int(elapsed * args.rate)
+        stamp = time.time_ns()
+        for r, pub, att in robots:
+            tw = r.step(due - ticks, period)
+            if args.silent_after is None or elapsed < args.silent_after:
+                pub.put(bytes(TS.serialize_cdr(r.odometry(stamp, tw), ODOM)), attachment=att.next())
+                r.odom_published += 1
+        ticks = due
+        stop.wait(max(0.0, start + (ticks + 1) * period - time.monotonic()))
+
+    for e in entities:
+        e.undeclare()
+    session.close()
+    if args.report:
+        with lock, open(args.report, 'w', encoding='utf-8') as f:
+            json.dump({'zid': zid, 'domain': args.domain, 'tokens': tokens,
+                       'robots': {r.ns: r.report() for r, _, _ in robots}}, f, indent=2)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
