@@ -104,6 +104,10 @@ pub struct AgentConfig {
     /// Realtime reference and vehicles: run the loop under `SCHED_FIFO` at this
     /// priority (`launch --rt-priority`; see [`crate::scheduling`]).
     pub rt_priority: Option<u8>,
+    /// Realtime vehicles that are ROS 2 robots: where their ROS 2 session connects
+    /// (`launch --ros2-connect`, `--ros2-listen`, `--ros2-zenoh-config`).
+    #[serde(default)]
+    pub ros2: Option<crate::ros2::Ros2Net>,
 }
 
 /// What an agent of a multi-host run knows of the network.
@@ -156,6 +160,7 @@ impl AgentConfig {
             observers: 0,
             net: None,
             rt_priority: None,
+            ros2: None,
         }
     }
 

@@ -30,6 +30,7 @@ pub mod pacing;
 pub mod ports;
 pub mod protocol;
 pub mod reference;
+pub mod ros2;
 pub mod scheduling;
 pub mod topology;
 pub mod vehicle;
@@ -68,6 +69,14 @@ pub fn run(config: &AgentConfig) -> Result<(), AgentError> {
 /// One agent of a run on the group `G`: every process of the run is written once,
 /// generic over the group, and chosen here.
 fn run_on<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
+    // A realtime run's robots are their own bodies (see `with_robots_as_bodies`).
+    let launched;
+    let scenario = if config.mode == Mode::Realtime && scenario.robots().next().is_some() {
+        launched = scenario.clone().with_robots_as_bodies();
+        &launched
+    } else {
+        scenario
+    };
     match config.role {
         Role::Reference => reference::run(config, scenario, &AgentPlan::resolve(config, scenario)?),
         Role::Vehicle => vehicle::run(config, scenario, AgentPlan::resolve(config, scenario)?),

@@ -30,6 +30,9 @@ pub enum Command {
     Study(formation_launcher::commands::study::StudyArgs),
     /// Run a scenario with one OS process per vehicle over iceoryx2 shared memory.
     Launch(Box<formation_launcher::commands::launch::LaunchArgs>),
+    /// Play every ROS 2 vehicle of a scenario as a simulated robot over rmw_zenoh's
+    /// wire format (a demo beside `launch --mode realtime`, with no ROS installed).
+    Robot(formation_launcher::commands::robot::RobotArgs),
     /// Write a run folder's record for robotics viewers (run.mcap) from its outputs.
     Export(formation_launcher::commands::export::ExportArgs),
     /// Compute a realtime run again in one process from its record (inputs.csv) and

@@ -56,6 +56,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Study(args) => commands::study::run(args),
         Command::Launch(args) => commands::launch::run(args),
+        Command::Robot(args) => commands::robot::run(args),
         Command::Agent(args) => commands::agent::run(args),
         Command::Observe(args) => commands::observe::run(args),
         Command::Clean(args) => commands::clean::run(args),

@@ -13,6 +13,8 @@ pub mod exit;
 pub mod hosts;
 pub mod launch;
 pub mod out_dir;
+pub mod robot_sim;
+pub mod robots;
 pub mod study;
 pub mod summary;
 pub mod tls;

@@ -5,6 +5,7 @@
 mod deterministic;
 mod misbehave;
 mod realtime;
+pub mod robot;
 
 use crate::agent_plan::{AgentPlan, Feed};
 use crate::config::{AgentConfig, Mode};
@@ -31,6 +32,8 @@ pub struct Vehicle<'a, G: RunGroup> {
     pub outlet: Outlet<G>,
     pub waiter: Waiter,
     pub link: LauncherLink<G>,
+    /// Its robot, if it is a ROS 2 robot (realtime only).
+    pub robot: Option<robot::RobotDriver<G>>,
 }
 
 impl<G: RunGroup> Vehicle<'_, G> {
@@ -87,6 +90,8 @@ pub fn run<G: RunGroup>(
             id: config.id.clone(),
         });
     };
+    // A robot stops first, whatever comes after.
+    let robot = robot::open(config, scenario, k)?;
     let link = LauncherLink::<G>::connect()?;
     let endpoint = Endpoint::join(config)?;
     let subscription = endpoint.subscriber(scenario, parent)?;
@@ -97,6 +102,9 @@ pub fn run<G: RunGroup>(
     }
     warm_up(Some(&publisher), &[&subscription])?;
     let outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;
+    if let Some(r) = &robot {
+        r.wait_for_first_pose()?;
+    }
     let mut orders = Vec::new();
     let start_ns = link.ready_then_wait_for_start(&mut orders)?;
     crate::scheduling::enter_for_loop(config)?;
@@ -132,6 +140,7 @@ pub fn run<G: RunGroup>(
         outlet,
         waiter,
         link,
+        robot,
     };
     for order in &orders {
         vehicle.reparent(order, &mut stepper)?;
@@ -145,6 +154,11 @@ pub fn run<G: RunGroup>(
         }
     }
     crate::cpu::mark_loop_end();
+    if let Some(r) = &mut vehicle.robot {
+        r.stop()?;
+        r.record(scenario.time(scenario.steps_total))
+            .write(&config.out)?;
+    }
     vehicle.link.linger(crate::LINGER);
     Ok(())
 }

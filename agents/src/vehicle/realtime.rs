@@ -82,7 +82,14 @@ pub fn run<G: RunGroup>(
         );
         let (input_step, input_age_ns) =
             heard.map_or((NO_PARENT_SAMPLE, 0), |(j, _, age)| (j, age));
-        let msg = crate::stepped_msg(stepper.step(&used.pose, used.twist));
+        let stepped = match &mut v.robot {
+            Some(robot) => {
+                let t = v.scenario.time(step);
+                robot.step(&mut stepper, t, &used.pose, used.twist)?
+            }
+            None => stepper.step(&used.pose, used.twist),
+        };
+        let msg = crate::stepped_msg(stepped);
         let mut batch = [msg.with_input(input_step, input_age_ns)];
         let stale = misbehave::apply(v.config.misbehave, &mut batch);
         v.outlet.send(&batch)?;
@@ -105,8 +112,18 @@ fn coast_through_downtime<G: RunGroup>(
     };
     let now = monotonic_ns();
     let mut batch = Vec::new();
+    // A robot was stopped while its vehicle was down (the supervisor sent it a zero
+    // twist): where it stands now, at rest.
+    let robot_pose = v
+        .robot
+        .as_ref()
+        .map(|r| r.newest_pose().unwrap_or(last.pose()));
     while stepper.next <= v.scenario.steps_total && pacer.tick_ns(stepper.next) < now {
-        let msg = crate::stepped_msg(stepper.hold(last.twist()));
+        let held = match robot_pose {
+            Some(pose) => stepper.hold_on(&pose, Default::default()),
+            None => stepper.hold(last.twist()),
+        };
+        let msg = crate::stepped_msg(held);
         batch.push(msg.with_input(COASTED_WHILE_DOWN, msg.input_age_ns()));
     }
     v.outlet.send(&batch)

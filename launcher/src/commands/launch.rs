@@ -5,8 +5,9 @@ use crate::engine;
 use crate::exit::{BadInput, Exit};
 use crate::launch::faults::CliFaults;
 use crate::launch::interrupt;
-use crate::launch::plan::{LaunchPlan, NetPlan, Quirk, TlsPlan};
+use crate::launch::plan::{LaunchPlan, NetPlan, Quirk, RobotsPlan, TlsPlan};
 use clap::Args;
+use formation_agents::ros2::Ros2Net;
 use formation_runtime::scenario;
 use formation_runtime::transport::MAX_OBSERVERS;
 use std::path::PathBuf;
@@ -109,6 +110,23 @@ pub struct LaunchArgs {
     /// Needs root, CAP_SYS_NICE or an RLIMIT_RTPRIO of at least N.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u8).range(1..=99))]
     pub rt_priority: Option<u8>,
+    /// Realtime with ROS 2 robots: an endpoint their Zenoh session connects to, an
+    /// rmw_zenoh router's (repeatable; default tcp/localhost:7447, as ROS 2 nodes do).
+    #[arg(long, value_name = "ENDPOINT")]
+    pub ros2_connect: Vec<String>,
+    /// Realtime with ROS 2 robots: an endpoint that session listens on (repeatable;
+    /// plain TCP on the loopback interface only, other addresses need
+    /// --ros2-zenoh-config with TLS).
+    #[arg(long, value_name = "ENDPOINT")]
+    pub ros2_listen: Vec<String>,
+    /// Realtime with ROS 2 robots: a Zenoh JSON5 configuration for that session
+    /// (TLS, routers); the two flags above override its endpoints.
+    #[arg(long, value_name = "FILE")]
+    pub ros2_zenoh_config: Option<PathBuf>,
+    /// Realtime with ROS 2 robots: start each robot vehicle from the pose its robot
+    /// reports instead of refusing one farther than its start_tolerance.
+    #[arg(long)]
+    pub ros2_take_poses: bool,
     /// Internal: the one-command multi-host launcher that started this host's; this
     /// launcher ends its part of the run (SIGTERM) if that one dies.
     #[arg(long, hide = true, value_name = "PID")]
@@ -150,6 +168,25 @@ impl LaunchArgs {
             mcap: self.mcap,
             observers: self.observers,
             rt_priority: self.rt_priority,
+            robots: RobotsPlan {
+                net: self.ros2_net(),
+                take_poses: self.ros2_take_poses,
+            },
+        }
+    }
+
+    /// The robots' ROS 2 session: the default router unless told otherwise.
+    fn ros2_net(&self) -> Ros2Net {
+        let given = !self.ros2_connect.is_empty()
+            || !self.ros2_listen.is_empty()
+            || self.ros2_zenoh_config.is_some();
+        if !given {
+            return Ros2Net::default();
+        }
+        Ros2Net {
+            connect: self.ros2_connect.clone(),
+            listen: self.ros2_listen.clone(),
+            zenoh_config: self.ros2_zenoh_config.clone(),
         }
     }
 }

@@ -11,6 +11,7 @@ pub mod generate;
 pub mod launch;
 pub mod observe;
 pub mod replay;
+pub mod robot;
 mod run_report;
 pub mod simulate;
 pub mod study;

@@ -17,6 +17,7 @@ use crate::launch::run_claim::RunClaim;
 use crate::launch::spawn::{AgentSpec, RunSpec};
 use crate::launch::{Outcome, interrupt, supervise};
 use crate::out_dir::{self, OutDir};
+use crate::robots::{NoRobots, RobotStops, Robots};
 use crate::summary;
 use anyhow::Context;
 use formation_agents::{Mode, Role};
@@ -58,6 +59,7 @@ pub fn launch<G: RunGroup>(
     text: &str,
 ) -> anyhow::Result<Launched> {
     let file = plan.scenario.display();
+    refuse_robots_outside_realtime(plan, s)?;
     if !s.is_multi_host() {
         if plan.net.given() {
             return Err(BadInput(format!(
@@ -122,8 +124,30 @@ fn launch_here<G: RunGroup>(
         agents.retain(|a| h.hosts_agent(s, &a.id));
         agents.push(h.gateway_spec());
     }
-    // The monitor will hold the whole trajectory: refuse a run it cannot hold.
     let realtime = plan.mode == Mode::Realtime;
+    // This host's robots: each answered, each where the scenario starts it (or its
+    // pose taken); stopped whatever way this function returns.
+    let robots = match realtime {
+        true => Robots::connect(
+            &plan.robots.net,
+            s,
+            |id| here.as_ref().is_none_or(|h| h.hosts_agent(s, id)),
+            std::time::Duration::from_secs_f64(plan.net.join_timeout),
+        )?,
+        false => None,
+    };
+    let with_robots;
+    let mut poses_taken = Vec::new();
+    let s = match &robots {
+        Some(r) => {
+            let mut launched = s.clone().with_robots_as_bodies();
+            poses_taken = r.check_start(&mut launched, plan.robots.take_poses)?;
+            with_robots = launched;
+            &with_robots
+        }
+        None => s,
+    };
+    // The monitor will hold the whole trajectory: refuse a run it cannot hold.
     memory::ensure_fits(s, Holder::Monitor { realtime })?;
     // What dead runs left behind goes first (never a live run's); an entry it must
     // leave alone is reported and does not stop the launch.
@@ -169,8 +193,12 @@ fn launch_here<G: RunGroup>(
             .as_ref()
             .map(crate::hosts::per_host::HostRun::gateway_net),
         rt_priority: plan.rt_priority,
+        ros2: robots.as_ref().map(|_| plan.robots.net.clone()),
     };
     let mut progress = Progress::new();
+    for id in &poses_taken {
+        progress.phase(&format!("robot {id}: its pose taken as the initial one"));
+    }
     if !planned_faults.is_empty() {
         let list: Vec<String> = planned_faults.iter().map(Fault::describe).collect();
         progress.phase(&format!("faults planned: {}", list.join(", ")));
@@ -180,6 +208,10 @@ fn launch_here<G: RunGroup>(
         Some(h) => &mut h.control,
         None => &mut alone,
     };
+    let stops: &dyn RobotStops = match &robots {
+        Some(r) => r,
+        None => &NoRobots,
+    };
     let (outcome, record) = supervise(
         &run,
         s,
@@ -188,7 +220,12 @@ fn launch_here<G: RunGroup>(
         planned_faults,
         &mut progress,
         coordinator,
+        stops,
     );
+    // The run is over here: every robot at rest before anything else is done.
+    if let Some(r) = &robots {
+        r.stop_all();
+    }
     let cleaned = claim.release();
     let _ = std::fs::remove_dir_all(dir.join("journal"));
     if let Err(gone) = out.still_there() {
@@ -264,7 +301,11 @@ fn launch_here<G: RunGroup>(
         }
         None => None,
     };
-    let report = match patch_report(&dir, &record, hosts) {
+    let robots_record = match robots {
+        Some(_) => Some(robots_report(&dir, &poses_taken)?),
+        None => None,
+    };
+    let report = match patch_report(&dir, &record, hosts, robots_record) {
         Ok(r) => r,
         Err(e) => {
             if let Some(mut h) = here {
@@ -337,6 +378,7 @@ fn patch_report(
     dir: &Path,
     record: &SupervisionRecord,
     hosts: Option<(serde_json::Value, Vec<crate::launch::records::AgentRecord>)>,
+    robots: Option<serde_json::Value>,
 ) -> anyhow::Result<Report> {
     let path = dir.join("report.json");
     let text = read_string(&path, &bounds::REPORT)
@@ -355,10 +397,71 @@ fn patch_report(
     check_finite(record, "report.supervision")?;
     report.supervision = Some(serde_json::to_value(record)?);
     report.hosts = hosts;
+    report.robots = robots;
     report.rejudge();
     let text = report.to_json()?;
     write_atomic(&path, |w| w.write_all(text.as_bytes()))?;
     Ok(report)
+}
+
+/// A launch with ROS 2 robots in deterministic mode, or at another speed than the
+/// robots' own (they move in wall-clock time), is refused.
+fn refuse_robots_outside_realtime<G: RunGroup>(
+    plan: &LaunchPlan,
+    s: &Scenario<G>,
+) -> Result<(), BadInput> {
+    let ids: Vec<&str> = s.robots().map(|(_, v, _)| v.id.as_str()).collect();
+    if ids.is_empty() {
+        if plan.robots.take_poses {
+            return Err(BadInput(format!(
+                "{}: --ros2-take-poses is for scenarios with ROS 2 robots (a vehicle's ros2 key)",
+                plan.scenario.display()
+            )));
+        }
+        return Ok(());
+    }
+    let file = plan.scenario.display();
+    if plan.mode != Mode::Realtime {
+        return Err(BadInput(format!(
+            "{file}: vehicles {} are ROS 2 robots (their ros2 key): a run with robots is a              realtime launch (--mode realtime); `formation simulate` runs the scenario with              their in-tree plants",
+            ids.join(", ")
+        )));
+    }
+    if plan.speed != 1.0 {
+        return Err(BadInput(format!(
+            "{file}: --speed {} with ROS 2 robots ({}): robots move in wall-clock time, so a              run with them runs at speed 1",
+            plan.speed,
+            ids.join(", ")
+        )));
+    }
+    plan.robots
+        .net
+        .check()
+        .map_err(|e| BadInput(format!("--ros2-listen: {e}")))
+}
+
+/// The `robots` part of the report: every robot vehicle's record (`robots/<id>.json`,
+/// written by each vehicle at the end of its loop), and which poses were taken.
+fn robots_report(dir: &Path, poses_taken: &[String]) -> anyhow::Result<serde_json::Value> {
+    let folder = formation_agents::ros2::record::dir(dir);
+    let mut records = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(&folder) {
+        let mut paths: Vec<PathBuf> = entries.flatten().map(|e| e.path()).collect();
+        paths.sort();
+        for path in paths {
+            let text = read_string(&path, &bounds::REPORT)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            let record: formation_agents::ros2::record::RobotRecord =
+                serde_json::from_str(&text)
+                    .with_context(|| format!("{} is not a robot record", path.display()))?;
+            records.push(record);
+        }
+    }
+    Ok(serde_json::json!({
+        "measured": true,
+        "poses_taken": poses_taken,
+        "vehicles": records,
+    }))
 }
 
 fn print_faults(record: &SupervisionRecord) {

@@ -30,6 +30,16 @@ pub struct LaunchPlan {
     pub observers: usize,
     /// Realtime: the `SCHED_FIFO` priority of the reference's and the vehicles' loops.
     pub rt_priority: Option<u8>,
+    /// Realtime runs with ROS 2 robots: where their session connects, and whether
+    /// the robots' first poses become the vehicles' initial poses.
+    pub robots: RobotsPlan,
+}
+
+/// The ROS 2 part of a [`LaunchPlan`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RobotsPlan {
+    pub net: formation_agents::ros2::Ros2Net,
+    pub take_poses: bool,
 }
 
 /// The multi-host part of a [`LaunchPlan`].

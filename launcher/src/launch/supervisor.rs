@@ -16,6 +16,7 @@ use super::records::{
 };
 use super::spawn::{AgentSpec, RunSpec, spawn};
 use super::{agents_file, interrupt};
+use crate::robots::RobotStops;
 use anyhow::{Context, anyhow};
 use formation_agents::Role;
 use formation_agents::launcher_link::{AgentLine, Order};
@@ -124,6 +125,8 @@ pub(super) struct Supervisor<'a, G: RunGroup> {
     /// Index of the reference among `agents` (none on a host without it).
     reference: Option<usize>,
     coordinator: &'a mut dyn Coordinator,
+    /// A dead vehicle's robot is stopped at once (see [`crate::robots`]).
+    robots: &'a dyn RobotStops,
     monitor_steps: u64,
     /// The monitor has recorded every step.
     record_complete: bool,
@@ -142,6 +145,7 @@ pub fn supervise<G: RunGroup>(
     faults: Vec<formation_runtime::scenario::Fault>,
     progress: &mut Progress,
     coordinator: &mut dyn Coordinator,
+    robots: &dyn RobotStops,
 ) -> (anyhow::Result<Outcome>, SupervisionRecord) {
     let (tx, rx) = mpsc::channel();
     let reference = specs.iter().position(|a| a.role == Role::Reference);
@@ -174,6 +178,7 @@ pub fn supervise<G: RunGroup>(
         monitor: specs.iter().position(|a| a.role == Role::Monitor),
         reference,
         coordinator,
+        robots,
         monitor_steps: 0,
         record_complete: false,
         journals: run.out.join("journal"),
@@ -306,7 +311,13 @@ impl<G: RunGroup> Supervisor<'_, G> {
                 }
                 Ok(())
             }
-            Event::Ended { index, ended } => self.on_ended(index, ended),
+            Event::Ended { index, ended } => {
+                let agent = &self.agents[index].spec;
+                if agent.role == Role::Vehicle {
+                    self.robots.vehicle_died(&agent.id);
+                }
+                self.on_ended(index, ended)
+            }
         }
     }
 

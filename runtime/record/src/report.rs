@@ -110,6 +110,11 @@ pub struct Report {
     /// host's; filled by the monitor's host's launcher.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub hosts: Option<serde_json::Value>,
+    /// A run with ROS 2 robots: `measured: true` (the poses judged are the robots'
+    /// measured ones, the only truth there is), each robot's record, the poses taken
+    /// as initial ones; filled by the launcher.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub robots: Option<serde_json::Value>,
 }
 
 impl Report {
@@ -184,6 +189,7 @@ impl Report {
             vehicles,
             runtime: None,
             hosts: None,
+            robots: None,
             supervision: None,
         }
     }

@@ -45,6 +45,9 @@ pub trait RobotGroup: LieGroup {
     fn to_ros_twist(xi: Self::Tangent) -> Twist;
     /// The body twist of a `geometry_msgs/Twist` (SE(2): vx, vy, omega = angular.z).
     fn from_ros_twist(twist: &Twist) -> Self::Tangent;
+    /// The pose for a message to a person: SE(2) `(x, y, theta)`, SE(3) its position
+    /// and roll, pitch, yaw.
+    fn describe(&self) -> String;
     /// The largest component of `pose` out of the group's space (SE(2): |z| and
     /// the roll and pitch, in metres and radians; 0 on SE(3)).
     fn off_plane(pose: &Pose) -> f64;
@@ -119,6 +122,15 @@ impl RobotGroup for Se2 {
         }
     }
 
+    fn describe(&self) -> String {
+        format!(
+            "(x, y, theta) = ({:.4}, {:.4}, {:.4})",
+            self.x,
+            self.y,
+            self.theta()
+        )
+    }
+
     fn off_plane(pose: &Pose) -> f64 {
         let Ok([w, x, y, z]) = unit_quaternion(&pose.orientation) else {
             return f64::INFINITY;
@@ -167,6 +179,14 @@ impl RobotGroup for Se3 {
             v: a(&t.linear),
             w: a(&t.angular),
         }
+    }
+
+    fn describe(&self) -> String {
+        let [x, y, z] = self.p;
+        let [r, p, yaw] = self.rpy();
+        format!(
+            "(x, y, z) = ({x:.4}, {y:.4}, {z:.4}), (roll, pitch, yaw) = ({r:.4}, {p:.4}, {yaw:.4})"
+        )
     }
 
     fn off_plane(_: &Pose) -> f64 {

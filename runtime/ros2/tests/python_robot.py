@@ -29,6 +29,7 @@ JSON report: {"zid", "domain", "tokens", "robots": {NS: {...}}}.
 """
 
 import argparse
+import itertools
 import json
 import math
 import os
@@ -72,7 +73,7 @@ def fq_name(ns, name):
     return name if name.startswith('/') else ns.rstrip('/') + '/' + name
 
 
-def data_key(domain, topic, ros_type, type_hash):
+def data_key(domain, topic, ros_type, type_hash):  # '*' as hash to subscribe
     return f'{domain}/{topic.strip("/")}/{dds_name(ros_type)}/{type_hash}'
 
 
@@ -127,9 +128,8 @@ class Robot:
     def __init__(self, ns, pose, cmd_type, lock):
         self.ns, self.cmd_type, self.lock = ns, cmd_type, lock
         self.x, self.y, self.th = pose
-        v3 = T['geometry_msgs/msg/Vector3']
-        self.twist = T['geometry_msgs/msg/Twist'](linear=v3(x=0.0, y=0.0, z=0.0),
-                                                  angular=v3(x=0.0, y=0.0, z=0.0))
+        zero = T['geometry_msgs/msg/Vector3'](x=0.0, y=0.0, z=0.0)
+        self.twist = T['geometry_msgs/msg/Twist'](linear=zero, angular=zero)
         self.commands = self.malformed = self.odom_published = 0
         self.last_seq = None
         self.last_nonzero = self.first_zero_after = None  # (monotonic_ns, time_ns)
@@ -149,7 +149,7 @@ class Robot:
             self.commands += 1
             self.last_seq = att[0]
             self.twist = tw
-            if any(twist_dict(tw)['linear'] + twist_dict(tw)['angular']):
+            if any(v for vs in twist_dict(tw).values() for v in vs):  # zero: all six are 0
                 self.last_nonzero, self.first_zero_after = (mono, wall), None
             elif self.last_nonzero is not None and self.first_zero_after is None:
                 self.first_zero_after = (mono, wall)
@@ -163,20 +163,17 @@ class Robot:
         return tw
 
     def odometry(self, stamp_ns, tw):
-        h = self.th / 2
-        pose = T['geometry_msgs/msg/Pose'](
-            position=T['geometry_msgs/msg/Point'](x=self.x, y=self.y, z=0.0),
-            orientation=T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=math.sin(h), w=math.cos(h)))
-        return T[ODOM](
-            header=T['std_msgs/msg/Header'](
-                stamp=T['builtin_interfaces/msg/Time'](sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9),
-                frame_id='odom'),
-            child_frame_id='base_link',
-            pose=T['geometry_msgs/msg/PoseWithCovariance'](pose=pose, covariance=np.zeros(36)),
-            twist=T['geometry_msgs/msg/TwistWithCovariance'](twist=tw, covariance=np.zeros(36)))
+        g, h = 'geometry_msgs/msg/', self.th / 2
+        yaw = T[g + 'Quaternion'](x=0.0, y=0.0, z=math.sin(h), w=math.cos(h))
+        pose = T[g + 'Pose'](position=T[g + 'Point'](x=self.x, y=self.y, z=0.0), orientation=yaw)
+        stamp = T['builtin_interfaces/msg/Time'](sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9)
+        return T[ODOM](header=T['std_msgs/msg/Header'](stamp=stamp, frame_id='odom'),
+                       child_frame_id='base_link',
+                       pose=T[g + 'PoseWithCovariance'](pose=pose, covariance=np.zeros(36)),
+                       twist=T[g + 'TwistWithCovariance'](twist=tw, covariance=np.zeros(36)))
 
     def report(self):
-        def times(t):
+        def times(t):  # receive time: CLOCK_MONOTONIC and Unix epoch ns
             return None if t is None else {'monotonic_ns': t[0], 'time_ns': t[1]}
         return {'commands': self.commands, 'malformed': self.malformed,
                 'last_sequence_number': self.last_seq, 'odom_published': self.odom_published,
@@ -187,11 +184,11 @@ class Robot:
 
 
 def parse_args():
-    p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    p.add_argument('--connect', action='append', default=[], metavar='ENDPOINT')
-    p.add_argument('--listen', action='append', default=[], metavar='ENDPOINT')
-    p.add_argument('--namespace', action='append', default=[])
-    p.add_argument('--pose', action='append', default=[], metavar='X,Y,THETA')
+    p = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    for name, meta in [('connect', 'ENDPOINT'), ('listen', 'ENDPOINT'), ('namespace', 'NS'),
+                       ('pose', 'X,Y,THETA')]:
+        p.add_argument('--' + name, action='append', default=[], metavar=meta)
     p.add_argument('--domain', type=int, default=0)
     p.add_argument('--cmd', default='cmd_vel')
     p.add_argument('--cmd-type', choices=['Twist', 'TwistStamped'], default='Twist')
@@ -235,14 +232,15 @@ def main():
     cmd_type = f'geometry_msgs/msg/{args.cmd_type}'
     lock = threading.Lock()
     robots, entities, tokens = [], [], []
-    next_id = iter(range(1 << 30))  # rmw_zenoh's per-context entity counter
+    next_id = itertools.count()  # rmw_zenoh's per-context entity counter, from 0
     for ns, pose in zip(args.namespace, args.pose):
         r = Robot(ns, pose, cmd_type, lock)
         cmd_topic, odom_topic = fq_name(ns, args.cmd), fq_name(ns, args.odom)
         nid = next(next_id)
-        sub = session.declare_subscriber(data_key(args.domain, cmd_topic, cmd_type, '*'), r.on_command)
-        pub = session.declare_publisher(
-            data_key(args.domain, odom_topic, ODOM, TS.hash_rihs01(ODOM)))
+        sub = session.declare_subscriber(data_key(args.domain, cmd_topic, cmd_type, '*'),
+                                         r.on_command)
+        odom_key = data_key(args.domain, odom_topic, ODOM, TS.hash_rihs01(ODOM))
+        pub = session.declare_publisher(odom_key)
         keys = [token_key(zid, args.domain, nid, nid, 'NN', ns),
                 token_key(zid, args.domain, nid, next(next_id), 'MS', ns, cmd_topic, cmd_type),
                 token_key(zid, args.domain, nid, next(next_id), 'MP', ns, odom_topic, ODOM)]
@@ -261,7 +259,8 @@ def main():
         for r, pub, att in robots:
             tw = r.step(due - ticks, period)
             if args.silent_after is None or elapsed < args.silent_after:
-                pub.put(bytes(TS.serialize_cdr(r.odometry(stamp, tw), ODOM)), attachment=att.next())
+                cdr = bytes(TS.serialize_cdr(r.odometry(stamp, tw), ODOM))
+                pub.put(cdr, attachment=att.next())
                 r.odom_published += 1
         ticks = due
         stop.wait(max(0.0, start + (ticks + 1) * period - time.monotonic()))

@@ -26,7 +26,10 @@ pub enum PoseType {
 
 /// A ROS 2 robot's topics and the vehicle's rules for it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(bound(serialize = "G: Serialize", deserialize = "G: Deserialize<'de>"))]
+#[serde(bound(
+    serialize = "G: Serialize, G::Tangent: Serialize",
+    deserialize = "G: Deserialize<'de>, G::Tangent: Deserialize<'de>"
+))]
 pub struct Ros2Robot<G: LieGroup> {
     /// The robot's namespace, `/` then names (`/robot1`); `/<id>` by default.
     pub namespace: String,
@@ -46,6 +49,9 @@ pub struct Ros2Robot<G: LieGroup> {
     /// How far (the norm of log, metres and radians) the robot's first pose may be
     /// from the scenario's `pose`.
     pub start_tolerance: f64,
+    /// The vehicle's `plant.max_twist` where it limits any component: every command
+    /// sent is clamped to it.
+    pub max_twist: Option<G::Tangent>,
 }
 
 /// `ros2 = { ... }`'s defaults (the namespace is `/<id>`).
@@ -137,6 +143,7 @@ mod tests {
             frame: Se2::new(1.0, 2.0, 0.5),
             stale_after: DEFAULT_STALE_AFTER,
             start_tolerance: DEFAULT_START_TOLERANCE,
+            max_twist: None,
         }
     }
 

@@ -150,6 +150,19 @@ impl<G: LieGroup> Scenario<G> {
             .filter_map(|(k, v)| v.ros2.as_ref().map(|r| (k, v, r)))
     }
 
+    /// The scenario as a realtime launch runs it: a robot's body is the robot itself
+    /// (its `plant` stands in for it in `simulate` and in `formation robot`), so its
+    /// in-tree body is ideal there and the pose it reports is its true pose. Its
+    /// `max_twist` stays in [`Ros2Robot::max_twist`], which clamps what is sent.
+    pub fn with_robots_as_bodies(mut self) -> Self {
+        for v in &mut self.vehicles {
+            if v.ros2.is_some() {
+                v.plant = PlantSpec::default();
+            }
+        }
+        self
+    }
+
     /// The deepest vehicle's depth (0 with no vehicles).
     pub fn depth(&self) -> usize {
         self.vehicles.iter().map(|v| v.depth).max().unwrap_or(0)

@@ -183,5 +183,6 @@ fn check_robot<G: FileGroup>(
         frame,
         stale_after,
         start_tolerance,
+        max_twist: None,
     })
 }

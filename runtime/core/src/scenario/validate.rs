@@ -117,7 +117,14 @@ pub(crate) fn validate<G: FileGroup>(
                 .into_iter()
                 .zip(plants)
                 .zip(robots)
-                .map(|((v, plant), ros2)| Vehicle { plant, ros2, ..v })
+                .map(|((v, plant), ros2)| Vehicle {
+                    ros2: ros2.map(|r| crate::plant::Ros2Robot {
+                        max_twist: plant.is_limited().then_some(plant.max_twist),
+                        ..r
+                    }),
+                    plant,
+                    ..v
+                })
                 .collect(),
             order,
             tolerance,

@@ -69,6 +69,11 @@ impl<G: LieGroup> Stepper<G> {
         self.next = step + 1;
     }
 
+    /// The pose the next step starts from (a body's measured pose is its own).
+    pub fn pose(&self) -> G {
+        self.pose
+    }
+
     pub fn set_controller(&mut self, controller: Controller<G>) {
         self.controller = controller;
     }
@@ -95,6 +100,22 @@ impl<G: LieGroup> Stepper<G> {
         };
         self.next += 1;
         stepped
+    }
+
+    /// Evaluates step `self.next` on a pose measured outside (a robot's): the law on
+    /// `own`, the state of the step `(own, twist)`; the stepper's own pose moves on
+    /// from `own` (a vehicle with a robot has no body of its own here).
+    pub fn step_on(&mut self, own: &G, parent: &G, parent_twist: G::Tangent) -> Stepped<G> {
+        let twist = self.controller.twist(self.next, own, parent, parent_twist);
+        self.pose = *own;
+        self.hold(twist)
+    }
+
+    /// The state `(own, twist)` at step `self.next`, the law not asked (a robot
+    /// stopped for want of a fresh pose), and on to the next step.
+    pub fn hold_on(&mut self, own: &G, twist: G::Tangent) -> Stepped<G> {
+        self.pose = *own;
+        self.hold(twist)
     }
 
     /// The current pose with `twist` held over the step (also how a restarted

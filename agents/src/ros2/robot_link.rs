@@ -1,0 +1,291 @@
+//! A vehicle's link to its robot: the robot's newest pose in (Odometry or
+//! PoseStamped, in the robot's odometry frame, brought to the world frame), velocity
+//! commands out (Twist or TwistStamped, clamped to the vehicle's `max_twist`), and the
+//! zero twist that stops it.
+//!
+//! The measured pose of a step is the newest sample carried to the step's time with
+//! the robot's twist (Odometry's own; PoseStamped: the vehicle's last command),
+//! `m = g exp(xi age)`, where the age runs from the sample's stamp (its header's, or
+//! the attachment's when the header has none) when that is plausible on this
+//! machine's clock, and from its arrival otherwise.
+
+use super::node::{Received, Ros2Node, Ros2Publisher, Ros2Subscription, node_name, realtime_ns};
+use super::session::Ros2Net;
+use crate::AgentError;
+use formation_runtime::RunGroup;
+use formation_runtime::control::kinematics::propagate;
+use formation_runtime::plant::{CmdType, PoseType, Ros2Robot};
+use formation_runtime::ros2::{
+    Header, Message, Odometry, PoseStamped, RobotGroup, Time, Twist, TwistStamped,
+};
+use formation_runtime::transport::monotonic_ns;
+use std::sync::{Arc, Mutex};
+
+/// One pose the robot reported, in the world frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseSample<G: RobotGroup> {
+    pub world: G,
+    /// Its body twist (Odometry), if the message has one.
+    pub twist: Option<G::Tangent>,
+    /// When it arrived (CLOCK_MONOTONIC ns).
+    pub received_ns: u64,
+    /// Its stamp (ns since the Unix epoch; 0 if none).
+    pub stamp_ns: i64,
+    /// CLOCK_REALTIME when it arrived.
+    pub received_rt_ns: i64,
+}
+
+/// What the subscription has seen.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct PoseCounts {
+    pub received: u64,
+    /// Samples of the pose type that could not be read (never applied).
+    pub malformed: u64,
+    /// Samples of another type on the pose topic.
+    pub wrong_type: u64,
+    /// The last reason a sample was not applied.
+    pub last_problem: Option<String>,
+}
+
+struct Shared<G: RobotGroup> {
+    newest: Option<PoseSample<G>>,
+    counts: PoseCounts,
+}
+
+enum Commands {
+    Twist(Ros2Publisher<Twist>),
+    Stamped(Ros2Publisher<TwistStamped>),
+}
+
+/// A vehicle's robot over ROS 2.
+pub struct RobotLink<G: RunGroup> {
+    robot: Ros2Robot<G>,
+    commands: Commands,
+    shared: Arc<Mutex<Shared<G>>>,
+    _pose: Ros2Subscription,
+    _node: Ros2Node,
+}
+
+/// The name of vehicle `id`'s node (`formation_<id>`, made a ROS 2 name).
+pub fn vehicle_node(id: &str) -> String {
+    format!("formation_{}", node_name(id))
+}
+
+/// Opens `net`'s session and vehicle `id`'s link to its robot.
+pub fn open_vehicle_link<G: RunGroup>(
+    net: &Ros2Net,
+    id: &str,
+    robot: &Ros2Robot<G>,
+) -> Result<(zenoh::Session, RobotLink<G>), AgentError> {
+    let session = net.open()?;
+    let link = RobotLink::open(&session, &vehicle_node(id), robot)?;
+    Ok((session, link))
+}
+
+/// Whatever ends the link's holder (its loop's end, an error, a panic unwinding)
+/// sends the robot a zero twist.
+impl<G: RunGroup> Drop for RobotLink<G> {
+    fn drop(&mut self) {
+        let _ = self.stop();
+    }
+}
+
+fn stamp_ns(t: &Time) -> i64 {
+    i64::from(t.sec) * 1_000_000_000 + i64::from(t.nanosec)
+}
+
+fn time_of(ns: i64) -> Time {
+    Time {
+        sec: ns.div_euclid(1_000_000_000) as i32,
+        nanosec: ns.rem_euclid(1_000_000_000) as u32,
+    }
+}
+
+impl<G: RunGroup> RobotLink<G> {
+    /// Declares on `session` node `node` in the robot's namespace, its command
+    /// publisher and its pose subscription.
+    pub fn open(
+        session: &zenoh::Session,
+        node: &str,
+        robot: &Ros2Robot<G>,
+    ) -> Result<Self, AgentError> {
+        let node = Ros2Node::declare(session, robot.domain, &robot.namespace, node)?;
+        let cmd_topic = robot.cmd_topic();
+        let commands = match robot.cmd_type {
+            CmdType::Twist => Commands::Twist(node.publisher(&cmd_topic)?),
+            CmdType::TwistStamped => Commands::Stamped(node.publisher(&cmd_topic)?),
+        };
+        let shared = Arc::new(Mutex::new(Shared {
+            newest: None,
+            counts: PoseCounts::default(),
+        }));
+        let pose_topic = robot.pose_topic();
+        let frame = robot.frame;
+        let pose = match robot.pose_type {
+            PoseType::Odometry => {
+                let shared = shared.clone();
+                node.subscribe::<Odometry>(&pose_topic, move |r| {
+                    take(&shared, r, |m: &Odometry| {
+                        let g = G::from_ros_pose(&m.pose.pose).map_err(|e| e.to_string())?;
+                        let xi = G::from_ros_twist(&m.twist.twist);
+                        Ok((frame.compose(&g), Some(xi), stamp_ns(&m.header.stamp)))
+                    })
+                })?
+            }
+            PoseType::PoseStamped => {
+                let shared = shared.clone();
+                node.subscribe::<PoseStamped>(&pose_topic, move |r| {
+                    take(&shared, r, |m: &PoseStamped| {
+                        let g = G::from_ros_pose(&m.pose).map_err(|e| e.to_string())?;
+                        Ok((frame.compose(&g), None, stamp_ns(&m.header.stamp)))
+                    })
+                })?
+            }
+        };
+        Ok(RobotLink {
+            robot: robot.clone(),
+            commands,
+            shared,
+            _pose: pose,
+            _node: node,
+        })
+    }
+
+    /// The robot's newest pose, if any has come.
+    pub fn newest(&self) -> Option<PoseSample<G>> {
+        self.lock().newest
+    }
+
+    /// What the pose subscription has seen.
+    pub fn counts(&self) -> PoseCounts {
+        self.lock().counts.clone()
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Shared<G>> {
+        self.shared.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Waits until a pose has come or CLOCK_MONOTONIC reaches `deadline_ns`.
+    pub fn wait_for_pose(&self, deadline_ns: u64) -> Option<PoseSample<G>> {
+        loop {
+            if let Some(p) = self.newest() {
+                return Some(p);
+            }
+            if monotonic_ns() >= deadline_ns {
+                return None;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+    }
+
+    /// The measured pose at `now_ns` (CLOCK_MONOTONIC) and its age (ns): the newest
+    /// sample carried forward with its twist, or with `last_command` where the
+    /// message has none. `None` before the first pose.
+    pub fn measured(&self, now_ns: u64, last_command: G::Tangent) -> Option<(G, u64)> {
+        let p = self.newest()?;
+        let since_arrival = now_ns.saturating_sub(p.received_ns);
+        // From its stamp where that is on this clock's side of the arrival (a robot on
+        // another machine with a clock ahead or far behind: from its arrival).
+        let transit = p.received_rt_ns - p.stamp_ns;
+        let age = if p.stamp_ns > 0 && (0..1_000_000_000).contains(&transit) {
+            since_arrival + transit as u64
+        } else {
+            since_arrival
+        };
+        let xi = p.twist.unwrap_or(last_command);
+        Some((propagate(&p.world, xi, age as f64 * 1e-9), age))
+    }
+
+    /// Clamps `xi` to the vehicle's `max_twist` (if any).
+    pub fn clamped(&self, xi: G::Tangent) -> G::Tangent {
+        match self.robot.max_twist {
+            Some(max) => G::tangent_from_fn(|c| {
+                let m = G::tangent_coord(max, c);
+                G::tangent_coord(xi, c).clamp(-m, m)
+            }),
+            None => xi,
+        }
+    }
+
+    /// Sends `xi` (already clamped) to the robot.
+    pub fn send(&self, xi: G::Tangent) -> Result<(), AgentError> {
+        let twist = G::to_ros_twist(xi);
+        match &self.commands {
+            Commands::Twist(p) => p.put(&twist),
+            Commands::Stamped(p) => p.put(&TwistStamped {
+                header: Header {
+                    stamp: time_of(realtime_ns()),
+                    frame_id: "base_link".into(),
+                },
+                twist,
+            }),
+        }
+    }
+
+    /// Sends the zero twist: the robot stops.
+    pub fn stop(&self) -> Result<(), AgentError> {
+        self.send(G::Tangent::default())
+    }
+
+    /// The robot as the scenario gives it.
+    pub fn robot(&self) -> &Ros2Robot<G> {
+        &self.robot
+    }
+}
+
+/// Keeps the newest readable sample, counting the others.
+fn take<G: RobotGroup, M: Message>(
+    shared: &Mutex<Shared<G>>,
+    received: Received<M>,
+    read: impl Fn(&M) -> Result<(G, Option<G::Tangent>, i64), String>,
+) {
+    let received_rt_ns = realtime_ns();
+    let mut s = shared.lock().unwrap_or_else(|e| e.into_inner());
+    match received {
+        Received::Message {
+            msg,
+            attachment,
+            received_ns,
+        } => match read(&msg) {
+            Ok((world, twist, header_ns))
+                if world.is_finite()
+                    && twist.is_none_or(|xi| {
+                        (0..G::DIM).all(|c| G::tangent_coord(xi, c).is_finite())
+                    }) =>
+            {
+                s.counts.received += 1;
+                let stamp_ns = if header_ns > 0 {
+                    header_ns
+                } else {
+                    attachment.source_timestamp
+                };
+                s.newest = Some(PoseSample {
+                    world,
+                    twist,
+                    received_ns,
+                    stamp_ns,
+                    received_rt_ns,
+                });
+            }
+            Ok(_) => {
+                s.counts.malformed += 1;
+                s.counts.last_problem = Some("a pose or twist that is not finite".into());
+            }
+            Err(e) => {
+                s.counts.malformed += 1;
+                s.counts.last_problem = Some(format!("its pose: {e}"));
+            }
+        },
+        Received::Malformed(why) => {
+            s.counts.malformed += 1;
+            s.counts.last_problem = Some(why);
+        }
+        Received::WrongType(type_name) => {
+            s.counts.wrong_type += 1;
+            s.counts.last_problem = Some(format!(
+                "a {type_name} on the pose topic, which carries {}",
+                M::DDS_NAME
+            ));
+        }
+    }
+}
