@@ -280,6 +280,11 @@ mod tests {
                 clock_offsets: vec![("bravo".into(), -12)],
             }),
             rt_priority: Some(5),
+            ros2: Some(crate::ros2::Ros2Net {
+                connect: vec!["tcp/localhost:7447".into()],
+                listen: vec!["tcp/127.0.0.1:7448".into()],
+                zenoh_config: Some("/etc/ros2.json5".into()),
+            }),
         }
     }
 

@@ -114,7 +114,7 @@ fn serve<G: RunGroup>(args: &RobotArgs, net: &Ros2Net, s: &Scenario<G>) -> anyho
         .collect();
     let mut out = std::io::stdout();
     let _ = writeln!(
-        out,
+        std::io::stderr(),
         "formation robot: {} robots at {} Hz on {}: {}",
         robots.len(),
         args.rate,

@@ -219,8 +219,10 @@ fn launch_here<G: RunGroup>(
         &agents,
         planned_faults,
         &mut progress,
-        coordinator,
-        stops,
+        crate::launch::Around {
+            coordinator,
+            robots: stops,
+        },
     );
     // The run is over here: every robot at rest before anything else is done.
     if let Some(r) = &robots {

@@ -22,4 +22,4 @@ pub mod run_claim;
 pub mod spawn;
 mod supervisor;
 
-pub use supervisor::{Outcome, supervise};
+pub use supervisor::{Around, Outcome, supervise};

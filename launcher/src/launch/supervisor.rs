@@ -135,6 +135,13 @@ pub(super) struct Supervisor<'a, G: RunGroup> {
     live: LiveRecord,
 }
 
+/// What the supervisor answers to beyond its processes: the other hosts (or none)
+/// and the robots it stops when a vehicle dies (or none).
+pub struct Around<'a> {
+    pub coordinator: &'a mut dyn Coordinator,
+    pub robots: &'a dyn RobotStops,
+}
+
 /// Runs the agents of `specs` (reference first, monitor last) to completion; also
 /// returns what the supervisor did, whether the run succeeded or not.
 pub fn supervise<G: RunGroup>(
@@ -144,9 +151,12 @@ pub fn supervise<G: RunGroup>(
     specs: &[AgentSpec],
     faults: Vec<formation_runtime::scenario::Fault>,
     progress: &mut Progress,
-    coordinator: &mut dyn Coordinator,
-    robots: &dyn RobotStops,
+    around: Around<'_>,
 ) -> (anyhow::Result<Outcome>, SupervisionRecord) {
+    let Around {
+        coordinator,
+        robots,
+    } = around;
     let (tx, rx) = mpsc::channel();
     let reference = specs.iter().position(|a| a.role == Role::Reference);
     // Deterministic faults hold the reference at a gate (on the reference's host).

@@ -21,7 +21,7 @@ Usage:
   python_robot.py [--listen EP]... [--connect EP]... [--namespace NS]...
       [--pose X,Y,THETA]... [--domain 0] [--cmd cmd_vel]
       [--cmd-type Twist|TwistStamped] [--odom odom] [--rate 50]
-      [--duration S] [--silent-after S] [--report FILE]
+      [--duration S] [--silent-after S] [--report FILE] [--junk]
 Without --listen and --connect it listens on tcp/127.0.0.1:7447 (peer mode,
 multicast scouting off). It prints `ready` once everything is declared, runs
 until SIGINT/SIGTERM (or --duration), then closes the session and writes the
@@ -46,6 +46,7 @@ from rosbags.typesys import Stores, get_typestore
 TS = get_typestore(Stores.ROS2_JAZZY)
 T = TS.types
 ODOM = 'nav_msgs/msg/Odometry'
+POSE = 'geometry_msgs/msg/PoseStamped'
 NODE_NAME = 'python_robot'
 ENCLAVE = '/'
 QOS_DEPTH = 10  # what rclcpp's QoS(10) asks for: keep last 10, reliable, volatile
@@ -130,9 +131,11 @@ class Robot:
         self.x, self.y, self.th = pose
         zero = T['geometry_msgs/msg/Vector3'](x=0.0, y=0.0, z=0.0)
         self.twist = T['geometry_msgs/msg/Twist'](linear=zero, angular=zero)
-        self.commands = self.malformed = self.odom_published = 0
+        self.commands = self.malformed = self.odom_published = self.junk_published = 0
         self.last_seq = None
         self.last_nonzero = self.first_zero_after = None  # (monotonic_ns, time_ns)
+        self.silent_since = None  # monotonic_ns of the first Odometry not published
+        self.stops = []  # every zero command received after a nonzero one
 
     def on_command(self, sample):  # runs on a zenoh thread
         mono, wall = time.monotonic_ns(), time.time_ns()
@@ -153,6 +156,7 @@ class Robot:
                 self.last_nonzero, self.first_zero_after = (mono, wall), None
             elif self.last_nonzero is not None and self.first_zero_after is None:
                 self.first_zero_after = (mono, wall)
+                self.stops.append(mono)
 
     def step(self, periods, dt):
         with self.lock:
@@ -172,13 +176,23 @@ class Robot:
                        pose=T[g + 'PoseWithCovariance'](pose=pose, covariance=np.zeros(36)),
                        twist=T[g + 'TwistWithCovariance'](twist=tw, covariance=np.zeros(36)))
 
+    def pose_stamped(self, stamp_ns):
+        g = 'geometry_msgs/msg/'
+        stamp = T['builtin_interfaces/msg/Time'](sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9)
+        pose = T[g + 'Pose'](position=T[g + 'Point'](x=self.x, y=self.y, z=0.0),
+                             orientation=T[g + 'Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0))
+        return T[POSE](header=T['std_msgs/msg/Header'](stamp=stamp, frame_id='odom'), pose=pose)
+
     def report(self):
         def times(t):  # receive time: CLOCK_MONOTONIC and Unix epoch ns
             return None if t is None else {'monotonic_ns': t[0], 'time_ns': t[1]}
         return {'commands': self.commands, 'malformed': self.malformed,
                 'last_sequence_number': self.last_seq, 'odom_published': self.odom_published,
+                'junk_published': self.junk_published,
                 'last_nonzero_command': times(self.last_nonzero),
                 'first_zero_command_after': times(self.first_zero_after),
+                'silent_since_monotonic_ns': self.silent_since,
+                'stops_monotonic_ns': self.stops,
                 'last_command': twist_dict(self.twist),
                 'final_pose': {'x': self.x, 'y': self.y, 'theta': self.th}}
 
@@ -197,6 +211,10 @@ def parse_args():
     p.add_argument('--duration', type=float)
     p.add_argument('--silent-after', type=float)
     p.add_argument('--report')
+    p.add_argument('--junk', action='store_true',
+                   help='every tenth period also publish, on the odometry topic, a truncated '
+                        'Odometry and a geometry_msgs/msg/PoseStamped (both with a valid '
+                        'attachment): a receiver must count them and never apply them')
     a = p.parse_args()
     a.namespace = ['/' + ns.strip('/') for ns in a.namespace or ['/robot1']]
     if len(set(a.namespace)) != len(a.namespace) or len(a.pose) > len(a.namespace):
@@ -246,7 +264,12 @@ def main():
                 token_key(zid, args.domain, nid, next(next_id), 'MP', ns, odom_topic, ODOM)]
         entities += [sub, pub] + [session.liveliness().declare_token(k) for k in keys]
         tokens += keys
-        robots.append((r, pub, AttachmentWriter()))
+        junk = None
+        if args.junk:
+            pose_key = data_key(args.domain, odom_topic, POSE, TS.hash_rihs01(POSE))
+            junk = (session.declare_publisher(pose_key), AttachmentWriter())
+            entities.append(junk[0])
+        robots.append((r, pub, AttachmentWriter(), junk))
     print('ready', flush=True)
 
     period, start, ticks = 1.0 / args.rate, time.monotonic(), 0
@@ -256,12 +279,19 @@ def main():
             break
         due = int(elapsed * args.rate)
         stamp = time.time_ns()
-        for r, pub, att in robots:
+        for r, pub, att, junk in robots:
             tw = r.step(due - ticks, period)
             if args.silent_after is None or elapsed < args.silent_after:
                 cdr = bytes(TS.serialize_cdr(r.odometry(stamp, tw), ODOM))
                 pub.put(cdr, attachment=att.next())
                 r.odom_published += 1
+                if junk is not None and due // 10 != ticks // 10:
+                    pub.put(cdr[:len(cdr) // 2], attachment=att.next())  # truncated
+                    junk[0].put(bytes(TS.serialize_cdr(r.pose_stamped(stamp), POSE)),
+                                attachment=junk[1].next())
+                    r.junk_published += 2
+            elif r.silent_since is None:
+                r.silent_since = time.monotonic_ns()
         ticks = due
         stop.wait(max(0.0, start + (ticks + 1) * period - time.monotonic()))
 
@@ -271,7 +301,7 @@ def main():
     if args.report:
         with lock, open(args.report, 'w', encoding='utf-8') as f:
             json.dump({'zid': zid, 'domain': args.domain, 'tokens': tokens,
-                       'robots': {r.ns: r.report() for r, _, _ in robots}}, f, indent=2)
+                       'robots': {r.ns: r.report() for r, _, _, _ in robots}}, f, indent=2)
     return 0
 
 
