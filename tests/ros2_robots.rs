@@ -264,7 +264,13 @@ fn the_same_launch_drives_an_independent_python_robot_and_never_applies_its_junk
     let report_file = dir.path("python.json");
     // It also publishes, ten times a second, a truncated Odometry and a PoseStamped
     // on each odometry topic.
-    let robot = python_robot(&python, port, &EXAMPLE_3_POSES, &["--junk"], &report_file);
+    let robot = python_robot(
+        &python,
+        port,
+        &EXAMPLE_3_POSES,
+        &["--junk", "--graph-after", "3.0"],
+        &report_file,
+    );
     let out = dir.path("run");
     let done = launch(&file, &out, port, &[]);
     let account = robot_report(robot, &report_file);
@@ -295,7 +301,33 @@ fn the_same_launch_drives_an_independent_python_robot_and_never_applies_its_junk
         );
         assert!(vehicle(&report, id)["terminal_error"].as_f64().unwrap() < 0.05);
     }
-    // The Python robot saw the formation's node and topics as ROS 2 tools would.
+    // Mid-run the Python robot saw the formation's nodes and topics as `ros2 node
+    // list` and `ros2 topic list` would: each vehicle's node in its robot's
+    // namespace, publishing Twist on cmd_vel and subscribed to Odometry on odom.
+    let graph: Vec<&str> = account["graph"]
+        .as_array()
+        .expect("the graph was read")
+        .iter()
+        .filter_map(|k| k.as_str())
+        .collect();
+    for n in 1..=4 {
+        let node = format!("/NN/%/%robot{n}/formation_v{n}");
+        let publisher = format!(
+            "/MP/%/%robot{n}/formation_v{n}/%robot{n}%cmd_vel/geometry_msgs::msg::dds_::Twist_/\
+             RIHS01_9c45bf16fe0983d80e3cfe750d6835843d265a9a6c46bd2e609fcddde6fb8d2a/"
+        );
+        let subscription = format!(
+            "/MS/%/%robot{n}/formation_v{n}/%robot{n}%odom/nav_msgs::msg::dds_::Odometry_/"
+        );
+        for part in [&node, &publisher, &subscription] {
+            assert!(
+                graph
+                    .iter()
+                    .any(|k| k.starts_with("@ros2_lv/0/") && k.contains(part.as_str())),
+                "{part} in {graph:#?}"
+            );
+        }
+    }
     assert_nothing_left(&out);
 }
 
@@ -433,29 +465,63 @@ fn every_ending_of_a_launch_stops_the_robots() {
 fn an_aborted_launch_and_a_sigkilled_vehicle_stop_their_robots() {
     let _turn = turn();
     let dir = TestDir::new("ros2-kills");
-    // Restart (the default): the supervisor stops v2's robot when it sees the death,
-    // then the new v2 commands it again.
-    let file = example_3_robots(&dir, "5.0", "");
+    // Restart (the default): v2 SIGKILLed by this test; the supervisor stops its
+    // robot when it sees the death, then the new v2 commands it again.
+    let file = example_3_robots(&dir, "6.0", "");
     let port = free_port();
     let robot_file = dir.path("robot.json");
     let robots = formation_robot(&file, port, &robot_file);
     let out = dir.path("restart");
-    let done = launch(&file, &out, port, &["--kill", "v2@2.0"]);
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let launcher = Command::new(FORMATION)
+        .args([
+            "launch",
+            file.to_str().unwrap(),
+            "--mode",
+            "realtime",
+            "--out",
+        ])
+        .arg(&out)
+        .args(["--ros2-connect", &endpoint])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("a launch");
+    let began = Instant::now();
+    while !out.join("agents.json").exists() {
+        assert!(began.elapsed() < Duration::from_secs(30), "no agents.json");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(2000));
+    let agents = json(&out.join("agents.json"));
+    let v2 = procs::pid_of(agents.as_array().unwrap(), "v2");
+    // SAFETY: kill(2) of an agent of the launch this test started, by its pid.
+    unsafe { libc::kill(v2, libc::SIGKILL) };
+    let killed = monotonic_ns();
+    let done = launcher.wait_with_output().expect("the launch ends");
     let account = robot_report(robots, &robot_file);
-    let said = format!("{}{}", stdout(&done), stderr(&done));
-    assert!(matches!(code(&done), 0 | 1), "{said}");
-    let record = json(&out.join("supervision.json"));
-    assert_eq!(record["faults"][0]["kind"], "kill", "{record}");
+    let said = String::from_utf8_lossy(&done.stderr).to_string();
+    assert!(matches!(done.status.code(), Some(0 | 1)), "{said}");
     let v2 = account
         .as_array()
         .unwrap()
         .iter()
         .find(|r| r["id"] == "v2")
         .expect("v2's robot");
-    // Stopped while v2 was down, then the new v2 drove it: at least two stops (that
-    // one and the run's end) and more commands after the first.
-    let stops = v2["stops_ns"].as_array().unwrap();
-    assert!(stops.len() >= 2, "{v2}");
+    let stop = v2["stops_ns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|s| s[0].as_u64())
+        .find(|&s| s > killed)
+        .expect("a stop after the kill");
+    eprintln!(
+        "SIGKILL of v2 to its robot's zero twist: {:.1} ms",
+        (stop - killed) as f64 * 1e-6
+    );
+    // The restarted v2 drove it again before the run's end stopped it.
+    let last = v2["last_nonzero_ns"][0].as_u64().unwrap();
+    assert!(last > stop, "commanded again after the restart: {v2}");
     assert_nothing_left(&out);
 
     // Abort: every robot stops when the run is aborted.

@@ -21,7 +21,7 @@ Usage:
   python_robot.py [--listen EP]... [--connect EP]... [--namespace NS]...
       [--pose X,Y,THETA]... [--domain 0] [--cmd cmd_vel]
       [--cmd-type Twist|TwistStamped] [--odom odom] [--rate 50]
-      [--duration S] [--silent-after S] [--report FILE] [--junk]
+      [--duration S] [--silent-after S] [--report FILE] [--junk] [--graph-after S]
 Without --listen and --connect it listens on tcp/127.0.0.1:7447 (peer mode,
 multicast scouting off). It prints `ready` once everything is declared, runs
 until SIGINT/SIGTERM (or --duration), then closes the session and writes the
@@ -211,6 +211,9 @@ def parse_args():
     p.add_argument('--duration', type=float)
     p.add_argument('--silent-after', type=float)
     p.add_argument('--report')
+    p.add_argument('--graph-after', type=float, metavar='S',
+                   help='S seconds after ready, list every liveliness token of the domain '
+                        '(what `ros2 node list` and `ros2 topic list` read) into the report')
     p.add_argument('--junk', action='store_true',
                    help='every tenth period also publish, on the odometry topic, a truncated '
                         'Odometry and a geometry_msgs/msg/PoseStamped (both with a valid '
@@ -273,8 +276,12 @@ def main():
     print('ready', flush=True)
 
     period, start, ticks = 1.0 / args.rate, time.monotonic(), 0
+    graph = None
     while not stop.is_set():
         elapsed = time.monotonic() - start
+        if graph is None and args.graph_after is not None and elapsed >= args.graph_after:
+            replies = session.liveliness().get(f'@ros2_lv/{args.domain}/**', timeout=2)
+            graph = sorted(str(r.ok.key_expr) for r in replies if r.ok is not None)
         if args.duration is not None and elapsed >= args.duration:
             break
         due = int(elapsed * args.rate)
@@ -300,7 +307,7 @@ def main():
     session.close()
     if args.report:
         with lock, open(args.report, 'w', encoding='utf-8') as f:
-            json.dump({'zid': zid, 'domain': args.domain, 'tokens': tokens,
+            json.dump({'zid': zid, 'domain': args.domain, 'tokens': tokens, 'graph': graph,
                        'robots': {r.ns: r.report() for r, _, _, _ in robots}}, f, indent=2)
     return 0
 
