@@ -74,6 +74,9 @@ pub enum BenchCommand {
     Outputs(formation_bench::outputs::OutputsArgs),
     /// The cost of vehicles' bodies per vehicle-step in simulate and launch, against ideal bodies.
     Plant(formation_bench::plant::PlantArgs),
+    /// ROS 2 robots in a realtime launch: command latency against zenoh-raw, pose
+    /// age, and a SIGKILLed vehicle's robot's stop.
+    Robots(formation_bench::robots::RobotsArgs),
     /// Realtime message age by depth and per edge on a generated tree.
     Tree(formation_bench::tree::TreeArgs),
     /// All benchmarks over fleet sizes 1..1024, written as CSV and SVG plots.

@@ -69,6 +69,7 @@ fn main() -> ExitCode {
         Command::Bench(BenchCommand::Throughput(args)) => bench::throughput::run(args),
         Command::Bench(BenchCommand::Tree(args)) => bench::tree::run(args),
         Command::Bench(BenchCommand::Plant(args)) => bench::plant::run(args),
+        Command::Bench(BenchCommand::Robots(args)) => bench::robots::run(args),
         Command::Bench(BenchCommand::Outputs(args)) => bench::outputs::run(args),
         Command::Bench(BenchCommand::Sweep(args)) => bench::sweep::run(args),
         Command::BenchPeer(args) => bench::latency::run_peer(args),

@@ -62,7 +62,8 @@ pub struct RobotLink<G: RunGroup> {
     robot: Ros2Robot<G>,
     commands: Commands,
     shared: Arc<Mutex<Shared<G>>>,
-    _pose: Ros2Subscription,
+    /// The pose subscription (dropped by a holder that only stops the robot).
+    pose: Option<Ros2Subscription>,
     _node: Ros2Node,
 }
 
@@ -146,9 +147,15 @@ impl<G: RunGroup> RobotLink<G> {
             robot: robot.clone(),
             commands,
             shared,
-            _pose: pose,
+            pose: Some(pose),
             _node: node,
         })
+    }
+
+    /// Stops listening to the robot's poses (the newest stays): a holder that only
+    /// stops the robot from now on spares the pose stream's cost.
+    pub fn stop_listening(&mut self) {
+        self.pose = None;
     }
 
     /// The robot's newest pose, if any has come.

@@ -7,6 +7,7 @@
 pub mod latency;
 pub mod outputs;
 pub mod plant;
+pub mod robots;
 pub mod sweep;
 pub mod throughput;
 pub mod tree;

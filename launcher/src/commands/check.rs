@@ -20,6 +20,7 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<Exit> {
             summary(&args.scenario, "SE3, ", &s);
             memory(&s);
             bodies(&s)?;
+            robots(&s);
             placement(&s);
             return Ok(Exit::Passed);
         }
@@ -27,6 +28,7 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<Exit> {
     summary(&args.scenario, "", &s);
     memory(&s);
     bodies(&s)?;
+    robots(&s);
     for v in s.vehicles.iter().filter(|v| v.nonholonomic_heading) {
         println!(
             "  {}: non-holonomic heading (eq. 30) resolved to {:.4} rad",
@@ -53,6 +55,30 @@ fn memory<G: LieGroup>(s: &Scenario<G>) {
 /// see whether its laws ask for more than the bodies' `max_twist` before tf: about
 /// 224 MB of records (two of 56 bytes per agent-step) at most.
 const QUICK_SIMULATE_CELLS: u64 = 2_000_000;
+
+/// Each ROS 2 robot in one line: its topics and types, its domain and limits.
+fn robots<G: LieGroup>(s: &Scenario<G>) {
+    for (_, v, r) in s.robots() {
+        println!(
+            "  {}: ROS 2 robot {}: {:?} on {}, {:?} from {}, domain {}, stale after {} s, \
+             start within {} of its pose{} (realtime launches only; simulate stands its body in)",
+            v.id,
+            r.namespace,
+            r.cmd_type,
+            r.cmd_topic(),
+            r.pose_type,
+            r.pose_topic(),
+            r.domain,
+            r.stale_after,
+            r.start_tolerance,
+            if r.max_twist.is_some() {
+                ", commands clamped to max_twist"
+            } else {
+                ""
+            }
+        );
+    }
+}
 
 /// Each vehicle's body in one line, and a warning for each vehicle whose law asks,
 /// before tf, for more than its `max_twist` allows (then the formation cannot be

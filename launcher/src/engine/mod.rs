@@ -127,7 +127,7 @@ fn launch_here<G: RunGroup>(
     let realtime = plan.mode == Mode::Realtime;
     // This host's robots: each answered, each where the scenario starts it (or its
     // pose taken); stopped whatever way this function returns.
-    let robots = match realtime {
+    let mut robots = match realtime {
         true => Robots::connect(
             &plan.robots.net,
             s,
@@ -138,10 +138,11 @@ fn launch_here<G: RunGroup>(
     };
     let with_robots;
     let mut poses_taken = Vec::new();
-    let s = match &robots {
+    let s = match &mut robots {
         Some(r) => {
             let mut launched = s.clone().with_robots_as_bodies();
             poses_taken = r.check_start(&mut launched, plan.robots.take_poses)?;
+            r.stop_listening();
             with_robots = launched;
             &with_robots
         }

@@ -29,7 +29,14 @@ struct Inbox<T> {
     first_zero_after: Option<(u64, i64)>,
     /// Every time a zero command followed a nonzero one (the first [`MAX_STOPS`]).
     stops: Vec<(u64, i64)>,
+    /// Each command's CLOCK_REALTIME receipt minus its attachment's source timestamp
+    /// (ns; the first [`MAX_LATENCIES`]): its latency, for a robot on the
+    /// commander's machine.
+    latencies: Vec<i64>,
 }
+
+/// How many command latencies a robot keeps.
+const MAX_LATENCIES: usize = 1_000_000;
 
 /// How many stops a robot's report lists.
 const MAX_STOPS: usize = 1000;
@@ -90,10 +97,15 @@ fn keep<T: Copy + PartialEq + Default>(inbox: &Mutex<Inbox<T>>, r: Received<T>) 
     let mut i = inbox.lock().unwrap_or_else(|e| e.into_inner());
     match r {
         Received::Message {
-            msg, received_ns, ..
+            msg,
+            received_ns,
+            attachment,
         } => {
             i.commands += 1;
             let times = (received_ns, realtime_ns());
+            if i.latencies.len() < MAX_LATENCIES {
+                i.latencies.push(times.1 - attachment.source_timestamp);
+            }
             if msg == T::default() {
                 if i.last_nonzero.is_some() && i.first_zero_after.is_none() {
                     i.first_zero_after = Some(times);
@@ -234,6 +246,15 @@ impl<G: RunGroup> SimRobot<G> {
             stops_ns: i.stops.clone(),
             final_pose: self.pose.describe(),
         }
+    }
+
+    /// Each command's latency so far (ns, see [`Inbox`]).
+    pub fn command_latencies(&self) -> Vec<i64> {
+        self.inbox
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .latencies
+            .clone()
     }
 
     pub fn id(&self) -> &str {

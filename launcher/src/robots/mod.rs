@@ -130,6 +130,13 @@ impl<G: RunGroup> Robots<G> {
         Ok(taken)
     }
 
+    /// The launcher needs no more poses once the run is on its way: only its stops.
+    pub fn stop_listening(&mut self) {
+        for (_, link) in &mut self.links {
+            link.stop_listening();
+        }
+    }
+
     /// Stops every robot.
     pub fn stop_all(&self) {
         for _ in 0..STOP_REPEATS {
