@@ -668,3 +668,102 @@ fn a_robot_far_from_its_scenario_pose_is_refused_unless_its_pose_is_taken() {
     );
     assert_nothing_left(&out);
 }
+
+#[test]
+fn an_se3_formation_of_robots_takes_full_poses_and_six_component_twists() {
+    let _turn = turn();
+    let dir = TestDir::new("ros2-se3");
+    // The helix of se3-helix-4 with every vehicle a robot (lag 0.05 s), odometry
+    // frames moved and turned, until t = 6.
+    let text = std::fs::read_to_string(scenario("se3-helix-4.toml")).expect("scenario");
+    let text = text
+        .replace("t_end = 10.0", "t_end = 6.0")
+        .replace("[reference]", "[plant]\nlag = 0.05\n\n[reference]");
+    let mut out_text = String::new();
+    for line in text.lines() {
+        out_text.push_str(line);
+        out_text.push('\n');
+        if let Some(id) = line
+            .strip_prefix("id = \"")
+            .and_then(|r| r.strip_suffix('"'))
+        {
+            out_text.push_str(&format!(
+                "ros2 = {{ namespace = \"/{id}\", frame = {{ x = 1.0, y = -2.0, z = 0.5, roll = 0.1, pitch = 0.0, yaw = 0.7 }} }}\n"
+            ));
+        }
+    }
+    out_text = out_text.replace("tolerance = 1e-3", "tolerance = 0.05");
+    let file = dir.path("se3-robots.toml");
+    std::fs::write(&file, &out_text).expect("writing the scenario");
+    let port = free_port();
+    let robot_file = dir.path("robot.json");
+    let robots = formation_robot(&file, port, &robot_file);
+    let out = dir.path("run");
+    let done = launch(&file, &out, port, &[]);
+    let _ = robot_report(robots, &robot_file);
+    assert_eq!(code(&done), 0, "{}{}", stdout(&done), stderr(&done));
+    let report = json(&out.join("report.json"));
+    let records = robots_of(&report);
+    assert_eq!(records.len(), 4);
+    for r in &records {
+        assert_eq!(r["commands"], 601, "{r}");
+        assert_eq!(r["stops"], 0, "{r}");
+    }
+    // The SE(3) trajectory's quaternions and heights moved with the robots.
+    assert_eq!(report["group"], "SE3");
+    for id in ["v1", "v2", "v3", "v4"] {
+        assert!(vehicle(&report, id)["terminal_error"].as_f64().unwrap() < 0.05);
+    }
+    assert_nothing_left(&out);
+}
+
+#[test]
+fn robots_behind_zenoh_bridge_ros2dds_are_reached_on_the_bridges_keys() {
+    let Some(python) = python() else { return };
+    let _turn = turn();
+    let dir = TestDir::new("ros2-ros2dds");
+    let file = one_robot(
+        &dir,
+        "4.0",
+        r#"{ namespace = "/robot1", keys = "ros2dds" }"#,
+    );
+    let port = free_port();
+    let report_file = dir.path("python.json");
+    // The independent robot on the bridge's keys (`robot1/cmd_vel`, `robot1/odom`),
+    // its odometry without any attachment, as the bridge forwards DDS's bytes.
+    let robot = python_robot(
+        &python,
+        port,
+        &[("/robot1", "-2.0,1.0,0.0")],
+        &["--keys", "ros2dds"],
+        &report_file,
+    );
+    let out = dir.path("run");
+    let done = launch(&file, &out, port, &[]);
+    let account = robot_report(robot, &report_file);
+    assert_eq!(code(&done), 0, "{}{}", stdout(&done), stderr(&done));
+    let report = json(&out.join("report.json"));
+    let r = record_of(&robots_of(&report), "v1").clone();
+    assert_eq!(r["commands"], 401, "{r}");
+    assert_eq!(
+        (r["malformed"].as_u64(), r["stops"].as_u64()),
+        (Some(0), Some(0)),
+        "{r}"
+    );
+    let a = &account["robots"]["/robot1"];
+    assert!(a["commands"].as_u64().unwrap() >= 401, "{a}");
+    assert!(
+        a["first_zero_command_after"].is_object(),
+        "stopped at the end: {a}"
+    );
+    assert_nothing_left(&out);
+    // A formation robot in the same style answers the same launch.
+    let port = free_port();
+    let robot_file = dir.path("robot.json");
+    let robots = formation_robot(&file, port, &robot_file);
+    let out = dir.path("run-formation-robot");
+    let done = launch(&file, &out, port, &[]);
+    let _ = robot_report(robots, &robot_file);
+    assert_eq!(code(&done), 0, "{}{}", stdout(&done), stderr(&done));
+    assert_nothing_left(&out);
+}

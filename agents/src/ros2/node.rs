@@ -2,9 +2,12 @@
 //! the node and one per publisher and subscription (so `ros2 node list` and `ros2
 //! topic list` show it), data on `<domain>/<topic>/<type>/<hash>`, and the attachment
 //! (sequence number, source timestamp, GID) on every sample, without which
-//! rmw_zenoh's subscribers drop it.
+//! rmw_zenoh's subscribers drop it. In `zenoh-bridge-ros2dds`'s style
+//! ([`KeyStyle::Ros2Dds`]) the data is on the topic's name alone, with no tokens,
+//! and samples need no attachment (ours still carry one, which the bridge ignores).
 
 use crate::AgentError;
+use formation_runtime::plant::KeyStyle;
 use formation_runtime::ros2::keys::{self, NodeInfo, QosProfile, TopicInfo};
 use formation_runtime::ros2::{Attachment, Message};
 use formation_runtime::transport::monotonic_ns;
@@ -25,7 +28,8 @@ pub struct Ros2Node {
     zid: String,
     /// Entity ids, from 1 (the node's is 0), as rmw_zenoh counts them per context.
     next_id: AtomicUsize,
-    _token: LivelinessToken,
+    style: KeyStyle,
+    _token: Option<LivelinessToken>,
 }
 
 /// The node's publisher of messages `M` on one topic.
@@ -34,14 +38,14 @@ pub struct Ros2Publisher<M: Message> {
     gid: [u8; 16],
     sequence: Mutex<i64>,
     topic: String,
-    _token: LivelinessToken,
+    _token: Option<LivelinessToken>,
     _message: PhantomData<fn(M)>,
 }
 
 /// The node's subscription to one topic (declared while it is held).
 pub struct Ros2Subscription {
     _subscriber: zenoh::pubsub::Subscriber<()>,
-    _token: LivelinessToken,
+    _token: Option<LivelinessToken>,
 }
 
 /// One sample that reached a subscription.
@@ -99,12 +103,14 @@ fn zenoh_error(what: String) -> impl FnOnce(zenoh::Error) -> AgentError {
 }
 
 impl Ros2Node {
-    /// Declares node `name` in `namespace` of domain `domain` on `session`.
+    /// Declares node `name` in `namespace` of domain `domain` on `session`, naming
+    /// its topics in `style`.
     pub fn declare(
         session: &zenoh::Session,
         domain: u32,
         namespace: &str,
         name: &str,
+        style: KeyStyle,
     ) -> Result<Ros2Node, AgentError> {
         let info = NodeInfo {
             domain_id: domain as usize,
@@ -116,21 +122,44 @@ impl Ros2Node {
         let key = keys::node_token(&zid, 0, &info).ok_or_else(|| {
             AgentError::NetworkSetup(format!("ROS 2 node {namespace} {name}: not a node name"))
         })?;
-        let token = session
-            .liveliness()
-            .declare_token(key.clone())
-            .wait()
-            .map_err(zenoh_error(format!("declaring the node token {key}")))?;
+        let token = match style {
+            KeyStyle::RmwZenoh => Some(
+                session
+                    .liveliness()
+                    .declare_token(key.clone())
+                    .wait()
+                    .map_err(zenoh_error(format!("declaring the node token {key}")))?,
+            ),
+            KeyStyle::Ros2Dds => None,
+        };
         Ok(Ros2Node {
             session: session.clone(),
             info,
             zid,
             next_id: AtomicUsize::new(1),
+            style,
             _token: token,
         })
     }
 
-    fn token(&self, key: Option<String>, topic: &str) -> Result<LivelinessToken, AgentError> {
+    /// The data key of `topic` for messages `M` (`hash`: the type hash, or `*`).
+    fn data_key<M: Message>(&self, topic: &str, hash: &str) -> String {
+        match self.style {
+            KeyStyle::RmwZenoh => {
+                keys::topic_keyexpr(self.info.domain_id, topic, M::DDS_NAME, hash)
+            }
+            KeyStyle::Ros2Dds => topic.trim_matches('/').to_string(),
+        }
+    }
+
+    fn token(
+        &self,
+        key: Option<String>,
+        topic: &str,
+    ) -> Result<Option<LivelinessToken>, AgentError> {
+        if self.style == KeyStyle::Ros2Dds {
+            return Ok(None);
+        }
         let key = key.ok_or_else(|| {
             AgentError::NetworkSetup(format!("ROS 2 topic {topic}: no liveliness token for it"))
         })?;
@@ -138,6 +167,7 @@ impl Ros2Node {
             .liveliness()
             .declare_token(key.clone())
             .wait()
+            .map(Some)
             .map_err(zenoh_error(format!("declaring the token {key}")))
     }
 
@@ -148,7 +178,7 @@ impl Ros2Node {
         let token_key = keys::publisher_token(&self.zid, 0, id, &self.info, &info);
         let gid = gid_of(token_key.as_deref().unwrap_or(topic));
         let token = self.token(token_key, topic)?;
-        let key = keys::data_keyexpr::<M>(self.info.domain_id, topic);
+        let key = self.data_key::<M>(topic, M::TYPE_HASH);
         let publisher = self
             .session
             .declare_publisher(key.clone())
@@ -178,11 +208,18 @@ impl Ros2Node {
         let info = TopicInfo::of::<M>(topic, QOS);
         let token_key = keys::subscription_token(&self.zid, 0, id, &self.info, &info);
         let token = self.token(token_key, topic)?;
-        let key = keys::topic_keyexpr(self.info.domain_id, topic, "*", "*");
+        // rmw_zenoh: any type and hash, so that another type on the topic is told.
+        let (key, style) = match self.style {
+            KeyStyle::RmwZenoh => (
+                keys::topic_keyexpr(self.info.domain_id, topic, "*", "*"),
+                KeyStyle::RmwZenoh,
+            ),
+            KeyStyle::Ros2Dds => (self.data_key::<M>(topic, ""), KeyStyle::Ros2Dds),
+        };
         let subscriber = self
             .session
             .declare_subscriber(key.clone())
-            .callback(move |sample| on(classify::<M>(&sample)))
+            .callback(move |sample| on(classify::<M>(&sample, style)))
             .wait()
             .map_err(zenoh_error(format!("subscribing to {key}")))?;
         Ok(Ros2Subscription {
@@ -193,19 +230,28 @@ impl Ros2Node {
 }
 
 /// What a sample of a subscription is.
-fn classify<M: Message>(sample: &zenoh::sample::Sample) -> Received<M> {
+fn classify<M: Message>(sample: &zenoh::sample::Sample, style: KeyStyle) -> Received<M> {
     let received_ns = monotonic_ns();
-    // `<domain>/<topic...>/<type>/<hash>`: the type is the last chunk but one.
-    let type_name = sample.key_expr().as_str().rsplit('/').nth(1).unwrap_or("");
-    if type_name != M::DDS_NAME {
-        return Received::WrongType(type_name.to_string());
+    if style == KeyStyle::RmwZenoh {
+        // `<domain>/<topic...>/<type>/<hash>`: the type is the last chunk but one.
+        let type_name = sample.key_expr().as_str().rsplit('/').nth(1).unwrap_or("");
+        if type_name != M::DDS_NAME {
+            return Received::WrongType(type_name.to_string());
+        }
     }
-    let Some(bytes) = sample.attachment().map(|a| a.to_bytes()) else {
-        return Received::Malformed("a sample without rmw_zenoh's attachment".into());
-    };
-    let attachment = match Attachment::decode(&bytes) {
-        Ok(a) => a,
-        Err(e) => return Received::Malformed(format!("its attachment: {e}")),
+    let attachment = match (sample.attachment().map(|a| a.to_bytes()), style) {
+        (Some(bytes), _) => match Attachment::decode(&bytes) {
+            Ok(a) => a,
+            Err(e) if style == KeyStyle::RmwZenoh => {
+                return Received::Malformed(format!("its attachment: {e}"));
+            }
+            // The bridge's samples carry none; a stray one is not the robot's fault.
+            Err(_) => Attachment::unstamped(),
+        },
+        (None, KeyStyle::RmwZenoh) => {
+            return Received::Malformed("a sample without rmw_zenoh's attachment".into());
+        }
+        (None, KeyStyle::Ros2Dds) => Attachment::unstamped(),
     };
     match M::from_cdr(&sample.payload().to_bytes()) {
         Ok(msg) => Received::Message {

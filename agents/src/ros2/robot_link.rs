@@ -110,7 +110,7 @@ impl<G: RunGroup> RobotLink<G> {
         node: &str,
         robot: &Ros2Robot<G>,
     ) -> Result<Self, AgentError> {
-        let node = Ros2Node::declare(session, robot.domain, &robot.namespace, node)?;
+        let node = Ros2Node::declare(session, robot.domain, &robot.namespace, node, robot.keys)?;
         let cmd_topic = robot.cmd_topic();
         let commands = match robot.cmd_type {
             CmdType::Twist => Commands::Twist(node.publisher(&cmd_topic)?),

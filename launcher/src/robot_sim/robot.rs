@@ -137,6 +137,7 @@ impl<G: RunGroup> SimRobot<G> {
             robot.domain,
             &robot.namespace,
             &format!("robot_{}", node_name(&v.id)),
+            robot.keys,
         )?;
         let inbox: Arc<Mutex<Inbox<G::Tangent>>> = Arc::default();
         let cmd = robot.cmd_topic();

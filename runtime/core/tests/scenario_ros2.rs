@@ -1,7 +1,7 @@
 //! A vehicle's `ros2` key: its defaults, its full form on both groups, and every
 //! mistake told at its place with nothing else accepted.
 
-use formation_core::plant::{CmdType, PoseType};
+use formation_core::plant::{CmdType, KeyStyle, PoseType};
 use formation_core::scenario::{AnyScenario, parse_any};
 use formation_lie::{LieGroup, Se2};
 use std::path::Path;
@@ -39,6 +39,7 @@ fn a_bare_ros2_key_takes_every_default() {
     );
     assert_eq!((r.domain, r.stale_after, r.start_tolerance), (0, 0.2, 0.5));
     assert_eq!(r.frame, Se2::IDENTITY);
+    assert_eq!(r.keys, KeyStyle::RmwZenoh);
     assert!(s.vehicles[1..].iter().all(|v| v.ros2.is_none()));
     assert_eq!(s.robots().count(), 1);
 }
@@ -47,7 +48,7 @@ fn a_bare_ros2_key_takes_every_default() {
 fn the_full_form_is_read_on_both_groups() {
     let full = "ros2 = { namespace = \"/robot1\", cmd = \"/drive\", cmd_type = \"TwistStamped\", \
         pose = \"pose\", pose_type = \"PoseStamped\", domain = 7, frame = { x = 1.0, y = -2.0, theta = 0.5 }, \
-        stale_after = 0.5, start_tolerance = 0.1 }";
+        stale_after = 0.5, start_tolerance = 0.1, keys = \"ros2dds\" }";
     let text = with_key(EXAMPLE_3, "v2", full);
     let AnyScenario::Se2(s) = parse_any(&text, Path::new("robots.toml")).unwrap() else {
         panic!("SE(2)")
@@ -60,6 +61,7 @@ fn the_full_form_is_read_on_both_groups() {
         (CmdType::TwistStamped, PoseType::PoseStamped)
     );
     assert_eq!((r.domain, r.stale_after, r.start_tolerance), (7, 0.5, 0.1));
+    assert_eq!(r.keys, KeyStyle::Ros2Dds);
     assert!(Se2::norm(r.frame.between(&Se2::new(1.0, -2.0, 0.5)).log()) < 1e-15);
 
     let first = SE3_HELIX
@@ -126,6 +128,7 @@ fn every_mistake_is_told_at_its_place() {
             "z",
         ),
         ("ros2 = { speed = 1.0 }", "unknown key `speed`"),
+        ("ros2 = { keys = \"dds\" }", "unknown variant `dds`"),
     ];
     for (line, expected) in cases {
         let text = with_key(EXAMPLE_3, "v1", line);

@@ -153,6 +153,16 @@ pub struct Attachment {
 }
 
 impl Attachment {
+    /// The attachment of a sample that came without one (zenoh-bridge-ros2dds sends
+    /// none): sequence number and timestamp 0, GID all zeros.
+    pub fn unstamped() -> Self {
+        Attachment {
+            sequence_number: 0,
+            source_timestamp: 0,
+            source_gid: [0; GID_SIZE],
+        }
+    }
+
     /// Positional layout (Jazzy rmw_zenoh >= 0.2.4), 33 bytes.
     pub fn encode(&self) -> Vec<u8> {
         let mut out = Vec::with_capacity(33);

@@ -22,6 +22,7 @@ Usage:
       [--pose X,Y,THETA]... [--domain 0] [--cmd cmd_vel]
       [--cmd-type Twist|TwistStamped] [--odom odom] [--rate 50]
       [--duration S] [--silent-after S] [--report FILE] [--junk] [--graph-after S]
+      [--keys rmw_zenoh|ros2dds]
 Without --listen and --connect it listens on tcp/127.0.0.1:7447 (peer mode,
 multicast scouting off). It prints `ready` once everything is declared, runs
 until SIGINT/SIGTERM (or --duration), then closes the session and writes the
@@ -74,7 +75,12 @@ def fq_name(ns, name):
     return name if name.startswith('/') else ns.rstrip('/') + '/' + name
 
 
+KEYS = 'rmw_zenoh'  # or 'ros2dds' (--keys): zenoh-bridge-ros2dds's keys
+
+
 def data_key(domain, topic, ros_type, type_hash):  # '*' as hash to subscribe
+    if KEYS == 'ros2dds':  # the bridge: the topic alone, no domain, type or hash
+        return topic.strip('/')
     return f'{domain}/{topic.strip("/")}/{dds_name(ros_type)}/{type_hash}'
 
 
@@ -145,12 +151,12 @@ class Robot:
         except Exception:  # noqa: BLE001 -- any decoding failure is malformed
             msg = None
         with self.lock:
-            if att is None or msg is None:
+            if (att is None and KEYS == 'rmw_zenoh') or msg is None:
                 self.malformed += 1
                 return
             tw = msg.twist if self.cmd_type.endswith('TwistStamped') else msg
             self.commands += 1
-            self.last_seq = att[0]
+            self.last_seq = att[0] if att is not None else None
             self.twist = tw
             if any(v for vs in twist_dict(tw).values() for v in vs):  # zero: all six are 0
                 self.last_nonzero, self.first_zero_after = (mono, wall), None
@@ -211,6 +217,9 @@ def parse_args():
     p.add_argument('--duration', type=float)
     p.add_argument('--silent-after', type=float)
     p.add_argument('--report')
+    p.add_argument('--keys', choices=['rmw_zenoh', 'ros2dds'], default='rmw_zenoh',
+                   help="ros2dds: zenoh-bridge-ros2dds's keys (the topic alone), samples "
+                        'without the attachment, no liveliness tokens')
     p.add_argument('--graph-after', type=float, metavar='S',
                    help='S seconds after ready, list every liveliness token of the domain '
                         '(what `ros2 node list` and `ros2 topic list` read) into the report')
@@ -235,7 +244,9 @@ def parse_args():
 
 
 def main():
+    global KEYS
     args = parse_args()
+    KEYS = args.keys
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
@@ -265,6 +276,8 @@ def main():
         keys = [token_key(zid, args.domain, nid, nid, 'NN', ns),
                 token_key(zid, args.domain, nid, next(next_id), 'MS', ns, cmd_topic, cmd_type),
                 token_key(zid, args.domain, nid, next(next_id), 'MP', ns, odom_topic, ODOM)]
+        if KEYS == 'ros2dds':  # the bridge declares no rmw_zenoh tokens
+            keys = []
         entities += [sub, pub] + [session.liveliness().declare_token(k) for k in keys]
         tokens += keys
         junk = None
@@ -290,7 +303,10 @@ def main():
             tw = r.step(due - ticks, period)
             if args.silent_after is None or elapsed < args.silent_after:
                 cdr = bytes(TS.serialize_cdr(r.odometry(stamp, tw), ODOM))
-                pub.put(cdr, attachment=att.next())
+                if KEYS == 'ros2dds':
+                    pub.put(cdr)  # the bridge forwards DDS's bytes, nothing else
+                else:
+                    pub.put(cdr, attachment=att.next())
                 r.odom_published += 1
                 if junk is not None and due // 10 != ticks // 10:
                     pub.put(cdr[:len(cdr) // 2], attachment=att.next())  # truncated

@@ -14,5 +14,5 @@ pub mod robot;
 mod spec;
 
 pub use body::{Actuator, Applied, Body, BodyStep, dropped_at};
-pub use robot::{CmdType, PoseType, Ros2Robot};
+pub use robot::{CmdType, KeyStyle, PoseType, Ros2Robot};
 pub use spec::{PlantSpec, UNLIMITED};

@@ -24,6 +24,18 @@ pub enum PoseType {
     PoseStamped,
 }
 
+/// How the robot's side names its topics on Zenoh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum KeyStyle {
+    /// rmw_zenoh (ROS 2 Jazzy's Zenoh middleware): `<domain>/<topic>/<type>/<hash>`,
+    /// every sample with its attachment, liveliness tokens for the graph.
+    RmwZenoh,
+    /// `zenoh-bridge-ros2dds` (DDS robots behind the bridge): the topic alone,
+    /// `robot1/cmd_vel`, plain CDR, no attachment, no tokens (the bridge makes the
+    /// DDS entities).
+    Ros2Dds,
+}
+
 /// A ROS 2 robot's topics and the vehicle's rules for it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(bound(
@@ -39,8 +51,11 @@ pub struct Ros2Robot<G: LieGroup> {
     /// The pose topic, relative to the namespace unless it starts with `/`.
     pub pose: String,
     pub pose_type: PoseType,
-    /// `ROS_DOMAIN_ID` (0 to 232).
+    /// `ROS_DOMAIN_ID` (0 to 232; rmw_zenoh's keys only: the bridge's domain is its
+    /// own configuration).
     pub domain: u32,
+    /// `keys = "rmw_zenoh"` (the default) or `"ros2dds"`.
+    pub keys: KeyStyle,
     /// The robot's odometry frame in the formation's world frame: a reported pose
     /// `p` is the world pose `frame p`.
     pub frame: G,
@@ -140,6 +155,7 @@ mod tests {
             pose: DEFAULT_POSE.into(),
             pose_type: PoseType::Odometry,
             domain: 0,
+            keys: KeyStyle::RmwZenoh,
             frame: Se2::new(1.0, 2.0, 0.5),
             stale_after: DEFAULT_STALE_AFTER,
             start_tolerance: DEFAULT_START_TOLERANCE,

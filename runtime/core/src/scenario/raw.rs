@@ -180,6 +180,7 @@ pub(crate) struct RawRos2 {
     pub pose: Option<Spanned<String>>,
     pub pose_type: Option<Spanned<RawPoseType>>,
     pub domain: Option<Spanned<i64>>,
+    pub keys: Option<Spanned<RawKeyStyle>>,
     pub frame: Option<Spanned<RawPose>>,
     pub stale_after: Option<Spanned<f64>>,
     pub start_tolerance: Option<Spanned<f64>>,
@@ -189,6 +190,14 @@ pub(crate) struct RawRos2 {
 pub(crate) enum RawCmdType {
     Twist,
     TwistStamped,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum RawKeyStyle {
+    RmwZenoh,
+    #[serde(rename = "ros2dds")]
+    Ros2Dds,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]

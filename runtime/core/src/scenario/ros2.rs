@@ -3,13 +3,13 @@
 
 use super::error::Diagnostics;
 use super::group::FileGroup;
-use super::raw::{RawCmdType, RawPoseType, RawRos2, RawVehicle};
+use super::raw::{RawCmdType, RawKeyStyle, RawPoseType, RawRos2, RawVehicle};
 use super::validate::finite;
 use crate::plant::robot::{
     DEFAULT_CMD, DEFAULT_POSE, DEFAULT_STALE_AFTER, DEFAULT_START_TOLERANCE, MAX_DOMAIN,
     name_problem,
 };
-use crate::plant::{CmdType, PoseType, Ros2Robot};
+use crate::plant::{CmdType, KeyStyle, PoseType, Ros2Robot};
 use toml::Spanned;
 
 /// The longest `stale_after` a scenario may give (s): a robot left that long with
@@ -42,8 +42,9 @@ pub(super) fn check_robots<G: FileGroup>(
             .iter()
             .enumerate()
             .find(|(_, o)| {
-                o.as_ref()
-                    .is_some_and(|o| o.domain == r.domain && o.cmd_topic() == r.cmd_topic())
+                o.as_ref().is_some_and(|o| {
+                    o.keys == r.keys && o.domain == r.domain && o.cmd_topic() == r.cmd_topic()
+                })
             })
             .map(|(j, _)| j);
         if let Some(j) = clash {
@@ -180,6 +181,10 @@ fn check_robot<G: FileGroup>(
             Some(RawPoseType::Odometry) | None => PoseType::Odometry,
         },
         domain,
+        keys: match raw.keys.as_ref().map(|k| *k.get_ref()) {
+            Some(RawKeyStyle::Ros2Dds) => KeyStyle::Ros2Dds,
+            Some(RawKeyStyle::RmwZenoh) | None => KeyStyle::RmwZenoh,
+        },
         frame,
         stale_after,
         start_tolerance,
