@@ -124,6 +124,33 @@ fn launch(file: &Path, out: &Path, port: u16, extra: &[&str]) -> Output {
     formation_within(&args, Duration::from_secs(120))
 }
 
+/// `formation launch FILE --mode realtime --out OUT --ros2-connect PORT` in the
+/// background, handed back `running` after every agent was spawned (agents.json).
+fn running_launch(file: &Path, out: &Path, port: u16, running: Duration) -> Child {
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let launcher = Command::new(FORMATION)
+        .args([
+            "launch",
+            file.to_str().unwrap(),
+            "--mode",
+            "realtime",
+            "--out",
+        ])
+        .arg(out)
+        .args(["--ros2-connect", &endpoint])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("a launch");
+    let began = Instant::now();
+    while !out.join("agents.json").exists() {
+        assert!(began.elapsed() < Duration::from_secs(30), "no agents.json");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(running);
+    launcher
+}
+
 fn robots_of(report: &serde_json::Value) -> Vec<serde_json::Value> {
     assert_eq!(report["robots"]["measured"], true, "{report}");
     report["robots"]["vehicles"]
@@ -398,31 +425,8 @@ fn every_ending_of_a_launch_stops_the_robots() {
         let robot_file = dir.path(&format!("robot-{name}.json"));
         let robots = formation_robot(&file, port, &robot_file);
         let out = dir.path(name);
-        let endpoint = format!("tcp/127.0.0.1:{port}");
-        let launcher = Command::new(FORMATION)
-            .args([
-                "launch",
-                file.to_str().unwrap(),
-                "--mode",
-                "realtime",
-                "--out",
-            ])
-            .arg(&out)
-            .args(["--ros2-connect", &endpoint])
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("a launch");
         // Running: the robots are being commanded.
-        let began = Instant::now();
-        while !out.join("agents.json").exists() {
-            assert!(
-                began.elapsed() < Duration::from_secs(30),
-                "{name}: no agents.json"
-            );
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        std::thread::sleep(Duration::from_millis(1500));
+        let launcher = running_launch(&file, &out, port, Duration::from_millis(1500));
         let sent = monotonic_ns();
         signal(&launcher, sig);
         let done = launcher.wait_with_output().expect("the launch ends");
@@ -472,27 +476,7 @@ fn an_aborted_launch_and_a_sigkilled_vehicle_stop_their_robots() {
     let robot_file = dir.path("robot.json");
     let robots = formation_robot(&file, port, &robot_file);
     let out = dir.path("restart");
-    let endpoint = format!("tcp/127.0.0.1:{port}");
-    let launcher = Command::new(FORMATION)
-        .args([
-            "launch",
-            file.to_str().unwrap(),
-            "--mode",
-            "realtime",
-            "--out",
-        ])
-        .arg(&out)
-        .args(["--ros2-connect", &endpoint])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("a launch");
-    let began = Instant::now();
-    while !out.join("agents.json").exists() {
-        assert!(began.elapsed() < Duration::from_secs(30), "no agents.json");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    std::thread::sleep(Duration::from_millis(2000));
+    let launcher = running_launch(&file, &out, port, Duration::from_millis(2000));
     let agents = json(&out.join("agents.json"));
     let v2 = procs::pid_of(agents.as_array().unwrap(), "v2");
     // SAFETY: kill(2) of an agent of the launch this test started, by its pid.
@@ -607,6 +591,16 @@ fn a_silent_robot_a_robot_out_of_place_and_a_deterministic_launch_are_refused() 
         stderr(&open).contains("anyone who reaches it"),
         "{}",
         stderr(&open)
+    );
+    // `check` says what each robot is.
+    let checked = formation(&["check", file.to_str().unwrap()]);
+    assert_eq!(code(&checked), 0, "{}", stderr(&checked));
+    assert!(
+        stdout(&checked).contains(
+            "v1: ROS 2 robot /robot1: Twist on /robot1/cmd_vel, Odometry from /robot1/odom, domain 0"
+        ),
+        "{}",
+        stdout(&checked)
     );
     let nothing = formation(&["robot", scenario("paper-example-3.toml").to_str().unwrap()]);
     assert_eq!(code(&nothing), 2, "{}", stderr(&nothing));

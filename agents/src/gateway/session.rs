@@ -38,9 +38,14 @@ pub struct SessionSpec<'a> {
     pub run: Option<(&'a RunKeys, &'a [String])>,
 }
 
-/// The Zenoh configuration of `spec` (checked, not opened).
-pub fn config(spec: &SessionSpec) -> Result<zenoh::Config, AgentError> {
-    let mut config = match spec.config_file {
+/// A configuration file's (refused if it is not one), or a peer's with multicast
+/// scouting off; then the endpoints given, over the file's.
+pub(crate) fn with_endpoints(
+    config_file: Option<&Path>,
+    listen: &[String],
+    connect: &[String],
+) -> Result<zenoh::Config, AgentError> {
+    let mut config = match config_file {
         Some(path) => zenoh::Config::from_file(path).map_err(|source| AgentError::Zenoh {
             what: format!("{}: not a Zenoh configuration", path.display()),
             source,
@@ -53,12 +58,18 @@ pub fn config(spec: &SessionSpec) -> Result<zenoh::Config, AgentError> {
         }
     };
     let list = |v: &[String]| serde_json::to_string(v).unwrap_or_else(|_| "[]".into());
-    if !spec.listen.is_empty() {
-        set(&mut config, "listen/endpoints", &list(spec.listen))?;
+    if !listen.is_empty() {
+        set(&mut config, "listen/endpoints", &list(listen))?;
     }
-    if !spec.connect.is_empty() {
-        set(&mut config, "connect/endpoints", &list(spec.connect))?;
+    if !connect.is_empty() {
+        set(&mut config, "connect/endpoints", &list(connect))?;
     }
+    Ok(config)
+}
+
+/// The Zenoh configuration of `spec` (checked, not opened).
+pub fn config(spec: &SessionSpec) -> Result<zenoh::Config, AgentError> {
+    let mut config = with_endpoints(spec.config_file, spec.listen, spec.connect)?;
     spec.security.default_listen(&mut config)?;
     spec.security.check_endpoints(&config)?;
     spec.security.apply(&mut config)?;
@@ -69,7 +80,7 @@ pub fn config(spec: &SessionSpec) -> Result<zenoh::Config, AgentError> {
     Ok(config)
 }
 
-pub(super) fn set(config: &mut zenoh::Config, key: &str, value: &str) -> Result<(), AgentError> {
+pub(crate) fn set(config: &mut zenoh::Config, key: &str, value: &str) -> Result<(), AgentError> {
     config
         .insert_json5(key, value)
         .map_err(|e| AgentError::NetworkSetup(format!("zenoh configuration {key}: {e}")))

@@ -8,6 +8,7 @@
 //! guide does for the robots.
 
 use crate::AgentError;
+use crate::gateway::session::{set, with_endpoints};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use zenoh::Wait as _;
@@ -80,33 +81,22 @@ impl Ros2Net {
         Ok(())
     }
 
-    /// The Zenoh configuration (checked, not opened).
+    /// The Zenoh configuration (checked, not opened): nothing listens unless asked
+    /// to (a Zenoh default would listen on every address).
     pub fn config(&self) -> Result<zenoh::Config, AgentError> {
         self.check().map_err(AgentError::NetworkSetup)?;
-        let set = |c: &mut zenoh::Config, key: &str, value: &str| {
-            c.insert_json5(key, value)
-                .map_err(|e| AgentError::NetworkSetup(format!("zenoh configuration {key}: {e}")))
+        let listen = if self.listen.is_empty() && self.zenoh_config.is_none() {
+            None
+        } else {
+            Some(self.listen.as_slice())
         };
-        let mut config = match &self.zenoh_config {
-            Some(path) => zenoh::Config::from_file(path).map_err(|source| AgentError::Zenoh {
-                what: format!("{}: not a Zenoh configuration", path.display()),
-                source,
-            })?,
-            None => {
-                let mut c = zenoh::Config::default();
-                set(&mut c, "mode", "\"peer\"")?;
-                set(&mut c, "scouting/multicast/enabled", "false")?;
-                // Nothing listens unless asked to.
-                set(&mut c, "listen/endpoints", "[]")?;
-                c
-            }
-        };
-        let list = |v: &[String]| serde_json::to_string(v).unwrap_or_else(|_| "[]".into());
-        if !self.listen.is_empty() {
-            set(&mut config, "listen/endpoints", &list(&self.listen))?;
-        }
-        if !self.connect.is_empty() {
-            set(&mut config, "connect/endpoints", &list(&self.connect))?;
+        let mut config = with_endpoints(
+            self.zenoh_config.as_deref(),
+            listen.unwrap_or_default(),
+            &self.connect,
+        )?;
+        if listen.is_none() {
+            set(&mut config, "listen/endpoints", "[]")?;
         }
         Ok(config)
     }
