@@ -390,6 +390,18 @@ fn a_robot_that_goes_silent_is_stopped_within_stale_after_and_the_outage_recorde
     assert!(from > 1.0 && from < 3.5, "{r}");
     assert_eq!(outages[0]["to_t"], 5.0);
     assert!(r["stops"].as_u64().unwrap() > 100, "{r}");
+    // And a fault of the run, as the supervisor's are.
+    let faults = json(&out.join("supervision.json"))["faults"].clone();
+    let stale = faults
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["kind"] == "plant-stale")
+        .unwrap_or_else(|| panic!("a plant-stale fault in {faults}"));
+    assert_eq!(stale["agent"], "v1");
+    assert_eq!(stale["outcome"], "stale to the end of the run");
+    assert_eq!(stale["at"], outages[0]["from_t"]);
+    assert_eq!(stale["duration_s"], outages[0]["duration_s"]);
     // The robot got its first zero twist within stale_after and a step (and the
     // transport) of its last pose; the number is printed, the bound is the test's.
     let a = &account["robots"]["/robot1"];

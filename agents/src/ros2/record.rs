@@ -47,6 +47,8 @@ impl Ages {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RobotRecord {
     pub id: String,
+    /// The vehicle process that wrote it.
+    pub pid: u32,
     pub namespace: String,
     pub cmd_topic: String,
     pub pose_topic: String,
@@ -65,6 +67,8 @@ pub struct RobotRecord {
     /// Zero twists sent for want of a fresh pose.
     pub stops: u64,
     pub outages: Vec<Outage>,
+    /// Whether the last outage lasted to the end of the run.
+    pub stale_at_end: bool,
     /// Their total length, in seconds.
     pub outage_s: f64,
     /// The measured poses' ages when used (from each pose's stamp).

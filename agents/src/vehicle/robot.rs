@@ -120,6 +120,7 @@ impl<G: RunGroup> RobotDriver<G> {
 
     /// The record of the run so far, an outage still going on ending at `t_end`.
     pub fn record(&mut self, t_end: f64) -> RobotRecord {
+        let stale_at_end = self.outage_from.is_some();
         if let Some(from) = self.outage_from.take() {
             self.outages.push(Outage {
                 from_t: from,
@@ -131,6 +132,7 @@ impl<G: RunGroup> RobotDriver<G> {
         let robot = self.link.robot();
         RobotRecord {
             id: self.id.clone(),
+            pid: std::process::id(),
             namespace: robot.namespace.clone(),
             cmd_topic: robot.cmd_topic(),
             pose_topic: robot.pose_topic(),
@@ -143,6 +145,7 @@ impl<G: RunGroup> RobotDriver<G> {
             stops: self.stops,
             outage_s: self.outages.iter().fold(0.0, |a, o| a + o.duration_s),
             outages: self.outages.clone(),
+            stale_at_end,
             pose_age: Ages::of(&mut self.ages_ns),
         }
     }

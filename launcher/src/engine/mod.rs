@@ -20,6 +20,7 @@ use crate::out_dir::{self, OutDir};
 use crate::robots::{NoRobots, RobotStops, Robots};
 use crate::summary;
 use anyhow::Context;
+use formation_agents::ros2::record::RobotRecord;
 use formation_agents::{Mode, Role};
 use formation_runtime::RunGroup;
 use formation_runtime::record::bounded_read::{bounds, read_string};
@@ -213,7 +214,7 @@ fn launch_here<G: RunGroup>(
         Some(r) => r,
         None => &NoRobots,
     };
-    let (outcome, record) = supervise(
+    let (outcome, mut record) = supervise(
         &run,
         s,
         ns,
@@ -228,6 +229,8 @@ fn launch_here<G: RunGroup>(
     // The run is over here: every robot at rest before anything else is done.
     if let Some(r) = &robots {
         r.stop_all();
+        // Each robot's outages are faults of the run (what its vehicle wrote).
+        record.faults.extend(stale_faults(&robot_records(&dir)?));
     }
     let cleaned = claim.release();
     let _ = std::fs::remove_dir_all(dir.join("journal"));
@@ -443,9 +446,9 @@ fn refuse_robots_outside_realtime<G: RunGroup>(
         .map_err(|e| BadInput(format!("--ros2-listen: {e}")))
 }
 
-/// The `robots` part of the report: every robot vehicle's record (`robots/<id>.json`,
-/// written by each vehicle at the end of its loop), and which poses were taken.
-fn robots_report(dir: &Path, poses_taken: &[String]) -> anyhow::Result<serde_json::Value> {
+/// Every robot vehicle's record (`robots/<id>.json`, written by each vehicle at the
+/// end of its loop), in file-name order.
+fn robot_records(dir: &Path) -> anyhow::Result<Vec<RobotRecord>> {
     let folder = formation_agents::ros2::record::dir(dir);
     let mut records = Vec::new();
     if let Ok(entries) = std::fs::read_dir(&folder) {
@@ -454,12 +457,47 @@ fn robots_report(dir: &Path, poses_taken: &[String]) -> anyhow::Result<serde_jso
         for path in paths {
             let text = read_string(&path, &bounds::REPORT)
                 .with_context(|| format!("cannot read {}", path.display()))?;
-            let record: formation_agents::ros2::record::RobotRecord =
-                serde_json::from_str(&text)
-                    .with_context(|| format!("{} is not a robot record", path.display()))?;
+            let record: RobotRecord = serde_json::from_str(&text)
+                .with_context(|| format!("{} is not a robot record", path.display()))?;
             records.push(record);
         }
     }
+    Ok(records)
+}
+
+/// One `plant-stale` fault per outage of a robot's poses.
+fn stale_faults(records: &[RobotRecord]) -> Vec<crate::launch::records::FaultRecord> {
+    use crate::launch::records::{FaultKind, FaultRecord, Outcome, Phase};
+    records
+        .iter()
+        .flat_map(|r| {
+            let last = r.outages.len().saturating_sub(1);
+            r.outages.iter().enumerate().map(move |(i, o)| FaultRecord {
+                kind: FaultKind::PlantStale,
+                agent: r.id.clone(),
+                phase: Phase::Running,
+                at: Some(o.from_t),
+                step: None,
+                pid: r.pid,
+                injected: false,
+                detected_after_ms: None,
+                recovered_after_ms: None,
+                outcome: if i == last && r.stale_at_end {
+                    Outcome::StaleToTheEnd
+                } else {
+                    Outcome::PosesReturned
+                },
+                duration_s: Some(o.duration_s),
+                signalled_ns: None,
+            })
+        })
+        .collect()
+}
+
+/// The `robots` part of the report: every robot vehicle's record, and which poses
+/// were taken.
+fn robots_report(dir: &Path, poses_taken: &[String]) -> anyhow::Result<serde_json::Value> {
+    let records = robot_records(dir)?;
     Ok(serde_json::json!({
         "measured": true,
         "poses_taken": poses_taken,

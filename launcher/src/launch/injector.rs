@@ -207,6 +207,7 @@ impl Injector {
                 Ok(_) => Outcome::Pending,
                 Err(why) => Outcome::Skipped(why),
             },
+            duration_s: None,
             signalled_ns: Some(now_ns),
         });
         match (sent, fault.action) {

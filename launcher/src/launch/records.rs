@@ -19,6 +19,10 @@ pub enum FaultKind {
     Crash,
     /// A partition: the host's gateway dropped all traffic for the fault's duration.
     Cut,
+    /// A ROS 2 robot's poses stopped coming (older than its `stale_after`): its
+    /// vehicle sent it zero twists for the fault's duration.
+    #[serde(rename = "plant-stale")]
+    PlantStale,
 }
 
 impl fmt::Display for FaultKind {
@@ -28,6 +32,7 @@ impl fmt::Display for FaultKind {
             FaultKind::Stop => "stop",
             FaultKind::Crash => "crash",
             FaultKind::Cut => "cut",
+            FaultKind::PlantStale => "plant-stale",
         })
     }
 }
@@ -72,6 +77,10 @@ pub enum Outcome {
     Skipped(Skip),
     /// The run ended before the fault took effect.
     RunEnded,
+    /// A robot's poses came again (its vehicle commands it again).
+    PosesReturned,
+    /// A robot's poses had not come again when the run ended.
+    StaleToTheEnd,
 }
 
 impl fmt::Display for Skip {
@@ -97,13 +106,15 @@ impl fmt::Display for Outcome {
             Outcome::DiedWhileStopped => f.write_str("died while stopped"),
             Outcome::Skipped(why) => write!(f, "skipped: {why}"),
             Outcome::RunEnded => f.write_str("none: the run ended first"),
+            Outcome::PosesReturned => f.write_str("poses returned"),
+            Outcome::StaleToTheEnd => f.write_str("stale to the end of the run"),
         }
     }
 }
 
 impl Outcome {
     /// Every outcome, each as it is written.
-    const ALL: [Outcome; 12] = [
+    const ALL: [Outcome; 14] = [
         Outcome::Pending,
         Outcome::Restarted,
         Outcome::Reparented,
@@ -116,6 +127,8 @@ impl Outcome {
         Outcome::Skipped(Skip::Finished),
         Outcome::Skipped(Skip::Lost),
         Outcome::RunEnded,
+        Outcome::PosesReturned,
+        Outcome::StaleToTheEnd,
     ];
 }
 
@@ -184,6 +197,9 @@ pub struct FaultRecord {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recovered_after_ms: Option<f64>,
     pub outcome: Outcome,
+    /// How long it lasted, in seconds (plant-stale only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
     /// CLOCK_MONOTONIC ns of the signal (launcher faults) or of the death (crashes:
     /// the dead process's last sign of life, see the supervisor).
     #[serde(skip)]
@@ -283,6 +299,7 @@ mod tests {
                     detected_after_ms: Some(1.25),
                     recovered_after_ms: None,
                     outcome: Outcome::Skipped(Skip::Lost),
+                    duration_s: None,
                     signalled_ns: None,
                 }],
                 agents: vec![AgentRecord {

@@ -599,6 +599,7 @@ impl<G: RunGroup> Supervisor<'_, G> {
                     detected_after_ms: None,
                     recovered_after_ms: None,
                     outcome: FaultOutcome::Pending,
+                    duration_s: None,
                     signalled_ns: Some(died),
                 });
                 self.faults.len() - 1
