@@ -663,15 +663,16 @@ fn a_robot_far_from_its_scenario_pose_is_refused_unless_its_pose_is_taken() {
     assert_eq!(code(&done), 0, "{}{}", stdout(&done), stderr(&done));
     let report = json(&out.join("report.json"));
     assert_eq!(report["robots"]["poses_taken"], serde_json::json!(["v1"]));
-    let first = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
-    let row = first
+    // step,t,id,x,y,theta,...: v1's step 0 is where the robot was.
+    let trajectory = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let row: Vec<&str> = trajectory
         .lines()
-        .find(|l| l.starts_with("0,") && l.contains(",v1,"))
-        .expect("v1 at step 0");
-    assert!(
-        row.contains(",-2,2,") || row.contains(",-2.0,2.0,") || row.contains("2,"),
-        "{row}"
-    );
+        .find(|l| l.starts_with("0,0,v1,"))
+        .expect("v1 at step 0")
+        .split(',')
+        .collect();
+    let (x, y): (f64, f64) = (row[3].parse().unwrap(), row[4].parse().unwrap());
+    assert!((x + 2.0).abs() < 1e-3 && (y - 2.0).abs() < 1e-3, "{row:?}");
     assert_nothing_left(&out);
 }
 

@@ -64,6 +64,25 @@ pub enum Received<M> {
     WrongType(String),
 }
 
+impl<M> Received<M> {
+    /// The same sample with its message read as something else (a twist of the group).
+    pub fn map<T>(self, f: impl FnOnce(&M) -> T) -> Received<T> {
+        match self {
+            Received::Message {
+                msg,
+                attachment,
+                received_ns,
+            } => Received::Message {
+                msg: f(&msg),
+                attachment,
+                received_ns,
+            },
+            Received::Malformed(why) => Received::Malformed(why),
+            Received::WrongType(t) => Received::WrongType(t),
+        }
+    }
+}
+
 /// A ROS 2 node name from any id: every character outside `A-Z a-z 0-9 _` becomes
 /// `_`, and a leading digit gets a `_` before it.
 pub fn node_name(id: &str) -> String {

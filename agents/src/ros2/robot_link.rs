@@ -91,17 +91,6 @@ impl<G: RunGroup> Drop for RobotLink<G> {
     }
 }
 
-fn stamp_ns(t: &Time) -> i64 {
-    i64::from(t.sec) * 1_000_000_000 + i64::from(t.nanosec)
-}
-
-fn time_of(ns: i64) -> Time {
-    Time {
-        sec: ns.div_euclid(1_000_000_000) as i32,
-        nanosec: ns.rem_euclid(1_000_000_000) as u32,
-    }
-}
-
 impl<G: RunGroup> RobotLink<G> {
     /// Declares on `session` node `node` in the robot's namespace, its command
     /// publisher and its pose subscription.
@@ -121,24 +110,24 @@ impl<G: RunGroup> RobotLink<G> {
             counts: PoseCounts::default(),
         }));
         let pose_topic = robot.pose_topic();
-        let frame = robot.frame;
+        // Each subscription holds the robot, for its odometry frame.
         let pose = match robot.pose_type {
             PoseType::Odometry => {
-                let shared = shared.clone();
+                let (shared, frame) = (shared.clone(), robot.clone());
                 node.subscribe::<Odometry>(&pose_topic, move |r| {
                     take(&shared, r, |m: &Odometry| {
                         let g = G::from_ros_pose(&m.pose.pose).map_err(|e| e.to_string())?;
                         let xi = G::from_ros_twist(&m.twist.twist);
-                        Ok((frame.compose(&g), Some(xi), stamp_ns(&m.header.stamp)))
+                        Ok((frame.to_world(&g), Some(xi), m.header.stamp.ns()))
                     })
                 })?
             }
             PoseType::PoseStamped => {
-                let shared = shared.clone();
+                let (shared, frame) = (shared.clone(), robot.clone());
                 node.subscribe::<PoseStamped>(&pose_topic, move |r| {
                     take(&shared, r, |m: &PoseStamped| {
                         let g = G::from_ros_pose(&m.pose).map_err(|e| e.to_string())?;
-                        Ok((frame.compose(&g), None, stamp_ns(&m.header.stamp)))
+                        Ok((frame.to_world(&g), None, m.header.stamp.ns()))
                     })
                 })?
             }
@@ -221,7 +210,7 @@ impl<G: RunGroup> RobotLink<G> {
             Commands::Twist(p) => p.put(&twist),
             Commands::Stamped(p) => p.put(&TwistStamped {
                 header: Header {
-                    stamp: time_of(realtime_ns()),
+                    stamp: Time::from_ns(realtime_ns()),
                     frame_id: "base_link".into(),
                 },
                 twist,

@@ -5,7 +5,7 @@
 
 use crate::exit::{BadInput, Exit};
 use crate::launch::interrupt;
-use crate::robot_sim::{RobotPace, robots_of};
+use crate::robot_sim::{RobotPace, robots_of, serve as serve_robots};
 use anyhow::Context;
 use clap::Args;
 use formation_agents::ros2::Ros2Net;
@@ -122,24 +122,10 @@ fn serve<G: RunGroup>(args: &RobotArgs, net: &Ros2Net, s: &Scenario<G>) -> anyho
         names.join(", ")
     );
     let _ = out.flush();
-    let period_ns = (1e9 / args.rate) as u64;
-    let start = monotonic_ns();
-    let end = args.duration.map(|d| start + (d * 1e9) as u64);
-    let mut tick = 0u64;
-    while interrupt::received().is_none() {
-        let due = start + tick * period_ns;
-        if end.is_some_and(|e| due >= e) {
-            break;
-        }
-        let now = monotonic_ns();
-        if due > now {
-            std::thread::sleep(std::time::Duration::from_nanos(due - now));
-        }
-        for r in &mut robots {
-            r.tick()?;
-        }
-        tick += 1;
-    }
+    let end = args.duration.map(|d| monotonic_ns() + (d * 1e9) as u64);
+    serve_robots(&mut robots, args.rate, |due| {
+        interrupt::received().is_some() || end.is_some_and(|e| due >= e)
+    })?;
     let reports: Vec<_> = robots.iter().map(|r| r.report()).collect();
     for r in &reports {
         let _ = writeln!(

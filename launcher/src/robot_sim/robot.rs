@@ -85,14 +85,6 @@ pub struct SimRobot<G: RunGroup> {
     _node: Ros2Node,
 }
 
-fn now_stamp() -> Time {
-    let ns = realtime_ns();
-    Time {
-        sec: ns.div_euclid(1_000_000_000) as i32,
-        nanosec: ns.rem_euclid(1_000_000_000) as u32,
-    }
-}
-
 fn keep<T: Copy + PartialEq + Default>(inbox: &Mutex<Inbox<T>>, r: Received<T>) {
     let mut i = inbox.lock().unwrap_or_else(|e| e.into_inner());
     match r {
@@ -145,13 +137,13 @@ impl<G: RunGroup> SimRobot<G> {
             CmdType::Twist => {
                 let inbox = inbox.clone();
                 node.subscribe::<Twist>(&cmd, move |r| {
-                    keep(&inbox, map(r, |t| G::from_ros_twist(t)))
+                    keep(&inbox, r.map(|t| G::from_ros_twist(t)))
                 })?
             }
             CmdType::TwistStamped => {
                 let inbox = inbox.clone();
                 node.subscribe::<TwistStamped>(&cmd, move |r| {
-                    keep(&inbox, map(r, |t| G::from_ros_twist(&t.twist)))
+                    keep(&inbox, r.map(|t| G::from_ros_twist(&t.twist)))
                 })?
             }
         };
@@ -209,7 +201,7 @@ impl<G: RunGroup> SimRobot<G> {
     fn publish(&mut self, world: &G, twist: G::Tangent) -> Result<(), AgentError> {
         let odom = self.robot.to_odom(world).to_ros_pose();
         let header = Header {
-            stamp: now_stamp(),
+            stamp: Time::from_ns(realtime_ns()),
             frame_id: "odom".into(),
         };
         match &self.poses {
@@ -264,22 +256,5 @@ impl<G: RunGroup> SimRobot<G> {
 
     pub fn robot(&self) -> &Ros2Robot<G> {
         &self.robot
-    }
-}
-
-/// A received command as the group's twist.
-fn map<M, T>(r: Received<M>, f: impl Fn(&M) -> T) -> Received<T> {
-    match r {
-        Received::Message {
-            msg,
-            attachment,
-            received_ns,
-        } => Received::Message {
-            msg: f(&msg),
-            attachment,
-            received_ns,
-        },
-        Received::Malformed(why) => Received::Malformed(why),
-        Received::WrongType(t) => Received::WrongType(t),
     }
 }

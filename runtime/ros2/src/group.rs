@@ -5,8 +5,8 @@
 //! the rotation by `theta` about z, `(0, 0, sin(theta / 2), cos(theta / 2))`; a twist
 //! `(vx, vy, omega)` is `linear = (vx, vy, 0)`, `angular = (0, 0, omega)`. Read back,
 //! a pose keeps its heading about z (the yaw of its quaternion) and a twist its
-//! planar components; what lies out of the plane is reported by
-//! [`RobotGroup::off_plane`], never applied. SE(3) takes every component.
+//! planar components; what lies out of the plane is left out. SE(3) takes every
+//! component.
 
 use crate::msgs::{Point, Pose, Quaternion, Twist, Vector3};
 use formation_lie::{LieGroup, Se2, Se3, Twist as Twist2, Twist3};
@@ -48,9 +48,6 @@ pub trait RobotGroup: LieGroup {
     /// The pose for a message to a person: SE(2) `(x, y, theta)`, SE(3) its position
     /// and roll, pitch, yaw.
     fn describe(&self) -> String;
-    /// The largest component of `pose` out of the group's space (SE(2): |z| and
-    /// the roll and pitch, in metres and radians; 0 on SE(3)).
-    fn off_plane(pose: &Pose) -> f64;
 }
 
 fn unit_quaternion(q: &Quaternion) -> Result<[f64; 4], PoseError> {
@@ -130,15 +127,6 @@ impl RobotGroup for Se2 {
             self.theta()
         )
     }
-
-    fn off_plane(pose: &Pose) -> f64 {
-        let Ok([w, x, y, z]) = unit_quaternion(&pose.orientation) else {
-            return f64::INFINITY;
-        };
-        let roll = (2.0 * (w * x + y * z)).atan2(1.0 - 2.0 * (x * x + y * y));
-        let pitch = (2.0 * (w * y - z * x)).clamp(-1.0, 1.0).asin();
-        pose.position.z.abs().max(roll.abs()).max(pitch.abs())
-    }
 }
 
 impl RobotGroup for Se3 {
@@ -188,10 +176,6 @@ impl RobotGroup for Se3 {
             "(x, y, z) = ({x:.4}, {y:.4}, {z:.4}), (roll, pitch, yaw) = ({r:.4}, {p:.4}, {yaw:.4})"
         )
     }
-
-    fn off_plane(_: &Pose) -> f64 {
-        0.0
-    }
 }
 
 #[cfg(test)]
@@ -204,7 +188,6 @@ mod tests {
         let back = Se2::from_ros_pose(&g.to_ros_pose()).unwrap();
         assert!((back.x - g.x).abs() < 1e-15 && (back.y - g.y).abs() < 1e-15);
         assert!((back.theta() - 2.5).abs() < 1e-14, "{}", back.theta());
-        assert_eq!(Se2::off_plane(&g.to_ros_pose()), 0.0);
         let xi = Twist2 {
             vx: 0.5,
             vy: -0.1,
@@ -214,24 +197,11 @@ mod tests {
     }
 
     #[test]
-    fn a_heading_of_pi_and_a_rotation_out_of_the_plane_are_told() {
+    fn a_heading_of_pi_reads_back_as_pi() {
         // theta = pi: the quaternion (0, 0, 1, 0) reads back as pi, not -pi's wrap.
         let g = Se2::new(0.0, 0.0, std::f64::consts::PI);
         let back = Se2::from_ros_pose(&g.to_ros_pose()).unwrap();
         assert!((back.theta().abs() - std::f64::consts::PI).abs() < 1e-12);
-        // A roll of 0.2 rad is out of the plane.
-        let s = (0.1f64).sin();
-        let c = (0.1f64).cos();
-        let tilted = Pose {
-            orientation: Quaternion {
-                x: s,
-                y: 0.0,
-                z: 0.0,
-                w: c,
-            },
-            ..Pose::default()
-        };
-        assert!((Se2::off_plane(&tilted) - 0.2).abs() < 1e-12);
     }
 
     #[test]

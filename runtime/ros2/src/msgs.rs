@@ -109,6 +109,21 @@ impl Default for Quaternion {
     }
 }
 
+impl Time {
+    /// The time `ns` nanoseconds after the Unix epoch.
+    pub fn from_ns(ns: i64) -> Self {
+        Time {
+            sec: ns.div_euclid(1_000_000_000) as i32,
+            nanosec: ns.rem_euclid(1_000_000_000) as u32,
+        }
+    }
+
+    /// Nanoseconds since the Unix epoch.
+    pub fn ns(&self) -> i64 {
+        i64::from(self.sec) * 1_000_000_000 + i64::from(self.nanosec)
+    }
+}
+
 // `[f64; 36]` has no `Default` impl in std, hence these two by hand.
 impl Default for PoseWithCovariance {
     fn default() -> Self {

@@ -20,7 +20,7 @@ use crate::throughput::tempdir;
 use anyhow::{Context, bail};
 use clap::Args;
 use formation_launcher::exit::{BadInput, Exit};
-use formation_launcher::robot_sim::{RobotPace, SimRobot, robots_of};
+use formation_launcher::robot_sim::{RobotPace, SimRobot, robots_of, serve};
 use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{self, AnyScenario, Scenario};
 use formation_runtime::transport::monotonic_ns;
@@ -230,7 +230,11 @@ fn measure(args: &RobotsArgs) -> anyhow::Result<RobotsResult> {
     let stop = Arc::new(AtomicBool::new(false));
     let served = {
         let stop = stop.clone();
-        std::thread::spawn(move || serve(robots, args_period(pace.rate), &stop))
+        std::thread::spawn(move || -> anyhow::Result<Vec<SimRobot<Se2>>> {
+            let mut robots = robots;
+            serve(&mut robots, pace.rate, |_| stop.load(Ordering::SeqCst))?;
+            Ok(robots)
+        })
     };
     let out = tmp.path().join("out");
     let launch = Command::new(exe.path())
@@ -307,32 +311,6 @@ fn measure(args: &RobotsArgs) -> anyhow::Result<RobotsResult> {
         robot_cores,
         cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
     })
-}
-
-fn args_period(rate: f64) -> u64 {
-    (1e9 / rate) as u64
-}
-
-/// Ticks every robot each period until `stop`.
-fn serve(
-    mut robots: Vec<SimRobot<Se2>>,
-    period_ns: u64,
-    stop: &AtomicBool,
-) -> anyhow::Result<Vec<SimRobot<Se2>>> {
-    let start = monotonic_ns();
-    let mut tick = 0u64;
-    while !stop.load(Ordering::SeqCst) {
-        let due = start + tick * period_ns;
-        let now = monotonic_ns();
-        if due > now {
-            std::thread::sleep(Duration::from_nanos(due - now));
-        }
-        for r in &mut robots {
-            r.tick()?;
-        }
-        tick += 1;
-    }
-    Ok(robots)
 }
 
 /// SIGKILLs vehicle `id` of the launch writing `out` halfway through its run;
