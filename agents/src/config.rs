@@ -104,10 +104,6 @@ pub struct AgentConfig {
     /// Realtime reference and vehicles: run the loop under `SCHED_FIFO` at this
     /// priority (`launch --rt-priority`; see [`crate::scheduling`]).
     pub rt_priority: Option<u8>,
-    /// Realtime vehicles that are ROS 2 robots: where their ROS 2 session connects
-    /// (`launch --ros2-connect`, `--ros2-listen`, `--ros2-zenoh-config`).
-    #[serde(default)]
-    pub ros2: Option<crate::ros2::Ros2Net>,
 }
 
 /// What an agent of a multi-host run knows of the network.
@@ -160,7 +156,6 @@ impl AgentConfig {
             observers: 0,
             net: None,
             rt_priority: None,
-            ros2: None,
         }
     }
 
@@ -280,11 +275,6 @@ mod tests {
                 clock_offsets: vec![("bravo".into(), -12)],
             }),
             rt_priority: Some(5),
-            ros2: Some(crate::ros2::Ros2Net {
-                connect: vec!["tcp/localhost:7447".into()],
-                listen: vec!["tcp/127.0.0.1:7448".into()],
-                zenoh_config: Some("/etc/ros2.json5".into()),
-            }),
         }
     }
 

@@ -15,7 +15,8 @@ pub const DETERMINISTIC_BUFFER: usize = 4;
 pub const REALTIME_BUFFER: usize = 64;
 
 /// Number of subscribers of an agent's state service on its own host: its children
-/// and the monitor there, and the host's gateway if any of them lives elsewhere.
+/// and the monitor there, the host's gateway if any of them lives elsewhere, and the
+/// host's launcher if the agent is a robot's vehicle.
 pub fn subscribers_of<G: RunGroup>(scenario: &Scenario<G>, agent: Parent) -> usize {
     let home = scenario.placement.host_index(agent.into());
     subscribers_on(scenario, agent, home)
@@ -33,7 +34,13 @@ pub fn subscribers_on<G: RunGroup>(scenario: &Scenario<G>, agent: Parent, host: 
     let monitor = usize::from(on(Agent::Monitor));
     let home = p.host_index(agent.into()) == host;
     let away = scenario.children(agent).any(|c| !on(Agent::Vehicle(c))) || !on(Agent::Monitor);
-    children + monitor + usize::from(home && away)
+    children + monitor + usize::from(home && away) + usize::from(home && is_robot(scenario, agent))
+}
+
+/// Whether `agent` is a ROS 2 robot's vehicle: the launcher of its host reads its
+/// states too (each one's twist is the robot's command, see `launcher::robots`).
+pub fn is_robot<G: RunGroup>(scenario: &Scenario<G>, agent: Parent) -> bool {
+    matches!(agent, Parent::Vehicle(k) if scenario.vehicles[k].ros2.is_some())
 }
 
 /// The agents whose state services exist in host `host`'s namespace, in agent order:
@@ -55,6 +62,11 @@ pub fn limits_of<G: RunGroup>(scenario: &Scenario<G>, agent: Parent, mode: Mode)
     let mut limits = ServiceLimits::for_fanout(scenario.children(agent).count(), true, delivery);
     if scenario.is_multi_host() {
         // Room for the gateway, the same in every process of every host.
+        limits.max_subscribers += 1;
+        limits.max_nodes += 1;
+    }
+    if is_robot(scenario, agent) {
+        // Room for the launcher that sends the robot its commands.
         limits.max_subscribers += 1;
         limits.max_nodes += 1;
     }
@@ -117,6 +129,32 @@ mod tests {
         // bravo: its own two and their parent.
         let bravo = published_on(&s, 1);
         assert_eq!(ids(&s, &bravo), ["v1", "v2", "v3"]);
+    }
+
+    /// scenarios/ros2-example-3.toml: four robots around the reference; each robot's
+    /// vehicle has the monitor and the launcher (its robot's commands) to wait for.
+    #[test]
+    fn a_robots_vehicle_waits_for_the_launcher_too() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../scenarios/ros2-example-3.toml");
+        let s = formation_runtime::scenario::load(&path).expect("ros2 example 3");
+        let plain = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../scenarios/paper-example-3.toml");
+        let p = formation_runtime::scenario::load(&plain).expect("example 3");
+        for k in 0..s.vehicles.len() {
+            let v = Parent::Vehicle(k);
+            assert!(is_robot(&s, v) && !is_robot(&p, v));
+            assert_eq!(subscribers_of(&s, v), subscribers_of(&p, v) + 1);
+            let (with, without) = (
+                limits_of(&s, v, Mode::Realtime),
+                limits_of(&p, v, Mode::Realtime),
+            );
+            assert_eq!(with.max_subscribers, without.max_subscribers + 1);
+        }
+        assert_eq!(
+            subscribers_of(&s, Parent::Reference),
+            subscribers_of(&p, Parent::Reference)
+        );
     }
 
     #[test]

@@ -198,11 +198,19 @@ impl Ros2Node {
         let gid = gid_of(token_key.as_deref().unwrap_or(topic));
         let token = self.token(token_key, topic)?;
         let key = self.data_key::<M>(topic, M::TYPE_HASH);
+        // Declared, the key travels as a number after its first sample and the
+        // receiving sessions route it from a cache; undeclared, every sample's key is
+        // matched against every subscription again (at 64 robots, most of a session's
+        // CPU went there).
+        let declared = self
+            .session
+            .declare_keyexpr(key.clone())
+            .wait()
+            .map_err(zenoh_error(format!("declaring {key}")))?;
         let publisher = self
             .session
-            .declare_publisher(key.clone())
+            .declare_publisher(declared)
             .congestion_control(zenoh::qos::CongestionControl::Drop)
-            .express(true)
             .wait()
             .map_err(zenoh_error(format!("publishing on {key}")))?;
         Ok(Ros2Publisher {
@@ -285,6 +293,12 @@ fn classify<M: Message>(sample: &zenoh::sample::Sample, style: KeyStyle) -> Rece
 impl<M: Message> Ros2Publisher<M> {
     /// Publishes `msg` with the next sequence number, stamped now.
     pub fn put(&self, msg: &M) -> Result<(), AgentError> {
+        self.put_stamped(msg, realtime_ns())
+    }
+
+    /// Publishes `msg` with the next sequence number and `source_timestamp`
+    /// (CLOCK_REALTIME ns) in its attachment: when what it carries was made.
+    pub fn put_stamped(&self, msg: &M, source_timestamp: i64) -> Result<(), AgentError> {
         let sequence_number = {
             let mut s = self.sequence.lock().unwrap_or_else(|e| e.into_inner());
             *s += 1;
@@ -292,7 +306,7 @@ impl<M: Message> Ros2Publisher<M> {
         };
         let attachment = Attachment {
             sequence_number,
-            source_timestamp: realtime_ns(),
+            source_timestamp,
             source_gid: self.gid,
         };
         self.publisher

@@ -1,5 +1,6 @@
-//! What a vehicle's link to its robot saw, written at the end of its loop as
-//! `robots/<id>.json` in the run's folder; the launcher puts it in the report.
+//! What a vehicle's robot did, written by the vehicle at the end of its loop as
+//! `robots/<id>.json` in the run's folder; the launcher adds what it heard on the
+//! robot's pose topic and puts it in the report.
 
 use crate::AgentError;
 use serde::{Deserialize, Serialize};
@@ -43,6 +44,19 @@ impl Ages {
     }
 }
 
+/// What came on a robot's pose topic.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Heard {
+    /// Poses that arrived and were read.
+    pub poses: u64,
+    /// Samples on the pose topic that could not be read (never applied).
+    pub malformed: u64,
+    /// Samples of another type on the pose topic.
+    pub wrong_type: u64,
+    /// Why the last sample not applied was not.
+    pub last_problem: Option<String>,
+}
+
 /// One robot's record of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RobotRecord {
@@ -52,14 +66,12 @@ pub struct RobotRecord {
     pub namespace: String,
     pub cmd_topic: String,
     pub pose_topic: String,
-    /// Poses that arrived and were read.
-    pub poses: u64,
-    /// Samples on the pose topic that could not be read (never applied).
-    pub malformed: u64,
-    /// Samples of another type on the pose topic.
-    pub wrong_type: u64,
-    /// Why the last sample not applied was not.
-    pub last_problem: Option<String>,
+    /// What the robot's pose topic brought (the host's launcher's count, which
+    /// hears the robot; the vehicle writes none).
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub heard: Option<Heard>,
+    /// Poses the vehicle used (one per step at most).
+    pub poses_used: u64,
     /// Commands the law sent (clamped to max_twist).
     pub commands: u64,
     /// Of those, how many were clamped.

@@ -1,19 +1,16 @@
-//! A vehicle's link to its robot: the robot's newest pose in (Odometry or
-//! PoseStamped, in the robot's odometry frame, brought to the world frame), velocity
-//! commands out (Twist or TwistStamped, clamped to the vehicle's `max_twist`), and the
-//! zero twist that stops it.
+//! The link to a robot on a ROS 2 session: the robot's newest pose in (Odometry or
+//! PoseStamped, in the robot's odometry frame, brought to the world frame), each one
+//! also handed to a sink (the host's launcher forwards it to the vehicle, see
+//! [`super::robot_pose`]), velocity commands out (Twist or TwistStamped), and the
+//! zero twist that stops the robot.
 //!
-//! The measured pose of a step is the newest sample carried to the step's time with
-//! the robot's twist (Odometry's own; PoseStamped: the vehicle's last command),
-//! `m = g exp(xi age)`, where the age runs from the sample's stamp (its header's, or
-//! the attachment's when the header has none) when that is plausible on this
-//! machine's clock, and from its arrival otherwise.
+//! Each pose is of the time of its stamp (its header's, or the attachment's when the
+//! header has none) when that is plausible on this machine's clock, and of its
+//! arrival otherwise ([`PoseSample::measured_ns`]).
 
 use super::node::{Received, Ros2Node, Ros2Publisher, Ros2Subscription, node_name, realtime_ns};
-use super::session::Ros2Net;
 use crate::AgentError;
 use formation_runtime::RunGroup;
-use formation_runtime::control::kinematics::propagate;
 use formation_runtime::plant::{CmdType, PoseType, Ros2Robot};
 use formation_runtime::ros2::{
     Header, Message, Odometry, PoseStamped, RobotGroup, Time, Twist, TwistStamped,
@@ -35,6 +32,23 @@ pub struct PoseSample<G: RobotGroup> {
     pub received_rt_ns: i64,
 }
 
+impl<G: RobotGroup> PoseSample<G> {
+    /// When the pose was taken, on this machine's CLOCK_MONOTONIC: its stamp where
+    /// that is on this clock's side of the arrival and less than a second before it
+    /// (a robot on another machine with a clock ahead or far behind: its arrival).
+    pub fn measured_ns(&self) -> u64 {
+        let transit = self.received_rt_ns - self.stamp_ns;
+        if self.stamp_ns > 0 && (0..1_000_000_000).contains(&transit) {
+            self.received_ns.saturating_sub(transit as u64)
+        } else {
+            self.received_ns
+        }
+    }
+}
+
+/// What is done with each readable pose as it arrives.
+pub type PoseSink<G> = Box<dyn FnMut(&PoseSample<G>) + Send>;
+
 /// What the subscription has seen.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct PoseCounts {
@@ -50,6 +64,7 @@ pub struct PoseCounts {
 struct Shared<G: RobotGroup> {
     newest: Option<PoseSample<G>>,
     counts: PoseCounts,
+    sink: Option<PoseSink<G>>,
 }
 
 enum Commands {
@@ -57,13 +72,12 @@ enum Commands {
     Stamped(Ros2Publisher<TwistStamped>),
 }
 
-/// A vehicle's robot over ROS 2.
+/// A robot over ROS 2.
 pub struct RobotLink<G: RunGroup> {
     robot: Ros2Robot<G>,
     commands: Commands,
     shared: Arc<Mutex<Shared<G>>>,
-    /// The pose subscription (dropped by a holder that only stops the robot).
-    pose: Option<Ros2Subscription>,
+    _pose: Ros2Subscription,
     _node: Ros2Node,
 }
 
@@ -72,18 +86,7 @@ pub fn vehicle_node(id: &str) -> String {
     format!("formation_{}", node_name(id))
 }
 
-/// Opens `net`'s session and vehicle `id`'s link to its robot.
-pub fn open_vehicle_link<G: RunGroup>(
-    net: &Ros2Net,
-    id: &str,
-    robot: &Ros2Robot<G>,
-) -> Result<(zenoh::Session, RobotLink<G>), AgentError> {
-    let session = net.open()?;
-    let link = RobotLink::open(&session, &vehicle_node(id), robot)?;
-    Ok((session, link))
-}
-
-/// Whatever ends the link's holder (its loop's end, an error, a panic unwinding)
+/// Whatever ends the link's holder (the run's end, an error, a panic unwinding)
 /// sends the robot a zero twist.
 impl<G: RunGroup> Drop for RobotLink<G> {
     fn drop(&mut self) {
@@ -108,6 +111,7 @@ impl<G: RunGroup> RobotLink<G> {
         let shared = Arc::new(Mutex::new(Shared {
             newest: None,
             counts: PoseCounts::default(),
+            sink: None,
         }));
         let pose_topic = robot.pose_topic();
         // Each subscription holds the robot, for its odometry frame.
@@ -136,15 +140,19 @@ impl<G: RunGroup> RobotLink<G> {
             robot: robot.clone(),
             commands,
             shared,
-            pose: Some(pose),
+            _pose: pose,
             _node: node,
         })
     }
 
-    /// Stops listening to the robot's poses (the newest stays): a holder that only
-    /// stops the robot from now on spares the pose stream's cost.
-    pub fn stop_listening(&mut self) {
-        self.pose = None;
+    /// Hands every readable pose from now on to `sink` as it arrives.
+    pub fn forward_poses(&self, sink: PoseSink<G>) {
+        self.lock().sink = Some(sink);
+    }
+
+    /// Forwards no more poses (the sink dropped).
+    pub fn stop_forwarding(&self) {
+        self.lock().sink = None;
     }
 
     /// The robot's newest pose, if any has come.
@@ -174,47 +182,27 @@ impl<G: RunGroup> RobotLink<G> {
         }
     }
 
-    /// The measured pose at `now_ns` (CLOCK_MONOTONIC) and its age (ns): the newest
-    /// sample carried forward with its twist, or with `last_command` where the
-    /// message has none. `None` before the first pose.
-    pub fn measured(&self, now_ns: u64, last_command: G::Tangent) -> Option<(G, u64)> {
-        let p = self.newest()?;
-        let since_arrival = now_ns.saturating_sub(p.received_ns);
-        // From its stamp where that is on this clock's side of the arrival (a robot on
-        // another machine with a clock ahead or far behind: from its arrival).
-        let transit = p.received_rt_ns - p.stamp_ns;
-        let age = if p.stamp_ns > 0 && (0..1_000_000_000).contains(&transit) {
-            since_arrival + transit as u64
-        } else {
-            since_arrival
-        };
-        let xi = p.twist.unwrap_or(last_command);
-        Some((propagate(&p.world, xi, age as f64 * 1e-9), age))
-    }
-
-    /// Clamps `xi` to the vehicle's `max_twist` (if any).
-    pub fn clamped(&self, xi: G::Tangent) -> G::Tangent {
-        match self.robot.max_twist {
-            Some(max) => G::tangent_from_fn(|c| {
-                let m = G::tangent_coord(max, c);
-                G::tangent_coord(xi, c).clamp(-m, m)
-            }),
-            None => xi,
-        }
-    }
-
-    /// Sends `xi` (already clamped) to the robot.
+    /// Sends `xi` to the robot, stamped now.
     pub fn send(&self, xi: G::Tangent) -> Result<(), AgentError> {
+        self.send_stamped(xi, realtime_ns())
+    }
+
+    /// Sends `xi`, its attachment's source timestamp (and a TwistStamped's header)
+    /// `made_rt_ns` (CLOCK_REALTIME ns): when its vehicle computed it.
+    pub fn send_stamped(&self, xi: G::Tangent, made_rt_ns: i64) -> Result<(), AgentError> {
         let twist = G::to_ros_twist(xi);
         match &self.commands {
-            Commands::Twist(p) => p.put(&twist),
-            Commands::Stamped(p) => p.put(&TwistStamped {
-                header: Header {
-                    stamp: Time::from_ns(realtime_ns()),
-                    frame_id: "base_link".into(),
+            Commands::Twist(p) => p.put_stamped(&twist, made_rt_ns),
+            Commands::Stamped(p) => p.put_stamped(
+                &TwistStamped {
+                    header: Header {
+                        stamp: Time::from_ns(made_rt_ns),
+                        frame_id: "base_link".into(),
+                    },
+                    twist,
                 },
-                twist,
-            }),
+                made_rt_ns,
+            ),
         }
     }
 
@@ -255,13 +243,17 @@ fn take<G: RobotGroup, M: Message>(
                 } else {
                     attachment.source_timestamp
                 };
-                s.newest = Some(PoseSample {
+                let sample = PoseSample {
                     world,
                     twist,
                     received_ns,
                     stamp_ns,
                     received_rt_ns,
-                });
+                };
+                s.newest = Some(sample);
+                if let Some(sink) = &mut s.sink {
+                    sink(&sample);
+                }
             }
             Ok(_) => {
                 s.counts.malformed += 1;

@@ -90,10 +90,9 @@ pub fn run<G: RunGroup>(
             id: config.id.clone(),
         });
     };
-    // A robot stops first, whatever comes after.
-    let robot = robot::open(config, scenario, k)?;
     let link = LauncherLink::<G>::connect()?;
     let endpoint = Endpoint::join(config)?;
+    let mut robot = robot::open(config, scenario, k, &endpoint.node)?;
     let subscription = endpoint.subscriber(scenario, parent)?;
     let publisher = endpoint.publisher(scenario, &plan)?;
     let waiter = Waiter::new()?;
@@ -102,7 +101,7 @@ pub fn run<G: RunGroup>(
     }
     warm_up(Some(&publisher), &[&subscription])?;
     let outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;
-    if let Some(r) = &robot {
+    if let Some(r) = &mut robot {
         r.wait_for_first_pose()?;
     }
     let mut orders = Vec::new();
@@ -155,7 +154,6 @@ pub fn run<G: RunGroup>(
     }
     crate::cpu::mark_loop_end();
     if let Some(r) = &mut vehicle.robot {
-        r.stop()?;
         r.record(scenario.time(scenario.steps_total))
             .write(&config.out)?;
     }

@@ -114,10 +114,10 @@ fn coast_through_downtime<G: RunGroup>(
     let mut batch = Vec::new();
     // A robot was stopped while its vehicle was down (the supervisor sent it a zero
     // twist): where it stands now, at rest.
-    let robot_pose = v
-        .robot
-        .as_ref()
-        .map(|r| r.newest_pose().unwrap_or(last.pose()));
+    let robot_pose = match &mut v.robot {
+        Some(r) => Some(r.newest_pose()?.unwrap_or(last.pose())),
+        None => None,
+    };
     while stepper.next <= v.scenario.steps_total && pacer.tick_ns(stepper.next) < now {
         let held = match robot_pose {
             Some(pose) => stepper.hold_on(&pose, Default::default()),

@@ -1,16 +1,20 @@
 //! A realtime vehicle whose body is a ROS 2 robot: each step the law runs on the
-//! robot's measured pose and its command goes to the robot; a pose older than
+//! robot's measured pose (the newest the host's launcher passed on, on
+//! `robot/<id>/pose`) and its command, clamped to `max_twist`, is the twist of the
+//! state it publishes, which the launcher sends to the robot; a pose older than
 //! `stale_after` stops the robot (a zero twist at every step until poses return),
 //! and that outage is recorded. The state the vehicle publishes is what it knows:
-//! the measured pose and the twist it sent.
+//! the measured pose and the twist it commanded.
 
-use crate::AgentError;
-use crate::ros2::RobotLink;
+use crate::ros2::RobotPose;
 use crate::ros2::record::{Ages, Outage, RobotRecord};
+use crate::{AgentError, Msg};
 use formation_runtime::RunGroup;
+use formation_runtime::plant::Ros2Robot;
 use formation_runtime::scenario::Scenario;
 use formation_runtime::sim::{Stepped, Stepper};
-use formation_runtime::transport::monotonic_ns;
+use formation_runtime::transport::{PoseInlet, monotonic_ns};
+use iceoryx2::prelude::*;
 
 /// How long a vehicle waits for its robot's first pose before it says it is ready
 /// (the launcher has seen one from every robot before it starts any agent).
@@ -18,7 +22,12 @@ pub const FIRST_POSE_WAIT: std::time::Duration = std::time::Duration::from_secs(
 
 /// The vehicle's side of its robot over a run.
 pub struct RobotDriver<G: RunGroup> {
-    link: RobotLink<G>,
+    inlet: PoseInlet<Msg<G>>,
+    robot: Ros2Robot<G>,
+    /// The newest pose read.
+    newest: Option<RobotPose<G>>,
+    /// Poses used by a step.
+    used: u64,
     id: String,
     stale_ns: u64,
     /// The twist last sent.
@@ -33,12 +42,14 @@ pub struct RobotDriver<G: RunGroup> {
 }
 
 impl<G: RunGroup> RobotDriver<G> {
-    pub fn new(link: RobotLink<G>, id: &str) -> Self {
-        let stale_ns = (link.robot().stale_after * 1e9) as u64;
+    pub fn new(inlet: PoseInlet<Msg<G>>, robot: &Ros2Robot<G>, id: &str) -> Self {
         RobotDriver {
-            link,
+            inlet,
+            robot: robot.clone(),
+            newest: None,
+            used: 0,
+            stale_ns: (robot.stale_after * 1e9) as u64,
             id: id.to_string(),
-            stale_ns,
             last_sent: G::Tangent::default(),
             outage_from: None,
             outages: Vec::new(),
@@ -49,16 +60,34 @@ impl<G: RunGroup> RobotDriver<G> {
         }
     }
 
+    /// Reads the newest pose the launcher passed on, if a new one came.
+    fn read(&mut self) -> Result<(), AgentError> {
+        if let Some(m) = self.inlet.newest()? {
+            // A sample that is no pose never reaches the law (the launcher sends only
+            // readable ones).
+            if let Some(p) = RobotPose::from_msg(&m) {
+                self.newest = Some(p);
+            }
+        }
+        Ok(())
+    }
+
     /// Waits for the robot's first pose.
-    pub fn wait_for_first_pose(&self) -> Result<(), AgentError> {
+    pub fn wait_for_first_pose(&mut self) -> Result<(), AgentError> {
         let deadline = monotonic_ns() + FIRST_POSE_WAIT.as_nanos() as u64;
-        match self.link.wait_for_pose(deadline) {
-            Some(_) => Ok(()),
-            None => Err(AgentError::Setup(format!(
-                "robot {}: no pose on {} within {FIRST_POSE_WAIT:?}",
-                self.id,
-                self.link.robot().pose_topic()
-            ))),
+        loop {
+            self.read()?;
+            if self.newest.is_some() {
+                return Ok(());
+            }
+            if monotonic_ns() >= deadline {
+                return Err(AgentError::Setup(format!(
+                    "robot {}: no pose on {} within {FIRST_POSE_WAIT:?}",
+                    self.id,
+                    self.robot.pose_topic()
+                )));
+            }
+            std::thread::sleep(std::time::Duration::from_millis(2));
         }
     }
 
@@ -71,8 +100,10 @@ impl<G: RunGroup> RobotDriver<G> {
         parent: &G,
         parent_twist: G::Tangent,
     ) -> Result<Stepped<G>, AgentError> {
+        self.read()?;
         let now = monotonic_ns();
-        match self.link.measured(now, self.last_sent) {
+        let measured = self.newest.map(|p| p.measured(now, self.last_sent));
+        match measured {
             Some((m, age)) if age <= self.stale_ns => {
                 if let Some(from) = self.outage_from.take() {
                     self.outages.push(Outage {
@@ -82,10 +113,10 @@ impl<G: RunGroup> RobotDriver<G> {
                     });
                 }
                 self.ages_ns.push(age);
+                self.used += 1;
                 let s = stepper.step_on(&m, parent, parent_twist);
-                let xi = self.link.clamped(s.state.twist);
+                let xi = clamped(&self.robot, s.state.twist);
                 self.clamped += u64::from(xi != s.state.twist);
-                self.link.send(xi)?;
                 self.last_sent = xi;
                 self.commands += 1;
                 let mut s = s;
@@ -95,27 +126,18 @@ impl<G: RunGroup> RobotDriver<G> {
             _ => {
                 self.outage_from.get_or_insert(t);
                 let zero = G::Tangent::default();
-                self.link.stop()?;
                 self.last_sent = zero;
                 self.stops += 1;
-                let held = self
-                    .link
-                    .newest()
-                    .map_or_else(|| stepper.pose(), |p| p.world);
+                let held = self.newest.map_or_else(|| stepper.pose(), |p| p.world);
                 Ok(stepper.hold_on(&held, zero))
             }
         }
     }
 
     /// The robot's newest pose (world frame), if any.
-    pub fn newest_pose(&self) -> Option<G> {
-        self.link.newest().map(|p| p.world)
-    }
-
-    /// Sends the zero twist.
-    pub fn stop(&mut self) -> Result<(), AgentError> {
-        self.last_sent = G::Tangent::default();
-        self.link.stop()
+    pub fn newest_pose(&mut self) -> Result<Option<G>, AgentError> {
+        self.read()?;
+        Ok(self.newest.map(|p| p.world))
     }
 
     /// The record of the run so far, an outage still going on ending at `t_end`.
@@ -128,18 +150,15 @@ impl<G: RunGroup> RobotDriver<G> {
                 duration_s: t_end - from,
             });
         }
-        let counts = self.link.counts();
-        let robot = self.link.robot();
+        let robot = &self.robot;
         RobotRecord {
             id: self.id.clone(),
             pid: std::process::id(),
             namespace: robot.namespace.clone(),
             cmd_topic: robot.cmd_topic(),
             pose_topic: robot.pose_topic(),
-            poses: counts.received,
-            malformed: counts.malformed,
-            wrong_type: counts.wrong_type,
-            last_problem: counts.last_problem,
+            heard: None,
+            poses_used: self.used,
             commands: self.commands,
             clamped: self.clamped,
             stops: self.stops,
@@ -151,13 +170,24 @@ impl<G: RunGroup> RobotDriver<G> {
     }
 }
 
-/// Vehicle `k`'s link to its robot, if it is one: its ROS 2 session opened and a
-/// zero twist sent before anything else (a restarted vehicle's robot may still
-/// hold its last command). A robot in a deterministic run is refused.
+/// `xi` clamped to the robot's `max_twist` (if any), component by component.
+pub fn clamped<G: RunGroup>(robot: &Ros2Robot<G>, xi: G::Tangent) -> G::Tangent {
+    match robot.max_twist {
+        Some(max) => G::tangent_from_fn(|c| {
+            let m = G::tangent_coord(max, c);
+            G::tangent_coord(xi, c).clamp(-m, m)
+        }),
+        None => xi,
+    }
+}
+
+/// Vehicle `k`'s robot, if it is one: the inlet of its poses on `node`. A robot in a
+/// deterministic run is refused.
 pub fn open<G: RunGroup>(
     config: &crate::AgentConfig,
     scenario: &Scenario<G>,
     k: usize,
+    node: &Node<ipc::Service>,
 ) -> Result<Option<RobotDriver<G>>, AgentError> {
     let Some(robot) = scenario.vehicles[k].ros2.as_ref() else {
         return Ok(None);
@@ -168,8 +198,6 @@ pub fn open<G: RunGroup>(
             config.id
         )));
     }
-    let net = config.ros2.clone().unwrap_or_default();
-    let (_session, link) = crate::ros2::robot_link::open_vehicle_link(&net, &config.id, robot)?;
-    link.stop()?;
-    Ok(Some(RobotDriver::new(link, &config.id)))
+    let inlet = PoseInlet::open(node, &config.id)?;
+    Ok(Some(RobotDriver::new(inlet, robot, &config.id)))
 }

@@ -20,7 +20,7 @@ use crate::out_dir::{self, OutDir};
 use crate::robots::{NoRobots, RobotStops, Robots};
 use crate::summary;
 use anyhow::Context;
-use formation_agents::ros2::record::RobotRecord;
+use formation_agents::ros2::record::{Heard, RobotRecord};
 use formation_agents::{Mode, Role};
 use formation_runtime::RunGroup;
 use formation_runtime::record::bounded_read::{bounds, read_string};
@@ -143,7 +143,6 @@ fn launch_here<G: RunGroup>(
         Some(r) => {
             let mut launched = s.clone().with_robots_as_bodies();
             poses_taken = r.check_start(&mut launched, plan.robots.take_poses)?;
-            r.stop_listening();
             with_robots = launched;
             &with_robots
         }
@@ -195,7 +194,6 @@ fn launch_here<G: RunGroup>(
             .as_ref()
             .map(crate::hosts::per_host::HostRun::gateway_net),
         rt_priority: plan.rt_priority,
-        ros2: robots.as_ref().map(|_| plan.robots.net.clone()),
     };
     let mut progress = Progress::new();
     for id in &poses_taken {
@@ -210,6 +208,9 @@ fn launch_here<G: RunGroup>(
         Some(h) => &mut h.control,
         None => &mut alone,
     };
+    if let Some(r) = &mut robots {
+        r.start_bridge(ns, s)?;
+    }
     let stops: &dyn RobotStops = match &robots {
         Some(r) => r,
         None => &NoRobots,
@@ -227,10 +228,13 @@ fn launch_here<G: RunGroup>(
         },
     );
     // The run is over here: every robot at rest before anything else is done.
-    if let Some(r) = &robots {
+    if let Some(r) = &mut robots {
+        r.stop_bridge();
         r.stop_all();
         // Each robot's outages are faults of the run (what its vehicle wrote).
-        record.faults.extend(stale_faults(&robot_records(&dir)?));
+        record
+            .faults
+            .extend(stale_faults(&robot_records(&dir, &[])?));
     }
     let cleaned = claim.release();
     let _ = std::fs::remove_dir_all(dir.join("journal"));
@@ -307,8 +311,8 @@ fn launch_here<G: RunGroup>(
         }
         None => None,
     };
-    let robots_record = match robots {
-        Some(_) => Some(robots_report(&dir, &poses_taken)?),
+    let robots_record = match &robots {
+        Some(r) => Some(robots_report(&dir, &poses_taken, &r.heard())?),
         None => None,
     };
     let report = match patch_report(&dir, &record, hosts, robots_record) {
@@ -447,8 +451,9 @@ fn refuse_robots_outside_realtime<G: RunGroup>(
 }
 
 /// Every robot vehicle's record (`robots/<id>.json`, written by each vehicle at the
-/// end of its loop), in file-name order.
-fn robot_records(dir: &Path) -> anyhow::Result<Vec<RobotRecord>> {
+/// end of its loop), in file-name order, with what this launcher `heard` on its
+/// robot's pose topic.
+fn robot_records(dir: &Path, heard: &[(String, Heard)]) -> anyhow::Result<Vec<RobotRecord>> {
     let folder = formation_agents::ros2::record::dir(dir);
     let mut records = Vec::new();
     if let Ok(entries) = std::fs::read_dir(&folder) {
@@ -457,8 +462,11 @@ fn robot_records(dir: &Path) -> anyhow::Result<Vec<RobotRecord>> {
         for path in paths {
             let text = read_string(&path, &bounds::REPORT)
                 .with_context(|| format!("cannot read {}", path.display()))?;
-            let record: RobotRecord = serde_json::from_str(&text)
+            let mut record: RobotRecord = serde_json::from_str(&text)
                 .with_context(|| format!("{} is not a robot record", path.display()))?;
+            if let Some((_, h)) = heard.iter().find(|(id, _)| *id == record.id) {
+                record.heard = Some(h.clone());
+            }
             records.push(record);
         }
     }
@@ -496,8 +504,12 @@ fn stale_faults(records: &[RobotRecord]) -> Vec<crate::launch::records::FaultRec
 
 /// The `robots` part of the report: every robot vehicle's record, and which poses
 /// were taken.
-fn robots_report(dir: &Path, poses_taken: &[String]) -> anyhow::Result<serde_json::Value> {
-    let records = robot_records(dir)?;
+fn robots_report(
+    dir: &Path,
+    poses_taken: &[String],
+    heard: &[(String, Heard)],
+) -> anyhow::Result<serde_json::Value> {
+    let records = robot_records(dir, heard)?;
     Ok(serde_json::json!({
         "measured": true,
         "poses_taken": poses_taken,

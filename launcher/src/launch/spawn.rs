@@ -44,8 +44,6 @@ pub struct RunSpec {
     /// Realtime: the `SCHED_FIFO` priority of the reference's and the vehicles' loops
     /// (`launch --rt-priority`).
     pub rt_priority: Option<u8>,
-    /// Realtime with ROS 2 robots: their session, for the robot vehicles.
-    pub ros2: Option<formation_agents::ros2::Ros2Net>,
 }
 
 /// A started agent: its pid and its ends of the control pipes.
@@ -87,7 +85,6 @@ pub fn spawn(
         rt_priority: run
             .rt_priority
             .filter(|_| matches!(agent.role, Role::Reference | Role::Vehicle)),
-        ros2: run.ros2.clone().filter(|_| agent.role == Role::Vehicle),
         ..AgentConfig::new(
             agent.role,
             &agent.id,

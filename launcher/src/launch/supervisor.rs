@@ -354,6 +354,9 @@ impl<G: RunGroup> Supervisor<'_, G> {
     /// Spawns `spec` (a new agent, or a new process of a known one).
     fn spawn_agent(&mut self, spec: AgentSpec, resume: bool) -> anyhow::Result<usize> {
         let gated = self.gated && spec.role == Role::Reference;
+        if spec.role == Role::Vehicle {
+            self.robots.vehicle_restarting(&spec.id);
+        }
         let index = self
             .agents
             .iter()
@@ -718,6 +721,9 @@ impl<G: RunGroup> Supervisor<'_, G> {
                     "interrupted by {}; stopping every agent",
                     interrupt::name(signal)
                 );
+            }
+            if let Some(why) = self.robots.failed() {
+                anyhow::bail!("the robots' bridge failed: {why}; stopping every agent");
             }
             let now = Instant::now();
             let wait = until.map_or(TICK, |u| {

@@ -1,17 +1,25 @@
-//! The launcher's hold on a realtime run's robots (vehicles with a `ros2` key): its
-//! own ROS 2 session, on which it waits for every robot's first pose and checks it
-//! against the scenario before any agent starts, sends a zero twist on behalf of a
-//! vehicle the moment its death is seen, and stops every robot on every way the
-//! launch ends (a normal end, an abort, an error, each signal the launcher handles:
-//! the [`Drop`] of [`Robots`]). What a SIGKILL of the launcher itself leaves is the
-//! robot's own watchdog's (README, "Real robots").
+//! The launcher's hold on a realtime run's robots (vehicles with a `ros2` key): the
+//! host's one ROS 2 session, on which it waits for every robot's first pose and
+//! checks it against the scenario before any agent starts, carries the robots' poses
+//! to their vehicles and the vehicles' commands to the robots during the run
+//! ([`bridge`]), sends a zero twist on behalf of a vehicle the moment its death is
+//! seen, and stops every robot on every way the launch ends (a normal end, an abort,
+//! an error, each signal the launcher handles: the [`Drop`] of [`Robots`]). What a
+//! SIGKILL of the launcher itself leaves is the robot's own watchdog's (README,
+//! "Real robots").
+
+mod bridge;
 
 use crate::exit::BadInput;
-use formation_agents::ros2::node::node_name;
+use bridge::{Bridge, Failure};
+use formation_agents::AgentError;
+use formation_agents::ros2::record::Heard;
+use formation_agents::ros2::robot_link::vehicle_node;
 use formation_agents::ros2::{RobotLink, Ros2Net};
 use formation_runtime::RunGroup;
 use formation_runtime::scenario::Scenario;
-use formation_runtime::transport::monotonic_ns;
+use formation_runtime::transport::{RunNamespace, monotonic_ns};
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 /// How many zero twists each stop sends, and how far apart: a robot whose
@@ -19,9 +27,14 @@ use std::time::Duration;
 const STOP_REPEATS: usize = 3;
 const STOP_SPACING: Duration = Duration::from_millis(5);
 
-/// What the supervisor does when a vehicle dies: its robot is stopped at once.
+/// What the supervisor does with the robots: a dead vehicle's robot is stopped at
+/// once, and a restarted vehicle's commands are sent again; a failure of the bridge
+/// aborts the run.
 pub trait RobotStops {
     fn vehicle_died(&self, id: &str);
+    fn vehicle_restarting(&self, id: &str);
+    /// Why the robots' bridge stopped working, if it did.
+    fn failed(&self) -> Option<String>;
 }
 
 /// A launch without robots.
@@ -29,11 +42,41 @@ pub struct NoRobots;
 
 impl RobotStops for NoRobots {
     fn vehicle_died(&self, _: &str) {}
+    fn vehicle_restarting(&self, _: &str) {}
+    fn failed(&self) -> Option<String> {
+        None
+    }
+}
+
+/// One robot of the host: its link, and whether its vehicle is dead (its commands
+/// are then not sent: the robot was stopped on its behalf).
+pub struct Entry<G: RunGroup> {
+    pub id: String,
+    pub link: RobotLink<G>,
+    dead: Mutex<bool>,
+}
+
+impl<G: RunGroup> Entry<G> {
+    fn dead(&self) -> std::sync::MutexGuard<'_, bool> {
+        self.dead.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Sends the vehicle's command `xi` made at `made_rt_ns`, unless the vehicle died
+    /// (the check and the send under the lock the supervisor's stop takes).
+    pub fn send_for_vehicle(&self, xi: G::Tangent, made_rt_ns: i64) -> Result<(), AgentError> {
+        let dead = self.dead();
+        if *dead {
+            return Ok(());
+        }
+        self.link.send_stamped(xi, made_rt_ns)
+    }
 }
 
 /// Every robot of this host's part of a run.
 pub struct Robots<G: RunGroup> {
-    links: Vec<(String, RobotLink<G>)>,
+    entries: Arc<[Entry<G>]>,
+    bridge: Option<Bridge<G>>,
+    failure: Failure,
     _session: zenoh::Session,
 }
 
@@ -56,24 +99,30 @@ impl<G: RunGroup> Robots<G> {
             return Ok(None);
         }
         let session = net.open()?;
-        let mut links = Vec::new();
+        let mut entries = Vec::new();
         for (_, v, r) in &robots {
-            let node = format!("formation_launcher_{}", node_name(&v.id));
-            let link = RobotLink::open(&session, &node, r)?;
+            // The vehicle's node, declared here on its behalf.
+            let link = RobotLink::open(&session, &vehicle_node(&v.id), r)?;
             // At rest before anything else.
             link.stop()?;
-            links.push((v.id.clone(), link));
+            entries.push(Entry {
+                id: v.id.clone(),
+                link,
+                dead: Mutex::new(false),
+            });
         }
         let this = Robots {
-            links,
+            entries: entries.into(),
+            bridge: None,
+            failure: Failure::default(),
             _session: session,
         };
         let deadline = monotonic_ns() + timeout.as_nanos() as u64;
         let silent: Vec<String> = this
-            .links
+            .entries
             .iter()
-            .filter(|(_, link)| link.wait_for_pose(deadline).is_none())
-            .map(|(id, link)| format!("{id} (no pose on {})", link.robot().pose_topic()))
+            .filter(|e| e.link.wait_for_pose(deadline).is_none())
+            .map(|e| format!("{} (no pose on {})", e.id, e.link.robot().pose_topic()))
             .collect();
         if !silent.is_empty() {
             return Err(SilentRobots(format!(
@@ -99,7 +148,7 @@ impl<G: RunGroup> Robots<G> {
     pub fn check_start(&self, s: &mut Scenario<G>, take: bool) -> anyhow::Result<Vec<String>> {
         let mut taken = Vec::new();
         let mut far = Vec::new();
-        for (id, link) in &self.links {
+        for Entry { id, link, .. } in self.entries.iter() {
             let Some(p) = link.newest() else { continue };
             let Some(v) = s.vehicles.iter_mut().find(|v| &v.id == id) else {
                 continue;
@@ -130,18 +179,45 @@ impl<G: RunGroup> Robots<G> {
         Ok(taken)
     }
 
-    /// The launcher needs no more poses once the run is on its way: only its stops.
-    pub fn stop_listening(&mut self) {
-        for (_, link) in &mut self.links {
-            link.stop_listening();
+    /// Starts carrying poses to the vehicles and commands to the robots, in the
+    /// run's namespace (before any agent starts: a robot's vehicle waits for its
+    /// first pose, and for this launcher's subscription to its states).
+    pub fn start_bridge(&mut self, ns: &RunNamespace, s: &Scenario<G>) -> anyhow::Result<()> {
+        let bridge = Bridge::start(self.entries.clone(), ns, s, self.failure.clone())?;
+        self.bridge = Some(bridge);
+        Ok(())
+    }
+
+    /// Stops the bridge (before the run's namespace goes): nothing more is sent but
+    /// the stops.
+    pub fn stop_bridge(&mut self) {
+        if let Some(mut b) = self.bridge.take() {
+            b.stop();
         }
+    }
+
+    /// What came on each robot's pose topic, by vehicle id.
+    pub fn heard(&self) -> Vec<(String, Heard)> {
+        self.entries
+            .iter()
+            .map(|e| {
+                let c = e.link.counts();
+                let heard = Heard {
+                    poses: c.received,
+                    malformed: c.malformed,
+                    wrong_type: c.wrong_type,
+                    last_problem: c.last_problem,
+                };
+                (e.id.clone(), heard)
+            })
+            .collect()
     }
 
     /// Stops every robot.
     pub fn stop_all(&self) {
         for _ in 0..STOP_REPEATS {
-            for (_, link) in &self.links {
-                let _ = link.stop();
+            for e in self.entries.iter() {
+                let _ = e.link.stop();
             }
             std::thread::sleep(STOP_SPACING);
         }
@@ -150,14 +226,30 @@ impl<G: RunGroup> Robots<G> {
 
 impl<G: RunGroup> RobotStops for Robots<G> {
     fn vehicle_died(&self, id: &str) {
-        if let Some((_, link)) = self.links.iter().find(|(v, _)| v == id) {
-            let _ = link.stop();
+        if let Some(e) = self.entries.iter().find(|e| e.id == id) {
+            let mut dead = e.dead();
+            *dead = true;
+            let _ = e.link.stop();
         }
+    }
+
+    fn vehicle_restarting(&self, id: &str) {
+        if let Some(e) = self.entries.iter().find(|e| e.id == id) {
+            *e.dead() = false;
+        }
+    }
+
+    fn failed(&self) -> Option<String> {
+        self.failure
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
     }
 }
 
 impl<G: RunGroup> Drop for Robots<G> {
     fn drop(&mut self) {
+        self.stop_bridge();
         self.stop_all();
     }
 }

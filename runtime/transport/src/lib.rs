@@ -4,7 +4,8 @@
 //! No maths and no scenario knowledge: an agent's state is a [`StateMsg`]; agent `a` publishes
 //! batches of them on `state/<a>` (plus a notification on `state/<a>/ev`) with a
 //! [`StatePublisher`]; its children and the monitor read them with [`StateSubscriber`]s and
-//! block in a [`Waiter`]. Readers outside the run attach to `observe/<agent>` with an
+//! block in a [`Waiter`]. A ROS 2 robot's poses reach its vehicle on `robot/<agent>/pose`
+//! ([`PoseOutlet`], [`PoseInlet`]). Readers outside the run attach to `observe/<agent>` with an
 //! [`ObserverSubscriber`]: the same samples, on a service that never makes the
 //! publisher wait. All resources of one run live in its [`RunNamespace`], which can be
 //! wiped after the run (also after a crash). Every process of a run opens the state services
@@ -28,6 +29,7 @@ mod message3;
 mod namespace;
 mod observer;
 mod owner;
+mod pose;
 mod publisher;
 mod sample;
 mod services;
@@ -51,6 +53,7 @@ pub use observer::{MAX_OBSERVERS, OBSERVER_BORROWS, ObserverSubscriber};
 pub use owner::{
     Candidate, Liveness, Oddity, OwnerLock, base_dir_problem, ensure_base_dir, runs_of_this_user,
 };
+pub use pose::{PoseInlet, PoseOutlet, pose_service_name};
 pub use publisher::StatePublisher;
 pub use sample::{Spoil, StateSample, WireGroup};
 pub use services::{

@@ -78,7 +78,7 @@ fn check_agent(agent: &str) -> Result<(), TransportError> {
     }
 }
 
-fn service_name(name: &str) -> Result<ServiceName, TransportError> {
+pub(crate) fn service_name(name: &str) -> Result<ServiceName, TransportError> {
     ServiceName::new(name).map_err(|e| TransportError::InvalidServiceName {
         name: name.to_string(),
         source: e,

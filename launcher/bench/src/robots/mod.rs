@@ -1,6 +1,8 @@
 //! `formation bench robots`: a realtime launch of N ROS 2 robot vehicles (a star
-//! around the reference) against N simulated robots served in this process (the
-//! robots of `formation robot`), at the scenario's rate. Measured in one sitting:
+//! around the reference; each vehicle its own process, the launcher's one ROS 2
+//! session carrying every robot's poses and commands) against N simulated robots
+//! served in this process (the robots of `formation robot`), at the scenario's rate.
+//! Measured in one sitting:
 //!
 //! * command latency: each command's receipt at its robot (CLOCK_REALTIME) minus its
 //!   rmw_zenoh attachment's source timestamp, stamped as the vehicle publishes it
@@ -11,7 +13,11 @@
 //!   twist (the supervisor's, on its behalf);
 //! * the baseline, `zenoh-raw`: the same messages (a Twist's CDR and the 33-byte
 //!   attachment, N streams at the same rate) between two plain Zenoh sessions of
-//!   this process over the same loopback TCP, for as long.
+//!   this process over the same loopback TCP, for as long;
+//! * the floor of the machine: in the same star without robots, the age of the
+//!   reference's states at the vehicles (one iceoryx2 hop, with N + 2 processes
+//!   waking at every tick), which a command, sent after its vehicle's step, waits
+//!   behind as well.
 
 mod baseline;
 
@@ -33,7 +39,7 @@ use std::time::{Duration, Instant};
 
 #[derive(Debug, Args)]
 pub struct RobotsArgs {
-    /// Robot vehicles (each its own process, each its own ROS 2 session).
+    /// Robot vehicles (each its own process; the launcher's ROS 2 session carries them all).
     #[arg(long, default_value_t = 4)]
     pub robots: usize,
     /// Steps (and robot poses) per second.
@@ -95,6 +101,13 @@ pub struct RobotsResult {
     /// robots, and in the same star without robots (plain realtime, same sitting).
     pub vehicle_cores_with_robots: f64,
     pub vehicle_cores_without: f64,
+    /// Cores the launcher used during the run (its ROS 2 session and the bridge of
+    /// poses and commands, beside its supervision).
+    pub launcher_cores: f64,
+    /// The floor: in the star without robots, the reference's states' age at the
+    /// vehicles, the median of the edges' p50 and the largest p99 (us).
+    pub star_state_age_p50_us: f64,
+    pub star_state_age_p99_us: f64,
     /// Cores this process's simulated robots used meanwhile.
     pub robot_cores: f64,
     /// Cores this machine has.
@@ -157,6 +170,39 @@ pub fn run(args: &RobotsArgs) -> anyhow::Result<Exit> {
     Ok(Exit::Passed)
 }
 
+/// Cores the launcher of the run in `out` used from the start to the last exit
+/// (`launch.json`'s CPU over its run time).
+fn launcher_cores(out: &Path) -> anyhow::Result<f64> {
+    let launch: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("launch.json"))?)?;
+    let ns = |at: &str| {
+        let u = &launch["cpu"][at];
+        u["user_ns"].as_f64().unwrap_or(0.0) + u["system_ns"].as_f64().unwrap_or(0.0)
+    };
+    let run_s = launch["run_s"]
+        .as_f64()
+        .context("launch.json has no run_s")?;
+    Ok((ns("loop_end") - ns("start")) * 1e-9 / run_s)
+}
+
+/// The reference's states' age at the vehicles of the run in `out`: the median of
+/// the edges' p50 and the largest p99 (us).
+fn state_ages(out: &Path) -> anyhow::Result<(f64, f64)> {
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json"))?)?;
+    let edges = report["runtime"]["edges"]
+        .as_array()
+        .context("report.json has no runtime edges")?;
+    let mut p50: Vec<f64> = edges.iter().filter_map(|e| e["p50_ns"].as_f64()).collect();
+    p50.sort_by(f64::total_cmp);
+    let median = p50.get(p50.len() / 2).copied().context("no edge ages")?;
+    let p99 = edges
+        .iter()
+        .filter_map(|e| e["p99_ns"].as_f64())
+        .fold(0.0, f64::max);
+    Ok((median * 1e-3, p99 * 1e-3))
+}
+
 /// Cores the vehicles' loops of the run in `out` used: their CPU from start to loop
 /// end (`cpu/<id>.json`) over the run's wall time (`launch.json`).
 fn vehicle_cores(out: &Path) -> anyhow::Result<f64> {
@@ -175,8 +221,9 @@ fn vehicle_cores(out: &Path) -> anyhow::Result<f64> {
     Ok(cpu_s / run_s)
 }
 
-/// The same star without robots, realtime: its vehicles' cores.
-fn without_robots(exe: &Path, tmp: &Path, args: &RobotsArgs) -> anyhow::Result<f64> {
+/// The same star without robots, realtime: its vehicles' cores and its states' ages
+/// ([`state_ages`]).
+fn without_robots(exe: &Path, tmp: &Path, args: &RobotsArgs) -> anyhow::Result<(f64, (f64, f64))> {
     let text: String = star(args.robots, args.rate, args.seconds)
         .lines()
         .filter(|l| !l.starts_with("ros2 = "))
@@ -199,7 +246,7 @@ fn without_robots(exe: &Path, tmp: &Path, args: &RobotsArgs) -> anyhow::Result<f
             String::from_utf8_lossy(&done.stderr)
         );
     }
-    vehicle_cores(&out)
+    Ok((vehicle_cores(&out)?, state_ages(&out)?))
 }
 
 fn measure(args: &RobotsArgs) -> anyhow::Result<RobotsResult> {
@@ -283,7 +330,8 @@ fn measure(args: &RobotsArgs) -> anyhow::Result<RobotsResult> {
         .map(|s| (s - killed) as f64 * 1e-6)
         .context("v0's robot got no zero twist after the kill")?;
     let vehicle_cores_with_robots = vehicle_cores(&out)?;
-    let vehicle_cores_without = without_robots(exe.path(), tmp.path(), args)?;
+    let launcher_cores = launcher_cores(&out)?;
+    let (vehicle_cores_without, star_ages) = without_robots(exe.path(), tmp.path(), args)?;
     let mut baseline_ns = baseline::zenoh_raw(args.robots, args.rate, args.seconds)?;
     let command_us = Micros::of(&mut command).context("no command reached a robot")?;
     let base_us = Micros::of(&mut baseline_ns).context("no baseline message arrived")?;
@@ -308,6 +356,9 @@ fn measure(args: &RobotsArgs) -> anyhow::Result<RobotsResult> {
         verdict: report["passed"].as_bool().unwrap_or(false),
         vehicle_cores_with_robots,
         vehicle_cores_without,
+        launcher_cores,
+        star_state_age_p50_us: star_ages.0,
+        star_state_age_p99_us: star_ages.1,
         robot_cores,
         cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
     })
@@ -382,7 +433,15 @@ fn print(r: &RobotsResult) {
         r.death_to_stop_ms
     );
     println!(
-        "  cores used: vehicles {:.2} with robots ({:.2} in the same star without), robots {:.2}; of {}",
-        r.vehicle_cores_with_robots, r.vehicle_cores_without, r.robot_cores, r.cores
+        "  floor: the star without robots, reference's states at the vehicles p50 {:.1} us  p99 {:.1} us",
+        r.star_state_age_p50_us, r.star_state_age_p99_us
+    );
+    println!(
+        "  cores used: vehicles {:.2} with robots ({:.2} in the same star without), launcher {:.2}, robots {:.2}; of {}",
+        r.vehicle_cores_with_robots,
+        r.vehicle_cores_without,
+        r.launcher_cores,
+        r.robot_cores,
+        r.cores
     );
 }
