@@ -206,6 +206,31 @@ fn a_realtime_launch_drives_formation_robots_to_the_formation_and_judges_their_m
             "{id} reaches the formation: {v}"
         );
     }
+    // Each robot vehicle's pose age at each step, in inputs.csv beside its parent's.
+    let inputs = std::fs::read_to_string(out.join("inputs.csv")).expect("inputs.csv");
+    let mut rows = inputs.lines();
+    assert_eq!(
+        rows.next(),
+        Some("step,id,input,input_step,input_age_ns,received_ns,pose_age_ns")
+    );
+    let mut aged = 0;
+    for row in rows {
+        let (rest, age) = row.rsplit_once(',').expect("a row");
+        if rest.contains(",reference,") {
+            assert_eq!(age, "", "{row}");
+        } else {
+            let ns: u64 = age.parse().unwrap_or_else(|_| panic!("an age: {row}"));
+            assert!(ns < 100_000_000, "{row}");
+            aged += 1;
+        }
+    }
+    assert_eq!(aged, 4 * steps, "every step of every robot vehicle");
+    // The file reads back with its column (the MCAP export takes it).
+    let r = formation_within(
+        &["export", out.to_str().unwrap(), "--mcap"],
+        Duration::from_secs(60),
+    );
+    assert_eq!(code(&r), 0, "{}", stderr(&r));
     // The robots took every command, and the last ones were a stop.
     for r in account.as_array().expect("robot accounts") {
         assert!(r["commands"].as_u64().unwrap() >= steps as u64, "{r}");

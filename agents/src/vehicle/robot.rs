@@ -36,6 +36,8 @@ pub struct RobotDriver<G: RunGroup> {
     outage_from: Option<f64>,
     outages: Vec<Outage>,
     ages_ns: Vec<u64>,
+    /// Each step it stepped and the age of the pose it used (none: stale).
+    step_ages: Vec<(u64, Option<u64>)>,
     commands: u64,
     clamped: u64,
     stops: u64,
@@ -54,6 +56,7 @@ impl<G: RunGroup> RobotDriver<G> {
             outage_from: None,
             outages: Vec::new(),
             ages_ns: Vec::new(),
+            step_ages: Vec::new(),
             commands: 0,
             clamped: 0,
             stops: 0,
@@ -103,8 +106,11 @@ impl<G: RunGroup> RobotDriver<G> {
         self.read()?;
         let now = monotonic_ns();
         let measured = self.newest.map(|p| p.measured(now, self.last_sent));
-        match measured {
-            Some((m, age)) if age <= self.stale_ns => {
+        let fresh = measured.filter(|(_, age)| *age <= self.stale_ns);
+        self.step_ages
+            .push((stepper.next, fresh.map(|(_, age)| age)));
+        match fresh {
+            Some((m, age)) => {
                 if let Some(from) = self.outage_from.take() {
                     self.outages.push(Outage {
                         from_t: from,
@@ -166,6 +172,7 @@ impl<G: RunGroup> RobotDriver<G> {
             outages: self.outages.clone(),
             stale_at_end,
             pose_age: Ages::of(&mut self.ages_ns),
+            step_ages: self.step_ages.clone(),
         }
     }
 }

@@ -312,7 +312,10 @@ fn launch_here<G: RunGroup>(
         None => None,
     };
     let robots_record = match &robots {
-        Some(r) => Some(robots_report(&dir, &poses_taken, &r.heard())?),
+        Some(r) => {
+            add_pose_ages(&dir, s)?;
+            Some(robots_report(&dir, &poses_taken, &r.heard())?)
+        }
         None => None,
     };
     let report = match patch_report(&dir, &record, hosts, robots_record) {
@@ -457,7 +460,11 @@ fn robot_records(dir: &Path, heard: &[(String, Heard)]) -> anyhow::Result<Vec<Ro
     let folder = formation_agents::ros2::record::dir(dir);
     let mut records = Vec::new();
     if let Ok(entries) = std::fs::read_dir(&folder) {
-        let mut paths: Vec<PathBuf> = entries.flatten().map(|e| e.path()).collect();
+        let mut paths: Vec<PathBuf> = entries
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .collect();
         paths.sort();
         for path in paths {
             let text = read_string(&path, &bounds::REPORT)
@@ -471,6 +478,27 @@ fn robot_records(dir: &Path, heard: &[(String, Heard)]) -> anyhow::Result<Vec<Ro
         }
     }
     Ok(records)
+}
+
+/// Each robot vehicle's pose ages (`robots/<id>.csv`, written by the vehicle) into
+/// the run's `inputs.csv`, as its `pose_age_ns` column. A vehicle that wrote none
+/// (it never finished its loop) leaves its rows empty.
+fn add_pose_ages<G: RunGroup>(dir: &Path, s: &Scenario<G>) -> anyhow::Result<()> {
+    let inputs = dir.join(formation_runtime::record::INPUTS_FILE);
+    if !inputs.exists() {
+        return Ok(());
+    }
+    let steps = s.steps_total + 1;
+    let mut ages = formation_runtime::record::PoseAges::new();
+    for (_, v, _) in s.robots() {
+        let file = formation_agents::ros2::record::dir(dir).join(format!("{}.csv", v.id));
+        if file.exists() {
+            let read = formation_agents::ros2::record::read_step_ages(dir, &v.id, steps)?;
+            ages.insert(v.id.clone(), read);
+        }
+    }
+    formation_runtime::record::add_pose_ages(&inputs, &ages)?;
+    Ok(())
 }
 
 /// One `plant-stale` fault per outage of a robot's poses.

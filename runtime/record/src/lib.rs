@@ -29,8 +29,9 @@ pub use file_error::RunFileError;
 pub use finite::{NotFinite, check_finite};
 pub use group::{RecordGroup, written_quaternion};
 pub use inputs::{
-    COASTED_WHILE_DOWN, INPUTS_FILE, INPUTS_HEADER, Input, InputSource, Inputs, InputsError,
-    NO_PARENT_SAMPLE, NOT_RECEIVED, inputs_bound, read_inputs, write_inputs,
+    COASTED_WHILE_DOWN, INPUTS_FILE, INPUTS_HEADER, INPUTS_HEADER_ROBOTS, Input, InputSource,
+    Inputs, InputsError, NO_PARENT_SAMPLE, NOT_RECEIVED, PoseAges, add_pose_ages, inputs_bound,
+    read_inputs, write_inputs,
 };
 pub use outputs::{OUTPUT_FILES, write_outputs, write_realtime_outputs};
 pub use percentile::{nearest_rank, percentile};

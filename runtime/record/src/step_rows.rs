@@ -28,13 +28,28 @@ impl StepRows {
     /// Opens the file at `path` (within `bound`) and checks that its first line is
     /// `header`.
     pub fn open(path: &Path, bound: Bound, header: &str) -> Result<StepRows, RunFileError> {
+        Ok(Self::open_any(path, bound, &[header])?.0)
+    }
+
+    /// Opens the file at `path` (within `bound`) whose first line is one of `headers`;
+    /// also returns which.
+    pub fn open_any(
+        path: &Path,
+        bound: Bound,
+        headers: &[&str],
+    ) -> Result<(StepRows, usize), RunFileError> {
         let mut rows = StepRows {
             path: path.to_path_buf(),
             lines: BoundedLines::open(path, bound)?,
         };
         match rows.lines.next().transpose()? {
-            Some(h) if h == header => Ok(rows),
-            Some(h) => Err(rows.invalid(1, format!("expected the header {header:?}, found {h:?}"))),
+            Some(h) => match headers.iter().position(|&want| h == want) {
+                Some(i) => Ok((rows, i)),
+                None => {
+                    let want = headers.join(" or ");
+                    Err(rows.invalid(1, format!("expected the header {want:?}, found {h:?}")))
+                }
+            },
             None => Err(rows.invalid(1, "the file is empty".to_string())),
         }
     }

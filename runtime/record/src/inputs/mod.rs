@@ -18,6 +18,14 @@ pub const INPUTS_FILE: &str = "inputs.csv";
 
 pub const INPUTS_HEADER: &str = "step,id,input,input_step,input_age_ns,received_ns";
 
+/// The header of a run with ROS 2 robots, once its launcher added each robot
+/// vehicle's pose ages ([`add_pose_ages`]).
+pub const INPUTS_HEADER_ROBOTS: &str =
+    "step,id,input,input_step,input_age_ns,received_ns,pose_age_ns";
+
+mod pose_ages;
+pub use pose_ages::{PoseAges, add_pose_ages};
+
 /// Writes `inputs.csv` for agents `ids` (trajectory order) over `steps` steps.
 pub fn write_inputs(
     ids: &[String],
@@ -84,7 +92,16 @@ pub fn read_inputs<G: LieGroup>(
     path: &Path,
     scenario: &Scenario<G>,
 ) -> Result<Inputs, InputsError> {
-    let rows = StepRows::open(path, inputs_bound(scenario), INPUTS_HEADER)?;
+    // A run with robots has their pose ages, unless its launcher could not add them.
+    let headers: &[&str] = match scenario.robots().next() {
+        Some(_) => &[INPUTS_HEADER_ROBOTS, INPUTS_HEADER],
+        None => &[INPUTS_HEADER],
+    };
+    let (rows, header) = StepRows::open_any(path, inputs_bound(scenario), headers)?;
+    let with_ages = headers[header] == INPUTS_HEADER_ROBOTS;
+    let robot: Vec<bool> = std::iter::once(false)
+        .chain(scenario.vehicles.iter().map(|v| v.ros2.is_some()))
+        .collect();
     let ids: Vec<&str> = std::iter::once(formation_core::scenario::REFERENCE)
         .chain(scenario.vehicles.iter().map(|v| v.id.as_str()))
         .collect();
@@ -101,6 +118,10 @@ pub fn read_inputs<G: LieGroup>(
         *agent = try_filled(steps, NOT_RECEIVED, "the run's inputs")?;
     }
     rows.read(steps, ids.len(), |step, agent, text| {
+        let text = match with_ages {
+            true => without_pose_age(text, robot[agent])?,
+            false => text,
+        };
         let (input, at) = parse_row(text, step, ids[agent], agent == 0, scenario)?;
         per_agent[agent][step] = input;
         received[agent][step] = at.unwrap_or(NOT_RECEIVED);
@@ -110,6 +131,24 @@ pub fn read_inputs<G: LieGroup>(
         per_agent,
         received,
     })
+}
+
+/// A row of a file with pose ages without its last column, which must be empty or,
+/// on a robot vehicle's row, a whole number.
+fn without_pose_age(text: &str, robot: bool) -> Result<&str, String> {
+    let Some((row, age)) = text.rsplit_once(',') else {
+        return Err("expected 7 fields, found 1".to_string());
+    };
+    match age {
+        "" => Ok(row),
+        _ if !robot => Err(format!(
+            "pose_age_ns = {age:?} on the row of an agent that is no robot"
+        )),
+        _ => match age.parse::<u64>() {
+            Ok(_) => Ok(row),
+            Err(_) => Err(format!("pose_age_ns = {age:?} is not a whole number")),
+        },
+    }
 }
 
 /// One row, which must be agent `id` at `step`: its input and its `received_ns`.

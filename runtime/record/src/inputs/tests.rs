@@ -190,3 +190,53 @@ fn a_short_or_long_file_names_the_line() {
     );
     assert!(e.is_bad_input());
 }
+
+/// The same scenario with v1 a ROS 2 robot.
+fn robots_scenario() -> Scenario<Se2> {
+    let text = format!("{SCENARIO}ros2 = {{ namespace = \"/v1\" }}\n");
+    formation_core::scenario::parse(&text, Path::new("inputs-robots.toml")).expect("scenario")
+}
+
+#[test]
+fn a_robot_runs_pose_ages_are_added_as_a_last_column_and_read_back() {
+    let dir = tempfile::tempdir().expect("dir");
+    let (path, _) = written(dir.path(), &sample());
+    let ages = PoseAges::from([("v1".to_string(), vec![None, Some(4_200_000), None])]);
+    add_pose_ages(&path, &ages).expect("added");
+    let text = std::fs::read_to_string(&path).expect("text");
+    assert_eq!(
+        text,
+        "step,id,input,input_step,input_age_ns,received_ns,pose_age_ns\n\
+         0,reference,clock,,,2500000,\n0,v1,initial,,,,\n1,reference,clock,,,12500000,\n\
+         1,v1,parent,2,123456,17500000,4200000\n2,reference,missing,,,,\n\
+         2,v1,coasted,,,31000000,\n"
+    );
+    // A run with robots reads with or without the column; the rest stays the same.
+    assert_eq!(
+        read_inputs(&path, &robots_scenario()).expect("read"),
+        sample()
+    );
+    let other = tempfile::tempdir().expect("dir");
+    let (plain, _) = written(other.path(), &sample());
+    assert_eq!(
+        read_inputs(&plain, &robots_scenario()).expect("read"),
+        sample()
+    );
+    // Added once only; a run without robots has no such column; an age on the
+    // reference's row is refused, naming the line.
+    add_pose_ages(&path, &ages).expect_err("the column is there already");
+    let e = read_inputs(&path, &scenario()).unwrap_err().to_string();
+    assert!(e.contains(":1: expected the header"), "{e}");
+    let on_reference = text.replace(
+        "0,reference,clock,,,2500000,",
+        "0,reference,clock,,,2500000,9",
+    );
+    std::fs::write(&path, on_reference).expect("write");
+    let e = read_inputs(&path, &robots_scenario())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains(":2: pose_age_ns = \"9\" on the row of an agent that is no robot"),
+        "{e}"
+    );
+}
