@@ -392,6 +392,9 @@ fn pose_ages(out: &Path) -> anyhow::Result<Vec<(f64, f64)>> {
     let mut ages = Vec::new();
     for entry in std::fs::read_dir(out.join("robots"))? {
         let path = entry?.path();
+        if path.extension().is_none_or(|x| x != "json") {
+            continue;
+        }
         let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path)?)
             .with_context(|| format!("{} is not a robot record", path.display()))?;
         let age = &record["pose_age"];
