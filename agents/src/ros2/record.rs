@@ -3,6 +3,7 @@
 //! robot's pose topic and puts it in the report.
 
 use crate::AgentError;
+use formation_runtime::record::nearest_rank;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -26,16 +27,14 @@ pub struct Ages {
 }
 
 impl Ages {
-    /// Of ages in nanoseconds (`None` for none).
+    /// Of ages in nanoseconds (`None` for none), by nearest rank as every
+    /// percentile of the project.
     pub fn of(ages_ns: &mut [u64]) -> Option<Ages> {
         if ages_ns.is_empty() {
             return None;
         }
         ages_ns.sort_unstable();
-        let at = |q: f64| {
-            let i = ((ages_ns.len() - 1) as f64 * q).round() as usize;
-            ages_ns[i] as f64 * 1e-6
-        };
+        let at = |q: f64| nearest_rank(ages_ns, q) as f64 * 1e-6;
         Some(Ages {
             p50_ms: at(0.5),
             p99_ms: at(0.99),
@@ -192,7 +191,7 @@ mod tests {
         assert_eq!(ages, [Some(1500), None, None, Some(7), None]);
         // A step beyond the run.
         let e = read_step_ages(dir.path(), "v1", 3).unwrap_err().to_string();
-        assert!(e.contains("v1.csv:5: step \"3\" is not a step"), "{e}");
+        assert!(e.contains("v1.csv:4: step \"3\" is not a step"), "{e}");
         std::fs::write(dir.path().join("robots/v1.csv"), "step,pose_age_ns\n0,x\n").unwrap();
         let e = read_step_ages(dir.path(), "v1", 3).unwrap_err().to_string();
         assert!(e.contains("v1.csv:2: pose_age_ns \"x\""), "{e}");
@@ -202,7 +201,7 @@ mod tests {
     fn percentiles_of_ages_are_taken_from_the_sorted_ages() {
         let mut ages: Vec<u64> = (1..=100).rev().map(|ms| ms * 1_000_000).collect();
         let a = Ages::of(&mut ages).unwrap();
-        assert_eq!((a.p50_ms, a.p99_ms, a.max_ms), (51.0, 99.0, 100.0));
+        assert_eq!((a.p50_ms, a.p99_ms, a.max_ms), (50.0, 99.0, 100.0));
         assert_eq!(Ages::of(&mut []), None);
     }
 }

@@ -68,7 +68,7 @@ impl Micros {
             return None;
         }
         ns.sort_unstable();
-        let at = |q: f64| ns[((ns.len() - 1) as f64 * q).round() as usize] as f64 * 1e-3;
+        let at = |q: f64| formation_runtime::record::nearest_rank(ns, q) as f64 * 1e-3;
         Some(Micros {
             samples: ns.len(),
             p50_us: at(0.5),
