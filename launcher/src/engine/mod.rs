@@ -209,7 +209,7 @@ fn launch_here<G: RunGroup>(
         None => &mut alone,
     };
     if let Some(r) = &mut robots {
-        r.start_bridge(ns, s)?;
+        r.start_bridge(ns, s, || interrupt::received().is_some())?;
     }
     let stops: &dyn RobotStops = match &robots {
         Some(r) => r,

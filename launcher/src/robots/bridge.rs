@@ -12,6 +12,8 @@
 //! - A dead vehicle's robot is stopped by the supervisor ([`super::Robots`]), and
 //!   nothing its vehicle published before it died is sent after that stop; its
 //!   restarted process's states are sent again.
+//! - A signal to the launcher stops every robot from this thread at its next wake
+//!   (a state's arrival, or 10 ms), ahead of the supervisor's own stop.
 
 use crate::robots::Entry;
 use formation_agents::Mode;
@@ -28,8 +30,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
-/// How long the command thread sleeps at most between looks at its stop flag.
-const WAKE: std::time::Duration = std::time::Duration::from_millis(20);
+/// How long the command thread sleeps at most between looks at its stop flag and at
+/// the launcher's signals.
+const WAKE: std::time::Duration = std::time::Duration::from_millis(10);
 
 /// The first failure of the bridge, for the supervisor (which then aborts the run).
 pub type Failure = Arc<Mutex<Option<String>>>;
@@ -49,12 +52,15 @@ pub struct Bridge<G: RunGroup> {
 }
 
 impl<G: RunGroup> Bridge<G> {
-    /// Starts forwarding in the run's namespace `ns`.
+    /// Starts forwarding in the run's namespace `ns`. Once `interrupted` says so (a
+    /// signal to the launcher), every robot is stopped at once and nothing more is
+    /// sent, before the supervisor has even seen the signal.
     pub fn start(
         entries: Arc<[Entry<G>]>,
         ns: &RunNamespace,
         s: &Scenario<G>,
         failure: Failure,
+        interrupted: fn() -> bool,
     ) -> anyhow::Result<Self> {
         let poses = ns.create_node_of::<ipc_threadsafe::Service>("launcher-robot-poses")?;
         let mut bridge = Bridge {
@@ -83,7 +89,7 @@ impl<G: RunGroup> Bridge<G> {
         let thread = std::thread::Builder::new()
             .name("robot-commands".into())
             .spawn(move || {
-                if let Err(why) = forward_commands(&entries, &ns, &s, &stop) {
+                if let Err(why) = forward_commands(&entries, &ns, &s, &stop, interrupted) {
                     fail(&failure, why);
                 }
             })?;
@@ -115,6 +121,7 @@ fn forward_commands<G: RunGroup>(
     ns: &RunNamespace,
     s: &Scenario<G>,
     stop: &AtomicBool,
+    interrupted: fn() -> bool,
 ) -> Result<(), String> {
     let node = ns
         .create_node("launcher-robot-commands")
@@ -135,6 +142,12 @@ fn forward_commands<G: RunGroup>(
         waiter
             .wait_until(&all, monotonic_ns() + WAKE.as_nanos() as u64)
             .map_err(|e| e.to_string())?;
+        if interrupted() {
+            for e in entries {
+                e.stop_for_good();
+            }
+            return Ok(());
+        }
         for (k, (e, sub)) in entries.iter().zip(&subs).enumerate() {
             let mut newest = None;
             sub.drain(|m| newest = Some(*m))

@@ -61,6 +61,13 @@ impl<G: RunGroup> Entry<G> {
         self.dead.lock().unwrap_or_else(|e| e.into_inner())
     }
 
+    /// Stops the robot and sends nothing more of its vehicle's (until a restart).
+    pub fn stop_for_good(&self) {
+        let mut dead = self.dead();
+        *dead = true;
+        let _ = self.link.stop();
+    }
+
     /// Sends the vehicle's command `xi` made at `made_rt_ns`, unless the vehicle died
     /// (the check and the send under the lock the supervisor's stop takes).
     pub fn send_for_vehicle(&self, xi: G::Tangent, made_rt_ns: i64) -> Result<(), AgentError> {
@@ -182,8 +189,21 @@ impl<G: RunGroup> Robots<G> {
     /// Starts carrying poses to the vehicles and commands to the robots, in the
     /// run's namespace (before any agent starts: a robot's vehicle waits for its
     /// first pose, and for this launcher's subscription to its states).
-    pub fn start_bridge(&mut self, ns: &RunNamespace, s: &Scenario<G>) -> anyhow::Result<()> {
-        let bridge = Bridge::start(self.entries.clone(), ns, s, self.failure.clone())?;
+    /// `interrupted`: whether the launcher got a signal (every robot is then stopped
+    /// at once).
+    pub fn start_bridge(
+        &mut self,
+        ns: &RunNamespace,
+        s: &Scenario<G>,
+        interrupted: fn() -> bool,
+    ) -> anyhow::Result<()> {
+        let bridge = Bridge::start(
+            self.entries.clone(),
+            ns,
+            s,
+            self.failure.clone(),
+            interrupted,
+        )?;
         self.bridge = Some(bridge);
         Ok(())
     }
@@ -227,9 +247,7 @@ impl<G: RunGroup> Robots<G> {
 impl<G: RunGroup> RobotStops for Robots<G> {
     fn vehicle_died(&self, id: &str) {
         if let Some(e) = self.entries.iter().find(|e| e.id == id) {
-            let mut dead = e.dead();
-            *dead = true;
-            let _ = e.link.stop();
+            e.stop_for_good();
         }
     }
 

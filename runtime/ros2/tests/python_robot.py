@@ -247,9 +247,11 @@ def main():
     global KEYS
     args = parse_args()
     KEYS = args.keys
-    stop = threading.Event()
+    # The handler only appends to a list: a handler that takes a lock (Event.set)
+    # can deadlock against the main thread it interrupts inside Event.wait.
+    stopping = []
     for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.set())
+        signal.signal(sig, lambda *_: stopping.append(True))
 
     conf = zenoh.Config()
     conf.insert_json5('mode', '"peer"')
@@ -290,7 +292,7 @@ def main():
 
     period, start, ticks = 1.0 / args.rate, time.monotonic(), 0
     graph = None
-    while not stop.is_set():
+    while not stopping:
         elapsed = time.monotonic() - start
         if graph is None and args.graph_after is not None and elapsed >= args.graph_after:
             replies = session.liveliness().get(f'@ros2_lv/{args.domain}/**', timeout=2)
@@ -316,7 +318,7 @@ def main():
             elif r.silent_since is None:
                 r.silent_since = time.monotonic_ns()
         ticks = due
-        stop.wait(max(0.0, start + (ticks + 1) * period - time.monotonic()))
+        time.sleep(max(0.0, start + (ticks + 1) * period - time.monotonic()))
 
     for e in entities:
         e.undeclare()
