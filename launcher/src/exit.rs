@@ -1,14 +1,6 @@
 //! The documented exit codes of `formation`, and which error maps to which.
 
-use crate::out_dir::OutDirError;
-use crate::tls::TlsError;
-use formation_runtime::failure::{Failure, FailureKind, kind_if};
-use formation_runtime::record::RunFileError;
-use formation_runtime::record::bounded_read::ReadError;
-use formation_runtime::record::mcap::McapError;
-use formation_runtime::record::memory::MemoryError;
-use formation_runtime::scenario::ScenarioError;
-use formation_runtime::sim::ReplayError;
+use formation_runtime::failure::{self, Failure, FailureKind};
 
 /// 0 passed, 1 ran but a terminal error exceeds the tolerance, 2 bad input or usage,
 /// 3 runtime failure.
@@ -55,32 +47,13 @@ impl Exit {
     pub fn for_error(error: &anyhow::Error) -> Exit {
         let bad_input = error
             .chain()
-            .any(|cause| failure_kind(cause) == Some(FailureKind::BadInput));
+            .any(|cause| failure::kind_of(cause) == Some(FailureKind::BadInput));
         Exit::of_kind(if bad_input {
             FailureKind::BadInput
         } else {
             FailureKind::Runtime
         })
     }
-}
-
-/// The kind `cause` says of itself, if it is one of the [`Failure`] types that a
-/// command's error chain may hold. Each type decides its kind per variant; this only
-/// names the types, since a `&dyn Error` can be asked for a concrete type but not
-/// for a trait (errors reach the chain as `anyhow::Error`s, their type erased).
-fn failure_kind(cause: &(dyn std::error::Error + 'static)) -> Option<FailureKind> {
-    const KINDS: [fn(&(dyn std::error::Error + 'static)) -> Option<FailureKind>; 9] = [
-        kind_if::<ScenarioError>,
-        kind_if::<ReadError>,
-        kind_if::<BadInput>,
-        kind_if::<OutDirError>,
-        kind_if::<MemoryError>,
-        kind_if::<RunFileError>,
-        kind_if::<ReplayError>,
-        kind_if::<McapError>,
-        kind_if::<TlsError>,
-    ];
-    KINDS.iter().find_map(|kind| kind(cause))
 }
 
 /// An argument that clap accepted but that makes no sense (exit code 2).
@@ -93,6 +66,7 @@ impl Failure for BadInput {
         FailureKind::BadInput
     }
 }
+formation_runtime::register_failure!(BadInput);
 
 #[cfg(test)]
 mod tests {
@@ -140,6 +114,30 @@ mod tests {
             source: std::io::Error::other("disk on fire"),
         };
         assert_eq!(exit_of(unwritable), Exit::RuntimeFailure);
+        // A type of another crate (formation-record), registered in its own file.
+        let bad_row = formation_runtime::record::RunFileError::Invalid {
+            path: PathBuf::from("inputs.csv"),
+            line: 3,
+            problem: "4 fields, expected 9".into(),
+        };
+        assert_eq!(exit_of(bad_row), Exit::BadInput);
+    }
+
+    #[test]
+    fn every_failure_type_is_found_even_where_its_kind_is_the_default() {
+        // A runtime failure exits 3 found or not: ask the registry itself.
+        let not_finite = formation_runtime::record::NotFinite::Unwritable("x".into());
+        assert_eq!(
+            failure::kind_of(&not_finite),
+            Some(FailureKind::Runtime),
+            "NotFinite is registered"
+        );
+        let oom = MemoryError::OutOfMemory {
+            what: "the trajectory",
+            bytes: 1,
+        };
+        assert_eq!(failure::kind_of(&oom), Some(FailureKind::Runtime));
+        assert_eq!(failure::kind_of(&std::io::Error::other("x")), None);
     }
 
     #[test]

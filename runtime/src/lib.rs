@@ -23,7 +23,9 @@
 //!
 //! [`RunGroup`] is the one place the layers' group traits meet.
 
-pub use formation_core::{control, failure, on_group, plant, scenario, sim, trajectory};
+pub use formation_core::{
+    control, failure, on_group, plant, register_failure, scenario, sim, trajectory,
+};
 pub use formation_lie as lie;
 pub use formation_lie::rng;
 pub use formation_plot as plot;

@@ -84,6 +84,7 @@ impl Failure for OutDirError {
         }
     }
 }
+formation_runtime::register_failure!(OutDirError);
 
 /// An output folder held by this run: locked until dropped.
 #[derive(Debug)]

@@ -43,3 +43,4 @@ impl formation_runtime::failure::Failure for TlsError {
         }
     }
 }
+formation_runtime::register_failure!(TlsError);

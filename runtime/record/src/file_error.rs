@@ -38,3 +38,4 @@ impl Failure for RunFileError {
         }
     }
 }
+formation_core::register_failure!(RunFileError);

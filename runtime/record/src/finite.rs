@@ -33,6 +33,7 @@ impl Failure for NotFinite {
         FailureKind::Runtime
     }
 }
+formation_core::register_failure!(NotFinite);
 
 /// Whether every number of `value` is finite; `root` names the value in the error
 /// (`report.vehicles[1].terminal_error`).

@@ -115,3 +115,4 @@ impl Failure for ReadError {
         }
     }
 }
+crate::register_failure!(ReadError);

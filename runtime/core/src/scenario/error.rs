@@ -54,6 +54,7 @@ impl Failure for ScenarioError {
         }
     }
 }
+crate::register_failure!(ScenarioError);
 
 impl ScenarioError {
     /// The scenario file the error is about.

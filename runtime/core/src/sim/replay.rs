@@ -35,6 +35,7 @@ impl crate::failure::Failure for ReplayError {
         }
     }
 }
+crate::register_failure!(ReplayError);
 
 /// The trajectory of `scenario` (whose law may differ from the run's) driven by
 /// `inputs`, the record of a realtime run of it.

@@ -106,3 +106,4 @@ impl Failure for McapError {
         }
     }
 }
+formation_core::register_failure!(McapError);

@@ -150,6 +150,7 @@ impl Failure for MemoryError {
         }
     }
 }
+crate::register_failure!(MemoryError);
 
 /// The estimate of `scenario` run by `holder`, if it fits under every limit of
 /// [`limits`]; else [`MemoryError::TooLarge`] naming the tightest.
