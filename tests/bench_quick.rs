@@ -43,6 +43,7 @@ fn throughput_quick_writes_its_json() {
         "200",
         "--shape",
         "binary",
+        "--floor",
         "--json",
         file.to_str().unwrap(),
     ]);
@@ -56,6 +57,15 @@ fn throughput_quick_writes_its_json() {
     ] {
         positive(&v, key);
     }
+    // The pipeline's floor ran on the same tree (it checks its own count of states).
+    for key in ["vehicle_steps_per_s", "wall_s", "launch_ratio_to_floor"] {
+        positive(&v["floor"], key);
+    }
+    // Every process's loop is in both CPU summaries: the launch's (with the
+    // launcher's) and the floor's.
+    assert_eq!(v["cpu"]["by_role"]["vehicle"]["processes"], 4);
+    assert_eq!(v["floor"]["cpu"]["by_role"]["vehicle"]["processes"], 4);
+    assert_eq!(v["floor"]["cpu"]["by_role"]["monitor"]["processes"], 1);
     assert_eq!(v["agents"], 4);
     assert_eq!(v["steps"], 200);
     assert_eq!(v["shape"], "binary");
@@ -364,6 +374,15 @@ fn bad_arguments_exit_with_2() {
         &["bench", "throughput", "--agents", "4", "--hosts", "0"],
         &["bench", "throughput", "--agents", "4", "--hosts", "5"],
         &["bench", "throughput", "--agents", "4", "--repeat", "2"],
+        &[
+            "bench",
+            "throughput",
+            "--agents",
+            "4",
+            "--hosts",
+            "2",
+            "--floor",
+        ],
         &[
             "bench",
             "throughput",

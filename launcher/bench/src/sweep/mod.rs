@@ -181,7 +181,15 @@ fn measure_all(
             plan.steps
         );
         let go = step(what, failures, &mut || {
-            let t = throughput::measure(exe, THROUGHPUT_SHAPE, n, plan.steps, SEED, plan.quick)?;
+            let t = throughput::measure(
+                exe,
+                THROUGHPUT_SHAPE,
+                n,
+                plan.steps,
+                SEED,
+                plan.quick,
+                false,
+            )?;
             let line = format!(
                 "{:.3e} vehicle-steps/s = {:.2}% of simulate, start-up {:.2} s",
                 t.vehicle_steps_per_s,

@@ -23,6 +23,8 @@ fn throughput(agents: usize, launch: f64, simulate: f64, startup_s: f64) -> Thro
         run_s: 0.02,
         passed: true,
         across_hosts: None,
+        floor: None,
+        cpu: Default::default(),
     }
 }
 

@@ -21,6 +21,7 @@ use clap::{Args, ValueEnum};
 use formation_runtime::scenario::{Agent, Shape};
 use serde::Serialize;
 
+use crate::tree::cpu::{self, CpuSummary};
 use baseline::Budget;
 use formation_launcher::exit::{BadInput, Exit};
 
@@ -55,6 +56,11 @@ pub struct ThroughputArgs {
     /// Short run: 200 steps unless --steps is given, fewer simulate repetitions.
     #[arg(long)]
     pub quick: bool,
+    /// Also run the deterministic pipeline's floor on the same tree in the same
+    /// invocation: the same processes passing batches on (no law, no journal, no
+    /// checks) and a monitor that only counts them (single host only).
+    #[arg(long)]
+    pub floor: bool,
     /// Also launch the tree split over this many hosts on this machine (`generate
     /// --hosts`: one launcher per host, joined over loopback Zenoh) and compare it with
     /// the single-host launch of the same tree in the same invocation.
@@ -118,6 +124,25 @@ pub struct Throughput {
     /// With --hosts: the split tree against this single-host launch.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub across_hosts: Option<AcrossHosts>,
+    /// With --floor: the pipeline's floor on the same tree.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub floor: Option<PipelineFloor>,
+    /// The launch's CPU per role and process-tick (the loops', cpu/<id>.json).
+    pub cpu: CpuSummary,
+}
+
+/// The deterministic pipeline's floor (`--floor`): the same tree of processes passing
+/// batches on, timed the same way (start broadcast to the last state counted).
+#[derive(Debug, Clone, Serialize)]
+pub struct PipelineFloor {
+    pub vehicle_steps_per_s: f64,
+    pub wall_s: f64,
+    /// vehicle_steps_per_s / simulate's best.
+    pub ratio_to_simulate: f64,
+    /// The launch's rate over the floor's: the share of the floor the launch reaches.
+    pub launch_ratio_to_floor: f64,
+    /// The floor processes' CPU per role and process-tick.
+    pub cpu: CpuSummary,
 }
 
 /// The same tree split over hosts against its single-host launch, pair by pair
@@ -160,7 +185,8 @@ pub struct Pair {
     pub run_s: f64,
 }
 
-/// One measurement: the launch, then the simulate baseline on the same scenario.
+/// One measurement: the launch, then the simulate baseline on the same scenario,
+/// then (with `floor`) the pipeline's floor on it.
 pub fn measure(
     exe: &Path,
     shape: Shape,
@@ -168,6 +194,7 @@ pub fn measure(
     steps: u64,
     seed: u64,
     quick: bool,
+    floor: bool,
 ) -> anyhow::Result<Throughput> {
     let sized = sizing::sized(shape, agents, seed, steps)?;
     let label = format!("throughput-{shape}-{agents}");
@@ -179,6 +206,33 @@ pub fn measure(
     let report_wall_s = run.runtime.wall_s;
     let wall_s = wall_of(&run);
     let launch_rate = rate(wall_s);
+    let processes = agents + 2;
+    let cpu = cpu::summarise(&run.cpu, processes, steps + 1)?;
+    let floor = match floor {
+        true => {
+            launch::check_interrupt()?;
+            eprintln!("bench throughput: the pipeline's floor on the same tree ...");
+            let (records, end) =
+                crate::tree::floor::measure_pipeline(exe, &label, &sized.scenario, &sized.text)?;
+            let expected = processes as u64 - 1;
+            if end.states != expected * (steps + 1) {
+                anyhow::bail!(
+                    "the pipeline's floor counted {} states, expected {}",
+                    end.states,
+                    expected * (steps + 1)
+                );
+            }
+            let wall_s = end.last_state_ns.saturating_sub(end.start_ns) as f64 * 1e-9;
+            Some(PipelineFloor {
+                vehicle_steps_per_s: rate(wall_s),
+                wall_s,
+                ratio_to_simulate: rate(wall_s) / rate(sim.best_s),
+                launch_ratio_to_floor: launch_rate / rate(wall_s),
+                cpu: cpu::summarise(&records, processes, steps + 1)?,
+            })
+        }
+        false => None,
+    };
     Ok(Throughput {
         agents,
         steps,
@@ -196,6 +250,8 @@ pub fn measure(
         run_s: run.run_s,
         passed: run.report.passed,
         across_hosts: None,
+        floor,
+        cpu,
     })
 }
 
@@ -220,7 +276,7 @@ pub fn measure_across_hosts(
 ) -> anyhow::Result<Throughput> {
     let single = sizing::sized(shape, agents, seed, steps)?;
     let split = sizing::sized_on_hosts(shape, agents, seed, steps, hosts)?;
-    let mut result = measure(exe, shape, agents, steps, seed, quick)?;
+    let mut result = measure(exe, shape, agents, steps, seed, quick, false)?;
     let label = format!("throughput-{shape}-{agents}-hosts-{hosts}");
     let single_label = format!("throughput-{shape}-{agents}");
     let vehicle_steps = (agents as u64 * (steps + 1)) as f64;
@@ -310,6 +366,13 @@ pub fn run(args: &ThroughputArgs) -> anyhow::Result<Exit> {
     let shape = args.shape.shape();
     // Bad arguments fail before anything is launched.
     sizing::sized_on_hosts(shape, args.agents, args.seed, steps, args.hosts)?;
+    if args.floor && args.hosts > 1 {
+        return Err(BadInput(format!(
+            "--floor is the single host's pipeline floor: it cannot go with --hosts {}",
+            args.hosts
+        ))
+        .into());
+    }
     if args.repeat == 0 || (args.repeat > 1 && args.hosts < 2) {
         return Err(BadInput(format!(
             "--repeat must be at least 1, and more than 1 only with --hosts 2 or more (got --repeat {} --hosts {})",
@@ -334,7 +397,15 @@ pub fn run(args: &ThroughputArgs) -> anyhow::Result<Exit> {
             args.repeat,
         )?
     } else {
-        measure(exe.path(), shape, args.agents, steps, args.seed, args.quick)?
+        measure(
+            exe.path(),
+            shape,
+            args.agents,
+            steps,
+            args.seed,
+            args.quick,
+            args.floor,
+        )?
     };
     print!("{}", table::render(&result));
     if let Some(path) = &args.json {

@@ -45,11 +45,27 @@ pub fn render(t: &Throughput) -> String {
         t.simulate_median_vehicle_steps_per_s,
         sim(t.simulate_median_vehicle_steps_per_s)
     );
+    if let Some(f) = &t.floor {
+        let _ = writeln!(
+            out,
+            "{:<34} {:>16.4e} {:>12.6}",
+            "floor (batches passed on)", f.vehicle_steps_per_s, f.wall_s
+        );
+    }
     let _ = writeln!(
         out,
         "launch / simulate (best): {:.2}%",
         100.0 * t.ratio_to_simulate
     );
+    if let Some(f) = &t.floor {
+        let _ = writeln!(
+            out,
+            "floor / simulate (best): {:.2}%; launch / floor: {:.2}%",
+            100.0 * f.ratio_to_simulate,
+            100.0 * f.launch_ratio_to_floor
+        );
+    }
+    render_cpu(&mut out, t);
     let _ = writeln!(
         out,
         "start-up (first spawn to every agent connected): {:.3} s",
@@ -60,6 +76,39 @@ pub fn render(t: &Throughput) -> String {
         render_hosts(&mut out, t, h);
     }
     out
+}
+
+/// CPU per process-tick by role, the launch's and (with --floor) the floor's.
+fn render_cpu(out: &mut String, t: &Throughput) {
+    let _ = writeln!(
+        out,
+        "CPU per process-tick (the loops', user + system; wake-ups per process-tick):"
+    );
+    let mut rows: Vec<(&str, &super::CpuSummary)> = vec![("launch", &t.cpu)];
+    if let Some(f) = &t.floor {
+        rows.push(("floor", &f.cpu));
+    }
+    for (name, summary) in rows {
+        let roles: Vec<String> = summary
+            .by_role
+            .iter()
+            .map(|(role, r)| {
+                format!(
+                    "{role} x{} {:.0} ns ({:.0}% system, {:.2} wake-ups)",
+                    r.processes,
+                    r.cpu_per_process_tick_ns,
+                    100.0 * r.system_per_process_tick_ns / r.cpu_per_process_tick_ns.max(1e-9),
+                    r.wakeups_per_process_tick
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            "  {name:<7} all {:.0} ns: {}",
+            summary.per_process_tick_ns,
+            roles.join("; ")
+        );
+    }
 }
 
 fn render_hosts(out: &mut String, t: &Throughput, h: &AcrossHosts) {

@@ -16,7 +16,7 @@
 //! one, whose cross-host edges are reported apart from its local ones (no floor: it
 //! has no gateways).
 
-mod cpu;
+pub(crate) mod cpu;
 mod depth;
 pub mod floor;
 mod hosts;

@@ -11,6 +11,13 @@
 //! CPU record (`<out>/cpu/<id>.json`) at its exit, as the agents do, and, below the
 //! root, the ages of the parent samples it took (`<out>/ages/<id>.json`: receive
 //! minus send time, as a vehicle's input age).
+//!
+//! With `--pipeline` it is a process of the deterministic pipeline's floor instead
+//! (`bench throughput`): the ports and limits of a deterministic launch, the root
+//! publishing every step in batches as fast as its children take them, each vehicle
+//! passing on every batch it drains as its own (no law, no journal, no checks), and
+//! the monitor's place subscribed to every agent, only counting states; when it has
+//! them all it writes when (`<out>/pipeline.json`, [`PipelineEnd`]).
 
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
@@ -22,7 +29,7 @@ use formation_agents::Mode;
 use formation_agents::cpu;
 use formation_agents::pacing::sleep_until;
 use formation_agents::protocol::{AgentLine, Order};
-use formation_agents::topology::{agent_of, limits_of};
+use formation_agents::topology::{agent_of, agents, limits_of};
 use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{self, MONITOR, Parent, Scenario};
 use formation_runtime::transport::{
@@ -62,6 +69,9 @@ pub struct FloorAgentArgs {
     /// Run the loop under SCHED_FIFO at this priority (as a launch's agents).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=99))]
     pub rt_priority: Option<u8>,
+    /// A process of the deterministic pipeline's floor (`--period-ns` is then unused).
+    #[arg(long)]
+    pub pipeline: bool,
 }
 
 /// This process's place in the tree.
@@ -71,24 +81,33 @@ struct Place {
     limits: ServiceLimits,
     /// Subscribers it waits for before it says ready.
     subscribers: usize,
-    /// The service it waits on (none for the root).
-    parent: Option<(String, ServiceLimits)>,
+    /// The services it waits on: none for the root, the parent's for a vehicle; the
+    /// root's for the monitor's place (every agent's in the pipeline).
+    parents: Vec<(String, ServiceLimits)>,
     role: &'static str,
 }
 
-fn place(s: &Scenario<Se2>, id: &str) -> anyhow::Result<Place> {
-    let realtime = |a: Parent| limits_of(s, a, Mode::Realtime);
+fn place(s: &Scenario<Se2>, id: &str, mode: Mode) -> anyhow::Result<Place> {
+    let limits = |a: Parent| limits_of(s, a, mode);
+    let service = |a: Parent| (s.parent_id(a).to_string(), limits(a));
+    // In the pipeline, as in a deterministic launch, the monitor reads every agent.
+    let monitor_reads = mode == Mode::Deterministic;
     if id == MONITOR {
-        let mut limits = ServiceLimits::for_fanout(0, false, Delivery::Latest);
+        let delivery = match mode {
+            Mode::Deterministic => Delivery::Lossless,
+            Mode::Realtime => Delivery::Latest,
+        };
+        let mut limits = ServiceLimits::for_fanout(0, false, delivery);
         limits.max_batch = 1;
+        let parents = match monitor_reads {
+            true => agents(s).map(service).collect(),
+            false => vec![service(Parent::Reference)],
+        };
         return Ok(Place {
             service: MONITOR.into(),
             limits,
             subscribers: 0,
-            parent: Some((
-                s.parent_id(Parent::Reference).into(),
-                realtime(Parent::Reference),
-            )),
+            parents,
             role: "monitor",
         });
     }
@@ -97,36 +116,59 @@ fn place(s: &Scenario<Se2>, id: &str) -> anyhow::Result<Place> {
     Ok(match agent {
         Parent::Reference => Place {
             service: id.into(),
-            limits: realtime(agent),
+            limits: limits(agent),
             subscribers: children + 1,
-            parent: None,
+            parents: Vec::new(),
             role: "reference",
         },
-        Parent::Vehicle(k) => {
-            let p = s.vehicles[k].parent;
-            Place {
-                service: id.into(),
-                limits: realtime(agent),
-                subscribers: children,
-                parent: Some((s.parent_id(p).into(), realtime(p))),
-                role: "vehicle",
-            }
-        }
+        Parent::Vehicle(k) => Place {
+            service: id.into(),
+            limits: limits(agent),
+            subscribers: children + usize::from(monitor_reads),
+            parents: vec![service(s.vehicles[k].parent)],
+            role: "vehicle",
+        },
     })
 }
 
 pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
     formation_agents::lifecycle::die_with_launcher(args.bench_pid)?;
     let s = scenario::load(&args.scenario)?;
-    let place = place(&s, &args.id)?;
+    let mode = match args.pipeline {
+        true => Mode::Deterministic,
+        false => Mode::Realtime,
+    };
+    let place = place(&s, &args.id, mode)?;
     let ns = RunNamespace::new(&args.run)?;
     let node = ns.create_node(&args.id)?;
     let publisher = StatePublisher::create(&node, &place.service, &place.limits)?;
-    let parent = match &place.parent {
-        Some((name, limits)) => Some(StateSubscriber::open(&node, name, limits)?),
-        None => None,
-    };
-    connect(&publisher, place.subscribers, parent.as_ref())?;
+    let subs = place
+        .parents
+        .iter()
+        .map(|(name, limits)| StateSubscriber::open(&node, name, limits))
+        .collect::<Result<Vec<_>, _>>()?;
+    let subs: Vec<&StateSubscriber<StateMsg>> = subs.iter().collect();
+    connect(&publisher, place.subscribers, &subs)?;
+    if args.pipeline {
+        // As the agents do before they say ready: every page of the ports touched.
+        publisher.warm_up()?;
+        for sub in &subs {
+            sub.warm_up()?;
+        }
+        let start_ns = ready_then_start()?;
+        cpu::mark_start();
+        pipeline(&s, &place, &publisher, &subs, start_ns, &args.out)?;
+        cpu::mark_loop_end();
+        if place.role != "monitor" {
+            // As the agents linger: no teardown takes the CPU from the processes
+            // still passing states on; the bench says `finish` once the monitor's
+            // place has them all.
+            wait_for_finish()?;
+        }
+        cpu::write_record(&args.out, &args.id, place.role)?;
+        return Ok(Exit::Passed);
+    }
+    let parent = subs.first().copied();
     let start_ns = ready_then_start()?;
     if let Some(p) = args.rt_priority {
         formation_agents::scheduling::enter_fifo(p)
@@ -138,7 +180,7 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
     let last = s.steps_total;
     let msg = |step: u64| StateMsg::new(step, s.time(step), s.reference.pose, s.reference.twist);
     let mut ages = Vec::with_capacity(last as usize + 1);
-    match &parent {
+    match parent {
         None => {
             for step in 0..=last {
                 sleep_until(tick(step));
@@ -178,6 +220,100 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
         write_ages(&args.out, &args.id, place.role, ages)?;
     }
     Ok(Exit::Passed)
+}
+
+/// How long a pipeline process waits without any new state before it gives up.
+const PIPELINE_STALL: Duration = Duration::from_secs(30);
+/// Between wake-ups, look again this often (as a deterministic vehicle does).
+const PIPELINE_POLL: Duration = Duration::from_millis(100);
+
+/// The pipeline floor's monitor place, when it had every state (`<out>/pipeline.json`).
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+pub struct PipelineEnd {
+    /// The start instant the bench broadcast (CLOCK_MONOTONIC ns).
+    pub start_ns: u64,
+    /// When the monitor's place counted the last state.
+    pub last_state_ns: u64,
+    /// States it counted: every agent's, steps 0..=steps.
+    pub states: u64,
+}
+
+fn pipeline_end_path(out: &std::path::Path) -> PathBuf {
+    out.join("pipeline.json")
+}
+
+/// The pipeline floor's end, as its monitor place wrote it.
+pub fn read_pipeline_end(out: &std::path::Path) -> anyhow::Result<PipelineEnd> {
+    let path = pipeline_end_path(out);
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("{} is not a pipeline end", path.display()))
+}
+
+/// One process of the deterministic pipeline's floor (see the module's doc).
+fn pipeline(
+    s: &Scenario<Se2>,
+    place: &Place,
+    publisher: &StatePublisher<StateMsg>,
+    subs: &[&StateSubscriber<StateMsg>],
+    start_ns: u64,
+    out: &std::path::Path,
+) -> anyhow::Result<()> {
+    let last = s.steps_total;
+    let batch_len = publisher.max_batch();
+    let msg = |step: u64| StateMsg::new(step, s.time(step), s.reference.pose, s.reference.twist);
+    if subs.is_empty() {
+        let mut step = 0;
+        let mut batch = Vec::with_capacity(batch_len);
+        while step <= last {
+            batch.clear();
+            batch.extend((step..=last).take(batch_len).map(msg));
+            publisher.publish(&batch)?;
+            step += batch.len() as u64;
+        }
+        return Ok(());
+    }
+    let waiter = Waiter::new()?;
+    let expected = (last + 1) * subs.len() as u64;
+    let mut taken = 0u64;
+    let mut passed_on = Vec::with_capacity(batch_len);
+    let mut progress = Instant::now();
+    let counts_only = place.role == "monitor";
+    while taken < expected {
+        waiter.wait(subs, PIPELINE_POLL)?;
+        let before = taken;
+        for sub in subs {
+            sub.drain(|m| {
+                taken += 1;
+                if !counts_only {
+                    passed_on.push(*m);
+                }
+            })?;
+        }
+        for chunk in passed_on.chunks(batch_len) {
+            publisher.publish(chunk)?;
+        }
+        passed_on.clear();
+        if taken > before {
+            progress = Instant::now();
+        } else if progress.elapsed() > PIPELINE_STALL {
+            bail!(
+                "pipeline floor: {taken} of {expected} states after {PIPELINE_STALL:?} without one"
+            );
+        }
+    }
+    if counts_only {
+        let end = PipelineEnd {
+            start_ns,
+            last_state_ns: monotonic_ns(),
+            states: taken,
+        };
+        let path = pipeline_end_path(out);
+        std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+        std::fs::write(&path, serde_json::to_string(&end)?)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
 }
 
 /// The ages of the parent samples one floor process took.
@@ -234,15 +370,15 @@ pub fn read_ages(out: &std::path::Path) -> anyhow::Result<Vec<FloorAges>> {
 fn connect(
     publisher: &StatePublisher<StateMsg>,
     subscribers: usize,
-    parent: Option<&StateSubscriber<StateMsg>>,
+    parents: &[&StateSubscriber<StateMsg>],
 ) -> anyhow::Result<()> {
     let began = Instant::now();
     let mut nap = Duration::from_millis(1);
     loop {
-        let connected = match parent {
-            Some(sub) => sub.connect()?,
-            None => true,
-        };
+        let mut connected = true;
+        for sub in parents {
+            connected &= sub.connect()?;
+        }
         if connected && publisher.subscribers() >= subscribers {
             return Ok(());
         }
@@ -251,6 +387,22 @@ fn connect(
         }
         std::thread::sleep(nap);
         nap = (nap * 3 / 2).min(Duration::from_millis(50));
+    }
+}
+
+/// Reads `finish` from stdin (or its end: the bench is gone).
+fn wait_for_finish() -> anyhow::Result<()> {
+    let mut line = String::new();
+    std::io::stdin()
+        .lock()
+        .read_line(&mut line)
+        .context("reading `finish`")?;
+    match line.trim() {
+        "" => Ok(()),
+        said => match said.parse::<Order<Se2>>() {
+            Ok(Order::Finish) => Ok(()),
+            _ => Err(anyhow!("expected `finish`, got {line:?}")),
+        },
     }
 }
 

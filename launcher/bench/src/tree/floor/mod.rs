@@ -4,6 +4,11 @@
 //! as `formation bench-floor-agent` processes in a namespace of their own, claimed
 //! and owner-only like a launch's, wiped afterwards. Their CPU records are read the
 //! same way as the launch's; beside them, the ages of the samples each took.
+//!
+//! [`measure_pipeline`] runs the deterministic pipeline's floor of `bench throughput`
+//! the same way: the same processes passing batches on as fast as they can
+//! ([`agent`]'s `--pipeline`), started at the broadcast itself as a deterministic
+//! launch is.
 
 pub mod agent;
 
@@ -46,6 +51,18 @@ impl Drop for Floor {
     }
 }
 
+/// Which floor the processes run.
+#[derive(Debug, Clone, Copy)]
+enum Kind {
+    /// `bench tree`'s: one wake-up and one publish per tick of `period_ns`.
+    Ticks {
+        period_ns: f64,
+        rt_priority: Option<u8>,
+    },
+    /// `bench throughput`'s: the deterministic pipeline, batches passed on.
+    Pipeline,
+}
+
 /// Runs the floor of scenario `s` (its file text `text`) at `period_ns` and returns
 /// the CPU records of its processes and the ages of the samples they took.
 pub fn measure(
@@ -56,6 +73,38 @@ pub fn measure(
     period_ns: f64,
     rt_priority: Option<u8>,
 ) -> anyhow::Result<(Vec<CpuRecord>, Vec<agent::FloorAges>)> {
+    let kind = Kind::Ticks {
+        period_ns,
+        rt_priority,
+    };
+    in_namespace(exe, label, s, text, kind, |out| {
+        Ok((read_records(out)?, agent::read_ages(out)?))
+    })
+}
+
+/// Runs the deterministic pipeline's floor of scenario `s` and returns the CPU
+/// records of its processes and when its monitor place had every state.
+pub fn measure_pipeline(
+    exe: &Path,
+    label: &str,
+    s: &Scenario<Se2>,
+    text: &str,
+) -> anyhow::Result<(Vec<CpuRecord>, agent::PipelineEnd)> {
+    in_namespace(exe, label, s, text, Kind::Pipeline, |out| {
+        Ok((read_records(out)?, agent::read_pipeline_end(out)?))
+    })
+}
+
+/// Runs the floor processes of `kind` in a fresh namespace of their own (claimed,
+/// owner-only, wiped afterwards) and a temp folder, then reads their outputs.
+fn in_namespace<T>(
+    exe: &Path,
+    label: &str,
+    s: &Scenario<Se2>,
+    text: &str,
+    kind: Kind,
+    read: impl FnOnce(&Path) -> anyhow::Result<T>,
+) -> anyhow::Result<T> {
     let tmp = tempdir::new(&format!("floor-{label}"))?;
     let file = tmp.path().join("scenario.toml");
     std::fs::write(&file, text).with_context(|| format!("cannot write {}", file.display()))?;
@@ -65,7 +114,7 @@ pub fn measure(
     let result = ns
         .secure_shared_memory()
         .map_err(anyhow::Error::from)
-        .and_then(|()| run(exe, &ns, s, &file, &out, period_ns, rt_priority));
+        .and_then(|()| run(exe, &ns, s, &file, &out, kind));
     // Every process is gone here (exited, or killed by the guard): clean up after them.
     let cleanup = ns
         .remove_dead_nodes()
@@ -74,7 +123,7 @@ pub fn measure(
     ns.release(claim);
     result?;
     cleanup?;
-    Ok((read_records(&out)?, agent::read_ages(&out)?))
+    read(&out)
 }
 
 fn run(
@@ -83,8 +132,7 @@ fn run(
     s: &Scenario<Se2>,
     file: &Path,
     out: &Path,
-    period_ns: f64,
-    rt_priority: Option<u8>,
+    kind: Kind,
 ) -> anyhow::Result<()> {
     let ids: Vec<&str> = agents(s)
         .map(|a| s.parent_id(a))
@@ -97,10 +145,22 @@ fn run(
     for id in &ids {
         let mut command = Command::new(exe);
         command.arg("bench-floor-agent");
-        // As in the launch: the monitor stays an ordinary process.
-        if let (Some(p), false) = (rt_priority, *id == MONITOR) {
-            command.args(["--rt-priority", &p.to_string()]);
-        }
+        let period_ns = match kind {
+            Kind::Ticks {
+                period_ns,
+                rt_priority,
+            } => {
+                // As in the launch: the monitor stays an ordinary process.
+                if let (Some(p), false) = (rt_priority, *id == MONITOR) {
+                    command.args(["--rt-priority", &p.to_string()]);
+                }
+                period_ns
+            }
+            Kind::Pipeline => {
+                command.arg("--pipeline");
+                0.0
+            }
+        };
         let mut child = command
             .args(["--run", ns.id(), "--id", id])
             .arg("--scenario")
@@ -130,27 +190,47 @@ fn run(
             bail!("floor process {id} did not say ready (said {line:?})");
         }
     }
-    let start_ns = formation_runtime::transport::monotonic_ns() + START_MARGIN.as_nanos() as u64;
+    // A deterministic launch starts at the broadcast itself; a realtime one a margin on.
+    let (margin, run_ns) = match kind {
+        Kind::Ticks { period_ns, .. } => (START_MARGIN, period_ns * (s.steps_total + 1) as f64),
+        // Its processes give up by themselves 30 s after their last state.
+        Kind::Pipeline => (Duration::ZERO, 600e9),
+    };
+    let start_ns = formation_runtime::transport::monotonic_ns() + margin.as_nanos() as u64;
     for ((stdin, _), id) in pipes.iter_mut().zip(&ids) {
         writeln!(stdin, "{}", Order::<Se2>::Start(start_ns))
             .and_then(|()| stdin.flush())
             .with_context(|| format!("starting floor process {id}"))?;
     }
-    let run_ns = period_ns * (s.steps_total + 1) as f64;
-    let deadline = Instant::now() + Duration::from_nanos(run_ns as u64) + START_MARGIN + EXIT_GRACE;
-    for (child, id) in floor.children.iter_mut().zip(&ids) {
-        loop {
-            if let Some(status) = child.try_wait()? {
-                if !status.success() {
-                    bail!("floor process {id} failed: {status}");
-                }
-                break;
-            }
-            if Instant::now() > deadline {
-                bail!("floor process {id} did not finish in time");
-            }
-            std::thread::sleep(Duration::from_millis(20));
+    let deadline = Instant::now() + Duration::from_nanos(run_ns as u64) + margin + EXIT_GRACE;
+    if let Kind::Pipeline = kind {
+        // The monitor's place (the last process) first; then the others may go.
+        let last = floor.children.len() - 1;
+        wait_exit(&mut floor.children[last], MONITOR, deadline)?;
+        for ((stdin, _), id) in pipes.iter_mut().zip(&ids).take(last) {
+            writeln!(stdin, "{}", Order::<Se2>::Finish)
+                .and_then(|()| stdin.flush())
+                .with_context(|| format!("finishing floor process {id}"))?;
         }
     }
+    for (child, id) in floor.children.iter_mut().zip(&ids) {
+        wait_exit(child, id, deadline)?;
+    }
     Ok(())
+}
+
+/// Waits for floor process `id` to exit successfully, until `deadline`.
+fn wait_exit(child: &mut Child, id: &str, deadline: Instant) -> anyhow::Result<()> {
+    loop {
+        if let Some(status) = child.try_wait()? {
+            if !status.success() {
+                bail!("floor process {id} failed: {status}");
+            }
+            return Ok(());
+        }
+        if Instant::now() > deadline {
+            bail!("floor process {id} did not finish in time");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }
