@@ -37,6 +37,9 @@ pub struct Usage {
     pub voluntary_switches: u64,
     /// Preemptions (`ru_nivcsw`).
     pub involuntary_switches: u64,
+    /// Page faults served without I/O (`ru_minflt`): first touches of memory.
+    #[serde(default)]
+    pub minor_faults: u64,
 }
 
 impl Usage {
@@ -59,6 +62,7 @@ impl Usage {
             system_ns: ns(ru.ru_stime),
             voluntary_switches: ru.ru_nvcsw as u64,
             involuntary_switches: ru.ru_nivcsw as u64,
+            minor_faults: ru.ru_minflt as u64,
         }
     }
 
@@ -78,6 +82,7 @@ impl Usage {
             involuntary_switches: self
                 .involuntary_switches
                 .saturating_sub(earlier.involuntary_switches),
+            minor_faults: self.minor_faults.saturating_sub(earlier.minor_faults),
         }
     }
 
@@ -88,6 +93,7 @@ impl Usage {
             system_ns: self.system_ns + other.system_ns,
             voluntary_switches: self.voluntary_switches + other.voluntary_switches,
             involuntary_switches: self.involuntary_switches + other.involuntary_switches,
+            minor_faults: self.minor_faults + other.minor_faults,
         }
     }
 }
@@ -238,16 +244,19 @@ mod tests {
             system_ns: 7,
             voluntary_switches: 1,
             involuntary_switches: 9,
+            minor_faults: 100,
         };
         let b = Usage {
             user_ns: 15,
             system_ns: 8,
             voluntary_switches: 4,
             involuntary_switches: 9,
+            minor_faults: 130,
         };
         let d = b.since(&a);
         assert_eq!((d.user_ns, d.system_ns, d.cpu_ns()), (10, 1, 11));
         assert_eq!((d.voluntary_switches, d.involuntary_switches), (3, 0));
+        assert_eq!(d.minor_faults, 30);
         assert_eq!(d.plus(&a), b);
         assert_eq!(a.since(&b), Usage::default());
     }

@@ -141,6 +141,13 @@ pub struct PipelineFloor {
     pub ratio_to_simulate: f64,
     /// The launch's rate over the floor's: the share of the floor the launch reaches.
     pub launch_ratio_to_floor: f64,
+    /// The most of `simulate` a launch can reach here: it takes at least the floor's
+    /// wall time, and its CPU (at least the floor's plus the maths', which is
+    /// simulate's best time) must fit on the machine's `cores`: simulate's time over
+    /// max(floor wall, (floor CPU + simulate) / cores).
+    pub bound_ratio_to_simulate: f64,
+    /// The cores that bound counts.
+    pub cores: usize,
     /// The floor processes' CPU per role and process-tick.
     pub cpu: CpuSummary,
 }
@@ -223,12 +230,18 @@ pub fn measure(
                 );
             }
             let wall_s = end.last_state_ns.saturating_sub(end.start_ns) as f64 * 1e-9;
+            let cpu = cpu::summarise(&records, processes, steps + 1)?;
+            let cpu_s = cpu.per_process_tick_ns * (processes as u64 * (steps + 1)) as f64 * 1e-9;
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let least_s = wall_s.max((cpu_s + sim.best_s) / cores as f64);
             Some(PipelineFloor {
                 vehicle_steps_per_s: rate(wall_s),
                 wall_s,
                 ratio_to_simulate: rate(wall_s) / rate(sim.best_s),
                 launch_ratio_to_floor: launch_rate / rate(wall_s),
-                cpu: cpu::summarise(&records, processes, steps + 1)?,
+                bound_ratio_to_simulate: sim.best_s / least_s.max(1e-9),
+                cores,
+                cpu,
             })
         }
         false => None,

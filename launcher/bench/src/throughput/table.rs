@@ -64,6 +64,12 @@ pub fn render(t: &Throughput) -> String {
             100.0 * f.ratio_to_simulate,
             100.0 * f.launch_ratio_to_floor
         );
+        let _ = writeln!(
+            out,
+            "the most a launch can reach here: {:.2}% of simulate (at least the floor's wall time, and the floor's CPU plus simulate's on {} cores)",
+            100.0 * f.bound_ratio_to_simulate,
+            f.cores
+        );
     }
     render_cpu(&mut out, t);
     let _ = writeln!(
@@ -82,7 +88,7 @@ pub fn render(t: &Throughput) -> String {
 fn render_cpu(out: &mut String, t: &Throughput) {
     let _ = writeln!(
         out,
-        "CPU per process-tick (the loops', user + system; wake-ups per process-tick):"
+        "CPU per process-tick (the loops', user + system; wake-ups per process-tick; page faults in the loop):"
     );
     let mut rows: Vec<(&str, &super::CpuSummary)> = vec![("launch", &t.cpu)];
     if let Some(f) = &t.floor {
@@ -94,11 +100,12 @@ fn render_cpu(out: &mut String, t: &Throughput) {
             .iter()
             .map(|(role, r)| {
                 format!(
-                    "{role} x{} {:.0} ns ({:.0}% system, {:.2} wake-ups)",
+                    "{role} x{} {:.0} ns ({:.0}% system, {:.2} wake-ups; {:.0} page faults per process)",
                     r.processes,
                     r.cpu_per_process_tick_ns,
                     100.0 * r.system_per_process_tick_ns / r.cpu_per_process_tick_ns.max(1e-9),
-                    r.wakeups_per_process_tick
+                    r.wakeups_per_process_tick,
+                    r.minor_faults_per_process
                 )
             })
             .collect();

@@ -39,6 +39,9 @@ pub struct RoleCpu {
     pub cpu_per_process_tick_ns: f64,
     pub system_per_process_tick_ns: f64,
     pub wakeups_per_process_tick: f64,
+    /// First touches of memory (minor page faults) per process of the role, in its
+    /// loop: a fixed cost that weighs on short runs.
+    pub minor_faults_per_process: f64,
 }
 
 /// Summarises `records` of a run of `agents` agent processes over `ticks` steps.
@@ -72,6 +75,7 @@ pub fn summarise(records: &[CpuRecord], agents: usize, ticks: u64) -> anyhow::Re
                 cpu_per_process_tick_ns: u.cpu_ns() as f64 / pt,
                 system_per_process_tick_ns: u.system_ns as f64 / pt,
                 wakeups_per_process_tick: u.voluntary_switches as f64 / pt,
+                minor_faults_per_process: u.minor_faults as f64 / n as f64,
             };
             (role, cpu)
         })
@@ -98,6 +102,7 @@ mod tests {
             system_ns: cpu_ns / 2,
             voluntary_switches: switches,
             involuntary_switches: 0,
+            minor_faults: switches * 3,
         };
         CpuRecord {
             id: id.into(),
@@ -124,6 +129,7 @@ mod tests {
         assert_eq!(s.system_share, 0.5);
         assert_eq!(s.by_role["vehicle"].cpu_per_process_tick_ns, 6000.0 / 20.0);
         assert_eq!(s.by_role["vehicle"].processes, 2);
+        assert_eq!(s.by_role["vehicle"].minor_faults_per_process, 60.0);
         assert_eq!(s.by_role["launcher"].cpu_per_process_tick_ns, 200.0);
     }
 
