@@ -57,20 +57,6 @@ pub fn current() -> io::Result<Fifo> {
     })
 }
 
-/// Moves the calling thread to `SCHED_BATCH`: a deterministic stage is a batch job
-/// (it has no deadline, only throughput), so the kernel need not preempt a running
-/// stage each time another one's input arrives. With 66 stages on 2 cores that cut
-/// the vehicles' CPU per step (context switches) and raised a 64-vehicle pipeline
-/// from 0.39x to 0.43x of `simulate` (BENCHMARKS "Deterministic throughput"). Any
-/// process may enter it (no privilege); if the kernel says no, the stage stays as it
-/// was, which changes its speed only.
-pub fn enter_batch() {
-    let param = libc::sched_param { sched_priority: 0 };
-    // SAFETY: `param` is a valid, initialised sched_param that outlives the call; pid
-    // 0 is the calling thread.
-    let _ = unsafe { libc::sched_setscheduler(0, libc::SCHED_BATCH, &param) };
-}
-
 /// Whether this process may run threads under `SCHED_FIFO` at `priority`: tried on a
 /// thread of its own, which then ends (the caller's own scheduling is unchanged).
 pub fn may_use_fifo(priority: u8) -> io::Result<()> {
@@ -85,13 +71,8 @@ pub fn describe(fifo: Fifo) -> String {
 }
 
 /// A realtime reference or vehicle launched with `--rt-priority`: enters
-/// `SCHED_FIFO` before its loop and says so in its log (stderr); a deterministic
-/// one enters `SCHED_BATCH` ([`enter_batch`]); nothing otherwise.
+/// `SCHED_FIFO` before its loop and says so in its log (stderr); nothing otherwise.
 pub fn enter_for_loop(config: &AgentConfig) -> Result<(), AgentError> {
-    if config.mode == Mode::Deterministic {
-        enter_batch();
-        return Ok(());
-    }
     let (Mode::Realtime, Some(priority)) = (config.mode, config.rt_priority) else {
         return Ok(());
     };

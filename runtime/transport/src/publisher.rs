@@ -41,11 +41,8 @@ pub struct StatePublisher<M: StateSample, S: Service = ipc::Service> {
     _events: EventService<S>,
 }
 
-/// Quick retries of a blocked lossless send before it sleeps between retries. Each
-/// retry yields the core: with 66 processes on 2 cores each yield is a context
-/// switch, so a few, not many (64 cost a 64-vehicle pipeline a fifth of its speed:
-/// BENCHMARKS "Deterministic throughput").
-const BACKPRESSURE_SPINS: u64 = 4;
+/// Quick retries of a blocked lossless send before it sleeps between retries.
+const BACKPRESSURE_SPINS: u64 = 64;
 /// Sleep between retries of a blocked lossless send.
 const BACKPRESSURE_NAP: std::time::Duration = std::time::Duration::from_micros(50);
 

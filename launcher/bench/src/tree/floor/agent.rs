@@ -156,10 +156,6 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
             sub.warm_up()?;
         }
         let start_ns = ready_then_start()?;
-        // As a deterministic launch's reference and vehicles.
-        if place.role != "monitor" {
-            formation_agents::scheduling::enter_batch();
-        }
         cpu::mark_start();
         pipeline(&s, &place, &publisher, &subs, start_ns, &args.out)?;
         cpu::mark_loop_end();
