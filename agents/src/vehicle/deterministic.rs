@@ -20,8 +20,13 @@ const IDLE_POLL: Duration = Duration::from_millis(100);
 pub fn run<G: RunGroup>(v: &mut Vehicle<G>, mut stepper: Stepper<G>) -> Result<(), AgentError> {
     let total = v.scenario.steps_total;
     let mut inbox = parent_inbox(v, stepper.next);
-    let mut batch: Vec<Msg<G>> = Vec::with_capacity(v.outlet.max_batch());
-    let mut inputs: Vec<Msg<G>> = Vec::new();
+    // Both hold at most what they must, reserved once: the batch one sample (it is
+    // sent when full), the inputs every sample the parent's queue can hold. Memory is
+    // first touched where it is used, never copied to a larger place mid-run.
+    let max_batch = v.outlet.max_batch();
+    let mut batch: Vec<Msg<G>> = Vec::with_capacity(max_batch);
+    let queue = v.parent().limits;
+    let mut inputs: Vec<Msg<G>> = Vec::with_capacity(queue.buffer * queue.max_batch);
     let mut last_progress = Instant::now();
     let resumed = v.config.resume;
     let mut announced = false;
@@ -44,6 +49,7 @@ pub fn run<G: RunGroup>(v: &mut Vehicle<G>, mut stepper: Stepper<G>) -> Result<(
         if inputs.is_empty() && !woken {
             inbox.catch_up(&mut inputs)?;
         }
+        let mut sent = false;
         for input in inputs.drain(..) {
             if stepper.next > total {
                 break;
@@ -51,14 +57,16 @@ pub fn run<G: RunGroup>(v: &mut Vehicle<G>, mut stepper: Stepper<G>) -> Result<(
             batch.push(crate::stepped_msg(
                 stepper.step(&input.pose(), input.twist()),
             ));
+            if batch.len() == max_batch {
+                send(v, &mut batch)?;
+                sent = true;
+            }
         }
         if !batch.is_empty() {
-            let stale = misbehave::apply(v.config.misbehave, &mut batch);
-            v.outlet.send(&batch)?;
-            if let Some(stale) = stale {
-                v.outlet.publish_only(&stale)?;
-            }
-            batch.clear();
+            send(v, &mut batch)?;
+            sent = true;
+        }
+        if sent {
             last_progress = Instant::now();
             if resumed && !announced {
                 announced = true;
@@ -74,6 +82,18 @@ pub fn run<G: RunGroup>(v: &mut Vehicle<G>, mut stepper: Stepper<G>) -> Result<(
             )));
         }
     }
+    Ok(())
+}
+
+/// Sends `batch` (at most one sample's worth) as this vehicle's states, spoiled first
+/// if the vehicle is told to misbehave, and empties it.
+fn send<G: RunGroup>(v: &mut Vehicle<G>, batch: &mut Vec<Msg<G>>) -> Result<(), AgentError> {
+    let stale = misbehave::apply(v.config.misbehave, batch);
+    v.outlet.send(batch)?;
+    if let Some(stale) = stale {
+        v.outlet.publish_only(&stale)?;
+    }
+    batch.clear();
     Ok(())
 }
 
