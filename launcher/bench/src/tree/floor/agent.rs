@@ -25,11 +25,11 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, anyhow, bail};
 use clap::Args;
-use formation_agents::Mode;
 use formation_agents::cpu;
 use formation_agents::pacing::sleep_until;
 use formation_agents::protocol::{AgentLine, Order};
 use formation_agents::topology::{agent_of, agents, limits_of};
+use formation_agents::{Mode, Role};
 use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{self, MONITOR, Parent, Scenario};
 use formation_runtime::transport::{
@@ -84,7 +84,7 @@ struct Place {
     /// The services it waits on: none for the root, the parent's for a vehicle; the
     /// root's for the monitor's place (every agent's in the pipeline).
     parents: Vec<(String, ServiceLimits)>,
-    role: &'static str,
+    role: Role,
 }
 
 fn place(s: &Scenario<Se2>, id: &str, mode: Mode) -> anyhow::Result<Place> {
@@ -108,7 +108,7 @@ fn place(s: &Scenario<Se2>, id: &str, mode: Mode) -> anyhow::Result<Place> {
             limits,
             subscribers: 0,
             parents,
-            role: "monitor",
+            role: Role::Monitor,
         });
     }
     let agent = agent_of(s, id).ok_or_else(|| anyhow!("{id} is not in the scenario"))?;
@@ -119,14 +119,14 @@ fn place(s: &Scenario<Se2>, id: &str, mode: Mode) -> anyhow::Result<Place> {
             limits: limits(agent),
             subscribers: children + 1,
             parents: Vec::new(),
-            role: "reference",
+            role: Role::Reference,
         },
         Parent::Vehicle(k) => Place {
             service: id.into(),
             limits: limits(agent),
             subscribers: children + usize::from(monitor_reads),
             parents: vec![service(s.vehicles[k].parent)],
-            role: "vehicle",
+            role: Role::Vehicle,
         },
     })
 }
@@ -159,13 +159,13 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
         cpu::mark_start();
         pipeline(&s, &place, &publisher, &subs, start_ns, &args.out)?;
         cpu::mark_loop_end();
-        if place.role != "monitor" {
+        if place.role != Role::Monitor {
             // As the agents linger: no teardown takes the CPU from the processes
             // still passing states on; the bench says `finish` once the monitor's
             // place has them all.
             wait_for_finish()?;
         }
-        cpu::write_record(&args.out, &args.id, place.role)?;
+        cpu::write_record(&args.out, &args.id, place.role.name())?;
         return Ok(Exit::Passed);
     }
     let parent = subs.first().copied();
@@ -215,9 +215,9 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
         }
     }
     cpu::mark_loop_end();
-    cpu::write_record(&args.out, &args.id, place.role)?;
+    cpu::write_record(&args.out, &args.id, place.role.name())?;
     if parent.is_some() {
-        write_ages(&args.out, &args.id, place.role, ages)?;
+        write_ages(&args.out, &args.id, place.role.name(), ages)?;
     }
     Ok(Exit::Passed)
 }
@@ -278,7 +278,7 @@ fn pipeline(
     let mut taken = 0u64;
     let mut passed_on = Vec::with_capacity(batch_len);
     let mut progress = Instant::now();
-    let counts_only = place.role == "monitor";
+    let counts_only = place.role == Role::Monitor;
     while taken < expected {
         waiter.wait(subs, PIPELINE_POLL)?;
         let before = taken;
