@@ -11,8 +11,8 @@
 #   git worktree add /tmp/before REV && (cd /tmp/before && cargo build --release)
 # ) each run of target/release/formation is paired with one of BEFORE_BINARY, the
 # order alternating, and the medians of both and their ratio are printed.
-# Writes benches/results/pipeline/<UTC date>.txt: the load before each run, one line
-# per run, then the medians.
+# Writes benches/results/pipeline/<UTC date and time>.txt: the load before each run,
+# one line per run, then the medians.
 set -eu
 runs=${1:-5}
 before=${2:-}
@@ -20,11 +20,11 @@ cd "$(dirname "$0")/.."
 new=target/release/formation
 [ -x "$new" ] || { echo "build first: cargo build --release" >&2; exit 2; }
 [ -z "$before" ] || [ -x "$before" ] || { echo "$before: not an executable" >&2; exit 2; }
-out=benches/results/pipeline/$(date -u +%Y-%m-%d).txt
+out=benches/results/pipeline/$(date -u +%Y-%m-%dT%H%M).txt
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 : > "$out"
-echo "# $(date -u +%FT%TZ), $(git rev-parse --short HEAD), $(nproc) cores" >> "$out"
+echo "# $(date -u +%FT%TZ), $(git describe --always --dirty), $(nproc) cores" >> "$out"
 echo "# which steps run launch/simulate floor/simulate bound launch_wall_s floor_wall_s vehicle_ns_per_tick floor_vehicle_ns_per_tick monitor_ns_per_tick vehicle_faults load" >> "$out"
 one() { # which binary steps run
     load=$(cut -d' ' -f1-3 /proc/loadavg | tr ' ' /)
