@@ -124,7 +124,7 @@ mod tests {
     }
 
     #[test]
-    fn every_failure_type_is_found_even_where_its_kind_is_the_default() {
+    fn runtime_kind_types_are_found_too_though_their_exit_is_the_default() {
         // A runtime failure exits 3 found or not: ask the registry itself.
         let not_finite = formation_runtime::record::NotFinite::Unwritable("x".into());
         assert_eq!(
