@@ -231,9 +231,8 @@ pub fn measure(
             }
             let wall_s = end.last_state_ns.saturating_sub(end.start_ns) as f64 * 1e-9;
             let cpu = cpu::summarise(&records, processes, steps + 1)?;
-            let cpu_s = cpu.per_process_tick_ns * (processes as u64 * (steps + 1)) as f64 * 1e-9;
             let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-            let least_s = wall_s.max((cpu_s + sim.best_s) / cores as f64);
+            let least_s = wall_s.max((cpu.total_s() + sim.best_s) / cores as f64);
             Some(PipelineFloor {
                 vehicle_steps_per_s: rate(wall_s),
                 wall_s,

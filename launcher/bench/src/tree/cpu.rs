@@ -32,6 +32,13 @@ pub struct CpuSummary {
     pub by_role: BTreeMap<String, RoleCpu>,
 }
 
+impl CpuSummary {
+    /// Every counted process's loop CPU added up, in seconds.
+    pub fn total_s(&self) -> f64 {
+        self.per_process_tick_ns * (self.processes as u64 * self.ticks) as f64 * 1e-9
+    }
+}
+
 /// One role's usage per process-tick of that role.
 #[derive(Debug, Clone, Serialize)]
 pub struct RoleCpu {
@@ -125,6 +132,7 @@ mod tests {
         ];
         let s = summarise(&records, 4, 10).unwrap();
         assert_eq!(s.per_process_tick_ns, 12000.0 / 40.0);
+        assert!((s.total_s() - 12000e-9).abs() < 1e-15);
         assert_eq!(s.wakeups_per_process_tick, 90.0 / 40.0);
         assert_eq!(s.system_share, 0.5);
         assert_eq!(s.by_role["vehicle"].cpu_per_process_tick_ns, 6000.0 / 20.0);

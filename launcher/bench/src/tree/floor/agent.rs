@@ -392,17 +392,9 @@ fn connect(
 
 /// Reads `finish` from stdin (or its end: the bench is gone).
 fn wait_for_finish() -> anyhow::Result<()> {
-    let mut line = String::new();
-    std::io::stdin()
-        .lock()
-        .read_line(&mut line)
-        .context("reading `finish`")?;
-    match line.trim() {
-        "" => Ok(()),
-        said => match said.parse::<Order<Se2>>() {
-            Ok(Order::Finish) => Ok(()),
-            _ => Err(anyhow!("expected `finish`, got {line:?}")),
-        },
+    match next_order("`finish`")? {
+        None | Some(Order::Finish) => Ok(()),
+        Some(other) => Err(anyhow!("expected `finish`, got `{other}`")),
     }
 }
 
@@ -410,13 +402,25 @@ fn wait_for_finish() -> anyhow::Result<()> {
 fn ready_then_start() -> anyhow::Result<u64> {
     let mut out = std::io::stdout().lock();
     writeln!(out, "{}", AgentLine::Ready).and_then(|()| out.flush())?;
+    match next_order("the start instant")? {
+        Some(Order::Start(ns)) => Ok(ns),
+        Some(other) => Err(anyhow!("expected `start <ns>`, got `{other}`")),
+        None => Err(anyhow!("the bench closed stdin before `start <ns>`")),
+    }
+}
+
+/// The bench's next order on stdin (`what` names it in errors), `None` at its end.
+fn next_order(what: &str) -> anyhow::Result<Option<Order<Se2>>> {
     let mut line = String::new();
     std::io::stdin()
         .lock()
         .read_line(&mut line)
-        .context("reading the start instant")?;
-    match line.trim().parse::<Order<Se2>>() {
-        Ok(Order::Start(ns)) => Ok(ns),
-        _ => Err(anyhow!("expected `start <ns>`, got {line:?}")),
+        .with_context(|| format!("reading {what}"))?;
+    if line.trim().is_empty() {
+        return Ok(None);
     }
+    line.trim()
+        .parse()
+        .map(Some)
+        .map_err(|e| anyhow!("reading {what}: {e}"))
 }
