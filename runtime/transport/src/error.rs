@@ -159,6 +159,17 @@ pub enum TransportError {
         #[source]
         source: ListenerWaitError,
     },
+    /// A run's wake board could not be opened or mapped (`what`: the step).
+    #[error("wake board {}: {what}: {source}", path.display())]
+    WakeBoard {
+        path: std::path::PathBuf,
+        what: &'static str,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A subscriber opened without a listener was passed to a [`Waiter`](super::Waiter).
+    #[error("{service}: opened without a listener, so no waiter can wait on it")]
+    NoListener { service: String },
     /// The waiter's epoll set or timer failed (`what`: the system call).
     #[error("waiting for events: {what}: {source}")]
     Wait {

@@ -36,6 +36,7 @@ mod services;
 mod subscriber;
 mod unsized_storage;
 mod waiter;
+mod wake_board;
 mod wire;
 
 pub use attachment::{AttachedAgent, Attachment, MessageType};
@@ -61,6 +62,7 @@ pub use services::{
 };
 pub use subscriber::StateSubscriber;
 pub use waiter::Waiter;
+pub use wake_board::{Listening, WAKE_BOARD_FILE, WakeBoard, WakeWord};
 pub use wire::{MAX_WIRE_BATCH, WireFault, content_hash, decode, encode, run_tag};
 
 /// The iceoryx2 crate this transport is built on, for code that needs the raw API (the

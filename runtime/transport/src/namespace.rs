@@ -195,7 +195,7 @@ impl RunNamespace {
     /// (0700), never leaving either to iceoryx2, which would create them
     /// group-readable. A concurrent wipe may remove the then-empty base folder in
     /// between: once the root exists inside, it cannot.
-    fn ensure_root(&self) -> Result<(), TransportError> {
+    pub(crate) fn ensure_root(&self) -> Result<(), TransportError> {
         let mut last = None;
         for _ in 0..5 {
             super::ensure_base_dir()?;

@@ -28,7 +28,9 @@ pub struct StateSubscriber<M: StateSample> {
     events_pending: Cell<bool>,
     // Ports before their services: fields drop in declaration order.
     subscriber: OnceCell<Subscriber<ipc::Service, [M], ()>>,
-    pub(crate) listener: Listener<ipc::Service>,
+    /// `None` for a subscriber that is woken by a [`WakeBoard`](super::WakeBoard)
+    /// instead ([`StateSubscriber::open_unheard`]).
+    pub(crate) listener: Option<Listener<ipc::Service>>,
     service: StateService<M>,
     _events: EventService,
 }
@@ -41,18 +43,40 @@ impl<M: StateSample> StateSubscriber<M> {
         agent: &str,
         limits: &ServiceLimits,
     ) -> Result<Self, TransportError> {
+        Self::open_with(node, agent, limits, true)
+    }
+
+    /// As [`StateSubscriber::open`], but without a listener: the publisher's
+    /// notifications never reach this process (it costs the publisher nothing), and it
+    /// learns of new samples from the publisher's [`WakeWord`](super::WakeWord) instead.
+    /// A [`Waiter`](super::Waiter) refuses it.
+    pub fn open_unheard(
+        node: &Node<ipc::Service>,
+        agent: &str,
+        limits: &ServiceLimits,
+    ) -> Result<Self, TransportError> {
+        Self::open_with(node, agent, limits, false)
+    }
+
+    fn open_with(
+        node: &Node<ipc::Service>,
+        agent: &str,
+        limits: &ServiceLimits,
+        listens: bool,
+    ) -> Result<Self, TransportError> {
         let (name, service) = services::open_state(node, agent, limits)?;
         let (ev_name, events) = services::open_event(node, agent, limits)?;
         // The listener first: a publisher appearing after this point wakes our waiter
         // (notifier-created event); one that appeared before is seen by `connect` below.
-        let listener =
-            events
-                .listener_builder()
-                .create()
-                .map_err(|e| TransportError::CreateListener {
+        let listener = match listens {
+            true => Some(events.listener_builder().create().map_err(|e| {
+                TransportError::CreateListener {
                     service: ev_name.clone(),
                     source: e,
-                })?;
+                }
+            })?),
+            false => None,
+        };
         let sub = StateSubscriber {
             name,
             ev_name,
@@ -134,7 +158,10 @@ impl<M: StateSample> StateSubscriber<M> {
     }
 
     fn consume_events(&self) -> Result<(), TransportError> {
-        self.listener
+        let Some(listener) = &self.listener else {
+            return Ok(());
+        };
+        listener
             .try_wait(|_| {})
             .map_err(|e| TransportError::ListenerWait {
                 service: self.ev_name.clone(),

@@ -198,17 +198,20 @@ impl Inner {
         subs: &[&StateSubscriber<M>],
     ) -> Result<(), TransportError> {
         let unchanged = self.registered.len() == subs.len()
-            && subs.iter().zip(&self.registered).all(|(s, &r)| key(s) == r);
+            && subs
+                .iter()
+                .zip(&self.registered)
+                .all(|(s, &r)| key(s).is_ok_and(|k| k == r));
         if unchanged {
             return Ok(());
         }
-        let wanted: Vec<(RawFd, u128)> = subs.iter().map(|s| key(s)).collect();
+        let wanted: Vec<(RawFd, u128)> = subs.iter().map(|s| key(s)).collect::<Result<_, _>>()?;
         // Rebuild from scratch: a closed listener's fd may have been reused by a new one.
         self.epoll = epoll_set()?;
         self.registered.clear();
         add(&self.epoll, timer, TIMER_TOKEN)?;
         for (i, sub) in subs.iter().enumerate() {
-            match add(&self.epoll, listener_fd(sub), i as u64) {
+            match add(&self.epoll, listener_fd(sub)?, i as u64) {
                 Ok(()) => {}
                 // The same subscriber passed twice.
                 Err(_) if wanted[..i].iter().any(|&(f, _)| f == wanted[i].0) => {}
@@ -221,17 +224,29 @@ impl Inner {
 }
 
 /// What identifies a registration: the listener's descriptor and id.
-fn key<M: StateSample>(sub: &StateSubscriber<M>) -> (RawFd, u128) {
-    (listener_fd(sub).as_raw_fd(), sub.listener.id().value())
+fn key<M: StateSample>(sub: &StateSubscriber<M>) -> Result<(RawFd, u128), TransportError> {
+    Ok((listener_fd(sub)?.as_raw_fd(), listener(sub)?.id().value()))
+}
+
+/// `sub`'s listener (one opened without is refused).
+fn listener<M: StateSample>(
+    sub: &StateSubscriber<M>,
+) -> Result<&iceoryx2::port::listener::Listener<iceoryx2::prelude::ipc::Service>, TransportError> {
+    sub.listener
+        .as_ref()
+        .ok_or_else(|| TransportError::NoListener {
+            service: sub.service_name().to_string(),
+        })
 }
 
 /// The descriptor of `sub`'s listener, borrowed for as long as `sub` is.
-fn listener_fd<M: StateSample>(sub: &StateSubscriber<M>) -> BorrowedFd<'_> {
+fn listener_fd<M: StateSample>(sub: &StateSubscriber<M>) -> Result<BorrowedFd<'_>, TransportError> {
+    let listener = listener(sub)?;
     // SAFETY: `native_handle` is the descriptor the listener owns and keeps open for
     // its whole life (iceoryx2 never swaps it); the listener lives in `sub`, so the
     // returned borrow, tied to `sub`'s lifetime, cannot outlive it. The descriptor is
     // only registered with epoll here, never closed, read or stored as an owner.
-    unsafe { BorrowedFd::borrow_raw(sub.listener.file_descriptor().native_handle()) }
+    Ok(unsafe { BorrowedFd::borrow_raw(listener.file_descriptor().native_handle()) })
 }
 
 /// A new, empty epoll set (close-on-exec).

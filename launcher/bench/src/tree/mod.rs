@@ -135,6 +135,10 @@ pub struct Tree {
     /// and tick cost the ages on this tree.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub floor_worst_edge_p99_ns: Option<u64>,
+    /// The same floor with every process woken by its parent's futex word on the
+    /// run's wake board instead of iceoryx2's events (one wake-up for all children).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub board_floor: Option<BoardFloor>,
     /// Role (reference, vehicle, monitor, launcher) -> CPU ns per process-tick of that role.
     pub cpu_by_role: BTreeMap<String, f64>,
     /// Role -> wake-ups per process-tick of that role.
@@ -149,6 +153,24 @@ pub struct Tree {
     /// With --hosts: the placement, cross-host edges apart, and the single-host baseline.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub across_hosts: Option<TreeAcrossHosts>,
+}
+
+/// The floor of the same tree woken through the wake board, run after the events' floor.
+#[derive(Debug, Clone, Serialize)]
+pub struct BoardFloor {
+    /// Worst tree edge p99 age, as `floor_worst_edge_p99_ns`.
+    pub worst_edge_p99_ns: Option<u64>,
+    pub cpu_per_process_tick_ns: f64,
+    pub wakeups_per_process_tick: f64,
+    pub cpu: CpuSummary,
+}
+
+/// The worst p99 age over the floor's vehicles (the tree's edges).
+fn worst_vehicle_p99(ages: &[floor::agent::FloorAges]) -> Option<u64> {
+    ages.iter()
+        .filter(|a| a.role == "vehicle")
+        .map(|a| a.p99_ns)
+        .max()
 }
 
 /// The scenario of a tree measurement (split over `hosts` hosts when more than one);
@@ -217,24 +239,33 @@ pub fn measure(exe: &Path, plan: &TreeRun) -> anyhow::Result<Tree> {
     let processes = plan.agents + 2;
     let mut tree = of_run(plan, s, &run, processes)?;
     launch::check_interrupt()?;
-    let (floor_records, floor_ages) = floor::measure(
-        exe,
-        &label,
-        s,
-        &sized.text,
-        tree.period_ns,
-        plan.rt_priority,
-    )?;
-    tree.floor_worst_edge_p99_ns = floor_ages
-        .iter()
-        .filter(|a| a.role == "vehicle")
-        .map(|a| a.p99_ns)
-        .max();
+    let floor_of = |wake| {
+        floor::measure(
+            exe,
+            &label,
+            s,
+            &sized.text,
+            tree.period_ns,
+            plan.rt_priority,
+            wake,
+        )
+    };
+    let (floor_records, floor_ages) = floor_of(floor::agent::Wake::Events)?;
+    tree.floor_worst_edge_p99_ns = worst_vehicle_p99(&floor_ages);
     let floor_cpu = cpu::summarise(&floor_records, processes, tree.steps + 1)?;
     tree.floor_cpu_per_process_tick_ns = Some(floor_cpu.per_process_tick_ns);
     tree.cpu_ratio_to_floor = Some(tree.cpu.per_process_tick_ns / floor_cpu.per_process_tick_ns);
     tree.floor_wakeups_per_process_tick = Some(floor_cpu.wakeups_per_process_tick);
     tree.floor_cpu = Some(floor_cpu);
+    launch::check_interrupt()?;
+    let (board_records, board_ages) = floor_of(floor::agent::Wake::Board)?;
+    let board_cpu = cpu::summarise(&board_records, processes, tree.steps + 1)?;
+    tree.board_floor = Some(BoardFloor {
+        worst_edge_p99_ns: worst_vehicle_p99(&board_ages),
+        cpu_per_process_tick_ns: board_cpu.per_process_tick_ns,
+        wakeups_per_process_tick: board_cpu.wakeups_per_process_tick,
+        cpu: board_cpu,
+    });
     Ok(tree)
 }
 
@@ -302,6 +333,7 @@ fn of_run(
         wakeups_per_process_tick: cpu.wakeups_per_process_tick,
         floor_wakeups_per_process_tick: None,
         floor_worst_edge_p99_ns: None,
+        board_floor: None,
         cpu_by_role: role_map(&cpu, |r| r.cpu_per_process_tick_ns),
         wakeups_by_role: role_map(&cpu, |r| r.wakeups_per_process_tick),
         cpu,

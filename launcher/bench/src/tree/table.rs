@@ -122,6 +122,17 @@ pub fn render(t: &Tree) -> String {
             of_period(floor, t.period_ns)
         );
     }
+    if let Some(board) = &t.board_floor {
+        let p99 = board.worst_edge_p99_ns.unwrap_or(0);
+        let _ = writeln!(
+            out,
+            "floor woken by the wake board (one futex wake-up per publish for all children): worst edge p99 {} us = {} of the period; CPU per process-tick {:.1} us, wake-ups {:.2}",
+            us(p99),
+            of_period(p99, t.period_ns),
+            board.cpu_per_process_tick_ns / 1e3,
+            board.wakeups_per_process_tick
+        );
+    }
     render_cpu(&mut out, t);
     if let Some(h) = &t.across_hosts {
         render_hosts(&mut out, t, h);

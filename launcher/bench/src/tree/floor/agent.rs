@@ -12,6 +12,11 @@
 //! root, the ages of the parent samples it took (`<out>/ages/<id>.json`: receive
 //! minus send time, as a vehicle's input age).
 //!
+//! With `--wake board` the processes below the root wait on their parent's futex word
+//! on the run's [`WakeBoard`] instead (their subscribers have no iceoryx2 listener),
+//! and every publisher rings its own word after each publish: one `FUTEX_WAKE` for
+//! all of its children instead of a datagram to each.
+//!
 //! With `--pipeline` it is a process of the deterministic pipeline's floor instead
 //! (`bench throughput`): the ports and limits of a deterministic launch, the root
 //! publishing every step in batches as fast as its children take them, each vehicle
@@ -24,17 +29,17 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, anyhow, bail};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use formation_agents::cpu;
 use formation_agents::pacing::sleep_until;
 use formation_agents::protocol::{AgentLine, Order};
-use formation_agents::topology::{agent_of, agents, limits_of};
+use formation_agents::topology::{agent_of, agents, limits_of, wake_slot, wake_slots};
 use formation_agents::{Mode, Role};
 use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{self, MONITOR, Parent, Scenario};
 use formation_runtime::transport::{
-    Delivery, RunNamespace, ServiceLimits, StateMsg, StatePublisher, StateSubscriber, Waiter,
-    monotonic_ns,
+    Delivery, RunNamespace, ServiceLimits, StateMsg, StatePublisher, StateSubscriber, WakeBoard,
+    WakeWord, Waiter, monotonic_ns,
 };
 
 use crate::latency::Percentiles;
@@ -72,6 +77,27 @@ pub struct FloorAgentArgs {
     /// A process of the deterministic pipeline's floor (`--period-ns` is then unused).
     #[arg(long)]
     pub pipeline: bool,
+    /// How a process below the root learns of its parent's sample (ticks only).
+    #[arg(long, value_enum, default_value_t = Wake::Events)]
+    pub wake: Wake,
+}
+
+/// How the floor's processes wake for their parent's samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Wake {
+    /// iceoryx2's event service: a datagram per listener, epoll in the [`Waiter`].
+    Events,
+    /// The run's [`WakeBoard`]: one futex word per publisher, one wake-up for all.
+    Board,
+}
+
+impl Wake {
+    pub fn name(self) -> &'static str {
+        match self {
+            Wake::Events => "events",
+            Wake::Board => "board",
+        }
+    }
 }
 
 /// This process's place in the tree.
@@ -85,6 +111,9 @@ struct Place {
     /// root's for the monitor's place (every agent's in the pipeline).
     parents: Vec<(String, ServiceLimits)>,
     role: Role,
+    /// Its own board slot (none for the monitor's place) and its parent's.
+    own_slot: Option<usize>,
+    parent_slot: Option<usize>,
 }
 
 fn place(s: &Scenario<Se2>, id: &str, mode: Mode) -> anyhow::Result<Place> {
@@ -109,6 +138,8 @@ fn place(s: &Scenario<Se2>, id: &str, mode: Mode) -> anyhow::Result<Place> {
             subscribers: 0,
             parents,
             role: Role::Monitor,
+            own_slot: None,
+            parent_slot: Some(wake_slot(Parent::Reference)),
         });
     }
     let agent = agent_of(s, id).ok_or_else(|| anyhow!("{id} is not in the scenario"))?;
@@ -120,6 +151,8 @@ fn place(s: &Scenario<Se2>, id: &str, mode: Mode) -> anyhow::Result<Place> {
             subscribers: children + 1,
             parents: Vec::new(),
             role: Role::Reference,
+            own_slot: Some(wake_slot(agent)),
+            parent_slot: None,
         },
         Parent::Vehicle(k) => Place {
             service: id.into(),
@@ -127,6 +160,8 @@ fn place(s: &Scenario<Se2>, id: &str, mode: Mode) -> anyhow::Result<Place> {
             subscribers: children + usize::from(monitor_reads),
             parents: vec![service(s.vehicles[k].parent)],
             role: Role::Vehicle,
+            own_slot: Some(wake_slot(agent)),
+            parent_slot: Some(wake_slot(s.vehicles[k].parent)),
         },
     })
 }
@@ -142,10 +177,26 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
     let ns = RunNamespace::new(&args.run)?;
     let node = ns.create_node(&args.id)?;
     let publisher = StatePublisher::create(&node, &place.service, &place.limits)?;
+    let board = match (args.wake, args.pipeline) {
+        (Wake::Board, false) => Some(WakeBoard::open(&ns, wake_slots(&s))?),
+        _ => None,
+    };
+    let word = |slot: Option<usize>| match (&board, slot) {
+        (Some(b), Some(i)) => b
+            .word(i)
+            .map(Some)
+            .ok_or_else(|| anyhow!("wake slot {i} is past the board's end")),
+        _ => Ok(None),
+    };
+    let own_word = word(place.own_slot)?;
+    let parent_word = word(place.parent_slot)?;
     let subs = place
         .parents
         .iter()
-        .map(|(name, limits)| StateSubscriber::open(&node, name, limits))
+        .map(|(name, limits)| match parent_word {
+            Some(_) => StateSubscriber::open_unheard(&node, name, limits),
+            None => StateSubscriber::open(&node, name, limits),
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let subs: Vec<&StateSubscriber<StateMsg>> = subs.iter().collect();
     connect(&publisher, place.subscribers, &subs)?;
@@ -180,21 +231,27 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
     let last = s.steps_total;
     let msg = |step: u64| StateMsg::new(step, s.time(step), s.reference.pose, s.reference.twist);
     let mut ages = Vec::with_capacity(last as usize + 1);
+    let publish = |step: u64| -> anyhow::Result<()> {
+        publisher.publish(&[msg(step)])?;
+        if let Some(w) = &own_word {
+            w.ring()?;
+        }
+        Ok(())
+    };
     match parent {
         None => {
             for step in 0..=last {
                 sleep_until(tick(step));
-                publisher.publish(&[msg(step)])?;
+                publish(step)?;
             }
         }
         Some(sub) => {
-            let waiter = Waiter::new()?;
+            let mut wait = ParentWait::new(parent_word)?;
             let mut next = 0;
             while next <= last {
                 let patience = tick(next) + (PATIENCE_PERIODS * period) as u64;
                 let mut newest: Option<StateMsg> = None;
-                waiter.wait_until(&[sub], patience)?;
-                sub.drain(|m| {
+                wait.until(sub, patience, |m| {
                     if newest.is_none_or(|n| m.step > n.step) {
                         newest = Some(*m);
                     }
@@ -202,11 +259,11 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
                 match newest {
                     Some(m) if m.step >= next => {
                         ages.push(monotonic_ns().saturating_sub(m.sent_ns));
-                        publisher.publish(&[msg(m.step)])?;
+                        publish(m.step)?;
                         next = m.step + 1;
                     }
                     _ if monotonic_ns() >= patience => {
-                        publisher.publish(&[msg(next)])?;
+                        publish(next)?;
                         next += 1;
                     }
                     _ => {}
@@ -220,6 +277,44 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
         write_ages(&args.out, &args.id, place.role.name(), ages)?;
     }
     Ok(Exit::Passed)
+}
+
+/// One wake-up for the parent's next sample, by either mechanism.
+enum ParentWait {
+    Events(Waiter),
+    Board(WakeWord),
+}
+
+impl ParentWait {
+    fn new(word: Option<WakeWord>) -> anyhow::Result<Self> {
+        Ok(match word {
+            Some(w) => ParentWait::Board(w),
+            None => ParentWait::Events(Waiter::new()?),
+        })
+    }
+
+    /// Sleeps until `sub` has samples (or `deadline_ns`), then drains it into `f`.
+    fn until(
+        &mut self,
+        sub: &StateSubscriber<StateMsg>,
+        deadline_ns: u64,
+        mut f: impl FnMut(&StateMsg),
+    ) -> anyhow::Result<()> {
+        match self {
+            ParentWait::Events(waiter) => {
+                waiter.wait_until(&[sub], deadline_ns)?;
+                sub.drain(f)?;
+            }
+            ParentWait::Board(word) => loop {
+                // Read the word, then look: a sample sent after the look changed it.
+                let listening = word.listen();
+                if sub.drain(&mut f)? > 0 || !listening.wait_until(deadline_ns)? {
+                    break;
+                }
+            },
+        }
+        Ok(())
+    }
 }
 
 /// How long a pipeline process waits without any new state before it gives up.

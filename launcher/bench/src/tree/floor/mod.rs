@@ -58,13 +58,15 @@ enum Kind {
     Ticks {
         period_ns: f64,
         rt_priority: Option<u8>,
+        wake: agent::Wake,
     },
     /// `bench throughput`'s: the deterministic pipeline, batches passed on.
     Pipeline,
 }
 
-/// Runs the floor of scenario `s` (its file text `text`) at `period_ns` and returns
-/// the CPU records of its processes and the ages of the samples they took.
+/// Runs the floor of scenario `s` (its file text `text`) at `period_ns`, its
+/// processes woken by `wake`, and returns the CPU records of its processes and the
+/// ages of the samples they took.
 pub fn measure(
     exe: &Path,
     label: &str,
@@ -72,10 +74,12 @@ pub fn measure(
     text: &str,
     period_ns: f64,
     rt_priority: Option<u8>,
+    wake: agent::Wake,
 ) -> anyhow::Result<(Vec<CpuRecord>, Vec<agent::FloorAges>)> {
     let kind = Kind::Ticks {
         period_ns,
         rt_priority,
+        wake,
     };
     in_namespace(exe, label, s, text, kind, |out| {
         Ok((read_records(out)?, agent::read_ages(out)?))
@@ -149,11 +153,13 @@ fn run(
             Kind::Ticks {
                 period_ns,
                 rt_priority,
+                wake,
             } => {
                 // As in the launch: the monitor stays an ordinary process.
                 if let (Some(p), false) = (rt_priority, *id == MONITOR) {
                     command.args(["--rt-priority", &p.to_string()]);
                 }
+                command.args(["--wake", wake.name()]);
                 period_ns
             }
             Kind::Pipeline => {
