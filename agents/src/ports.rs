@@ -2,12 +2,16 @@
 //! joins the run's shared memory.
 
 use crate::agent_plan::{AgentPlan, Feed};
-use crate::config::AgentConfig;
+use crate::config::{AgentConfig, Mode};
+use crate::topology::{wake_slot, wake_slots};
 use crate::{AgentError, Msg};
 use formation_runtime::RunGroup;
-use formation_runtime::scenario::Scenario;
-use formation_runtime::transport::{RunNamespace, StatePublisher, StateSample, StateSubscriber};
+use formation_runtime::scenario::{Parent, Scenario};
+use formation_runtime::transport::{
+    ParentWait, RunNamespace, StatePublisher, StateSample, StateSubscriber, WakeBoard, WakeWord,
+};
 use iceoryx2::prelude::*;
+use std::cell::OnceCell;
 use std::time::{Duration, Instant};
 
 /// How long an agent waits for its subscribers to connect before giving up.
@@ -17,24 +21,84 @@ pub const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(60);
 pub struct Endpoint {
     pub ns: RunNamespace,
     pub node: Node<ipc::Service>,
+    mode: Mode,
+    /// The run's wake board (realtime runs), mapped at its first use.
+    board: OnceCell<WakeBoard>,
 }
 
 impl Endpoint {
     pub fn join(config: &AgentConfig) -> Result<Endpoint, AgentError> {
         let ns = RunNamespace::new(&config.run)?;
         let node = ns.create_node(&config.id)?;
-        Ok(Endpoint { ns, node })
+        Ok(Endpoint {
+            ns,
+            node,
+            mode: config.mode,
+            board: OnceCell::new(),
+        })
     }
 
     /// The publisher of the planned agent's state (and of its observer service, with
-    /// the run's observer slots).
+    /// the run's observer slots); in a realtime run it also rings the agent's word on
+    /// the wake board after every send.
     pub fn publisher<G: RunGroup>(
         &self,
         scenario: &Scenario<G>,
         plan: &AgentPlan<G>,
     ) -> Result<StatePublisher<Msg<G>>, AgentError> {
         let name = scenario.parent_id(plan.agent);
-        Ok(StatePublisher::create(&self.node, name, &plan.publish)?)
+        let publisher = StatePublisher::create(&self.node, name, &plan.publish)?;
+        Ok(match self.wake_word(scenario, plan.agent)? {
+            Some(word) => publisher.ringing(word),
+            None => publisher,
+        })
+    }
+
+    /// A vehicle's subscription to its parent `feed` and how it waits for it: in a
+    /// realtime run on the parent's word on the wake board (the subscriber has no
+    /// iceoryx2 listener, so the parent's notifier skips it), otherwise on events.
+    pub fn parent_subscription<G: RunGroup>(
+        &self,
+        scenario: &Scenario<G>,
+        feed: &Feed<G>,
+    ) -> Result<(StateSubscriber<Msg<G>>, ParentWait), AgentError> {
+        let name = scenario.parent_id(feed.agent);
+        Ok(match self.wake_word(scenario, feed.agent)? {
+            Some(word) => (
+                StateSubscriber::open_unheard(&self.node, name, &feed.limits)?,
+                ParentWait::Board(word),
+            ),
+            None => (
+                StateSubscriber::open(&self.node, name, &feed.limits)?,
+                ParentWait::events()?,
+            ),
+        })
+    }
+
+    /// `agent`'s word on the run's wake board, in a realtime run (`None` otherwise).
+    fn wake_word<G: RunGroup>(
+        &self,
+        scenario: &Scenario<G>,
+        agent: Parent,
+    ) -> Result<Option<WakeWord>, AgentError> {
+        if self.mode != Mode::Realtime {
+            return Ok(None);
+        }
+        let board = match self.board.get() {
+            Some(b) => b,
+            None => {
+                let b = WakeBoard::open(&self.ns, wake_slots(scenario))?;
+                self.board.get_or_init(|| b)
+            }
+        };
+        let slot = wake_slot(agent);
+        Ok(Some(board.word(slot).ok_or_else(|| {
+            AgentError::Setup(format!(
+                "{}: wake slot {slot} is past the board's end ({} slots)",
+                scenario.parent_id(agent),
+                board.slots()
+            ))
+        })?))
     }
 
     /// A subscriber to the states of `feed`.

@@ -29,11 +29,13 @@ use crate::inbox::Inbox;
 use crate::launcher_link::LauncherLink;
 use crate::outlet::Outlet;
 use crate::ports::{HANDSHAKE_TIMEOUT, poll_until};
-use crate::topology::{initial_state, limits_of, subscribers_on};
+use crate::topology::{initial_state, limits_of, subscribers_on, wake_slot, wake_slots};
 use formation_runtime::RunGroup;
 use formation_runtime::record::bounded_read::{bounds, read_bytes};
 use formation_runtime::scenario::Scenario;
-use formation_runtime::transport::{RunKeys, RunNamespace, StatePublisher, content_hash, run_tag};
+use formation_runtime::transport::{
+    RunKeys, RunNamespace, StatePublisher, WakeBoard, content_hash, run_tag,
+};
 use inbound::{Arrival, Inbound, Stream};
 use live::{Live, SharedLive};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -119,14 +121,21 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
     // In: this host's copies of the remote agents' state services.
     let ns = RunNamespace::new(&config.run)?;
     let node = ns.create_node_of::<MirrorService>(&config.id)?;
+    // In a realtime run this host's children wait on the wake board: each mirror
+    // rings its agent's word, as the agent itself would on its own host.
+    let board = match config.mode {
+        Mode::Realtime => Some(WakeBoard::open(&ns, wake_slots(scenario))?),
+        Mode::Deterministic => None,
+    };
     let mut publishers = Vec::new();
     for &agent in &crossings.inbound {
         let id = scenario.parent_id(agent);
-        publishers.push(StatePublisher::create(
-            &node,
-            id,
-            &limits_of(scenario, agent, config.mode),
-        )?);
+        let publisher =
+            StatePublisher::create(&node, id, &limits_of(scenario, agent, config.mode))?;
+        publishers.push(match board.as_ref().and_then(|b| b.word(wake_slot(agent))) {
+            Some(word) => publisher.ringing(word),
+            None => publisher,
+        });
     }
     if !config.resume {
         await_local_subscribers(scenario, host, &crossings.inbound, &publishers)?;

@@ -36,7 +36,7 @@ pub fn run<G: RunGroup>(v: &mut Vehicle<G>, mut stepper: Stepper<G>) -> Result<(
                 inbox = parent_inbox(v, stepper.next);
             }
         }
-        let woken = v.waiter.wait(&[&v.subscription], IDLE_POLL)?;
+        let woken = v.wait.wait(&v.subscription, IDLE_POLL)?;
         let mut failure = None;
         v.subscription.drain(|msg| {
             if failure.is_none() {

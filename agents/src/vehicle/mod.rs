@@ -18,7 +18,7 @@ use formation_runtime::control::Controller;
 use formation_runtime::record::State;
 use formation_runtime::scenario::Scenario;
 use formation_runtime::sim::Stepper;
-use formation_runtime::transport::{StateSample, StateSubscriber, Waiter};
+use formation_runtime::transport::{ParentWait, StateSample, StateSubscriber};
 
 /// What a vehicle process works with.
 pub struct Vehicle<'a, G: RunGroup> {
@@ -30,7 +30,8 @@ pub struct Vehicle<'a, G: RunGroup> {
     pub endpoint: Endpoint,
     pub subscription: StateSubscriber<Msg<G>>,
     pub outlet: Outlet<G>,
-    pub waiter: Waiter,
+    /// How it sleeps until its parent's next state (events, or the wake board).
+    pub wait: ParentWait,
     pub link: LauncherLink<G>,
     /// Its robot, if it is a ROS 2 robot (realtime only).
     pub robot: Option<robot::RobotDriver<G>>,
@@ -66,7 +67,7 @@ impl<G: RunGroup> Vehicle<'_, G> {
         let feed = self
             .plan
             .reparent(self.scenario, self.config.mode, parent)?;
-        self.subscription = self.endpoint.subscriber(self.scenario, feed)?;
+        (self.subscription, self.wait) = self.endpoint.parent_subscription(self.scenario, feed)?;
         let v = &self.scenario.vehicles[self.k];
         let initial = self.scenario.initial_pose(feed.agent).between(&v.pose);
         stepper.set_controller(Controller::new(
@@ -93,9 +94,8 @@ pub fn run<G: RunGroup>(
     let link = LauncherLink::<G>::connect()?;
     let endpoint = Endpoint::join(config)?;
     let mut robot = robot::open(config, scenario, k, &endpoint.node)?;
-    let subscription = endpoint.subscriber(scenario, parent)?;
+    let (subscription, wait) = endpoint.parent_subscription(scenario, parent)?;
     let publisher = endpoint.publisher(scenario, &plan)?;
-    let waiter = Waiter::new()?;
     if !config.resume {
         handshake(Some((&publisher, plan.subscribers)), &[&subscription])?;
     }
@@ -137,7 +137,7 @@ pub fn run<G: RunGroup>(
         endpoint,
         subscription,
         outlet,
-        waiter,
+        wait,
         link,
         robot,
     };

@@ -63,7 +63,7 @@ pub fn run<G: RunGroup>(
             if current || monotonic_ns() >= deadline {
                 break;
             }
-            v.waiter.wait_until(&[&v.subscription], deadline)?;
+            v.wait.wait_until(&v.subscription, deadline)?;
         }
         // Nothing heard yet: the parent's initial state moved on with its twist
         // (known for the reference, zero otherwise); a miss (NO_PARENT_SAMPLE).

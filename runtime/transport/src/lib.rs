@@ -29,6 +29,7 @@ mod message3;
 mod namespace;
 mod observer;
 mod owner;
+mod parent_wait;
 mod pose;
 mod publisher;
 mod sample;
@@ -54,6 +55,7 @@ pub use observer::{MAX_OBSERVERS, OBSERVER_BORROWS, ObserverSubscriber};
 pub use owner::{
     Candidate, Liveness, Oddity, OwnerLock, base_dir_problem, ensure_base_dir, runs_of_this_user,
 };
+pub use parent_wait::ParentWait;
 pub use pose::{PoseInlet, PoseOutlet, pose_service_name};
 pub use publisher::StatePublisher;
 pub use sample::{Spoil, StateSample, WireGroup};

@@ -13,7 +13,9 @@ use iceoryx2::prelude::*;
 
 use super::observer::ObserverOutlet;
 use super::services::{self, EventService, StateService, event_ids};
-use super::{Delivery, ServiceLimits, StateSample, StateSubscriber, TransportError, monotonic_ns};
+use super::{
+    Delivery, ServiceLimits, StateSample, StateSubscriber, TransportError, WakeWord, monotonic_ns,
+};
 
 /// Publishes one agent's states on `state/<agent>` and notifies `state/<agent>/ev` after each send.
 ///
@@ -37,6 +39,9 @@ pub struct StatePublisher<M: StateSample, S: Service = ipc::Service> {
     observer_fault: Mutex<Option<TransportError>>,
     publisher: Publisher<S, [M], ()>,
     notifier: Notifier<S>,
+    /// The agent's word on the run's wake board, rung after every send (children
+    /// waiting on the board instead of iceoryx2's events).
+    wake: Option<WakeWord>,
     service: StateService<M, S>,
     _events: EventService<S>,
 }
@@ -111,9 +116,17 @@ impl<M: StateSample, S: Service> StatePublisher<M, S> {
             observer_fault: Mutex::new(observer_fault),
             publisher,
             notifier,
+            wake: None,
             service,
             _events: events,
         })
+    }
+
+    /// This publisher, also ringing `word` (its agent's word on the run's wake
+    /// board) after every send, after iceoryx2's notification.
+    pub fn ringing(mut self, word: WakeWord) -> Self {
+        self.wake = Some(word);
+        self
     }
 
     /// Sends `batch` (1 ..= `max_batch` states) as ONE sample, every state stamped with the same
@@ -162,6 +175,9 @@ impl<M: StateSample, S: Service> StatePublisher<M, S> {
             service: self.ev_name.clone(),
             source: e,
         })?;
+        if let Some(word) = &self.wake {
+            word.ring()?;
+        }
         self.offer_observers(batch.len(), stamped);
         Ok(delivered)
     }

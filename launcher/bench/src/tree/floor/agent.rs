@@ -38,8 +38,8 @@ use formation_agents::{Mode, Role};
 use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{self, MONITOR, Parent, Scenario};
 use formation_runtime::transport::{
-    Delivery, RunNamespace, ServiceLimits, StateMsg, StatePublisher, StateSubscriber, WakeBoard,
-    WakeWord, Waiter, monotonic_ns,
+    Delivery, ParentWait, RunNamespace, ServiceLimits, StateMsg, StatePublisher, StateSubscriber,
+    WakeBoard, Waiter, monotonic_ns,
 };
 
 use crate::latency::Percentiles;
@@ -176,7 +176,6 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
     let place = place(&s, &args.id, mode)?;
     let ns = RunNamespace::new(&args.run)?;
     let node = ns.create_node(&args.id)?;
-    let publisher = StatePublisher::create(&node, &place.service, &place.limits)?;
     let board = match (args.wake, args.pipeline) {
         (Wake::Board, false) => Some(WakeBoard::open(&ns, wake_slots(&s))?),
         _ => None,
@@ -188,12 +187,15 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
             .ok_or_else(|| anyhow!("wake slot {i} is past the board's end")),
         _ => Ok(None),
     };
-    let own_word = word(place.own_slot)?;
+    let mut publisher = StatePublisher::create(&node, &place.service, &place.limits)?;
+    if let Some(w) = word(place.own_slot)? {
+        publisher = publisher.ringing(w);
+    }
     let parent_word = word(place.parent_slot)?;
     let subs = place
         .parents
         .iter()
-        .map(|(name, limits)| match parent_word {
+        .map(|(name, limits)| match &parent_word {
             Some(_) => StateSubscriber::open_unheard(&node, name, limits),
             None => StateSubscriber::open(&node, name, limits),
         })
@@ -231,13 +233,7 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
     let last = s.steps_total;
     let msg = |step: u64| StateMsg::new(step, s.time(step), s.reference.pose, s.reference.twist);
     let mut ages = Vec::with_capacity(last as usize + 1);
-    let publish = |step: u64| -> anyhow::Result<()> {
-        publisher.publish(&[msg(step)])?;
-        if let Some(w) = &own_word {
-            w.ring()?;
-        }
-        Ok(())
-    };
+    let publish = |step: u64| publisher.publish(&[msg(step)]);
     match parent {
         None => {
             for step in 0..=last {
@@ -246,12 +242,16 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
             }
         }
         Some(sub) => {
-            let mut wait = ParentWait::new(parent_word)?;
+            let wait = match parent_word {
+                Some(w) => ParentWait::Board(w),
+                None => ParentWait::events()?,
+            };
             let mut next = 0;
             while next <= last {
                 let patience = tick(next) + (PATIENCE_PERIODS * period) as u64;
                 let mut newest: Option<StateMsg> = None;
-                wait.until(sub, patience, |m| {
+                wait.wait_until(sub, patience)?;
+                sub.drain(|m| {
                     if newest.is_none_or(|n| m.step > n.step) {
                         newest = Some(*m);
                     }
@@ -277,44 +277,6 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
         write_ages(&args.out, &args.id, place.role.name(), ages)?;
     }
     Ok(Exit::Passed)
-}
-
-/// One wake-up for the parent's next sample, by either mechanism.
-enum ParentWait {
-    Events(Waiter),
-    Board(WakeWord),
-}
-
-impl ParentWait {
-    fn new(word: Option<WakeWord>) -> anyhow::Result<Self> {
-        Ok(match word {
-            Some(w) => ParentWait::Board(w),
-            None => ParentWait::Events(Waiter::new()?),
-        })
-    }
-
-    /// Sleeps until `sub` has samples (or `deadline_ns`), then drains it into `f`.
-    fn until(
-        &mut self,
-        sub: &StateSubscriber<StateMsg>,
-        deadline_ns: u64,
-        mut f: impl FnMut(&StateMsg),
-    ) -> anyhow::Result<()> {
-        match self {
-            ParentWait::Events(waiter) => {
-                waiter.wait_until(&[sub], deadline_ns)?;
-                sub.drain(f)?;
-            }
-            ParentWait::Board(word) => loop {
-                // Read the word, then look: a sample sent after the look changed it.
-                let listening = word.listen();
-                if sub.drain(&mut f)? > 0 || !listening.wait_until(deadline_ns)? {
-                    break;
-                }
-            },
-        }
-        Ok(())
-    }
 }
 
 /// How long a pipeline process waits without any new state before it gives up.
