@@ -101,14 +101,19 @@ impl Endpoint {
         })?))
     }
 
-    /// A subscriber to the states of `feed`.
-    pub fn subscriber<G: RunGroup>(
+    /// The monitor's subscriber to the states of `feed`. In a realtime run it has no
+    /// iceoryx2 listener: the monitor drains every subscriber on its own clock, so a
+    /// datagram per state from every agent would buy nothing.
+    pub fn monitor_subscriber<G: RunGroup>(
         &self,
         scenario: &Scenario<G>,
         feed: &Feed<G>,
     ) -> Result<StateSubscriber<Msg<G>>, AgentError> {
         let name = scenario.parent_id(feed.agent);
-        Ok(StateSubscriber::open(&self.node, name, &feed.limits)?)
+        Ok(match self.mode {
+            Mode::Realtime => StateSubscriber::open_unheard(&self.node, name, &feed.limits)?,
+            Mode::Deterministic => StateSubscriber::open(&self.node, name, &feed.limits)?,
+        })
     }
 }
 

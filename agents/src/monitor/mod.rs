@@ -47,7 +47,7 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
     let feeds = Feed::every(scenario, config.mode);
     let subs = feeds
         .iter()
-        .map(|feed| endpoint.subscriber(scenario, feed))
+        .map(|feed| endpoint.monitor_subscriber(scenario, feed))
         .collect::<Result<Vec<StateSubscriber<Msg<G>>>, _>>()?;
     let refs: Vec<&StateSubscriber<Msg<G>>> = subs.iter().collect();
     let waiter = Waiter::new()?;
@@ -95,13 +95,14 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
             Mode::Deterministic => waiter.wait(&refs, POLL)?,
             // Realtime: one wake-up per period on the monitor's own clock, then every
             // subscriber is drained (not a wake-up per arriving sample: 65 per tick
-            // with 64 vehicles). The queues hold far more than a period's samples.
+            // with 64 vehicles; its subscribers have no listeners). The queues hold
+            // far more than a period's samples.
             Mode::Realtime => {
                 let now = monotonic_ns();
                 next_drain = next_drain.max(now);
                 tick.wait_until::<Msg<G>>(&[], next_drain)?;
                 next_drain += drain_every;
-                waiter.wait(&refs, Duration::ZERO)?
+                false
             }
         };
         let now = Instant::now();
