@@ -119,7 +119,14 @@ fn tree_quick_writes_its_json() {
     positive(&v, "wakeups_per_process_tick");
     positive(&v, "floor_wakeups_per_process_tick");
     positive(&v, "floor_worst_edge_p99_ns");
+    // The floor woken by the wake board: the same processes, every child's ages.
+    let board = &v["board_floor"];
+    positive(board, "worst_edge_p99_ns");
+    positive(board, "cpu_per_process_tick_ns");
+    positive(board, "wakeups_per_process_tick");
+    assert_eq!(board["cpu"]["processes"], 5, "board floor: {board}");
     let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("floor woken by the wake board"), "{stdout}");
     assert!(
         stdout.contains(
             "floor (one wake-up and one publish per process and tick, same tree): worst edge p99"

@@ -108,6 +108,20 @@ pub fn initial_state<G: RunGroup>(scenario: &Scenario<G>, agent: Parent) -> crat
     StateSample::new(0, scenario.t0, s.pose, s.twist)
 }
 
+/// The slot of `agent`'s word on the run's [`WakeBoard`](formation_runtime::transport::WakeBoard):
+/// the reference 0, vehicle k at k + 1 (in file order, as [`agents`] lists them).
+pub fn wake_slot(agent: Parent) -> usize {
+    match agent {
+        Parent::Reference => 0,
+        Parent::Vehicle(k) => k + 1,
+    }
+}
+
+/// Slots of the run's wake board: one per agent.
+pub fn wake_slots<G: RunGroup>(scenario: &Scenario<G>) -> usize {
+    scenario.vehicles.len() + 1
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -164,18 +178,4 @@ mod tests {
         let s = formation_runtime::scenario::load(&path).expect("example 1");
         assert_eq!(ids(&s, &published_on(&s, 0)), ["reference", "v1", "v2"]);
     }
-}
-
-/// The slot of `agent`'s word on the run's [`WakeBoard`](formation_runtime::transport::WakeBoard):
-/// the reference 0, vehicle k at k + 1 (in file order, as [`agents`] lists them).
-pub fn wake_slot(agent: Parent) -> usize {
-    match agent {
-        Parent::Reference => 0,
-        Parent::Vehicle(k) => k + 1,
-    }
-}
-
-/// Slots of the run's wake board: one per agent.
-pub fn wake_slots<G: RunGroup>(scenario: &Scenario<G>) -> usize {
-    scenario.vehicles.len() + 1
 }

@@ -234,7 +234,9 @@ impl Listening<'_> {
                 NonZeroU32::MAX,
             ) {
                 Ok(()) | Err(Errno::AGAIN) | Err(Errno::INTR) => {}
-                Err(Errno::TIMEDOUT) => return Ok(self.slot.seq.load(Ordering::SeqCst) != self.seen),
+                Err(Errno::TIMEDOUT) => {
+                    return Ok(self.slot.seq.load(Ordering::SeqCst) != self.seen);
+                }
                 Err(e) => {
                     return Err(TransportError::Wait {
                         what: "futex(FUTEX_WAIT_BITSET)",

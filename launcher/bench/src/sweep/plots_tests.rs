@@ -69,6 +69,7 @@ fn tree(shape: &'static str, agents: usize, levels: Vec<Level>) -> Tree {
         wakeups_per_process_tick: 1.0,
         floor_wakeups_per_process_tick: Some(1.0),
         floor_worst_edge_p99_ns: Some(1),
+        board_floor: None,
         cpu_by_role: Default::default(),
         wakeups_by_role: Default::default(),
         cpu: Default::default(),

@@ -39,7 +39,7 @@ use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{self, MONITOR, Parent, Scenario};
 use formation_runtime::transport::{
     Delivery, ParentWait, RunNamespace, ServiceLimits, StateMsg, StatePublisher, StateSubscriber,
-    WakeBoard, Waiter, monotonic_ns,
+    Waiter, WakeBoard, monotonic_ns,
 };
 
 use crate::latency::Percentiles;
