@@ -132,12 +132,16 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         let id = scenario.parent_id(agent);
         let publisher =
             StatePublisher::create(&node, id, &limits_of(scenario, agent, config.mode))?;
-        publishers.push(
-            match board.as_ref().and_then(|b| b.word(wake_slot(agent))) {
-                Some(word) => publisher.ringing(word),
-                None => publisher,
-            },
-        );
+        publishers.push(match &board {
+            Some(b) => publisher.ringing(b.word(wake_slot(agent)).ok_or_else(|| {
+                AgentError::Setup(format!(
+                    "{id}: wake slot {} is past the board's end ({} slots)",
+                    wake_slot(agent),
+                    b.slots()
+                ))
+            })?),
+            None => publisher,
+        });
     }
     if !config.resume {
         await_local_subscribers(scenario, host, &crossings.inbound, &publishers)?;
