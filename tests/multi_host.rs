@@ -309,10 +309,10 @@ fn two_hosts_in_realtime_meet_the_tolerance() {
     assert_hosts_left_nothing(&out, &["alpha", "bravo"]);
 }
 
-/// A loopback port nobody listens on right now.
+/// A loopback port nobody listens on right now, outside the ephemeral range (see
+/// `formation_launcher::hosts::ports`).
 fn free_port() -> u16 {
-    let probe = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-    probe.local_addr().unwrap().port()
+    formation_launcher::hosts::ports::free_loopback_ports(1).expect("a free port")[0]
 }
 
 /// `formation launch FILE --host HOST ...` as a deployment would start it.

@@ -38,7 +38,7 @@ pub fn run<G: RunGroup>(plan: &LaunchPlan, s: &Scenario<G>) -> anyhow::Result<Ex
     let dir = out_dir::resolve(plan.out.as_deref(), &s.name);
     let out = OutDir::claim(&dir)?;
     let hosts = s.placement.hosts().to_vec();
-    let ports = free_ports(hosts.len())?;
+    let ports = super::ports::free_loopback_ports(hosts.len())?;
     // A name of its own: two such runs of one scenario never meet (they do not
     // share endpoints either).
     let run_name = format!("{}-{}", out_dir::safe_name(&s.name), std::process::id());
@@ -207,15 +207,6 @@ impl Drop for Ephemeral {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.dir);
     }
-}
-
-/// `n` distinct loopback ports nobody listens on right now.
-fn free_ports(n: usize) -> anyhow::Result<Vec<u16>> {
-    let probes: Vec<std::net::TcpListener> = (0..n)
-        .map(|_| std::net::TcpListener::bind("127.0.0.1:0"))
-        .collect::<Result<_, _>>()
-        .context("finding free loopback ports")?;
-    probes.iter().map(|p| Ok(p.local_addr()?.port())).collect()
 }
 
 /// Copies a host launcher's output to ours, each line prefixed with its host.

@@ -7,3 +7,4 @@ pub mod control;
 pub mod local;
 pub mod messages;
 pub mod per_host;
+pub mod ports;

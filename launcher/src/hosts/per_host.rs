@@ -349,16 +349,16 @@ fn with_port(endpoint: &str, port: u16) -> String {
 
 /// `endpoints` with each port 0 replaced by a port that was free on its address
 /// a moment ago (bound and released here, so that the other hosts can be told it
-/// before the gateway listens on it). An endpoint whose address does not resolve
+/// before the gateway listens on it; drawn from below the ephemeral range, so that
+/// no outgoing connection takes it meanwhile: [`super::ports`]). An endpoint whose address does not resolve
 /// or bind here keeps port 0: the gateway then picks its port, and the other hosts
 /// learn it by gossip only.
 fn gateway_ports(endpoints: &[String]) -> Vec<String> {
     endpoints
         .iter()
         .map(|e| match socket_address(e) {
-            Some((address, 0)) => std::net::TcpListener::bind((address.as_str(), 0))
-                .and_then(|l| l.local_addr())
-                .map_or_else(|_| e.clone(), |a| with_port(e, a.port())),
+            Some((address, 0)) => super::ports::free_ports_on(&address, 1)
+                .map_or_else(|_| e.clone(), |ports| with_port(e, ports[0])),
             _ => e.clone(),
         })
         .collect()

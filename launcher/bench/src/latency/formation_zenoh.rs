@@ -384,13 +384,9 @@ pub(super) fn endpoint(port: u16) -> String {
     format!("tcp/127.0.0.1:{port}")
 }
 
-/// `n` distinct loopback ports nobody listens on right now.
+/// `n` distinct loopback ports nobody listens on right now (outside the ephemeral range).
 pub(super) fn free_ports(n: usize) -> anyhow::Result<Vec<u16>> {
-    let probes: Vec<std::net::TcpListener> = (0..n)
-        .map(|_| std::net::TcpListener::bind("127.0.0.1:0"))
-        .collect::<Result<_, _>>()
-        .context("finding free loopback ports")?;
-    probes.iter().map(|p| Ok(p.local_addr()?.port())).collect()
+    formation_launcher::hosts::ports::free_loopback_ports(n)
 }
 
 /// What one host's gateway is started with.

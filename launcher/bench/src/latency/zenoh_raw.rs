@@ -61,8 +61,7 @@ fn check(wait: Wait) -> anyhow::Result<()> {
 
 /// A loopback port nobody listens on right now.
 fn free_port() -> anyhow::Result<u16> {
-    let probe = std::net::TcpListener::bind("127.0.0.1:0").context("finding a free port")?;
-    Ok(probe.local_addr()?.port())
+    Ok(formation_launcher::hosts::ports::free_loopback_ports(1)?[0])
 }
 
 pub fn ping(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<Measured> {

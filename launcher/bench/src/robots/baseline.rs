@@ -11,9 +11,7 @@ use std::time::Duration;
 use zenoh::Wait as _;
 
 pub fn zenoh_raw(n: usize, rate: f64, seconds: f64) -> anyhow::Result<Vec<i64>> {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")?
-        .local_addr()?
-        .port();
+    let port = formation_launcher::hosts::ports::free_loopback_ports(1)?[0];
     let endpoint = format!("tcp/127.0.0.1:{port}");
     let listening = Ros2Net {
         connect: Vec::new(),

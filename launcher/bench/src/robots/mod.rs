@@ -258,9 +258,7 @@ fn measure(args: &RobotsArgs) -> anyhow::Result<RobotsResult> {
         AnyScenario::Se2(s) => s,
         AnyScenario::Se3(_) => bail!("the generated scenario is SE(2)"),
     };
-    let port = std::net::TcpListener::bind("127.0.0.1:0")?
-        .local_addr()?
-        .port();
+    let port = formation_launcher::hosts::ports::free_loopback_ports(1)?[0];
     let endpoint = format!("tcp/127.0.0.1:{port}");
     let net = formation_agents::ros2::Ros2Net {
         connect: Vec::new(),
