@@ -91,14 +91,7 @@ impl Endpoint {
                 self.board.get_or_init(|| b)
             }
         };
-        let slot = wake_slot(agent);
-        Ok(Some(board.word(slot).ok_or_else(|| {
-            AgentError::Setup(format!(
-                "{}: wake slot {slot} is past the board's end ({} slots)",
-                scenario.parent_id(agent),
-                board.slots()
-            ))
-        })?))
+        Ok(Some(board.word(wake_slot(agent))?))
     }
 
     /// The monitor's subscriber to the states of `feed`. In a realtime run it has no

@@ -133,13 +133,7 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         let publisher =
             StatePublisher::create(&node, id, &limits_of(scenario, agent, config.mode))?;
         publishers.push(match &board {
-            Some(b) => publisher.ringing(b.word(wake_slot(agent)).ok_or_else(|| {
-                AgentError::Setup(format!(
-                    "{id}: wake slot {} is past the board's end ({} slots)",
-                    wake_slot(agent),
-                    b.slots()
-                ))
-            })?),
+            Some(b) => publisher.ringing(b.word(wake_slot(agent))?),
             None => publisher,
         });
     }

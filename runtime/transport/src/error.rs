@@ -167,6 +167,9 @@ pub enum TransportError {
         #[source]
         source: std::io::Error,
     },
+    /// A wake slot past the end of the board that was opened.
+    #[error("wake slot {slot} is past the wake board's end ({slots} slots)")]
+    WakeSlot { slot: usize, slots: usize },
     /// A subscriber opened without a listener was passed to a [`Waiter`](super::Waiter).
     #[error("{service}: opened without a listener, so no waiter can wait on it")]
     NoListener { service: String },

@@ -4,7 +4,8 @@
 //! No maths and no scenario knowledge: an agent's state is a [`StateMsg`]; agent `a` publishes
 //! batches of them on `state/<a>` (plus a notification on `state/<a>/ev`) with a
 //! [`StatePublisher`]; its children and the monitor read them with [`StateSubscriber`]s and
-//! block in a [`Waiter`]. A ROS 2 robot's poses reach its vehicle on `robot/<agent>/pose`
+//! block in a [`Waiter`] (or, in a realtime run, on the publisher's word of the run's
+//! [`WakeBoard`]: [`ParentWait`]). A ROS 2 robot's poses reach its vehicle on `robot/<agent>/pose`
 //! ([`PoseOutlet`], [`PoseInlet`]). Readers outside the run attach to `observe/<agent>` with an
 //! [`ObserverSubscriber`]: the same samples, on a service that never makes the
 //! publisher wait. All resources of one run live in its [`RunNamespace`], which can be
@@ -64,7 +65,7 @@ pub use services::{
 };
 pub use subscriber::StateSubscriber;
 pub use waiter::Waiter;
-pub use wake_board::{Listening, WAKE_BOARD_FILE, WakeBoard, WakeWord};
+pub use wake_board::{Listening, WakeBoard, WakeWord};
 pub use wire::{MAX_WIRE_BATCH, WireFault, content_hash, decode, encode, run_tag};
 
 /// The iceoryx2 crate this transport is built on, for code that needs the raw API (the

@@ -30,7 +30,7 @@ use rustix::thread::futex;
 use super::{RunNamespace, TransportError, monotonic_ns};
 
 /// The file of a run's board, in its root folder.
-pub const WAKE_BOARD_FILE: &str = "wake";
+const WAKE_BOARD_FILE: &str = "wake";
 
 /// One agent's word, alone on its cache line (a bump of one publisher never makes
 /// another's children reload theirs).
@@ -81,7 +81,7 @@ impl WakeBoard {
     /// Opens the board of run `ns` with at least `slots` words (creating the file, or
     /// growing it, if needed). The run's folder is created if it does not exist yet.
     pub fn open(ns: &RunNamespace, slots: usize) -> Result<Self, TransportError> {
-        let path = ns.root().join(WAKE_BOARD_FILE);
+        let path = Self::path(ns);
         let fail = |what: &'static str| {
             let path = path.clone();
             move |e: Errno| TransportError::WakeBoard {
@@ -140,9 +140,15 @@ impl WakeBoard {
         self.map.slots
     }
 
-    /// The word of slot `slot` (`None` past the board's end).
-    pub fn word(&self, slot: usize) -> Option<WakeWord> {
-        (slot < self.map.slots).then(|| WakeWord {
+    /// The word of slot `slot` ([`TransportError::WakeSlot`] past the board's end).
+    pub fn word(&self, slot: usize) -> Result<WakeWord, TransportError> {
+        if slot >= self.map.slots {
+            return Err(TransportError::WakeSlot {
+                slot,
+                slots: self.map.slots,
+            });
+        }
+        Ok(WakeWord {
             map: self.map.clone(),
             slot,
         })

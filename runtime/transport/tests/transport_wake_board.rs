@@ -90,10 +90,13 @@ fn the_board_grows_to_the_slots_asked_and_refuses_what_it_is_not() {
     let ns = &guard.0;
     let small = WakeBoard::open(ns, 2).expect("board of 2");
     small.word(1).expect("slot 1").ring().expect("ring");
-    assert!(small.word(2).is_none(), "past the end");
+    assert!(matches!(
+        small.word(2),
+        Err(TransportError::WakeSlot { slot: 2, slots: 2 })
+    ));
     let large = WakeBoard::open(ns, 9).expect("board of 9");
     assert_eq!(large.slots(), 9);
-    assert!(large.word(8).is_some());
+    assert!(large.word(8).is_ok());
     // Grown, not cleared: the ring before is still there.
     assert_eq!(large.word(1).expect("slot 1").rung(), 1);
     assert!(matches!(

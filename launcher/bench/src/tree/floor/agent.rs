@@ -181,10 +181,7 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
         _ => None,
     };
     let word = |slot: Option<usize>| match (&board, slot) {
-        (Some(b), Some(i)) => b
-            .word(i)
-            .map(Some)
-            .ok_or_else(|| anyhow!("wake slot {i} is past the board's end")),
+        (Some(b), Some(i)) => b.word(i).map(Some),
         _ => Ok(None),
     };
     let mut publisher = StatePublisher::create(&node, &place.service, &place.limits)?;
@@ -233,12 +230,11 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
     let last = s.steps_total;
     let msg = |step: u64| StateMsg::new(step, s.time(step), s.reference.pose, s.reference.twist);
     let mut ages = Vec::with_capacity(last as usize + 1);
-    let publish = |step: u64| publisher.publish(&[msg(step)]);
     match parent {
         None => {
             for step in 0..=last {
                 sleep_until(tick(step));
-                publish(step)?;
+                publisher.publish(&[msg(step)])?;
             }
         }
         Some(sub) => {
@@ -259,11 +255,11 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
                 match newest {
                     Some(m) if m.step >= next => {
                         ages.push(monotonic_ns().saturating_sub(m.sent_ns));
-                        publish(m.step)?;
+                        publisher.publish(&[msg(m.step)])?;
                         next = m.step + 1;
                     }
                     _ if monotonic_ns() >= patience => {
-                        publish(next)?;
+                        publisher.publish(&[msg(next)])?;
                         next += 1;
                     }
                     _ => {}
