@@ -188,3 +188,67 @@ fn tolerance_not_met_exits_1() {
     assert_eq!(code(&out), 1, "{}", stderr(&out));
     assert!(stdout(&out).contains("FAILED"));
 }
+
+/// `formation-agent` (the executable of the reference, the vehicles and the monitor,
+/// which the launcher starts) refuses what it is not for with exit 2, naming why:
+/// no arguments, a configuration of another agent than `--role`/`--id` say, and a
+/// gateway's (which runs as `formation agent`).
+#[test]
+fn formation_agent_refuses_bad_usage_and_a_gateway_with_exit_2() {
+    use formation_agents::{AgentConfig, Mode, Role};
+    let agent = std::path::Path::new(FORMATION).with_file_name("formation-agent");
+    let run = |args: &[&str]| {
+        std::process::Command::new(&agent)
+            .args(args)
+            .output()
+            .expect("run formation-agent")
+    };
+    let out = run(&[]);
+    assert_eq!(code(&out), 2, "{}", stderr(&out));
+    assert!(stderr(&out).contains("--role"), "{}", stderr(&out));
+    let dir = TestDir::new("agent-usage");
+    let config = |role, id: &str| {
+        AgentConfig::new(
+            role,
+            id,
+            "run",
+            scenario("paper-example-1.toml"),
+            Mode::Deterministic,
+            dir.path("out"),
+        )
+        .encode()
+    };
+    let out = run(&[
+        "--role",
+        "vehicle",
+        "--id",
+        "v2",
+        "--config",
+        &config(Role::Vehicle, "v1"),
+    ]);
+    assert_eq!(code(&out), 2, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("--role vehicle --id v2: the configuration is of the vehicle v1"),
+        "{}",
+        stderr(&out)
+    );
+    let gateway = config(Role::Gateway, "gateway-h1");
+    let out = run(&[
+        "--role",
+        "gateway",
+        "--id",
+        "gateway-h1",
+        "--config",
+        &gateway,
+    ]);
+    assert_eq!(code(&out), 2, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("a gateway runs as `formation agent`"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(
+        !dir.path("out").exists(),
+        "formation-agent wrote its outputs"
+    );
+}

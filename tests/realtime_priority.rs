@@ -1,7 +1,8 @@
 //! `launch --rt-priority N`: the reference's and the vehicles' realtime loops run
 //! under SCHED_FIFO at priority N (read from the kernel, /proc/<pid>/stat, while the
 //! run goes on), a restarted vehicle's too, the monitor stays an ordinary process,
-//! and the run meets its tolerance. A priority out of range, a deterministic run, and a process that may
+//! and the run meets its tolerance; every agent of it runs from the `formation-agent`
+//! executable beside `formation`. A priority out of range, a deterministic run, and a process that may
 //! not use SCHED_FIFO are refused with exit 2 before anything is written.
 //!
 //! The run itself needs root or CAP_SYS_NICE (CI runs as root): without it the first
@@ -25,6 +26,8 @@ struct Seen {
     role: String,
     policy: u32,
     rt_priority: u32,
+    /// The executable it was started as (argv[0]).
+    exe: String,
 }
 
 /// Every agent process whose parent is `launcher`, by id, as the kernel says it is
@@ -73,6 +76,7 @@ fn agents_of(launcher: u32) -> BTreeMap<String, Seen> {
                     role,
                     policy,
                     rt_priority,
+                    exe: args[0].clone(),
                 },
             );
         }
@@ -153,6 +157,11 @@ fn the_control_path_runs_under_sched_fifo_and_the_monitor_does_not() {
         2,
         "v3's processes under FIFO: {fifo_pids:?}"
     );
+    // The local roles run from formation-agent, the restarted v3 too.
+    let agent_exe = std::path::Path::new(FORMATION).with_file_name("formation-agent");
+    for (id, seen) in fifo.iter().chain(&ordinary) {
+        assert_eq!(std::path::Path::new(&seen.exe), agent_exe, "{id}: {seen:?}");
+    }
     // The monitor was seen, and only ever as an ordinary process.
     let monitor = ordinary.get("monitor").expect("the monitor was seen");
     assert_eq!((monitor.policy, monitor.rt_priority), (SCHED_OTHER, 0));

@@ -29,6 +29,12 @@ pub enum AgentError {
     UnknownAgent { id: String },
     #[error("{0}")]
     Stalled(String),
+    /// A role that this executable leaves out (`formation-agent` runs the local roles;
+    /// a gateway runs as `formation agent`).
+    #[error(
+        "formation-agent runs the reference, the vehicles and the monitor, not a {0} (run it as `formation agent`)"
+    )]
+    NotLocal(crate::Role),
     #[error("cpu record {}: {source}", path.display())]
     CpuRecord {
         path: std::path::PathBuf,

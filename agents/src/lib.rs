@@ -55,20 +55,49 @@ pub fn stepped_msg<G: RunGroup>(s: formation_runtime::sim::Stepped<G>) -> Msg<G>
 /// `finish` (sent once the monitor has everything) before it exits anyway.
 pub const LINGER: std::time::Duration = std::time::Duration::from_secs(30);
 
-/// Runs one agent process to completion.
+/// Runs one agent process of any role to completion (`formation agent`).
 pub fn run(config: &AgentConfig) -> Result<(), AgentError> {
+    let scenario = start(config)?;
+    formation_runtime::on_group!(scenario, s => run_on(config, &s, gateway::run))
+}
+
+/// Runs one agent process of a local role (reference, vehicle, monitor) to completion:
+/// the `formation-agent` executable, which leaves the gateway (and Zenoh) out, so that
+/// each of a run's many processes loads a fifth of the code (BENCHMARKS "Start-up").
+/// A gateway's configuration is refused ([`AgentError::NotLocal`]).
+pub fn run_local(config: &AgentConfig) -> Result<(), AgentError> {
+    if config.role == Role::Gateway {
+        return Err(AgentError::NotLocal(config.role));
+    }
+    let scenario = start(config)?;
+    formation_runtime::on_group!(scenario, s => run_on(config, &s, refuse_gateway))
+}
+
+/// What every agent does first: tie its life to the launcher's, wait the start-up
+/// delay of a fault injection, and load the run's scenario.
+fn start(config: &AgentConfig) -> Result<scenario::AnyScenario, AgentError> {
     lifecycle::die_with_launcher(config.launcher_pid)?;
     std::thread::sleep(config.startup_delay);
-    let scenario = match &config.plan {
+    Ok(match &config.plan {
         Some(plan) => scenario::load_plan_any(plan)?,
         None => scenario::load_any(&config.scenario)?,
-    };
-    formation_runtime::on_group!(scenario, s => run_on(config, &s))
+    })
+}
+
+/// How a process runs the gateway role (or refuses it).
+type GatewayRun<G> = fn(&AgentConfig, &Scenario<G>) -> Result<(), AgentError>;
+
+fn refuse_gateway<G: RunGroup>(config: &AgentConfig, _: &Scenario<G>) -> Result<(), AgentError> {
+    Err(AgentError::NotLocal(config.role))
 }
 
 /// One agent of a run on the group `G`: every process of the run is written once,
 /// generic over the group, and chosen here.
-fn run_on<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
+fn run_on<G: RunGroup>(
+    config: &AgentConfig,
+    scenario: &Scenario<G>,
+    gateway: GatewayRun<G>,
+) -> Result<(), AgentError> {
     // A realtime run's robots are their own bodies (see `with_robots_as_bodies`).
     let launched;
     let scenario = if config.mode == Mode::Realtime && scenario.robots().next().is_some() {
@@ -81,7 +110,7 @@ fn run_on<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(
         Role::Reference => reference::run(config, scenario, &AgentPlan::resolve(config, scenario)?),
         Role::Vehicle => vehicle::run(config, scenario, AgentPlan::resolve(config, scenario)?),
         Role::Monitor => monitor::run(config, scenario),
-        Role::Gateway => gateway::run(config, scenario),
+        Role::Gateway => gateway(config, scenario),
     }?;
     cpu::write_record(&config.out, &config.id, config.role.name())
 }

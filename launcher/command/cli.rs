@@ -9,7 +9,7 @@ use clap::{Parser, Subcommand};
 #[derive(Debug, Parser)]
 #[command(
     name = "formation",
-    version,
+    version = formation_launcher::launch::spawn::BUILD_VERSION,
     about,
     long_about = None,
     after_help = "Exit codes: 0 passed, 1 a terminal error exceeds the tolerance, 2 bad input or usage, 3 runtime failure."

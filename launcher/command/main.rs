@@ -9,7 +9,7 @@ use clap::Parser;
 use cli::{BenchCommand, Cli, Command};
 use formation_bench as bench;
 use formation_launcher::commands;
-use formation_launcher::exit::Exit;
+use formation_launcher::exit::{self, Exit};
 use std::io::Write as _;
 use std::process::ExitCode;
 
@@ -80,26 +80,9 @@ fn main() -> ExitCode {
         Err(e) => {
             // Not eprintln!, which panics when stderr is gone (a hung-up terminal):
             // the exit code still says what happened.
-            let _ = writeln!(std::io::stderr(), "formation: {}", causes(&e));
+            let _ = writeln!(std::io::stderr(), "formation: {}", exit::causes(&e));
             Exit::for_error(&e)
         }
     };
     ExitCode::from(exit as u8)
-}
-
-/// The error and its causes, `effect: cause: ...`, leaving out a cause that the
-/// message before it already ends with (an error that quotes its source).
-fn causes(e: &anyhow::Error) -> String {
-    let mut text = String::new();
-    for cause in e.chain() {
-        let said = cause.to_string();
-        if text.ends_with(&said) {
-            continue;
-        }
-        if !text.is_empty() {
-            text.push_str(": ");
-        }
-        text.push_str(&said);
-    }
-    text
 }

@@ -56,6 +56,24 @@ impl Exit {
     }
 }
 
+/// The error and its causes, `effect: cause: ...`, leaving out a cause that the
+/// message before it already ends with (an error that quotes its source): what both
+/// executables print on stderr before they exit.
+pub fn causes(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let said = cause.to_string();
+        if text.ends_with(&said) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&said);
+    }
+    text
+}
+
 /// An argument that clap accepted but that makes no sense (exit code 2).
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]

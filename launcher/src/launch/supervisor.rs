@@ -14,7 +14,7 @@ use super::progress::Progress;
 use super::records::{
     AgentRecord, FaultKind, FaultRecord, Outcome as FaultOutcome, Phase, Skip, SupervisionRecord,
 };
-use super::spawn::{AgentSpec, RunSpec, spawn};
+use super::spawn::{AgentExe, AgentSpec, RunSpec, spawn};
 use super::{agents_file, interrupt};
 use crate::robots::RobotStops;
 use anyhow::{Context, anyhow};
@@ -108,7 +108,7 @@ pub(super) struct Supervisor<'a, G: RunGroup> {
     run: &'a RunSpec,
     scenario: &'a Scenario<G>,
     ns: &'a RunNamespace,
-    exe: PathBuf,
+    exe: AgentExe,
     children: Children,
     tx: Sender<Event>,
     rx: Receiver<Event>,
@@ -163,7 +163,7 @@ pub fn supervise<G: RunGroup>(
     let gated = run.mode == formation_agents::Mode::Deterministic
         && !faults.is_empty()
         && reference.is_some();
-    let exe = match std::env::current_exe().context("cannot find the formation executable") {
+    let exe = match AgentExe::current() {
         Ok(exe) => exe,
         Err(e) => return (Err(e), SupervisionRecord::empty(scenario)),
     };

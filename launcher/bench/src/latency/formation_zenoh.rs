@@ -43,7 +43,7 @@ use super::{Measured, Plan, ROUND_TRIP_TIMEOUT, Transport, Wait};
 use crate::throughput::launch::tail;
 use crate::throughput::tempdir;
 use formation_agents::cpu::{Usage, read_records};
-use formation_launcher::launch::spawn::agent_command;
+use formation_launcher::launch::spawn::AgentExe;
 
 /// The two-host scenario the gateways carry: reference -> v1 crosses from h0 to h1,
 /// v1 -> monitor from h1 to h0.
@@ -159,7 +159,7 @@ fn ping_across(
         &limits_of(s, Parent::Vehicle(0), Mode::Realtime),
     )?;
     let mut peer = Peer::spawn(far, Transport::FormationZenoh, wait, plan)?;
-    let exe = std::env::current_exe().context("locating the formation executable")?;
+    let exe = AgentExe::current()?;
     let ports = free_ports(2)?;
     let net_run = format!("bench-latency-{}", near.id());
     let spec =
@@ -391,7 +391,7 @@ pub(super) fn free_ports(n: usize) -> anyhow::Result<Vec<u16>> {
 
 /// What one host's gateway is started with.
 struct GatewaySpec {
-    exe: PathBuf,
+    exe: AgentExe,
     scenario: PathBuf,
     host: &'static str,
     /// The host's iceoryx2 namespace.
@@ -447,7 +447,7 @@ impl Gateway {
                 spec.out.as_path(),
             )
         };
-        let mut c = agent_command(&spec.exe, &config);
+        let mut c = spec.exe.command(&config);
         let mut child = c
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())

@@ -25,6 +25,7 @@ fn throughput(agents: usize, launch: f64, simulate: f64, startup_s: f64) -> Thro
         across_hosts: None,
         floor: None,
         cpu: Default::default(),
+        startup_cpu: Default::default(),
     }
 }
 

@@ -14,6 +14,7 @@ pub(crate) mod sizing;
 mod table;
 pub(crate) mod tempdir;
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
@@ -129,6 +130,8 @@ pub struct Throughput {
     pub floor: Option<PipelineFloor>,
     /// The launch's CPU per role and process-tick (the loops', cpu/<id>.json).
     pub cpu: CpuSummary,
+    /// The launch's start-up CPU per role and process (cpu/<id>.json `start`).
+    pub startup_cpu: BTreeMap<String, cpu::RoleStartup>,
 }
 
 /// The deterministic pipeline's floor (`--floor`): the same tree of processes passing
@@ -263,6 +266,7 @@ pub fn measure(
         passed: run.report.passed,
         across_hosts: None,
         floor,
+        startup_cpu: cpu::startup(&run.cpu),
         cpu,
     })
 }

@@ -72,6 +72,24 @@ pub fn render(t: &Throughput) -> String {
         );
     }
     render_cpu(&mut out, t);
+    let roles: Vec<String> = t
+        .startup_cpu
+        .iter()
+        .map(|(role, r)| {
+            format!(
+                "{role} x{} {:.2} ms ({:.0}% system; {:.0} page faults)",
+                r.processes,
+                r.cpu_per_process_ms,
+                100.0 * r.system_per_process_ms / r.cpu_per_process_ms.max(1e-9),
+                r.minor_faults_per_process
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        out,
+        "start-up CPU per process (its creation to its loop, user + system): {}",
+        roles.join("; ")
+    );
     let _ = writeln!(
         out,
         "start-up (first spawn to every agent connected): {:.3} s",

@@ -51,6 +51,43 @@ pub struct RoleCpu {
     pub minor_faults_per_process: f64,
 }
 
+/// One role's start-up CPU per process: from the process's creation to its loop
+/// (exec, loading, reading the plan, opening its ports, the handshake), the record's
+/// `start` reading.
+#[derive(Debug, Clone, Serialize)]
+pub struct RoleStartup {
+    pub processes: usize,
+    pub cpu_per_process_ms: f64,
+    pub system_per_process_ms: f64,
+    pub minor_faults_per_process: f64,
+}
+
+/// The start-up CPU of every agent role in `records` (the launcher left out: its
+/// `start` is not a process start).
+pub fn startup(records: &[CpuRecord]) -> BTreeMap<String, RoleStartup> {
+    let mut roles: BTreeMap<String, (usize, Usage)> = BTreeMap::new();
+    for r in records.iter().filter(|r| r.role != "launcher") {
+        if let Some(start) = &r.start {
+            let entry = roles.entry(r.role.clone()).or_default();
+            entry.0 += 1;
+            entry.1 = entry.1.plus(start);
+        }
+    }
+    roles
+        .into_iter()
+        .map(|(role, (n, u))| {
+            let per = |x: u64| x as f64 * 1e-6 / n as f64;
+            let startup = RoleStartup {
+                processes: n,
+                cpu_per_process_ms: per(u.cpu_ns()),
+                system_per_process_ms: per(u.system_ns),
+                minor_faults_per_process: u.minor_faults as f64 / n as f64,
+            };
+            (role, startup)
+        })
+        .collect()
+}
+
 /// Summarises `records` of a run of `agents` agent processes over `ticks` steps.
 /// Fails if an agent's record is missing or lacks its loop readings.
 pub fn summarise(records: &[CpuRecord], agents: usize, ticks: u64) -> anyhow::Result<CpuSummary> {
@@ -101,6 +138,40 @@ pub fn summarise(records: &[CpuRecord], agents: usize, ticks: u64) -> anyhow::Re
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn start_up_cpu_is_the_start_reading_per_process_of_each_role() {
+        let at = |cpu_ns: u64, faults: u64| Usage {
+            user_ns: cpu_ns / 4,
+            system_ns: cpu_ns - cpu_ns / 4,
+            voluntary_switches: 0,
+            involuntary_switches: 0,
+            minor_faults: faults,
+        };
+        let r = |id: &str, role: &str, start: Option<Usage>| CpuRecord {
+            id: id.into(),
+            role: role.into(),
+            pid: 1,
+            start,
+            loop_end: None,
+            exit: Usage::default(),
+        };
+        let records = [
+            r("v1", "vehicle", Some(at(8_000_000, 400))),
+            r("v2", "vehicle", Some(at(12_000_000, 600))),
+            r("m", "monitor", Some(at(30_000_000, 9))),
+            r("launcher", "launcher", Some(at(1_000_000_000, 1))),
+            r("v3", "vehicle", None),
+        ];
+        let s = startup(&records);
+        assert_eq!(s.keys().collect::<Vec<_>>(), ["monitor", "vehicle"]);
+        let v = &s["vehicle"];
+        assert_eq!(v.processes, 2);
+        assert!((v.cpu_per_process_ms - 10.0).abs() < 1e-12);
+        assert!((v.system_per_process_ms - 7.5).abs() < 1e-12);
+        assert!((v.minor_faults_per_process - 500.0).abs() < 1e-12);
+        assert!((s["monitor"].cpu_per_process_ms - 30.0).abs() < 1e-12);
+    }
 
     fn record(id: &str, role: &str, cpu_ns: u64, switches: u64) -> CpuRecord {
         let start = Usage::default();
