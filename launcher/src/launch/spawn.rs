@@ -281,7 +281,11 @@ mod tests {
         let formation = dir.path().join("formation");
         let local = dir.path().join(LOCAL_AGENT);
         std::fs::write(&formation, b"").unwrap();
-        std::fs::write(&local, "#!/bin/sh\necho 'formation-agent 0.0.1 (build 1)'\n").unwrap();
+        std::fs::write(
+            &local,
+            "#!/bin/sh\necho 'formation-agent 0.0.1 (build 1)'\n",
+        )
+        .unwrap();
         std::fs::set_permissions(&local, std::fs::Permissions::from_mode(0o700)).unwrap();
         let exe = AgentExe::beside(formation.clone());
         assert_eq!(exe.local, None);

@@ -64,4 +64,12 @@ fn a_damaged_plan_is_an_error_naming_the_file() {
         e.contains("plan.json") && e.contains("cannot read the run plan"),
         "{e}"
     );
+    // A plan whose bytes are not UTF-8 (here in a string) says so.
+    let good = plan_text(&scenarios()[0]);
+    let mut bytes = good.clone().into_bytes();
+    let at = good.find("\"name\":\"").expect("a name") + 8;
+    bytes[at] = 0xff;
+    std::fs::write(&path, &bytes).expect("write");
+    let e = load_plan(&path).expect_err("not UTF-8").to_string();
+    assert!(e.contains("plan.json") && e.contains("not UTF-8"), "{e}");
 }

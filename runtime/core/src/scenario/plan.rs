@@ -92,11 +92,14 @@ pub fn load_plan_any(path: &Path) -> Result<AnyScenario, PlanError> {
         detail,
     };
     let bytes = read_bytes(path, &bounds::RUN_PLAN)?;
-    if bytes.starts_with(b"{\"SE3\":") {
-        let tagged: Tagged3 = serde_json::from_slice(&bytes).map_err(|e| fail(e.to_string()))?;
+    // UTF-8 checked once for the whole text, not string by string (each of a run's
+    // agents reads the whole plan: the cheaper, the sooner a large run starts).
+    let text = std::str::from_utf8(&bytes).map_err(|e| fail(format!("not UTF-8: {e}")))?;
+    if text.starts_with("{\"SE3\":") {
+        let tagged: Tagged3 = serde_json::from_str(text).map_err(|e| fail(e.to_string()))?;
         return Ok(AnyScenario::Se3(tagged.scenario));
     }
-    serde_json::from_slice(&bytes)
+    serde_json::from_str(text)
         .map(AnyScenario::Se2)
         .map_err(|e| fail(e.to_string()))
 }
