@@ -252,3 +252,55 @@ fn formation_agent_refuses_bad_usage_and_a_gateway_with_exit_2() {
         "formation-agent wrote its outputs"
     );
 }
+
+/// A `formation` without a `formation-agent` of its build beside it (copied alone, or
+/// rebuilt alone by `cargo run`) starts every agent as `formation agent`, and the run
+/// is the same: its trajectory byte for byte that of a launch from the build folder.
+#[test]
+fn a_formation_alone_runs_its_agents_as_formation_agent_and_the_run_is_the_same() {
+    let dir = TestDir::new("formation-alone");
+    let alone = dir.path("bin/formation");
+    std::fs::create_dir_all(alone.parent().unwrap()).unwrap();
+    std::fs::copy(FORMATION, &alone).expect("copy formation");
+    let file = scenario("paper-example-1.toml");
+    let launch = |exe: &std::path::Path, out: &str| {
+        let out = dir.path(out);
+        let result = std::process::Command::new(exe)
+            .args(["launch", file.to_str().unwrap(), "--out"])
+            .arg(&out)
+            .output()
+            .expect("launch");
+        assert_eq!(code(&result), 0, "{}", stderr(&result));
+        std::fs::read(out.join("trajectory.csv")).expect("trajectory.csv")
+    };
+    // And a stale formation-agent beside it (here: one that says another build) is
+    // named, and not started.
+    let stale = dir.path("bin/formation-agent");
+    std::fs::write(
+        &stale,
+        "#!/bin/sh\necho 'formation-agent 0.0.0 (build 0)'\n",
+    )
+    .unwrap();
+    {
+        use std::os::unix::fs::PermissionsExt as _;
+        std::fs::set_permissions(&stale, std::fs::Permissions::from_mode(0o700)).unwrap();
+    }
+    let out = dir.path("stale");
+    let result = std::process::Command::new(&alone)
+        .args(["launch", file.to_str().unwrap(), "--out"])
+        .arg(&out)
+        .output()
+        .expect("launch");
+    assert_eq!(code(&result), 0, "{}", stderr(&result));
+    assert!(
+        stderr(&result).contains("formation-agent is not of this build"),
+        "{}",
+        stderr(&result)
+    );
+    let stale_run = std::fs::read(out.join("trajectory.csv")).expect("trajectory.csv");
+    std::fs::remove_file(&stale).unwrap();
+    let from_alone = launch(&alone, "alone");
+    let from_build = launch(std::path::Path::new(FORMATION), "build");
+    assert!(from_alone == from_build, "the trajectories differ");
+    assert!(stale_run == from_build, "the trajectories differ");
+}

@@ -31,8 +31,13 @@ impl Shared {
         let root = dir.path().to_path_buf();
         std::fs::set_permissions(&root, std::fs::Permissions::from_mode(0o755)).unwrap();
         let exe = root.join("formation");
-        std::fs::copy(FORMATION, &exe).expect("copying the binary");
-        std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).unwrap();
+        // With the agents' executable beside it, as a build leaves them.
+        for name in ["formation", "formation-agent"] {
+            let to = root.join(name);
+            std::fs::copy(Path::new(FORMATION).with_file_name(name), &to)
+                .expect("copying the binary");
+            std::fs::set_permissions(&to, std::fs::Permissions::from_mode(0o755)).unwrap();
+        }
         for name in ["paper-example-1.toml", "paper-example-3.toml"] {
             let to = root.join(name);
             std::fs::copy(scenario(name), &to).unwrap();
