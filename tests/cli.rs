@@ -263,6 +263,7 @@ fn a_formation_alone_runs_its_agents_as_formation_agent_and_the_run_is_the_same(
     std::fs::create_dir_all(alone.parent().unwrap()).unwrap();
     std::fs::copy(FORMATION, &alone).expect("copy formation");
     let file = scenario("paper-example-1.toml");
+    // A launch that passed: what it said on stderr, and its trajectory.
     let launch = |exe: &std::path::Path, out: &str| {
         let out = dir.path(out);
         let result = std::process::Command::new(exe)
@@ -271,10 +272,11 @@ fn a_formation_alone_runs_its_agents_as_formation_agent_and_the_run_is_the_same(
             .output()
             .expect("launch");
         assert_eq!(code(&result), 0, "{}", stderr(&result));
-        std::fs::read(out.join("trajectory.csv")).expect("trajectory.csv")
+        let trajectory = std::fs::read(out.join("trajectory.csv")).expect("trajectory.csv");
+        (stderr(&result), trajectory)
     };
-    // And a stale formation-agent beside it (here: one that says another build) is
-    // named, and not started.
+    // A stale formation-agent beside it (here: one that says another build) is named,
+    // and not started.
     let stale = dir.path("bin/formation-agent");
     std::fs::write(
         &stale,
@@ -285,22 +287,14 @@ fn a_formation_alone_runs_its_agents_as_formation_agent_and_the_run_is_the_same(
         use std::os::unix::fs::PermissionsExt as _;
         std::fs::set_permissions(&stale, std::fs::Permissions::from_mode(0o700)).unwrap();
     }
-    let out = dir.path("stale");
-    let result = std::process::Command::new(&alone)
-        .args(["launch", file.to_str().unwrap(), "--out"])
-        .arg(&out)
-        .output()
-        .expect("launch");
-    assert_eq!(code(&result), 0, "{}", stderr(&result));
+    let (said, stale_run) = launch(&alone, "stale");
     assert!(
-        stderr(&result).contains("formation-agent is not of this build"),
-        "{}",
-        stderr(&result)
+        said.contains("formation-agent is not of this build"),
+        "{said}"
     );
-    let stale_run = std::fs::read(out.join("trajectory.csv")).expect("trajectory.csv");
     std::fs::remove_file(&stale).unwrap();
-    let from_alone = launch(&alone, "alone");
-    let from_build = launch(std::path::Path::new(FORMATION), "build");
+    let (_, from_alone) = launch(&alone, "alone");
+    let (_, from_build) = launch(std::path::Path::new(FORMATION), "build");
     assert!(from_alone == from_build, "the trajectories differ");
     assert!(stale_run == from_build, "the trajectories differ");
 }

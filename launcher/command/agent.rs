@@ -7,7 +7,6 @@
 
 #![warn(clippy::undocumented_unsafe_blocks)]
 
-use clap::Parser;
 use formation_launcher::commands::agent::{self, AgentArgs};
 use formation_launcher::exit::{self, Exit};
 use formation_launcher::launch::spawn;
@@ -15,7 +14,7 @@ use std::io::Write as _;
 use std::process::ExitCode;
 
 /// The agent of a formation run (started by `formation launch`).
-#[derive(Debug, Parser)]
+#[derive(Debug, clap::Parser)]
 #[command(name = "formation-agent", version = spawn::BUILD_VERSION)]
 struct Cli {
     #[command(flatten)]
@@ -28,16 +27,9 @@ fn main() -> ExitCode {
     // SAFETY: restoring the default disposition of SIGPIPE before any thread exists.
     unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
     rustix::process::umask(rustix::fs::Mode::from_raw_mode(0o077));
-    let cli = match Cli::try_parse() {
+    let cli = match exit::parse_args::<Cli>() {
         Ok(cli) => cli,
-        Err(e) => {
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() {
-                Exit::BadInput as u8
-            } else {
-                0
-            });
-        }
+        Err(code) => return ExitCode::from(code),
     };
     let exit = match agent::run_local(&cli.agent) {
         Ok(exit) => exit,

@@ -5,7 +5,6 @@
 
 mod cli;
 
-use clap::Parser;
 use cli::{BenchCommand, Cli, Command};
 use formation_bench as bench;
 use formation_launcher::commands;
@@ -40,16 +39,9 @@ fn main() -> ExitCode {
     // Everything a run creates (shared memory, iceoryx2's files, journals, outputs)
     // is for this user only; the agents inherit the mask.
     rustix::process::umask(rustix::fs::Mode::from_raw_mode(0o077));
-    let cli = match Cli::try_parse() {
+    let cli = match exit::parse_args::<Cli>() {
         Ok(cli) => cli,
-        Err(e) => {
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() {
-                Exit::BadInput as u8
-            } else {
-                0
-            });
-        }
+        Err(code) => return ExitCode::from(code),
     };
     let result = match &cli.command {
         Command::Check(args) => commands::check::run(args),

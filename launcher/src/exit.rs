@@ -74,6 +74,19 @@ pub fn causes(e: &anyhow::Error) -> String {
     text
 }
 
+/// The command line as `C` reads it, or the code to exit with once clap has printed
+/// why not: 2 for bad usage, 0 for `--help` and `--version`.
+pub fn parse_args<C: clap::Parser>() -> Result<C, u8> {
+    C::try_parse().map_err(|e| {
+        let _ = e.print();
+        if e.use_stderr() {
+            Exit::BadInput as u8
+        } else {
+            0
+        }
+    })
+}
+
 /// An argument that clap accepted but that makes no sense (exit code 2).
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
