@@ -309,12 +309,6 @@ fn two_hosts_in_realtime_meet_the_tolerance() {
     assert_hosts_left_nothing(&out, &["alpha", "bravo"]);
 }
 
-/// A loopback port nobody listens on right now, outside the ephemeral range (see
-/// `formation_launcher::hosts::ports`).
-fn free_port() -> u16 {
-    formation_launcher::hosts::ports::free_loopback_ports(1).expect("a free port")[0]
-}
-
 /// `formation launch FILE --host HOST ...` as a deployment would start it.
 /// The security flag of a host launch: `--insecure` unless `extra` gives TLS files
 /// (these tests' hosts meet on loopback TCP, and plain zenoh peers of the tests put

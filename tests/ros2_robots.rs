@@ -27,12 +27,6 @@ fn turn() -> std::sync::MutexGuard<'static, ()> {
     ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// A TCP port free on the loopback interface now, outside the ephemeral range (see
-/// `formation_launcher::hosts::ports`).
-fn free_port() -> u16 {
-    formation_launcher::hosts::ports::free_loopback_ports(1).expect("a free port")[0]
-}
-
 /// Example 3's four robots (lag 0.05 s) until `t_end`, written in `dir`, with
 /// `extra` lines added to the top level.
 fn example_3_robots(dir: &TestDir, t_end: &str, extra: &str) -> PathBuf {

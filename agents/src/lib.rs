@@ -66,9 +66,6 @@ pub fn run(config: &AgentConfig) -> Result<(), AgentError> {
 /// each of a run's many processes loads a fifth of the code (BENCHMARKS "Start-up").
 /// A gateway's configuration is refused ([`AgentError::NotLocal`]).
 pub fn run_local(config: &AgentConfig) -> Result<(), AgentError> {
-    if config.role == Role::Gateway {
-        return Err(AgentError::NotLocal(config.role));
-    }
     let scenario = start(config)?;
     formation_runtime::on_group!(scenario, s => run_on(config, &s, refuse_gateway))
 }

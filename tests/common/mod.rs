@@ -78,6 +78,12 @@ pub fn formation_within(args: &[&str], limit: Duration) -> Output {
     child.wait_with_output().expect("output")
 }
 
+/// A loopback port nobody listens on right now, outside the ephemeral range (see
+/// `formation_launcher::hosts::ports`).
+pub fn free_port() -> u16 {
+    formation_launcher::hosts::ports::free_loopback_ports(1).expect("a free port")[0]
+}
+
 pub fn code(out: &Output) -> i32 {
     out.status.code().unwrap_or(-1)
 }

@@ -165,16 +165,6 @@ impl AgentExe {
         AgentExe { formation, local }
     }
 
-    /// `formation` for every role, or `formation-agent` for the local ones, as given.
-    pub fn of(formation: PathBuf, local: Option<PathBuf>) -> AgentExe {
-        AgentExe { formation, local }
-    }
-
-    /// The `formation` executable (a gateway's, and every other command's).
-    pub fn formation(&self) -> &Path {
-        &self.formation
-    }
-
     /// The executable that an agent of `role` runs from, and the arguments before
     /// its own.
     fn program(&self, role: Role) -> (&Path, Option<&'static str>) {
@@ -251,7 +241,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let formation = dir.path().join("formation");
         let local = dir.path().join(LOCAL_AGENT);
-        let exe = AgentExe::of(formation.clone(), Some(local.clone()));
+        let exe = AgentExe {
+            formation: formation.clone(),
+            local: Some(local.clone()),
+        };
         let config = |role| {
             AgentConfig::new(
                 role,

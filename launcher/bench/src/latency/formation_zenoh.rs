@@ -43,6 +43,7 @@ use super::{Measured, Plan, ROUND_TRIP_TIMEOUT, Transport, Wait};
 use crate::throughput::launch::tail;
 use crate::throughput::tempdir;
 use formation_agents::cpu::{Usage, read_records};
+use formation_launcher::hosts::ports::free_loopback_ports;
 use formation_launcher::launch::spawn::AgentExe;
 
 /// The two-host scenario the gateways carry: reference -> v1 crosses from h0 to h1,
@@ -160,7 +161,7 @@ fn ping_across(
     )?;
     let mut peer = Peer::spawn(far, Transport::FormationZenoh, wait, plan)?;
     let exe = AgentExe::current()?;
-    let ports = free_ports(2)?;
+    let ports = free_loopback_ports(2)?;
     let net_run = format!("bench-latency-{}", near.id());
     let spec =
         |host: &'static str, ns: &RunNamespace, listen: u16, connect: Option<u16>| GatewaySpec {
@@ -382,11 +383,6 @@ fn recv_for(
 
 pub(super) fn endpoint(port: u16) -> String {
     format!("tcp/127.0.0.1:{port}")
-}
-
-/// `n` distinct loopback ports nobody listens on right now (outside the ephemeral range).
-pub(super) fn free_ports(n: usize) -> anyhow::Result<Vec<u16>> {
-    formation_launcher::hosts::ports::free_loopback_ports(n)
 }
 
 /// What one host's gateway is started with.

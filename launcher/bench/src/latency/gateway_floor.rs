@@ -34,9 +34,7 @@ use zenoh::Wait as _;
 use zenoh::qos::CongestionControl;
 
 use super::cpu::{ProcessCpu, read_peer, write_peer};
-use super::formation_zenoh::{
-    SETUP_TIMEOUT, endpoint, free_ports, is_last, measure, parsed, with_far_host,
-};
+use super::formation_zenoh::{SETUP_TIMEOUT, endpoint, is_last, measure, parsed, with_far_host};
 use super::peer::{Peer, wait_ready};
 use super::{Measured, Plan, ROUND_TRIP_TIMEOUT, Transport, Wait};
 
@@ -89,7 +87,7 @@ fn ping_across(
     let node = near.create_node("ping")?;
     let tx = StatePublisher::create(&node, "reference", &limits(s, "reference"))?;
     let rx = StateSubscriber::open(&node, "v1", &limits(s, "v1"))?;
-    let listen = endpoint(free_ports(1)?[0]);
+    let listen = endpoint(formation_launcher::hosts::ports::free_loopback_ports(1)?[0]);
     let key = format!("formation/bench-floor/{}", near.id());
     let specs = [
         (

@@ -59,15 +59,13 @@ fn check(wait: Wait) -> anyhow::Result<()> {
     }
 }
 
-/// A loopback port nobody listens on right now.
-fn free_port() -> anyhow::Result<u16> {
-    Ok(formation_launcher::hosts::ports::free_loopback_ports(1)?[0])
-}
-
 pub fn ping(ns: &RunNamespace, wait: Wait, plan: &Plan) -> anyhow::Result<Measured> {
     check(wait)?;
     std::fs::create_dir_all(ns.root()).context("creating the run directory")?;
-    let endpoint = format!("tcp/127.0.0.1:{}", free_port()?);
+    let endpoint = format!(
+        "tcp/127.0.0.1:{}",
+        formation_launcher::hosts::ports::free_loopback_ports(1)?[0]
+    );
     let session = session(std::slice::from_ref(&endpoint), &[])?;
     let (ping_key, pong_key) = keys(ns);
     let (tx, rx) = mpsc::channel::<u64>();
