@@ -20,8 +20,8 @@ use std::path::Path;
 
 /// Most states read from a journal at once.
 const CATCH_UP: usize = 4096;
-/// States remembered (by a hash of their contents) to check late live copies of
-/// states already taken from the journal: at least what a subscriber's queue holds.
+/// States taken from the journal remembered (by a hash of their contents) to check
+/// late live copies of them: at least what a subscriber's queue holds.
 const REMEMBERED: usize = 4096;
 
 /// Where an inbox fills a gap in the live stream: the sender's journal.
@@ -44,7 +44,8 @@ pub struct Inbox<M: StateSample> {
     dt: f64,
     last_good: M,
     last_live: Option<u64>,
-    /// Contents hash of each recent state taken, at `step % REMEMBERED`.
+    /// Contents hash of each recent state taken from the journal, at
+    /// `step % REMEMBERED`.
     recent: Vec<u64>,
     /// Samples rejected by validation or ordering.
     pub rejected: u64,
@@ -135,8 +136,12 @@ impl<M: StateSample> Inbox<M> {
                 });
             }
         }
+        // Checked above and of step `self.next`: taken as it is. (Not remembered: a
+        // later live copy of a step taken live is refused by its order alone.)
         self.last_live = Some(msg.step());
-        self.take(*msg, out);
+        self.last_good = *msg;
+        out.push(*msg);
+        self.next += 1;
         Ok(())
     }
 
@@ -172,7 +177,8 @@ impl<M: StateSample> Inbox<M> {
         Ok(())
     }
 
-    /// Validates the state of step `self.next` and hands it (or its stand-in) on.
+    /// Validates the state of step `self.next`, read from the journal, and hands it
+    /// (or its stand-in) on, remembering its contents for a late live copy.
     fn take(&mut self, msg: M, out: &mut Vec<M>) {
         let good = msg.check().is_ok() && msg.step() == self.next;
         let state = if good {
