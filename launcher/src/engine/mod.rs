@@ -353,7 +353,13 @@ fn agent_specs<G: RunGroup>(s: &Scenario<G>, quirks: &[Quirk]) -> anyhow::Result
         misbehave: None,
         startup_delay_ms: 0,
     };
-    let mut agents = vec![spec("reference", Role::Reference, None)];
+    // The monitor first: it opens a port for every agent (at 1024 agents, most of a
+    // second of CPU), which then overlaps the start of the others instead of
+    // following it. Then the tree, every parent before its children.
+    let mut agents = vec![
+        spec("monitor", Role::Monitor, None),
+        spec("reference", Role::Reference, None),
+    ];
     agents.extend(s.vehicles.iter().map(|v| {
         spec(
             &v.id,
@@ -361,7 +367,6 @@ fn agent_specs<G: RunGroup>(s: &Scenario<G>, quirks: &[Quirk]) -> anyhow::Result
             Some(s.parent_id(v.parent).to_string()),
         )
     }));
-    agents.push(spec("monitor", Role::Monitor, None));
     for q in quirks {
         let id = q.agent.as_str();
         match q.what {

@@ -397,7 +397,7 @@ impl<G: RunGroup> Supervisor<'_, G> {
         Ok(index)
     }
 
-    /// `processes: reference (pid 10), v1 (pid 11), ..., monitor (pid 15) -> agents.json`.
+    /// `processes: monitor (pid 10), reference (pid 11), v1 (pid 12), ... -> agents.json`.
     fn describe_processes(&self) -> String {
         const SHOWN: usize = 8;
         let mut parts: Vec<String> = self
