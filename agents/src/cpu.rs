@@ -9,9 +9,13 @@
 //! ```json
 //! {"id": "v1", "role": "vehicle", "pid": 1234,
 //!  "start":    {"user_ns": 0, "system_ns": 0, "voluntary_switches": 0, "involuntary_switches": 0},
-//!  "loop_end": {...}, "exit": {...}}
+//!  "loop_end": {...}, "exit": {...},
+//!  "startup": [{"phase": "exec", "at": {...}}, {"phase": "plan", "at": {...}}, ...]}
 //! ```
 //!
+//! `startup` holds the readings at the end of each step of the agent's start-up
+//! ([`mark_phase`], [`StartupPhase`]), so that where a start-up's CPU goes can be
+//! told apart (`bench throughput` prints it per role).
 //! `start` and `loop_end` are `null` if the process never got there. The run's CPU of a
 //! process is `loop_end - start` (start-up, output writing and lingering left out);
 //! voluntary context switches are its wake-ups (each is a sleep that ended). User +
@@ -98,6 +102,66 @@ impl Usage {
     }
 }
 
+/// The steps of an agent's start-up, each reading taken when it ends (`start`, when
+/// the common start instant arrives, ends the last: the wait for the others).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StartupPhase {
+    /// The process is running the agent's code: the exec, the dynamic loader's
+    /// relocations, the runtime's and the arguments' set-up.
+    Exec,
+    /// The run plan is read (the scenario the agent runs).
+    Plan,
+    /// Its iceoryx2 node, services and ports are open.
+    Ports,
+    /// Every subscriber it waits for is connected, and it is to its parent.
+    Handshake,
+    /// Its ports are warm and its journal open: it says it is ready.
+    Ready,
+}
+
+impl StartupPhase {
+    /// Every phase, in start-up order.
+    pub const ALL: [StartupPhase; 5] = [
+        StartupPhase::Exec,
+        StartupPhase::Plan,
+        StartupPhase::Ports,
+        StartupPhase::Handshake,
+        StartupPhase::Ready,
+    ];
+
+    /// The name used in records and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            StartupPhase::Exec => "exec",
+            StartupPhase::Plan => "plan",
+            StartupPhase::Ports => "ports",
+            StartupPhase::Handshake => "handshake",
+            StartupPhase::Ready => "ready",
+        }
+    }
+}
+
+/// The reading at the end of one start-up phase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PhaseMark {
+    pub phase: StartupPhase,
+    pub at: Usage,
+}
+
+static PHASES: std::sync::Mutex<Vec<PhaseMark>> = std::sync::Mutex::new(Vec::new());
+
+/// Takes the reading at the end of `phase` (only the first of each phase counts).
+pub fn mark_phase(phase: StartupPhase) {
+    let at = Usage::now();
+    let mut phases = PHASES
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if phases.iter().all(|m| m.phase != phase) {
+        phases.push(PhaseMark { phase, at });
+    }
+}
+
 static START: OnceLock<Usage> = OnceLock::new();
 static LOOP_END: OnceLock<Usage> = OnceLock::new();
 
@@ -120,6 +184,10 @@ pub struct CpuRecord {
     pub start: Option<Usage>,
     pub loop_end: Option<Usage>,
     pub exit: Usage,
+    /// The readings at the end of each start-up phase the process went through, in
+    /// order (none in a record of a build before them).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub startup: Vec<PhaseMark>,
 }
 
 impl CpuRecord {
@@ -144,6 +212,10 @@ pub fn write_record(out: &Path, id: &str, role: &str) -> Result<(), AgentError> 
         start: START.get().copied(),
         loop_end: LOOP_END.get().copied(),
         exit: Usage::now(),
+        startup: PHASES
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .clone(),
     };
     let dir = cpu_dir(out);
     let path = dir.join(format!("{id}.json"));

@@ -73,12 +73,15 @@ pub fn run_local(config: &AgentConfig) -> Result<(), AgentError> {
 /// What every agent does first: tie its life to the launcher's, wait the start-up
 /// delay of a fault injection, and load the run's scenario.
 fn start(config: &AgentConfig) -> Result<scenario::AnyScenario, AgentError> {
+    cpu::mark_phase(cpu::StartupPhase::Exec);
     lifecycle::die_with_launcher(config.launcher_pid)?;
     std::thread::sleep(config.startup_delay);
-    Ok(match &config.plan {
+    let scenario = match &config.plan {
         Some(plan) => scenario::load_plan_any(plan)?,
         None => scenario::load_any(&config.scenario)?,
-    })
+    };
+    cpu::mark_phase(cpu::StartupPhase::Plan);
+    Ok(scenario)
 }
 
 /// How a process runs the gateway role (or refuses it).

@@ -3,12 +3,14 @@
 
 use crate::agent_plan::{AgentPlan, Feed};
 use crate::config::{AgentConfig, Mode};
-use crate::topology::{wake_slot, wake_slots};
+pub use crate::topology::Mailbox;
+use crate::topology::{board_slots, mailbox_slot, wake_slot};
 use crate::{AgentError, Msg};
 use formation_runtime::RunGroup;
 use formation_runtime::scenario::{Parent, Scenario};
 use formation_runtime::transport::{
     ParentWait, RunNamespace, StatePublisher, StateSample, StateSubscriber, WakeBoard, WakeWord,
+    monotonic_ns,
 };
 use iceoryx2::prelude::*;
 use std::cell::OnceCell;
@@ -16,6 +18,12 @@ use std::time::{Duration, Instant};
 
 /// How long an agent waits for its subscribers to connect before giving up.
 pub const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(60);
+/// The longest nap of a handshake between two looks when its mailbox is rung on
+/// every change it waits for (a publisher created, a subscriber connected): only
+/// what rings nothing (a gateway's ports) waits this long to be seen.
+const RUNG_NAP: Duration = Duration::from_millis(250);
+/// The longest nap of a poll that nothing rings.
+const UNRUNG_NAP: Duration = Duration::from_millis(50);
 
 /// The run's namespace and this process's node.
 pub struct Endpoint {
@@ -84,16 +92,73 @@ impl Endpoint {
         if self.mode != Mode::Realtime {
             return Ok(None);
         }
-        let board = match self.board.get() {
-            Some(b) => b,
-            None => {
-                let b = WakeBoard::open(&self.ns, wake_slots(scenario))?;
-                self.board.get_or_init(|| b)
-            }
-        };
-        Ok(Some(board.word(wake_slot(agent))?))
+        Ok(Some(self.board(scenario)?.word(wake_slot(agent))?))
     }
 
+    /// The run's board, mapped at its first use (with every slot of the run: the
+    /// wake words and the mailboxes).
+    fn board<G: RunGroup>(&self, scenario: &Scenario<G>) -> Result<&WakeBoard, AgentError> {
+        Ok(match self.board.get() {
+            Some(b) => b,
+            None => {
+                let b = open_board(&self.ns, scenario)?;
+                self.board.get_or_init(|| b)
+            }
+        })
+    }
+
+    /// `who`'s start-up mailbox.
+    pub fn mailbox<G: RunGroup>(
+        &self,
+        scenario: &Scenario<G>,
+        who: Mailbox,
+    ) -> Result<WakeWord, AgentError> {
+        mailbox(self.board(scenario)?, scenario, who)
+    }
+
+    /// After `agent`'s publisher is created: rings the mailboxes of those waiting for
+    /// it (see [`announce_publisher`]).
+    pub fn announce_publisher<G: RunGroup>(
+        &self,
+        scenario: &Scenario<G>,
+        agent: Parent,
+    ) -> Result<(), AgentError> {
+        announce_publisher(self.board(scenario)?, scenario, agent)
+    }
+}
+
+/// After `agent`'s publisher (or a gateway's copy of it) is created on `board`'s
+/// host: rings the mailboxes of those who wait for it there, its children and the
+/// monitor.
+pub fn announce_publisher<G: RunGroup>(
+    board: &WakeBoard,
+    scenario: &Scenario<G>,
+    agent: Parent,
+) -> Result<(), AgentError> {
+    for k in scenario.children(agent) {
+        mailbox(board, scenario, Mailbox::Agent(Parent::Vehicle(k)))?.ring()?;
+    }
+    Ok(mailbox(board, scenario, Mailbox::Monitor)?.ring()?)
+}
+
+/// `who`'s start-up mailbox on `board`.
+pub fn mailbox<G: RunGroup>(
+    board: &WakeBoard,
+    scenario: &Scenario<G>,
+    who: Mailbox,
+) -> Result<WakeWord, AgentError> {
+    Ok(board.word(mailbox_slot(scenario, who))?)
+}
+
+/// The run's board with every slot (its wake words and mailboxes).
+pub fn open_board<G: RunGroup>(
+    ns: &RunNamespace,
+    scenario: &Scenario<G>,
+) -> Result<WakeBoard, AgentError> {
+    Ok(WakeBoard::open(ns, board_slots(scenario))?)
+}
+
+impl Endpoint {
     /// The monitor's subscriber to the states of `feed`. In a realtime run it has no
     /// iceoryx2 listener: the monitor drains every subscriber on its own clock, so a
     /// datagram per state from every agent would buy nothing.
@@ -118,15 +183,25 @@ impl Endpoint {
 /// reach it. `own` is the agent's publisher and how many subscribers it waits for
 /// ([`AgentPlan::subscribers`]: counted once, since it scans the tree; at 1024 agents,
 /// every poll of every agent scanning it was a tenth of the start-up's CPU).
+///
+/// It sleeps on its `mailbox` between looks; each subscription comes with its
+/// publisher's mailbox, rung once when the subscription connects.
 pub fn handshake<M: StateSample>(
     own: Option<(&StatePublisher<M>, usize)>,
-    subscriptions: &[&StateSubscriber<M>],
+    subscriptions: &[(&StateSubscriber<M>, WakeWord)],
+    mailbox: &WakeWord,
 ) -> Result<(), AgentError> {
     let want = own.map_or(0, |(_, want)| want);
-    poll_until("start-up handshake", || {
+    let mut rung = vec![false; subscriptions.len()];
+    poll_until("start-up handshake", Some(mailbox), || {
         let mut connected = 0;
-        for sub in subscriptions {
-            connected += usize::from(sub.connect()?);
+        for ((sub, publisher), rung) in subscriptions.iter().zip(&mut rung) {
+            let now = sub.connect()?;
+            if now && !*rung {
+                publisher.ring()?;
+                *rung = true;
+            }
+            connected += usize::from(now);
         }
         let have = own.map_or(0, |(p, _)| p.subscribers());
         Ok((connected < subscriptions.len() || have < want).then(|| {
@@ -138,17 +213,26 @@ pub fn handshake<M: StateSample>(
     })
 }
 
-/// Polls `pending` until it says nothing is missing (`None`), gently: hundreds of agents
-/// start at once on few cores (naps from 1 ms growing to 50 ms). After
-/// [`HANDSHAKE_TIMEOUT`] the agent has stalled: the error names `what` and what
-/// `pending` said was still missing.
+/// Polls `pending` until it says nothing is missing (`None`), gently: hundreds of
+/// agents start at once on few cores. Between looks it naps, from 1 ms growing to
+/// 50 ms, or, with a `mailbox` rung on every change `pending` looks for, until the
+/// mailbox is rung (at most 250 ms: what rings nothing is still seen). After [`HANDSHAKE_TIMEOUT`] the agent has
+/// stalled: the error names `what` and what `pending` said was still missing.
 pub fn poll_until(
     what: &str,
+    mailbox: Option<&WakeWord>,
     mut pending: impl FnMut() -> Result<Option<String>, AgentError>,
 ) -> Result<(), AgentError> {
     let began = Instant::now();
-    let mut nap = Duration::from_millis(1);
+    // Rung on every change, it sleeps the longest nap at once; otherwise the naps
+    // grow from 1 ms, so that a small run starts in a few milliseconds.
+    let (mut nap, longest) = match mailbox {
+        Some(_) => (RUNG_NAP, RUNG_NAP),
+        None => (Duration::from_millis(1), UNRUNG_NAP),
+    };
     loop {
+        // Read before looking: a ring between the look and the sleep ends the sleep.
+        let listening = mailbox.map(WakeWord::listen);
         let Some(missing) = pending()? else {
             return Ok(());
         };
@@ -157,8 +241,13 @@ pub fn poll_until(
                 "{what} not done after {HANDSHAKE_TIMEOUT:?}: {missing}"
             )));
         }
-        std::thread::sleep(nap);
-        nap = (nap * 3 / 2).min(Duration::from_millis(50));
+        match listening {
+            Some(l) => {
+                l.wait_until(monotonic_ns() + nap.as_nanos() as u64)?;
+            }
+            None => std::thread::sleep(nap),
+        }
+        nap = (nap * 3 / 2).min(longest);
     }
 }
 

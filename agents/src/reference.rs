@@ -4,10 +4,11 @@
 
 use crate::agent_plan::AgentPlan;
 use crate::config::{AgentConfig, Mode};
+use crate::cpu::{StartupPhase, mark_phase};
 use crate::launcher_link::{LauncherLink, Order};
 use crate::outlet::Outlet;
 use crate::pacing::Pacer;
-use crate::ports::{Endpoint, handshake, warm_up};
+use crate::ports::{Endpoint, Mailbox, handshake, warm_up};
 use crate::{AgentError, launcher_link};
 use formation_runtime::RunGroup;
 use formation_runtime::control::kinematics::propagate;
@@ -22,11 +23,16 @@ pub fn run<G: RunGroup>(
     let link = LauncherLink::<G>::connect()?;
     let endpoint = Endpoint::join(config)?;
     let publisher = endpoint.publisher(scenario, plan)?;
+    endpoint.announce_publisher(scenario, plan.agent)?;
+    mark_phase(StartupPhase::Ports);
     if !config.resume {
-        handshake(Some((&publisher, plan.subscribers)), &[])?;
+        let mailbox = endpoint.mailbox(scenario, Mailbox::Agent(plan.agent))?;
+        handshake(Some((&publisher, plan.subscribers)), &[], &mailbox)?;
     }
+    mark_phase(StartupPhase::Handshake);
     warm_up(Some(&publisher), &[])?;
     let mut outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;
+    mark_phase(StartupPhase::Ready);
     let start_ns = link.ready_then_wait_for_start(&mut Vec::new())?;
     crate::scheduling::enter_for_loop(config)?;
     let twist = scenario.reference.twist;

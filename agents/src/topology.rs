@@ -117,9 +117,38 @@ pub fn wake_slot(agent: Parent) -> usize {
     }
 }
 
-/// Slots of the run's wake board: one per agent.
+/// Whose start-up mailbox: a word on the run's board that is rung when something an
+/// agent's handshake waits for happens, so that it sleeps until then instead of
+/// waking every few milliseconds to look (at 1024 agents starting over seconds on
+/// two cores, those looks were an eighth of a vehicle's start-up CPU).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mailbox {
+    /// The reference's or a vehicle's: rung when one of its subscribers connects and
+    /// when its parent's publisher is created.
+    Agent(Parent),
+    /// The monitor's: rung when any publisher is created.
+    Monitor,
+}
+
+/// Wake words of the run's board: one per publishing agent (its mailboxes follow).
 pub fn wake_slots<G: RunGroup>(scenario: &Scenario<G>) -> usize {
     scenario.vehicles.len() + 1
+}
+
+/// Slots of the run's board: the wake words, then a start-up mailbox per publishing
+/// agent and the monitor's.
+pub fn board_slots<G: RunGroup>(scenario: &Scenario<G>) -> usize {
+    2 * wake_slots(scenario) + 1
+}
+
+/// The slot of `who`'s start-up mailbox: after the wake words, in the same order,
+/// the monitor's last.
+pub fn mailbox_slot<G: RunGroup>(scenario: &Scenario<G>, who: Mailbox) -> usize {
+    wake_slots(scenario)
+        + match who {
+            Mailbox::Agent(agent) => wake_slot(agent),
+            Mailbox::Monitor => wake_slots(scenario),
+        }
 }
 
 #[cfg(test)]

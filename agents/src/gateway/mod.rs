@@ -29,13 +29,11 @@ use crate::inbox::Inbox;
 use crate::launcher_link::LauncherLink;
 use crate::outlet::Outlet;
 use crate::ports::{HANDSHAKE_TIMEOUT, poll_until};
-use crate::topology::{initial_state, limits_of, subscribers_on, wake_slot, wake_slots};
+use crate::topology::{initial_state, limits_of, subscribers_on, wake_slot};
 use formation_runtime::RunGroup;
 use formation_runtime::record::bounded_read::{bounds, read_bytes};
 use formation_runtime::scenario::Scenario;
-use formation_runtime::transport::{
-    RunKeys, RunNamespace, StatePublisher, WakeBoard, content_hash, run_tag,
-};
+use formation_runtime::transport::{RunKeys, RunNamespace, StatePublisher, content_hash, run_tag};
 use inbound::{Arrival, Inbound, Stream};
 use live::{Live, SharedLive};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -122,20 +120,19 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
     let ns = RunNamespace::new(&config.run)?;
     let node = ns.create_node_of::<MirrorService>(&config.id)?;
     // In a realtime run this host's children wait on the wake board: each mirror
-    // rings its agent's word, as the agent itself would on its own host.
-    let board = match config.mode {
-        Mode::Realtime => Some(WakeBoard::open(&ns, wake_slots(scenario))?),
-        Mode::Deterministic => None,
-    };
+    // rings its agent's word, as the agent itself would on its own host. In any run,
+    // a mirror created rings the start-up mailboxes of those who wait for it.
+    let board = crate::ports::open_board(&ns, scenario)?;
     let mut publishers = Vec::new();
     for &agent in &crossings.inbound {
         let id = scenario.parent_id(agent);
         let publisher =
             StatePublisher::create(&node, id, &limits_of(scenario, agent, config.mode))?;
-        publishers.push(match &board {
-            Some(b) => publisher.ringing(b.word(wake_slot(agent))?),
-            None => publisher,
+        publishers.push(match config.mode {
+            Mode::Realtime => publisher.ringing(board.word(wake_slot(agent))?),
+            Mode::Deterministic => publisher,
         });
+        crate::ports::announce_publisher(&board, scenario, agent)?;
     }
     if !config.resume {
         await_local_subscribers(scenario, host, &crossings.inbound, &publishers)?;
@@ -374,7 +371,7 @@ fn await_local_subscribers<G: RunGroup>(
         .iter()
         .map(|&a| subscribers_on(scenario, a, host))
         .collect();
-    poll_until("gateway start-up", || {
+    poll_until("gateway start-up", None, || {
         let waiting: Vec<&str> = agents
             .iter()
             .zip(publishers)

@@ -5,12 +5,12 @@
 
 use crate::AgentError;
 use crate::config::{AgentConfig, Mode};
-use crate::ports::poll_until;
+use crate::ports::{Mailbox, poll_until};
 use crate::topology::limits_of;
 use formation_runtime::RunGroup;
 use formation_runtime::scenario::{Parent, Scenario};
 use formation_runtime::transport::{
-    MAX_WIRE_BATCH, RunKeys, RunNamespace, StateSample, StateSubscriber, Waiter, encode,
+    MAX_WIRE_BATCH, RunKeys, RunNamespace, StateSample, StateSubscriber, Waiter, WakeWord, encode,
     realtime_minus_monotonic_ns,
 };
 use std::sync::Arc;
@@ -103,7 +103,14 @@ fn run<G: RunGroup>(
         );
     }
     if !config.resume {
-        handshake(&subs, &pubs)?;
+        // Each local publisher it subscribes to counts it among its subscribers: its
+        // mailbox is rung once the subscription connects.
+        let board = crate::ports::open_board(&ns, scenario)?;
+        let mailboxes = agents
+            .iter()
+            .map(|&a| crate::ports::mailbox(&board, scenario, Mailbox::Agent(a)))
+            .collect::<Result<Vec<_>, _>>()?;
+        handshake(&subs, &pubs, &mailboxes)?;
     }
     // Warm-up: every connection open and every route used once (an empty batch, which
     // receivers take as nothing) before the run starts.
@@ -156,11 +163,18 @@ fn run<G: RunGroup>(
 fn handshake<M: StateSample>(
     subs: &[StateSubscriber<M>],
     pubs: &[zenoh::pubsub::Publisher<'static>],
+    mailboxes: &[WakeWord],
 ) -> Result<(), AgentError> {
-    poll_until("gateway start-up", || {
+    let mut rung = vec![false; subs.len()];
+    poll_until("gateway start-up", None, || {
         let mut connected = 0;
-        for s in subs {
-            connected += usize::from(s.connect()?);
+        for ((s, mailbox), rung) in subs.iter().zip(mailboxes).zip(&mut rung) {
+            let now = s.connect()?;
+            if now && !*rung {
+                mailbox.ring()?;
+                *rung = true;
+            }
+            connected += usize::from(now);
         }
         let matched = pubs
             .iter()

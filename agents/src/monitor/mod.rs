@@ -12,10 +12,11 @@ pub mod stalls;
 
 use crate::agent_plan::Feed;
 use crate::config::{AgentConfig, Mode};
+use crate::cpu::{StartupPhase, mark_phase};
 use crate::inbox::Inbox;
 use crate::launcher_link::{AgentLine, LauncherLink, Order};
 use crate::pacing::Pacer;
-use crate::ports::{Endpoint, handshake, warm_up};
+use crate::ports::{Endpoint, Mailbox, handshake, warm_up};
 use crate::topology::agent_of;
 use crate::{AgentError, Msg, launcher_link};
 use formation_runtime::RunGroup;
@@ -42,6 +43,10 @@ const PROGRESS_EVERY: Duration = Duration::from_millis(100);
 
 pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<(), AgentError> {
     let _ = raise_fd_limit();
+    // What the loop records into (the trajectory of a long run is hundreds of MB) is
+    // allocated and first touched here, while the other agents start, not in the
+    // run's time.
+    let mut recorder = Recorder::<G>::new(scenario, config.mode == Mode::Realtime)?;
     let link = LauncherLink::<G>::connect()?;
     let endpoint = Endpoint::join(config)?;
     let feeds = Feed::every(scenario, config.mode);
@@ -51,12 +56,18 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         .collect::<Result<Vec<StateSubscriber<Msg<G>>>, _>>()?;
     let refs: Vec<&StateSubscriber<Msg<G>>> = subs.iter().collect();
     let waiter = Waiter::new()?;
+    mark_phase(StartupPhase::Ports);
     if !config.resume {
-        handshake(None, &refs)?;
+        let mailbox = endpoint.mailbox(scenario, Mailbox::Monitor)?;
+        let publishers = subs
+            .iter()
+            .zip(&feeds)
+            .map(|(sub, feed)| Ok((sub, endpoint.mailbox(scenario, Mailbox::Agent(feed.agent))?)))
+            .collect::<Result<Vec<_>, AgentError>>()?;
+        handshake(None, &publishers, &mailbox)?;
     }
+    mark_phase(StartupPhase::Handshake);
     warm_up(None, &refs)?;
-    let mut orders = Vec::new();
-    let start_ns = link.ready_then_wait_for_start(&mut orders)?;
     let mut judged = scenario.clone();
     let mut lost = vec![false; subs.len()];
     let journals = config.journal_dir();
@@ -72,8 +83,10 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
             )
         })
         .collect();
-    let mut recorder = Recorder::<G>::new(scenario, config.mode == Mode::Realtime)?;
     let mut clocks = vec![StallClock::default(); subs.len()];
+    mark_phase(StartupPhase::Ready);
+    let mut orders = Vec::new();
+    let start_ns = link.ready_then_wait_for_start(&mut orders)?;
     let pacer = Pacer::new(config, scenario, start_ns, scenario.depth());
     let end_ns = pacer.tick_ns(scenario.steps_total) + REALTIME_GRACE_NS;
     let stall_limit = match config.mode {

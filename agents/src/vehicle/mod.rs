@@ -9,9 +9,10 @@ pub mod robot;
 
 use crate::agent_plan::{AgentPlan, Feed};
 use crate::config::{AgentConfig, Mode};
+use crate::cpu::{StartupPhase, mark_phase};
 use crate::launcher_link::{LauncherLink, Order};
 use crate::outlet::Outlet;
-use crate::ports::{Endpoint, handshake, warm_up};
+use crate::ports::{Endpoint, Mailbox, handshake, warm_up};
 use crate::{AgentError, Msg};
 use formation_runtime::RunGroup;
 use formation_runtime::control::Controller;
@@ -96,14 +97,24 @@ pub fn run<G: RunGroup>(
     let mut robot = robot::open(config, scenario, k, &endpoint.node)?;
     let (subscription, wait) = endpoint.parent_subscription(scenario, parent)?;
     let publisher = endpoint.publisher(scenario, &plan)?;
+    endpoint.announce_publisher(scenario, plan.agent)?;
+    mark_phase(StartupPhase::Ports);
     if !config.resume {
-        handshake(Some((&publisher, plan.subscribers)), &[&subscription])?;
+        let mailbox = endpoint.mailbox(scenario, Mailbox::Agent(plan.agent))?;
+        let parents = endpoint.mailbox(scenario, Mailbox::Agent(parent.agent))?;
+        handshake(
+            Some((&publisher, plan.subscribers)),
+            &[(&subscription, parents)],
+            &mailbox,
+        )?;
     }
+    mark_phase(StartupPhase::Handshake);
     warm_up(Some(&publisher), &[&subscription])?;
     let outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;
     if let Some(r) = &mut robot {
         r.wait_for_first_pose()?;
     }
+    mark_phase(StartupPhase::Ready);
     let mut orders = Vec::new();
     let start_ns = link.ready_then_wait_for_start(&mut orders)?;
     crate::scheduling::enter_for_loop(config)?;

@@ -17,6 +17,7 @@
 
 use crate::robots::Entry;
 use formation_agents::Mode;
+use formation_agents::ports::Mailbox;
 use formation_agents::ros2::RobotPose;
 use formation_agents::topology::{agent_of, limits_of};
 use formation_runtime::RunGroup;
@@ -126,13 +127,20 @@ fn forward_commands<G: RunGroup>(
     let node = ns
         .create_node("launcher-robot-commands")
         .map_err(|e| e.to_string())?;
+    // Each robot's vehicle counts this subscriber among those it waits for at start-up:
+    // its mailbox is rung once the subscription connects.
+    let board = formation_agents::ports::open_board(ns, s).map_err(|e| e.to_string())?;
     let mut subs = Vec::with_capacity(entries.len());
+    let mut mailboxes = Vec::with_capacity(entries.len());
     for e in entries {
         let agent = agent_of(s, &e.id).ok_or_else(|| format!("no vehicle {}", e.id))?;
         let limits = limits_of(s, agent, Mode::Realtime);
         let sub = StateSubscriber::<formation_agents::Msg<G>>::open(&node, &e.id, &limits)
             .map_err(|err| format!("reading vehicle {}'s states: {err}", e.id))?;
         subs.push(sub);
+        let mailbox = formation_agents::ports::mailbox(&board, s, Mailbox::Agent(agent))
+            .map_err(|e| e.to_string())?;
+        mailboxes.push(Some(mailbox));
     }
     let all: Vec<&StateSubscriber<_>> = subs.iter().collect();
     let waiter = Waiter::new().map_err(|e| e.to_string())?;
@@ -149,6 +157,11 @@ fn forward_commands<G: RunGroup>(
             return Ok(());
         }
         for (k, (e, sub)) in entries.iter().zip(&subs).enumerate() {
+            if mailboxes[k].is_some() && sub.connect().unwrap_or(false) {
+                if let Some(mailbox) = mailboxes[k].take() {
+                    let _ = mailbox.ring();
+                }
+            }
             let mut newest = None;
             sub.drain(|m| newest = Some(*m))
                 .map_err(|err| format!("reading vehicle {}'s states: {err}", e.id))?;

@@ -207,6 +207,7 @@ fn launcher_cpu(
         start: Some(usage("start")?),
         loop_end: Some(usage("loop_end")?),
         exit: usage("exit")?,
+        startup: Vec::new(),
     })
 }
 

@@ -90,6 +90,31 @@ pub fn render(t: &Throughput) -> String {
         "start-up CPU per process (its creation to its loop, user + system): {}",
         roles.join("; ")
     );
+    let phased: Vec<String> = t
+        .startup_cpu
+        .iter()
+        .filter(|(_, r)| !r.phases.is_empty())
+        .map(|(role, r)| {
+            let phases: Vec<String> = r
+                .phases
+                .iter()
+                .map(|p| {
+                    format!(
+                        "{} {:.2} ({:.0})",
+                        p.phase, p.cpu_per_process_ms, p.minor_faults_per_process
+                    )
+                })
+                .collect();
+            format!("{role}: {}", phases.join(", "))
+        })
+        .collect();
+    if !phased.is_empty() {
+        let _ = writeln!(
+            out,
+            "start-up CPU by phase, ms per process (page faults): {}",
+            phased.join("; ")
+        );
+    }
     let _ = writeln!(
         out,
         "start-up (first spawn to every agent connected): {:.3} s",

@@ -11,7 +11,7 @@
 use std::collections::BTreeMap;
 
 use anyhow::bail;
-use formation_agents::cpu::{CpuRecord, Usage};
+use formation_agents::cpu::{CpuRecord, StartupPhase, Usage};
 use serde::Serialize;
 
 /// The CPU summary of one run.
@@ -60,28 +60,85 @@ pub struct RoleStartup {
     pub cpu_per_process_ms: f64,
     pub system_per_process_ms: f64,
     pub minor_faults_per_process: f64,
+    /// Where it went: per start-up phase (in order, then `wait` from the last phase's
+    /// end to `start`), the CPU per process in ms and the page faults per process,
+    /// over the processes whose records have every phase (empty if none has).
+    pub phases: Vec<PhaseCpu>,
+}
+
+/// One start-up phase's CPU per process.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct PhaseCpu {
+    pub phase: &'static str,
+    pub cpu_per_process_ms: f64,
+    pub minor_faults_per_process: f64,
+}
+
+/// The usage of each start-up phase of `r` (each reading minus the one before, the
+/// process's creation before the first), then of the wait until `start`; `None`
+/// unless the record has every phase and a `start`.
+fn phase_usages(r: &CpuRecord) -> Option<Vec<Usage>> {
+    let start = r.start?;
+    let marks: Vec<&Usage> = StartupPhase::ALL
+        .iter()
+        .map(|p| r.startup.iter().find(|m| m.phase == *p).map(|m| &m.at))
+        .collect::<Option<_>>()?;
+    let mut before = Usage::default();
+    let mut usages = Vec::with_capacity(marks.len() + 1);
+    for at in marks.into_iter().chain(std::iter::once(&start)) {
+        usages.push(at.since(&before));
+        before = *at;
+    }
+    Some(usages)
 }
 
 /// The start-up CPU of every agent role in `records` (the launcher left out: its
 /// `start` is not a process start).
 pub fn startup(records: &[CpuRecord]) -> BTreeMap<String, RoleStartup> {
-    let mut roles: BTreeMap<String, (usize, Usage)> = BTreeMap::new();
+    #[derive(Default)]
+    struct Sums {
+        n: usize,
+        total: Usage,
+        phased: usize,
+        phases: Vec<Usage>,
+    }
+    let mut roles: BTreeMap<String, Sums> = BTreeMap::new();
     for r in records.iter().filter(|r| r.role != "launcher") {
         if let Some(start) = &r.start {
             let entry = roles.entry(r.role.clone()).or_default();
-            entry.0 += 1;
-            entry.1 = entry.1.plus(start);
+            entry.n += 1;
+            entry.total = entry.total.plus(start);
+            if let Some(usages) = phase_usages(r) {
+                entry.phased += 1;
+                entry.phases.resize(usages.len(), Usage::default());
+                for (sum, u) in entry.phases.iter_mut().zip(&usages) {
+                    *sum = sum.plus(u);
+                }
+            }
         }
     }
+    let names = StartupPhase::ALL.map(StartupPhase::name);
     roles
         .into_iter()
-        .map(|(role, (n, u))| {
-            let per = |x: u64| x as f64 * 1e-6 / n as f64;
+        .map(|(role, s)| {
+            let per = |x: u64, n: usize| x as f64 * 1e-6 / n as f64;
+            let phases = names
+                .iter()
+                .copied()
+                .chain(["wait"])
+                .zip(&s.phases)
+                .map(|(phase, u)| PhaseCpu {
+                    phase,
+                    cpu_per_process_ms: per(u.cpu_ns(), s.phased),
+                    minor_faults_per_process: u.minor_faults as f64 / s.phased as f64,
+                })
+                .collect();
             let startup = RoleStartup {
-                processes: n,
-                cpu_per_process_ms: per(u.cpu_ns()),
-                system_per_process_ms: per(u.system_ns),
-                minor_faults_per_process: u.minor_faults as f64 / n as f64,
+                processes: s.n,
+                cpu_per_process_ms: per(s.total.cpu_ns(), s.n),
+                system_per_process_ms: per(s.total.system_ns, s.n),
+                minor_faults_per_process: s.total.minor_faults as f64 / s.n as f64,
+                phases,
             };
             (role, startup)
         })
@@ -155,6 +212,7 @@ mod tests {
             start,
             loop_end: None,
             exit: Usage::default(),
+            startup: Vec::new(),
         };
         let records = [
             r("v1", "vehicle", Some(at(8_000_000, 400))),
@@ -171,6 +229,62 @@ mod tests {
         assert!((v.system_per_process_ms - 7.5).abs() < 1e-12);
         assert!((v.minor_faults_per_process - 500.0).abs() < 1e-12);
         assert!((s["monitor"].cpu_per_process_ms - 30.0).abs() < 1e-12);
+        assert!(v.phases.is_empty(), "no record has phases: {:?}", v.phases);
+    }
+
+    #[test]
+    fn start_up_phases_are_each_reading_minus_the_one_before() {
+        use formation_agents::cpu::PhaseMark;
+        let ms = |cpu_ms: u64, faults: u64| Usage {
+            user_ns: cpu_ms * 1_000_000,
+            minor_faults: faults,
+            ..Usage::default()
+        };
+        // Cumulative readings at the end of exec, plan, ports, handshake, ready.
+        let marks = |scale: u64| -> Vec<PhaseMark> {
+            StartupPhase::ALL
+                .iter()
+                .zip([1, 3, 6, 7, 9])
+                .map(|(&phase, c)| PhaseMark {
+                    phase,
+                    at: ms(c * scale, c * 10 * scale),
+                })
+                .collect()
+        };
+        let r = |id: &str, start_ms: u64, startup: Vec<PhaseMark>| CpuRecord {
+            id: id.into(),
+            role: "vehicle".into(),
+            pid: 1,
+            start: Some(ms(start_ms, start_ms * 10)),
+            loop_end: None,
+            exit: Usage::default(),
+            startup,
+        };
+        let mut missing_one = marks(1);
+        missing_one.remove(2);
+        let records = [
+            r("v1", 10, marks(1)),
+            r("v2", 20, marks(2)),
+            // Left out of the phases (not of the total): it lacks `ports`.
+            r("v3", 30, missing_one),
+        ];
+        let v = &startup(&records)["vehicle"];
+        assert_eq!(v.processes, 3);
+        assert!((v.cpu_per_process_ms - 20.0).abs() < 1e-12);
+        let names: Vec<&str> = v.phases.iter().map(|p| p.phase).collect();
+        assert_eq!(
+            names,
+            ["exec", "plan", "ports", "handshake", "ready", "wait"]
+        );
+        // v1: 1, 2, 3, 1, 2, then 10 - 9 = 1 waiting; v2 twice that, 20 - 18 = 2.
+        let cpu: Vec<f64> = v.phases.iter().map(|p| p.cpu_per_process_ms).collect();
+        assert_eq!(cpu, [1.5, 3.0, 4.5, 1.5, 3.0, 1.5]);
+        let faults: Vec<f64> = v
+            .phases
+            .iter()
+            .map(|p| p.minor_faults_per_process)
+            .collect();
+        assert_eq!(faults, [15.0, 30.0, 45.0, 15.0, 30.0, 15.0]);
     }
 
     fn record(id: &str, role: &str, cpu_ns: u64, switches: u64) -> CpuRecord {
@@ -189,6 +303,7 @@ mod tests {
             start: Some(start),
             loop_end: Some(end),
             exit: end,
+            startup: Vec::new(),
         }
     }
 
