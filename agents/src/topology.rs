@@ -200,6 +200,24 @@ mod tests {
         );
     }
 
+    /// The board's layout: every agent's wake word, then a mailbox per publishing
+    /// agent and the monitor's, each slot used once and all within the board.
+    #[test]
+    fn wake_words_and_mailboxes_take_distinct_slots_of_the_board() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/two-hosts.toml");
+        let s = formation_runtime::scenario::load(&path).expect("two-hosts.toml");
+        let mut slots: Vec<usize> = agents(&s).map(wake_slot).collect();
+        slots.extend(agents(&s).map(|a| mailbox_slot(&s, Mailbox::Agent(a))));
+        slots.push(mailbox_slot(&s, Mailbox::Monitor));
+        let mut distinct = slots.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        assert_eq!(distinct.len(), slots.len(), "a slot used twice: {slots:?}");
+        assert_eq!(distinct, (0..board_slots(&s)).collect::<Vec<_>>());
+        assert_eq!(mailbox_slot(&s, Mailbox::Monitor), board_slots(&s) - 1);
+    }
+
     #[test]
     fn a_single_host_publishes_every_agent() {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -419,7 +419,8 @@ pub fn read_ages(out: &std::path::Path) -> anyhow::Result<Vec<FloorAges>> {
 }
 
 /// Waits until the parent's service is connected and `subscribers` have connected to
-/// the own one, napping 1 to 50 ms as the agents' handshake does.
+/// the own one, napping 1 to 50 ms (the agents' handshake sleeps on its mailbox
+/// instead; the floor's start-up is not what it measures).
 fn connect(
     publisher: &StatePublisher<StateMsg>,
     subscribers: usize,
