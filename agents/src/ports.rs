@@ -19,8 +19,9 @@ use std::time::{Duration, Instant};
 /// How long an agent waits for its subscribers to connect before giving up.
 pub const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(60);
 /// The longest nap of a handshake between two looks when its mailbox is rung on
-/// every change it waits for (a publisher created, a subscriber connected): only
-/// what rings nothing (a gateway's ports) waits this long to be seen.
+/// every change it waits for (a publisher created, a subscriber connected, also by a
+/// gateway and the robots' bridge): only a change that rings nothing would wait this
+/// long to be seen.
 const RUNG_NAP: Duration = Duration::from_millis(250);
 /// The longest nap of a poll that nothing rings.
 const UNRUNG_NAP: Duration = Duration::from_millis(50);
@@ -216,8 +217,9 @@ pub fn handshake<M: StateSample>(
 /// Polls `pending` until it says nothing is missing (`None`), gently: hundreds of
 /// agents start at once on few cores. Between looks it naps, from 1 ms growing to
 /// 50 ms, or, with a `mailbox` rung on every change `pending` looks for, until the
-/// mailbox is rung (at most 250 ms: what rings nothing is still seen). After [`HANDSHAKE_TIMEOUT`] the agent has
-/// stalled: the error names `what` and what `pending` said was still missing.
+/// mailbox is rung (at most 250 ms: what rings nothing is still seen). After
+/// [`HANDSHAKE_TIMEOUT`] the agent has stalled: the error names `what` and what
+/// `pending` said was still missing.
 pub fn poll_until(
     what: &str,
     mailbox: Option<&WakeWord>,
