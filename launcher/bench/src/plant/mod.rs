@@ -60,6 +60,10 @@ pub struct PlantArgs {
     /// Short runs (checks the tool, not the figures).
     #[arg(long)]
     pub quick: bool,
+    /// Time `simulate` and the floors only (no launches: quicker, for profiling the
+    /// bodies' step).
+    #[arg(long)]
+    pub simulate_only: bool,
     /// Also write the result as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -71,8 +75,9 @@ pub struct BodyCost {
     pub body: &'static str,
     pub simulate_ns_per_vehicle_step: f64,
     pub simulate_ratio_to_ideal: f64,
-    pub launch_ns_per_vehicle_step: f64,
-    pub launch_ratio_to_ideal: f64,
+    /// `None` with `--simulate-only`.
+    pub launch_ns_per_vehicle_step: Option<f64>,
+    pub launch_ratio_to_ideal: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -129,13 +134,15 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
             let t = sim::try_simulate(black_box(s))?;
             simulate_s[b].push(began.elapsed().as_secs_f64());
             drop(black_box(t));
-            let launched = launch(
-                exe.path(),
-                &format!("plant-{name}"),
-                text,
-                Mode::Deterministic,
-            )?;
-            launch_s[b].push(launched.runtime.wall_s);
+            if !args.simulate_only {
+                let launched = launch(
+                    exe.path(),
+                    &format!("plant-{name}"),
+                    text,
+                    Mode::Deterministic,
+                )?;
+                launch_s[b].push(launched.runtime.wall_s);
+            }
             eprintln!("  {}/{repeat} {name}", r + 1);
         }
         floor_s.push(noise_floor(cells as u64));
@@ -146,7 +153,10 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         v[v.len() / 2]
     };
     let sim_med: Vec<f64> = simulate_s.iter_mut().map(median).collect();
-    let launch_med: Vec<f64> = launch_s.iter_mut().map(median).collect();
+    let launch_med: Vec<Option<f64>> = launch_s
+        .iter_mut()
+        .map(|v| (!v.is_empty()).then(|| median(v)))
+        .collect();
     let floor = median(&mut floor_s);
     let record = median(&mut record_s);
     let result = PlantCost {
@@ -164,8 +174,8 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
                 body: name,
                 simulate_ns_per_vehicle_step: sim_med[b] / cells * 1e9,
                 simulate_ratio_to_ideal: sim_med[b] / sim_med[0],
-                launch_ns_per_vehicle_step: launch_med[b] / cells * 1e9,
-                launch_ratio_to_ideal: launch_med[b] / launch_med[0],
+                launch_ns_per_vehicle_step: launch_med[b].map(|l| l / cells * 1e9),
+                launch_ratio_to_ideal: launch_med[b].zip(launch_med[0]).map(|(l, i)| l / i),
             })
             .collect(),
     };
@@ -174,14 +184,17 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         result.agents, result.steps
     );
     println!("body      simulate ns   ratio   launch ns   ratio");
+    let or_dash = |v: Option<f64>, decimals: usize| {
+        v.map_or_else(|| "-".to_string(), |v| format!("{v:.decimals$}"))
+    };
     for b in &result.bodies {
         println!(
-            "{:<8}  {:>11.1}  {:>6.3}  {:>10.1}  {:>6.3}",
+            "{:<8}  {:>11.1}  {:>6.3}  {:>10}  {:>6}",
             b.body,
             b.simulate_ns_per_vehicle_step,
             b.simulate_ratio_to_ideal,
-            b.launch_ns_per_vehicle_step,
-            b.launch_ratio_to_ideal
+            or_dash(b.launch_ns_per_vehicle_step, 1),
+            or_dash(b.launch_ratio_to_ideal, 3)
         );
     }
     println!(
