@@ -8,9 +8,12 @@
 #    (wall times, pids, latencies: "runtime" and "supervision", and each host's
 #    supervision and clock measurements in "hosts").
 # Prints one line per file compared and exits 1 at the first difference; a scenario
-# the before binary refuses (a newer feature) is skipped, saying so.
+# the before binary refuses (a newer feature) is skipped, saying so. A change meant
+# to change some outputs (a new noise generator changes every noisy run) names those
+# scenarios in EXPECT_DIFFERENT (space-separated names without .toml): they are run
+# and compared too, and each is said to differ or not, without stopping.
 #
-#   benches/outputs_identical.sh BEFORE_BIN AFTER_BIN
+#   [EXPECT_DIFFERENT="plant-lag-noise"] benches/outputs_identical.sh BEFORE_BIN AFTER_BIN
 set -eu
 cd "$(dirname "$0")/.."
 before=$1
@@ -47,11 +50,24 @@ for file in scenarios/*.toml "$tmp"/gen/*.toml; do
         echo "skipped: $name (the before binary refuses it)"
         continue
     fi
+    expected=no
+    for e in ${EXPECT_DIFFERENT:-}; do
+        [ "$e" = "$name" ] && expected=yes
+    done
     for b in before after; do
         eval bin=\$$b
         "$bin" simulate "$file" --out "$tmp/$b/sim/$name" --mcap > /dev/null 2>&1 || true
         "$bin" launch "$file" --out "$tmp/$b/launch/$name" > /dev/null 2>&1 || true
     done
+    if [ "$expected" = yes ]; then
+        if diff -rq "$tmp/before/sim/$name" "$tmp/after/sim/$name" > /dev/null \
+            && cmp -s "$tmp/before/launch/$name/trajectory.csv" "$tmp/after/launch/$name/trajectory.csv"; then
+            echo "expected to differ, but the same: $name"
+        else
+            echo "differs, as EXPECT_DIFFERENT says: $name ($(diff -rq "$tmp/before/sim/$name" "$tmp/after/sim/$name" | wc -l) of simulate's files)"
+        fi
+        continue
+    fi
     for out in $(cd "$tmp/before/sim/$name" && ls trajectory.csv report.json ./*.svg run.mcap 2>/dev/null); do
         if ! cmp -s "$tmp/before/sim/$name/$out" "$tmp/after/sim/$name/$out"; then
             echo "DIFFERENT: simulate $file: $out" >&2
@@ -60,6 +76,12 @@ for file in scenarios/*.toml "$tmp"/gen/*.toml; do
         compared=$((compared + 1))
         echo "same: simulate $name/$out"
     done
+    if [ ! -e "$tmp/before/launch/$name/trajectory.csv" ] && [ ! -e "$tmp/after/launch/$name/trajectory.csv" ]; then
+        # Neither binary launches it deterministically (robots over ROS 2 run in
+        # realtime only): nothing of a launch to compare.
+        echo "no deterministic launch by either binary: $name"
+        continue
+    fi
     if ! cmp -s "$tmp/before/launch/$name/trajectory.csv" "$tmp/after/launch/$name/trajectory.csv"; then
         echo "DIFFERENT: launch $file: trajectory.csv" >&2
         exit 1

@@ -98,6 +98,10 @@ pub struct PlantCost {
     /// (ideal simulate + record floor) / ideal simulate: the least ratio any body
     /// can have in simulate.
     pub body_floor_ratio: f64,
+    /// (ideal simulate + record floor + noise floor) / ideal simulate: the least
+    /// ratio a noisy body can have in simulate (it keeps the record and draws the
+    /// noise).
+    pub noisy_body_floor_ratio: f64,
 }
 
 pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
@@ -167,6 +171,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         noisy_floor_ratio: (sim_med[0] + floor) / sim_med[0],
         record_floor_ns: record / cells * 1e9,
         body_floor_ratio: (sim_med[0] + record) / sim_med[0],
+        noisy_body_floor_ratio: (sim_med[0] + record + floor) / sim_med[0],
         bodies: BODIES
             .iter()
             .enumerate()
@@ -204,6 +209,10 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
     println!(
         "record floor: {:.1} ns per vehicle-step (the bodies' second record, allocated and written): any body costs at least {:.3}x the ideal in simulate",
         result.record_floor_ns, result.body_floor_ratio
+    );
+    println!(
+        "both: a noisy body costs at least {:.3}x the ideal in simulate",
+        result.noisy_body_floor_ratio
     );
     if let Some(path) = &args.json {
         let json = serde_json::to_string_pretty(&result)?;
@@ -249,15 +258,16 @@ fn record_floor(
 /// the measurement `g exp(n)`.
 fn noise_floor(cells: u64) -> f64 {
     use formation_runtime::control::kinematics::propagate;
-    use formation_runtime::lie::rng::{counter_bits, counter_normals};
+    use formation_runtime::lie::rng::{CounterPrefix, counter_normals};
     use formation_runtime::lie::{Se2, Twist};
     let began = Instant::now();
     let mut pose = Se2::IDENTITY;
+    let prefix = CounterPrefix::new(&[1, 2]);
     for i in 0..cells {
         let mut n = [0.0; 3];
         let mut w = [0.0; 3];
-        counter_normals(counter_bits(&[1, 2, 1, black_box(i)]), &mut n);
-        counter_normals(counter_bits(&[1, 2, 2, black_box(i)]), &mut w);
+        counter_normals(prefix.bits(&[1, black_box(i)]), &mut n);
+        counter_normals(prefix.bits(&[2, black_box(i)]), &mut w);
         let noise = Twist::new(n[0] * 1e-4, n[1] * 1e-4, n[2] * 1e-4 + w[0] * 1e-9);
         pose = black_box(propagate(&pose, noise, 1.0));
     }

@@ -18,7 +18,7 @@
 use super::spec::PlantSpec;
 use crate::control::kinematics::propagate;
 use formation_lie::LieGroup;
-use formation_lie::rng::{counter_bits, counter_normals, counter_unit, fnv1a};
+use formation_lie::rng::{CounterPrefix, counter_normals, fnv1a};
 use std::collections::VecDeque;
 
 /// Which noise a sample is for (a word of its counter).
@@ -54,8 +54,8 @@ pub struct BodyStep<G: LieGroup> {
 #[derive(Debug, Clone)]
 pub struct Actuator<G: LieGroup> {
     spec: PlantSpec<G>,
-    /// The seed and the vehicle's id, the first words of every sample's counter.
-    key: [u64; 2],
+    draws: Draws,
+    parts: Parts,
     dt: f64,
     /// `1 - exp(-dt / lag)` (unused without lag).
     gain: f64,
@@ -65,6 +65,28 @@ pub struct Actuator<G: LieGroup> {
     applied: G::Tangent,
     /// The next step, `i`.
     next: u64,
+}
+
+/// Which parts of a body act, found once from its spec (not compared again each step).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Parts {
+    lag: bool,
+    limited: bool,
+    disturbed: bool,
+    process_noise: bool,
+    pose_noise: bool,
+}
+
+impl Parts {
+    fn of<G: LieGroup>(spec: &PlantSpec<G>) -> Parts {
+        Parts {
+            lag: spec.lag > 0.0,
+            limited: spec.is_limited(),
+            disturbed: spec.is_disturbed(),
+            process_noise: spec.has_process_noise(),
+            pose_noise: spec.has_pose_noise(),
+        }
+    }
 }
 
 /// What the actuators did with one command.
@@ -88,7 +110,8 @@ impl<G: LieGroup> Actuator<G> {
         };
         Actuator {
             spec,
-            key: [spec.seed, fnv1a(id.as_bytes())],
+            draws: Draws::new(spec.seed, id),
+            parts: Parts::of(&spec),
             dt,
             gain,
             pose,
@@ -127,12 +150,12 @@ impl<G: LieGroup> Actuator<G> {
 
     /// `u_i` from `xi_i`, and whether a component was clamped.
     fn actuate(&self, commanded: G::Tangent) -> (G::Tangent, bool) {
-        let wanted = if self.spec.lag > 0.0 {
+        let wanted = if self.parts.lag {
             self.applied + (commanded - self.applied) * self.gain
         } else {
             commanded
         };
-        if !self.spec.is_limited() {
+        if !self.parts.limited {
             return (wanted, false);
         }
         let mut saturated = false;
@@ -154,46 +177,54 @@ impl<G: LieGroup> Actuator<G> {
     /// The twist the body moves with over step `i`: `u_i + d + w_i`.
     fn motion(&self, i: u64, applied: G::Tangent) -> G::Tangent {
         let mut twist = applied;
-        if self.spec.is_disturbed() {
+        if self.parts.disturbed {
             twist = twist + self.spec.disturbance;
         }
-        if self.spec.has_process_noise() {
-            twist = twist + sample::<G>(self.key, Stream::Process, i, self.spec.process_noise);
+        if self.parts.process_noise {
+            twist = twist
+                + self
+                    .draws
+                    .normals::<G>(Stream::Process, i, self.spec.process_noise);
         }
         twist
     }
 }
 
-/// A normal sample of standard deviation `std` per component, for step `i`.
-fn sample<G: LieGroup>(key: [u64; 2], stream: Stream, i: u64, std: G::Tangent) -> G::Tangent {
-    let mut normals = [0.0; MAX_DIM];
-    counter_normals(
-        counter_bits(&[key[0], key[1], stream as u64, i]),
-        &mut normals[..G::DIM],
-    );
-    G::tangent_from_fn(|c| {
-        let s = G::tangent_coord(std, c);
-        if s == 0.0 { 0.0 } else { s * normals[c] }
-    })
+/// The draws of one vehicle's body: every sample's counter begins with the noise seed
+/// and the vehicle's id (mixed in once), then the stream and the step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Draws(CounterPrefix);
+
+impl Draws {
+    /// The draws of vehicle `id` under `seed`.
+    pub fn new(seed: u64, id: &str) -> Draws {
+        Draws(CounterPrefix::new(&[seed, fnv1a(id.as_bytes())]))
+    }
+
+    /// A normal sample of standard deviation `std` per component, for step `i`.
+    fn normals<G: LieGroup>(self, stream: Stream, i: u64, std: G::Tangent) -> G::Tangent {
+        let mut normals = [0.0; MAX_DIM];
+        counter_normals(self.0.bits(&[stream as u64, i]), &mut normals[..G::DIM]);
+        G::tangent_from_fn(|c| {
+            let s = G::tangent_coord(std, c);
+            if s == 0.0 { 0.0 } else { s * normals[c] }
+        })
+    }
+
+    /// Whether the measurement of step `i` is lost, with probability `dropout` (a draw
+    /// of its own, so that a record can count them from the scenario alone).
+    pub fn dropped(self, i: u64, dropout: f64) -> bool {
+        i >= 1 && dropout > 0.0 && self.0.unit(&[Stream::Dropout as u64, i]) < dropout
+    }
 }
 
 /// The largest group dimension (SE(3)'s).
 const MAX_DIM: usize = 6;
 
-/// Whether vehicle `id`'s measurement of step `i` is lost (a draw of its own, so that
-/// a record can count them from the scenario alone).
-pub fn dropped_at<G: LieGroup>(spec: &PlantSpec<G>, id: &str, i: u64) -> bool {
-    i >= 1
-        && spec.dropout > 0.0
-        && counter_unit(&[spec.seed, fnv1a(id.as_bytes()), Stream::Dropout as u64, i])
-            < spec.dropout
-}
-
 /// A vehicle's body: its sensor (delay line, noise, dropout) and its [`Actuator`].
 #[derive(Debug, Clone)]
 pub struct Body<G: LieGroup> {
     actuator: Actuator<G>,
-    id: String,
     /// `(g_j, xi_j)` for the last `min(i, L)` steps, oldest first.
     history: VecDeque<(G, G::Tangent)>,
     /// `(m_{i-1}, xi_{i-1})`, for a lost measurement's prediction.
@@ -205,7 +236,6 @@ impl<G: LieGroup> Body<G> {
     pub fn new(spec: PlantSpec<G>, id: &str, pose: G, dt: f64) -> Body<G> {
         Body {
             actuator: Actuator::new(spec, id, pose, dt),
-            id: id.to_string(),
             history: VecDeque::with_capacity(spec.delay_steps as usize + 1),
             last: None,
         }
@@ -280,13 +310,16 @@ impl<G: LieGroup> Body<G> {
     fn measure(&self, i: u64) -> (G, bool) {
         let spec = self.spec();
         if let Some((m, xi)) = self.last {
-            if dropped_at(spec, &self.id, i) {
+            if self.actuator.draws.dropped(i, spec.dropout) {
                 return (propagate(&m, xi, self.actuator.dt), true);
             }
         }
         let base = self.history.front().map_or(self.pose(), |&(g, _)| g);
-        let mut m = if spec.has_pose_noise() {
-            let n = sample::<G>(self.actuator.key, Stream::Pose, i, spec.pose_noise);
+        let mut m = if self.actuator.parts.pose_noise {
+            let n = self
+                .actuator
+                .draws
+                .normals::<G>(Stream::Pose, i, spec.pose_noise);
             propagate(&base, n, 1.0)
         } else {
             base

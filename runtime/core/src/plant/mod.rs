@@ -13,6 +13,6 @@ mod body;
 pub mod robot;
 mod spec;
 
-pub use body::{Actuator, Applied, Body, BodyStep, dropped_at};
+pub use body::{Actuator, Applied, Body, BodyStep, Draws};
 pub use robot::{CmdType, KeyStyle, PoseType, Ros2Robot};
 pub use spec::{PlantSpec, UNLIMITED};

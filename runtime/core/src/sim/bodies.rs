@@ -3,10 +3,10 @@
 //! A vehicle with a body publishes what it knows, its measured pose and its commanded
 //! twist. Its true poses follow from the commands alone, through the body's actuators
 //! ([`Actuator::replay`], the code the vehicle moved with), and which measurements it
-//! lost from the scenario's draws ([`dropped_at`]): so the monitor records the true
+//! lost from the scenario's draws ([`Draws::dropped`]): so the monitor records the true
 //! trajectory without a true pose ever crossing the run.
 
-use crate::plant::{Actuator, dropped_at};
+use crate::plant::{Actuator, Draws};
 use crate::scenario::Scenario;
 use crate::trajectory::memory::MemoryError;
 use crate::trajectory::{Bodies, State, Trajectory};
@@ -30,6 +30,7 @@ pub fn true_from_published<G: LieGroup>(
         let a = k + 1;
         let commands: Vec<G::Tangent> = published[a].iter().map(|s| s.twist).collect();
         let replayed = Actuator::replay(v.plant, &v.id, v.pose, scenario.dt, commands);
+        let draws = Draws::new(v.plant.seed, &v.id);
         for (i, done) in replayed.enumerate() {
             let state = published[a][i];
             bodies.measured[a][i] = State {
@@ -38,7 +39,7 @@ pub fn true_from_published<G: LieGroup>(
             };
             published[a][i].pose = done.pose;
             bodies.saturated_steps[a] += u64::from(done.saturated);
-            bodies.dropped[a] += u64::from(dropped_at(&v.plant, &v.id, i as u64));
+            bodies.dropped[a] += u64::from(draws.dropped(i as u64, v.plant.dropout));
         }
     }
     Ok(Some(bodies))

@@ -6,6 +6,7 @@
 //! [`try_filled`] allocates the big arrays fallibly, so that an allocation that fails
 //! anyway is an error ([`MemoryError::OutOfMemory`]) rather than an abort.
 
+mod huge_pages;
 mod limits;
 
 use super::State;
@@ -185,6 +186,7 @@ pub fn try_with_capacity<T>(len: usize, what: &'static str) -> Result<Vec<T>, Me
             what,
             bytes: (len as u64).saturating_mul(size_of::<T>() as u64),
         })?;
+    huge_pages::advise(&mut v);
     Ok(v)
 }
 

@@ -1,6 +1,8 @@
 //! The one pseudo-random generator of the project: splitmix64, seedable and
 //! reproducible, for generated scenarios and drawn faults (not for cryptography).
 
+pub mod ziggurat;
+
 /// The splitmix64 generator of Steele, Lea and Flood, "Fast splittable pseudorandom
 /// number generators", OOPSLA 2014 (the constants of Vigna's reference C version,
 /// <https://prng.di.unimi.it/splitmix64.c>). The same seed always gives the same
@@ -14,6 +16,7 @@ impl SplitMix64 {
     }
 
     /// The next 64 random bits.
+    #[inline]
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
@@ -51,15 +54,41 @@ pub fn counter_bits(words: &[u64]) -> u64 {
     mix_in(COUNTER_START, words)
 }
 
+/// The words a run of [`counter_bits`] calls begin with, mixed in once:
+/// `CounterPrefix::new(a).bits(b) == counter_bits(a ++ b)`, for draws that share
+/// their first words (a vehicle's seed and id) and are taken often.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CounterPrefix(u64);
+
+impl CounterPrefix {
+    pub fn new(words: &[u64]) -> CounterPrefix {
+        CounterPrefix(mix_in(COUNTER_START, words))
+    }
+
+    /// [`counter_bits`] of the prefix's words followed by `words`.
+    #[inline]
+    pub fn bits(self, words: &[u64]) -> u64 {
+        mix_in(self.0, words)
+    }
+
+    /// [`counter_unit`] of the prefix's words followed by `words`.
+    #[inline]
+    pub fn unit(self, words: &[u64]) -> f64 {
+        unit_of(self.bits(words))
+    }
+}
+
 /// The state [`counter_bits`] starts from (the first word of SHA-512's initial hash).
 const COUNTER_START: u64 = 0x6A09_E667_F3BC_C908;
 
+#[inline]
 fn mix_in(start: u64, words: &[u64]) -> u64 {
     words
         .iter()
         .fold(start, |h, &w| SplitMix64::new(h ^ w).next_u64())
 }
 
+#[inline]
 fn unit_of(bits: u64) -> f64 {
     (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
@@ -70,26 +99,20 @@ pub fn counter_unit(words: &[u64]) -> f64 {
 }
 
 /// Standard normal samples into `out`, from the bits `key` (a [`counter_bits`] of the
-/// sample's words): Marsaglia's polar method, each pair of samples from the first pair
-/// of uniforms `(u, v)` in the unit disc drawn with `key` and the words 0, 1, 2, ...
-/// (no trigonometry: a logarithm and a square root per pair).
+/// sample's words): each by the ziggurat method ([`ziggurat::normal`]), drawing the
+/// words `mix_in(key, [0])`, `mix_in(key, [1])`, ... in turn, so that the samples
+/// depend on `key` alone.
+#[inline]
 pub fn counter_normals(key: u64, out: &mut [f64]) {
     let mut word = 0u64;
-    for pair in out.chunks_mut(2) {
-        let (u, v, s) = loop {
-            let u = 2.0 * unit_of(mix_in(key, &[word])) - 1.0;
-            let v = 2.0 * unit_of(mix_in(key, &[word + 1])) - 1.0;
-            word += 2;
-            let s = u * u + v * v;
-            if s > 0.0 && s < 1.0 {
-                break (u, v, s);
-            }
-        };
-        let factor = (-2.0 * s.ln() / s).sqrt();
-        pair[0] = u * factor;
-        if let Some(second) = pair.get_mut(1) {
-            *second = v * factor;
-        }
+    let mut draw = || {
+        let bits = mix_in(key, &[word]);
+        word += 1;
+        bits
+    };
+    let z = ziggurat::Ziggurat::get();
+    for sample in out {
+        *sample = z.normal(&mut draw);
     }
 }
 
@@ -138,6 +161,19 @@ mod tests {
         assert_eq!(a, counter_bits(&[1, 2, 3]));
         assert_ne!(a, counter_bits(&[1, 2, 4]));
         assert_ne!(a, counter_bits(&[2, 1, 3]));
+    }
+
+    #[test]
+    fn a_prefix_draws_what_its_words_and_the_rest_draw() {
+        let prefix = CounterPrefix::new(&[11, 12]);
+        for i in 0..100 {
+            assert_eq!(prefix.bits(&[3, i]), counter_bits(&[11, 12, 3, i]));
+            assert_eq!(
+                prefix.unit(&[3, i]).to_bits(),
+                counter_unit(&[11, 12, 3, i]).to_bits()
+            );
+        }
+        assert_eq!(CounterPrefix::new(&[]).bits(&[5]), counter_bits(&[5]));
     }
 
     #[test]
