@@ -189,20 +189,18 @@ impl Endpoint {
 /// publisher's mailbox, rung once when the subscription connects.
 pub fn handshake<M: StateSample>(
     own: Option<(&StatePublisher<M>, usize)>,
-    subscriptions: &[(&StateSubscriber<M>, WakeWord)],
+    subscriptions: Vec<(&StateSubscriber<M>, WakeWord)>,
     mailbox: &WakeWord,
 ) -> Result<(), AgentError> {
     let want = own.map_or(0, |(_, want)| want);
-    let mut rung = vec![false; subscriptions.len()];
+    let mut subscriptions: Vec<_> = subscriptions
+        .into_iter()
+        .map(|(sub, publisher)| (sub, Some(publisher)))
+        .collect();
     poll_until("start-up handshake", Some(mailbox), || {
         let mut connected = 0;
-        for ((sub, publisher), rung) in subscriptions.iter().zip(&mut rung) {
-            let now = sub.connect()?;
-            if now && !*rung {
-                publisher.ring()?;
-                *rung = true;
-            }
-            connected += usize::from(now);
+        for (sub, publisher) in &mut subscriptions {
+            connected += usize::from(connect_ringing(sub, publisher)?);
         }
         let have = own.map_or(0, |(p, _)| p.subscribers());
         Ok((connected < subscriptions.len() || have < want).then(|| {
@@ -212,6 +210,23 @@ pub fn handshake<M: StateSample>(
             )
         }))
     })
+}
+
+/// Connects `sub` if its publisher is there (see [`StateSubscriber::connect`]); the
+/// first time it is connected, rings `publisher`, the mailbox of the publisher that
+/// waits to count it, and leaves `None` (every start-up handshake that subscribes:
+/// an agent's, a gateway's, the launcher's bridge to ROS 2 robots).
+pub fn connect_ringing<M: StateSample>(
+    sub: &StateSubscriber<M>,
+    publisher: &mut Option<WakeWord>,
+) -> Result<bool, AgentError> {
+    let connected = sub.connect()?;
+    if connected {
+        if let Some(word) = publisher.take() {
+            word.ring()?;
+        }
+    }
+    Ok(connected)
 }
 
 /// Polls `pending` until it says nothing is missing (`None`), gently: hundreds of

@@ -27,7 +27,7 @@ pub fn run<G: RunGroup>(
     mark_phase(StartupPhase::Ports);
     if !config.resume {
         let mailbox = endpoint.mailbox(scenario, Mailbox::Agent(plan.agent))?;
-        handshake(Some((&publisher, plan.subscribers)), &[], &mailbox)?;
+        handshake(Some((&publisher, plan.subscribers)), Vec::new(), &mailbox)?;
     }
     mark_phase(StartupPhase::Handshake);
     warm_up(Some(&publisher), &[])?;

@@ -5,7 +5,7 @@
 
 use crate::AgentError;
 use crate::config::{AgentConfig, Mode};
-use crate::ports::{Mailbox, poll_until};
+use crate::ports::{Mailbox, connect_ringing, poll_until};
 use crate::topology::limits_of;
 use formation_runtime::RunGroup;
 use formation_runtime::scenario::{Parent, Scenario};
@@ -108,9 +108,9 @@ fn run<G: RunGroup>(
         let board = crate::ports::open_board(&ns, scenario)?;
         let mailboxes = agents
             .iter()
-            .map(|&a| crate::ports::mailbox(&board, scenario, Mailbox::Agent(a)))
+            .map(|&a| crate::ports::mailbox(&board, scenario, Mailbox::Agent(a)).map(Some))
             .collect::<Result<Vec<_>, _>>()?;
-        handshake(&subs, &pubs, &mailboxes)?;
+        handshake(&subs, &pubs, mailboxes)?;
     }
     // Warm-up: every connection open and every route used once (an empty batch, which
     // receivers take as nothing) before the run starts.
@@ -163,18 +163,12 @@ fn run<G: RunGroup>(
 fn handshake<M: StateSample>(
     subs: &[StateSubscriber<M>],
     pubs: &[zenoh::pubsub::Publisher<'static>],
-    mailboxes: &[WakeWord],
+    mut mailboxes: Vec<Option<WakeWord>>,
 ) -> Result<(), AgentError> {
-    let mut rung = vec![false; subs.len()];
     poll_until("gateway start-up", None, || {
         let mut connected = 0;
-        for ((s, mailbox), rung) in subs.iter().zip(mailboxes).zip(&mut rung) {
-            let now = s.connect()?;
-            if now && !*rung {
-                mailbox.ring()?;
-                *rung = true;
-            }
-            connected += usize::from(now);
+        for (s, mailbox) in subs.iter().zip(&mut mailboxes) {
+            connected += usize::from(connect_ringing(s, mailbox)?);
         }
         let matched = pubs
             .iter()

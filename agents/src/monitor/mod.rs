@@ -64,7 +64,7 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
             .zip(&feeds)
             .map(|(sub, feed)| Ok((sub, endpoint.mailbox(scenario, Mailbox::Agent(feed.agent))?)))
             .collect::<Result<Vec<_>, AgentError>>()?;
-        handshake(None, &publishers, &mailbox)?;
+        handshake(None, publishers, &mailbox)?;
     }
     mark_phase(StartupPhase::Handshake);
     warm_up(None, &refs)?;

@@ -104,7 +104,7 @@ pub fn run<G: RunGroup>(
         let parents = endpoint.mailbox(scenario, Mailbox::Agent(parent.agent))?;
         handshake(
             Some((&publisher, plan.subscribers)),
-            &[(&subscription, parents)],
+            vec![(&subscription, parents)],
             &mailbox,
         )?;
     }

@@ -157,10 +157,9 @@ fn forward_commands<G: RunGroup>(
             return Ok(());
         }
         for (k, (e, sub)) in entries.iter().zip(&subs).enumerate() {
-            if mailboxes[k].is_some() && sub.connect().unwrap_or(false) {
-                if let Some(mailbox) = mailboxes[k].take() {
-                    let _ = mailbox.ring();
-                }
+            if mailboxes[k].is_some() {
+                // A look that fails is made again at the next wake; the ring, once.
+                let _ = formation_agents::ports::connect_ringing(sub, &mut mailboxes[k]);
             }
             let mut newest = None;
             sub.drain(|m| newest = Some(*m))
