@@ -1,4 +1,4 @@
-//! The quick modes of `formation bench throughput`, `tree` and `outputs` run and
+//! The quick modes of `formation bench throughput`, `tree`, `outputs` and `plant` run and
 //! write well-formed JSON. No timing is asserted: the machine may be anything.
 
 mod common;
@@ -411,5 +411,62 @@ fn bad_arguments_exit_with_2() {
             "{args:?}: {}",
             String::from_utf8_lossy(&out.stderr)
         );
+    }
+}
+
+#[test]
+fn plant_quick_prints_every_body_and_its_floors_and_writes_its_json() {
+    let dir = TestDir::new("bench-plant");
+    for simulate_only in [false, true] {
+        let file = dir.path(&format!("plant-{simulate_only}.json"));
+        let mut args = vec![
+            "bench",
+            "plant",
+            "--agents",
+            "4",
+            "--steps",
+            "50",
+            "--repeat",
+            "1",
+            "--json",
+            file.to_str().unwrap(),
+        ];
+        if simulate_only {
+            args.push("--simulate-only");
+        }
+        let out = formation(&args);
+        ran(&out);
+        let v = json(&file);
+        let bodies = v["bodies"].as_array().expect("bodies");
+        let names: Vec<&str> = bodies.iter().filter_map(|b| b["body"].as_str()).collect();
+        assert_eq!(names, ["ideal", "actuators", "typical", "full"]);
+        for b in bodies {
+            positive(b, "simulate_ns_per_vehicle_step");
+            positive(b, "simulate_ratio_to_ideal");
+            if simulate_only {
+                assert!(b["launch_ns_per_vehicle_step"].is_null(), "{b}");
+            } else {
+                positive(b, "launch_ns_per_vehicle_step");
+                positive(b, "launch_ratio_to_ideal");
+            }
+        }
+        assert_eq!(bodies[0]["simulate_ratio_to_ideal"].as_f64(), Some(1.0));
+        for key in ["noise_floor_ns", "record_floor_ns"] {
+            positive(&v, key);
+        }
+        // Each floor adds to the ideal run: every floor ratio is above 1, and the
+        // noisy body's (record and noise) above both of the others.
+        let floors = [
+            "noisy_floor_ratio",
+            "body_floor_ratio",
+            "noisy_body_floor_ratio",
+        ]
+        .map(|k| positive(&v, k));
+        assert!(floors.iter().all(|&f| f > 1.0), "{floors:?}");
+        assert!(floors[2] > floors[0] && floors[2] > floors[1], "{floors:?}");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        for line in ["noise floor:", "record floor:", "both: a noisy body"] {
+            assert!(stdout.contains(line), "no `{line}` in\n{stdout}");
+        }
     }
 }

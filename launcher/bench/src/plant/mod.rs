@@ -1,7 +1,8 @@
 //! `formation bench plant`: the cost of vehicles' bodies per vehicle-step, in
 //! `simulate` (timed in this process) and in a deterministic `launch` (its report's
 //! `runtime.wall_s`), against the same tree with ideal bodies, measured alternately in
-//! one sitting and reported as ratios.
+//! one sitting (every simulate round first, then every launch round) and reported as
+//! ratios.
 //!
 //! Two bodies: `typical` (lag, limits, a disturbance, process and measurement noise)
 //! and `full` (the same with a 2-step delay carried forward and 5 % dropout, whose
@@ -122,7 +123,6 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
                 .with_context(|| format!("the {name} body's scenario"))
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let exe = exe::Exe::pinned()?;
     let cells = (args.agents as f64) * (steps + 1) as f64;
     let mut simulate_s = vec![Vec::new(); BODIES.len()];
     let mut floor_s = Vec::new();
@@ -132,13 +132,24 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         "bench plant: a binary tree of {} vehicles, {steps} steps, each body {repeat} times in turn ...",
         args.agents
     );
+    // Every simulate first, the launches after: simulates timed each just after a
+    // launch of 66 processes ran slower here than in rounds of their own (BENCHMARKS.md,
+    // "Vehicles with bodies").
     for r in 0..repeat {
-        for (b, ((name, text), s)) in texts.iter().zip(&scenarios).enumerate() {
+        for (b, s) in scenarios.iter().enumerate() {
             let began = Instant::now();
             let t = sim::try_simulate(black_box(s))?;
             simulate_s[b].push(began.elapsed().as_secs_f64());
             drop(black_box(t));
-            if !args.simulate_only {
+        }
+        floor_s.push(noise_floor(cells as u64));
+        record_s.push(record_floor(&scenarios[0])?);
+        eprintln!("  {}/{repeat} simulate, every body and the floors", r + 1);
+    }
+    if !args.simulate_only {
+        let exe = exe::Exe::pinned()?;
+        for r in 0..repeat {
+            for (b, (name, text)) in texts.iter().enumerate() {
                 let launched = launch(
                     exe.path(),
                     &format!("plant-{name}"),
@@ -146,11 +157,9 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
                     Mode::Deterministic,
                 )?;
                 launch_s[b].push(launched.runtime.wall_s);
+                eprintln!("  {}/{repeat} launch {name}", r + 1);
             }
-            eprintln!("  {}/{repeat} {name}", r + 1);
         }
-        floor_s.push(noise_floor(cells as u64));
-        record_s.push(record_floor(&scenarios[0])?);
     }
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
