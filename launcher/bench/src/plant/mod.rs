@@ -132,9 +132,8 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         "bench plant: a binary tree of {} vehicles, {steps} steps, each body {repeat} times in turn ...",
         args.agents
     );
-    // Every simulate first, the launches after: simulates timed each just after a
-    // launch of 66 processes ran slower here than in rounds of their own (BENCHMARKS.md,
-    // "Vehicles with bodies").
+    // Every simulate first, the launches after: no simulate is timed in the wake of a
+    // launch of 66 processes (the machine's caches and free memory as it left them).
     for r in 0..repeat {
         for (b, s) in scenarios.iter().enumerate() {
             let began = Instant::now();
