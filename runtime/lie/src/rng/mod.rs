@@ -27,7 +27,7 @@ impl SplitMix64 {
 
     /// Uniform in [0, 1), from the top 53 bits.
     pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+        unit_of(self.next_u64())
     }
 
     /// Uniform in [lo, hi).
@@ -89,7 +89,7 @@ fn mix_in(start: u64, words: &[u64]) -> u64 {
 }
 
 #[inline]
-fn unit_of(bits: u64) -> f64 {
+pub(crate) fn unit_of(bits: u64) -> f64 {
     (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
@@ -99,7 +99,7 @@ pub fn counter_unit(words: &[u64]) -> f64 {
 }
 
 /// Standard normal samples into `out`, from the bits `key` (a [`counter_bits`] of the
-/// sample's words): each by the ziggurat method ([`ziggurat::normal`]), drawing the
+/// sample's words): each by the ziggurat method ([`ziggurat::Ziggurat`]), drawing the
 /// words `mix_in(key, [0])`, `mix_in(key, [1])`, ... in turn, so that the samples
 /// depend on `key` alone.
 #[inline]

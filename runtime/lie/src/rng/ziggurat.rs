@@ -12,6 +12,7 @@
 //! logarithms). The layers are computed once, with the same arithmetic in every
 //! process.
 
+use super::unit_of as unit;
 use std::sync::OnceLock;
 
 /// Layers of the ziggurat.
@@ -50,21 +51,9 @@ fn layers() -> &'static Layers {
     })
 }
 
-/// Uniform in `[0, 1)` from the top 53 bits.
-#[inline]
-fn unit(bits: u64) -> f64 {
-    (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-}
-
 /// Uniform in `(0, 1]` from the top 53 bits (never 0: a logarithm's argument).
 fn unit_open(bits: u64) -> f64 {
     ((bits >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64)
-}
-
-/// One standard normal sample from the words `draw()` gives, one 64-bit word per try
-/// (and one or two more for a wedge or a tail).
-pub fn normal(draw: impl FnMut() -> u64) -> f64 {
-    Ziggurat::get().normal(draw)
 }
 
 /// The ziggurat's layers, for drawing many samples without looking them up each time.
@@ -77,7 +66,8 @@ impl Ziggurat {
         Ziggurat(layers())
     }
 
-    /// [`normal`].
+    /// One standard normal sample from the words `draw()` gives, one 64-bit word per
+    /// try (and one or two more for a wedge or a tail).
     #[inline]
     pub fn normal(self, mut draw: impl FnMut() -> u64) -> f64 {
         let z = self.0;
@@ -154,7 +144,9 @@ mod tests {
     fn a_million_samples_follow_the_normal_distribution_function() {
         let mut rng = SplitMix64::new(2024);
         let n = 1_000_000;
-        let mut xs: Vec<f64> = (0..n).map(|_| normal(|| rng.next_u64())).collect();
+        let mut xs: Vec<f64> = (0..n)
+            .map(|_| Ziggurat::get().normal(|| rng.next_u64()))
+            .collect();
         xs.sort_by(f64::total_cmp);
         // Kolmogorov-Smirnov: sup |F_n - Phi| under 1.63 / sqrt(n) (1 % level).
         let d = xs
@@ -176,7 +168,7 @@ mod tests {
         let n = 4_000_000;
         let (mut beyond_r, mut beyond_4) = (0u64, 0u64);
         for _ in 0..n {
-            let x = normal(|| rng.next_u64()).abs();
+            let x = Ziggurat::get().normal(|| rng.next_u64()).abs();
             beyond_r += u64::from(x > R);
             beyond_4 += u64::from(x > 4.0);
         }
@@ -199,8 +191,8 @@ mod tests {
         let mut a = words.iter().copied();
         let mut b = words.iter().copied();
         assert_eq!(
-            normal(|| a.next().unwrap_or(0)).to_bits(),
-            normal(|| b.next().unwrap_or(0)).to_bits()
+            Ziggurat::get().normal(|| a.next().unwrap_or(0)).to_bits(),
+            Ziggurat::get().normal(|| b.next().unwrap_or(0)).to_bits()
         );
     }
 }

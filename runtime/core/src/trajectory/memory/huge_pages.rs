@@ -2,10 +2,9 @@
 //! with `madvise(MADV_HUGEPAGE)` on the buffer before it is first written.
 //!
 //! A record is written once from end to end as a run goes (agents x steps), so each
-//! of its 4 KiB pages costs a page fault on first touch: on this project's reference
-//! machine (a virtual machine) 0.87 ns a byte, about 49 ns per SE(2) state, as much
-//! as a vehicle's law and propagation of a step. A 2 MiB page costs one fault for 512
-//! of them. Where the kernel gives no huge pages (`transparent_hugepage` set to
+//! of its 4 KiB pages costs a page fault on first touch; a 2 MiB page costs one fault
+//! for 512 of them (`formation bench plant`'s record floor, a record allocated and
+//! written once, is what this shortens: BENCHMARKS.md, "Vehicles with bodies"). Where the kernel gives no huge pages (`transparent_hugepage` set to
 //! `never`, a kernel without them) the advice fails and nothing changes: it is advice
 //! only, and never changes what the memory holds.
 
@@ -46,23 +45,22 @@ mod tests {
         let smaps = std::fs::read_to_string("/proc/self/smaps").ok()?;
         let mut inside = false;
         for line in smaps.lines() {
-            if let Some((range, _)) = line.split_once(' ') {
-                if let Some((lo, hi)) = range.split_once('-') {
-                    if let (Ok(lo), Ok(hi)) =
-                        (usize::from_str_radix(lo, 16), usize::from_str_radix(hi, 16))
-                    {
-                        inside = (lo..hi).contains(&addr);
-                        continue;
-                    }
-                }
-            }
-            if inside {
-                if let Some(v) = line.strip_prefix("THPeligible:") {
-                    return Some(v.trim() == "1");
-                }
+            if let Some((lo, hi)) = mapping_range(line) {
+                inside = (lo..hi).contains(&addr);
+            } else if let Some(v) = line.strip_prefix("THPeligible:").filter(|_| inside) {
+                return Some(v.trim() == "1");
             }
         }
         None
+    }
+
+    /// The address range of a mapping's first line (`lo-hi perms ...`).
+    fn mapping_range(line: &str) -> Option<(usize, usize)> {
+        let (lo, hi) = line.split_once(' ')?.0.split_once('-')?;
+        Some((
+            usize::from_str_radix(lo, 16).ok()?,
+            usize::from_str_radix(hi, 16).ok()?,
+        ))
     }
 
     #[test]
