@@ -36,6 +36,26 @@ fn launch_as_simulated(file: &Path, out: &Path, extra: &[&str], reference: &Path
     );
 }
 
+/// The end of the log of every agent that `record` (a host's supervision) names in
+/// a fault: what a failing check prints, since the test's folder goes with it.
+fn logs_of_faulted(host_dir: &Path, record: &serde_json::Value) -> String {
+    let mut text = String::new();
+    for fault in record["faults"].as_array().into_iter().flatten() {
+        let Some(agent) = fault["agent"].as_str() else {
+            continue;
+        };
+        let log = host_dir.join("logs").join(format!("{agent}.log"));
+        let body = std::fs::read_to_string(&log).unwrap_or_else(|e| format!("({e})"));
+        let tail: Vec<&str> = body.lines().rev().take(40).collect();
+        text.push_str(&format!("--- {} (last lines) ---\n", log.display()));
+        for line in tail.iter().rev() {
+            text.push_str(line);
+            text.push('\n');
+        }
+    }
+    text
+}
+
 /// Every host's part of a one-command run in `dir` is gone.
 fn assert_hosts_left_nothing(dir: &Path, hosts: &[&str]) {
     for h in hosts {
@@ -99,7 +119,12 @@ fn two_and_three_hosts_launch_byte_identical_to_simulate() {
         // Nothing failed on the way (a restart would hide a broken agent).
         for h in &hosts {
             let record = json(&out.join("hosts").join(h).join("supervision.json"));
-            assert_eq!(record["faults"], serde_json::json!([]), "{h}: {record}");
+            assert_eq!(
+                record["faults"],
+                serde_json::json!([]),
+                "{h}: {record}\n{}",
+                logs_of_faulted(&out.join("hosts").join(h), &record)
+            );
         }
         // Each host ran its own agents and its gateway, and nothing else.
         for h in &hosts {
