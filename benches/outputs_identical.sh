@@ -2,9 +2,10 @@
 # Every output of every scenario in scenarios/ and of two generated trees, written by
 # two `formation` binaries, compared byte for byte: what a refactoring must leave as
 # it was.
-#  - `simulate --mcap` of each file: trajectory.csv, report.json, every SVG, run.mcap;
+#  - `simulate --mcap` of each file: trajectory.csv, plant.csv (where a vehicle has
+#    a body), report.json, every SVG, run.mcap;
 #  - a deterministic `launch` of each file (multi-host files too, on this machine):
-#    trajectory.csv, and report.json without the fields that measure this launch
+#    trajectory.csv, plant.csv, and report.json without the fields that measure this launch
 #    (wall times, pids, latencies: "runtime" and "supervision", and each host's
 #    supervision and clock measurements in "hosts").
 # Prints one line per file compared and exits 1 at the first difference; a scenario
@@ -68,7 +69,7 @@ for file in scenarios/*.toml "$tmp"/gen/*.toml; do
         fi
         continue
     fi
-    for out in $(cd "$tmp/before/sim/$name" && ls trajectory.csv report.json ./*.svg run.mcap 2>/dev/null); do
+    for out in $(cd "$tmp/before/sim/$name" && ls trajectory.csv plant.csv report.json ./*.svg run.mcap 2>/dev/null); do
         if ! cmp -s "$tmp/before/sim/$name/$out" "$tmp/after/sim/$name/$out"; then
             echo "DIFFERENT: simulate $file: $out" >&2
             exit 1
@@ -92,5 +93,14 @@ for file in scenarios/*.toml "$tmp"/gen/*.toml; do
     fi
     compared=$((compared + 2))
     echo "same: launch $name/trajectory.csv, report.json"
+    # The bodies' record (measured poses, applied twists), where a body is not ideal.
+    if [ -e "$tmp/before/launch/$name/plant.csv" ] || [ -e "$tmp/after/launch/$name/plant.csv" ]; then
+        if ! cmp -s "$tmp/before/launch/$name/plant.csv" "$tmp/after/launch/$name/plant.csv"; then
+            echo "DIFFERENT: launch $file: plant.csv" >&2
+            exit 1
+        fi
+        compared=$((compared + 1))
+        echo "same: launch $name/plant.csv"
+    fi
 done
 echo "$compared files the same"
