@@ -46,12 +46,11 @@ fn logs_of_faulted(host_dir: &Path, record: &serde_json::Value) -> String {
         };
         let log = host_dir.join("logs").join(format!("{agent}.log"));
         let body = std::fs::read_to_string(&log).unwrap_or_else(|e| format!("({e})"));
-        let tail: Vec<&str> = body.lines().rev().take(40).collect();
+        let lines: Vec<&str> = body.lines().collect();
+        let tail = &lines[lines.len().saturating_sub(40)..];
         text.push_str(&format!("--- {} (last lines) ---\n", log.display()));
-        for line in tail.iter().rev() {
-            text.push_str(line);
-            text.push('\n');
-        }
+        text.push_str(&tail.join("\n"));
+        text.push('\n');
     }
     text
 }

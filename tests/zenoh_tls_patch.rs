@@ -32,9 +32,8 @@ fn the_build_takes_zenoh_link_tls_from_the_patched_folder() {
         String::from_utf8_lossy(&out.stderr)
     );
     let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let links: Vec<&serde_json::Value> = meta["packages"]
-        .as_array()
-        .unwrap()
+    let packages = meta["packages"].as_array().unwrap();
+    let links: Vec<&serde_json::Value> = packages
         .iter()
         .filter(|p| p["name"] == "zenoh-link-tls")
         .collect();
@@ -52,9 +51,7 @@ fn the_build_takes_zenoh_link_tls_from_the_patched_folder() {
         "zenoh-link-tls is taken from elsewhere"
     );
     // The version zenoh asks for (`=1.10.2` in zenoh-links), so the patch applies.
-    let zenoh = meta["packages"]
-        .as_array()
-        .unwrap()
+    let zenoh = packages
         .iter()
         .find(|p| p["name"] == "zenoh")
         .expect("zenoh in the build");

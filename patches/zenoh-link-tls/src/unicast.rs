@@ -21,13 +21,14 @@ use std::{
     net::SocketAddr,
     pin::Pin,
     sync::{Arc, Mutex, MutexGuard},
+    task::{Context, Poll},
     time::Duration,
 };
 
 use async_trait::async_trait;
 use time::OffsetDateTime;
 use tokio::{
-    io::{AsyncRead, AsyncWrite, AsyncWriteExt, ReadBuf},
+    io::{AsyncRead, AsyncReadExt, AsyncWrite, AsyncWriteExt, ReadBuf},
     net::{TcpListener, TcpStream},
     sync::Mutex as AsyncMutex,
 };
@@ -156,52 +157,49 @@ impl LinkUnicastTls {
         self.inner.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    // PATCHED (formation): reads, writes and flushes poll the stream under its
-    // lock, one poll at a time (see `inner`).
-    async fn write_some(&self, buffer: &[u8]) -> io::Result<usize> {
-        poll_fn(|cx| Pin::new(&mut *self.socket()).poll_write(cx, buffer)).await
-    }
-
-    async fn read_some(&self, buffer: &mut [u8]) -> io::Result<usize> {
-        let mut buf = ReadBuf::new(buffer);
-        poll_fn(|cx| Pin::new(&mut *self.socket()).poll_read(cx, &mut buf)).await?;
-        Ok(buf.filled().len())
-    }
-
-    async fn flush(&self) -> io::Result<()> {
-        poll_fn(|cx| Pin::new(&mut *self.socket()).poll_flush(cx)).await
-    }
-
-    async fn write_all_bytes(&self, mut buffer: &[u8]) -> io::Result<()> {
-        while !buffer.is_empty() {
-            match self.write_some(buffer).await? {
-                0 => return Err(io::ErrorKind::WriteZero.into()),
-                n => buffer = &buffer[n..],
-            }
-        }
-        Ok(())
-    }
-
-    async fn read_exact_bytes(&self, mut buffer: &mut [u8]) -> io::Result<()> {
-        while !buffer.is_empty() {
-            match self.read_some(buffer).await? {
-                0 => return Err(io::ErrorKind::UnexpectedEof.into()),
-                n => buffer = &mut std::mem::take(&mut buffer)[n..],
-            }
-        }
-        Ok(())
-    }
-
     async fn close(&self) -> ZResult<()> {
         tracing::trace!("Closing TLS link: {}", self);
         // Flush the TLS stream
         let _guard = zasynclock!(self.write_mtx);
-        let res = self.flush().await;
+        let res = Polled(self).flush().await;
         tracing::trace!("TLS link flush {}: {:?}", self, res);
         // Close the underlying TCP stream
         let res = poll_fn(|cx| Pin::new(self.socket().get_mut().0).poll_shutdown(cx)).await;
         tracing::trace!("TLS link shutdown {}: {:?}", self, res);
         res.map_err(|e| zerror!(e).into())
+    }
+}
+
+// PATCHED (formation): a link's stream as tokio's reader and writer, locked for
+// each poll (see `inner`), so that tokio's own read, read_exact, write, write_all
+// and flush drive it as upstream's code did.
+struct Polled<'a>(&'a LinkUnicastTls);
+
+impl AsyncRead for Polled<'_> {
+    fn poll_read(
+        self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        buf: &mut ReadBuf<'_>,
+    ) -> Poll<io::Result<()>> {
+        Pin::new(&mut *self.0.socket()).poll_read(cx, buf)
+    }
+}
+
+impl AsyncWrite for Polled<'_> {
+    fn poll_write(
+        self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        buf: &[u8],
+    ) -> Poll<io::Result<usize>> {
+        Pin::new(&mut *self.0.socket()).poll_write(cx, buf)
+    }
+
+    fn poll_flush(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<io::Result<()>> {
+        Pin::new(&mut *self.0.socket()).poll_flush(cx)
+    }
+
+    fn poll_shutdown(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<io::Result<()>> {
+        Pin::new(&mut *self.0.socket()).poll_shutdown(cx)
     }
 }
 
@@ -224,7 +222,7 @@ impl LinkUnicastTrait for LinkUnicastTls {
 
     async fn write(&self, buffer: &[u8], _priority: Option<Priority>) -> ZResult<usize> {
         let _guard = zasynclock!(self.write_mtx);
-        self.write_some(buffer).await.map_err(|e| {
+        Polled(self).write(buffer).await.map_err(|e| {
             tracing::trace!("Write error on TLS link {}: {}", self, e);
             zerror!(e).into()
         })
@@ -232,7 +230,7 @@ impl LinkUnicastTrait for LinkUnicastTls {
 
     async fn write_all(&self, buffer: &[u8], _priority: Option<Priority>) -> ZResult<()> {
         let _guard = zasynclock!(self.write_mtx);
-        self.write_all_bytes(buffer).await.map_err(|e| {
+        Polled(self).write_all(buffer).await.map_err(|e| {
             tracing::trace!("Write error on TLS link {}: {}", self, e);
             zerror!(e).into()
         })
@@ -240,7 +238,7 @@ impl LinkUnicastTrait for LinkUnicastTls {
 
     async fn read(&self, buffer: &mut [u8], _priority: Option<Priority>) -> ZResult<usize> {
         let _guard = zasynclock!(self.read_mtx);
-        self.read_some(buffer).await.map_err(|e| {
+        Polled(self).read(buffer).await.map_err(|e| {
             tracing::trace!("Read error on TLS link {}: {}", self, e);
             zerror!(e).into()
         })
@@ -248,10 +246,11 @@ impl LinkUnicastTrait for LinkUnicastTls {
 
     async fn read_exact(&self, buffer: &mut [u8], _priority: Option<Priority>) -> ZResult<()> {
         let _guard = zasynclock!(self.read_mtx);
-        self.read_exact_bytes(buffer).await.map_err(|e| {
+        let _ = Polled(self).read_exact(buffer).await.map_err(|e| {
             tracing::trace!("Read error on TLS link {}: {}", self, e);
-            zerror!(e).into()
-        })
+            zerror!(e)
+        })?;
+        Ok(())
     }
 
     #[inline(always)]
