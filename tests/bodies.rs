@@ -106,6 +106,35 @@ fn simulate_writes_what_each_body_measured_and_applied() {
 }
 
 #[test]
+fn bodies_with_exact_sensors_write_the_true_pose_as_measured() {
+    // A disturbance alone: every sensor exact and every command applied as it is, so
+    // each plant.csv row is the vehicle's trajectory.csv row (the record keeps the
+    // applied twists alone and takes the measured pose from the trajectory).
+    let dir = TestDir::new("bodies-exact-sensors");
+    let out = simulate(&dir, "remark-4-disturbance.toml");
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "{}",
+        text(&out.stderr)
+    );
+    let read = |name: &str| std::fs::read_to_string(dir.path(name)).expect(name);
+    let (trajectory, plant) = (read("run/trajectory.csv"), read("run/plant.csv"));
+    let vehicles: Vec<&str> = trajectory
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(2) != Some("reference"))
+        .collect();
+    let measured: Vec<&str> = plant.lines().skip(1).collect();
+    assert!(!measured.is_empty());
+    assert_eq!(measured, vehicles);
+    let r = report(&dir);
+    for v in r["vehicles"].as_array().expect("vehicles") {
+        assert_eq!(v["measured_terminal_error"], v["terminal_error"], "{v}");
+        assert_eq!(v["dropped"].as_u64(), Some(0), "{v}");
+    }
+}
+
+#[test]
 fn a_scenario_without_bodies_writes_no_plant_file_and_no_body_figures() {
     let dir = TestDir::new("bodies-none");
     let out = simulate(&dir, "paper-example-1.toml");

@@ -7,7 +7,9 @@ use crate::summary;
 use clap::Args;
 use formation_runtime::record::mcap;
 use formation_runtime::record::memory::{self, Holder};
-use formation_runtime::record::{Bodies, RecordGroup, Report, Rows, Trajectory, write_outputs};
+use formation_runtime::record::{
+    Bodies, PlantRows, RecordGroup, Report, Rows, Trajectory, write_outputs,
+};
 use formation_runtime::scenario::Scenario;
 use formation_runtime::{scenario, sim};
 use std::path::{Path, PathBuf};
@@ -43,7 +45,11 @@ fn run_on<G: RecordGroup>(
     }
     let (out, trajectory, bodies, report) = simulate(args, s)?;
     if args.mcap {
-        let measured = bodies.as_ref().map(|b| &b.measured as &dyn Rows<G>);
+        let plant = bodies.as_ref().map(|bodies| PlantRows {
+            trajectory: &trajectory,
+            bodies,
+        });
+        let measured = plant.as_ref().map(|p| p as &dyn Rows<G>);
         super::export::after_simulate(out.path(), s, text, &trajectory, measured, &report)?;
     }
     finish(&report, out.path())

@@ -4,9 +4,10 @@
 //! not), on SE(2) and SE(3).
 
 use formation_core::control::kinematics::{formation_error, propagate};
-use formation_core::plant::{Body, PlantSpec};
+use formation_core::plant::{Actuator, Body, PlantSpec};
 use formation_core::scenario::{AnyScenario, Scenario, parse, parse_any};
 use formation_core::sim::{simulate, try_simulate_bodies};
+use formation_core::trajectory::BodyRecord;
 use formation_lie::{LieGroup, Se2, Se3, Twist, Twist3};
 use std::path::Path;
 
@@ -200,6 +201,52 @@ fn a_vehicle_with_an_ideal_body_beside_others_moves_exactly_as_without_plants() 
     assert_ne!(run[2], ideal[2], "v2's body changed nothing");
 }
 
+#[test]
+fn exact_sensors_keep_the_applied_twists_alone_and_measure_the_true_pose() {
+    const ACTUATORS: &str = "lag = 0.1\nmax_twist = { vx = 1.5, vy = 1.5, omega = 2.0 }\n\
+                             disturbance = { vx = 0.05, vy = -0.02, omega = 0.03 }";
+    let s = scenario(&with_plant(EXAMPLE_1, ACTUATORS));
+    assert!(s.has_plants() && s.has_exact_sensors());
+    let (run, bodies) = try_simulate_bodies(&s).expect("memory");
+    let bodies = bodies.expect("a bodies' record");
+    assert!(matches!(bodies.record, BodyRecord::Applied(_)));
+    for (k, v) in s.vehicles.iter().enumerate() {
+        let a = k + 1;
+        let commands = run[a].iter().map(|state| state.twist);
+        let replayed = Actuator::replay(v.plant, &v.id, v.pose, s.dt, commands);
+        for (i, done) in replayed.enumerate() {
+            let state = bodies.state(&run, a, i);
+            assert_eq!(state.pose, run[a][i].pose, "{} step {i}: measured", v.id);
+            assert_eq!(state.pose, done.pose, "{} step {i}: true pose", v.id);
+            assert_eq!(state.twist, done.applied, "{} step {i}: applied", v.id);
+        }
+    }
+    assert!(
+        (0..run.len()).any(|i| bodies.state(&run, 1, i).twist != run[1][i].twist),
+        "the lag applied every command as it was"
+    );
+
+    // One vehicle that measures makes the record keep every measured pose.
+    let text = with_plant(EXAMPLE_1, ACTUATORS).replacen(
+        "id = \"v2\"",
+        "id = \"v2\"\nplant = { pose_noise = { x = 0.01, y = 0.01, theta = 0.01 } }",
+        1,
+    );
+    let s = scenario(&text);
+    assert!(!s.has_exact_sensors());
+    let (run, bodies) = try_simulate_bodies(&s).expect("memory");
+    let bodies = bodies.expect("a bodies' record");
+    assert!(matches!(bodies.record, BodyRecord::Measured(_)));
+    for i in 0..run.len() {
+        assert_eq!(
+            *bodies.measured_pose(&run, 1, i),
+            run[1][i].pose,
+            "v1 step {i}"
+        );
+    }
+    assert!((1..run.len()).all(|i| *bodies.measured_pose(&run, 2, i) != run[2][i].pose));
+}
+
 /// Each component's root mean square, `sqrt(sums[c] / n)`, within 5 % of `std`'s.
 fn assert_std_within_5_percent<G: LieGroup>(sums: &[f64], n: usize, std: G::Tangent) {
     for (c, sum) in sums.iter().enumerate() {
@@ -385,7 +432,7 @@ fn se3_scenarios_take_a_plant_of_six_components() {
     );
     let (run, bodies) = try_simulate_bodies(&s).expect("memory");
     let bodies = bodies.expect("a bodies' record");
-    assert_ne!(bodies.measured[1][5].pose, run[1][5].pose);
+    assert_ne!(*bodies.measured_pose(&run, 1, 5), run[1][5].pose);
 }
 
 #[test]

@@ -2,11 +2,12 @@
 //! round-trip form so that two runs can be compared byte for byte. The columns after
 //! `step,t,id` are the group's ([`RecordGroup`]).
 
-use super::Trajectory;
 use super::decimal::{push_f64, push_u64};
 use super::group::RecordGroup;
+use super::rows::Rows;
+use super::{State, Trajectory};
 use formation_core::trajectory::Bodies;
-use formation_lie::Se2;
+use formation_lie::{LieGroup, Se2};
 use std::io::{self, Write};
 
 /// The header of an SE(2) trajectory file.
@@ -19,19 +20,21 @@ pub fn write_csv<G: RecordGroup>(
     out: &mut impl Write,
 ) -> io::Result<()> {
     writeln!(out, "{}", G::CSV_HEADER)?;
-    write_rows(trajectory, 0, out)
+    write_rows(trajectory, 0, |agent, step| trajectory[agent][step], out)
 }
 
 /// About how many rows a chunk holds (a few hundred KiB of text).
 const CHUNK_ROWS: usize = 2048;
 
-/// The rows `step,t,id,<fields>` of every agent of `trajectory` after the first
-/// `skip`, step by step. Chunks of steps are formatted by several threads and
-/// written in order ([`parallel`](super::parallel)), so that the formatting runs
-/// beside the kernel's copy into the file.
+/// The rows `step,t,id,<fields>` of `cell(agent, step)` for every agent of the run of
+/// `trajectory` (its ids and timeline) after the first `skip`, step by step. Chunks of
+/// steps are formatted by several threads and written in order
+/// ([`parallel`](super::parallel)), so that the formatting runs beside the kernel's
+/// copy into the file.
 fn write_rows<G: RecordGroup>(
     trajectory: &Trajectory<G>,
     skip: usize,
+    cell: impl Fn(usize, usize) -> State<G> + Sync,
     out: &mut impl Write,
 ) -> io::Result<()> {
     let agents = trajectory.ids.len().saturating_sub(skip).max(1);
@@ -41,7 +44,7 @@ fn write_rows<G: RecordGroup>(
         let first = chunk * steps;
         let mut text = Vec::with_capacity(steps * agents * 128);
         for step in first..(first + steps).min(trajectory.len()) {
-            push_rows(trajectory, skip, step, &mut text);
+            push_rows(trajectory, skip, &cell, step, &mut text);
         }
         text
     })
@@ -51,12 +54,13 @@ fn write_rows<G: RecordGroup>(
 fn push_rows<G: RecordGroup>(
     trajectory: &Trajectory<G>,
     skip: usize,
+    cell: &impl Fn(usize, usize) -> State<G>,
     step: usize,
     text: &mut Vec<u8>,
 ) {
     let t = trajectory.time(step);
-    for (id, states) in trajectory.ids.iter().zip(trajectory.agents()).skip(skip) {
-        let s = &states[step];
+    for (agent, id) in trajectory.ids.iter().enumerate().skip(skip) {
+        let s = cell(agent, step);
         push_u64(text, step as u64);
         text.push(b',');
         push_f64(text, t);
@@ -87,12 +91,50 @@ pub fn plant_header<G: RecordGroup>() -> String {
     format!("step,t,id,{}", columns.join(","))
 }
 
-/// Writes `plant.csv`: for every step, each vehicle in file order (the reference has
-/// no body and no row), its measured pose and applied twist, in `trajectory.csv`'s
-/// number format.
-pub fn write_plant_csv<G: RecordGroup>(bodies: &Bodies<G>, out: &mut impl Write) -> io::Result<()> {
+/// Writes `plant.csv` of the run `trajectory` whose bodies did `bodies`: for every
+/// step, each vehicle in file order (the reference has no body and no row), its
+/// measured pose and applied twist, in `trajectory.csv`'s number format.
+pub fn write_plant_csv<G: RecordGroup>(
+    trajectory: &Trajectory<G>,
+    bodies: &Bodies<G>,
+    out: &mut impl Write,
+) -> io::Result<()> {
     writeln!(out, "{}", plant_header::<G>())?;
-    write_rows(&bodies.measured, 1, out)
+    write_rows(
+        trajectory,
+        1,
+        |agent, step| bodies.state(trajectory, agent, step),
+        out,
+    )
+}
+
+/// A run's bodies' record as `plant.csv` holds it, row by row (an MCAP record's
+/// measured poses are read from it): per agent per step the measured pose and the
+/// applied twist.
+#[derive(Debug, Clone, Copy)]
+pub struct PlantRows<'a, G: LieGroup> {
+    /// The run's true record (its ids, its timeline, and the measured poses when
+    /// every sensor is exact).
+    pub trajectory: &'a Trajectory<G>,
+    pub bodies: &'a Bodies<G>,
+}
+
+impl<G: RecordGroup> Rows<G> for PlantRows<'_, G> {
+    fn ids(&self) -> &[String] {
+        &self.trajectory.ids
+    }
+
+    fn len(&self) -> usize {
+        self.trajectory.len()
+    }
+
+    fn time(&self, step: usize) -> f64 {
+        self.trajectory.time(step)
+    }
+
+    fn row(&self, agent: usize, step: usize) -> G::Row {
+        G::file_row(&self.bodies.state(self.trajectory, agent, step))
+    }
 }
 
 #[cfg(test)]

@@ -22,7 +22,7 @@ mod runtime_stats;
 mod step_rows;
 
 pub use atomic::{OutputWriteError, write_atomic};
-pub use csv::{HEADER, PLANT_FILE, plant_header, write_csv, write_plant_csv};
+pub use csv::{HEADER, PLANT_FILE, PlantRows, plant_header, write_csv, write_plant_csv};
 pub use csv_compare::{Difference, first_difference};
 pub use csv_read::{CsvError, read_csv, read_plant_csv, trajectory_bound};
 pub use file_error::RunFileError;
@@ -43,5 +43,5 @@ pub use runtime_stats::{EdgeLatency, RuntimeStats};
 pub use formation_core::bounded_read;
 // The recorded run and its memory are the core's (the simulator fills them); the
 // figures are formation-plot's. Both are named here too, where a record is written.
-pub use formation_core::trajectory::{AgentSteps, Bodies, State, Trajectory, memory};
+pub use formation_core::trajectory::{AgentSteps, Bodies, BodyRecord, State, Trajectory, memory};
 pub use formation_plot as plot;

@@ -56,7 +56,13 @@ fn write_all<G: RecordGroup>(
 ) -> Result<(), OutputWriteError> {
     // The figures are drawn while the trajectory files are written.
     let (mut staged, figures) = std::thread::scope(|scope| {
-        let figures = scope.spawn(|| G::figures(scenario, trajectory, bodies.map(|b| &b.measured)));
+        let figures = scope.spawn(|| {
+            G::figures(
+                scenario,
+                trajectory,
+                bodies.map(|b| b.measured_poses(trajectory)),
+            )
+        });
         let files = stage_csv(dir, trajectory, bodies);
         let figures = figures
             .join()
@@ -89,7 +95,7 @@ fn stage_csv<G: RecordGroup>(
     })?];
     if let Some(bodies) = bodies {
         staged.push(stage(&dir.join(PLANT_FILE), |w| {
-            write_plant_csv(bodies, w)
+            write_plant_csv(trajectory, bodies, w)
         })?);
     }
     Ok(staged)

@@ -208,15 +208,14 @@ impl Report {
         let tf = scenario.steps_to_tf as usize;
         for (k, (v, report)) in scenario.vehicles.iter().zip(&mut self.vehicles).enumerate() {
             let a = k + 1;
-            let measured = &bodies.measured;
             let peak_twist = trajectory[a]
                 .iter()
                 .flat_map(|s| (0..G::DIM).map(move |c| G::tangent_coord(s.twist, c).abs()))
                 .fold(0.0, f64::max);
             report.measured_terminal_error = Some(formation_error(
                 &v.desired,
-                &measured[v.parent.agent()][tf].pose,
-                &measured[a][tf].pose,
+                bodies.measured_pose(trajectory, v.parent.agent(), tf),
+                bodies.measured_pose(trajectory, a, tf),
             ));
             report.peak_twist = Some(peak_twist);
             report.saturated_s = Some(bodies.saturated_steps[a] as f64 * scenario.dt);

@@ -92,16 +92,20 @@ pub struct PlantCost {
     /// (ideal simulate + noise floor) / ideal simulate: the least ratio a noisy body
     /// can have.
     pub noisy_floor_ratio: f64,
-    /// What the bodies' second record alone costs per vehicle-step, ns (median): a
-    /// record the size of the trajectory, allocated and written once per cell, as
-    /// every run with bodies keeps one (plant.csv is written from it).
+    /// What the bodies' second record alone costs per vehicle-step, ns (median), for
+    /// bodies whose sensors are exact (the actuators body): the applied twists,
+    /// allocated and written once per cell, as every such run keeps them (plant.csv
+    /// is written from them and the trajectory).
     pub record_floor_ns: f64,
+    /// The same for bodies that measure (the noisy bodies): measured poses and
+    /// applied twists, a record the size of the trajectory.
+    pub measured_record_floor_ns: f64,
     /// (ideal simulate + record floor) / ideal simulate: the least ratio any body
     /// can have in simulate.
     pub body_floor_ratio: f64,
-    /// (ideal simulate + record floor + noise floor) / ideal simulate: the least
-    /// ratio a noisy body can have in simulate (it keeps the record and draws the
-    /// noise).
+    /// (ideal simulate + measured record floor + noise floor) / ideal simulate: the
+    /// least ratio a noisy body can have in simulate (it keeps its record and draws
+    /// the noise).
     pub noisy_body_floor_ratio: f64,
 }
 
@@ -127,6 +131,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
     let mut simulate_s = vec![Vec::new(); BODIES.len()];
     let mut floor_s = Vec::new();
     let mut record_s = Vec::new();
+    let mut measured_record_s = Vec::new();
     let mut launch_s = vec![Vec::new(); BODIES.len()];
     eprintln!(
         "bench plant: a binary tree of {} vehicles, {steps} steps, each body {repeat} times in turn ...",
@@ -142,7 +147,8 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
             drop(black_box(t));
         }
         floor_s.push(noise_floor(cells as u64));
-        record_s.push(record_floor(&scenarios[0])?);
+        record_s.push(record_floor(&scenarios[1])?);
+        measured_record_s.push(record_floor(&scenarios[2])?);
         eprintln!("  {}/{repeat} simulate, every body and the floors", r + 1);
     }
     if !args.simulate_only {
@@ -171,6 +177,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         .collect();
     let floor = median(&mut floor_s);
     let record = median(&mut record_s);
+    let measured_record = median(&mut measured_record_s);
     let result = PlantCost {
         agents: args.agents,
         steps,
@@ -178,8 +185,9 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         noise_floor_ns: floor / cells * 1e9,
         noisy_floor_ratio: (sim_med[0] + floor) / sim_med[0],
         record_floor_ns: record / cells * 1e9,
+        measured_record_floor_ns: measured_record / cells * 1e9,
         body_floor_ratio: (sim_med[0] + record) / sim_med[0],
-        noisy_body_floor_ratio: (sim_med[0] + record + floor) / sim_med[0],
+        noisy_body_floor_ratio: (sim_med[0] + measured_record + floor) / sim_med[0],
         bodies: BODIES
             .iter()
             .enumerate()
@@ -215,12 +223,12 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         result.noise_floor_ns, result.noisy_floor_ratio
     );
     println!(
-        "record floor: {:.1} ns per vehicle-step (the bodies' second record, allocated and written): any body costs at least {:.3}x the ideal in simulate",
+        "record floor: {:.1} ns per vehicle-step (the bodies' second record, allocated and written: the applied twists of exact sensors): any body costs at least {:.3}x the ideal in simulate",
         result.record_floor_ns, result.body_floor_ratio
     );
     println!(
-        "both: a noisy body costs at least {:.3}x the ideal in simulate",
-        result.noisy_body_floor_ratio
+        "both: a noisy body costs at least {:.3}x the ideal in simulate (its record, measured poses and applied twists, {:.1} ns, and the noise)",
+        result.noisy_body_floor_ratio, result.measured_record_floor_ns
     );
     if let Some(path) = &args.json {
         let json = serde_json::to_string_pretty(&result)?;
@@ -239,20 +247,21 @@ fn with_plant(text: &str, plant: &str) -> String {
 }
 
 /// Seconds to allocate the bodies' record of `scenario` and write every cell once,
-/// as a run with bodies does besides its trajectory.
+/// as a run with bodies does besides its trajectory (the measured poses only when
+/// some sensor is not exact, as the run's own record).
 fn record_floor(
     scenario: &formation_runtime::scenario::Scenario<formation_runtime::lie::Se2>,
 ) -> anyhow::Result<f64> {
-    use formation_runtime::record::State;
+    use formation_runtime::lie::{Se2, Twist};
     use formation_runtime::trajectory::Bodies;
     let began = Instant::now();
     let mut bodies = Bodies::try_new(scenario)?;
-    let agents = bodies.measured.ids.len();
-    let mut state = State::<formation_runtime::lie::Se2>::empty();
-    for i in 0..bodies.measured.len() {
+    let agents = scenario.vehicles.len() + 1;
+    let mut pose = Se2::IDENTITY;
+    for i in 0..=scenario.steps_total as usize {
         for a in 0..agents {
-            state.pose.x = black_box(i as f64);
-            bodies.measured[a][i] = state;
+            pose.x = black_box(i as f64);
+            bodies.set(a, i, pose, Twist::new(pose.x, 0.0, 0.0));
         }
     }
     black_box(&bodies);

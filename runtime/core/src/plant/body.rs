@@ -48,6 +48,21 @@ pub struct BodyStep<G: LieGroup> {
     pub dropped: bool,
 }
 
+impl<G: LieGroup> BodyStep<G> {
+    #[inline(always)]
+    fn of(step: u64, measured: G, commanded: G::Tangent, done: Applied<G>, dropped: bool) -> Self {
+        BodyStep {
+            step,
+            pose: done.pose,
+            measured,
+            commanded,
+            applied: done.applied,
+            saturated: done.saturated,
+            dropped,
+        }
+    }
+}
+
 /// The actuators and the motion of a body: from each commanded twist, the applied
 /// twist and the next true pose. A run's record rebuilds a body's true poses from its
 /// published commands with this alone (see [`Actuator::replay`]).
@@ -75,6 +90,8 @@ struct Parts {
     disturbed: bool,
     process_noise: bool,
     pose_noise: bool,
+    /// The sensor adds nothing: no delay, no pose noise, no dropout (then `m_i = g_i`).
+    exact_sensor: bool,
 }
 
 impl Parts {
@@ -85,6 +102,7 @@ impl Parts {
             disturbed: spec.is_disturbed(),
             process_noise: spec.has_process_noise(),
             pose_noise: spec.has_pose_noise(),
+            exact_sensor: spec.has_exact_sensor(),
         }
     }
 }
@@ -121,6 +139,7 @@ impl<G: LieGroup> Actuator<G> {
     }
 
     /// Applies `xi_i`: `u_i`, and moves to `g_{i+1}`.
+    #[inline(always)]
     pub fn apply(&mut self, commanded: G::Tangent) -> Applied<G> {
         let i = self.next;
         let (applied, saturated) = self.actuate(commanded);
@@ -149,6 +168,7 @@ impl<G: LieGroup> Actuator<G> {
     }
 
     /// `u_i` from `xi_i`, and whether a component was clamped.
+    #[inline(always)]
     fn actuate(&self, commanded: G::Tangent) -> (G::Tangent, bool) {
         let wanted = if self.parts.lag {
             self.applied + (commanded - self.applied) * self.gain
@@ -175,6 +195,7 @@ impl<G: LieGroup> Actuator<G> {
     }
 
     /// The twist the body moves with over step `i`: `u_i + d + w_i`.
+    #[inline]
     fn motion(&self, i: u64, applied: G::Tangent) -> G::Tangent {
         let mut twist = applied;
         if self.parts.disturbed {
@@ -279,22 +300,25 @@ impl<G: LieGroup> Body<G> {
 
     /// Steps the body once: measures, asks `law` for the command on the measurement,
     /// applies it and moves.
+    #[inline]
     pub fn step(&mut self, law: impl FnOnce(&G) -> G::Tangent) -> BodyStep<G> {
         let i = self.actuator.next;
+        if self.actuator.parts.exact_sensor {
+            // Nothing between the true pose and the law: no delay line to keep, no
+            // measurement to predict a lost one from. (A path of its own: folded into
+            // the one below behind the same flag, the step measured slower; see
+            // BENCHMARKS.md, "Exact sensors".)
+            let measured = self.actuator.pose;
+            let commanded = law(&measured);
+            let done = self.actuator.apply(commanded);
+            return BodyStep::of(i, measured, commanded, done, false);
+        }
         let (measured, dropped) = self.measure(i);
         let commanded = law(&measured);
         let done = self.actuator.apply(commanded);
         self.remember(done.pose, commanded, self.spec().delay_steps as usize);
         self.last = Some((measured, commanded));
-        BodyStep {
-            step: i,
-            pose: done.pose,
-            measured,
-            commanded,
-            applied: done.applied,
-            saturated: done.saturated,
-            dropped,
-        }
+        BodyStep::of(i, measured, commanded, done, dropped)
     }
 
     fn remember(&mut self, pose: G, commanded: G::Tangent, delay: usize) {

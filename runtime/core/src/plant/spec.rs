@@ -81,6 +81,12 @@ impl<G: LieGroup> PlantSpec<G> {
     pub fn has_pose_noise(&self) -> bool {
         self.pose_noise != G::Tangent::default()
     }
+
+    /// Whether the sensor adds nothing: no delay, no pose noise, no dropout (then the
+    /// measured pose is the true pose, bit for bit).
+    pub fn has_exact_sensor(&self) -> bool {
+        !self.has_pose_noise() && self.delay_steps == 0 && self.dropout == 0.0
+    }
 }
 
 impl<G: LieGroup> PlantSpec<G> {

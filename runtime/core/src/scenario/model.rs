@@ -142,6 +142,12 @@ impl<G: LieGroup> Scenario<G> {
         self.vehicles.iter().any(|v| !v.plant.is_ideal())
     }
 
+    /// Whether every vehicle measures its true pose exactly (see
+    /// [`PlantSpec::has_exact_sensor`](crate::plant::PlantSpec::has_exact_sensor)).
+    pub fn has_exact_sensors(&self) -> bool {
+        self.vehicles.iter().all(|v| v.plant.has_exact_sensor())
+    }
+
     /// The vehicles that are ROS 2 robots, in file order.
     pub fn robots(&self) -> impl Iterator<Item = (usize, &Vehicle<G>, &Ros2Robot<G>)> + '_ {
         self.vehicles

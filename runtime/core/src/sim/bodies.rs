@@ -9,12 +9,12 @@
 use crate::plant::{Actuator, Draws};
 use crate::scenario::Scenario;
 use crate::trajectory::memory::MemoryError;
-use crate::trajectory::{Bodies, State, Trajectory};
+use crate::trajectory::{Bodies, Trajectory};
 use formation_lie::LieGroup;
 
 /// Turns `published` (every agent's published state at every step) into the true
 /// trajectory in place, and returns the bodies' record (each vehicle's measured pose
-/// and applied twist). Without bodies that are not ideal, `None` and nothing changes.
+/// (unless every sensor is exact: then the true pose) and applied twist). Without bodies that are not ideal, `None` and nothing changes.
 pub fn true_from_published<G: LieGroup>(
     scenario: &Scenario<G>,
     published: &mut Trajectory<G>,
@@ -24,7 +24,8 @@ pub fn true_from_published<G: LieGroup>(
     }
     let mut bodies = Bodies::try_new(scenario)?;
     for i in 0..published.len() {
-        bodies.measured[0][i] = published[0][i];
+        let own = published[0][i];
+        bodies.set(0, i, own.pose, own.twist);
     }
     for (k, v) in scenario.vehicles.iter().enumerate() {
         let a = k + 1;
@@ -32,11 +33,8 @@ pub fn true_from_published<G: LieGroup>(
         let replayed = Actuator::replay(v.plant, &v.id, v.pose, scenario.dt, commands);
         let draws = Draws::new(v.plant.seed, &v.id);
         for (i, done) in replayed.enumerate() {
-            let state = published[a][i];
-            bodies.measured[a][i] = State {
-                pose: state.pose,
-                twist: done.applied,
-            };
+            let measured = published[a][i].pose;
+            bodies.set(a, i, measured, done.applied);
             published[a][i].pose = done.pose;
             bodies.saturated_steps[a] += u64::from(done.saturated);
             bodies.dropped[a] += u64::from(draws.dropped(i as u64, v.plant.dropout));

@@ -62,11 +62,7 @@ pub fn try_simulate_bodies<G: LieGroup>(
 
 fn run<G: LieGroup>(scenario: &Scenario<G>, mut trajectory: Trajectory<G>) -> Trajectory<G> {
     if scenario.has_plants() {
-        let mut bodies = Bodies {
-            measured: Trajectory::new(scenario),
-            saturated_steps: vec![0; trajectory.ids.len()],
-            dropped: vec![0; trajectory.ids.len()],
-        };
+        let mut bodies = Bodies::new(scenario);
         return run_bodies(scenario, trajectory, &mut bodies);
     }
     let controllers: Vec<_> = (0..scenario.vehicles.len())
@@ -98,7 +94,8 @@ fn run<G: LieGroup>(scenario: &Scenario<G>, mut trajectory: Trajectory<G>) -> Tr
 /// [`crate::plant`]): each vehicle's law is evaluated on the pose it measured and on
 /// its parent's published state, the pose it measured and the twist it commanded (the
 /// reference's true ones); the trajectory holds the true poses and the commanded
-/// twists, `bodies` the measured poses and the applied twists.
+/// twists, `bodies` the measured poses (unless every sensor is exact) and the applied
+/// twists.
 fn run_bodies<G: LieGroup>(
     scenario: &Scenario<G>,
     mut trajectory: Trajectory<G>,
@@ -125,7 +122,7 @@ fn run_bodies<G: LieGroup>(
         };
         published[0] = own;
         trajectory[0][i] = own;
-        bodies.measured[0][i] = own;
+        bodies.set(0, i, own.pose, own.twist);
         for &k in &scenario.order {
             let parent = published[parents[k]];
             let b = plants[k].step(|m| controllers[k].twist(step, m, &parent.pose, parent.twist));
@@ -138,10 +135,7 @@ fn run_bodies<G: LieGroup>(
                 pose: b.pose,
                 twist: b.commanded,
             };
-            bodies.measured[a][i] = State {
-                pose: b.measured,
-                twist: b.applied,
-            };
+            bodies.set(a, i, b.measured, b.applied);
             bodies.saturated_steps[a] += u64::from(b.saturated);
             bodies.dropped[a] += u64::from(b.dropped);
         }

@@ -10,7 +10,7 @@ mod steps;
 
 use crate::control::kinematics::propagate;
 use crate::scenario::Scenario;
-pub use bodies::Bodies;
+pub use bodies::{Bodies, BodyRecord};
 pub use errors::VehicleErrors;
 use formation_lie::LieGroup;
 pub use input::{COASTED_WHILE_DOWN, Input, InputSource, NO_PARENT_SAMPLE};
