@@ -448,6 +448,9 @@ fn plant_quick_prints_every_body_and_its_floors_and_writes_its_json() {
             } else {
                 positive(b, "launch_ns_per_vehicle_step");
                 positive(b, "launch_ratio_to_ideal");
+                // The loops' CPU of 66 processes, read from their records.
+                positive(b, "launch_cpu_ns_per_vehicle_step");
+                positive(b, "launch_cpu_floor_ratio");
             }
         }
         assert_eq!(bodies[0]["simulate_ratio_to_ideal"].as_f64(), Some(1.0));
@@ -468,5 +471,6 @@ fn plant_quick_prints_every_body_and_its_floors_and_writes_its_json() {
         for line in ["noise floor:", "record floor:", "both: a noisy body"] {
             assert!(stdout.contains(line), "no `{line}` in\n{stdout}");
         }
+        assert_eq!(stdout.contains("launch CPU"), !simulate_only, "{stdout}");
     }
 }

@@ -79,6 +79,12 @@ pub struct BodyCost {
     /// `None` with `--simulate-only`.
     pub launch_ns_per_vehicle_step: Option<f64>,
     pub launch_ratio_to_ideal: Option<f64>,
+    /// The CPU every process of the launch spent in its loop (`cpu/<id>.json`,
+    /// summed), per vehicle-step, ns (median).
+    pub launch_cpu_ns_per_vehicle_step: Option<f64>,
+    /// That CPU spread over every core, against the ideal body's launch: the least
+    /// ratio a launch that spends it can have (a launch over it waited besides).
+    pub launch_cpu_floor_ratio: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -133,6 +139,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
     let mut record_s = Vec::new();
     let mut measured_record_s = Vec::new();
     let mut launch_s = vec![Vec::new(); BODIES.len()];
+    let mut launch_cpu_s = vec![Vec::new(); BODIES.len()];
     eprintln!(
         "bench plant: a binary tree of {} vehicles, {steps} steps, each body {repeat} times in turn ...",
         args.agents
@@ -162,6 +169,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
                     Mode::Deterministic,
                 )?;
                 launch_s[b].push(launched.runtime.wall_s);
+                launch_cpu_s[b].push(loop_cpu_s(&launched.cpu));
                 eprintln!("  {}/{repeat} launch {name}", r + 1);
             }
         }
@@ -175,6 +183,11 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         .iter_mut()
         .map(|v| (!v.is_empty()).then(|| median(v)))
         .collect();
+    let launch_cpu_med: Vec<Option<f64>> = launch_cpu_s
+        .iter_mut()
+        .map(|v| (!v.is_empty()).then(|| median(v)))
+        .collect();
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
     let floor = median(&mut floor_s);
     let record = median(&mut record_s);
     let measured_record = median(&mut measured_record_s);
@@ -197,6 +210,10 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
                 simulate_ratio_to_ideal: sim_med[b] / sim_med[0],
                 launch_ns_per_vehicle_step: launch_med[b].map(|l| l / cells * 1e9),
                 launch_ratio_to_ideal: launch_med[b].zip(launch_med[0]).map(|(l, i)| l / i),
+                launch_cpu_ns_per_vehicle_step: launch_cpu_med[b].map(|c| c / cells * 1e9),
+                launch_cpu_floor_ratio: launch_cpu_med[b]
+                    .zip(launch_med[0])
+                    .map(|(c, i)| c / cores / i),
             })
             .collect(),
     };
@@ -230,11 +247,34 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         "both: a noisy body costs at least {:.3}x the ideal in simulate (its record, measured poses and applied twists, {:.1} ns, and the noise)",
         result.noisy_body_floor_ratio, result.measured_record_floor_ns
     );
+    if !args.simulate_only {
+        println!(
+            "launch CPU (every process's loop, summed) per vehicle-step, and over {cores} cores against the ideal launch:"
+        );
+        for b in &result.bodies {
+            println!(
+                "{:<8}  {:>8} ns  at least {}x",
+                b.body,
+                or_dash(b.launch_cpu_ns_per_vehicle_step, 1),
+                or_dash(b.launch_cpu_floor_ratio, 3)
+            );
+        }
+    }
     if let Some(path) = &args.json {
         let json = serde_json::to_string_pretty(&result)?;
         std::fs::write(path, json).with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(Exit::Passed)
+}
+
+/// Seconds of CPU the processes of a launch spent in their loops, summed (a record
+/// without both readings adds nothing).
+fn loop_cpu_s(records: &[formation_agents::cpu::CpuRecord]) -> f64 {
+    records
+        .iter()
+        .filter_map(|r| r.run())
+        .map(|u| u.cpu_ns() as f64 * 1e-9)
+        .sum()
 }
 
 /// `text` with the `[plant]` table `plant` before its first vehicle (unchanged when
