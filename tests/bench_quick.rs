@@ -451,10 +451,23 @@ fn plant_quick_prints_every_body_and_its_floors_and_writes_its_json() {
                 // The loops' CPU of 66 processes, read from their records.
                 positive(b, "launch_cpu_ns_per_vehicle_step");
                 positive(b, "launch_cpu_floor_ratio");
+                positive(b, "launch_floor_ratio");
             }
         }
         assert_eq!(bodies[0]["simulate_ratio_to_ideal"].as_f64(), Some(1.0));
-        for key in ["noise_floor_ns", "record_floor_ns"] {
+        if !simulate_only {
+            // A launch's floor is the ideal launch's CPU and the body's noise and delay
+            // line: the actuators add neither, the full body its delay line to the noise.
+            let launch_floor = |b: usize| positive(&bodies[b], "launch_floor_ratio");
+            assert_eq!(launch_floor(1), launch_floor(0));
+            assert!(launch_floor(0) < launch_floor(2) && launch_floor(2) < launch_floor(3));
+        }
+        for key in [
+            "noise_floor_ns",
+            "record_floor_ns",
+            "measured_record_floor_ns",
+            "compensation_floor_ns",
+        ] {
             positive(&v, key);
         }
         // Each floor adds to the ideal run: every floor ratio is above 1, and the
@@ -463,12 +476,20 @@ fn plant_quick_prints_every_body_and_its_floors_and_writes_its_json() {
             "noisy_floor_ratio",
             "body_floor_ratio",
             "noisy_body_floor_ratio",
+            "full_body_floor_ratio",
         ]
         .map(|k| positive(&v, k));
         assert!(floors.iter().all(|&f| f > 1.0), "{floors:?}");
         assert!(floors[2] > floors[0] && floors[2] > floors[1], "{floors:?}");
+        // The full body's floor adds its delay line to the noisy body's.
+        assert!(floors[3] > floors[2], "{floors:?}");
         let stdout = String::from_utf8_lossy(&out.stdout);
-        for line in ["noise floor:", "record floor:", "both: a noisy body"] {
+        for line in [
+            "noise floor:",
+            "record floor:",
+            "both: a noisy body",
+            "compensation floor:",
+        ] {
             assert!(stdout.contains(line), "no `{line}` in\n{stdout}");
         }
         assert_eq!(stdout.contains("launch CPU"), !simulate_only, "{stdout}");

@@ -85,6 +85,11 @@ pub struct BodyCost {
     /// That CPU spread over every core, against the ideal body's launch: the least
     /// ratio a launch that spends it can have (a launch over it waited besides).
     pub launch_cpu_floor_ratio: Option<f64>,
+    /// The ideal launch's CPU plus what the body's spec asks of every vehicle-step
+    /// alone (the noise floor for a noisy body, and the compensation floor for one
+    /// whose delay is carried forward), spread over every core, against the ideal
+    /// launch: the least ratio a launch of this body can have.
+    pub launch_floor_ratio: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -95,6 +100,13 @@ pub struct PlantCost {
     pub bodies: Vec<BodyCost>,
     /// What the noise of a noisy body alone costs per vehicle-step, ns (median).
     pub noise_floor_ns: f64,
+    /// What carrying a 2-step-old measurement forward costs alone per vehicle-step, ns
+    /// (median): two more propagations `m exp(xi dt)` and a dropout draw (the full
+    /// body's delay line and dropout).
+    pub compensation_floor_ns: f64,
+    /// (ideal simulate + measured record floor + noise floor + compensation floor) /
+    /// ideal simulate: the least ratio the full body can have in simulate.
+    pub full_body_floor_ratio: f64,
     /// (ideal simulate + noise floor) / ideal simulate: the least ratio a noisy body
     /// can have.
     pub noisy_floor_ratio: f64,
@@ -136,6 +148,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
     let cells = (args.agents as f64) * (steps + 1) as f64;
     let mut simulate_s = vec![Vec::new(); BODIES.len()];
     let mut floor_s = Vec::new();
+    let mut compensation_s = Vec::new();
     let mut record_s = Vec::new();
     let mut measured_record_s = Vec::new();
     let mut launch_s = vec![Vec::new(); BODIES.len()];
@@ -154,6 +167,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
             drop(black_box(t));
         }
         floor_s.push(noise_floor(cells as u64));
+        compensation_s.push(compensation_floor(cells as u64));
         record_s.push(record_floor(&scenarios[1])?);
         measured_record_s.push(record_floor(&scenarios[2])?);
         eprintln!("  {}/{repeat} simulate, every body and the floors", r + 1);
@@ -189,6 +203,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         .collect();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
     let floor = median(&mut floor_s);
+    let compensation = median(&mut compensation_s);
     let record = median(&mut record_s);
     let measured_record = median(&mut measured_record_s);
     let result = PlantCost {
@@ -196,6 +211,8 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         steps,
         repeat,
         noise_floor_ns: floor / cells * 1e9,
+        compensation_floor_ns: compensation / cells * 1e9,
+        full_body_floor_ratio: (sim_med[0] + measured_record + floor + compensation) / sim_med[0],
         noisy_floor_ratio: (sim_med[0] + floor) / sim_med[0],
         record_floor_ns: record / cells * 1e9,
         measured_record_floor_ns: measured_record / cells * 1e9,
@@ -214,6 +231,9 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
                 launch_cpu_floor_ratio: launch_cpu_med[b]
                     .zip(launch_med[0])
                     .map(|(c, i)| c / cores / i),
+                launch_floor_ratio: launch_cpu_med[0]
+                    .zip(launch_med[0])
+                    .map(|(c, i)| (c + spec_work(name, floor, compensation)) / cores / i),
             })
             .collect(),
     };
@@ -247,16 +267,21 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         "both: a noisy body costs at least {:.3}x the ideal in simulate (its record, measured poses and applied twists, {:.1} ns, and the noise)",
         result.noisy_body_floor_ratio, result.measured_record_floor_ns
     );
+    println!(
+        "compensation floor: {:.1} ns per vehicle-step (a 2-step delay carried forward, a dropout draw): the full body costs at least {:.3}x the ideal in simulate",
+        result.compensation_floor_ns, result.full_body_floor_ratio
+    );
     if !args.simulate_only {
         println!(
-            "launch CPU (every process's loop, summed) per vehicle-step, and over {cores} cores against the ideal launch:"
+            "launch CPU (every process's loop, summed) per vehicle-step; over {cores} cores against the ideal launch, this launch's own and the floor (the ideal launch's CPU and the body's noise and delay line alone):"
         );
         for b in &result.bodies {
             println!(
-                "{:<8}  {:>8} ns  at least {}x",
+                "{:<8}  {:>8} ns  its own {}x  floor {}x",
                 b.body,
                 or_dash(b.launch_cpu_ns_per_vehicle_step, 1),
-                or_dash(b.launch_cpu_floor_ratio, 3)
+                or_dash(b.launch_cpu_floor_ratio, 3),
+                or_dash(b.launch_floor_ratio, 3)
             );
         }
     }
@@ -265,6 +290,16 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<Exit> {
         std::fs::write(path, json).with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(Exit::Passed)
+}
+
+/// Seconds of what body `name`'s spec asks of its vehicle-steps alone: the noise of a
+/// noisy body, and with it the compensation of the full body's delay line.
+fn spec_work(name: &str, noise_s: f64, compensation_s: f64) -> f64 {
+    match name {
+        "typical" => noise_s,
+        "full" => noise_s + compensation_s,
+        _ => 0.0,
+    }
 }
 
 /// Seconds of CPU the processes of a launch spent in their loops, summed (a record
@@ -308,6 +343,27 @@ fn record_floor(
     let s = began.elapsed().as_secs_f64();
     drop(bodies);
     Ok(s)
+}
+
+/// Seconds that `cells` vehicle-steps of the full body's delay line take alone: its
+/// 2-step-old measurement carried forward by two propagations `m exp(xi dt)`, and a
+/// dropout draw (counter-based, as a body draws it).
+fn compensation_floor(cells: u64) -> f64 {
+    use formation_runtime::control::kinematics::propagate;
+    use formation_runtime::lie::rng::CounterPrefix;
+    use formation_runtime::lie::{Se2, Twist};
+    let began = Instant::now();
+    let mut pose = Se2::IDENTITY;
+    let prefix = CounterPrefix::new(&[1, 2]);
+    let mut lost = 0u64;
+    for i in 0..cells {
+        let xi = Twist::new(1.0, 0.0, 1e-3 * black_box(i as f64));
+        let m = propagate(&pose, xi, 0.01);
+        pose = black_box(propagate(&m, xi, 0.01));
+        lost += u64::from(prefix.unit(&[3, black_box(i)]) < 0.05);
+    }
+    black_box((pose, lost));
+    began.elapsed().as_secs_f64()
 }
 
 /// Seconds that `cells` vehicle-steps of noise take alone: per step two twists of
