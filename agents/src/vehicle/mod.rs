@@ -18,7 +18,7 @@ use formation_runtime::RunGroup;
 use formation_runtime::control::Controller;
 use formation_runtime::record::State;
 use formation_runtime::scenario::Scenario;
-use formation_runtime::sim::Stepper;
+use formation_runtime::sim::{self, Stepper};
 use formation_runtime::transport::{ParentWait, StateSample, StateSubscriber};
 
 /// What a vehicle process works with.
@@ -110,6 +110,7 @@ pub fn run<G: RunGroup>(
     }
     mark_phase(StartupPhase::Handshake);
     warm_up(Some(&publisher), &[&subscription])?;
+    warm_up_law(scenario, k);
     let outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;
     if let Some(r) = &mut robot {
         r.wait_for_first_pose()?;
@@ -175,4 +176,13 @@ pub fn run<G: RunGroup>(
 /// The composed desired configuration of reparenting (`e*_{k,p} = e*_{j,p} e*_{k,j}`).
 pub fn composed<G: RunGroup>(parent_desired: &G, own_desired: &G) -> G {
     parent_desired.compose(own_desired)
+}
+
+/// Steps a throwaway copy of vehicle `k` once from the scenario's initial states, so
+/// that the law's code and data are paged in and cached before the run starts, not
+/// on its first steps.
+fn warm_up_law<G: RunGroup>(scenario: &Scenario<G>, k: usize) {
+    let parent = sim::initial_state(scenario, scenario.vehicles[k].parent);
+    let mut stepper = Stepper::new(scenario, k);
+    std::hint::black_box(stepper.step(&parent.pose, parent.twist));
 }
