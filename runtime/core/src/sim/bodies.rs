@@ -13,8 +13,10 @@ use crate::trajectory::{Bodies, Trajectory};
 use formation_lie::LieGroup;
 
 /// Turns `published` (every agent's published state at every step) into the true
-/// trajectory in place, and returns the bodies' record (each vehicle's measured pose
-/// (unless every sensor is exact: then the true pose) and applied twist). Without bodies that are not ideal, `None` and nothing changes.
+/// trajectory in place, and returns the bodies' record: each vehicle's measured pose
+/// (unless every sensor is exact: then it is the true pose, which the trajectory
+/// holds) and applied twist. Without bodies that are not ideal, `None` and nothing
+/// changes.
 pub fn true_from_published<G: LieGroup>(
     scenario: &Scenario<G>,
     published: &mut Trajectory<G>,
