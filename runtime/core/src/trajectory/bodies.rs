@@ -4,8 +4,8 @@
 //!
 //! When every vehicle's sensor is exact (no delay, no pose noise, no dropout), each
 //! measured pose is the true pose, which the trajectory already holds: the record then
-//! keeps the applied twists alone ([`BodyRecord::Applied`]), a third of the memory a
-//! run with bodies writes besides its trajectory (SE(2): 24 bytes a cell, not 56).
+//! keeps the applied twists alone ([`BodyRecord::Applied`]), less than half the memory
+//! a run with bodies writes besides its trajectory (SE(2): 24 bytes a cell, not 56).
 
 use super::memory::MemoryError;
 use super::{AgentSteps, State, Trajectory};
@@ -45,24 +45,24 @@ impl<G: LieGroup> Bodies<G> {
         } else {
             BodyRecord::Measured(Trajectory::try_filled(scenario, State::empty(), what)?)
         };
-        Ok(Self::of(record))
+        Ok(Self::of(scenario, record))
     }
 
     /// [`try_new`](Self::try_new) for records known to be small (tests,
     /// benchmarks): like any `Vec`, it aborts the process if the memory cannot be had.
     pub fn new(scenario: &Scenario<G>) -> Self {
-        Self::of(if scenario.has_exact_sensors() {
-            BodyRecord::Applied(AgentSteps::filled(scenario, G::Tangent::default()))
-        } else {
-            BodyRecord::Measured(Trajectory::new(scenario))
-        })
+        Self::of(
+            scenario,
+            if scenario.has_exact_sensors() {
+                BodyRecord::Applied(AgentSteps::filled(scenario, G::Tangent::default()))
+            } else {
+                BodyRecord::Measured(Trajectory::new(scenario))
+            },
+        )
     }
 
-    fn of(record: BodyRecord<G>) -> Self {
-        let agents = match &record {
-            BodyRecord::Measured(m) => m.ids.len(),
-            BodyRecord::Applied(u) => u.ids.len(),
-        };
+    fn of(scenario: &Scenario<G>, record: BodyRecord<G>) -> Self {
+        let agents = scenario.vehicles.len() + 1;
         Bodies {
             record,
             saturated_steps: vec![0; agents],
