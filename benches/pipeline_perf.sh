@@ -1,15 +1,21 @@
 #!/bin/sh
 # Reproduces BENCHMARKS.md "The deterministic pipeline against its floor", where a
-# launch's vehicles spend their time: `perf record` of one deterministic launch of the
-# 64-vehicle binary tree over STEPS steps (default 100,000), then the samples of the
-# vehicle processes only (their pids from the run's cpu/<id>.json), grouped.
+# launch's vehicles spend their time: `perf record` of RUNS deterministic launches
+# (default 1) of the 64-vehicle binary tree over STEPS steps (default 100,000), then
+# the samples of the vehicle processes only (their pids from the run's
+# cpu/<id>.json), grouped: over their whole life, and over their loops alone (each
+# sample between the process's `start_at_ns` and `loop_end_at_ns`, perf's clock being
+# CLOCK_MONOTONIC by `-k mono`).
 #
-#   benches/pipeline_perf.sh [STEPS]
+#   benches/pipeline_perf.sh [STEPS] [RUNS] [FREQ]
 #
-# Needs perf (linux-perf) and root or perf_event_paranoid <= 1. Writes
-# benches/results/pipeline/perf-<STEPS>.txt.
+# FREQ: samples per second per CPU (default 999; a 600-step loop lasts half a
+# millisecond, so take 20000 and 20 runs there). Needs perf (linux-perf) and root or
+# perf_event_paranoid <= 1. Writes benches/results/pipeline/perf-<STEPS>.txt.
 set -eu
 steps=${1:-100000}
+runs=${2:-1}
+freq=${3:-999}
 cd "$(dirname "$0")/.."
 bin=$PWD/target/release/formation
 [ -x "$bin" ] || { echo "build first: cargo build --release" >&2; exit 2; }
@@ -31,21 +37,36 @@ if t_end < tf:
     text = re.sub(r"^tf = .*$", "tf = %r" % (t0 + max(1, int(steps * 5 / 6)) * dt), text, flags=re.M)
 open(path, "w").write(text)
 PY
-perf record -q -F 999 -o "$tmp/perf.data" -- "$bin" launch "$tmp/tree.toml" --mode deterministic --out "$tmp/out" > /dev/null 2>&1
-perf script -i "$tmp/perf.data" -F pid,ip,sym > "$tmp/samples.txt" 2> /dev/null
+i=0
+while [ "$i" -lt "$runs" ]; do
+    i=$((i + 1))
+    perf record -q -k mono -F "$freq" -o "$tmp/perf.data" -- "$bin" launch "$tmp/tree.toml" --mode deterministic --out "$tmp/out$i" > /dev/null 2>&1
+    perf script -i "$tmp/perf.data" -F pid,time,ip,sym --ns > "$tmp/samples$i.txt" 2> /dev/null
+    rm -f "$tmp/perf.data"
+done
 out=benches/results/pipeline/perf-$steps.txt
-python3 - "$tmp/out/cpu" "$tmp/samples.txt" "$steps" > "$out" <<'PY'
+python3 - "$tmp" "$runs" "$steps" "$freq" > "$out" <<'PY'
 import collections, glob, json, os, re, sys
-roles = {}
-for f in glob.glob(os.path.join(sys.argv[1], "*.json")):
-    d = json.load(open(f))
-    roles[d["pid"]] = d["role"]
-symbols = collections.Counter()
-for line in open(sys.argv[2]):
-    parts = line.split(None, 2)
-    if len(parts) == 3 and parts[0].isdigit() and roles.get(int(parts[0])) == "vehicle":
-        symbols[parts[2].strip()] += 1
-total = sum(symbols.values())
+tmp, runs, steps, freq = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
+whole, loops = collections.Counter(), collections.Counter()
+windows = 0
+for i in range(1, runs + 1):
+    vehicles = {}
+    for f in glob.glob(os.path.join(tmp, "out%d" % i, "cpu", "*.json")):
+        d = json.load(open(f))
+        if d["role"] == "vehicle":
+            vehicles[d["pid"]] = (d.get("start_at_ns"), d.get("loop_end_at_ns"))
+    windows += sum(1 for w in vehicles.values() if None not in w)
+    for line in open(os.path.join(tmp, "samples%d.txt" % i)):
+        parts = line.split(None, 3)
+        if len(parts) != 4 or not parts[0].isdigit() or int(parts[0]) not in vehicles:
+            continue
+        sym = parts[3].strip()
+        whole[sym] += 1
+        start, end = vehicles[int(parts[0])]
+        t = round(float(parts[1].rstrip(":")) * 1e9)
+        if start is not None and end is not None and start <= t <= end:
+            loops[sym] += 1
 groups = [
     ("the law and its maths", r"feedback|atan2|__sin|__cos|sincos|hypot|propagate|Controller|Stepper|exp_|log_"),
     ("context switches and the blocked send's back-pressure", r"finish_task_switch|sched_yield|clock_nanosleep|adaptive_wait|__schedule|thread::sleep"),
@@ -54,19 +75,25 @@ groups = [
     ("the journal's write", r"Journal|copy_folio|ext4|filemap"),
     ("page faults", r"page_fault|clear_page|handle_mm_fault"),
 ]
-print("perf record of a deterministic launch, 64-vehicle binary tree, %s steps: %d samples of the vehicle processes" % (sys.argv[3], total))
-grouped = collections.Counter()
-for sym, n in symbols.items():
-    for name, pattern in groups:
-        if re.search(pattern, sym):
-            grouped[name] += n
-            break
-    else:
-        grouped["everything else"] += n
-for name, n in grouped.most_common():
-    print("%5.1f %%  %s" % (100.0 * n / max(total, 1), name))
-print("top symbols:")
-for sym, n in symbols.most_common(25):
-    print("%5.1f %%  %s" % (100.0 * n / max(total, 1), sym[:100]))
+def show(title, symbols):
+    total = sum(symbols.values())
+    print("%s: %d samples" % (title, total))
+    grouped = collections.Counter()
+    for sym, n in symbols.items():
+        for name, pattern in groups:
+            if re.search(pattern, sym):
+                grouped[name] += n
+                break
+        else:
+            grouped["everything else"] += n
+    for name, n in grouped.most_common():
+        print("%5.1f %%  %s" % (100.0 * n / max(total, 1), name))
+    print("top symbols:")
+    for sym, n in symbols.most_common(25):
+        print("%5.1f %%  %s" % (100.0 * n / max(total, 1), sym[:100]))
+print("perf record (-F %s) of %d deterministic launch(es), 64-vehicle binary tree, %s steps; vehicle processes only" % (freq, runs, steps))
+show("over their whole life", whole)
+print()
+show("in their loops alone (%d windows)" % windows, loops)
 PY
 cat "$out"

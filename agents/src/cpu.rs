@@ -31,6 +31,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::AgentError;
 use formation_runtime::record::bounded_read::{bounds, read_bytes};
+use formation_runtime::transport::monotonic_ns;
 
 /// One getrusage(RUSAGE_SELF) reading (user and system time in ns, context switches).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -162,17 +163,17 @@ pub fn mark_phase(phase: StartupPhase) {
     }
 }
 
-static START: OnceLock<Usage> = OnceLock::new();
-static LOOP_END: OnceLock<Usage> = OnceLock::new();
+static START: OnceLock<(Usage, u64)> = OnceLock::new();
+static LOOP_END: OnceLock<(Usage, u64)> = OnceLock::new();
 
-/// Takes the `start` reading (the first call counts).
+/// Takes the `start` reading and its instant (the first call counts).
 pub fn mark_start() {
-    let _ = START.set(Usage::now());
+    let _ = START.set((Usage::now(), monotonic_ns()));
 }
 
-/// Takes the `loop_end` reading (the first call counts).
+/// Takes the `loop_end` reading and its instant (the first call counts).
 pub fn mark_loop_end() {
-    let _ = LOOP_END.set(Usage::now());
+    let _ = LOOP_END.set((Usage::now(), monotonic_ns()));
 }
 
 /// The content of `<out>/cpu/<id>.json`.
@@ -188,6 +189,13 @@ pub struct CpuRecord {
     /// order (none in a record of a build before them).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub startup: Vec<PhaseMark>,
+    /// CLOCK_MONOTONIC in ns when `start` and `loop_end` were read (none in a record
+    /// of a build before them): the loop's window, for a profile of the loop alone
+    /// (`benches/pipeline_perf.sh --loop`, with `perf record -k mono`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_at_ns: Option<u64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub loop_end_at_ns: Option<u64>,
 }
 
 impl CpuRecord {
@@ -209,13 +217,15 @@ pub fn write_record(out: &Path, id: &str, role: &str) -> Result<(), AgentError> 
         id: id.to_string(),
         role: role.to_string(),
         pid: std::process::id(),
-        start: START.get().copied(),
-        loop_end: LOOP_END.get().copied(),
+        start: START.get().map(|s| s.0),
+        loop_end: LOOP_END.get().map(|s| s.0),
         exit: Usage::now(),
         startup: PHASES
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner)
             .clone(),
+        start_at_ns: START.get().map(|s| s.1),
+        loop_end_at_ns: LOOP_END.get().map(|s| s.1),
     };
     let dir = cpu_dir(out);
     let path = dir.join(format!("{id}.json"));
@@ -345,6 +355,11 @@ mod tests {
         assert_eq!(records[0].role, "vehicle");
         assert_eq!(records[0].pid, std::process::id());
         assert!(records[0].run().is_some());
+        let (start, end) = (records[0].start_at_ns, records[0].loop_end_at_ns);
+        assert!(
+            matches!((start, end), (Some(a), Some(b)) if a <= b),
+            "the loop's window is read in order: {start:?} then {end:?}"
+        );
     }
 
     #[test]

@@ -28,6 +28,7 @@ pub mod monitor;
 pub mod outlet;
 pub mod pacing;
 pub mod ports;
+pub mod prefault;
 pub mod protocol;
 pub mod reference;
 pub mod ros2;

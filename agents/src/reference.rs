@@ -32,9 +32,6 @@ pub fn run<G: RunGroup>(
     mark_phase(StartupPhase::Handshake);
     warm_up(Some(&publisher), &[])?;
     let mut outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;
-    mark_phase(StartupPhase::Ready);
-    let start_ns = link.ready_then_wait_for_start(&mut Vec::new())?;
-    crate::scheduling::enter_for_loop(config)?;
     let twist = scenario.reference.twist;
     let (mut pose, first) = match outlet.last()? {
         Some(last) if config.resume => {
@@ -42,8 +39,13 @@ pub fn run<G: RunGroup>(
         }
         _ => (scenario.reference.pose, 0),
     };
+    // A step taken and thrown away: the maths' code is paged in before the start.
+    std::hint::black_box(propagate(&pose, twist, scenario.dt));
     let batch_len = outlet.max_batch();
-    let mut batch = Vec::with_capacity(batch_len);
+    let mut batch = crate::prefault::vec(batch_len);
+    mark_phase(StartupPhase::Ready);
+    let start_ns = link.ready_then_wait_for_start(&mut Vec::new())?;
+    crate::scheduling::enter_for_loop(config)?;
     let pacer = Pacer::new(config, scenario, start_ns, 0);
     let mut announced = !config.resume;
     let mut allowed = if config.gated { None } else { Some(u64::MAX) };

@@ -84,6 +84,18 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         })
         .collect();
     let mut clocks = vec![StallClock::default(); subs.len()];
+    // The states one drain takes from one sender (its whole queue at most): made and
+    // first touched here, as the epoll set over the senders' listeners, not in the
+    // run's first wake-ups.
+    let queue = feeds
+        .iter()
+        .map(|f| f.limits.buffer * f.limits.max_batch)
+        .max()
+        .unwrap_or(0);
+    let mut buffer: Vec<Msg<G>> = crate::prefault::vec(queue);
+    if config.mode == Mode::Deterministic {
+        waiter.prepare(&refs)?;
+    }
     mark_phase(StartupPhase::Ready);
     let mut orders = Vec::new();
     let start_ns = link.ready_then_wait_for_start(&mut orders)?;
@@ -95,7 +107,6 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
     };
     let mut reported = 0;
     let mut last_progress = Instant::now();
-    let mut buffer: Vec<Msg<G>> = Vec::new();
     let tick = Waiter::new()?;
     let mut last_said = Instant::now();
     let drain_every = (pacer.period_ns() as u64).max(1);

@@ -6,7 +6,7 @@
 use super::{Vehicle, misbehave};
 use crate::inbox::Inbox;
 use crate::launcher_link::AgentLine;
-use crate::{AgentError, Msg, launcher_link};
+use crate::{AgentError, Msg, launcher_link, prefault};
 use formation_runtime::RunGroup;
 use formation_runtime::sim::Stepper;
 use formation_runtime::transport::{StateSample, monotonic_ns};
@@ -17,37 +17,67 @@ pub const STALL_TIMEOUT: Duration = Duration::from_secs(120);
 /// Between wake-ups by the parent, look at its journal this often.
 const IDLE_POLL: Duration = Duration::from_millis(100);
 
-pub fn run<G: RunGroup>(v: &mut Vehicle<G>, mut stepper: Stepper<G>) -> Result<(), AgentError> {
+/// What a stage works in, made (and its memory first touched) before the start, so
+/// that the run's first steps neither allocate nor fault; dropped after the loop.
+pub struct Stage<G: RunGroup> {
+    /// The parent's states in step order, from the live stream or its journal.
+    inbox: Inbox<Msg<G>>,
+    /// Own states not yet sent: at most one sample (it is sent when full).
+    batch: Vec<Msg<G>>,
+    /// The parent's states taken in one wake-up: room for its whole queue.
+    inputs: Vec<Msg<G>>,
+}
+
+impl<G: RunGroup> Stage<G> {
+    /// The stage of `v` from step `next`.
+    pub fn new(v: &Vehicle<G>, next: u64) -> Self {
+        let queue = v.parent().limits;
+        Stage {
+            inbox: parent_inbox(v, next),
+            batch: prefault::vec(v.outlet.max_batch()),
+            inputs: prefault::vec(queue.buffer * queue.max_batch),
+        }
+    }
+
+    /// Follows `v`'s parent anew (after a reparent), from step `next`.
+    pub fn follow_parent(&mut self, v: &Vehicle<G>, next: u64) {
+        self.inbox = parent_inbox(v, next);
+    }
+}
+
+pub fn run<G: RunGroup>(
+    v: &mut Vehicle<G>,
+    mut stepper: Stepper<G>,
+    stage: &mut Stage<G>,
+) -> Result<(), AgentError> {
     let total = v.scenario.steps_total;
-    let mut inbox = parent_inbox(v, stepper.next);
-    // Both hold at most what they must, reserved once: the batch one sample (it is
-    // sent when full), the inputs every sample the parent's queue can hold. Memory is
-    // first touched where it is used, never copied to a larger place mid-run.
     let max_batch = v.outlet.max_batch();
-    let mut batch: Vec<Msg<G>> = Vec::with_capacity(max_batch);
-    let queue = v.parent().limits;
-    let mut inputs: Vec<Msg<G>> = Vec::with_capacity(queue.buffer * queue.max_batch);
+    let Stage {
+        inbox,
+        batch,
+        inputs,
+    } = stage;
     let mut last_progress = Instant::now();
     let resumed = v.config.resume;
     let mut announced = false;
     while stepper.next <= total {
         for order in v.link.poll() {
             if v.reparent(&order, &mut stepper)? {
-                inbox = parent_inbox(v, stepper.next);
+                *inbox = parent_inbox(v, stepper.next);
             }
         }
         let woken = v.wait.wait(&v.subscription, IDLE_POLL)?;
         let mut failure = None;
         v.subscription.drain(|msg| {
             if failure.is_none() {
-                failure = inbox.accept(msg, &mut inputs).err();
+                failure = inbox.accept(msg, inputs).err();
             }
         })?;
         if let Some(e) = failure {
             return Err(e);
         }
         if inputs.is_empty() && !woken {
-            inbox.catch_up(&mut inputs)?;
+            inbox.catch_up(inputs)?;
         }
         let mut sent = false;
         for input in inputs.drain(..) {
@@ -58,12 +88,12 @@ pub fn run<G: RunGroup>(v: &mut Vehicle<G>, mut stepper: Stepper<G>) -> Result<(
                 stepper.step(&input.pose(), input.twist()),
             ));
             if batch.len() == max_batch {
-                send(v, &mut batch)?;
+                send(v, batch)?;
                 sent = true;
             }
         }
         if !batch.is_empty() {
-            send(v, &mut batch)?;
+            send(v, batch)?;
             sent = true;
         }
         if sent {

@@ -81,6 +81,12 @@ impl<G: RunGroup> Vehicle<'_, G> {
     }
 }
 
+/// The loop a vehicle runs, with what it works in.
+enum Loop<G: RunGroup> {
+    Deterministic(deterministic::Stage<G>),
+    Realtime,
+}
+
 /// Runs vehicle `plan.agent` (a plan of another agent is an error).
 pub fn run<G: RunGroup>(
     config: &AgentConfig,
@@ -115,10 +121,6 @@ pub fn run<G: RunGroup>(
     if let Some(r) = &mut robot {
         r.wait_for_first_pose()?;
     }
-    mark_phase(StartupPhase::Ready);
-    let mut orders = Vec::new();
-    let start_ns = link.ready_then_wait_for_start(&mut orders)?;
-    crate::scheduling::enter_for_loop(config)?;
     let mut stepper = Stepper::new(scenario, k);
     if config.resume && stepper.has_body() {
         // A body's state (its delay line, its actuators, its last measurement) follows
@@ -141,6 +143,7 @@ pub fn run<G: RunGroup>(
             stepper.resume_after(last.step(), &state);
         }
     }
+    wait.prepare(&subscription)?;
     let mut vehicle = Vehicle {
         config,
         scenario,
@@ -153,18 +156,35 @@ pub fn run<G: RunGroup>(
         link,
         robot,
     };
+    // Everything the loop allocates is made here, before the start, and dropped
+    // after its end (see `deterministic::Stage`).
+    let mut stage = match config.mode {
+        Mode::Deterministic => {
+            Loop::Deterministic(deterministic::Stage::new(&vehicle, stepper.next))
+        }
+        Mode::Realtime => Loop::Realtime,
+    };
+    mark_phase(StartupPhase::Ready);
+    let mut orders = Vec::new();
+    let start_ns = vehicle.link.ready_then_wait_for_start(&mut orders)?;
+    crate::scheduling::enter_for_loop(config)?;
     for order in &orders {
-        vehicle.reparent(order, &mut stepper)?;
+        if vehicle.reparent(order, &mut stepper)? {
+            if let Loop::Deterministic(stage) = &mut stage {
+                stage.follow_parent(&vehicle, stepper.next);
+            }
+        }
     }
-    match config.mode {
-        Mode::Deterministic => deterministic::run(&mut vehicle, stepper)?,
-        Mode::Realtime => {
+    match &mut stage {
+        Loop::Deterministic(stage) => deterministic::run(&mut vehicle, stepper, stage)?,
+        Loop::Realtime => {
             let depth = scenario.vehicles[k].depth;
             let pacer = crate::pacing::Pacer::new(config, scenario, start_ns, depth);
             realtime::run(&mut vehicle, stepper, pacer)?
         }
     }
     crate::cpu::mark_loop_end();
+    drop(stage);
     if let Some(r) = &mut vehicle.robot {
         r.record(scenario.time(scenario.steps_total))
             .write(&config.out)?;

@@ -26,6 +26,15 @@ impl ParentWait {
         Ok(ParentWait::Events(Waiter::new()?))
     }
 
+    /// Does now what the first wait on `sub` would otherwise do first: connect it
+    /// and, for events, build the epoll set.
+    pub fn prepare<M: StateSample>(&self, sub: &StateSubscriber<M>) -> Result<(), TransportError> {
+        match self {
+            ParentWait::Events(waiter) => waiter.prepare(&[sub]),
+            ParentWait::Board(_) => sub.connect().map(|_| ()),
+        }
+    }
+
     /// Blocks until `sub` has a sample (`Ok(true)`) or `timeout` passed (`Ok(false)`).
     pub fn wait<M: StateSample>(
         &self,

@@ -113,12 +113,13 @@ impl Waiter {
         self.wait_impl(subs, Some(deadline_ns))
     }
 
-    fn wait_impl<M: StateSample>(
+    /// Connects `subs` and builds the epoll set for them now, so that the first
+    /// [`Waiter::wait`] on the same subscribers does not (a start-up's work kept out
+    /// of a run's first wake-up).
+    pub fn prepare<M: StateSample>(
         &self,
         subs: &[&StateSubscriber<M>],
-        deadline_ns: Option<u64>,
-    ) -> Result<bool, TransportError> {
-        // A subscriber created before its publisher gets its port now (cheap when connected).
+    ) -> Result<(), TransportError> {
         for sub in subs {
             sub.connect()?;
         }
@@ -128,6 +129,19 @@ impl Waiter {
         if inner.events.len() < subs.len() + 1 {
             inner.events.resize(subs.len() + 1, NO_EVENT);
         }
+        Ok(())
+    }
+
+    fn wait_impl<M: StateSample>(
+        &self,
+        subs: &[&StateSubscriber<M>],
+        deadline_ns: Option<u64>,
+    ) -> Result<bool, TransportError> {
+        // A subscriber created before its publisher gets its port now (cheap when
+        // connected), and the epoll set is rebuilt if the subscribers changed.
+        self.prepare(subs)?;
+        let mut inner = self.inner.borrow_mut();
+        let inner = &mut *inner;
         // Arm the timer (absolute, so EINTR retries keep the deadline); None blocks forever.
         let poll_only = matches!(deadline_ns, Some(d) if d <= monotonic_ns());
         if !poll_only && self.armed.get() != deadline_ns {

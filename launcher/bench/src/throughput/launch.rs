@@ -208,6 +208,8 @@ fn launcher_cpu(
         loop_end: Some(usage("loop_end")?),
         exit: usage("exit")?,
         startup: Vec::new(),
+        start_at_ns: None,
+        loop_end_at_ns: None,
     })
 }
 

@@ -213,6 +213,8 @@ mod tests {
             loop_end: None,
             exit: Usage::default(),
             startup: Vec::new(),
+            start_at_ns: None,
+            loop_end_at_ns: None,
         };
         let records = [
             r("v1", "vehicle", Some(at(8_000_000, 400))),
@@ -259,6 +261,8 @@ mod tests {
             loop_end: None,
             exit: Usage::default(),
             startup,
+            start_at_ns: None,
+            loop_end_at_ns: None,
         };
         let mut missing_one = marks(1);
         missing_one.remove(2);
@@ -304,6 +308,8 @@ mod tests {
             loop_end: Some(end),
             exit: end,
             startup: Vec::new(),
+            start_at_ns: None,
+            loop_end_at_ns: None,
         }
     }
 
