@@ -1,8 +1,8 @@
 #!/bin/sh
 # Reproduces BENCHMARKS.md "The deterministic pipeline against its floor": a
 # 64-vehicle binary tree at 600 and 100,000 steps, `bench throughput --floor` (the
-# launch, simulate, and the pipeline's floor on the same tree, each run), optionally
-# alternating with a binary from before a change.
+# launch, simulate, and the pipeline's floor on the same tree, without and with the
+# journal, each run), optionally alternating with a binary from before a change.
 #
 #   benches/pipeline.sh [RUNS] [BEFORE_BINARY]
 #
@@ -25,7 +25,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 : > "$out"
 echo "# $(date -u +%FT%TZ), $(git describe --always --dirty), $(nproc) cores" >> "$out"
-echo "# which steps run launch/simulate floor/simulate bound launch_wall_s floor_wall_s vehicle_ns_per_tick floor_vehicle_ns_per_tick monitor_ns_per_tick vehicle_faults load" >> "$out"
+echo "# which steps run launch/simulate floor/simulate bound launch_wall_s floor_wall_s vehicle_ns_per_tick floor_vehicle_ns_per_tick monitor_ns_per_tick vehicle_faults load journaled_floor/simulate journaled_bound journaled_floor_vehicle_ns_per_tick" >> "$out"
 one() { # which binary steps run
     load=$(cut -d' ' -f1-3 /proc/loadavg | tr ' ' /)
     "$2" bench throughput --agents 64 --steps "$3" --floor --json "$tmp/r.json" > /dev/null 2> "$tmp/err" \
@@ -37,12 +37,16 @@ f = d.get("floor") or {}
 v = d["cpu"]["by_role"]["vehicle"]
 fv = (f.get("cpu") or {}).get("by_role", {}).get("vehicle", {})
 m = d["cpu"]["by_role"]["monitor"]
+j = d.get("floor_with_journal") or {}
+jv = (j.get("cpu") or {}).get("by_role", {}).get("vehicle", {})
 print(sys.argv[2], sys.argv[3], sys.argv[4],
       "%.4f" % d["ratio_to_simulate"], "%.4f" % f.get("ratio_to_simulate", 0),
       "%.4f" % f.get("bound_ratio_to_simulate", 0), "%.6f" % d["wall_s"],
       "%.6f" % f.get("wall_s", 0), "%.0f" % v["cpu_per_process_tick_ns"],
       "%.0f" % fv.get("cpu_per_process_tick_ns", 0), "%.0f" % m["cpu_per_process_tick_ns"],
-      "%.0f" % v.get("minor_faults_per_process", 0), sys.argv[5])
+      "%.0f" % v.get("minor_faults_per_process", 0), sys.argv[5],
+      "%.4f" % j.get("ratio_to_simulate", 0), "%.4f" % j.get("bound_ratio_to_simulate", 0),
+      "%.0f" % jv.get("cpu_per_process_tick_ns", 0))
 PY
 }
 for steps in 600 100000; do
@@ -64,7 +68,7 @@ done
 python3 - "$out" >> "$out" <<'PY'
 import statistics, sys
 rows = [l.split() for l in open(sys.argv[1]) if l[0] != "#"]
-print("# medians: which steps launch/simulate floor/simulate bound vehicle_ns_per_tick monitor_ns_per_tick")
+print("# medians: which steps launch/simulate floor/simulate bound vehicle_ns_per_tick monitor_ns_per_tick journaled_floor/simulate journaled_bound floor_vehicle_ns journaled_floor_vehicle_ns")
 for which in ("before", "new"):
     for steps in ("600", "100000"):
         r = [x for x in rows if x[0] == which and x[1] == steps]
@@ -72,7 +76,8 @@ for which in ("before", "new"):
             continue
         med = lambda k: statistics.median(float(x[k]) for x in r)
         print("#", which, steps, "%.3f" % med(3), "%.3f" % med(4), "%.3f" % med(5),
-              "%.0f" % med(8), "%.0f" % med(10), "(%d runs)" % len(r))
+              "%.0f" % med(8), "%.0f" % med(10), "%.3f" % med(13), "%.3f" % med(14),
+              "%.0f" % med(9), "%.0f" % med(15), "(%d runs)" % len(r))
 for steps in ("600", "100000"):
     b = [float(x[3]) for x in rows if x[0] == "before" and x[1] == steps]
     n = [float(x[3]) for x in rows if x[0] == "new" and x[1] == steps]

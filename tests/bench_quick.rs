@@ -58,8 +58,18 @@ fn throughput_quick_writes_its_json() {
         positive(&v, key);
     }
     // The pipeline's floor ran on the same tree (it checks its own count of states).
-    for key in ["vehicle_steps_per_s", "wall_s", "launch_ratio_to_floor"] {
-        positive(&v["floor"], key);
+    // And again with every batch journaled (the bench checks the journals held every
+    // state the monitor's place counted).
+    for floor in ["floor", "floor_with_journal"] {
+        for key in [
+            "vehicle_steps_per_s",
+            "wall_s",
+            "launch_ratio_to_floor",
+            "bound_ratio_to_simulate",
+        ] {
+            positive(&v[floor], key);
+        }
+        assert_eq!(v[floor]["cpu"]["by_role"]["vehicle"]["processes"], 4);
     }
     // Every process's loop is in both CPU summaries: the launch's (with the
     // launcher's) and the floor's.

@@ -24,6 +24,7 @@ fn throughput(agents: usize, launch: f64, simulate: f64, startup_s: f64) -> Thro
         passed: true,
         across_hosts: None,
         floor: None,
+        floor_with_journal: None,
         cpu: Default::default(),
         startup_cpu: Default::default(),
     }

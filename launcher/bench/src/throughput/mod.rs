@@ -59,7 +59,9 @@ pub struct ThroughputArgs {
     pub quick: bool,
     /// Also run the deterministic pipeline's floor on the same tree in the same
     /// invocation: the same processes passing batches on (no law, no journal, no
-    /// checks) and a monitor that only counts them (single host only).
+    /// checks) and a monitor that only counts them (single host only); then the same
+    /// floor with each batch journaled before it is published, as a launch's agents
+    /// must.
     #[arg(long)]
     pub floor: bool,
     /// Also launch the tree split over this many hosts on this machine (`generate
@@ -128,6 +130,9 @@ pub struct Throughput {
     /// With --floor: the pipeline's floor on the same tree.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub floor: Option<PipelineFloor>,
+    /// With --floor: the same floor, every batch journaled before it is published.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub floor_with_journal: Option<PipelineFloor>,
     /// The launch's CPU per role and process-tick (the loops', cpu/<id>.json).
     pub cpu: CpuSummary,
     /// The launch's start-up CPU per role and process (cpu/<id>.json `start`).
@@ -218,35 +223,50 @@ pub fn measure(
     let launch_rate = rate(wall_s);
     let processes = agents + 2;
     let cpu = cpu::summarise(&run.cpu, processes, steps + 1)?;
-    let floor = match floor {
-        true => {
-            launch::check_interrupt()?;
-            eprintln!("bench throughput: the pipeline's floor on the same tree ...");
-            let (records, end) =
-                crate::tree::floor::measure_pipeline(exe, &label, &sized.scenario, &sized.text)?;
-            let expected = processes as u64 - 1;
-            if end.states != expected * (steps + 1) {
-                anyhow::bail!(
-                    "the pipeline's floor counted {} states, expected {}",
-                    end.states,
-                    expected * (steps + 1)
-                );
-            }
-            let wall_s = end.last_state_ns.saturating_sub(end.start_ns) as f64 * 1e-9;
-            let cpu = cpu::summarise(&records, processes, steps + 1)?;
-            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-            let least_s = wall_s.max((cpu.total_s() + sim.best_s) / cores as f64);
-            Some(PipelineFloor {
-                vehicle_steps_per_s: rate(wall_s),
-                wall_s,
-                ratio_to_simulate: rate(wall_s) / rate(sim.best_s),
-                launch_ratio_to_floor: launch_rate / rate(wall_s),
-                bound_ratio_to_simulate: sim.best_s / least_s.max(1e-9),
-                cores,
-                cpu,
-            })
+    let floor_of = |journal: bool| -> anyhow::Result<PipelineFloor> {
+        launch::check_interrupt()?;
+        eprintln!(
+            "bench throughput: the pipeline's floor on the same tree{} ...",
+            if journal { ", journaled" } else { "" }
+        );
+        let (records, end, journaled) = crate::tree::floor::measure_pipeline(
+            exe,
+            &label,
+            &sized.scenario,
+            &sized.text,
+            journal,
+        )?;
+        let expected = processes as u64 - 1;
+        if end.states != expected * (steps + 1) {
+            anyhow::bail!(
+                "the pipeline's floor counted {} states, expected {}",
+                end.states,
+                expected * (steps + 1)
+            );
         }
-        false => None,
+        // Every state but the monitor place's count, in the journals of the reference and
+        // the vehicles, with `journal`.
+        let written = if journal { end.states } else { 0 };
+        if journaled != written {
+            anyhow::bail!("the pipeline's floor journaled {journaled} states, expected {written}");
+        }
+        let wall_s = end.last_state_ns.saturating_sub(end.start_ns) as f64 * 1e-9;
+        let cpu = cpu::summarise(&records, processes, steps + 1)?;
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let least_s = wall_s.max((cpu.total_s() + sim.best_s) / cores as f64);
+        Ok(PipelineFloor {
+            vehicle_steps_per_s: rate(wall_s),
+            wall_s,
+            ratio_to_simulate: rate(wall_s) / rate(sim.best_s),
+            launch_ratio_to_floor: launch_rate / rate(wall_s),
+            bound_ratio_to_simulate: sim.best_s / least_s.max(1e-9),
+            cores,
+            cpu,
+        })
+    };
+    let (floor, floor_with_journal) = match floor {
+        true => (Some(floor_of(false)?), Some(floor_of(true)?)),
+        false => (None, None),
     };
     Ok(Throughput {
         agents,
@@ -266,6 +286,7 @@ pub fn measure(
         passed: run.report.passed,
         across_hosts: None,
         floor,
+        floor_with_journal,
         startup_cpu: cpu::startup(&run.cpu),
         cpu,
     })

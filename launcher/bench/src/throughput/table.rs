@@ -52,6 +52,13 @@ pub fn render(t: &Throughput) -> String {
             "floor (batches passed on)", f.vehicle_steps_per_s, f.wall_s
         );
     }
+    if let Some(f) = &t.floor_with_journal {
+        let _ = writeln!(
+            out,
+            "{:<34} {:>16.4e} {:>12.6}",
+            "floor, journaled", f.vehicle_steps_per_s, f.wall_s
+        );
+    }
     let _ = writeln!(
         out,
         "launch / simulate (best): {:.2}%",
@@ -69,6 +76,14 @@ pub fn render(t: &Throughput) -> String {
             "the most a launch can reach here: {:.2}% of simulate (at least the floor's wall time, and the floor's CPU plus simulate's on {} cores)",
             100.0 * f.bound_ratio_to_simulate,
             f.cores
+        );
+    }
+    if let Some(f) = &t.floor_with_journal {
+        let _ = writeln!(
+            out,
+            "journaled floor / simulate (best): {:.2}%; the most a launch can reach with its journal: {:.2}% of simulate",
+            100.0 * f.ratio_to_simulate,
+            100.0 * f.bound_ratio_to_simulate
         );
     }
     render_cpu(&mut out, t);
@@ -136,6 +151,9 @@ fn render_cpu(out: &mut String, t: &Throughput) {
     let mut rows: Vec<(&str, &super::CpuSummary)> = vec![("launch", &t.cpu)];
     if let Some(f) = &t.floor {
         rows.push(("floor", &f.cpu));
+    }
+    if let Some(f) = &t.floor_with_journal {
+        rows.push(("floor, journaled", &f.cpu));
     }
     for (name, summary) in rows {
         let roles: Vec<String> = summary

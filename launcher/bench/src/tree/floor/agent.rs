@@ -22,7 +22,11 @@
 //! publishing every step in batches as fast as its children take them, each vehicle
 //! passing on every batch it drains as its own (no law, no journal, no checks), and
 //! the monitor's place subscribed to every agent, only counting states; when it has
-//! them all it writes when (`<out>/pipeline.json`, [`PipelineEnd`]).
+//! them all it writes when (`<out>/pipeline.json`, [`PipelineEnd`]). With `--journal`
+//! as well, the root and every vehicle append each batch to its journal
+//! (`<out>/journal/<id>.states`, a launch's [`JournalWriter`]) before publishing it:
+//! the write-ahead a launch's agents must do to restart. As the agents, the pipeline's
+//! processes make and first touch what their loops fill before they say ready.
 
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
@@ -38,8 +42,8 @@ use formation_agents::{Mode, Role};
 use formation_runtime::lie::Se2;
 use formation_runtime::scenario::{self, MONITOR, Parent, Scenario};
 use formation_runtime::transport::{
-    Delivery, ParentWait, RunNamespace, ServiceLimits, StateMsg, StatePublisher, StateSubscriber,
-    Waiter, WakeBoard, monotonic_ns,
+    Delivery, JournalWriter, ParentWait, RunNamespace, ServiceLimits, StateMsg, StatePublisher,
+    StateSubscriber, Waiter, WakeBoard, journal_path, monotonic_ns,
 };
 
 use crate::latency::Percentiles;
@@ -77,6 +81,9 @@ pub struct FloorAgentArgs {
     /// A process of the deterministic pipeline's floor (`--period-ns` is then unused).
     #[arg(long)]
     pub pipeline: bool,
+    /// With --pipeline: journal every batch before publishing it, as the agents do.
+    #[arg(long, requires = "pipeline")]
+    pub journal: bool,
     /// How a process below the root learns of its parent's sample (ticks only).
     #[arg(long, value_enum, default_value_t = Wake::Events)]
     pub wake: Wake,
@@ -205,9 +212,12 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
         for sub in &subs {
             sub.warm_up()?;
         }
+        let mut stage = Stage::new(&place, &publisher, &subs, args)?;
         let start_ns = ready_then_start()?;
         cpu::mark_start();
-        pipeline(&s, &place, &publisher, &subs, start_ns, &args.out)?;
+        pipeline(
+            &s, &place, &publisher, &subs, &mut stage, start_ns, &args.out,
+        )?;
         cpu::mark_loop_end();
         if place.role != Role::Monitor {
             // As the agents linger: no teardown takes the CPU from the processes
@@ -303,33 +313,97 @@ pub fn read_pipeline_end(out: &std::path::Path) -> anyhow::Result<PipelineEnd> {
     serde_json::from_str(&text).with_context(|| format!("{} is not a pipeline end", path.display()))
 }
 
+/// What a pipeline process works in, made before the start (as the agents do).
+struct Stage {
+    /// Its batch (the root's) or the states it passes on (a vehicle's).
+    batch: Vec<StateMsg>,
+    /// Its journal, with `--journal` (not the monitor's place).
+    journal: Option<JournalWriter<StateMsg>>,
+    /// The epoll set over its parents (none for the root).
+    waiter: Option<Waiter>,
+}
+
+impl Stage {
+    fn new(
+        place: &Place,
+        publisher: &StatePublisher<StateMsg>,
+        subs: &[&StateSubscriber<StateMsg>],
+        args: &FloorAgentArgs,
+    ) -> anyhow::Result<Stage> {
+        let room = match (subs.is_empty(), place.role) {
+            (_, Role::Monitor) => 0,
+            (true, _) => publisher.max_batch(),
+            // As a vehicle's inputs: its parent's whole queue.
+            (false, _) => place.parents[0].1.buffer * place.parents[0].1.max_batch,
+        };
+        let journal = match args.journal && place.role != Role::Monitor {
+            true => {
+                let dir = args.out.join("journal");
+                std::fs::create_dir_all(&dir)
+                    .with_context(|| format!("creating {}", dir.display()))?;
+                Some(JournalWriter::open(&journal_path(&dir, &args.id))?)
+            }
+            false => None,
+        };
+        let waiter = match subs.is_empty() {
+            true => None,
+            false => {
+                let waiter = Waiter::new()?;
+                waiter.prepare(subs)?;
+                Some(waiter)
+            }
+        };
+        Ok(Stage {
+            batch: formation_agents::prefault::vec(room),
+            journal,
+            waiter,
+        })
+    }
+
+    /// Journals `batch` (with `--journal`), then publishes it.
+    fn send(
+        journal: &mut Option<JournalWriter<StateMsg>>,
+        publisher: &StatePublisher<StateMsg>,
+        batch: &[StateMsg],
+    ) -> anyhow::Result<()> {
+        if let Some(j) = journal {
+            j.append(batch)?;
+        }
+        publisher.publish(batch)?;
+        Ok(())
+    }
+}
+
 /// One process of the deterministic pipeline's floor (see the module's doc).
 fn pipeline(
     s: &Scenario<Se2>,
     place: &Place,
     publisher: &StatePublisher<StateMsg>,
     subs: &[&StateSubscriber<StateMsg>],
+    stage: &mut Stage,
     start_ns: u64,
     out: &std::path::Path,
 ) -> anyhow::Result<()> {
     let last = s.steps_total;
     let batch_len = publisher.max_batch();
     let msg = |step: u64| StateMsg::new(step, s.time(step), s.reference.pose, s.reference.twist);
-    if subs.is_empty() {
+    let Stage {
+        batch,
+        journal,
+        waiter,
+    } = stage;
+    let Some(waiter) = waiter else {
         let mut step = 0;
-        let mut batch = Vec::with_capacity(batch_len);
         while step <= last {
             batch.clear();
             batch.extend((step..=last).take(batch_len).map(msg));
-            publisher.publish(&batch)?;
+            Stage::send(journal, publisher, batch)?;
             step += batch.len() as u64;
         }
         return Ok(());
-    }
-    let waiter = Waiter::new()?;
+    };
     let expected = (last + 1) * subs.len() as u64;
     let mut taken = 0u64;
-    let mut passed_on = Vec::with_capacity(batch_len);
     let mut progress = Instant::now();
     let counts_only = place.role == Role::Monitor;
     while taken < expected {
@@ -339,14 +413,14 @@ fn pipeline(
             sub.drain(|m| {
                 taken += 1;
                 if !counts_only {
-                    passed_on.push(*m);
+                    batch.push(*m);
                 }
             })?;
         }
-        for chunk in passed_on.chunks(batch_len) {
-            publisher.publish(chunk)?;
+        for chunk in batch.chunks(batch_len) {
+            Stage::send(journal, publisher, chunk)?;
         }
-        passed_on.clear();
+        batch.clear();
         if taken > before {
             progress = Instant::now();
         } else if progress.elapsed() > PIPELINE_STALL {

@@ -60,8 +60,9 @@ enum Kind {
         rt_priority: Option<u8>,
         wake: agent::Wake,
     },
-    /// `bench throughput`'s: the deterministic pipeline, batches passed on.
-    Pipeline,
+    /// `bench throughput`'s: the deterministic pipeline, batches passed on; with
+    /// `journal`, each written to its journal first, as a launch's agents do.
+    Pipeline { journal: bool },
 }
 
 /// Runs the floor of scenario `s` (its file text `text`) at `period_ns`, its
@@ -86,17 +87,40 @@ pub fn measure(
     })
 }
 
-/// Runs the deterministic pipeline's floor of scenario `s` and returns the CPU
-/// records of its processes and when its monitor place had every state.
+/// Runs the deterministic pipeline's floor of scenario `s` (with `journal`, every
+/// batch written to the process's journal before it is published, the write-ahead
+/// of a launch) and returns the CPU records of its processes and when its monitor
+/// place had every state, and how many states its journals hold (0 without).
 pub fn measure_pipeline(
     exe: &Path,
     label: &str,
     s: &Scenario<Se2>,
     text: &str,
-) -> anyhow::Result<(Vec<CpuRecord>, agent::PipelineEnd)> {
-    in_namespace(exe, label, s, text, Kind::Pipeline, |out| {
-        Ok((read_records(out)?, agent::read_pipeline_end(out)?))
+    journal: bool,
+) -> anyhow::Result<(Vec<CpuRecord>, agent::PipelineEnd, u64)> {
+    in_namespace(exe, label, s, text, Kind::Pipeline { journal }, |out| {
+        Ok((
+            read_records(out)?,
+            agent::read_pipeline_end(out)?,
+            journaled_states(&out.join("journal"))?,
+        ))
     })
+}
+
+/// The states in the journals of folder `dir` (0 if there is none).
+fn journaled_states(dir: &Path) -> anyhow::Result<u64> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(e).with_context(|| format!("reading {}", dir.display())),
+    };
+    let record = std::mem::size_of::<formation_runtime::transport::StateMsg>() as u64;
+    let mut states = 0;
+    for entry in entries {
+        let entry = entry.with_context(|| format!("reading {}", dir.display()))?;
+        states += entry.metadata()?.len() / record;
+    }
+    Ok(states)
 }
 
 /// Runs the floor processes of `kind` in a fresh namespace of their own (claimed,
@@ -162,8 +186,11 @@ fn run(
                 command.args(["--wake", wake.name()]);
                 period_ns
             }
-            Kind::Pipeline => {
+            Kind::Pipeline { journal } => {
                 command.arg("--pipeline");
+                if journal {
+                    command.arg("--journal");
+                }
                 0.0
             }
         };
@@ -200,7 +227,7 @@ fn run(
     let (margin, run_ns) = match kind {
         Kind::Ticks { period_ns, .. } => (START_MARGIN, period_ns * (s.steps_total + 1) as f64),
         // Its processes give up by themselves 30 s after their last state.
-        Kind::Pipeline => (Duration::ZERO, 600e9),
+        Kind::Pipeline { .. } => (Duration::ZERO, 600e9),
     };
     let start_ns = formation_runtime::transport::monotonic_ns() + margin.as_nanos() as u64;
     for ((stdin, _), id) in pipes.iter_mut().zip(&ids) {
@@ -209,7 +236,7 @@ fn run(
             .with_context(|| format!("starting floor process {id}"))?;
     }
     let deadline = Instant::now() + Duration::from_nanos(run_ns as u64) + margin + EXIT_GRACE;
-    if let Kind::Pipeline = kind {
+    if let Kind::Pipeline { .. } = kind {
         // The monitor's place (the last process) first; then the others may go.
         let last = floor.children.len() - 1;
         wait_exit(&mut floor.children[last], MONITOR, deadline)?;
