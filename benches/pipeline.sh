@@ -25,7 +25,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 : > "$out"
 echo "# $(date -u +%FT%TZ), $(git describe --always --dirty), $(nproc) cores" >> "$out"
-echo "# which steps run launch/simulate floor/simulate bound launch_wall_s floor_wall_s vehicle_ns_per_tick floor_vehicle_ns_per_tick monitor_ns_per_tick vehicle_faults load journaled_floor/simulate journaled_bound journaled_floor_vehicle_ns_per_tick" >> "$out"
+echo "# which steps run launch/simulate floor/simulate bound launch_wall_s floor_wall_s vehicle_ns_per_tick floor_vehicle_ns_per_tick monitor_ns_per_tick vehicle_faults load journaled_floor/simulate journaled_bound journaled_floor_vehicle_ns_per_tick vehicle_startup_ms vehicle_startup_faults" >> "$out"
 one() { # which binary steps run
     load=$(cut -d' ' -f1-3 /proc/loadavg | tr ' ' /)
     "$2" bench throughput --agents 64 --steps "$3" --floor --json "$tmp/r.json" > /dev/null 2> "$tmp/err" \
@@ -38,6 +38,7 @@ v = d["cpu"]["by_role"]["vehicle"]
 fv = (f.get("cpu") or {}).get("by_role", {}).get("vehicle", {})
 m = d["cpu"]["by_role"]["monitor"]
 j = d.get("floor_with_journal") or {}
+su = d.get("startup_cpu", {}).get("vehicle", {})
 jv = (j.get("cpu") or {}).get("by_role", {}).get("vehicle", {})
 print(sys.argv[2], sys.argv[3], sys.argv[4],
       "%.4f" % d["ratio_to_simulate"], "%.4f" % f.get("ratio_to_simulate", 0),
@@ -46,7 +47,8 @@ print(sys.argv[2], sys.argv[3], sys.argv[4],
       "%.0f" % fv.get("cpu_per_process_tick_ns", 0), "%.0f" % m["cpu_per_process_tick_ns"],
       "%.0f" % v.get("minor_faults_per_process", 0), sys.argv[5],
       "%.4f" % j.get("ratio_to_simulate", 0), "%.4f" % j.get("bound_ratio_to_simulate", 0),
-      "%.0f" % jv.get("cpu_per_process_tick_ns", 0))
+      "%.0f" % jv.get("cpu_per_process_tick_ns", 0),
+      "%.3f" % su.get("cpu_per_process_ms", 0), "%.0f" % su.get("minor_faults_per_process", 0))
 PY
 }
 for steps in 600 100000; do
@@ -68,7 +70,7 @@ done
 python3 - "$out" >> "$out" <<'PY'
 import statistics, sys
 rows = [l.split() for l in open(sys.argv[1]) if l[0] != "#"]
-print("# medians: which steps launch/simulate floor/simulate bound vehicle_ns_per_tick monitor_ns_per_tick journaled_floor/simulate journaled_bound floor_vehicle_ns journaled_floor_vehicle_ns")
+print("# medians: which steps launch/simulate floor/simulate bound vehicle_ns_per_tick monitor_ns_per_tick journaled_floor/simulate journaled_bound floor_vehicle_ns journaled_floor_vehicle_ns vehicle_startup_ms vehicle_startup_faults")
 for which in ("before", "new"):
     for steps in ("600", "100000"):
         r = [x for x in rows if x[0] == which and x[1] == steps]
@@ -77,7 +79,8 @@ for which in ("before", "new"):
         med = lambda k: statistics.median(float(x[k]) for x in r)
         print("#", which, steps, "%.3f" % med(3), "%.3f" % med(4), "%.3f" % med(5),
               "%.0f" % med(8), "%.0f" % med(10), "%.3f" % med(13), "%.3f" % med(14),
-              "%.0f" % med(9), "%.0f" % med(15), "(%d runs)" % len(r))
+              "%.0f" % med(9), "%.0f" % med(15), "%.2f" % med(16), "%.0f" % med(17),
+              "(%d runs)" % len(r))
 for steps in ("600", "100000"):
     b = [float(x[3]) for x in rows if x[0] == "before" and x[1] == steps]
     n = [float(x[3]) for x in rows if x[0] == "new" and x[1] == steps]

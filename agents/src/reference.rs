@@ -42,7 +42,10 @@ pub fn run<G: RunGroup>(
     // A step taken and thrown away: the maths' code is paged in before the start.
     std::hint::black_box(propagate(&pose, twist, scenario.dt));
     let batch_len = outlet.max_batch();
-    let mut batch = crate::prefault::vec(batch_len);
+    let mut batch = crate::prefault::vec(crate::prefault::states_of_run(
+        batch_len,
+        scenario.steps_total,
+    ));
     mark_phase(StartupPhase::Ready);
     let start_ns = link.ready_then_wait_for_start(&mut Vec::new())?;
     crate::scheduling::enter_for_loop(config)?;

@@ -92,7 +92,8 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         .map(|f| f.limits.buffer * f.limits.max_batch)
         .max()
         .unwrap_or(0);
-    let mut buffer: Vec<Msg<G>> = crate::prefault::vec(queue);
+    let mut buffer: Vec<Msg<G>> =
+        crate::prefault::vec(crate::prefault::states_of_run(queue, scenario.steps_total));
     if config.mode == Mode::Deterministic {
         waiter.prepare(&refs)?;
     }

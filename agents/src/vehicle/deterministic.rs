@@ -32,10 +32,11 @@ impl<G: RunGroup> Stage<G> {
     /// The stage of `v` from step `next`.
     pub fn new(v: &Vehicle<G>, next: u64) -> Self {
         let queue = v.parent().limits;
+        let room = |states| prefault::states_of_run(states, v.scenario.steps_total);
         Stage {
             inbox: parent_inbox(v, next),
-            batch: prefault::vec(v.outlet.max_batch()),
-            inputs: prefault::vec(queue.buffer * queue.max_batch),
+            batch: prefault::vec(room(v.outlet.max_batch())),
+            inputs: prefault::vec(room(queue.buffer * queue.max_batch)),
         }
     }
 

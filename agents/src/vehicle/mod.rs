@@ -83,7 +83,7 @@ impl<G: RunGroup> Vehicle<'_, G> {
 
 /// The loop a vehicle runs, with what it works in.
 enum Loop<G: RunGroup> {
-    Deterministic(deterministic::Stage<G>),
+    Deterministic(Box<deterministic::Stage<G>>),
     Realtime,
 }
 
@@ -160,7 +160,7 @@ pub fn run<G: RunGroup>(
     // after its end (see `deterministic::Stage`).
     let mut stage = match config.mode {
         Mode::Deterministic => {
-            Loop::Deterministic(deterministic::Stage::new(&vehicle, stepper.next))
+            Loop::Deterministic(Box::new(deterministic::Stage::new(&vehicle, stepper.next)))
         }
         Mode::Realtime => Loop::Realtime,
     };

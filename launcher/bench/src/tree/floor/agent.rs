@@ -212,7 +212,7 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
         for sub in &subs {
             sub.warm_up()?;
         }
-        let mut stage = Stage::new(&place, &publisher, &subs, args)?;
+        let mut stage = Stage::new(&place, &publisher, &subs, args, s.steps_total)?;
         let start_ns = ready_then_start()?;
         cpu::mark_start();
         pipeline(
@@ -329,6 +329,7 @@ impl Stage {
         publisher: &StatePublisher<StateMsg>,
         subs: &[&StateSubscriber<StateMsg>],
         args: &FloorAgentArgs,
+        steps_total: u64,
     ) -> anyhow::Result<Stage> {
         let room = match (subs.is_empty(), place.role) {
             (_, Role::Monitor) => 0,
@@ -354,7 +355,10 @@ impl Stage {
             }
         };
         Ok(Stage {
-            batch: formation_agents::prefault::vec(room),
+            batch: formation_agents::prefault::vec(formation_agents::prefault::states_of_run(
+                room,
+                steps_total,
+            )),
             journal,
             waiter,
         })
