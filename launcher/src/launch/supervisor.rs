@@ -429,7 +429,10 @@ impl<G: RunGroup> Supervisor<'_, G> {
     /// Writes one order to an agent (a dead one simply misses it).
     fn send(&mut self, index: usize, order: &Order<G>) {
         if let Life::Up { stdin, .. } = &mut self.agents[index].life {
-            let _ = writeln!(stdin, "{order}");
+            // One line, one write: formatted straight into the pipe, each piece of it
+            // would be a write of its own (three for `start <ns>`), each a wake-up
+            // of the agent's reader.
+            let _ = stdin.write_all(format!("{order}\n").as_bytes());
         }
     }
 

@@ -509,7 +509,8 @@ impl Gateway {
     }
 
     fn order(&mut self, order: &Order<Se2>) -> anyhow::Result<()> {
-        writeln!(self.stdin, "{order}")
+        self.stdin
+            .write_all(format!("{order}\n").as_bytes())
             .and_then(|()| self.stdin.flush())
             .with_context(|| format!("telling gateway-{} {:?}", self.host, order.to_string()))
     }

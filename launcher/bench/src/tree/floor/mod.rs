@@ -231,7 +231,9 @@ fn run(
     };
     let start_ns = formation_runtime::transport::monotonic_ns() + margin.as_nanos() as u64;
     for ((stdin, _), id) in pipes.iter_mut().zip(&ids) {
-        writeln!(stdin, "{}", Order::<Se2>::Start(start_ns))
+        // One write per line (see the supervisor's `send`).
+        stdin
+            .write_all(format!("{}\n", Order::<Se2>::Start(start_ns)).as_bytes())
             .and_then(|()| stdin.flush())
             .with_context(|| format!("starting floor process {id}"))?;
     }
@@ -241,7 +243,8 @@ fn run(
         let last = floor.children.len() - 1;
         wait_exit(&mut floor.children[last], MONITOR, deadline)?;
         for ((stdin, _), id) in pipes.iter_mut().zip(&ids).take(last) {
-            writeln!(stdin, "{}", Order::<Se2>::Finish)
+            stdin
+                .write_all(format!("{}\n", Order::<Se2>::Finish).as_bytes())
                 .and_then(|()| stdin.flush())
                 .with_context(|| format!("finishing floor process {id}"))?;
         }
