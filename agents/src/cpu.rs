@@ -10,8 +10,12 @@
 //! {"id": "v1", "role": "vehicle", "pid": 1234,
 //!  "start":    {"user_ns": 0, "system_ns": 0, "voluntary_switches": 0, "involuntary_switches": 0},
 //!  "loop_end": {...}, "exit": {...},
-//!  "startup": [{"phase": "exec", "at": {...}}, {"phase": "plan", "at": {...}}, ...]}
+//!  "startup": [{"phase": "exec", "at": {...}}, {"phase": "plan", "at": {...}}, ...],
+//!  "start_at_ns": 48164452330407, "loop_end_at_ns": 48164463561288}
 //! ```
+//!
+//! `start_at_ns` and `loop_end_at_ns` are the CLOCK_MONOTONIC instants of the `start`
+//! and `loop_end` readings: the loop's window.
 //!
 //! `startup` holds the readings at the end of each step of the agent's start-up
 //! ([`mark_phase`], [`StartupPhase`]), so that where a start-up's CPU goes can be
@@ -191,7 +195,8 @@ pub struct CpuRecord {
     pub startup: Vec<PhaseMark>,
     /// CLOCK_MONOTONIC in ns when `start` and `loop_end` were read (none in a record
     /// of a build before them): the loop's window, for a profile of the loop alone
-    /// (`benches/pipeline_perf.sh --loop`, with `perf record -k mono`).
+    /// (`benches/pipeline_perf.sh`, whose `perf record -k mono` samples carry the same
+    /// clock).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_at_ns: Option<u64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -24,7 +24,8 @@ pub struct Stage<G: RunGroup> {
     inbox: Inbox<Msg<G>>,
     /// Own states not yet sent: at most one sample (it is sent when full).
     batch: Vec<Msg<G>>,
-    /// The parent's states taken in one wake-up: room for its whole queue.
+    /// The parent's states taken in one wake-up: room for its whole queue, or for the
+    /// whole run if that is shorter.
     inputs: Vec<Msg<G>>,
 }
 
