@@ -159,6 +159,43 @@ fn snapshot_past(out: &Path, tf: f64) -> Value {
     }
 }
 
+/// Whether every vehicle of the realtime run in `out` stepped, at each of its steps
+/// from `from` to `to`, on its parent's state of that very step (inputs.csv). Under
+/// load a vehicle may step on an older state carried forward (not a deadline miss
+/// until it is more than two steps old); in the last steps before tf, where the law's
+/// gain grows as 1/(tf - t), that alone leaves it off after tf by more than the
+/// tolerance, though the run's verdict at tf holds.
+fn stepped_on_time(out: &Path, from: u64, to: u64) -> bool {
+    let text = std::fs::read_to_string(out.join("inputs.csv")).expect("inputs.csv");
+    text.lines().skip(1).all(|line| {
+        let cells: Vec<&str> = line.split(',').collect();
+        let step: u64 = cells[0].parse().expect("a step");
+        if cells[1] == "reference" || !(from..=to).contains(&step) {
+            return true;
+        }
+        cells[2] == "parent" && cells[3].parse::<u64>().ok() == Some(step)
+    })
+}
+
+/// The latest step any vehicle's error of `snap` is of.
+fn latest_error_step(snap: &Value) -> u64 {
+    snap["agents"]
+        .as_array()
+        .expect("agents")
+        .iter()
+        .filter_map(|a| a["error_step"].as_u64())
+        .max()
+        .expect("an error step")
+}
+
+/// The step of scenario time `t` in `snap`'s run.
+fn step_of(snap: &Value, t: f64) -> u64 {
+    let p = &snap["progress"];
+    let (t0, t_end) = (p["t0"].as_f64().unwrap(), p["t_end"].as_f64().unwrap());
+    let steps = p["steps_total"].as_f64().unwrap();
+    ((t - t0) / (t_end - t0) * steps).round() as u64
+}
+
 #[test]
 fn snapshots_name_every_agent_and_follow_the_run_to_its_tolerance() {
     let dir = TestDir::new("top-snap");
@@ -175,7 +212,8 @@ fn snapshots_name_every_agent_and_follow_the_run_to_its_tolerance() {
         "the folder it was given"
     );
     let second = advanced_from(&out, &first);
-    // After tf (t = 5 of 10, at speed 2 from 2.5 s on): within the tolerance.
+    // After tf (t = 5 of 10, at speed 2 from 2.5 s on): within the tolerance, when
+    // every vehicle stepped on time near tf (see `stepped_on_time`).
     let tf = first["progress"]["tf"].as_f64().expect("tf");
     let late = snapshot_past(&out, tf);
     let (status, _, err) = launch.finish(LONG);
@@ -186,6 +224,8 @@ fn snapshots_name_every_agent_and_follow_the_run_to_its_tolerance() {
     for snap in [&first, &second, &late] {
         assert_errors_are_the_runs(snap, &poses);
     }
+    // Within the tolerance after tf if no vehicle stepped on an older state near tf.
+    let on_time = stepped_on_time(&out, step_of(&first, tf) - 10, latest_error_step(&late));
     for (id, _) in &PARENTS[1..] {
         let early = agent(&first, id)["error"]
             .as_f64()
@@ -197,8 +237,8 @@ fn snapshots_name_every_agent_and_follow_the_run_to_its_tolerance() {
             .as_f64()
             .expect("terminal_error");
         assert!(
-            after_tf < early && after_tf <= tolerance,
-            "{id}: error {early} early, {after_tf} after tf (tolerance {tolerance})"
+            after_tf < early && (after_tf <= tolerance || !on_time),
+            "{id}: error {early} early, {after_tf} after tf (tolerance {tolerance}; every step near tf on its parent's state of the step: {on_time})"
         );
         assert!(
             terminal <= tolerance && early > terminal,
@@ -328,7 +368,8 @@ fn assert_twists_are_the_runs(snap: &Value, rows: &BTreeMap<(u64, String), (Se3,
 
 /// An SE(3) launch (se3-helix-4, example 3's tree in space) watched as an SE(2) one
 /// is: `--once --json` names every agent with its parent and its twist in SE(3)'s
-/// fields, the errors are those of trajectory.csv and within the tolerance after tf;
+/// fields, the errors are those of trajectory.csv and within the tolerance after tf
+/// (when every vehicle stepped on time near tf);
 /// `--json` follows v3 across its kill and ends with the report's final errors.
 #[test]
 fn an_se3_run_is_watched_with_its_errors_twists_and_restarts() {
@@ -386,6 +427,9 @@ fn an_se3_run_is_watched_with_its_errors_twists_and_restarts() {
             .any(|f| f["kind"] == "kill" && f["agent"] == "v3" && f["outcome"] == "restarted"),
         "{last}"
     );
+    // As in the SE(2) test: within the tolerance after tf if every step near tf was
+    // on time.
+    let on_time = stepped_on_time(&out, step_of(&first, tf) - 10, latest_error_step(&late));
     for (id, _) in &PARENTS[1..] {
         let early = agent(&first, id)["error"]
             .as_f64()
@@ -394,8 +438,8 @@ fn an_se3_run_is_watched_with_its_errors_twists_and_restarts() {
             .as_f64()
             .expect("an error after tf");
         assert!(
-            after_tf < early && after_tf <= tolerance,
-            "{id}: error {early} early, {after_tf} after tf (tolerance {tolerance})"
+            after_tf < early && (after_tf <= tolerance || !on_time),
+            "{id}: error {early} early, {after_tf} after tf (tolerance {tolerance}; every step near tf on its parent's state of the step: {on_time})"
         );
         let a = agent(last, id);
         assert_eq!(a["error_step"], 1000, "{a}");
