@@ -89,7 +89,7 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
     // run's first wake-ups.
     let queue = feeds
         .iter()
-        .map(|f| f.limits.buffer * f.limits.max_batch)
+        .map(|f| f.limits.queued_states())
         .max()
         .unwrap_or(0);
     let mut buffer: Vec<Msg<G>> =

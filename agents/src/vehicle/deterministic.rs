@@ -32,12 +32,11 @@ pub struct Stage<G: RunGroup> {
 impl<G: RunGroup> Stage<G> {
     /// The stage of `v` from step `next`.
     pub fn new(v: &Vehicle<G>, next: u64) -> Self {
-        let queue = v.parent().limits;
         let room = |states| prefault::states_of_run(states, v.scenario.steps_total);
         Stage {
             inbox: parent_inbox(v, next),
             batch: prefault::vec(room(v.outlet.max_batch())),
-            inputs: prefault::vec(room(queue.buffer * queue.max_batch)),
+            inputs: prefault::vec(room(v.parent().limits.queued_states())),
         }
     }
 

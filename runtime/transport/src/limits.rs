@@ -104,6 +104,12 @@ impl ServiceLimits {
         Ok(())
     }
 
+    /// States one subscriber's queue holds when full (`buffer` samples of `max_batch`):
+    /// the most one drain of it takes.
+    pub fn queued_states(&self) -> usize {
+        self.buffer * self.max_batch
+    }
+
     /// Upper bound of one publisher's payload data segment in bytes (tmpfs pages are only
     /// committed when touched): every subscriber queue full, one loaned and one in flight.
     pub fn data_segment_bytes(&self) -> usize {

@@ -45,18 +45,15 @@ pub fn render(t: &Throughput) -> String {
         t.simulate_median_vehicle_steps_per_s,
         sim(t.simulate_median_vehicle_steps_per_s)
     );
-    if let Some(f) = &t.floor {
+    let floors = [
+        ("floor (batches passed on)", &t.floor),
+        ("floor, journaled", &t.floor_with_journal),
+    ];
+    for (name, f) in floors.iter().filter_map(|(n, f)| Some((n, f.as_ref()?))) {
         let _ = writeln!(
             out,
-            "{:<34} {:>16.4e} {:>12.6}",
-            "floor (batches passed on)", f.vehicle_steps_per_s, f.wall_s
-        );
-    }
-    if let Some(f) = &t.floor_with_journal {
-        let _ = writeln!(
-            out,
-            "{:<34} {:>16.4e} {:>12.6}",
-            "floor, journaled", f.vehicle_steps_per_s, f.wall_s
+            "{name:<34} {:>16.4e} {:>12.6}",
+            f.vehicle_steps_per_s, f.wall_s
         );
     }
     let _ = writeln!(
@@ -142,18 +139,20 @@ pub fn render(t: &Throughput) -> String {
     out
 }
 
-/// CPU per process-tick by role, the launch's and (with --floor) the floor's.
+/// CPU per process-tick by role, the launch's and (with --floor) both floors'.
 fn render_cpu(out: &mut String, t: &Throughput) {
     let _ = writeln!(
         out,
         "CPU per process-tick (the loops', user + system; wake-ups per process-tick; page faults in the loop):"
     );
     let mut rows: Vec<(&str, &super::CpuSummary)> = vec![("launch", &t.cpu)];
-    if let Some(f) = &t.floor {
-        rows.push(("floor", &f.cpu));
-    }
-    if let Some(f) = &t.floor_with_journal {
-        rows.push(("floor, journaled", &f.cpu));
+    for (name, f) in [
+        ("floor", &t.floor),
+        ("floor, journaled", &t.floor_with_journal),
+    ] {
+        if let Some(f) = f {
+            rows.push((name, &f.cpu));
+        }
     }
     for (name, summary) in rows {
         let roles: Vec<String> = summary

@@ -335,7 +335,7 @@ impl Stage {
             (_, Role::Monitor) => 0,
             (true, _) => publisher.max_batch(),
             // As a vehicle's inputs: its parent's whole queue.
-            (false, _) => place.parents[0].1.buffer * place.parents[0].1.max_batch,
+            (false, _) => place.parents[0].1.queued_states(),
         };
         let journal = match args.journal && place.role != Role::Monitor {
             true => {
