@@ -7,6 +7,7 @@ mod common;
 
 use common::observe::*;
 use common::*;
+use formation_runtime::transport::{JournalReader, StateMsg};
 use std::time::Duration;
 
 const LONG: Duration = Duration::from_secs(120);
@@ -160,7 +161,7 @@ fn a_reader_that_never_reads_holds_no_deterministic_run_back() {
     }
     // The vehicles publish only after the reference has: nothing was sent yet.
     let reference_journal = out.join("journal").join("reference.states");
-    let journaled = std::fs::metadata(&reference_journal).map_or(0, |m| m.len());
+    let journaled = JournalReader::<StateMsg>::new(&reference_journal).records();
     assert_eq!(
         journaled, 0,
         "the reference had sent states before the reader attached"

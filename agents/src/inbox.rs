@@ -219,8 +219,8 @@ fn contents<M: StateSample>(m: &M) -> u64 {
 mod tests {
     use super::*;
     use formation_runtime::lie::{Se2, Twist};
-    use formation_runtime::transport::JournalWriter;
     use formation_runtime::transport::StateMsg;
+    use formation_runtime::transport::{Appends, JournalWriter};
 
     fn state(step: u64) -> StateMsg {
         StateMsg::new(
@@ -234,7 +234,8 @@ mod tests {
     #[test]
     fn a_late_live_copy_must_match_what_the_journal_gave() {
         let dir = tempfile::tempdir().expect("a temporary folder");
-        let mut journal = JournalWriter::open(&journal_path(dir.path(), "v1")).expect("journal");
+        let mut journal =
+            JournalWriter::open(&journal_path(dir.path(), "v1"), Appends::Mapped).expect("journal");
         let states: Vec<StateMsg> = (0..10).map(state).collect();
         journal.append(&states).expect("append");
         let mut inbox = Inbox::new("v1", dir.path(), 0, 0.01, state(0));

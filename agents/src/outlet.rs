@@ -3,7 +3,9 @@
 use crate::AgentError;
 use crate::Msg;
 use formation_runtime::RunGroup;
-use formation_runtime::transport::{JournalWriter, StatePublisher, StateSample, journal_path};
+use formation_runtime::transport::{
+    Appends, JournalWriter, StatePublisher, StateSample, journal_path,
+};
 use iceoryx2::prelude::{Service, ipc};
 use std::path::Path;
 use std::sync::Arc;
@@ -16,15 +18,24 @@ pub struct Outlet<G: RunGroup, S: Service = ipc::Service> {
 }
 
 impl<G: RunGroup, S: Service> Outlet<G, S> {
+    /// The outlet of `agent`, journaling as `appends` says (see
+    /// [`crate::prefault::journal_appends`]).
     pub fn new(
         journal_dir: &Path,
         agent: &str,
         publisher: StatePublisher<Msg<G>, S>,
+        appends: Appends,
     ) -> Result<Outlet<G, S>, AgentError> {
         Ok(Outlet {
-            journal: JournalWriter::open(&journal_path(journal_dir, agent))?,
+            journal: JournalWriter::open(&journal_path(journal_dir, agent), appends)?,
             publisher: Arc::new(publisher),
         })
+    }
+
+    /// Maps room for the next `states` states of the journal and touches its pages
+    /// (before a loop's start; see [`crate::prefault`]).
+    pub fn reserve(&mut self, states: u64) -> Result<(), AgentError> {
+        Ok(self.journal.reserve(states)?)
     }
 
     /// The publisher, for a thread that publishes without journaling (a realtime

@@ -31,7 +31,12 @@ pub fn run<G: RunGroup>(
     }
     mark_phase(StartupPhase::Handshake);
     warm_up(Some(&publisher), &[])?;
-    let mut outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;
+    let mut outlet = Outlet::<G>::new(
+        &config.journal_dir(),
+        &config.id,
+        publisher,
+        crate::prefault::journal_appends(config.mode, scenario.steps_total),
+    )?;
     let twist = scenario.reference.twist;
     let (mut pose, first) = match outlet.last()? {
         Some(last) if config.resume => {
@@ -46,6 +51,7 @@ pub fn run<G: RunGroup>(
         batch_len,
         scenario.steps_total,
     ));
+    outlet.reserve(crate::prefault::journal_states(scenario.steps_total))?;
     mark_phase(StartupPhase::Ready);
     let start_ns = link.ready_then_wait_for_start(&mut Vec::new())?;
     crate::scheduling::enter_for_loop(config)?;

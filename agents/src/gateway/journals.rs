@@ -237,7 +237,7 @@ mod tests {
     #[test]
     fn a_journal_is_answered_from_a_step_and_an_unreadable_one_with_its_error() {
         use formation_runtime::lie::{Se2, Twist};
-        use formation_runtime::transport::JournalWriter;
+        use formation_runtime::transport::{Appends, JournalWriter};
         let dir = tempfile::tempdir().unwrap();
         let session = session();
         let tag = 7;
@@ -253,7 +253,9 @@ mod tests {
         let states: Vec<StateMsg> = (0..5)
             .map(|i| StateMsg::new(i, i as f64, Se2::new(i as f64, 0.0, 0.0), Twist::ZERO))
             .collect();
-        let mut w = JournalWriter::<StateMsg>::open(&journal_path(dir.path(), "v1")).unwrap();
+        let mut w =
+            JournalWriter::<StateMsg>::open(&journal_path(dir.path(), "v1"), Appends::Written)
+                .unwrap();
         w.append(&states).unwrap();
         let (_q1, key) = serve_one("v1");
         let got = remote(&session, &key, tag).read(2, 10).expect("an answer");

@@ -144,7 +144,12 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
     let journal_rejected = Arc::new(AtomicU64::new(0));
     for (&agent, publisher) in crossings.inbound.iter().zip(publishers) {
         let id = scenario.parent_id(agent).to_string();
-        let outlet = Outlet::<G, MirrorService>::new(&config.journal_dir(), &id, publisher)?;
+        let outlet = Outlet::<G, MirrorService>::new(
+            &config.journal_dir(),
+            &id,
+            publisher,
+            crate::prefault::journal_appends(config.mode, scenario.steps_total),
+        )?;
         let from = scenario.host_of(agent.into()).to_string();
         let offset_ns = net
             .clock_offsets

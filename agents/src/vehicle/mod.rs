@@ -13,7 +13,7 @@ use crate::cpu::{StartupPhase, mark_phase};
 use crate::launcher_link::{LauncherLink, Order};
 use crate::outlet::Outlet;
 use crate::ports::{Endpoint, Mailbox, handshake, warm_up};
-use crate::{AgentError, Msg};
+use crate::{AgentError, Msg, prefault};
 use formation_runtime::RunGroup;
 use formation_runtime::control::Controller;
 use formation_runtime::record::State;
@@ -117,7 +117,12 @@ pub fn run<G: RunGroup>(
     mark_phase(StartupPhase::Handshake);
     warm_up(Some(&publisher), &[&subscription])?;
     warm_up_law(scenario, k);
-    let outlet = Outlet::<G>::new(&config.journal_dir(), &config.id, publisher)?;
+    let outlet = Outlet::<G>::new(
+        &config.journal_dir(),
+        &config.id,
+        publisher,
+        prefault::journal_appends(config.mode, scenario.steps_total),
+    )?;
     if let Some(r) = &mut robot {
         r.wait_for_first_pose()?;
     }
@@ -157,7 +162,10 @@ pub fn run<G: RunGroup>(
         robot,
     };
     // Everything the loop allocates is made here, before the start, and dropped
-    // after its end (see `deterministic::Stage`).
+    // after its end (see `deterministic::Stage`); the journal's first pages too.
+    vehicle
+        .outlet
+        .reserve(prefault::journal_states(scenario.steps_total))?;
     let mut stage = match config.mode {
         Mode::Deterministic => {
             Loop::Deterministic(Box::new(deterministic::Stage::new(&vehicle, stepper.next)))

@@ -532,8 +532,9 @@ impl<G: RunGroup> Supervisor<'_, G> {
         }
     }
 
-    /// When the process of agent `index` last showed a sign of life: the last
-    /// append to its journal (states are journaled as they are published), never
+    /// When the process of agent `index` last showed a sign of life: its journal's
+    /// modification time, which its appends set (at most every 50 ms, see
+    /// `JournalWriter`; states are journaled as they are published), never
     /// before it was spawned and never after `now_ns`. An agent killed from outside
     /// while the launcher was held up died about then, not when the launcher saw it.
     fn last_sign_of_life(&self, index: usize, now_ns: u64) -> u64 {

@@ -53,6 +53,10 @@ pub enum TransportError {
         step: u64,
         records: u64,
     },
+    /// An append of a sample whose first word (its layout word) is zero: the journal
+    /// would read it as an unwritten slot.
+    #[error("journal {}: the state of step {step} has no layout word", path.display())]
+    JournalUnmarked { path: std::path::PathBuf, step: u64 },
     #[error("invalid run id {id:?}: {reason}")]
     InvalidRunId { id: String, reason: &'static str },
     #[error("invalid name {name:?}: {reason}")]

@@ -46,7 +46,7 @@ pub use cleanup::Wiped;
 pub use clock::{monotonic_ns, realtime_minus_monotonic_ns, realtime_ns};
 pub use error::{DeadNodeError, OpenServiceError, SampleFault, TransportError};
 pub use fdlimit::{open_fds, raise_fd_limit};
-pub use journal::{JournalReader, JournalWriter, journal_path};
+pub use journal::{Appends, JournalReader, JournalWriter, journal_path};
 pub use keys::{MAX_RUN_NAME_LEN, RunKeys, RunNameError, Said, Token, check_run_name};
 pub use limits::{Delivery, ServiceLimits};
 pub use message::{LAYOUT, RIGID_TOL, StateMsg, TYPE_NAME};

@@ -342,7 +342,12 @@ impl Stage {
                 let dir = args.out.join("journal");
                 std::fs::create_dir_all(&dir)
                     .with_context(|| format!("creating {}", dir.display()))?;
-                Some(JournalWriter::open(&journal_path(&dir, &args.id))?)
+                let appends =
+                    formation_agents::prefault::journal_appends(Mode::Deterministic, steps_total);
+                let mut journal = JournalWriter::open(&journal_path(&dir, &args.id), appends)?;
+                // As the agents: the journal's first pages made present before the start.
+                journal.reserve(formation_agents::prefault::journal_states(steps_total))?;
+                Some(journal)
             }
             false => None,
         };
