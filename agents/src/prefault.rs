@@ -37,8 +37,8 @@ pub fn journal_states(steps_total: u64) -> u64 {
 /// (SE(2)), and a deterministic run of at most [`JOURNAL_STATES`] states has all of
 /// its pages made present before the start: mapped. A longer deterministic run writes
 /// thousands of pages as fast as it can, and a mapped page's first store costs more
-/// than a `write`'s fresh page (at 100,000 steps 2,650 faults and 100 ns a step more
-/// per vehicle; BENCHMARKS.md, "The journal mapped").
+/// than a `write`'s fresh page (at 100,000 steps 2,575 faults and 511 against 303 ns a
+/// step per vehicle; BENCHMARKS.md, "The journal mapped").
 pub fn journal_appends(mode: Mode, steps_total: u64) -> Appends {
     match mode {
         Mode::Realtime => Appends::Mapped,

@@ -26,11 +26,12 @@ impl<M: StateSample> JournalReader<M> {
         }
     }
 
-    fn file(&mut self) -> Option<&File> {
-        if self.file.is_none() {
-            self.file = File::open(&self.path).ok();
+    /// The file, opened on first use (the journal may not exist yet).
+    fn file<'a>(file: &'a mut Option<File>, path: &Path) -> Option<&'a File> {
+        if file.is_none() {
+            *file = File::open(path).ok();
         }
-        self.file.as_ref()
+        file.as_ref()
     }
 
     /// Records in the journal now (its written slots from slot 0); those known so far
@@ -40,24 +41,20 @@ impl<M: StateSample> JournalReader<M> {
     }
 
     fn try_records(&mut self) -> Result<u64, TransportError> {
-        let known = self.known;
-        let path = self.path.clone();
-        let Some(file) = self.file() else {
+        let Some(file) = Self::file(&mut self.file, &self.path) else {
             return Ok(0);
         };
-        let slots = slots_in::<M>(file, &path)?;
-        let found =
-            records(file, record::<M>(), known, slots).map_err(|e| io_error(&path, "read", e))?;
-        self.known = found;
-        Ok(found)
+        let slots = slots_in::<M>(file, &self.path)?;
+        self.known = records(file, record::<M>(), self.known, slots)
+            .map_err(|e| io_error(&self.path, "read", e))?;
+        Ok(self.known)
     }
 
     /// Up to `max` states from step `from` (fewer if the journal is shorter).
     pub fn read(&mut self, from: u64, max: usize) -> Result<Vec<M>, TransportError> {
         let available = self.try_records()?.saturating_sub(from).min(max as u64);
-        let path = self.path.clone();
-        match self.file() {
-            Some(f) if available > 0 => read_records(f, &path, from, available as usize),
+        match Self::file(&mut self.file, &self.path) {
+            Some(f) if available > 0 => read_records(f, &self.path, from, available as usize),
             _ => Ok(Vec::new()),
         }
     }

@@ -26,14 +26,26 @@ fn same(a: &[StateMsg], b: &[StateMsg]) -> bool {
 
 const SIZE: u64 = std::mem::size_of::<StateMsg>() as u64;
 
+/// A folder of its own and the path of a journal in it (the folder lives as long as
+/// the first value).
+fn journal() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = journal_path(dir.path(), "v1");
+    (dir, path)
+}
+
+/// Words as the bytes a journal holds them in.
+fn bytes(words: &[u64]) -> Vec<u8> {
+    words.iter().flat_map(|w| w.to_ne_bytes()).collect()
+}
+
 fn file_len(path: &Path) -> u64 {
     std::fs::metadata(path).unwrap().len()
 }
 
 #[test]
 fn appended_states_read_back_while_open_and_after_close() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = journal_path(dir.path(), "v1");
+    let (_dir, path) = journal();
     let mut w = JournalWriter::<StateMsg>::open(&path, Appends::Mapped).unwrap();
     assert!(w.is_mapped());
     w.append(&states(0, 3)).unwrap();
@@ -59,8 +71,7 @@ fn appended_states_read_back_while_open_and_after_close() {
 
 #[test]
 fn a_killed_writers_room_and_torn_record_are_not_records() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = journal_path(dir.path(), "v1");
+    let (_dir, path) = journal();
     let mut w = JournalWriter::<StateMsg>::open(&path, Appends::Mapped).unwrap();
     w.append(&states(0, 5)).unwrap();
     // Killed: no trim; and killed in the middle of slot 5, its first word not yet
@@ -68,11 +79,8 @@ fn a_killed_writers_room_and_torn_record_are_not_records() {
     std::mem::forget(w);
     let file = std::fs::OpenOptions::new().write(true).open(&path).unwrap();
     let torn = state(5);
-    let bytes: Vec<u8> = torn.words()[1..]
-        .iter()
-        .flat_map(|w| w.to_ne_bytes())
-        .collect();
-    file.write_all_at(&bytes, 5 * SIZE + 8).unwrap();
+    file.write_all_at(&bytes(&torn.words()[1..]), 5 * SIZE + 8)
+        .unwrap();
     assert!(file_len(&path) > 6 * SIZE);
     assert_eq!(JournalReader::<StateMsg>::new(&path).records(), 5);
     // The restarted writer goes on after the 5 records, over the torn one.
@@ -90,15 +98,11 @@ fn a_killed_writers_room_and_torn_record_are_not_records() {
 fn a_journal_of_plain_whole_records_reads_as_before() {
     // A file of records and nothing else (what a closed journal is): its length
     // over the record size, as a torn tail is not a record.
-    let dir = tempfile::tempdir().unwrap();
-    let path = journal_path(dir.path(), "v1");
-    let mut bytes: Vec<u8> = states(0, 4)
-        .iter()
-        .flat_map(|m| m.words())
-        .flat_map(|w| w.to_ne_bytes())
-        .collect();
-    bytes.extend_from_slice(&[7u8; 20]);
-    std::fs::write(&path, &bytes).unwrap();
+    let (_dir, path) = journal();
+    let words: Vec<u64> = states(0, 4).iter().flat_map(|m| m.words()).collect();
+    let mut plain = bytes(&words);
+    plain.extend_from_slice(&[7u8; 20]);
+    std::fs::write(&path, &plain).unwrap();
     assert_eq!(JournalReader::<StateMsg>::new(&path).records(), 4);
     let mut w = JournalWriter::<StateMsg>::open(&path, Appends::Mapped).unwrap();
     assert_eq!(w.len(), 4);
@@ -108,8 +112,7 @@ fn a_journal_of_plain_whole_records_reads_as_before() {
 
 #[test]
 fn the_room_grows_past_its_first_mapping() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = journal_path(dir.path(), "v1");
+    let (_dir, path) = journal();
     let mut w = JournalWriter::<StateMsg>::open(&path, Appends::Mapped).unwrap();
     let total = 3 * 4096 + 17;
     let all = states(0, total);
@@ -125,8 +128,7 @@ fn the_room_grows_past_its_first_mapping() {
 
 #[test]
 fn reserved_room_is_not_a_record() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = journal_path(dir.path(), "v1");
+    let (_dir, path) = journal();
     let mut w = JournalWriter::<StateMsg>::open(&path, Appends::Mapped).unwrap();
     w.append(&states(0, 2)).unwrap();
     w.reserve(10_000).unwrap();
@@ -138,8 +140,7 @@ fn reserved_room_is_not_a_record() {
 
 #[test]
 fn appends_that_break_the_journal_are_refused_and_change_nothing() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = journal_path(dir.path(), "v1");
+    let (_dir, path) = journal();
     let mut w = JournalWriter::<StateMsg>::open(&path, Appends::Mapped).unwrap();
     w.append(&states(0, 3)).unwrap();
     let gap = w.append(&states(4, 5)).unwrap_err();
@@ -187,8 +188,7 @@ fn a_journal_path_that_is_a_link_or_not_a_file_is_refused() {
 
 #[test]
 fn a_journal_the_file_system_cannot_map_is_written_in_the_same_format() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = journal_path(dir.path(), "v1");
+    let (_dir, path) = journal();
     let mut w = JournalWriter::<StateMsg>::open(&path, Appends::Written).unwrap();
     assert!(!w.is_mapped());
     w.append(&states(0, 5)).unwrap();
@@ -208,11 +208,7 @@ fn a_journal_the_file_system_cannot_map_is_written_in_the_same_format() {
         .append(true)
         .open(&path)
         .unwrap();
-    let partial: Vec<u8> = state(9).words()[..6]
-        .iter()
-        .flat_map(|w| w.to_ne_bytes())
-        .collect();
-    std::io::Write::write_all(&mut &file, &partial).unwrap();
+    std::io::Write::write_all(&mut &file, &bytes(&state(9).words()[..6])).unwrap();
     assert_eq!(JournalReader::<StateMsg>::new(&path).records(), 9);
     // A mapped writer goes on from it.
     let mut w = JournalWriter::<StateMsg>::open(&path, Appends::Mapped).unwrap();

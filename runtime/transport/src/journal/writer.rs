@@ -4,7 +4,7 @@
 //! An append is a copy into the page cache through a shared mapping of the file, not
 //! a `write`: no system call per batch, and no inode update per batch (on ext4 a
 //! `write` stamps the file's modification time, which journals the inode, once per
-//! clock tick; at 100 Hz that was a third of a realtime vehicle's journal cost). Each
+//! clock tick: at 100 Hz, every tick). Each
 //! record's first word is stored last (release order), so a record torn by a kill is
 //! an unwritten slot. The file's modification time, which the supervisor reads as
 //! the agent's last sign of life, is set at most every [`TOUCH_EVERY_NS`]. Where the
@@ -122,10 +122,6 @@ impl<M: StateSample> JournalWriter<M> {
     /// Opens (creating, owner-only) the journal, dropping a torn last record and any
     /// room a killed writer left; appended to as `how` says.
     pub fn open(path: &Path, how: Appends) -> Result<Self, TransportError> {
-        Self::open_as(path, how == Appends::Mapped)
-    }
-
-    fn open_as(path: &Path, map: bool) -> Result<Self, TransportError> {
         let file = OpenOptions::new()
             .create(true)
             .read(true)
@@ -148,8 +144,8 @@ impl<M: StateSample> JournalWriter<M> {
         file.set_len(len * size)
             .map_err(|e| io_error(path, "truncate", e))?;
         let room = len.saturating_mul(2).max(ROOM_SLOTS);
-        let store = match map {
-            true => match Self::mapped(&file, path, room) {
+        let store = match how {
+            Appends::Mapped => match Self::mapped(&file, path, room) {
                 Ok(map) => Store::Mapped {
                     map,
                     room,
@@ -162,7 +158,7 @@ impl<M: StateSample> JournalWriter<M> {
                     Store::Written
                 }
             },
-            false => Store::Written,
+            Appends::Written => Store::Written,
         };
         Ok(JournalWriter {
             path: path.to_path_buf(),
