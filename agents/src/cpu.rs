@@ -2,7 +2,8 @@
 //!
 //! Every agent (and every `bench-floor-agent`) takes three readings of
 //! getrusage(RUSAGE_SELF), which covers all of its threads: when the common start
-//! instant arrives ([`mark_start`]), when its loop has published its last state or,
+//! instant arrives ([`mark_start`]; a deterministic vehicle, which is sent none, when
+//! its first input arrives), when its loop has published its last state or,
 //! for the monitor, recorded the last one ([`mark_loop_end`]), and just before it
 //! exits. It writes them to `<out>/cpu/<id>.json`:
 //!

@@ -59,6 +59,12 @@ impl<G: RunGroup> LauncherLink<G> {
         }
     }
 
+    /// Tells the launcher this agent is connected, for an agent that waits for no start
+    /// ([`crate::protocol::awaits_start`]; it marks its loop's start itself).
+    pub fn ready(&self) -> Result<(), AgentError> {
+        say(AgentLine::Ready)
+    }
+
     /// Orders received since the last call.
     pub fn poll(&self) -> Vec<Order<G>> {
         self.orders.try_iter().collect()

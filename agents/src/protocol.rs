@@ -3,6 +3,7 @@
 //! orders on the agent's stdin ([`Order`]). Each is written with `Display` and read
 //! with `FromStr`; floats round-trip bit for bit.
 
+use crate::{Mode, Role};
 use formation_runtime::RunGroup;
 use std::fmt;
 use std::str::FromStr;
@@ -10,7 +11,8 @@ use std::str::FromStr;
 /// Agent to launcher.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AgentLine {
-    /// Ports connected: the agent waits for `start`.
+    /// Ports connected: the agent waits for `start` (unless [`awaits_start`] says it
+    /// needs none).
     Ready,
     /// A restarted agent published again: its step, and when (CLOCK_MONOTONIC ns,
     /// stamped by the agent, so the launcher's own delays do not count).
@@ -41,6 +43,17 @@ pub enum Order<G: RunGroup> {
     /// Gateway: drop all traffic with the other hosts, both ways, for this many
     /// milliseconds (a partition).
     Cut(u64),
+}
+
+/// Whether an agent's process waits for [`Order::Start`] after it says
+/// [`AgentLine::Ready`]: every one but the first process of a deterministic vehicle.
+/// That one is a dataflow stage whose parent's first state starts it, so the launcher
+/// sends it no start: 64 vehicles woken at the start instant only to read a line they
+/// do not use would take the cores from the stages the run is waiting for. A restarted
+/// vehicle (`resume`) does wait, so that the launcher's orders since (the tree as it
+/// now is) come before its loop.
+pub fn awaits_start(role: Role, mode: Mode, resume: bool) -> bool {
+    !(role == Role::Vehicle && mode == Mode::Deterministic && !resume)
 }
 
 /// A line that is not part of the protocol.

@@ -61,6 +61,7 @@ pub fn run<G: RunGroup>(
     let mut last_progress = Instant::now();
     let resumed = v.config.resume;
     let mut announced = false;
+    let mut started = false;
     while stepper.next <= total {
         for order in v.link.poll() {
             if v.reparent(&order, &mut stepper)? {
@@ -79,6 +80,12 @@ pub fn run<G: RunGroup>(
         }
         if inputs.is_empty() && !woken {
             inbox.catch_up(inputs)?;
+        }
+        if !started && !inputs.is_empty() {
+            // A stage that waited for no start instant starts with its first input
+            // (for one that did, the start was marked then, and this does nothing).
+            started = true;
+            crate::cpu::mark_start();
         }
         let mut sent = false;
         for input in inputs.drain(..) {

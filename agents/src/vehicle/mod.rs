@@ -8,11 +8,12 @@ mod realtime;
 pub mod robot;
 
 use crate::agent_plan::{AgentPlan, Feed};
-use crate::config::{AgentConfig, Mode};
+use crate::config::{AgentConfig, Mode, Role};
 use crate::cpu::{StartupPhase, mark_phase};
 use crate::launcher_link::{LauncherLink, Order};
 use crate::outlet::Outlet;
 use crate::ports::{Endpoint, Mailbox, handshake, warm_up};
+use crate::protocol::awaits_start;
 use crate::{AgentError, Msg, prefault};
 use formation_runtime::RunGroup;
 use formation_runtime::control::Controller;
@@ -174,7 +175,12 @@ pub fn run<G: RunGroup>(
     };
     mark_phase(StartupPhase::Ready);
     let mut orders = Vec::new();
-    let start_ns = vehicle.link.ready_then_wait_for_start(&mut orders)?;
+    let start_ns = match awaits_start(Role::Vehicle, config.mode, config.resume) {
+        true => vehicle.link.ready_then_wait_for_start(&mut orders)?,
+        // A deterministic stage: its parent's first state starts it (the instant is
+        // used by realtime pacing alone).
+        false => vehicle.link.ready().map(|()| 0)?,
+    };
     crate::scheduling::enter_for_loop(config)?;
     for order in &orders {
         if vehicle.reparent(order, &mut stepper)? {
@@ -192,12 +198,15 @@ pub fn run<G: RunGroup>(
         }
     }
     crate::cpu::mark_loop_end();
-    drop(stage);
     if let Some(r) = &mut vehicle.robot {
         r.record(scenario.time(scenario.steps_total))
             .write(&config.out)?;
     }
     vehicle.link.linger(crate::LINGER);
+    // Freed after the lingering, not before: giving the stage's memory back (a
+    // shrinking heap, and the other cores' TLBs flushed for it) would take CPU from
+    // the stages and the monitor still at work.
+    drop(stage);
     Ok(())
 }
 

@@ -20,6 +20,7 @@ use crate::robots::RobotStops;
 use anyhow::{Context, anyhow};
 use formation_agents::Role;
 use formation_agents::launcher_link::{AgentLine, Order};
+use formation_agents::protocol::awaits_start;
 use formation_runtime::RunGroup;
 use formation_runtime::record::bounded_read::{bounds, read_tail};
 use formation_runtime::scenario::{MONITOR, Parent, Scenario};
@@ -88,6 +89,9 @@ struct Agent {
     recovering: Vec<usize>,
     /// When the current process was spawned (CLOCK_MONOTONIC ns).
     spawned_ns: u64,
+    /// The current process waits for the start instant after it is ready
+    /// ([`awaits_start`]).
+    awaits_start: bool,
     record: AgentRecord,
 }
 
@@ -259,7 +263,9 @@ impl<G: RunGroup> Supervisor<'_, G> {
         let cpu_start = formation_agents::cpu::Usage::now();
         self.start_ns = Some(start_ns);
         for index in 0..self.agents.len() {
-            self.send(index, &Order::Start(start_ns));
+            if self.agents[index].awaits_start {
+                self.send(index, &Order::Start(start_ns));
+            }
         }
         let mut injector = Injector::new(self.scenario, self.run, faults, start_ns);
         progress.phase("running");
@@ -362,6 +368,7 @@ impl<G: RunGroup> Supervisor<'_, G> {
             .iter()
             .position(|a| a.spec.id == spec.id)
             .unwrap_or(self.agents.len());
+        let waits = awaits_start(spec.role, self.run.mode, resume);
         let (exe, run) = (&self.exe, self.run);
         let (pid, spawned) = self.children.spawn_registered(index, || {
             let s = spawn(exe, run, &spec, resume, gated)?;
@@ -386,6 +393,7 @@ impl<G: RunGroup> Supervisor<'_, G> {
                 down_since_ns: None,
                 recovering: Vec::new(),
                 spawned_ns: monotonic_ns(),
+                awaits_start: waits,
             });
         } else {
             let agent = &mut self.agents[index];
@@ -393,6 +401,7 @@ impl<G: RunGroup> Supervisor<'_, G> {
             agent.log = spawned.log;
             agent.ready = false;
             agent.spawned_ns = monotonic_ns();
+            agent.awaits_start = waits;
         }
         Ok(index)
     }
@@ -446,7 +455,9 @@ impl<G: RunGroup> Supervisor<'_, G> {
                     // A restarted agent: give it the run's start instant and what
                     // changed since.
                     Some(start) => {
-                        self.send(index, &Order::Start(start));
+                        if self.agents[index].awaits_start {
+                            self.send(index, &Order::Start(start));
+                        }
                         self.resend_tree(index);
                         if let (true, Some(gate)) = (Some(index) == self.reference, self.gate) {
                             self.send(index, &Order::Allow(gate));
