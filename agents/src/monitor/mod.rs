@@ -172,11 +172,17 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
                 at_ns: monotonic_ns(),
             })?;
         }
+        let all_in = (0..subs.len()).all(|a| lost[a] || recorder.complete(a));
         // Realtime: at most PROGRESS_EVERY (the launcher wakes for each line).
+        // Deterministic: at every wake-up but the one that completes the record,
+        // whose line waits for the last look at the queues below: it releases every
+        // agent's teardown (64 processes unmapping and unlinking their memory), which
+        // must not compete with that look for the cores.
         let due = config.mode == Mode::Deterministic
             || done == scenario.steps_total + 1
             || now.duration_since(last_said) >= PROGRESS_EVERY;
-        if done > reported && due {
+        let held = config.mode == Mode::Deterministic && all_in;
+        if done > reported && due && !held {
             reported = done;
             last_progress = now;
             last_said = now;
@@ -185,7 +191,6 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
                 total: scenario.steps_total + 1,
             })?;
         }
-        let all_in = (0..subs.len()).all(|a| lost[a] || recorder.complete(a));
         match config.mode {
             Mode::Deterministic if all_in => {
                 // The record may have come from the journals before the live queues
@@ -217,6 +222,13 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
     crate::cpu::mark_loop_end();
     let finished = Instant::now();
     let wall_s = (monotonic_ns().saturating_sub(start_ns)) as f64 * 1e-9;
+    let done = recorder.slowest((0..subs.len()).filter(|&a| !lost[a]));
+    if done > reported {
+        launcher_link::say(AgentLine::Progress {
+            done,
+            total: scenario.steps_total + 1,
+        })?;
+    }
     let mut missing_states = 0;
     for (a, clock) in clocks.iter_mut().enumerate() {
         let id = recorder.trajectory.ids[a].clone();
