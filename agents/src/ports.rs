@@ -271,13 +271,14 @@ pub fn poll_until(
 /// After the handshake (or on a restart, which has none): opens every connection of
 /// the agent's ports now rather than in the first step, so that step 0 of a realtime
 /// run costs what every other step does (iceoryx2 maps the peers' shared memory in the
-/// first send or receive otherwise).
+/// first send or receive otherwise). `own` is the agent's publisher with the samples
+/// its run sends ([`crate::prefault::samples_of_run`]), whose memory is touched too.
 pub fn warm_up<M: StateSample>(
-    own: Option<&StatePublisher<M>>,
+    own: Option<(&StatePublisher<M>, usize)>,
     subscriptions: &[&StateSubscriber<M>],
 ) -> Result<(), AgentError> {
-    if let Some(publisher) = own {
-        publisher.warm_up()?;
+    if let Some((publisher, samples)) = own {
+        publisher.warm_up(samples)?;
     }
     for sub in subscriptions {
         sub.warm_up()?;

@@ -30,7 +30,8 @@ pub fn run<G: RunGroup>(
         handshake(Some((&publisher, plan.subscribers)), Vec::new(), &mailbox)?;
     }
     mark_phase(StartupPhase::Handshake);
-    warm_up(Some(&publisher), &[])?;
+    let samples = crate::prefault::samples_of_run(publisher.max_batch(), scenario.steps_total);
+    warm_up(Some((&publisher, samples)), &[])?;
     let mut outlet = Outlet::<G>::new(
         &config.journal_dir(),
         &config.id,

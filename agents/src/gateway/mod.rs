@@ -138,7 +138,8 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
         await_local_subscribers(scenario, host, &crossings.inbound, &publishers)?;
     }
     for publisher in &publishers {
-        publisher.warm_up()?;
+        // A mirror sends what comes off the network, in samples of any size: one.
+        publisher.warm_up(1)?;
     }
     let mut streams = Vec::new();
     let journal_rejected = Arc::new(AtomicU64::new(0));

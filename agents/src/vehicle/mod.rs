@@ -116,7 +116,8 @@ pub fn run<G: RunGroup>(
         )?;
     }
     mark_phase(StartupPhase::Handshake);
-    warm_up(Some(&publisher), &[&subscription])?;
+    let samples = prefault::samples_of_run(publisher.max_batch(), scenario.steps_total);
+    warm_up(Some((&publisher, samples)), &[&subscription])?;
     warm_up_law(scenario, k);
     let outlet = Outlet::<G>::new(
         &config.journal_dir(),

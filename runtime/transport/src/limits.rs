@@ -111,9 +111,11 @@ impl ServiceLimits {
     }
 
     /// Upper bound of one publisher's payload data segment in bytes (tmpfs pages are only
-    /// committed when touched): every subscriber queue full, one loaned and one in flight.
+    /// committed when touched): every subscriber queue full, the most a publisher holds
+    /// loaned ([`super::publisher::WARMED_SAMPLES`]) and one in flight.
     pub fn data_segment_bytes(&self) -> usize {
-        let samples = self.max_subscribers * (self.buffer + 2) + 2;
+        let samples =
+            self.max_subscribers * (self.buffer + 2) + super::publisher::WARMED_SAMPLES + 1;
         samples * self.max_batch * core::mem::size_of::<StateMsg>()
     }
 }

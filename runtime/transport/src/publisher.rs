@@ -17,6 +17,11 @@ use super::{
     Delivery, ServiceLimits, StateSample, StateSubscriber, TransportError, WakeWord, monotonic_ns,
 };
 
+/// Samples a publisher may hold loaned at once: the run sends one at a time, and
+/// [`StatePublisher::warm_up`] touches this many before the start (a deterministic
+/// run of up to 1,024 steps sends no more than two).
+pub const WARMED_SAMPLES: usize = 2;
+
 /// Publishes one agent's states on `state/<agent>` and notifies `state/<agent>/ev` after each send.
 ///
 /// `S` is iceoryx2's service type: [`ipc::Service`] for a port used by the thread
@@ -65,7 +70,7 @@ impl<M: StateSample, S: Service> StatePublisher<M, S> {
             .publisher_builder()
             .initial_max_slice_len(limits.max_batch)
             .allocation_strategy(AllocationStrategy::Static)
-            .max_loaned_samples(1);
+            .max_loaned_samples(WARMED_SAMPLES);
         let builder = match limits.delivery {
             Delivery::Lossless => {
                 let stall = limits.stall_timeout;
@@ -184,9 +189,13 @@ impl<M: StateSample, S: Service> StatePublisher<M, S> {
 
     /// Before the first send (once the handshake is done): opens the connections to
     /// the subscribers and listeners now (iceoryx2 would open them, mapping shared
-    /// memory, in the first send), and touches a sample's memory, so that the first
-    /// state costs what every other does.
-    pub fn warm_up(&self) -> Result<(), TransportError> {
+    /// memory, in the first send), and touches the memory of the first `samples`
+    /// samples the run will send (at most [`WARMED_SAMPLES`]), so that the first
+    /// states cost what every other does. The pool hands out the most recently
+    /// returned sample first, so the samples loaned here at once and dropped are the
+    /// run's first loans: in a deterministic run of 600 steps (two samples of 512
+    /// states) the second one's pages faulted in the loop.
+    pub fn warm_up(&self, samples: usize) -> Result<(), TransportError> {
         let fail = |peers: &'static str| {
             move |e| TransportError::Connect {
                 service: self.name.clone(),
@@ -200,15 +209,21 @@ impl<M: StateSample, S: Service> StatePublisher<M, S> {
         self.notifier
             .update_connections()
             .map_err(fail("listeners"))?;
-        // Loaned and dropped unsent: it goes back to the pool.
-        let sample = self
-            .publisher
-            .loan_slice_uninit(self.max_batch)
-            .map_err(|e| TransportError::Loan {
-                service: self.name.clone(),
-                source: e,
-            })?;
-        drop(sample.write_from_fn(|_| M::default()));
+        // Loaned together (each its own memory), written, and dropped unsent: they go
+        // back to the pool.
+        let loaned = (0..samples.clamp(1, WARMED_SAMPLES))
+            .map(|_| {
+                let sample = self
+                    .publisher
+                    .loan_slice_uninit(self.max_batch)
+                    .map_err(|e| TransportError::Loan {
+                        service: self.name.clone(),
+                        source: e,
+                    })?;
+                Ok(sample.write_from_fn(|_| M::default()))
+            })
+            .collect::<Result<Vec<_>, TransportError>>()?;
+        drop(loaned);
         Ok(())
     }
 

@@ -185,7 +185,7 @@ pub fn relay(ns: &RunNamespace) -> anyhow::Result<()> {
         &spec.inward,
         &limits(&s, &spec.inward),
     )?;
-    mirror.warm_up()?;
+    mirror.warm_up(1)?;
     let inward_done = Arc::new(AtomicBool::new(false));
     let inward_failed = Arc::new(Mutex::new(None::<String>));
     let relayed_in = Arc::new(AtomicU64::new(0));

@@ -208,7 +208,9 @@ pub fn run(args: &FloorAgentArgs) -> anyhow::Result<Exit> {
     connect(&publisher, place.subscribers, &subs)?;
     if args.pipeline {
         // As the agents do before they say ready: every page of the ports touched.
-        publisher.warm_up()?;
+        let samples =
+            formation_agents::prefault::samples_of_run(publisher.max_batch(), s.steps_total);
+        publisher.warm_up(samples)?;
         for sub in &subs {
             sub.warm_up()?;
         }
