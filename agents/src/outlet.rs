@@ -1,7 +1,7 @@
 //! Where an agent's states leave it: first its journal, then shared memory.
 
-use crate::AgentError;
 use crate::Msg;
+use crate::{AgentError, Mode};
 use formation_runtime::RunGroup;
 use formation_runtime::transport::{
     Appends, JournalWriter, StatePublisher, StateSample, journal_path,
@@ -25,9 +25,17 @@ impl<G: RunGroup, S: Service> Outlet<G, S> {
         agent: &str,
         publisher: StatePublisher<Msg<G>, S>,
         appends: Appends,
+        mode: Mode,
     ) -> Result<Outlet<G, S>, AgentError> {
+        let journal = JournalWriter::open(&journal_path(journal_dir, agent), appends)?;
+        // A realtime agent's last sign of life is its last state's tick (the
+        // supervisor's `last_sign_of_life`): its journal need not stamp the file's time.
+        let journal = match mode {
+            Mode::Realtime => journal.without_file_time(),
+            Mode::Deterministic => journal,
+        };
         Ok(Outlet {
-            journal: JournalWriter::open(&journal_path(journal_dir, agent), appends)?,
+            journal,
             publisher: Arc::new(publisher),
         })
     }

@@ -37,6 +37,7 @@ pub fn run<G: RunGroup>(
         &config.id,
         publisher,
         crate::prefault::journal_appends(config.mode, scenario.steps_total),
+        config.mode,
     )?;
     let twist = scenario.reference.twist;
     let (mut pose, first) = match outlet.last()? {

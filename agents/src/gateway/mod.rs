@@ -150,6 +150,7 @@ pub fn run<G: RunGroup>(config: &AgentConfig, scenario: &Scenario<G>) -> Result<
             &id,
             publisher,
             crate::prefault::journal_appends(config.mode, scenario.steps_total),
+            config.mode,
         )?;
         let from = scenario.host_of(agent.into()).to_string();
         let offset_ns = net

@@ -124,6 +124,7 @@ pub fn run<G: RunGroup>(
         &config.id,
         publisher,
         prefault::journal_appends(config.mode, scenario.steps_total),
+        config.mode,
     )?;
     if let Some(r) = &mut robot {
         r.wait_for_first_pose()?;

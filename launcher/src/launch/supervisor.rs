@@ -24,7 +24,9 @@ use formation_agents::protocol::awaits_start;
 use formation_runtime::RunGroup;
 use formation_runtime::record::bounded_read::{bounds, read_tail};
 use formation_runtime::scenario::{MONITOR, Parent, Scenario};
-use formation_runtime::transport::{JournalReader, RunNamespace, journal_path, monotonic_ns};
+use formation_runtime::transport::{
+    JournalReader, RunNamespace, StateSample, journal_path, monotonic_ns,
+};
 use rustix::process::Signal;
 use std::io::Write;
 use std::path::PathBuf;
@@ -543,21 +545,34 @@ impl<G: RunGroup> Supervisor<'_, G> {
         }
     }
 
-    /// When the process of agent `index` last showed a sign of life: its journal's
-    /// modification time, which its appends set (at most every 50 ms, see
-    /// `JournalWriter`; states are journaled as they are published), never
-    /// before it was spawned and never after `now_ns`. An agent killed from outside
-    /// while the launcher was held up died about then, not when the launcher saw it.
+    /// When the process of agent `index` last showed a sign of life, never before it
+    /// was spawned and never after `now_ns`: in a realtime run the tick of the last
+    /// state in its journal (each state is journaled as it is published, at or after
+    /// its step's tick), otherwise the journal's modification time, which a
+    /// deterministic agent's appends set (at most every 50 ms, see `JournalWriter`).
+    /// An agent killed from outside while the launcher was held up died about then,
+    /// not when the launcher saw it.
     fn last_sign_of_life(&self, index: usize, now_ns: u64) -> u64 {
         let agent = &self.agents[index];
         let path = journal_path(&self.journals, &agent.spec.id);
-        let written = std::fs::metadata(&path)
-            .and_then(|m| m.modified())
-            .ok()
-            .and_then(|m| std::time::SystemTime::now().duration_since(m).ok())
-            .map(|ago| now_ns.saturating_sub(ago.as_nanos() as u64));
-        written
-            .unwrap_or(now_ns)
+        let seen = match (self.run.mode, self.start_ns) {
+            (formation_agents::Mode::Realtime, Some(start_ns)) => {
+                let mut journal = JournalReader::<G::Msg>::new(&path);
+                let last = journal.records().checked_sub(1);
+                last.and_then(|i| journal.read(i, 1).ok())
+                    .and_then(|states| states.first().map(|s| s.step()))
+                    .map(|step| {
+                        let period_ns = self.scenario.dt / self.run.speed * 1e9;
+                        start_ns + (step as f64 * period_ns) as u64
+                    })
+            }
+            _ => std::fs::metadata(&path)
+                .and_then(|m| m.modified())
+                .ok()
+                .and_then(|m| std::time::SystemTime::now().duration_since(m).ok())
+                .map(|ago| now_ns.saturating_sub(ago.as_nanos() as u64)),
+        };
+        seen.unwrap_or(now_ns)
             .clamp(agent.spawned_ns.min(now_ns), now_ns)
     }
 

@@ -7,7 +7,8 @@
 //! clock tick: at 100 Hz, every tick). Each
 //! record's first word is stored last (release order), so a record torn by a kill is
 //! an unwritten slot. The file's modification time, which the supervisor reads as
-//! the agent's last sign of life, is set at most every [`TOUCH_EVERY_NS`]. Where the
+//! a deterministic agent's last sign of life, is set at most every [`TOUCH_EVERY_NS`]
+//! (a realtime agent's journal leaves it alone: [`JournalWriter::without_file_time`]). Where the
 //! file system cannot map a file for writing, the writer appends by `pwrite` instead,
 //! in the same format.
 
@@ -115,6 +116,8 @@ pub struct JournalWriter<M: StateSample> {
     len: u64,
     /// When the file's modification time was last set.
     touched_ns: u64,
+    /// Appends set the file's modification time (see [`JournalWriter::without_file_time`]).
+    stamps_time: bool,
     _states: PhantomData<M>,
 }
 
@@ -167,8 +170,18 @@ impl<M: StateSample> JournalWriter<M> {
             len,
             // Opening set the time (the truncation): the first appends need not.
             touched_ns: monotonic_ns(),
+            stamps_time: true,
             _states: PhantomData,
         })
+    }
+
+    /// This journal's appends leave the file's modification time alone (a mapped
+    /// journal's appends do not set it; a `pwrite` still does): for a realtime agent,
+    /// whose last sign of life the supervisor takes from its last state's tick
+    /// instead, and which then makes no system call to append.
+    pub fn without_file_time(mut self) -> Self {
+        self.stamps_time = false;
+        self
     }
 
     /// The file grown to `room` slots and mapped whole.
@@ -335,6 +348,9 @@ impl<M: StateSample> JournalWriter<M> {
 
     /// Sets the file's modification time if it was last set [`TOUCH_EVERY_NS`] ago.
     fn touch(&mut self) -> Result<(), TransportError> {
+        if !self.stamps_time {
+            return Ok(());
+        }
         let now = monotonic_ns();
         if now.saturating_sub(self.touched_ns) < TOUCH_EVERY_NS {
             return Ok(());
