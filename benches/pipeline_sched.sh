@@ -24,21 +24,7 @@ label=${4:-$(git describe --always --dirty)}
 command -v perf > /dev/null || { echo "perf is not installed" >&2; exit 2; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-"$bin" generate --shape binary --vehicles 64 --out "$tmp/tree.toml"
-# t_end = t0 + steps * dt (the generated tree starts at 0 with dt = 0.01).
-python3 - "$tmp/tree.toml" "$steps" <<'PY'
-import re, sys
-path, steps = sys.argv[1], int(sys.argv[2])
-text = open(path).read()
-dt = float(re.search(r"^dt = (.*)$", text, re.M).group(1))
-t0 = float(re.search(r"^t0 = (.*)$", text, re.M).group(1))
-tf = float(re.search(r"^tf = (.*)$", text, re.M).group(1))
-t_end = t0 + steps * dt
-text = re.sub(r"^t_end = .*$", "t_end = %r" % t_end, text, flags=re.M)
-if t_end < tf:
-    text = re.sub(r"^tf = .*$", "tf = %r" % (t0 + max(1, int(steps * 5 / 6)) * dt), text, flags=re.M)
-open(path, "w").write(text)
-PY
+sh benches/pipeline_tree.sh "$bin" "$steps" "$tmp/tree.toml"
 mkdir -p benches/results/pipeline
 out=benches/results/pipeline/sched-$steps-$label-$(date -u +%Y-%m-%dT%H%M).txt
 echo "# $(date -u +%FT%TZ), $label ($bin), $(nproc) cores" > "$out"

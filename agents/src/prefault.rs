@@ -29,8 +29,7 @@ pub fn states_of_run(room: usize, steps_total: u64) -> usize {
 /// `steps_total` steps, at most (each step's state in a sample of its own in realtime,
 /// batches of up to `max_batch` in deterministic runs).
 pub fn samples_of_run(max_batch: usize, steps_total: u64) -> usize {
-    let states = usize::try_from(steps_total.saturating_add(1)).unwrap_or(usize::MAX);
-    states.div_ceil(max_batch.max(1))
+    states_of_run(usize::MAX, steps_total).div_ceil(max_batch.max(1))
 }
 
 /// States of an agent's journal mapped and first touched before its loop: the whole

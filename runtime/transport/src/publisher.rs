@@ -1,6 +1,7 @@
 //! The publishing side of one agent's state: one sample per batch, then one
 //! notification, then the same states offered to the observers.
 
+use std::mem::MaybeUninit;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -10,6 +11,7 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::update_connections::UpdateConnections as _;
 use iceoryx2::prelude::*;
+use iceoryx2::sample_mut_uninit::SampleMutUninit;
 
 use super::observer::ObserverOutlet;
 use super::services::{self, EventService, StateService, event_ids};
@@ -156,13 +158,7 @@ impl<M: StateSample, S: Service> StatePublisher<M, S> {
                 max: self.max_batch,
             });
         }
-        let sample =
-            self.publisher
-                .loan_slice_uninit(batch.len())
-                .map_err(|e| TransportError::Loan {
-                    service: self.name.clone(),
-                    source: e,
-                })?;
+        let sample = self.loan(batch.len())?;
         let sent_ns = monotonic_ns();
         let stamped = |i: usize| {
             if keep_stamps {
@@ -212,19 +208,20 @@ impl<M: StateSample, S: Service> StatePublisher<M, S> {
         // Loaned together (each its own memory), written, and dropped unsent: they go
         // back to the pool.
         let loaned = (0..samples.clamp(1, WARMED_SAMPLES))
-            .map(|_| {
-                let sample = self
-                    .publisher
-                    .loan_slice_uninit(self.max_batch)
-                    .map_err(|e| TransportError::Loan {
-                        service: self.name.clone(),
-                        source: e,
-                    })?;
-                Ok(sample.write_from_fn(|_| M::default()))
-            })
+            .map(|_| Ok(self.loan(self.max_batch)?.write_from_fn(|_| M::default())))
             .collect::<Result<Vec<_>, TransportError>>()?;
         drop(loaned);
         Ok(())
+    }
+
+    /// A sample of `len` states, uninitialised.
+    fn loan(&self, len: usize) -> Result<SampleMutUninit<S, [MaybeUninit<M>], ()>, TransportError> {
+        self.publisher
+            .loan_slice_uninit(len)
+            .map_err(|e| TransportError::Loan {
+                service: self.name.clone(),
+                source: e,
+            })
     }
 
     /// The same states to the observers, unless their path is off.

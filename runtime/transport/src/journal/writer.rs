@@ -8,9 +8,9 @@
 //! record's first word is stored last (release order), so a record torn by a kill is
 //! an unwritten slot. The file's modification time, which the supervisor reads as
 //! a deterministic agent's last sign of life, is set at most every [`TOUCH_EVERY_NS`]
-//! (a realtime agent's journal leaves it alone: [`JournalWriter::without_file_time`]). Where the
-//! file system cannot map a file for writing, the writer appends by `pwrite` instead,
-//! in the same format.
+//! (a realtime agent's journal leaves it alone: [`JournalWriter::without_file_time`]).
+//! Where the file system cannot map a file for writing, the writer appends by `pwrite`
+//! instead, in the same format.
 
 use super::slots::{read_records, records, slots_in};
 use super::{StateSample, TransportError, io_error, record};
